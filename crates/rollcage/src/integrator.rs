@@ -1,0 +1,119 @@
+//! Fixed-step semi-implicit (symplectic) Euler for the rigid body, and an accumulator
+//! that turns variable frame times into fixed steps.
+
+use crate::math::{Mat3, Quat};
+use crate::rigid_body::{BodyFrame, Wrench};
+use crate::state::VehicleState;
+
+/// Angular speeds above this are clamped (rad/s): about 1900 rpm, far beyond any
+/// tumbling car; it keeps the explicit gyroscopic term bounded at large steps.
+pub const MAX_ANGULAR_SPEED: f64 = 200.0;
+
+/// Advances velocities by the accumulated wrench, then the pose by the new velocities
+/// (semi-implicit Euler), and renormalises the quaternion.
+pub(crate) fn integrate(
+    state: &mut VehicleState,
+    body: &BodyFrame,
+    inertia_b: &Mat3,
+    wrench: &Wrench,
+    dt: f64,
+) {
+    let v = body.velocity + wrench.force * (body.inv_mass * dt);
+    // Euler's equation in the world frame: I dw/dt = T - w x (I w).
+    let w0 = body.angular_velocity;
+    let iw = body
+        .rotation
+        .mul_vec(inertia_b.mul_vec(body.rotation.transpose().mul_vec(w0)));
+    let gyro = w0.cross(iw);
+    let mut w = w0 + body.inv_inertia.mul_vec(wrench.torque - gyro) * dt;
+    let speed = w.length();
+    if speed > MAX_ANGULAR_SPEED {
+        w *= MAX_ANGULAR_SPEED / speed;
+    }
+    state.velocity_w = v;
+    state.angular_velocity_w = w;
+    state.position_w = body.position + v * dt;
+    let q = state.rotation_wb;
+    let dq = Quat {
+        x: w.x,
+        y: w.y,
+        z: w.z,
+        w: 0.0,
+    } * q;
+    let h = 0.5 * dt;
+    state.rotation_wb = Quat {
+        x: q.x + dq.x * h,
+        y: q.y + dq.y * h,
+        z: q.z + dq.z * h,
+        w: q.w + dq.w * h,
+    }
+    .normalize();
+}
+
+/// Turns variable frame times into whole fixed steps, and reports how far the
+/// simulation is into the next step so a renderer can interpolate between the last two
+/// states (Glenn Fiedler's "fix your timestep").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FixedStepClock {
+    /// Simulation step (s), > 0.
+    pub dt: f64,
+    /// Most steps taken for one frame; extra time is dropped (slow motion rather than a
+    /// spiral of death when the host cannot keep up).
+    pub max_steps_per_frame: u32,
+    accumulated: f64,
+}
+
+impl FixedStepClock {
+    /// A clock with step `dt` (s) that takes at most `max_steps_per_frame` per frame.
+    pub fn new(dt: f64, max_steps_per_frame: u32) -> FixedStepClock {
+        FixedStepClock {
+            dt,
+            max_steps_per_frame,
+            accumulated: 0.0,
+        }
+    }
+
+    /// Adds a frame of `frame_time` seconds (negative or NaN counts as 0) and returns
+    /// how many fixed steps to take now.
+    pub fn advance(&mut self, frame_time: f64) -> u32 {
+        let ft = if frame_time > 0.0 { frame_time } else { 0.0 };
+        self.accumulated += ft;
+        let mut n = 0;
+        while self.accumulated >= self.dt && n < self.max_steps_per_frame {
+            self.accumulated -= self.dt;
+            n += 1;
+        }
+        if n == self.max_steps_per_frame && self.accumulated >= self.dt {
+            self.accumulated %= self.dt;
+        }
+        n
+    }
+
+    /// Fraction of a step accumulated but not yet simulated, in [0, 1): draw
+    /// `lerp(previous, current, alpha)`.
+    pub fn alpha(&self) -> f64 {
+        (self.accumulated / self.dt).clamp(0.0, 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_clock_takes_the_same_steps_at_30_and_144_hz() {
+        let dt = 1.0 / 240.0;
+        let mut a = FixedStepClock::new(dt, 64);
+        let mut b = FixedStepClock::new(dt, 64);
+        let (mut na, mut nb) = (0u32, 0u32);
+        for _ in 0..30 {
+            na += a.advance(1.0 / 30.0);
+        }
+        for _ in 0..144 {
+            nb += b.advance(1.0 / 144.0);
+        }
+        // One second of frames is 240 steps either way, give or take the step in flight.
+        assert!((na as i64 - 240).abs() <= 1 && (nb as i64 - 240).abs() <= 1);
+        assert!(a.alpha() >= 0.0 && a.alpha() < 1.0);
+    }
+}

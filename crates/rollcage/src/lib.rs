@@ -1,0 +1,60 @@
+//! # rollcage
+//!
+//! A light-weight real-time vehicle simulation: a rigid car on arbitrary 3D terrain,
+//! moved by a few closed-form forces (damped-spring wheel contact, cornering force,
+//! propulsion, braking, slope friction, gravity and air drag), after Lee, Baek, Lee and
+//! Ryu, "The simplified simulation model for real-time vehicle motion". It drives,
+//! accelerates, brakes, climbs, jumps, lands and rolls over.
+//!
+//! Goals, in order: **faithful** to the paper's model (each equation is one function
+//! naming it; the paper-literal readings stay selectable), **physically sane** (friction
+//! limits, no creep, no tunnelling, stable at 60 Hz), **fast** (no allocation in a step,
+//! no globals, one code path for one car and for many), **deterministic** (plain IEEE
+//! arithmetic and pure-Rust `libm`, the same bits on every platform).
+//!
+//! ```
+//! use rollcage::{Controls, Terrain, Vehicle, VehicleParams};
+//!
+//! let terrain = Terrain::flat();
+//! let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+//! car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
+//! car.set_controls(Controls { throttle: 1.0, ..Controls::default() }).unwrap();
+//! car.step_n(&terrain, 1.0 / 240.0, 240 * 3).unwrap(); // three seconds
+//! assert!(car.state.forward_speed() > 8.0); // about 3.4 m/s^2 of propulsion
+//! ```
+//!
+//! Frames: world Z-up; body ISO 8855 (x forward, y left, z up) with origin at the centre
+//! of mass. SI units throughout. See `docs/model.md` for each equation and the function
+//! that implements it, `docs/conventions.md` for units and names.
+
+#![warn(missing_docs)]
+
+pub mod body_forces;
+mod chassis_contact;
+pub mod controls;
+mod integrator;
+pub mod math;
+pub mod model;
+pub mod params;
+mod rigid_body;
+pub mod spec;
+pub mod state;
+pub mod step;
+pub mod suspension;
+pub mod terrain;
+pub mod tyre;
+pub mod vehicle;
+
+pub use controls::{ControlError, Controls};
+pub use integrator::{FixedStepClock, MAX_ANGULAR_SPEED};
+pub use math::{Quat, Vec3};
+pub use model::{VehicleModel, CHASSIS_POINT_COUNT};
+pub use params::{
+    ChassisBox, DampingVelocityReading, DriveLayout, GroundPlaneReading, ModelReadings,
+    ParamError, SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
+};
+pub use spec::VehicleSpec;
+pub use state::{VehicleState, WheelState};
+pub use step::{StepError, MAX_TIME_STEP};
+pub use terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Surface, Terrain};
+pub use vehicle::{spawn_state, wheel_pose, Vehicle, WheelPose};

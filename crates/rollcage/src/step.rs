@@ -1,0 +1,329 @@
+//! One step of one vehicle, as its stages in order: ground under each wheel (R1) ->
+//! suspension contact (eq. (1)-(2)) -> tyre forces (eq. (3)-(10), R4-R6, limited by R5)
+//! -> gravity and air (eq. (11)-(12)) -> chassis contact (R8) -> integrate -> wheel spin.
+//! The batch steps many vehicles through exactly this function.
+
+use crate::body_forces::{air_drag, gravity_force};
+use crate::chassis_contact::add_chassis_contact;
+use crate::controls::{ControlError, Controls};
+use crate::integrator::integrate;
+use crate::math::Vec3;
+use crate::model::VehicleModel;
+use crate::params::{DampingVelocityReading, GroundPlaneReading, WHEEL_COUNT};
+use crate::rigid_body::{BodyFrame, Wrench};
+use crate::state::VehicleState;
+use crate::suspension::{cast_wheel, cast_wheel_on_plane, contact_force, three_contact_plane, WheelGround};
+use crate::terrain::Terrain;
+use crate::tyre::{
+    bounded, brake_force, brake_force_literal, cornering_force, friction_circle,
+    propulsion_force, rolling_resistance, slip_angle, slope_friction, TyreFrame,
+};
+
+/// Largest accepted step (s). Default parameters are stable up to 1/60 s
+/// (docs/tuning.md); steps up to this bound run but may be inaccurate.
+pub const MAX_TIME_STEP: f64 = 0.05;
+
+/// Why a step was refused. The state is left unchanged.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// `dt` is not finite, not positive, or above [`MAX_TIME_STEP`].
+    BadTimeStep(f64),
+    /// A control is NaN.
+    Control(ControlError),
+}
+
+impl core::fmt::Display for StepError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StepError::BadTimeStep(dt) => write!(
+                f,
+                "time step {dt} s must be finite, > 0 and <= {MAX_TIME_STEP} s"
+            ),
+            StepError::Control(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+impl From<ControlError> for StepError {
+    fn from(e: ControlError) -> Self {
+        StepError::Control(e)
+    }
+}
+
+/// Checks a time step.
+pub fn check_time_step(dt: f64) -> Result<(), StepError> {
+    if dt.is_finite() && dt > 0.0 && dt <= MAX_TIME_STEP {
+        Ok(())
+    } else {
+        Err(StepError::BadTimeStep(dt))
+    }
+}
+
+impl VehicleModel {
+    /// Advances `state` by `dt` seconds on `terrain` under `controls` (validated and
+    /// clamped here; NaN is an error and leaves the state untouched).
+    pub fn step(
+        &self,
+        terrain: &Terrain,
+        state: &mut VehicleState,
+        controls: &Controls,
+        dt: f64,
+    ) -> Result<(), StepError> {
+        check_time_step(dt)?;
+        let c = controls.validated()?;
+        step_unchecked(self, terrain, state, &c, dt);
+        Ok(())
+    }
+}
+
+/// What stage 2 found at one wheel.
+#[derive(Clone, Copy, Debug)]
+struct Contact {
+    ground: WheelGround,
+    compression: f64,
+    load: f64,
+}
+
+/// Stage 1: the ground under each wheel, by reading R1.
+fn ground_under_wheels(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    body: &BodyFrame,
+    down: Vec3,
+) -> [Option<WheelGround>; WHEEL_COUNT] {
+    let p = model.params();
+    let mounts: [Vec3; WHEEL_COUNT] = core::array::from_fn(|i| body.point_to_world(p.wheel_mounts_b[i]));
+    if p.readings.ground_plane == GroundPlaneReading::ThreeContactPlane {
+        let samples = mounts.map(|m| terrain.sample(m.x, m.y));
+        if let [Some(fl), _, Some(rl), Some(rr)] = samples {
+            let at = |m: Vec3, h: f64| Vec3::new(m.x, m.y, h);
+            if let Some(plane) = three_contact_plane(
+                at(mounts[0], fl.height),
+                at(mounts[2], rl.height),
+                at(mounts[3], rr.height),
+            ) {
+                return core::array::from_fn(|i| {
+                    let friction = samples[i].map_or(fl.friction, |s| s.friction);
+                    cast_wheel_on_plane(&plane, friction, mounts[i], down, model.cast_length)
+                });
+            }
+        }
+    }
+    mounts.map(|m| cast_wheel(terrain, m, down, model.cast_length))
+}
+
+/// The whole step without input checks: `controls` must be validated and `dt` checked.
+pub(crate) fn step_unchecked(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    state: &mut VehicleState,
+    controls: &Controls,
+    dt: f64,
+) {
+    let p = model.params();
+    let rotation = state.rotation_wb.to_mat3();
+    let body = BodyFrame {
+        position: state.position_w,
+        rotation,
+        velocity: state.velocity_w,
+        angular_velocity: state.angular_velocity_w,
+        inv_mass: model.inv_mass,
+        inv_inertia: model.inv_inertia_w(&rotation),
+    };
+    let forward = body.to_world(Vec3::X);
+    let left = body.to_world(Vec3::Y);
+    let down = -body.to_world(Vec3::Z);
+    let friction_limit = p.readings.friction_limit;
+    let mut wrench = Wrench::default();
+
+    // Stage 1: ground under each wheel (R1).
+    let grounds = ground_under_wheels(model, terrain, &body, down);
+
+    // Stage 2: suspension contact, eq. (1)-(2) with R2 and R3.
+    let mut contacts: [Option<Contact>; WHEEL_COUNT] = [None; WHEEL_COUNT];
+    let mut total_load = 0.0;
+    for i in 0..WHEEL_COUNT {
+        let Some(ground) = grounds[i] else { continue };
+        let compression = model.cast_length - ground.distance;
+        if compression <= 0.0 {
+            continue;
+        }
+        let v_damp = match p.readings.damping_velocity {
+            DampingVelocityReading::ContactPoint => body.point_velocity(ground.point),
+            DampingVelocityReading::BodyLinear => body.velocity,
+        };
+        let load = contact_force(
+            model.spring[i],
+            model.damper[i],
+            model.bump_stop[i],
+            p.suspension_travel,
+            compression,
+            v_damp.dot(ground.normal),
+        );
+        wrench.add_at(ground.normal * load, ground.point, body.position);
+        total_load += load;
+        contacts[i] = Some(Contact {
+            ground,
+            compression,
+            load,
+        });
+    }
+    let touching = contacts.iter().filter(|c| c.is_some_and(|c| c.load > 0.0)).count();
+
+    // Stage 3: tyre forces, eq. (3)-(10) with R4-R6, bounded by R5.
+    let steer_angle = controls.steer * p.max_steer_angle;
+    let mut tyre_force = [Vec3::ZERO; WHEEL_COUNT];
+    let mut friction_used = [0.0; WHEEL_COUNT];
+    let mut slip = [0.0; WHEEL_COUNT];
+    let mut locked = [false; WHEEL_COUNT];
+    for i in 0..WHEEL_COUNT {
+        let Some(c) = contacts[i] else { continue };
+        if c.load <= 0.0 {
+            continue;
+        }
+        let n = c.ground.normal;
+        let steer = if i < 2 { steer_angle } else { 0.0 };
+        let Some(frame) = TyreFrame::new(forward, left, steer, n) else {
+            continue;
+        };
+        let point = c.ground.point;
+        let mu = p.tyre_grip * c.ground.friction;
+        let grip = mu * c.load;
+        let v = body.point_velocity(point);
+        let v_long = v.dot(frame.rolling);
+        let v_lat = v.dot(frame.side);
+        slip[i] = slip_angle(v_long, v_lat);
+        let share = c.load / total_load;
+        let mass_share = p.mass * share;
+        // Effective masses for "stop this slip within the step" (R5), shared by the
+        // wheels on the ground since they act on one body.
+        let per = 1.0 / touching as f64;
+        let m_long = body.effective_mass(point, frame.rolling) * per;
+        let m_lat = body.effective_mass(point, frame.side) * per;
+
+        // Longitudinal: propulsion (eq. (7)), rolling resistance, brakes.
+        let drive = if p.drive.drives(i) {
+            propulsion_force(mu, p.drive_force, controls.throttle, p.drive.driven_count(), controls.reverse)
+        } else {
+            0.0
+        };
+        let stop_long = if friction_limit {
+            m_long * v_long.abs() / dt
+        } else {
+            f64::INFINITY
+        };
+        let rolling = rolling_resistance(p.rolling_resistance, c.load, v_long, stop_long);
+        let capacity = controls.brake * model.brake_per_wheel[i]
+            + controls.handbrake * model.handbrake_per_wheel[i];
+        let gravity_long = mass_share * p.gravity_w.dot(frame.rolling);
+        let hold = -(m_long * v_long / dt) - gravity_long - drive - rolling;
+        let braking = if capacity <= 0.0 {
+            0.0
+        } else if friction_limit {
+            brake_force(capacity, hold)
+        } else {
+            brake_force_literal(capacity, v_long)
+        };
+
+        // Lateral: cornering (eq. (5)) and slope friction (eq. (9)).
+        let corner = cornering_force(p.cornering_constant, mu, c.load, model.gravity, v_long * v_long + v_lat * v_lat, slip[i]);
+        let corner = if friction_limit {
+            bounded(corner, m_lat * v_lat.abs() / dt)
+        } else {
+            corner
+        };
+        let slope = slope_friction(mass_share, p.gravity_w, frame.side);
+
+        let (mut f_long, mut f_lat) = (drive + rolling + braking, corner + slope);
+        // A handbraked wheel whose brake holds more than the road can give locks and
+        // slides: kinetic friction against its sliding velocity.
+        let handbrake = controls.handbrake * model.handbrake_per_wheel[i];
+        if friction_limit && handbrake > grip && hold.abs() > grip {
+            locked[i] = true;
+            let speed = (v_long * v_long + v_lat * v_lat).sqrt();
+            if speed > 1e-3 {
+                let stop = (m_long.min(m_lat) * speed / dt).min(grip);
+                f_long = -stop * v_long / speed;
+                f_lat = -stop * v_lat / speed + slope;
+            }
+        }
+        if friction_limit {
+            (f_long, f_lat) = friction_circle(f_long, f_lat, grip);
+        }
+        let f = frame.rolling * f_long + frame.side * f_lat;
+        wrench.add_at(f, point, body.position);
+        tyre_force[i] = f;
+        friction_used[i] = if grip > 0.0 { (f_long * f_long + f_lat * f_lat).sqrt() / grip } else { 0.0 };
+    }
+
+    // Stage 4: gravity and air, eq. (11)-(12) with R7.
+    wrench.add(gravity_force(p.mass, p.gravity_w));
+    wrench.add(air_drag(p.drag_constant, body.velocity));
+
+    // Stage 5: chassis contact (R8).
+    state.chassis_contacts = add_chassis_contact(model, terrain, &body, dt, &mut wrench);
+
+    // Stage 6: integrate.
+    integrate(state, &body, &p.inertia_b, &wrench, dt);
+
+    // Stage 7: wheel spin and outputs.
+    let mut any_contact = false;
+    for i in 0..WHEEL_COUNT {
+        let w = &mut state.wheels[i];
+        w.steer_angle = if i < 2 { steer_angle } else { 0.0 };
+        w.tyre_force_w = tyre_force[i];
+        w.friction_used = friction_used[i];
+        w.slip_angle = slip[i];
+        match contacts[i] {
+            Some(c) => {
+                any_contact = true;
+                w.in_contact = true;
+                w.compression = c.compression;
+                w.load = c.load;
+                w.contact_point_w = c.ground.point;
+                w.contact_normal_w = c.ground.normal;
+                w.surface_friction = c.ground.friction;
+                w.suspension_length = (c.ground.distance - p.wheel_radius).clamp(
+                    p.suspension_rest_length - p.suspension_travel,
+                    p.suspension_rest_length,
+                );
+                // MODEL.md section 8: the wheel turns with the distance its contact
+                // point rolls along the tyre's heading, so sliding sideways spins
+                // nothing; a locked wheel does not turn.
+                w.spin_rate = if locked[i] {
+                    0.0
+                } else {
+                    let steer = w.steer_angle;
+                    let rolling = forward * crate::math::cos(steer) + left * crate::math::sin(steer);
+                    body.point_velocity(c.ground.point).dot(rolling) / p.wheel_radius
+                };
+            }
+            None => {
+                w.in_contact = false;
+                w.compression = 0.0;
+                w.load = 0.0;
+                w.suspension_length = p.suspension_rest_length;
+                w.surface_friction = 0.0;
+                if controls.handbrake > 0.0 && model.handbrake_per_wheel[i] > 0.0 {
+                    w.spin_rate = 0.0;
+                }
+            }
+        }
+        w.spin_angle = wrap_angle(w.spin_angle + w.spin_rate * dt);
+    }
+    state.airborne_time = if any_contact { 0.0 } else { state.airborne_time + dt };
+    state.time += dt;
+}
+
+/// Wraps an angle into [-pi, pi).
+#[inline]
+fn wrap_angle(a: f64) -> f64 {
+    use core::f64::consts::PI;
+    if (-PI..PI).contains(&a) {
+        a
+    } else {
+        a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor()
+    }
+}

@@ -1,0 +1,400 @@
+//! A regular-grid heightfield, two triangles per cell.
+//!
+//! The surface is the piecewise-linear interpolation of the samples: each cell
+//! (i, j)-(i+1, j+1) is split along its diagonal from (i, j) to (i+1, j+1). Neighbouring
+//! triangles share their edges exactly, so the height is continuous everywhere (no bumps
+//! at cell seams), and the normal of each triangle is exact (not a finite difference).
+
+use crate::math::{sqrt, Vec3};
+
+/// Errors building a heightfield.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HeightfieldError {
+    /// Fewer than 2 samples along an axis.
+    TooSmall,
+    /// `heights.len()` is not `nx * ny`.
+    WrongSampleCount {
+        /// nx * ny.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A sample is NaN or infinite.
+    NonFiniteHeight {
+        /// Index of the sample (row-major, x fastest).
+        index: usize,
+    },
+    /// Cell size not finite and positive, or origin not finite.
+    BadGrid,
+}
+
+impl core::fmt::Display for HeightfieldError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            HeightfieldError::TooSmall => write!(f, "heightfield: needs at least 2x2 samples"),
+            HeightfieldError::WrongSampleCount { expected, got } => {
+                write!(f, "heightfield: expected {expected} samples (nx*ny), got {got}")
+            }
+            HeightfieldError::NonFiniteHeight { index } => {
+                write!(f, "heightfield: sample {index} is not a finite number")
+            }
+            HeightfieldError::BadGrid => {
+                write!(f, "heightfield: cell size must be finite and > 0, origin finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for HeightfieldError {}
+
+/// Heights sampled on a regular grid over the world XY plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Heightfield {
+    nx: usize,
+    ny: usize,
+    cell_size: f64,
+    origin: [f64; 2],
+    heights: Vec<f64>,
+    min_height: f64,
+    max_height: f64,
+}
+
+/// Which of a cell's two triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Half {
+    /// Below the diagonal (u >= v): corners (0,0), (1,0), (1,1).
+    Lower,
+    /// Above the diagonal (v > u): corners (0,0), (1,1), (0,1).
+    Upper,
+}
+
+/// A triangle's plane written as `z = z0 + gx * (x - x0) + gy * (y - y0)`.
+#[derive(Clone, Copy, Debug)]
+struct Facet {
+    x0: f64,
+    y0: f64,
+    z0: f64,
+    gx: f64,
+    gy: f64,
+}
+
+impl Facet {
+    #[inline]
+    fn height(&self, x: f64, y: f64) -> f64 {
+        self.z0 + self.gx * (x - self.x0) + self.gy * (y - self.y0)
+    }
+    #[inline]
+    fn normal(&self) -> Vec3 {
+        let inv = 1.0 / sqrt(self.gx * self.gx + self.gy * self.gy + 1.0);
+        Vec3::new(-self.gx * inv, -self.gy * inv, inv)
+    }
+}
+
+/// The ground under one point of a heightfield.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundSample {
+    /// Surface height (m, world z).
+    pub height: f64,
+    /// Unit outward normal of the triangle under the point (world frame).
+    pub normal: Vec3,
+}
+
+impl Heightfield {
+    /// Builds a heightfield from `nx * ny` samples in metres, row-major with x fastest:
+    /// sample `heights[j * nx + i]` sits at world
+    /// `(origin[0] + i * cell_size, origin[1] + j * cell_size)`.
+    pub fn new(
+        nx: usize,
+        ny: usize,
+        cell_size: f64,
+        origin: [f64; 2],
+        heights: Vec<f64>,
+    ) -> Result<Heightfield, HeightfieldError> {
+        if nx < 2 || ny < 2 {
+            return Err(HeightfieldError::TooSmall);
+        }
+        if !(cell_size > 0.0 && cell_size.is_finite())
+            || !origin[0].is_finite()
+            || !origin[1].is_finite()
+        {
+            return Err(HeightfieldError::BadGrid);
+        }
+        let expected = nx * ny;
+        if heights.len() != expected {
+            return Err(HeightfieldError::WrongSampleCount {
+                expected,
+                got: heights.len(),
+            });
+        }
+        if let Some(index) = heights.iter().position(|h| !h.is_finite()) {
+            return Err(HeightfieldError::NonFiniteHeight { index });
+        }
+        let min_height = heights.iter().copied().fold(f64::INFINITY, f64::min);
+        let max_height = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Ok(Heightfield {
+            nx,
+            ny,
+            cell_size,
+            origin,
+            heights,
+            min_height,
+            max_height,
+        })
+    }
+
+    /// Builds a heightfield by sampling `f(x, y)` (world metres) at every grid point.
+    pub fn from_fn(
+        nx: usize,
+        ny: usize,
+        cell_size: f64,
+        origin: [f64; 2],
+        f: impl Fn(f64, f64) -> f64,
+    ) -> Result<Heightfield, HeightfieldError> {
+        let mut heights = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                heights.push(f(
+                    origin[0] + i as f64 * cell_size,
+                    origin[1] + j as f64 * cell_size,
+                ));
+            }
+        }
+        Heightfield::new(nx, ny, cell_size, origin, heights)
+    }
+
+    /// Samples along x.
+    pub fn nx(&self) -> usize {
+        self.nx
+    }
+    /// Samples along y.
+    pub fn ny(&self) -> usize {
+        self.ny
+    }
+    /// Grid spacing (m).
+    pub fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+    /// World (x, y) of sample (0, 0) (m).
+    pub fn origin(&self) -> [f64; 2] {
+        self.origin
+    }
+    /// The samples (m), row-major with x fastest.
+    pub fn heights(&self) -> &[f64] {
+        &self.heights
+    }
+    /// Lowest sample (m).
+    pub fn min_height(&self) -> f64 {
+        self.min_height
+    }
+    /// Highest sample (m).
+    pub fn max_height(&self) -> f64 {
+        self.max_height
+    }
+    /// World extent along x and y (m): `(nx - 1) * cell_size`, `(ny - 1) * cell_size`.
+    pub fn extent(&self) -> [f64; 2] {
+        [
+            (self.nx - 1) as f64 * self.cell_size,
+            (self.ny - 1) as f64 * self.cell_size,
+        ]
+    }
+
+    #[inline]
+    fn h(&self, i: usize, j: usize) -> f64 {
+        self.heights[j * self.nx + i]
+    }
+
+    /// The facet of cell (i, j), half `half`.
+    #[inline]
+    fn facet(&self, i: usize, j: usize, half: Half) -> Facet {
+        let c = self.cell_size;
+        let x0 = self.origin[0] + i as f64 * c;
+        let y0 = self.origin[1] + j as f64 * c;
+        let h00 = self.h(i, j);
+        let h11 = self.h(i + 1, j + 1);
+        let (gx, gy) = match half {
+            Half::Lower => {
+                let h10 = self.h(i + 1, j);
+                ((h10 - h00) / c, (h11 - h10) / c)
+            }
+            Half::Upper => {
+                let h01 = self.h(i, j + 1);
+                ((h11 - h01) / c, (h01 - h00) / c)
+            }
+        };
+        Facet {
+            x0,
+            y0,
+            z0: h00,
+            gx,
+            gy,
+        }
+    }
+
+    /// Cell indices and local coordinates of (x, y), or `None` outside the grid.
+    #[inline]
+    fn locate(&self, x: f64, y: f64) -> Option<(usize, usize, Half)> {
+        let u = (x - self.origin[0]) / self.cell_size;
+        let v = (y - self.origin[1]) / self.cell_size;
+        let (maxu, maxv) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        if !(u >= 0.0 && v >= 0.0 && u <= maxu && v <= maxv) {
+            return None;
+        }
+        let i = (u as usize).min(self.nx - 2);
+        let j = (v as usize).min(self.ny - 2);
+        let (fu, fv) = (u - i as f64, v - j as f64);
+        Some((i, j, if fu >= fv { Half::Lower } else { Half::Upper }))
+    }
+
+    /// Height and exact triangle normal under world (x, y), or `None` outside the grid.
+    #[inline]
+    pub fn sample(&self, x: f64, y: f64) -> Option<GroundSample> {
+        let (i, j, half) = self.locate(x, y)?;
+        let f = self.facet(i, j, half);
+        Some(GroundSample {
+            height: f.height(x, y),
+            normal: f.normal(),
+        })
+    }
+
+    /// Height under world (x, y) (m), or `None` outside the grid.
+    #[inline]
+    pub fn height_at(&self, x: f64, y: f64) -> Option<f64> {
+        self.sample(x, y).map(|s| s.height)
+    }
+
+    /// Exact intersection of the segment `origin + t * dir`, `0 <= t <= max_dist`
+    /// (`dir` a unit vector), with the surface, entering it from above. Returns the
+    /// distance `t` and the normal of the triangle hit. Every cell whose footprint
+    /// overlaps the segment's is tested, so the cast is exact on slopes and across
+    /// seams (a suspension cast spans one to four cells).
+    pub fn raycast(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<(f64, Vec3)> {
+        let end = origin + dir * max_dist;
+        if origin.z.min(end.z) > self.max_height {
+            return None;
+        }
+        let c = self.cell_size;
+        let to_cell = |x: f64, o: f64, n: usize| -> Option<usize> {
+            let u = ((x - o) / c).floor();
+            if u < 0.0 {
+                Some(0)
+            } else if u > (n - 2) as f64 {
+                Some(n - 2)
+            } else {
+                Some(u as usize)
+            }
+        };
+        let (xmin, xmax) = (origin.x.min(end.x), origin.x.max(end.x));
+        let (ymin, ymax) = (origin.y.min(end.y), origin.y.max(end.y));
+        let ext = self.extent();
+        if xmax < self.origin[0]
+            || ymax < self.origin[1]
+            || xmin > self.origin[0] + ext[0]
+            || ymin > self.origin[1] + ext[1]
+        {
+            return None;
+        }
+        let i0 = to_cell(xmin, self.origin[0], self.nx)?;
+        let i1 = to_cell(xmax, self.origin[0], self.nx)?;
+        let j0 = to_cell(ymin, self.origin[1], self.ny)?;
+        let j1 = to_cell(ymax, self.origin[1], self.ny)?;
+        let mut best: Option<(f64, Vec3)> = None;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                for half in [Half::Lower, Half::Upper] {
+                    let f = self.facet(i, j, half);
+                    // Height of the ray above the facet's plane: g(t) = g0 + t * gd.
+                    let g0 = origin.z - f.height(origin.x, origin.y);
+                    let gd = dir.z - f.gx * dir.x - f.gy * dir.y;
+                    if g0 < 0.0 || gd >= 0.0 {
+                        continue;
+                    }
+                    let t = -g0 / gd;
+                    if t > max_dist || best.is_some_and(|(bt, _)| t >= bt) {
+                        continue;
+                    }
+                    let p = origin + dir * t;
+                    if self.facet_contains(i, j, half, p.x, p.y) {
+                        best = Some((t, f.normal()));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether (x, y) lies on triangle `half` of cell (i, j), with a tolerance of 1e-9
+    /// cells so a ray through an edge is never missed by both neighbours.
+    #[inline]
+    fn facet_contains(&self, i: usize, j: usize, half: Half, x: f64, y: f64) -> bool {
+        const EPS: f64 = 1e-9;
+        let fu = (x - self.origin[0]) / self.cell_size - i as f64;
+        let fv = (y - self.origin[1]) / self.cell_size - j as f64;
+        let inside_cell = fu >= -EPS && fu <= 1.0 + EPS && fv >= -EPS && fv <= 1.0 + EPS;
+        inside_cell
+            && match half {
+                Half::Lower => fu >= fv - EPS,
+                Half::Upper => fv >= fu - EPS,
+            }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tilted() -> Heightfield {
+        // The plane z = 0.1 x - 0.2 y + 1 sampled on a 5 x 4 grid.
+        Heightfield::from_fn(5, 4, 2.0, [-3.0, -1.0], |x, y| 0.1 * x - 0.2 * y + 1.0).unwrap()
+    }
+
+    #[test]
+    fn a_sampled_plane_is_reproduced_exactly_including_its_normal() {
+        let hf = tilted();
+        let n_want = Vec3::new(-0.1, 0.2, 1.0).normalize_or_zero();
+        for &(x, y) in &[(-3.0, -1.0), (0.3, 0.7), (1.0, 1.0), (4.99, 4.99), (-1.0, 3.0)] {
+            let s = hf.sample(x, y).unwrap();
+            // Piecewise-linear interpolation of a plane is that plane (rounding only).
+            assert!((s.height - (0.1 * x - 0.2 * y + 1.0)).abs() < 1e-12);
+            assert!((s.normal - n_want).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn outside_the_grid_there_is_no_ground() {
+        let hf = tilted();
+        assert!(hf.height_at(-3.1, 0.0).is_none());
+        assert!(hf.height_at(0.0, 5.1).is_none());
+    }
+
+    #[test]
+    fn a_vertical_cast_lands_on_the_sampled_height() {
+        let hf = Heightfield::from_fn(9, 9, 1.0, [0.0, 0.0], |x, y| {
+            0.3 * crate::math::sin(x) * crate::math::cos(0.7 * y)
+        })
+        .unwrap();
+        for k in 0..50 {
+            let x = 0.13 + 0.157 * k as f64;
+            let y = 7.9 - 0.149 * k as f64;
+            let (t, _) = hf
+                .raycast(Vec3::new(x, y, 2.0), -Vec3::Z, 5.0)
+                .expect("ray must hit");
+            // Exact ray-triangle intersection: only rounding separates the two.
+            assert!((2.0 - t - hf.height_at(x, y).unwrap()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn an_oblique_cast_hits_the_same_point_a_plane_cast_would() {
+        let hf = tilted();
+        let dir = Vec3::new(0.3, -0.2, -1.0).normalize_or_zero();
+        let origin = Vec3::new(0.5, 0.5, 3.0);
+        let (t, n) = hf.raycast(origin, dir, 10.0).unwrap();
+        let plane = crate::terrain::Plane::from_point_normal(
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(-0.1, 0.2, 1.0),
+        );
+        let t_plane = plane.raycast(origin, dir, 10.0).unwrap();
+        assert!((t - t_plane).abs() < 1e-12);
+        assert!((n - plane.normal).length() < 1e-12);
+    }
+}

@@ -1,0 +1,343 @@
+//! The ground a vehicle drives on: a plane or a heightfield, solid primitives on top,
+//! and a friction map. Everything the forces need from the world comes through the
+//! three queries here: [`Terrain::raycast`] (suspension, exact on slopes),
+//! [`Terrain::penetration`] (chassis points) and [`Terrain::sample`] (height, normal and
+//! friction under a point).
+
+mod heightfield;
+mod plane;
+mod primitive;
+mod surface;
+
+pub use heightfield::{GroundSample, Heightfield, HeightfieldError};
+pub use plane::Plane;
+pub use primitive::{Primitive, PrimitiveError, Shape};
+pub use surface::{FrictionMap, FrictionMapError, Surface};
+
+use crate::math::Vec3;
+
+/// The base ground shape.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ground {
+    /// No ground: only primitives are solid (and a car falls forever beside them).
+    None,
+    /// An infinite plane.
+    Plane(Plane),
+    /// A heightfield; outside its grid there is no ground.
+    Heightfield(Heightfield),
+}
+
+/// A ray meeting the terrain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerrainHit {
+    /// Distance from the ray origin to the hit along the ray (m); 0 when the origin is
+    /// already inside the ground.
+    pub distance: f64,
+    /// Hit point (m, world).
+    pub point: Vec3,
+    /// Unit outward surface normal at the hit (world).
+    pub normal: Vec3,
+    /// Kf of the surface hit (dimensionless).
+    pub friction: f64,
+}
+
+/// A point inside the terrain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerrainPenetration {
+    /// How far inside, measured along `normal` (m, > 0).
+    pub depth: f64,
+    /// Unit outward normal of the surface to push the point out through (world).
+    pub normal: Vec3,
+    /// Kf of that surface (dimensionless).
+    pub friction: f64,
+}
+
+/// Height, normal and friction of the topmost surface under a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TerrainSample {
+    /// Height of the top surface (m, world z).
+    pub height: f64,
+    /// Unit outward normal there (world).
+    pub normal: Vec3,
+    /// Kf there (dimensionless).
+    pub friction: f64,
+}
+
+/// The world a vehicle drives in. Immutable while vehicles step; share one across a batch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Terrain {
+    ground: Ground,
+    primitives: Vec<Primitive>,
+    friction: FrictionMap,
+    /// Highest solid point (m): nothing above it can touch the terrain.
+    top: f64,
+}
+
+impl Default for Terrain {
+    /// Flat asphalt at z = 0.
+    fn default() -> Self {
+        Terrain::flat()
+    }
+}
+
+impl Terrain {
+    /// Builds a terrain over `ground` with asphalt everywhere and no primitives.
+    pub fn new(ground: Ground) -> Terrain {
+        let mut t = Terrain {
+            ground,
+            primitives: Vec::new(),
+            friction: FrictionMap::uniform(Surface::ASPHALT),
+            top: 0.0,
+        };
+        t.update_top();
+        t
+    }
+
+    /// Flat asphalt at z = 0.
+    pub fn flat() -> Terrain {
+        Terrain::new(Ground::Plane(Plane::horizontal(0.0)))
+    }
+
+    /// An infinite plane.
+    pub fn plane(plane: Plane) -> Terrain {
+        Terrain::new(Ground::Plane(plane))
+    }
+
+    /// A heightfield.
+    pub fn heightfield(hf: Heightfield) -> Terrain {
+        Terrain::new(Ground::Heightfield(hf))
+    }
+
+    /// Replaces the friction map (after validating it).
+    pub fn with_friction_map(mut self, map: FrictionMap) -> Result<Terrain, FrictionMapError> {
+        map.validate()?;
+        self.friction = map;
+        Ok(self)
+    }
+
+    /// Sets one surface everywhere on the ground.
+    pub fn with_surface(mut self, surface: Surface) -> Terrain {
+        self.friction = FrictionMap::uniform(surface);
+        self
+    }
+
+    /// Adds a box or ramp.
+    pub fn with_primitive(mut self, p: Primitive) -> Terrain {
+        self.primitives.push(p);
+        self.update_top();
+        self
+    }
+
+    /// Adds a box or ramp in place.
+    pub fn add_primitive(&mut self, p: Primitive) {
+        self.primitives.push(p);
+        self.update_top();
+    }
+
+    fn update_top(&mut self) {
+        let ground_top = match &self.ground {
+            Ground::None => f64::NEG_INFINITY,
+            Ground::Plane(p) if p.normal.x == 0.0 && p.normal.y == 0.0 && p.normal.z > 0.0 => {
+                p.offset / p.normal.z
+            }
+            Ground::Plane(_) => f64::INFINITY,
+            Ground::Heightfield(h) => h.max_height(),
+        };
+        self.top = self
+            .primitives
+            .iter()
+            .map(|p| p.bounds().1.z)
+            .fold(ground_top, f64::max);
+    }
+
+    /// The base ground.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
+    }
+    /// The primitives, in the order added.
+    pub fn primitives(&self) -> &[Primitive] {
+        &self.primitives
+    }
+    /// The friction map of the ground.
+    pub fn friction_map(&self) -> &FrictionMap {
+        &self.friction
+    }
+    /// Height of the highest solid point (m); `+inf` for a tilted plane.
+    pub fn top(&self) -> f64 {
+        self.top
+    }
+
+    /// Kf of the ground at world (x, y) (ignores primitives).
+    #[inline]
+    pub fn ground_friction_at(&self, x: f64, y: f64) -> f64 {
+        self.friction.surface_at(x, y).friction
+    }
+
+    /// First point where the segment `origin + t dir` (`dir` a unit vector,
+    /// `0 <= t <= max_dist`) meets the terrain. A segment that starts inside the terrain
+    /// hits at distance 0 with the normal of the surface nearest to its origin.
+    pub fn raycast(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<TerrainHit> {
+        let end_z = origin.z + dir.z * max_dist;
+        if origin.z.min(end_z) > self.top {
+            return None;
+        }
+        if let Some(p) = self.penetration(origin) {
+            return Some(TerrainHit {
+                distance: 0.0,
+                point: origin,
+                normal: p.normal,
+                friction: p.friction,
+            });
+        }
+        let mut best: Option<(f64, Vec3, f64)> = None;
+        let ground = match &self.ground {
+            Ground::None => None,
+            Ground::Plane(pl) => pl.raycast(origin, dir, max_dist).map(|t| (t, pl.normal)),
+            Ground::Heightfield(h) => h.raycast(origin, dir, max_dist),
+        };
+        if let Some((t, n)) = ground {
+            let p = origin + dir * t;
+            best = Some((t, n, self.ground_friction_at(p.x, p.y)));
+        }
+        for prim in &self.primitives {
+            let limit = best.map_or(max_dist, |b| b.0);
+            if let Some((t, n)) = prim.raycast(origin, dir, limit) {
+                if best.is_none_or(|b| t < b.0) {
+                    best = Some((t, n, prim.surface().friction));
+                }
+            }
+        }
+        best.map(|(t, n, f)| TerrainHit {
+            distance: t,
+            point: origin + dir * t,
+            normal: n,
+            friction: f,
+        })
+    }
+
+    /// Whether world point `p` is inside the terrain, and if so how deep, measured along
+    /// the normal of the surface that would push it out. Where a point is inside several
+    /// solids (a ramp sunk into a hill), the deepest wins.
+    pub fn penetration(&self, p: Vec3) -> Option<TerrainPenetration> {
+        if p.z > self.top {
+            return None;
+        }
+        let mut best: Option<TerrainPenetration> = match &self.ground {
+            Ground::None => None,
+            Ground::Plane(pl) => {
+                let s = pl.signed_distance(p);
+                (s < 0.0).then(|| TerrainPenetration {
+                    depth: -s,
+                    normal: pl.normal,
+                    friction: self.ground_friction_at(p.x, p.y),
+                })
+            }
+            Ground::Heightfield(h) => h.sample(p.x, p.y).and_then(|s| {
+                let below = s.height - p.z;
+                (below > 0.0).then(|| TerrainPenetration {
+                    // Distance to the triangle's plane along its normal.
+                    depth: below * s.normal.z,
+                    normal: s.normal,
+                    friction: self.ground_friction_at(p.x, p.y),
+                })
+            }),
+        };
+        for prim in &self.primitives {
+            if let Some((depth, normal)) = prim.penetration(p) {
+                if best.is_none_or(|b| depth > b.depth) {
+                    best = Some(TerrainPenetration {
+                        depth,
+                        normal,
+                        friction: prim.surface().friction,
+                    });
+                }
+            }
+        }
+        best
+    }
+
+    /// Height, normal and friction of the topmost surface under world (x, y), found by a
+    /// vertical cast from above the terrain; `None` where nothing is below.
+    pub fn sample(&self, x: f64, y: f64) -> Option<TerrainSample> {
+        let start_z = match &self.ground {
+            Ground::Plane(pl) if self.top.is_infinite() => pl.height_at(x, y)? + 1.0,
+            _ => self.top + 1.0,
+        };
+        let start_z = self
+            .primitives
+            .iter()
+            .map(|p| p.bounds().1.z + 1.0)
+            .fold(start_z, f64::max);
+        let origin = Vec3::new(x, y, start_z);
+        let depth = start_z
+            - match &self.ground {
+                Ground::None => self
+                    .primitives
+                    .iter()
+                    .map(|p| p.bounds().0.z)
+                    .fold(f64::INFINITY, f64::min),
+                Ground::Plane(pl) => pl.height_at(x, y).unwrap_or(f64::NEG_INFINITY),
+                Ground::Heightfield(h) => h.min_height(),
+            }
+            + 1.0;
+        if !depth.is_finite() {
+            return None;
+        }
+        self.raycast(origin, -Vec3::Z, depth).map(|h| TerrainSample {
+            height: h.point.z,
+            normal: h.normal,
+            friction: h.friction,
+        })
+    }
+
+    /// Height of the topmost surface under world (x, y) (m).
+    pub fn height_at(&self, x: f64, y: f64) -> Option<f64> {
+        self.sample(x, y).map(|s| s.height)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ramp_on_flat_ground_raises_the_surface_linearly() {
+        let ramp = Primitive::ramp(Vec3::ZERO, 0.0, 10.0, 4.0, 2.0, Surface::ASPHALT).unwrap();
+        let t = Terrain::flat().with_primitive(ramp);
+        // The top face rises 2 m over 10 m: height = 0.2 x.
+        for &x in &[0.5, 3.0, 9.5] {
+            let s = t.sample(x, 0.3).unwrap();
+            assert!((s.height - 0.2 * x).abs() < 1e-9);
+            assert!(s.normal.x < 0.0 && s.normal.z > 0.9);
+        }
+        // Beside it, the flat ground.
+        assert!(t.height_at(5.0, 3.0).unwrap().abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_point_inside_a_box_is_pushed_out_through_the_nearest_side_or_top() {
+        let b = Primitive::cuboid(
+            Vec3::new(0.0, 0.0, 0.5),
+            Vec3::new(2.0, 2.0, 0.5),
+            crate::math::Quat::IDENTITY,
+            Surface::GRAVEL,
+        )
+        .unwrap();
+        let t = Terrain::new(Ground::None).with_primitive(b);
+        let p = t.penetration(Vec3::new(0.0, 0.0, 0.9)).unwrap();
+        assert!((p.depth - 0.1).abs() < 1e-12 && p.normal == Vec3::Z);
+        assert_eq!(p.friction, Surface::GRAVEL.friction);
+        let p = t.penetration(Vec3::new(1.95, 0.0, 0.3)).unwrap();
+        assert!((p.depth - 0.05).abs() < 1e-12 && p.normal == Vec3::X);
+        assert!(t.penetration(Vec3::new(0.0, 0.0, 1.01)).is_none());
+    }
+
+    #[test]
+    fn friction_patches_change_the_friction_under_a_point() {
+        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 10, 10);
+        map.paint_rect(2.0, 2.0, 4.0, 4.0, 5);
+        let t = Terrain::flat().with_friction_map(map).unwrap();
+        assert_eq!(t.sample(3.0, 3.0).unwrap().friction, Surface::ICE.friction);
+        assert_eq!(t.sample(7.0, 3.0).unwrap().friction, Surface::ASPHALT.friction);
+    }
+}

@@ -1,0 +1,240 @@
+//! Surfaces and the friction map: which ground friction constant Kf (MODEL.md, eq. (5),
+//! (7)) applies where.
+
+/// A ground surface with its friction constant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Surface {
+    /// Short lowercase name, used by scenario files and the viewer ("asphalt", "ice").
+    pub name: &'static str,
+    /// Kf: the tyre-road friction coefficient of this surface, dimensionless, in [0, 1]
+    /// by the paper's definition (the model multiplies it by the vehicle's `tyre_grip`).
+    pub friction: f64,
+}
+
+impl Surface {
+    /// Dry asphalt, Kf = 0.9. Peak tyre-road coefficients of dry asphalt are tabulated at
+    /// 0.8-0.9 (J. Y. Wong, *Theory of Ground Vehicles*, 3rd ed., 2001, Table 1.3).
+    pub const ASPHALT: Surface = Surface {
+        name: "asphalt",
+        friction: 0.9,
+    };
+    /// Wet asphalt, Kf = 0.6 (Wong, Table 1.3: 0.5-0.7).
+    pub const WET_ASPHALT: Surface = Surface {
+        name: "wet_asphalt",
+        friction: 0.6,
+    };
+    /// Loose gravel, Kf = 0.6 (Wong, Table 1.3: gravel 0.6).
+    pub const GRAVEL: Surface = Surface {
+        name: "gravel",
+        friction: 0.6,
+    };
+    /// Dry grass, Kf = 0.45. No value in Wong's table; chosen between gravel and snow
+    /// and documented as a project choice in docs/tuning.md.
+    pub const GRASS: Surface = Surface {
+        name: "grass",
+        friction: 0.45,
+    };
+    /// Hard-packed snow, Kf = 0.2 (Wong, Table 1.3: snow, hard-packed 0.2).
+    pub const SNOW: Surface = Surface {
+        name: "snow",
+        friction: 0.2,
+    };
+    /// Ice, Kf = 0.1 (Wong, Table 1.3: ice 0.1).
+    pub const ICE: Surface = Surface {
+        name: "ice",
+        friction: 0.1,
+    };
+
+    /// The built-in surfaces, in the order of their palette index in
+    /// [`FrictionMap::standard`] (asphalt = 0).
+    pub const STANDARD: [Surface; 6] = [
+        Surface::ASPHALT,
+        Surface::WET_ASPHALT,
+        Surface::GRAVEL,
+        Surface::GRASS,
+        Surface::SNOW,
+        Surface::ICE,
+    ];
+
+    /// A built-in surface by name.
+    pub fn by_name(name: &str) -> Option<Surface> {
+        Surface::STANDARD.iter().copied().find(|s| s.name == name)
+    }
+}
+
+/// Errors building a friction map.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FrictionMapError {
+    /// `cells.len()` is not `nx * ny`.
+    WrongCellCount {
+        /// nx * ny.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A cell names a palette entry that does not exist.
+    BadSurfaceIndex {
+        /// Index of the cell (row-major, x fastest).
+        cell: usize,
+        /// The palette index it holds.
+        index: u8,
+    },
+    /// The palette is empty or holds more than 256 surfaces.
+    BadPalette,
+    /// A palette surface has a friction outside [0, 1] or not finite.
+    BadFriction {
+        /// Palette index.
+        index: usize,
+    },
+    /// Cell size not finite and positive, or origin not finite.
+    BadGrid,
+}
+
+impl core::fmt::Display for FrictionMapError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            FrictionMapError::WrongCellCount { expected, got } => {
+                write!(f, "friction map: expected {expected} cells (nx*ny), got {got}")
+            }
+            FrictionMapError::BadSurfaceIndex { cell, index } => {
+                write!(f, "friction map: cell {cell} names surface {index}, which is not in the palette")
+            }
+            FrictionMapError::BadPalette => write!(f, "friction map: palette must hold 1 to 256 surfaces"),
+            FrictionMapError::BadFriction { index } => {
+                write!(f, "friction map: surface {index} has a friction outside [0, 1]")
+            }
+            FrictionMapError::BadGrid => {
+                write!(f, "friction map: cell size must be finite and > 0, origin finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for FrictionMapError {}
+
+/// Which surface lies where: a regular grid of palette indices over the world XY plane.
+/// Points outside the grid get the `outside` surface (palette index).
+///
+/// The map is independent of the ground's shape, so a plane or a heightfield can carry
+/// patches of ice or gravel; a heightfield usually shares its grid (one entry per cell).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrictionMap {
+    /// World x, y of the corner of cell (0, 0) (m).
+    pub origin: [f64; 2],
+    /// Edge length of a square cell (m), > 0.
+    pub cell_size: f64,
+    /// Number of cells along world x.
+    pub nx: usize,
+    /// Number of cells along world y.
+    pub ny: usize,
+    /// Palette index per cell, row-major with x fastest: `cells[j * nx + i]`.
+    pub cells: Vec<u8>,
+    /// The surfaces that cell indices refer to.
+    pub palette: Vec<Surface>,
+    /// Palette index used outside the grid (and everywhere when the grid is empty).
+    pub outside: u8,
+}
+
+impl FrictionMap {
+    /// One surface everywhere.
+    pub fn uniform(surface: Surface) -> FrictionMap {
+        FrictionMap {
+            origin: [0.0, 0.0],
+            cell_size: 1.0,
+            nx: 0,
+            ny: 0,
+            cells: Vec::new(),
+            palette: vec![surface],
+            outside: 0,
+        }
+    }
+
+    /// A grid over the standard palette ([`Surface::STANDARD`]), every cell asphalt;
+    /// paint patches with [`FrictionMap::paint_rect`].
+    pub fn standard(origin: [f64; 2], cell_size: f64, nx: usize, ny: usize) -> FrictionMap {
+        FrictionMap {
+            origin,
+            cell_size,
+            nx,
+            ny,
+            cells: vec![0; nx * ny],
+            palette: Surface::STANDARD.to_vec(),
+            outside: 0,
+        }
+    }
+
+    /// Checks sizes, indices and friction values.
+    pub fn validate(&self) -> Result<(), FrictionMapError> {
+        if self.palette.is_empty() || self.palette.len() > 256 {
+            return Err(FrictionMapError::BadPalette);
+        }
+        for (index, s) in self.palette.iter().enumerate() {
+            if !(s.friction >= 0.0 && s.friction <= 1.0) {
+                return Err(FrictionMapError::BadFriction { index });
+            }
+        }
+        if !(self.cell_size > 0.0 && self.cell_size.is_finite())
+            || !self.origin[0].is_finite()
+            || !self.origin[1].is_finite()
+        {
+            return Err(FrictionMapError::BadGrid);
+        }
+        let expected = self.nx * self.ny;
+        if self.cells.len() != expected {
+            return Err(FrictionMapError::WrongCellCount {
+                expected,
+                got: self.cells.len(),
+            });
+        }
+        if self.outside as usize >= self.palette.len() {
+            return Err(FrictionMapError::BadSurfaceIndex {
+                cell: usize::MAX,
+                index: self.outside,
+            });
+        }
+        if let Some((cell, &index)) = self
+            .cells
+            .iter()
+            .enumerate()
+            .find(|(_, &i)| i as usize >= self.palette.len())
+        {
+            return Err(FrictionMapError::BadSurfaceIndex { cell, index });
+        }
+        Ok(())
+    }
+
+    /// Sets every cell whose centre lies in the world rectangle [x0, x1] x [y0, y1] to
+    /// palette index `index`.
+    pub fn paint_rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, index: u8) {
+        for j in 0..self.ny {
+            let yc = self.origin[1] + (j as f64 + 0.5) * self.cell_size;
+            if yc < y0 || yc > y1 {
+                continue;
+            }
+            for i in 0..self.nx {
+                let xc = self.origin[0] + (i as f64 + 0.5) * self.cell_size;
+                if xc >= x0 && xc <= x1 {
+                    self.cells[j * self.nx + i] = index;
+                }
+            }
+        }
+    }
+
+    /// Palette index of the surface under world point (x, y).
+    #[inline]
+    pub fn surface_index_at(&self, x: f64, y: f64) -> u8 {
+        let u = (x - self.origin[0]) / self.cell_size;
+        let v = (y - self.origin[1]) / self.cell_size;
+        if u >= 0.0 && v >= 0.0 && u < self.nx as f64 && v < self.ny as f64 {
+            self.cells[v as usize * self.nx + u as usize]
+        } else {
+            self.outside
+        }
+    }
+
+    /// The surface under world point (x, y).
+    #[inline]
+    pub fn surface_at(&self, x: f64, y: f64) -> Surface {
+        self.palette[self.surface_index_at(x, y) as usize]
+    }
+}

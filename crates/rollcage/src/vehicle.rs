@@ -1,0 +1,165 @@
+//! [`Vehicle`]: one car with its model, state and controls, for users who drive a single
+//! vehicle. It runs the same step as the batch.
+
+use crate::controls::{ControlError, Controls};
+use crate::integrator::FixedStepClock;
+use crate::math::{Quat, Vec3};
+use crate::model::VehicleModel;
+use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
+use crate::state::VehicleState;
+use crate::step::{check_time_step, step_unchecked, StepError};
+use crate::terrain::Terrain;
+
+/// Where a wheel is and how it is turned, for drawing it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WheelPose {
+    /// Wheel centre (m, world).
+    pub center_w: Vec3,
+    /// Rotation of the wheel into the world: body rotation, then steering about body z,
+    /// then spin about the axle (body y).
+    pub rotation_wb: Quat,
+}
+
+/// A single vehicle: model, state and the controls held for the next steps.
+#[derive(Clone, Debug)]
+pub struct Vehicle {
+    model: VehicleModel,
+    /// The state, free to read and to set (teleport, reset).
+    pub state: VehicleState,
+    controls: Controls,
+    clock: FixedStepClock,
+}
+
+impl Vehicle {
+    /// A vehicle with `params` (validated here), at rest at the origin.
+    pub fn new(params: VehicleParams) -> Result<Vehicle, ParamError> {
+        Ok(Vehicle::from_model(VehicleModel::new(params)?))
+    }
+
+    /// A vehicle over an existing model.
+    pub fn from_model(model: VehicleModel) -> Vehicle {
+        Vehicle {
+            model,
+            state: VehicleState::default(),
+            controls: Controls::default(),
+            clock: FixedStepClock::new(1.0 / 240.0, 64),
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &VehicleModel {
+        &self.model
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &VehicleParams {
+        self.model.params()
+    }
+
+    /// The controls in force.
+    pub fn controls(&self) -> Controls {
+        self.controls
+    }
+
+    /// Sets the controls for the following steps: clamped to range; NaN is an error and
+    /// keeps the previous controls.
+    pub fn set_controls(&mut self, controls: Controls) -> Result<(), ControlError> {
+        self.controls = controls.validated()?;
+        Ok(())
+    }
+
+    /// Places the car with its wheels resting on the ground below world (x, y): the
+    /// centre of mass goes where the static suspension would hold it on flat ground,
+    /// plus `lift` metres. The car faces `yaw` (rad from +x towards +y) and is at rest.
+    pub fn place_on_ground(&mut self, terrain: &Terrain, x: f64, y: f64, yaw: f64, lift: f64) {
+        self.state = spawn_state(&self.model, terrain, x, y, yaw, lift);
+    }
+
+    /// One fixed step of `dt` seconds.
+    pub fn step(&mut self, terrain: &Terrain, dt: f64) -> Result<(), StepError> {
+        check_time_step(dt)?;
+        step_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt);
+        Ok(())
+    }
+
+    /// `n` fixed steps of `dt` seconds.
+    pub fn step_n(&mut self, terrain: &Terrain, dt: f64, n: u32) -> Result<(), StepError> {
+        check_time_step(dt)?;
+        for _ in 0..n {
+            step_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt);
+        }
+        Ok(())
+    }
+
+    /// Sets the fixed step used by [`Vehicle::advance`] (default 1/240 s).
+    pub fn set_fixed_step(&mut self, dt: f64) -> Result<(), StepError> {
+        check_time_step(dt)?;
+        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
+        Ok(())
+    }
+
+    /// Advances by a variable frame time: takes as many fixed steps as have accumulated
+    /// and returns how many. Use [`Vehicle::interpolation_alpha`] to draw between states.
+    pub fn advance(&mut self, terrain: &Terrain, frame_time: f64) -> u32 {
+        let n = self.clock.advance(frame_time);
+        for _ in 0..n {
+            step_unchecked(&self.model, terrain, &mut self.state, &self.controls, self.clock.dt);
+        }
+        n
+    }
+
+    /// Fraction of a fixed step accumulated by [`Vehicle::advance`] but not simulated.
+    pub fn interpolation_alpha(&self) -> f64 {
+        self.clock.alpha()
+    }
+
+    /// Pose of wheel `i` for drawing.
+    pub fn wheel_pose(&self, i: usize) -> WheelPose {
+        wheel_pose(&self.model, &self.state, i)
+    }
+}
+
+/// Pose of wheel `i` of a vehicle in `state`, for drawing.
+pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelPose {
+    let p = model.params();
+    let w = &state.wheels[i.min(WHEEL_COUNT - 1)];
+    let mount = p.wheel_mounts_b[i.min(WHEEL_COUNT - 1)];
+    let length = if w.suspension_length > 0.0 {
+        w.suspension_length
+    } else {
+        p.suspension_rest_length
+    };
+    let center_b = mount - Vec3::Z * length;
+    let rot = state.rotation_wb
+        * Quat::from_axis_angle(Vec3::Z, w.steer_angle)
+        * Quat::from_axis_angle(Vec3::Y, w.spin_angle);
+    WheelPose {
+        center_w: state.position_w + state.rotation_wb.rotate(center_b),
+        rotation_wb: rot,
+    }
+}
+
+/// A state at rest with the wheels on the ground below (x, y), facing `yaw`, raised by
+/// `lift` (m). Uses the height under the centre of mass and the static ride height.
+pub fn spawn_state(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    x: f64,
+    y: f64,
+    yaw: f64,
+    lift: f64,
+) -> VehicleState {
+    let p = model.params();
+    let ground = terrain.height_at(x, y).unwrap_or(0.0);
+    // Static compression on flat ground: load / Ks at each corner.
+    let masses = p.corner_masses();
+    let (ks, _) = model.suspension_constants()[0];
+    let g = p.gravity_w.length();
+    let sag = masses[0] * g / ks;
+    let mount_z = p.wheel_mounts_b[0].z;
+    let com_height = p.suspension_rest_length - sag + p.wheel_radius - mount_z;
+    VehicleState::at_rest(
+        Vec3::new(x, y, ground + com_height + lift),
+        Quat::from_axis_angle(Vec3::Z, yaw),
+    )
+}
