@@ -51,8 +51,7 @@ pub(crate) fn add_chassis_contact(
         let v = body.point_velocity(t.point);
         let vn = v.dot(t.normal);
         // Eq. (1) applied to a body point, unilateral (R3).
-        let normal_force =
-            (model.chassis_spring * t.depth - model.chassis_damper * vn).max(0.0);
+        let normal_force = (model.chassis_spring * t.depth - model.chassis_damper * vn).max(0.0);
         let mut f = t.normal * normal_force;
         let v_t = v - t.normal * vn;
         let slide = v_t.length();

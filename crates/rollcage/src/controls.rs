@@ -78,7 +78,10 @@ mod tests {
         }
         .validated()
         .unwrap();
-        assert_eq!((c.throttle, c.brake, c.steer, c.handbrake), (1.0, 0.0, -1.0, 1.0));
+        assert_eq!(
+            (c.throttle, c.brake, c.steer, c.handbrake),
+            (1.0, 0.0, -1.0, 1.0)
+        );
         let bad = Controls {
             steer: f64::NAN,
             ..Controls::default()

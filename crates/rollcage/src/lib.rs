@@ -28,6 +28,8 @@
 //! that implements it, `docs/conventions.md` for units and names.
 
 #![warn(missing_docs)]
+// `!(x > 0.0)` is the NaN-rejecting form of a range check, used on purpose in validation.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod body_forces;
 mod chassis_contact;
@@ -37,6 +39,7 @@ pub mod math;
 pub mod model;
 pub mod params;
 mod rigid_body;
+pub mod scenes;
 pub mod spec;
 pub mod state;
 pub mod step;
@@ -50,8 +53,8 @@ pub use integrator::{FixedStepClock, MAX_ANGULAR_SPEED};
 pub use math::{Quat, Vec3};
 pub use model::{VehicleModel, CHASSIS_POINT_COUNT};
 pub use params::{
-    ChassisBox, DampingVelocityReading, DriveLayout, GroundPlaneReading, ModelReadings,
-    ParamError, SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
+    ChassisBox, DampingVelocityReading, DriveLayout, GroundPlaneReading, ModelReadings, ParamError,
+    SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
 };
 pub use spec::VehicleSpec;
 pub use state::{VehicleState, WheelState};

@@ -11,7 +11,8 @@ use crate::math::{Mat3, Vec3};
 pub const WHEEL_COUNT: usize = 4;
 
 /// Names of the wheels by index.
-pub const WHEEL_NAMES: [&str; WHEEL_COUNT] = ["front_left", "front_right", "rear_left", "rear_right"];
+pub const WHEEL_NAMES: [&str; WHEEL_COUNT] =
+    ["front_left", "front_right", "rear_left", "rear_right"];
 
 /// Standard gravity (m/s^2), the default magnitude of `VehicleParams::gravity`.
 pub const STANDARD_GRAVITY: f64 = 9.80665;
@@ -229,7 +230,11 @@ pub struct ParamError {
 
 impl core::fmt::Display for ParamError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "invalid vehicle parameter `{}`: {}", self.field, self.reason)
+        write!(
+            f,
+            "invalid vehicle parameter `{}`: {}",
+            self.field, self.reason
+        )
     }
 }
 
@@ -307,7 +312,11 @@ impl Layout {
     pub fn box_inertia(&self, mass: f64, scale: f64) -> Mat3 {
         let (l, w, h) = (self.body_size.x, self.body_size.y, self.body_size.z);
         let k = scale * mass / 12.0;
-        Mat3::diagonal(Vec3::new(k * (w * w + h * h), k * (l * l + h * h), k * (l * l + w * w)))
+        Mat3::diagonal(Vec3::new(
+            k * (w * w + h * h),
+            k * (l * l + h * h),
+            k * (l * l + w * w),
+        ))
     }
 }
 
@@ -524,7 +533,13 @@ impl VehicleParams {
             return Err(err("inertia_b", "must be positive definite"));
         }
         check_range("wheel_radius", self.wheel_radius, 0.0, 2.0, true)?;
-        check_range("suspension_rest_length", self.suspension_rest_length, 0.0, 2.0, true)?;
+        check_range(
+            "suspension_rest_length",
+            self.suspension_rest_length,
+            0.0,
+            2.0,
+            true,
+        )?;
         check_range(
             "suspension_travel",
             self.suspension_travel,
@@ -534,23 +549,59 @@ impl VehicleParams {
         )?;
         match self.spring_mode {
             SpringMode::FrequencyAndDamping => {
-                check_range("suspension_frequency_hz", self.suspension_frequency_hz, 0.0, 10.0, true)?;
-                check_range("suspension_damping_ratio", self.suspension_damping_ratio, 0.0, 2.0, false)?;
+                check_range(
+                    "suspension_frequency_hz",
+                    self.suspension_frequency_hz,
+                    0.0,
+                    10.0,
+                    true,
+                )?;
+                check_range(
+                    "suspension_damping_ratio",
+                    self.suspension_damping_ratio,
+                    0.0,
+                    2.0,
+                    false,
+                )?;
             }
             SpringMode::StiffnessAndDamping => {
-                check_range("suspension_stiffness", self.suspension_stiffness, 0.0, 1e8, true)?;
-                check_range("suspension_damping", self.suspension_damping, 0.0, 1e7, false)?;
+                check_range(
+                    "suspension_stiffness",
+                    self.suspension_stiffness,
+                    0.0,
+                    1e8,
+                    true,
+                )?;
+                check_range(
+                    "suspension_damping",
+                    self.suspension_damping,
+                    0.0,
+                    1e7,
+                    false,
+                )?;
             }
         }
         check_range("max_steer_angle", self.max_steer_angle, 0.0, 1.2, false)?;
-        check_range("cornering_constant", self.cornering_constant, 0.0, 10.0, true)?;
+        check_range(
+            "cornering_constant",
+            self.cornering_constant,
+            0.0,
+            10.0,
+            true,
+        )?;
         check_range("tyre_grip", self.tyre_grip, 0.0, 3.0, true)?;
         check_range("drive_force", self.drive_force, 0.0, 1e6, false)?;
         check_range("brake_force", self.brake_force, 0.0, 1e6, false)?;
         check_range("brake_front_share", self.brake_front_share, 0.0, 1.0, false)?;
         check_range("handbrake_force", self.handbrake_force, 0.0, 1e6, false)?;
         check_range("drag_constant", self.drag_constant, 0.0, 100.0, false)?;
-        check_range("rolling_resistance", self.rolling_resistance, 0.0, 0.5, false)?;
+        check_range(
+            "rolling_resistance",
+            self.rolling_resistance,
+            0.0,
+            0.5,
+            false,
+        )?;
         let e = self.chassis.half_extents;
         for (name, v) in [("x", e.x), ("y", e.y), ("z", e.z)] {
             check_range(&format!("chassis.half_extents.{name}"), v, 0.0, 20.0, true)?;
@@ -574,7 +625,10 @@ impl VehicleParams {
         )?;
         check_range("chassis_friction", self.chassis_friction, 0.0, 3.0, false)?;
         if !self.gravity_w.is_finite() || self.gravity_w.length() > 100.0 {
-            return Err(err("gravity_w", "must be finite with magnitude <= 100 m/s^2"));
+            return Err(err(
+                "gravity_w",
+                "must be finite with magnitude <= 100 m/s^2",
+            ));
         }
         let c = self.chassis;
         let r = self.wheel_radius;
@@ -591,15 +645,24 @@ impl VehicleParams {
                 ));
             }
             if d.z.abs() > c.half_extents.z + self.suspension_rest_length + r {
-                return Err(err(field, "wheel mount lies too far above or below the chassis box"));
+                return Err(err(
+                    field,
+                    "wheel mount lies too far above or below the chassis box",
+                ));
             }
         }
         let m = &self.wheel_mounts_b;
         if !(m[0].x > m[2].x && m[1].x > m[3].x) {
-            return Err(err("wheel_mounts_b", "front wheels (0, 1) must be ahead of rear wheels (2, 3)"));
+            return Err(err(
+                "wheel_mounts_b",
+                "front wheels (0, 1) must be ahead of rear wheels (2, 3)",
+            ));
         }
         if !(m[0].y > m[1].y && m[2].y > m[3].y) {
-            return Err(err("wheel_mounts_b", "left wheels (0, 2) must be at larger y than right wheels (1, 3)"));
+            return Err(err(
+                "wheel_mounts_b",
+                "left wheels (0, 2) must be at larger y than right wheels (1, 3)",
+            ));
         }
         let xf = 0.5 * (m[0].x + m[1].x);
         let xr = 0.5 * (m[2].x + m[3].x);

@@ -23,7 +23,7 @@ pub(crate) struct BodyFrame {
 impl BodyFrame {
     /// Body-frame vector to world.
     #[inline]
-    pub fn to_world(&self, v_b: Vec3) -> Vec3 {
+    pub fn rotate_to_world(&self, v_b: Vec3) -> Vec3 {
         self.rotation.mul_vec(v_b)
     }
 

@@ -77,7 +77,8 @@ pub struct VehicleState {
     pub wheels: [WheelState; WHEEL_COUNT],
     /// Number of chassis points touching the ground in the last step (0-20).
     pub chassis_contacts: u32,
-    /// Time since any wheel last touched the ground (s); 0 while a wheel touches.
+    /// Time since the car last touched the ground with a wheel or the body (s); 0 while
+    /// it touches.
     pub airborne_time: f64,
     /// Simulated time since the state was created (s).
     pub time: f64,
@@ -160,9 +161,9 @@ impl VehicleState {
         )
     }
 
-    /// Whether no wheel touched the ground in the last step.
+    /// Whether neither a wheel nor the body touched the ground in the last step.
     pub fn airborne(&self) -> bool {
-        !self.wheels.iter().any(|w| w.in_contact)
+        self.chassis_contacts == 0 && !self.wheels.iter().any(|w| w.in_contact)
     }
 
     /// Whether every number in the state is finite.
@@ -171,8 +172,9 @@ impl VehicleState {
             && self.rotation_wb.is_finite()
             && self.velocity_w.is_finite()
             && self.angular_velocity_w.is_finite()
-            && self.wheels.iter().all(|w| {
-                w.spin_angle.is_finite() && w.spin_rate.is_finite() && w.load.is_finite()
-            })
+            && self
+                .wheels
+                .iter()
+                .all(|w| w.spin_angle.is_finite() && w.spin_rate.is_finite() && w.load.is_finite())
     }
 }

@@ -12,11 +12,13 @@ use crate::model::VehicleModel;
 use crate::params::{DampingVelocityReading, GroundPlaneReading, WHEEL_COUNT};
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::state::VehicleState;
-use crate::suspension::{cast_wheel, cast_wheel_on_plane, contact_force, three_contact_plane, WheelGround};
+use crate::suspension::{
+    cast_wheel, cast_wheel_on_plane, contact_force, three_contact_plane, WheelGround,
+};
 use crate::terrain::Terrain;
 use crate::tyre::{
-    bounded, brake_force, brake_force_literal, cornering_force, friction_circle,
-    propulsion_force, rolling_resistance, slip_angle, slope_friction, TyreFrame,
+    bounded, brake_force, brake_force_literal, cornering_force, friction_circle, propulsion_force,
+    rolling_resistance, slip_angle, slope_friction, TyreFrame,
 };
 
 /// Largest accepted step (s). Default parameters are stable up to 1/60 s
@@ -94,7 +96,8 @@ fn ground_under_wheels(
     down: Vec3,
 ) -> [Option<WheelGround>; WHEEL_COUNT] {
     let p = model.params();
-    let mounts: [Vec3; WHEEL_COUNT] = core::array::from_fn(|i| body.point_to_world(p.wheel_mounts_b[i]));
+    let mounts: [Vec3; WHEEL_COUNT] =
+        core::array::from_fn(|i| body.point_to_world(p.wheel_mounts_b[i]));
     if p.readings.ground_plane == GroundPlaneReading::ThreeContactPlane {
         let samples = mounts.map(|m| terrain.sample(m.x, m.y));
         if let [Some(fl), _, Some(rl), Some(rr)] = samples {
@@ -132,9 +135,9 @@ pub(crate) fn step_unchecked(
         inv_mass: model.inv_mass,
         inv_inertia: model.inv_inertia_w(&rotation),
     };
-    let forward = body.to_world(Vec3::X);
-    let left = body.to_world(Vec3::Y);
-    let down = -body.to_world(Vec3::Z);
+    let forward = body.rotate_to_world(Vec3::X);
+    let left = body.rotate_to_world(Vec3::Y);
+    let down = -body.rotate_to_world(Vec3::Z);
     let friction_limit = p.readings.friction_limit;
     let mut wrench = Wrench::default();
 
@@ -170,7 +173,10 @@ pub(crate) fn step_unchecked(
             load,
         });
     }
-    let touching = contacts.iter().filter(|c| c.is_some_and(|c| c.load > 0.0)).count();
+    let touching = contacts
+        .iter()
+        .filter(|c| c.is_some_and(|c| c.load > 0.0))
+        .count();
 
     // Stage 3: tyre forces, eq. (3)-(10) with R4-R6, bounded by R5.
     let steer_angle = controls.steer * p.max_steer_angle;
@@ -205,7 +211,13 @@ pub(crate) fn step_unchecked(
 
         // Longitudinal: propulsion (eq. (7)), rolling resistance, brakes.
         let drive = if p.drive.drives(i) {
-            propulsion_force(mu, p.drive_force, controls.throttle, p.drive.driven_count(), controls.reverse)
+            propulsion_force(
+                mu,
+                p.drive_force,
+                controls.throttle,
+                p.drive.driven_count(),
+                controls.reverse,
+            )
         } else {
             0.0
         };
@@ -228,7 +240,14 @@ pub(crate) fn step_unchecked(
         };
 
         // Lateral: cornering (eq. (5)) and slope friction (eq. (9)).
-        let corner = cornering_force(p.cornering_constant, mu, c.load, model.gravity, v_long * v_long + v_lat * v_lat, slip[i]);
+        let corner = cornering_force(
+            p.cornering_constant,
+            mu,
+            c.load,
+            model.gravity,
+            v_long * v_long + v_lat * v_lat,
+            slip[i],
+        );
         let corner = if friction_limit {
             bounded(corner, m_lat * v_lat.abs() / dt)
         } else {
@@ -255,7 +274,11 @@ pub(crate) fn step_unchecked(
         let f = frame.rolling * f_long + frame.side * f_lat;
         wrench.add_at(f, point, body.position);
         tyre_force[i] = f;
-        friction_used[i] = if grip > 0.0 { (f_long * f_long + f_lat * f_lat).sqrt() / grip } else { 0.0 };
+        friction_used[i] = if grip > 0.0 {
+            (f_long * f_long + f_lat * f_lat).sqrt() / grip
+        } else {
+            0.0
+        };
     }
 
     // Stage 4: gravity and air, eq. (11)-(12) with R7.
@@ -296,7 +319,8 @@ pub(crate) fn step_unchecked(
                     0.0
                 } else {
                     let steer = w.steer_angle;
-                    let rolling = forward * crate::math::cos(steer) + left * crate::math::sin(steer);
+                    let rolling =
+                        forward * crate::math::cos(steer) + left * crate::math::sin(steer);
                     body.point_velocity(c.ground.point).dot(rolling) / p.wheel_radius
                 };
             }
@@ -313,7 +337,11 @@ pub(crate) fn step_unchecked(
         }
         w.spin_angle = wrap_angle(w.spin_angle + w.spin_rate * dt);
     }
-    state.airborne_time = if any_contact { 0.0 } else { state.airborne_time + dt };
+    state.airborne_time = if any_contact {
+        0.0
+    } else {
+        state.airborne_time + dt
+    };
     state.time += dt;
 }
 

@@ -71,7 +71,13 @@ pub fn cornering_force(
 /// wheel, split evenly over the driven wheels; `throttle` in [0, 1], negative force in
 /// reverse. Returns the force along `rolling` (N).
 #[inline]
-pub fn propulsion_force(mu: f64, drive_force: f64, throttle: f64, driven: usize, reverse: bool) -> f64 {
+pub fn propulsion_force(
+    mu: f64,
+    drive_force: f64,
+    throttle: f64,
+    driven: usize,
+    reverse: bool,
+) -> f64 {
     let f = mu * drive_force * throttle / driven as f64;
     if reverse {
         -f

@@ -103,7 +103,13 @@ impl Vehicle {
     pub fn advance(&mut self, terrain: &Terrain, frame_time: f64) -> u32 {
         let n = self.clock.advance(frame_time);
         for _ in 0..n {
-            step_unchecked(&self.model, terrain, &mut self.state, &self.controls, self.clock.dt);
+            step_unchecked(
+                &self.model,
+                terrain,
+                &mut self.state,
+                &self.controls,
+                self.clock.dt,
+            );
         }
         n
     }

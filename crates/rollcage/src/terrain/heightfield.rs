@@ -33,13 +33,19 @@ impl core::fmt::Display for HeightfieldError {
         match self {
             HeightfieldError::TooSmall => write!(f, "heightfield: needs at least 2x2 samples"),
             HeightfieldError::WrongSampleCount { expected, got } => {
-                write!(f, "heightfield: expected {expected} samples (nx*ny), got {got}")
+                write!(
+                    f,
+                    "heightfield: expected {expected} samples (nx*ny), got {got}"
+                )
             }
             HeightfieldError::NonFiniteHeight { index } => {
                 write!(f, "heightfield: sample {index} is not a finite number")
             }
             HeightfieldError::BadGrid => {
-                write!(f, "heightfield: cell size must be finite and > 0, origin finite")
+                write!(
+                    f,
+                    "heightfield: cell size must be finite and > 0, origin finite"
+                )
             }
         }
     }
@@ -329,7 +335,8 @@ impl Heightfield {
         const EPS: f64 = 1e-9;
         let fu = (x - self.origin[0]) / self.cell_size - i as f64;
         let fv = (y - self.origin[1]) / self.cell_size - j as f64;
-        let inside_cell = fu >= -EPS && fu <= 1.0 + EPS && fv >= -EPS && fv <= 1.0 + EPS;
+        let range = -EPS..=1.0 + EPS;
+        let inside_cell = range.contains(&fu) && range.contains(&fv);
         inside_cell
             && match half {
                 Half::Lower => fu >= fv - EPS,
@@ -351,7 +358,13 @@ mod tests {
     fn a_sampled_plane_is_reproduced_exactly_including_its_normal() {
         let hf = tilted();
         let n_want = Vec3::new(-0.1, 0.2, 1.0).normalize_or_zero();
-        for &(x, y) in &[(-3.0, -1.0), (0.3, 0.7), (1.0, 1.0), (4.99, 4.99), (-1.0, 3.0)] {
+        for &(x, y) in &[
+            (-3.0, -1.0),
+            (0.3, 0.7),
+            (1.0, 1.0),
+            (4.99, 4.99),
+            (-1.0, 3.0),
+        ] {
             let s = hf.sample(x, y).unwrap();
             // Piecewise-linear interpolation of a plane is that plane (rounding only).
             assert!((s.height - (0.1 * x - 0.2 * y + 1.0)).abs() < 1e-12);

@@ -283,11 +283,12 @@ impl Terrain {
         if !depth.is_finite() {
             return None;
         }
-        self.raycast(origin, -Vec3::Z, depth).map(|h| TerrainSample {
-            height: h.point.z,
-            normal: h.normal,
-            friction: h.friction,
-        })
+        self.raycast(origin, -Vec3::Z, depth)
+            .map(|h| TerrainSample {
+                height: h.point.z,
+                normal: h.normal,
+                friction: h.friction,
+            })
     }
 
     /// Height of the topmost surface under world (x, y) (m).
@@ -338,6 +339,9 @@ mod tests {
         map.paint_rect(2.0, 2.0, 4.0, 4.0, 5);
         let t = Terrain::flat().with_friction_map(map).unwrap();
         assert_eq!(t.sample(3.0, 3.0).unwrap().friction, Surface::ICE.friction);
-        assert_eq!(t.sample(7.0, 3.0).unwrap().friction, Surface::ASPHALT.friction);
+        assert_eq!(
+            t.sample(7.0, 3.0).unwrap().friction,
+            Surface::ASPHALT.friction
+        );
     }
 }

@@ -164,7 +164,9 @@ impl Primitive {
                     return Err(PrimitiveError::BadDimension("ramp start and heading"));
                 }
                 if !(pos(length) && pos(width) && pos(height)) {
-                    return Err(PrimitiveError::BadDimension("ramp length, width and height"));
+                    return Err(PrimitiveError::BadDimension(
+                        "ramp length, width and height",
+                    ));
                 }
                 let fwd = Vec3::new(crate::math::cos(heading), crate::math::sin(heading), 0.0);
                 let left = Vec3::Z.cross(fwd);
@@ -192,8 +194,16 @@ impl Primitive {
         let mut aabb_min = Vec3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
         let mut aabb_max = -aabb_min;
         for c in &corners {
-            aabb_min = Vec3::new(aabb_min.x.min(c.x), aabb_min.y.min(c.y), aabb_min.z.min(c.z));
-            aabb_max = Vec3::new(aabb_max.x.max(c.x), aabb_max.y.max(c.y), aabb_max.z.max(c.z));
+            aabb_min = Vec3::new(
+                aabb_min.x.min(c.x),
+                aabb_min.y.min(c.y),
+                aabb_min.z.min(c.z),
+            );
+            aabb_max = Vec3::new(
+                aabb_max.x.max(c.x),
+                aabb_max.y.max(c.y),
+                aabb_max.z.max(c.z),
+            );
         }
         Ok(Primitive {
             shape,
@@ -258,8 +268,16 @@ impl Primitive {
     /// into the solid: distance and the normal of the face entered.
     pub fn raycast(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<(f64, Vec3)> {
         let end = origin + dir * max_dist;
-        let seg_min = Vec3::new(origin.x.min(end.x), origin.y.min(end.y), origin.z.min(end.z));
-        let seg_max = Vec3::new(origin.x.max(end.x), origin.y.max(end.y), origin.z.max(end.z));
+        let seg_min = Vec3::new(
+            origin.x.min(end.x),
+            origin.y.min(end.y),
+            origin.z.min(end.z),
+        );
+        let seg_max = Vec3::new(
+            origin.x.max(end.x),
+            origin.y.max(end.y),
+            origin.z.max(end.z),
+        );
         if seg_max.x < self.aabb_min.x
             || seg_max.y < self.aabb_min.y
             || seg_max.z < self.aabb_min.z

@@ -94,17 +94,31 @@ impl core::fmt::Display for FrictionMapError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             FrictionMapError::WrongCellCount { expected, got } => {
-                write!(f, "friction map: expected {expected} cells (nx*ny), got {got}")
+                write!(
+                    f,
+                    "friction map: expected {expected} cells (nx*ny), got {got}"
+                )
             }
             FrictionMapError::BadSurfaceIndex { cell, index } => {
-                write!(f, "friction map: cell {cell} names surface {index}, which is not in the palette")
+                write!(
+                    f,
+                    "friction map: cell {cell} names surface {index}, which is not in the palette"
+                )
             }
-            FrictionMapError::BadPalette => write!(f, "friction map: palette must hold 1 to 256 surfaces"),
+            FrictionMapError::BadPalette => {
+                write!(f, "friction map: palette must hold 1 to 256 surfaces")
+            }
             FrictionMapError::BadFriction { index } => {
-                write!(f, "friction map: surface {index} has a friction outside [0, 1]")
+                write!(
+                    f,
+                    "friction map: surface {index} has a friction outside [0, 1]"
+                )
             }
             FrictionMapError::BadGrid => {
-                write!(f, "friction map: cell size must be finite and > 0, origin finite")
+                write!(
+                    f,
+                    "friction map: cell size must be finite and > 0, origin finite"
+                )
             }
         }
     }

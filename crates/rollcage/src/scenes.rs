@@ -1,0 +1,139 @@
+//! Canonical scenes shared by tests, examples, benchmarks, the viewer and the bindings,
+//! so every face of rollcage drives on the same ground.
+
+use crate::math::{cos, sin, Quat, Vec3};
+use crate::terrain::{FrictionMap, Heightfield, Plane, Primitive, Surface, Terrain};
+
+/// Palette index of each standard surface in [`FrictionMap::standard`].
+pub mod surface_index {
+    /// Dry asphalt.
+    pub const ASPHALT: u8 = 0;
+    /// Wet asphalt.
+    pub const WET_ASPHALT: u8 = 1;
+    /// Gravel.
+    pub const GRAVEL: u8 = 2;
+    /// Grass.
+    pub const GRASS: u8 = 3;
+    /// Snow.
+    pub const SNOW: u8 = 4;
+    /// Ice.
+    pub const ICE: u8 = 5;
+}
+
+/// Gentle hills: `samples x samples` heights over a square of side `size` (m) centred
+/// on the origin, a sum of three sine waves of about +-`amplitude` metres with
+/// wavelengths of 1/2, 1/3 and 1/5 of the size (deterministic, no randomness).
+pub fn hills(samples: usize, size: f64, amplitude: f64) -> Terrain {
+    let cell = size / (samples - 1) as f64;
+    let k = 2.0 * core::f64::consts::PI / size;
+    let hf = Heightfield::from_fn(
+        samples,
+        samples,
+        cell,
+        [-0.5 * size, -0.5 * size],
+        |x, y| {
+            amplitude
+                * (0.5 * sin(2.0 * k * x + 0.3) * cos(2.0 * k * y - 0.2)
+                    + 0.3 * sin(3.0 * k * (x + y) + 1.1)
+                    + 0.2 * cos(5.0 * k * x - 0.7) * sin(5.0 * k * y + 0.4))
+        },
+    )
+    .expect("hills: valid grid");
+    Terrain::heightfield(hf)
+}
+
+/// The benchmark scene of the batch issue: 256 x 256 samples over 512 m x 512 m,
+/// hills of about +-2 m.
+pub fn bench_hills() -> Terrain {
+    hills(256, 512.0, 2.0)
+}
+
+/// A plane sloping by `angle` (rad) up towards +x, asphalt.
+pub fn slope(angle: f64) -> Terrain {
+    Terrain::plane(Plane::slope(angle, 0.0))
+}
+
+/// A ramp for jumps on flat asphalt: its low edge at x = 0 across the x axis, climbing
+/// `height` metres over `length` metres towards +x, 6 m wide.
+pub fn ramp_jump(length: f64, height: f64) -> Terrain {
+    Terrain::flat().with_primitive(
+        Primitive::ramp(Vec3::ZERO, 0.0, length, 6.0, height, Surface::ASPHALT)
+            .expect("ramp_jump: valid ramp"),
+    )
+}
+
+/// The demo scene (the viewer's default): 240 m x 240 m centred on the origin, with
+/// - gentle hills in the north-east quarter (x > 20, y > 20),
+/// - a 15 degree slope to park on, rising towards +y for x in [-100, -60], y in [20, 60],
+/// - a jump ramp at (20, -10) climbing 1.2 m over 8 m towards +x, with 60 m of flat
+///   asphalt before it to run up and a flat landing strip after it,
+/// - an ice patch for x in [-60, -20], y in [-60, -20] and gravel beside it,
+/// - a 35 degree bank at x in [60, 80], y in [-100, -40], steep enough to roll a car.
+///
+/// The start point is the origin, facing +x, on flat asphalt.
+pub fn demo() -> Terrain {
+    let size = 240.0;
+    let samples = 241;
+    let cell = size / (samples - 1) as f64;
+    let origin = [-0.5 * size, -0.5 * size];
+    let slope_tan = crate::math::tan(15f64.to_radians());
+    let bank_tan = crate::math::tan(35f64.to_radians());
+    let hf = Heightfield::from_fn(samples, samples, cell, origin, |x, y| {
+        let mut h = 0.0;
+        if x > 20.0 && y > 20.0 {
+            let k = 2.0 * core::f64::consts::PI / 60.0;
+            let fade = ((x - 20.0).min(y - 20.0) / 20.0).min(1.0);
+            h += fade * 2.0 * (sin(k * x) * cos(0.8 * k * y) + 0.5 * sin(1.7 * k * (x - y)));
+        }
+        if (-100.0..=-60.0).contains(&x) && y > 20.0 {
+            // Climbs at 15 degrees from y = 20 to y = 60, then a plateau.
+            h += slope_tan * (y.min(60.0) - 20.0);
+        }
+        if (60.0..=100.0).contains(&x) && (-100.0..=-40.0).contains(&y) {
+            // A bank rising towards +x at 35 degrees, 20 m wide, then a plateau.
+            h += bank_tan * (x.min(80.0) - 60.0);
+        }
+        h
+    })
+    .expect("demo: valid grid");
+    let mut map = FrictionMap::standard(origin, cell, samples - 1, samples - 1);
+    map.paint_rect(-60.0, -60.0, -20.0, -20.0, surface_index::ICE);
+    map.paint_rect(-60.0, -80.0, -20.0, -60.0, surface_index::GRAVEL);
+    map.paint_rect(20.0, 20.0, 120.0, 120.0, surface_index::GRASS);
+    let ramp = Primitive::ramp(
+        Vec3::new(20.0, -10.0, 0.0),
+        0.0,
+        8.0,
+        5.0,
+        1.2,
+        Surface::ASPHALT,
+    )
+    .expect("demo: valid ramp");
+    let kerb = Primitive::cuboid(
+        Vec3::new(30.0, 10.0, 0.05),
+        Vec3::new(10.0, 0.3, 0.1),
+        Quat::IDENTITY,
+        Surface::ASPHALT,
+    )
+    .expect("demo: valid kerb");
+    Terrain::heightfield(hf)
+        .with_friction_map(map)
+        .expect("demo: valid friction map")
+        .with_primitive(ramp)
+        .with_primitive(kerb)
+}
+
+/// Names of the scenes [`by_name`] builds.
+pub const NAMES: [&str; 5] = ["flat", "hills", "slope15", "ramp_jump", "demo"];
+
+/// A scene by name (see [`NAMES`]).
+pub fn by_name(name: &str) -> Option<Terrain> {
+    match name {
+        "flat" => Some(Terrain::flat()),
+        "hills" => Some(bench_hills()),
+        "slope15" => Some(slope(15f64.to_radians())),
+        "ramp_jump" => Some(ramp_jump(10.0, 1.5)),
+        "demo" => Some(demo()),
+        _ => None,
+    }
+}
