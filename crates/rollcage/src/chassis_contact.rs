@@ -46,24 +46,44 @@ pub(crate) fn add_chassis_contact(
     if count == 0 {
         return 0;
     }
-    let friction_scale = model.params().chassis_friction;
-    for t in touches.iter().flatten() {
+    let params = model.params();
+    let friction_scale = params.chassis_friction;
+    // First pass: the spring-damper normal force of each touching point (eq. (1), R3).
+    let mut normal_forces = [0.0; CHASSIS_POINT_COUNT];
+    let mut total_normal = 0.0;
+    for (fn_k, t) in normal_forces.iter_mut().zip(touches.iter()) {
+        if let Some(t) = t {
+            let vn = body.point_velocity(t.point).dot(t.normal);
+            *fn_k = (model.chassis_spring * t.depth - model.chassis_damper * vn).max(0.0);
+            total_normal += *fn_k;
+        }
+    }
+    for (t, &normal_force) in touches.iter().zip(normal_forces.iter()) {
+        let Some(t) = t else { continue };
         let v = body.point_velocity(t.point);
-        let vn = v.dot(t.normal);
-        // Eq. (1) applied to a body point, unilateral (R3).
-        let normal_force = (model.chassis_spring * t.depth - model.chassis_damper * vn).max(0.0);
-        let mut f = t.normal * normal_force;
-        let v_t = v - t.normal * vn;
+        let v_t = v.reject_from(t.normal);
+        // Static friction target (R5): the tangential force that would stop this point's
+        // sliding within the step and hold its share of gravity along the surface; the
+        // touching points act on one body, so each stops its share of the sliding.
+        let share = if total_normal > 0.0 {
+            normal_force / total_normal
+        } else {
+            0.0
+        };
+        let mut target = -(params.gravity_w.reject_from(t.normal) * (params.mass * share));
         let slide = v_t.length();
         if slide > 0.0 {
             let dir = v_t * (1.0 / slide);
-            // Friction may stop the sliding within this step but not reverse it; the
-            // touching points share the body, so each takes its share of the stop.
             let stop = body.effective_mass(t.point, dir) * slide / (dt * count as f64);
-            let mag = (friction_scale * t.friction * normal_force).min(stop);
-            f -= dir * mag;
+            target -= dir * stop;
         }
-        wrench.add_at(f, t.point, body.position);
+        // Coulomb bound.
+        let limit = friction_scale * t.friction * normal_force;
+        let mag = target.length();
+        if mag > limit {
+            target *= limit / mag;
+        }
+        wrench.add_at(t.normal * normal_force + target, t.point, body.position);
     }
     count
 }

@@ -83,7 +83,7 @@ pub enum DampingVelocityReading {
 /// The readings of MODEL.md's ambiguous points, selectable so the paper-literal model can
 /// be run beside the project's. `ModelReadings::default()` is the project's reading;
 /// [`ModelReadings::paper`] is the literal one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelReadings {
     /// R1.
     pub ground_plane: GroundPlaneReading,
@@ -93,6 +93,12 @@ pub struct ModelReadings {
     /// reverses the slip it opposes within one step. When false (the paper), tyre forces
     /// are the closed forms of eq. (5), (7), (9) and braking, unbounded.
     pub friction_limit: bool,
+    /// Low-speed floor of the speed in eq. (5) (m/s, >= 0). The paper's `v^2` vanishes
+    /// at rest, which would leave a stopped car free to slide sideways (after a landing,
+    /// on a slope); below this speed the tyre keeps the cornering stiffness it has at
+    /// this speed, so sideways slip at a standstill meets full friction (R5 still bounds
+    /// it). Default 5 m/s; the paper: 0.
+    pub cornering_speed_floor: f64,
 }
 
 impl Default for ModelReadings {
@@ -101,6 +107,7 @@ impl Default for ModelReadings {
             ground_plane: GroundPlaneReading::PerWheel,
             damping_velocity: DampingVelocityReading::ContactPoint,
             friction_limit: true,
+            cornering_speed_floor: 5.0,
         }
     }
 }
@@ -113,6 +120,7 @@ impl ModelReadings {
             ground_plane: GroundPlaneReading::ThreeContactPlane,
             damping_velocity: DampingVelocityReading::BodyLinear,
             friction_limit: false,
+            cornering_speed_floor: 0.0,
         }
     }
 }

@@ -240,12 +240,14 @@ pub(crate) fn step_unchecked(
         };
 
         // Lateral: cornering (eq. (5)) and slope friction (eq. (9)).
+        let floor = p.readings.cornering_speed_floor;
+        let speed_sq = (v_long * v_long + v_lat * v_lat).max(floor * floor);
         let corner = cornering_force(
             p.cornering_constant,
             mu,
             c.load,
             model.gravity,
-            v_long * v_long + v_lat * v_lat,
+            speed_sq,
             slip[i],
         );
         let corner = if friction_limit {

@@ -145,8 +145,10 @@ pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Wheel
     }
 }
 
-/// A state at rest with the wheels on the ground below (x, y), facing `yaw`, raised by
-/// `lift` (m). Uses the height under the centre of mass and the static ride height.
+/// A state at rest with the wheels on the ground below (x, y), facing `yaw` (rad from
+/// +x towards +y), raised by `lift` (m) along the ground normal. The body is tilted to
+/// the ground's normal under the centre of mass and placed at its static ride height, so
+/// it starts near equilibrium even on a slope.
 pub fn spawn_state(
     model: &VehicleModel,
     terrain: &Terrain,
@@ -156,16 +158,28 @@ pub fn spawn_state(
     lift: f64,
 ) -> VehicleState {
     let p = model.params();
-    let ground = terrain.height_at(x, y).unwrap_or(0.0);
-    // Static compression on flat ground: load / Ks at each corner.
+    let (ground, normal) = terrain
+        .sample(x, y)
+        .map_or((0.0, Vec3::Z), |s| (s.height, s.normal));
+    // Static compression on flat ground: load / Ks at the front-left corner.
     let masses = p.corner_masses();
     let (ks, _) = model.suspension_constants()[0];
     let g = p.gravity_w.length();
     let sag = masses[0] * g / ks;
     let mount_z = p.wheel_mounts_b[0].z;
     let com_height = p.suspension_rest_length - sag + p.wheel_radius - mount_z;
-    VehicleState::at_rest(
-        Vec3::new(x, y, ground + com_height + lift),
-        Quat::from_axis_angle(Vec3::Z, yaw),
-    )
+    let heading = Quat::from_axis_angle(Vec3::Z, yaw);
+    let rotation = shortest_arc(Vec3::Z, normal) * heading;
+    let position = Vec3::new(x, y, ground) + normal * (com_height + lift);
+    VehicleState::at_rest(position, rotation)
+}
+
+/// The smallest rotation taking unit vector `from` to unit vector `to`.
+fn shortest_arc(from: Vec3, to: Vec3) -> Quat {
+    let axis = from.cross(to);
+    let c = from.dot(to);
+    if axis.length_squared() < 1e-24 {
+        return Quat::IDENTITY;
+    }
+    Quat::from_axis_angle(axis, crate::math::atan2(axis.length(), c))
 }
