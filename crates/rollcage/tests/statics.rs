@@ -1,4 +1,5 @@
 //! A car standing still: static loads, suspension sag, and no creep.
+#![allow(clippy::needless_range_loop)] // four wheels indexed alongside their expectations
 
 mod common;
 use common::*;
