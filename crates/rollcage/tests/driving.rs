@@ -1,4 +1,5 @@
 //! Driving straight: acceleration, coast-down, reverse, and wheel spin.
+#![allow(clippy::needless_range_loop)] // four wheels indexed alongside their expectations
 
 mod common;
 use common::*;
