@@ -34,6 +34,10 @@ pub struct VehicleModel {
     pub(crate) chassis_damper: f64,
     /// Gravity magnitude (m/s^2).
     pub(crate) gravity: f64,
+    /// Wheelbase (m).
+    pub(crate) wheelbase: f64,
+    /// Lateral offsets of the front wheels from the car's centre line (m, + = left).
+    pub(crate) front_offsets: [f64; 2],
 }
 
 impl VehicleModel {
@@ -87,6 +91,12 @@ impl VehicleModel {
             chassis_spring: quarter * omega_c * omega_c,
             chassis_damper: 2.0 * params.chassis_contact_damping_ratio * quarter * omega_c,
             gravity: params.gravity_w.length(),
+            wheelbase: params.wheelbase(),
+            front_offsets: {
+                let m = &params.wheel_mounts_b;
+                let centre = 0.25 * (m[0].y + m[1].y + m[2].y + m[3].y);
+                [m[0].y - centre, m[1].y - centre]
+            },
             params,
         })
     }

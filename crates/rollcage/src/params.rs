@@ -179,6 +179,12 @@ pub struct VehicleParams {
     /// Road-wheel angle of the front wheels at full steer (rad). Positive steer input
     /// turns left. Valid: [0, 1.2].
     pub max_steer_angle: f64,
+    /// Share of Ackermann geometry in the steering, in [0, 1]. `max_steer_angle` is the
+    /// angle of a virtual wheel midway between the front wheels; with 1 (default) each
+    /// front wheel turns to the angle that points it at the same turn centre (the inner
+    /// wheel more), with 0 both turn by the same angle (parallel steer, whose front
+    /// tyres fight each other and widen the turn).
+    pub ackermann: f64,
     /// Ka: cornering-force constant of eq. (5) (1/m). The lateral force of a tyre is
     /// `Ka * mu * m_wheel * v^2 * slip_angle`; in a steady turn every tyre runs at a slip
     /// angle `1 / (Ka mu R)` for a turn of radius R. Valid: (0, 10].
@@ -366,6 +372,7 @@ impl VehicleParams {
             suspension_stiffness: 0.25 * mass * omega * omega,
             suspension_damping: 2.0 * damping_ratio * 0.25 * mass * omega,
             max_steer_angle: 0.6,
+            ackermann: 1.0,
             cornering_constant: 0.4,
             tyre_grip: 1.0,
             drive_force: 0.45 * mass * STANDARD_GRAVITY,

@@ -18,7 +18,7 @@ use crate::suspension::{
 use crate::terrain::Terrain;
 use crate::tyre::{
     bounded, brake_force, brake_force_literal, cornering_force, friction_circle, propulsion_force,
-    rolling_resistance, slip_angle, slope_friction, TyreFrame,
+    road_wheel_angles, rolling_resistance, slip_angle, slope_friction, TyreFrame,
 };
 
 /// Largest accepted step (s). Default parameters are stable up to 1/60 s
@@ -180,6 +180,14 @@ pub(crate) fn step_unchecked(
 
     // Stage 3: tyre forces, eq. (3)-(10) with R4-R6, bounded by R5.
     let steer_angle = controls.steer * p.max_steer_angle;
+    let front_angles = road_wheel_angles(
+        steer_angle,
+        model.wheelbase,
+        model.front_offsets[0],
+        model.front_offsets[1],
+        p.ackermann,
+    );
+    let steer_of = |i: usize| if i < 2 { front_angles[i] } else { 0.0 };
     let mut tyre_force = [Vec3::ZERO; WHEEL_COUNT];
     let mut friction_used = [0.0; WHEEL_COUNT];
     let mut slip = [0.0; WHEEL_COUNT];
@@ -190,7 +198,7 @@ pub(crate) fn step_unchecked(
             continue;
         }
         let n = c.ground.normal;
-        let steer = if i < 2 { steer_angle } else { 0.0 };
+        let steer = steer_of(i);
         let Some(frame) = TyreFrame::new(forward, left, steer, n) else {
             continue;
         };
@@ -297,7 +305,7 @@ pub(crate) fn step_unchecked(
     let mut any_contact = false;
     for i in 0..WHEEL_COUNT {
         let w = &mut state.wheels[i];
-        w.steer_angle = if i < 2 { steer_angle } else { 0.0 };
+        w.steer_angle = steer_of(i);
         w.tyre_force_w = tyre_force[i];
         w.friction_used = friction_used[i];
         w.slip_angle = slip[i];

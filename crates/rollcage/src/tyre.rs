@@ -6,7 +6,7 @@
 //! ([`TyreFrame`]); the step applies `f_long * rolling + f_lat * side` at the contact
 //! point, so each term's torque is `a x F` (eq. (6), (8), (10)).
 
-use crate::math::{atan2, cos, sin, Vec3};
+use crate::math::{atan, atan2, cos, sin, tan, Vec3};
 
 /// The tyre's axes in the ground plane under it (world frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,6 +40,30 @@ impl TyreFrame {
             side: normal.cross(rolling),
         })
     }
+}
+
+/// Road-wheel angles of the front wheels (rad, + = left) for a steering angle `steer`
+/// of the virtual centre wheel (rad). With full Ackermann (`ackermann = 1`) each wheel
+/// at lateral offset `y` (m, body frame, + = left) points at the turn centre
+/// `R = wheelbase / tan(steer)` to the side of the rear axle: `tan(delta) = L / (R - y)`;
+/// `ackermann = 0` gives both wheels `steer`.
+#[inline]
+pub fn road_wheel_angles(
+    steer: f64,
+    wheelbase: f64,
+    y_left: f64,
+    y_right: f64,
+    ackermann: f64,
+) -> [f64; 2] {
+    if steer == 0.0 || ackermann == 0.0 {
+        return [steer, steer];
+    }
+    let radius = wheelbase / tan(steer);
+    let angle = |y: f64| {
+        let exact = atan(wheelbase / (radius - y));
+        steer + ackermann * (exact - steer)
+    };
+    [angle(y_left), angle(y_right)]
 }
 
 /// Reading R4: the slip angle between the tyre's rolling direction and the contact
@@ -156,6 +180,24 @@ pub fn bounded(force: f64, bound: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ackermann_angles_point_both_front_wheels_at_one_turn_centre() {
+        let (l, half_track) = (2.8, 0.8);
+        let [left, right] = road_wheel_angles(0.3, l, half_track, -half_track, 1.0);
+        // The centre is R = L / tan(0.3) to the left of the rear axle; the inner (left)
+        // wheel turns more. Both wheels' axes pass through it (exact up to rounding).
+        let r = l / 0.3f64.tan();
+        assert!(left > 0.3 && right < 0.3);
+        assert!((l / left.tan() - (r - half_track)).abs() < 1e-9);
+        assert!((l / right.tan() - (r + half_track)).abs() < 1e-9);
+        assert_eq!(road_wheel_angles(0.3, l, 0.8, -0.8, 0.0), [0.3, 0.3]);
+        let [l2, r2] = road_wheel_angles(-0.3, l, half_track, -half_track, 1.0);
+        assert!(
+            (l2 + right).abs() < 1e-12 && (r2 + left).abs() < 1e-12,
+            "mirror image"
+        );
+    }
 
     #[test]
     fn cornering_force_matches_the_hand_computed_value() {
