@@ -373,6 +373,63 @@ mod tests {
     }
 
     #[test]
+    fn height_is_continuous_across_cell_seams_and_diagonals() {
+        let hf = Heightfield::from_fn(12, 12, 1.5, [0.0, 0.0], |x, y| {
+            0.8 * crate::math::sin(0.9 * x) + 0.5 * crate::math::cos(1.3 * y) + 0.05 * x * y
+        })
+        .unwrap();
+        let eps = 1e-7;
+        // Steepest facet slope bounds how much the height may change over 2 eps.
+        let max_slope = 4.0;
+        for k in 0..200 {
+            let t = 0.37 + 0.0711 * k as f64;
+            let seam = 1.5 * (1 + k % 9) as f64;
+            let pairs = [
+                ((seam - eps, t), (seam + eps, t)), // vertical seam x = const
+                ((t, seam - eps), (t, seam + eps)), // horizontal seam y = const
+            ];
+            for ((x0, y0), (x1, y1)) in pairs {
+                let (a, b) = (hf.height_at(x0, y0).unwrap(), hf.height_at(x1, y1).unwrap());
+                assert!(
+                    (a - b).abs() <= max_slope * 2.0 * eps,
+                    "step of {} at a seam",
+                    a - b
+                );
+            }
+            // Across the cell diagonal u = v.
+            let (u, v) = (0.3 + 0.05 * (k % 13) as f64, 0.3 + 0.05 * (k % 13) as f64);
+            let (x, y) = (1.5 * (2.0 + u), 1.5 * (3.0 + v));
+            let (a, b) = (
+                hf.height_at(x + eps, y - eps).unwrap(),
+                hf.height_at(x - eps, y + eps).unwrap(),
+            );
+            assert!(
+                (a - b).abs() <= max_slope * 4.0 * eps,
+                "step of {} at a diagonal",
+                a - b
+            );
+        }
+    }
+
+    #[test]
+    fn a_cast_through_a_grid_vertex_or_edge_is_never_missed() {
+        let hf = Heightfield::from_fn(6, 6, 1.0, [0.0, 0.0], |x, y| 0.2 * x - 0.1 * y).unwrap();
+        for &(x, y) in &[
+            (2.0, 3.0),
+            (2.0, 3.5),
+            (2.5, 3.0),
+            (2.5, 2.5),
+            (5.0, 5.0),
+            (0.0, 0.0),
+        ] {
+            let (t, _) = hf
+                .raycast(Vec3::new(x, y, 5.0), -Vec3::Z, 10.0)
+                .expect("hit");
+            assert!((5.0 - t - (0.2 * x - 0.1 * y)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
     fn outside_the_grid_there_is_no_ground() {
         let hf = tilted();
         assert!(hf.height_at(-3.1, 0.0).is_none());

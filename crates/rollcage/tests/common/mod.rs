@@ -37,3 +37,20 @@ pub fn hold(car: &mut Vehicle, terrain: &Terrain, controls: Controls, seconds: f
     car.step_n(terrain, DT, (seconds / DT).round() as u32)
         .expect("valid step");
 }
+
+/// A small deterministic random generator (xorshift64*), so tests need no dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+}

@@ -1,0 +1,108 @@
+//! The paper-literal readings (MODEL.md R1, R2, R5) beside the project's: where they
+//! agree and what each changes.
+
+mod common;
+use common::*;
+use rollcage::{
+    Controls, DampingVelocityReading, GroundPlaneReading, ModelReadings, Plane, Terrain, Vec3,
+    VehicleParams,
+};
+
+#[test]
+fn the_three_contact_plane_equals_per_wheel_casts_on_planar_ground() {
+    let terrain = Terrain::plane(Plane::slope(0.12, 0.7));
+    let run = |ground_plane| {
+        let mut params = VehicleParams::sedan();
+        params.readings.ground_plane = ground_plane;
+        let mut car = settled(params, &terrain, 0.0, 0.0, 0.3, 1.0);
+        hold(
+            &mut car,
+            &terrain,
+            Controls {
+                throttle: 0.6,
+                steer: 0.2,
+                ..Controls::default()
+            },
+            3.0,
+        );
+        car.state
+    };
+    let a = run(GroundPlaneReading::PerWheel);
+    let b = run(GroundPlaneReading::ThreeContactPlane);
+    // R1: on a plane both readings find the same ground; they differ only by rounding
+    // in how the normal is computed (cross product vs stored normal).
+    assert!(
+        (a.position_w - b.position_w).length() < 1e-6,
+        "{:?} vs {:?}",
+        a.position_w,
+        b.position_w
+    );
+    assert!((a.velocity_w - b.velocity_w).length() < 1e-6);
+}
+
+/// Roll rate remaining (rad/s, peak over the last second) after a roll kick.
+fn roll_after_kick(damping: DampingVelocityReading) -> f64 {
+    let terrain = Terrain::flat();
+    let mut params = VehicleParams::sedan();
+    params.readings.damping_velocity = damping;
+    let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 2.0);
+    car.state.angular_velocity_w = Vec3::new(0.5, 0.0, 0.0);
+    hold(&mut car, &terrain, Controls::default(), 3.0);
+    let mut peak: f64 = 0.0;
+    for _ in 0..(1.0 / DT) as usize {
+        car.step(&terrain, DT).unwrap();
+        peak = peak.max(car.state.angular_velocity_w.x.abs());
+    }
+    peak
+}
+
+#[test]
+fn damping_by_linear_velocity_leaves_roll_undamped() {
+    let project = roll_after_kick(DampingVelocityReading::ContactPoint);
+    let paper = roll_after_kick(DampingVelocityReading::BodyLinear);
+    eprintln!("roll rate 3 s after a 0.5 rad/s kick: contact-point damping {project:.2e}, linear {paper:.2e}");
+    // R2: with zeta = 0.35 the roll mode (about 1.5 Hz) decays by e^-(2 pi f zeta t),
+    // to well under 1 % in 3 s; the literal reading damps only heave, so roll rings on
+    // (only the tyres' lateral forces bleed it slowly).
+    assert!(project < 0.005, "project reading: {project}");
+    assert!(
+        paper > 10.0 * project,
+        "paper reading keeps rolling: {paper} vs {project}"
+    );
+}
+
+#[test]
+fn without_the_friction_cap_braking_exceeds_mu_g() {
+    let terrain = flat_with_friction(0.5);
+    let decel = |readings: ModelReadings| {
+        let mut params = VehicleParams::sedan();
+        params.readings = readings;
+        let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 2.0);
+        car.state.velocity_w = Vec3::new(20.0, 0.0, 0.0);
+        hold(
+            &mut car,
+            &terrain,
+            Controls {
+                brake: 1.0,
+                ..Controls::default()
+            },
+            0.5,
+        );
+        (20.0 - car.state.forward_speed()) / 0.5
+    };
+    let g = 9.80665;
+    let capped = decel(ModelReadings::default());
+    let literal = decel(ModelReadings::paper());
+    eprintln!(
+        "deceleration on mu = 0.5: capped {:.3} g, literal {:.3} g",
+        capped / g,
+        literal / g
+    );
+    // R5 caps every tyre at mu * load: at most 0.5 g plus drag and rolling resistance
+    // (2 %). The literal brake applies its full 1.5 g of brake force regardless.
+    assert!(
+        capped < 0.5 * g * 1.06 && capped > 0.5 * g * 0.95,
+        "capped {capped}"
+    );
+    assert!(literal > 1.2 * g, "literal {literal}");
+}
