@@ -59,10 +59,9 @@ fn random_controls_on_rough_terrain_never_give_nan_or_fall_through_the_ground() 
             }
         }
         let dt = [1.0 / 60.0, 1.0 / 120.0, 1.0 / 240.0][run % 3];
-        let mut controls = Controls::default();
         for k in 0..(20.0 / dt) as usize {
             if k % 30 == 0 {
-                controls = Controls {
+                let controls = Controls {
                     throttle: rng.range(-0.5, 1.5),
                     brake: rng.range(-1.0, 1.0),
                     steer: rng.range(-1.5, 1.5),
