@@ -1,0 +1,71 @@
+//! The simulation keeps platform-dependent math out: no std transcendental functions and
+//! no fused multiply-add in the core's code (tests excluded). They differ between
+//! platforms' libm and between native and wasm; `rollcage::math` routes through the
+//! pure-Rust `libm` crate instead.
+
+use std::fs;
+use std::path::Path;
+
+const FORBIDDEN: [&str; 16] = [
+    ".sin(",
+    ".cos(",
+    ".tan(",
+    ".asin(",
+    ".acos(",
+    ".atan(",
+    ".atan2(",
+    ".exp(",
+    ".ln(",
+    ".log(",
+    ".log10(",
+    ".powf(",
+    ".powi(",
+    ".mul_add(",
+    ".sinh(",
+    ".tanh(",
+];
+
+fn scan(dir: &Path, hits: &mut Vec<String>) {
+    for entry in fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            scan(&path, hits);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            let text = fs::read_to_string(&path).unwrap();
+            // Unit tests may use std math to compute expected values.
+            let code = text.split("#[cfg(test)]").next().unwrap();
+            for (n, line) in code.lines().enumerate() {
+                let line = line.split("//").next().unwrap();
+                for f in FORBIDDEN {
+                    if line.contains(f) {
+                        hits.push(format!("{}:{}: {}", path.display(), n + 1, line.trim()));
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_core_uses_no_platform_dependent_math() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut hits = Vec::new();
+    scan(&src, &mut hits);
+    assert!(
+        hits.is_empty(),
+        "platform-dependent math in the core:\n{}",
+        hits.join("\n")
+    );
+}
+
+#[test]
+fn the_rule_catches_a_forbidden_call() {
+    // The scanner itself must be able to fail: feed it a file with a forbidden call.
+    let dir = std::env::temp_dir().join(format!("rollcage-rule-{}", std::process::id()));
+    fs::create_dir_all(&dir).unwrap();
+    fs::write(dir.join("bad.rs"), "fn f(x: f64) -> f64 { x.sin() }\n").unwrap();
+    let mut hits = Vec::new();
+    scan(&dir, &mut hits);
+    fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(hits.len(), 1);
+}
