@@ -1,8 +1,6 @@
 //! Time-step behaviour: trajectories converge as dt shrinks, and default parameters are
 //! stable at 60 Hz.
 
-mod common;
-use common::*;
 use rollcage::{scenes, Controls, Vehicle, VehicleParams};
 
 /// Drives the hills for 8 s with a fixed control schedule at step `dt`; returns the
