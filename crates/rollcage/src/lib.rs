@@ -61,3 +61,8 @@ pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP};
 pub use terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Surface, Terrain};
 pub use vehicle::{spawn_state, wheel_pose, Vehicle, WheelPose};
+
+/// The README's example, compiled and run as a doctest so it cannot drift.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
