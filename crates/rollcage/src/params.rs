@@ -144,88 +144,116 @@ pub struct ChassisBox {
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleParams {
     /// m: total mass (kg). Valid: (0, 1e5].
+    /// Sedan default: 1500 kg.
     pub mass: f64,
     /// Inertia tensor about the centre of mass (kg m^2, body frame). Valid: symmetric,
     /// positive definite. Default: a solid box of the chassis' size, scaled (see presets).
+    /// Sedan default: diag(547, 2595, 2725) kg m^2 (0.8 x a 4.885 x 1.84 x 1.445 m box).
     pub inertia_b: Mat3,
     /// Suspension mount points: where each strut meets the body (m, body frame, relative
     /// to the centre of mass), in wheel order FL, FR, RL, RR. The wheel hangs below its
     /// mount along body -z. Valid: front wheels ahead of rear ones, left wheels at y > 0,
     /// and every mount inside the chassis box's footprint grown by one wheel radius.
+    /// Sedan default: x +1.13 / -1.695 m, y +-0.79 m, z +0.003 m.
     pub wheel_mounts_b: [Vec3; WHEEL_COUNT],
     /// Wheel radius (m). Valid: (0, 2].
+    /// Sedan default: 0.33 m.
     pub wheel_radius: f64,
     /// Suspension length at full droop: mount to wheel centre with the spring unloaded
     /// (m). Valid: (0, 2].
+    /// Sedan default: 0.35 m.
     pub suspension_rest_length: f64,
     /// Compression the suspension allows before the bump stop (m). Beyond it, a spring
     /// `BUMP_STOP_STIFFNESS_RATIO` times stiffer acts. Valid: (0, rest length].
+    /// Sedan default: 0.2 m.
     pub suspension_travel: f64,
     /// Which pair of suspension constants applies.
+    /// Sedan default: `FrequencyAndDamping`.
     pub spring_mode: SpringMode,
     /// Natural frequency of each corner's sprung mass on its spring (Hz), used when
     /// `spring_mode = FrequencyAndDamping`. Ks = m_corner (2 pi f)^2. Valid: (0, 10];
     /// stable when `2 pi f dt < 0.5` (see docs/tuning.md).
+    /// Sedan default: 1.4 Hz.
     pub suspension_frequency_hz: f64,
     /// Damping ratio zeta of each corner (1 = critical), used when
     /// `spring_mode = FrequencyAndDamping`. Kd = 2 zeta m_corner (2 pi f). Valid: [0, 2].
+    /// Sedan default: 0.35.
     pub suspension_damping_ratio: f64,
     /// Ks: spring constant per wheel (N/m), used when `spring_mode = StiffnessAndDamping`.
     /// Valid: > 0.
+    /// Sedan default: 29 020 N/m (the quarter-car value of the frequency mode).
     pub suspension_stiffness: f64,
     /// Kd: damper constant per wheel (N s/m), used when
     /// `spring_mode = StiffnessAndDamping`. Valid: >= 0.
+    /// Sedan default: 2 310 N s/m.
     pub suspension_damping: f64,
     /// Road-wheel angle of the front wheels at full steer (rad). Positive steer input
     /// turns left. Valid: [0, 1.2].
+    /// Sedan default: 0.6 rad (34 deg).
     pub max_steer_angle: f64,
     /// Share of Ackermann geometry in the steering, in [0, 1]. `max_steer_angle` is the
     /// angle of a virtual wheel midway between the front wheels; with 1 (default) each
     /// front wheel turns to the angle that points it at the same turn centre (the inner
     /// wheel more), with 0 both turn by the same angle (parallel steer, whose front
     /// tyres fight each other and widen the turn).
+    /// Sedan default: 1.
     pub ackermann: f64,
     /// Ka: cornering-force constant of eq. (5) (1/m). The lateral force of a tyre is
     /// `Ka * mu * m_wheel * v^2 * slip_angle`; in a steady turn every tyre runs at a slip
     /// angle `1 / (Ka mu R)` for a turn of radius R. Valid: (0, 10].
+    /// Sedan default: 0.4 1/m.
     pub cornering_constant: f64,
     /// Grip of the tyres as a multiplier on the surface's Kf: the friction coefficient
     /// used is `mu = tyre_grip * Kf` (dimensionless). Valid: (0, 3].
+    /// Sedan default: 1.
     pub tyre_grip: f64,
     /// E: engine propulsion force at full throttle on a surface with `mu = 1` (N); the
     /// force is `throttle * mu * E` along the driven wheels' rolling direction, eq. (7).
     /// Valid: [0, 1e6].
+    /// Sedan default: 6 620 N (0.45 m g).
     pub drive_force: f64,
     /// Which wheels are driven.
+    /// Sedan default: `Front`.
     pub drive: DriveLayout,
     /// Total brake force at full brake, before the friction limit (N), summed over the
     /// four wheels. Valid: [0, 1e6].
+    /// Sedan default: 22 065 N (1.5 m g: more than the tyres can pass, so full brake is friction-limited).
     pub brake_force: f64,
     /// Fraction of `brake_force` on the front axle. Valid: [0, 1].
+    /// Sedan default: 0.65.
     pub brake_front_share: f64,
     /// Handbrake force on the rear axle at full handbrake (N), before the friction
     /// limit; a rear wheel whose handbrake holds more than its grip locks and slides.
     /// Valid: [0, 1e6].
+    /// Sedan default: 11 768 N (0.8 m g).
     pub handbrake_force: f64,
     /// Kr: air-resistance constant (kg/m): drag `F = -Kr |v| v`, eq. (12) with R7. For a
     /// real car `Kr = 0.5 rho Cd A`. Valid: [0, 100].
+    /// Sedan default: 0.377 kg/m (Cd 0.28, A 2.2 m^2, rho 1.225 kg/m^3).
     pub drag_constant: f64,
     /// Rolling-resistance coefficient: force `c_rr * load` against the rolling direction
     /// at each tyre in contact (dimensionless). Valid: [0, 0.5].
+    /// Sedan default: 0.012.
     pub rolling_resistance: f64,
     /// The body box for chassis-terrain contact.
+    /// Sedan default: the 4.885 x 1.84 x 1.295 m box from 0.15 m above the ground.
     pub chassis: ChassisBox,
     /// Natural frequency of the whole car bouncing on four chassis contact points (Hz).
     /// Valid: (0, 20].
+    /// Sedan default: 5 Hz.
     pub chassis_contact_frequency_hz: f64,
     /// Damping ratio of the chassis contact. Valid: [0, 2].
+    /// Sedan default: 0.7.
     pub chassis_contact_damping_ratio: f64,
     /// Friction coefficient between the body and the ground, as a multiplier on Kf.
     /// Valid: [0, 3].
+    /// Sedan default: 0.6.
     pub chassis_friction: f64,
     /// Gravity acceleration (m/s^2, world frame). Default (0, 0, -9.80665).
+    /// Sedan default: (0, 0, -9.80665) m/s^2.
     pub gravity_w: Vec3,
     /// Readings R1, R2, R5 (paper-literal or project).
+    /// Sedan default: `ModelReadings::default()` (project readings).
     pub readings: ModelReadings,
 }
 

@@ -91,6 +91,19 @@ impl Vehicle {
         Ok(())
     }
 
+    /// One frame of `frame_time` seconds in `substeps` equal steps (a game loop that
+    /// runs the physics at a multiple of its frame rate: 1/60 s in 4 substeps is a
+    /// 1/240 s step).
+    pub fn step_frame(
+        &mut self,
+        terrain: &Terrain,
+        frame_time: f64,
+        substeps: u32,
+    ) -> Result<(), StepError> {
+        let n = substeps.max(1);
+        self.step_n(terrain, frame_time / n as f64, n)
+    }
+
     /// Sets the fixed step used by [`Vehicle::advance`] (default 1/240 s).
     pub fn set_fixed_step(&mut self, dt: f64) -> Result<(), StepError> {
         check_time_step(dt)?;
