@@ -137,3 +137,143 @@ pub fn by_name(name: &str) -> Option<Terrain> {
         _ => None,
     }
 }
+
+/// A canonical run: a scene, a car, a start and a control schedule, stepped a fixed
+/// number of times. Tests pin the final state's [`crate::VehicleState::bit_hash`]
+/// (natively, in wasm and from Python), so every face must reproduce it bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct CanonicalRun {
+    /// Name, as used by tests and tools.
+    pub name: &'static str,
+    /// Scene name for [`by_name`].
+    pub scene: &'static str,
+    /// Preset name for [`crate::VehicleParams::preset`].
+    pub preset: &'static str,
+    /// Start: world x, y (m), yaw (rad), lift above the ground (m).
+    pub spawn: [f64; 4],
+    /// Initial forward speed (m/s).
+    pub initial_speed: f64,
+    /// Step (s).
+    pub dt: f64,
+    /// Number of steps.
+    pub steps: u32,
+    /// Controls for step `k`.
+    pub controls: fn(u32) -> crate::Controls,
+}
+
+fn weave(k: u32) -> crate::Controls {
+    let t = k as f64 / 240.0;
+    crate::Controls {
+        throttle: 0.7,
+        steer: 0.3 * sin(0.7 * t),
+        ..crate::Controls::default()
+    }
+}
+
+fn run_up(k: u32) -> crate::Controls {
+    crate::Controls::throttle(if k < 600 { 0.8 } else { 0.0 })
+}
+
+fn hard_left(_: u32) -> crate::Controls {
+    crate::Controls {
+        steer: 1.0,
+        ..crate::Controls::default()
+    }
+}
+
+fn park(k: u32) -> crate::Controls {
+    crate::Controls {
+        brake: if k > 120 { 1.0 } else { 0.0 },
+        ..crate::Controls::default()
+    }
+}
+
+fn tour(k: u32) -> crate::Controls {
+    let t = k as f64 / 60.0;
+    crate::Controls {
+        throttle: if t < 8.0 { 0.9 } else { 0.0 },
+        brake: if t > 12.0 { 0.8 } else { 0.0 },
+        steer: 0.5 * sin(0.4 * t),
+        handbrake: if (9.0..9.5).contains(&t) { 1.0 } else { 0.0 },
+        reverse: false,
+    }
+}
+
+/// The canonical runs shared by every face's determinism tests.
+pub const CANONICAL_RUNS: [CanonicalRun; 5] = [
+    CanonicalRun {
+        name: "hills_weave",
+        scene: "hills",
+        preset: "sedan",
+        spawn: [0.0, 0.0, 0.4, 0.0],
+        initial_speed: 0.0,
+        dt: 1.0 / 240.0,
+        steps: 2400,
+        controls: weave,
+    },
+    CanonicalRun {
+        name: "ramp_jump",
+        scene: "ramp_jump",
+        preset: "buggy",
+        spawn: [-40.0, 0.0, 0.0, 0.0],
+        initial_speed: 15.0,
+        dt: 1.0 / 240.0,
+        steps: 1440,
+        controls: run_up,
+    },
+    CanonicalRun {
+        name: "suv_rollover",
+        scene: "flat",
+        preset: "suv",
+        spawn: [0.0, 0.0, 0.0, 0.0],
+        initial_speed: 25.0,
+        dt: 1.0 / 240.0,
+        steps: 1920,
+        controls: hard_left,
+    },
+    CanonicalRun {
+        name: "park_on_slope",
+        scene: "slope15",
+        preset: "sedan",
+        spawn: [0.0, 0.0, 0.0, 0.1],
+        initial_speed: 0.0,
+        dt: 1.0 / 120.0,
+        steps: 1200,
+        controls: park,
+    },
+    CanonicalRun {
+        name: "demo_tour",
+        scene: "demo",
+        preset: "sedan",
+        spawn: [0.0, 0.0, 0.0, 0.0],
+        initial_speed: 0.0,
+        dt: 1.0 / 60.0,
+        steps: 1200,
+        controls: tour,
+    },
+];
+
+impl CanonicalRun {
+    /// The model and initial state of this run on `terrain` (built from `self.scene`).
+    pub fn start(&self, terrain: &Terrain) -> (crate::VehicleModel, crate::VehicleState) {
+        let params = crate::VehicleParams::preset(self.preset).expect("canonical preset exists");
+        let model = crate::VehicleModel::new(params).expect("canonical preset is valid");
+        let [x, y, yaw, lift] = self.spawn;
+        let mut state = crate::spawn_state(&model, terrain, x, y, yaw, lift);
+        state.velocity_w = state.heading_w() * self.initial_speed;
+        (model, state)
+    }
+
+    /// Runs it and returns the final state.
+    pub fn run(&self) -> crate::VehicleState {
+        let terrain = by_name(self.scene).expect("canonical scene exists");
+        let (model, mut state) = self.start(&terrain);
+        for k in 0..self.steps {
+            let c = (self.controls)(k);
+            model
+                .step(&terrain, &mut state, &c, self.dt)
+                .expect("canonical controls and dt are valid");
+        }
+        state
+    }
+}

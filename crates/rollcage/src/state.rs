@@ -178,3 +178,81 @@ impl VehicleState {
                 .all(|w| w.spin_angle.is_finite() && w.spin_rate.is_finite() && w.load.is_finite())
     }
 }
+
+/// FNV-1a over 64-bit words: a stable, dependency-free hash for golden values.
+#[derive(Clone, Copy, Debug)]
+pub struct StateHasher(u64);
+
+impl Default for StateHasher {
+    fn default() -> Self {
+        StateHasher(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl StateHasher {
+    /// Mixes in the bit pattern of `x` (so -0.0 and 0.0 differ, as bits do).
+    #[inline]
+    pub fn f64(&mut self, x: f64) {
+        self.u64(x.to_bits());
+    }
+    /// Mixes in a 64-bit word, byte by byte, little-endian.
+    #[inline]
+    pub fn u64(&mut self, w: u64) {
+        for b in w.to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    /// Mixes in a vector.
+    #[inline]
+    pub fn vec3(&mut self, v: Vec3) {
+        self.f64(v.x);
+        self.f64(v.y);
+        self.f64(v.z);
+    }
+    /// The hash so far.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+impl VehicleState {
+    /// Hash of every number in the state, bit for bit, in a fixed order: body pose and
+    /// velocities, time and airborne time, chassis contacts, then each wheel's fields in
+    /// declaration order. Two states hash alike only if they are bit-identical (barring
+    /// collisions), so a golden hash pins a whole trajectory.
+    pub fn bit_hash(&self) -> u64 {
+        let mut h = StateHasher::default();
+        self.hash_into(&mut h);
+        h.finish()
+    }
+
+    /// Mixes this state into `h` (see [`VehicleState::bit_hash`]).
+    pub fn hash_into(&self, h: &mut StateHasher) {
+        h.vec3(self.position_w);
+        let q = self.rotation_wb;
+        for c in [q.x, q.y, q.z, q.w] {
+            h.f64(c);
+        }
+        h.vec3(self.velocity_w);
+        h.vec3(self.angular_velocity_w);
+        h.f64(self.time);
+        h.f64(self.airborne_time);
+        h.u64(self.chassis_contacts as u64);
+        for w in &self.wheels {
+            h.u64(w.in_contact as u64);
+            h.f64(w.compression);
+            h.f64(w.suspension_length);
+            h.f64(w.load);
+            h.vec3(w.contact_point_w);
+            h.vec3(w.contact_normal_w);
+            h.f64(w.surface_friction);
+            h.vec3(w.tyre_force_w);
+            h.f64(w.friction_used);
+            h.f64(w.slip_angle);
+            h.f64(w.steer_angle);
+            h.f64(w.spin_angle);
+            h.f64(w.spin_rate);
+        }
+    }
+}

@@ -347,7 +347,7 @@ pub(crate) fn step_unchecked(
         }
         w.spin_angle = wrap_angle(w.spin_angle + w.spin_rate * dt);
     }
-    state.airborne_time = if any_contact {
+    state.airborne_time = if any_contact || state.chassis_contacts > 0 {
         0.0
     } else {
         state.airborne_time + dt
