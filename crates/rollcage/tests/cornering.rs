@@ -165,7 +165,7 @@ fn the_suv_rolls_over_in_a_sharp_turn_and_rests_on_its_side_above_the_ground() {
     assert!(lowest > -0.03, "chassis sinks {lowest} m into the ground");
     assert!(car.state.chassis_contacts > 0);
     // Lying on its side is touching the ground, not flying.
-    assert!(car.state.airborne() == false && car.state.airborne_time == 0.0);
+    assert!(!car.state.airborne() && car.state.airborne_time == 0.0);
 }
 
 #[test]
