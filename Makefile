@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run test lint rust-test setup-rust
+.PHONY: all run test lint rust-test setup-rust fuzz
 
 all: test
 
@@ -22,3 +22,8 @@ lint: setup-rust
 rust-test: setup-rust
 	$(CARGO) test --workspace --all-targets
 	$(CARGO) test --workspace --doc
+
+## fuzz: the property tests with many more random cases (ROLLCAGE_FUZZ_CASES, default 5000)
+FUZZ_CASES ?= 5000
+fuzz: setup-rust
+	ROLLCAGE_FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release -p rollcage --test property

@@ -5,6 +5,7 @@
 
 use crate::math::Vec3;
 use crate::model::{VehicleModel, CHASSIS_POINT_COUNT};
+use crate::params::CHASSIS_SPRING_DEPTH;
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::terrain::Terrain;
 
@@ -54,7 +55,20 @@ pub(crate) fn add_chassis_contact(
     for (fn_k, t) in normal_forces.iter_mut().zip(touches.iter()) {
         if let Some(t) = t {
             let vn = body.point_velocity(t.point).dot(t.normal);
-            *fn_k = (model.chassis_spring * t.depth - model.chassis_damper * vn).max(0.0);
+            let depth = t.depth.min(CHASSIS_SPRING_DEPTH);
+            // The body is soft for stability, so a crash at speed would sink into a wall
+            // by v / omega. Whatever the spring gives, the contact also stops the point's
+            // approach within the step (an inelastic impact, shared by the touching
+            // points): nothing tunnels, at any speed. The damper is bounded by the same
+            // stop, so a corner hitting fast cannot be thrown back harder than it came.
+            let stop = if vn < 0.0 {
+                body.effective_mass(t.point, t.normal) * -vn / (dt * count as f64)
+            } else {
+                0.0
+            };
+            let spring = model.chassis_spring * depth;
+            let damper = (-model.chassis_damper * vn).min(stop);
+            *fn_k = (spring + damper).max(stop).max(0.0);
             total_normal += *fn_k;
         }
     }

@@ -1,7 +1,7 @@
 //! Fixed-step semi-implicit (symplectic) Euler for the rigid body, and an accumulator
 //! that turns variable frame times into fixed steps.
 
-use crate::math::{Mat3, Quat};
+use crate::math::{Mat3, Quat, Vec3};
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::state::VehicleState;
 
@@ -15,21 +15,21 @@ pub(crate) fn integrate(
     state: &mut VehicleState,
     body: &BodyFrame,
     inertia_b: &Mat3,
+    inv_inertia_b: &Mat3,
     wrench: &Wrench,
     dt: f64,
 ) {
     let v = body.velocity + wrench.force * (body.inv_mass * dt);
-    // Euler's equation in the world frame: I dw/dt = T - w x (I w).
-    let w0 = body.angular_velocity;
-    let iw = body
-        .rotation
-        .mul_vec(inertia_b.mul_vec(body.rotation.transpose().mul_vec(w0)));
-    let gyro = w0.cross(iw);
-    let mut w = w0 + body.inv_inertia.mul_vec(wrench.torque - gyro) * dt;
+    // Angular velocity in the body frame, where the inertia is constant.
+    let rot_t = body.rotation.transpose();
+    let w0 = rot_t.mul_vec(body.angular_velocity);
+    let w1 = w0 + inv_inertia_b.mul_vec(rot_t.mul_vec(wrench.torque)) * dt;
+    let mut w = gyroscopic_implicit(inertia_b, w1, dt);
     let speed = w.length();
     if speed > MAX_ANGULAR_SPEED {
         w *= MAX_ANGULAR_SPEED / speed;
     }
+    let w = body.rotation.mul_vec(w);
     state.velocity_w = v;
     state.angular_velocity_w = w;
     state.position_w = body.position + v * dt;
@@ -48,6 +48,27 @@ pub(crate) fn integrate(
         w: q.w + dq.w * h,
     }
     .normalize();
+}
+
+/// The gyroscopic term of Euler's equation, `I dw/dt = -w x (I w)`, advanced by one
+/// step of backward Euler solved with one Newton iteration (body frame). The explicit
+/// form gains energy every step and spins a tumbling car up without bound; this one is
+/// stable at any step (E. Catto, "Numerical Methods", GDC 2015; Bullet's
+/// `computeGyroscopicImpulseImplicit_Body` does the same).
+fn gyroscopic_implicit(inertia_b: &Mat3, w: Vec3, dt: f64) -> Vec3 {
+    let iw = inertia_b.mul_vec(w);
+    // f(w') = I (w' - w) + dt w' x I w' = 0, linearised at w' = w.
+    let f = w.cross(iw) * dt;
+    let jacobian = inertia_b.add(
+        &Mat3::skew(w)
+            .mul_mat(inertia_b)
+            .add(&Mat3::skew(iw).scale(-1.0))
+            .scale(dt),
+    );
+    match jacobian.inverse() {
+        Some(j_inv) => w - j_inv.mul_vec(f),
+        None => w,
+    }
 }
 
 /// Turns variable frame times into whole fixed steps, and reports how far the

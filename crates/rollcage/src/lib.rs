@@ -41,6 +41,7 @@ pub mod params;
 mod rigid_body;
 pub mod scenes;
 pub mod spec;
+pub mod stability;
 pub mod state;
 pub mod step;
 pub mod suspension;
@@ -57,6 +58,7 @@ pub use params::{
     SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
 };
 pub use spec::VehicleSpec;
+pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP};
 pub use terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Surface, Terrain};

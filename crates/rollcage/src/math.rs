@@ -373,6 +373,35 @@ impl Mat3 {
         }
     }
 
+    /// The cross-product matrix of `v`: `skew(v) w = v x w`.
+    pub const fn skew(v: Vec3) -> Mat3 {
+        Mat3 {
+            rows: [[0.0, -v.z, v.y], [v.z, 0.0, -v.x], [-v.y, v.x, 0.0]],
+        }
+    }
+
+    /// Element-wise sum.
+    pub fn add(&self, o: &Mat3) -> Mat3 {
+        let mut out = *self;
+        for r in 0..3 {
+            for c in 0..3 {
+                out.rows[r][c] += o.rows[r][c];
+            }
+        }
+        out
+    }
+
+    /// Every element times `s`.
+    pub fn scale(&self, s: f64) -> Mat3 {
+        let mut out = *self;
+        for row in out.rows.iter_mut() {
+            for x in row.iter_mut() {
+                *x *= s;
+            }
+        }
+        out
+    }
+
     /// Matrix times vector.
     #[inline]
     pub fn mul_vec(&self, v: Vec3) -> Vec3 {

@@ -89,9 +89,13 @@ pub struct ModelReadings {
     pub ground_plane: GroundPlaneReading,
     /// R2.
     pub damping_velocity: DampingVelocityReading,
-    /// R5: when true (default), no tyre force exceeds `mu * load` and no friction force
-    /// reverses the slip it opposes within one step. When false (the paper), tyre forces
-    /// are the closed forms of eq. (5), (7), (9) and braking, unbounded.
+    /// R5, the physical half: when true (default), no tyre force exceeds `mu * load`,
+    /// braking holds the car (it supplies up to its capacity the force that stops the
+    /// rolling within the step) and a handbraked wheel can lock. When false (the paper),
+    /// tyre forces are the closed forms of eq. (5), (7), (9) and a constant brake force
+    /// against the travel, not capped by grip. R5's numerical half, that friction never
+    /// reverses the slip it opposes within one step, applies either way: without it the
+    /// explicit v^2 law of eq. (5) diverges.
     pub friction_limit: bool,
     /// Low-speed floor of the speed in eq. (5) (m/s, >= 0). The paper's `v^2` vanishes
     /// at rest, which would leave a stopped car free to slide sideways (after a landing,
@@ -143,7 +147,7 @@ pub struct ChassisBox {
 /// when you build a [`crate::VehicleModel`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleParams {
-    /// m: total mass (kg). Valid: (0, 1e5].
+    /// m: total mass (kg). Valid: [1, 1e5].
     /// Sedan default: 1500 kg.
     pub mass: f64,
     /// Inertia tensor about the centre of mass (kg m^2, body frame). Valid: symmetric,
@@ -209,14 +213,14 @@ pub struct VehicleParams {
     pub tyre_grip: f64,
     /// E: engine propulsion force at full throttle on a surface with `mu = 1` (N); the
     /// force is `throttle * mu * E` along the driven wheels' rolling direction, eq. (7).
-    /// Valid: [0, 1e6].
+    /// Valid: [0, 5 m g].
     /// Sedan default: 6 620 N (0.45 m g).
     pub drive_force: f64,
     /// Which wheels are driven.
     /// Sedan default: `Front`.
     pub drive: DriveLayout,
     /// Total brake force at full brake, before the friction limit (N), summed over the
-    /// four wheels. Valid: [0, 1e6].
+    /// four wheels. Valid: [0, 20 m g].
     /// Sedan default: 22 065 N (1.5 m g: more than the tyres can pass, so full brake is friction-limited).
     pub brake_force: f64,
     /// Fraction of `brake_force` on the front axle. Valid: [0, 1].
@@ -224,7 +228,7 @@ pub struct VehicleParams {
     pub brake_front_share: f64,
     /// Handbrake force on the rear axle at full handbrake (N), before the friction
     /// limit; a rear wheel whose handbrake holds more than its grip locks and slides.
-    /// Valid: [0, 1e6].
+    /// Valid: [0, 20 m g].
     /// Sedan default: 11 768 N (0.8 m g).
     pub handbrake_force: f64,
     /// Kr: air-resistance constant (kg/m): drag `F = -Kr |v| v`, eq. (12) with R7. For a
@@ -259,6 +263,17 @@ pub struct VehicleParams {
 
 /// How much stiffer the bump stop is than the suspension spring.
 pub const BUMP_STOP_STIFFNESS_RATIO: f64 = 10.0;
+
+/// How far the bump stop itself compresses (m): the suspension's compression never
+/// exceeds `suspension_travel + BUMP_STOP_DEPTH`, so its force is bounded; ground even
+/// closer to the body meets the chassis contact instead.
+pub const BUMP_STOP_DEPTH: f64 = 0.05;
+
+/// Deepest penetration the chassis contact spring responds to (m). Deeper points (a
+/// body pushed into a wall between two steps, solids that overlap) get this spring force
+/// plus the inelastic stop of their approach, never a force that grows with a sudden
+/// depth and launches the car.
+pub const CHASSIS_SPRING_DEPTH: f64 = 0.1;
 
 /// A field that failed validation, with why.
 #[derive(Clone, Debug, PartialEq)]
@@ -555,7 +570,7 @@ impl VehicleParams {
 
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check_range("mass", self.mass, 0.0, 1e5, true)?;
+        check_range("mass", self.mass, 1.0, 1e5, false)?;
         for r in 0..3 {
             for c in 0..3 {
                 let v = self.inertia_b.rows[r][c];
@@ -574,6 +589,17 @@ impl VehicleParams {
         let m3 = self.inertia_b.determinant();
         if !(m1 > 0.0 && m2 > 0.0 && m3 > 0.0) {
             return Err(err("inertia_b", "must be positive definite"));
+        }
+        // Radii of gyration sqrt(I / m) between 1 cm and 20 m: a car, not a needle or a
+        // planet.
+        for (k, row) in i.iter().enumerate() {
+            let r2 = row[k] / self.mass;
+            if !(1e-4..=400.0).contains(&r2) {
+                return Err(err(
+                    "inertia_b",
+                    format!("radius of gyration {:.3} m about axis {k} is outside [0.01, 20] m for this mass", r2.sqrt()),
+                ));
+            }
         }
         check_range("wheel_radius", self.wheel_radius, 0.0, 2.0, true)?;
         check_range(
@@ -624,6 +650,23 @@ impl VehicleParams {
                 )?;
             }
         }
+        // The static sag must fit inside the suspension, or the car rests on its bump
+        // stops (and a spawn at ride height would start far inside the ground).
+        let g = self.gravity_w.length();
+        let masses = self.corner_masses();
+        for (i, (ks, _)) in self.suspension_constants().iter().enumerate() {
+            let sag = masses[i] * g / ks;
+            if !(sag <= self.suspension_rest_length) {
+                let field = match self.spring_mode {
+                    SpringMode::FrequencyAndDamping => "suspension_frequency_hz",
+                    SpringMode::StiffnessAndDamping => "suspension_stiffness",
+                };
+                return Err(err(
+                    field,
+                    format!("too soft: wheel {i} sags {sag:.3} m at rest, more than the rest length {:.3} m", self.suspension_rest_length),
+                ));
+            }
+        }
         check_range("max_steer_angle", self.max_steer_angle, 0.0, 1.2, false)?;
         check_range(
             "cornering_constant",
@@ -633,10 +676,17 @@ impl VehicleParams {
             true,
         )?;
         check_range("tyre_grip", self.tyre_grip, 0.0, 3.0, true)?;
-        check_range("drive_force", self.drive_force, 0.0, 1e6, false)?;
-        check_range("brake_force", self.brake_force, 0.0, 1e6, false)?;
+        let weight = self.mass * self.gravity_w.length().max(STANDARD_GRAVITY);
+        check_range("drive_force", self.drive_force, 0.0, 5.0 * weight, false)?;
+        check_range("brake_force", self.brake_force, 0.0, 20.0 * weight, false)?;
         check_range("brake_front_share", self.brake_front_share, 0.0, 1.0, false)?;
-        check_range("handbrake_force", self.handbrake_force, 0.0, 1e6, false)?;
+        check_range(
+            "handbrake_force",
+            self.handbrake_force,
+            0.0,
+            20.0 * weight,
+            false,
+        )?;
         check_range("drag_constant", self.drag_constant, 0.0, 100.0, false)?;
         check_range(
             "rolling_resistance",

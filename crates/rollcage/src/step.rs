@@ -9,7 +9,7 @@ use crate::controls::{ControlError, Controls};
 use crate::integrator::integrate;
 use crate::math::Vec3;
 use crate::model::VehicleModel;
-use crate::params::{DampingVelocityReading, GroundPlaneReading, WHEEL_COUNT};
+use crate::params::{DampingVelocityReading, GroundPlaneReading, BUMP_STOP_DEPTH, WHEEL_COUNT};
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::state::VehicleState;
 use crate::suspension::{
@@ -153,6 +153,9 @@ pub(crate) fn step_unchecked(
         if compression <= 0.0 {
             continue;
         }
+        // Past the bump stop's own give the wheel cannot move further into the body:
+        // deeper ground (a mount inside a ramp, say) is the chassis contact's job.
+        let compression = compression.min(p.suspension_travel + BUMP_STOP_DEPTH);
         let v_damp = match p.readings.damping_velocity {
             DampingVelocityReading::ContactPoint => body.point_velocity(ground.point),
             DampingVelocityReading::BodyLinear => body.velocity,
@@ -229,11 +232,10 @@ pub(crate) fn step_unchecked(
         } else {
             0.0
         };
-        let stop_long = if friction_limit {
-            m_long * v_long.abs() / dt
-        } else {
-            f64::INFINITY
-        };
+        // The no-reversal bound is the numerical half of R5: explicit friction that
+        // overshoots zero slip oscillates and, with eq. (5)'s v^2, diverges. It applies
+        // to the paper-literal readings too; only the physical half (mu * load) is off.
+        let stop_long = m_long * v_long.abs() / dt;
         let rolling = rolling_resistance(p.rolling_resistance, c.load, v_long, stop_long);
         let capacity = controls.brake * model.brake_per_wheel[i]
             + controls.handbrake * model.handbrake_per_wheel[i];
@@ -258,11 +260,7 @@ pub(crate) fn step_unchecked(
             speed_sq,
             slip[i],
         );
-        let corner = if friction_limit {
-            bounded(corner, m_lat * v_lat.abs() / dt)
-        } else {
-            corner
-        };
+        let corner = bounded(corner, m_lat * v_lat.abs() / dt);
         let slope = slope_friction(mass_share, p.gravity_w, frame.side);
 
         let (mut f_long, mut f_lat) = (drive + rolling + braking, corner + slope);
@@ -299,7 +297,14 @@ pub(crate) fn step_unchecked(
     state.chassis_contacts = add_chassis_contact(model, terrain, &body, dt, &mut wrench);
 
     // Stage 6: integrate.
-    integrate(state, &body, &p.inertia_b, &wrench, dt);
+    integrate(
+        state,
+        &body,
+        &p.inertia_b,
+        &model.inv_inertia_b,
+        &wrench,
+        dt,
+    );
 
     // Stage 7: wheel spin and outputs.
     let mut any_contact = false;

@@ -103,7 +103,7 @@ fn a_braked_car_stops_without_rebounding_and_stays_stopped() {
 #[test]
 fn an_oversized_brake_cannot_flip_the_car() {
     let mut params = VehicleParams::sedan();
-    params.brake_force = 1e6; // 68 g of brake force, far beyond grip
+    params.brake_force = 20.0 * params.mass * 9.80665; // 20 g of brake force, the most valid
     let terrain = flat_with_friction(1.0);
     let mut car: Vehicle = settled(params, &terrain, 0.0, 0.0, 0.0, 2.0);
     car.state.velocity_w = Vec3::new(30.0, 0.0, 0.0);

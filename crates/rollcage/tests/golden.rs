@@ -8,13 +8,14 @@ use rollcage::scenes::CANONICAL_RUNS;
 
 /// (run name, golden hash of the final state).
 const GOLDEN: [(&str, u64); 5] = [
-    // All five: first recorded with the core's first complete step (Ackermann steering,
-    // low-speed cornering floor, static chassis friction).
-    ("hills_weave", 0x05bab3bde28ed599),
-    ("ramp_jump", 0x8ac6d117e75e82bb),
-    ("suv_rollover", 0xb1a53d51ca8960c1),
+    // Changed with the implicit gyroscopic term (the explicit one spun tumbling cars up)
+    // and the bounded chassis damper; park_on_slope never tumbles or touches the body
+    // and kept its value.
+    ("hills_weave", 0x747587c88eae64f0),
+    ("ramp_jump", 0x3390757dd991c70d),
+    ("suv_rollover", 0x45cf1bd78a936a1e),
     ("park_on_slope", 0xfa350414fe105f86),
-    ("demo_tour", 0x1022f848952d13f3),
+    ("demo_tour", 0x6621bc46440e620f),
 ];
 
 #[test]

@@ -44,20 +44,7 @@ fn random_controls_on_rough_terrain_never_give_nan_or_fall_through_the_ground() 
     let mut steps = 0u64;
     for run in 0..30 {
         let mut car = Vehicle::new(presets[run % 3].clone()).unwrap();
-        // Spawn anywhere the body is clear of the ground (not half inside a ramp).
-        loop {
-            let (x, y) = (rng.range(-30.0, 30.0), rng.range(-30.0, 30.0));
-            car.place_on_ground(&terrain, x, y, rng.range(-3.0, 3.0), rng.range(0.0, 2.0));
-            let s = car.state;
-            let clear = car.model().chassis_points_b().iter().all(|c| {
-                terrain
-                    .penetration(s.position_w + s.rotation_wb.rotate(*c))
-                    .is_none()
-            });
-            if clear {
-                break;
-            }
-        }
+        place_clear(&mut car, &terrain, &mut rng, 30.0, 2.0);
         let dt = [1.0 / 60.0, 1.0 / 120.0, 1.0 / 240.0][run % 3];
         for k in 0..(20.0 / dt) as usize {
             if k % 30 == 0 {

@@ -3,7 +3,9 @@
 //! Both are convex polyhedra stored as the planes of their faces (`n . X <= offset`
 //! inside). Casts clip the ray against every face (Cyrus-Beck), so they are exact.
 //! Downward-facing faces (bottoms) never push: a primitive is solid from above and from
-//! the sides, which is what a ramp or a block standing on the ground should be.
+//! the sides, which is what a ramp or a block standing on the ground should be. Place
+//! primitives on or into the ground; a floating one is no roof to drive under (a car
+//! beneath it is pushed out sideways, not down).
 
 use super::plane::Plane;
 use super::surface::Surface;

@@ -3,6 +3,24 @@
 
 use rollcage::{Controls, Surface, Terrain, Vehicle, VehicleParams};
 
+/// Places `car` at a random spot within `half` metres of the origin where its body is
+/// clear of the ground (not half inside a ramp), facing a random way, lifted 0-`lift` m.
+pub fn place_clear(car: &mut Vehicle, terrain: &Terrain, rng: &mut Rng, half: f64, lift: f64) {
+    loop {
+        let (x, y) = (rng.range(-half, half), rng.range(-half, half));
+        car.place_on_ground(terrain, x, y, rng.range(-3.0, 3.0), rng.range(0.0, lift));
+        let s = car.state;
+        let clear = car.model().chassis_points_b().iter().all(|c| {
+            terrain
+                .penetration(s.position_w + s.rotation_wb.rotate(*c))
+                .is_none()
+        });
+        if clear {
+            return;
+        }
+    }
+}
+
 /// The step most tests use (s).
 pub const DT: f64 = 1.0 / 240.0;
 
