@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run test lint rust-test setup-rust fuzz
+.PHONY: all run test lint rust-test setup-rust fuzz soak
 
 all: test
 
@@ -27,3 +27,7 @@ rust-test: setup-rust
 FUZZ_CASES ?= 5000
 fuzz: setup-rust
 	ROLLCAGE_FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release -p rollcage --test property
+
+## soak: ten million vehicle-steps of random driving (no NaN, no tunnelling, passivity)
+soak: setup-rust
+	$(CARGO) test --release -p rollcage --test soak -- --ignored --nocapture

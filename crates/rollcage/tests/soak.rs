@@ -1,0 +1,153 @@
+//! Soak: long random driving on rough terrain with jumps and rollovers. No NaN, no
+//! tunnelling, and while nothing drives the car (no throttle) its total mechanical
+//! energy never grows beyond a stated tolerance (passivity). `make soak` runs 1e7
+//! vehicle-steps; `make test` runs 2e5 of the same.
+#![allow(clippy::needless_range_loop)] // wheels indexed alongside their constants
+
+mod common;
+use common::*;
+use rollcage::params::{BUMP_STOP_DEPTH, BUMP_STOP_STIFFNESS_RATIO, CHASSIS_SPRING_DEPTH};
+use rollcage::{
+    Controls, Heightfield, Primitive, Surface, Terrain, Vec3, Vehicle, VehicleParams, WHEEL_COUNT,
+};
+
+fn soak_terrain(rng: &mut Rng) -> Terrain {
+    let n = 161;
+    let mut heights = Vec::with_capacity(n * n);
+    for j in 0..n {
+        for i in 0..n {
+            let (x, y) = (i as f64 - 80.0, j as f64 - 80.0);
+            heights.push(2.5 * (0.09 * x).sin() * (0.06 * y).cos() + rng.range(-0.1, 0.1));
+        }
+    }
+    let mut t = Terrain::heightfield(Heightfield::new(n, n, 1.0, [-80.0, -80.0], heights).unwrap());
+    for k in 0..6 {
+        let start = Vec3::new(-60.0 + 22.0 * k as f64, rng.range(-40.0, 40.0), -0.5);
+        t.add_primitive(
+            Primitive::ramp(start, rng.range(-3.0, 3.0), 8.0, 5.0, 2.0, Surface::ASPHALT).unwrap(),
+        );
+    }
+    t
+}
+
+/// Kinetic + gravitational + elastic energy of the car (J).
+fn energy(car: &Vehicle, terrain: &Terrain) -> f64 {
+    let p = car.params();
+    let s = &car.state;
+    let inertia_w = p.inertia_b.rotated_by(&s.rotation_wb.to_mat3());
+    let w = s.angular_velocity_w;
+    let mut e = 0.5 * p.mass * s.velocity_w.length_squared() + 0.5 * w.dot(inertia_w.mul_vec(w))
+        - p.mass * p.gravity_w.dot(s.position_w);
+    let ks = car.model().suspension_constants();
+    for i in 0..WHEEL_COUNT {
+        let d = s.wheels[i]
+            .compression
+            .min(p.suspension_travel + BUMP_STOP_DEPTH);
+        let k = ks[i].0;
+        e += 0.5 * k * d * d;
+        let over = (d - p.suspension_travel).max(0.0);
+        e += 0.5 * k * BUMP_STOP_STIFFNESS_RATIO * over * over;
+    }
+    let omega = 2.0 * std::f64::consts::PI * p.chassis_contact_frequency_hz;
+    let k_chassis = 0.25 * p.mass * omega * omega;
+    for c in car.model().chassis_points_b() {
+        if let Some(pen) = terrain.penetration(s.position_w + s.rotation_wb.rotate(*c)) {
+            let d = pen.depth.min(CHASSIS_SPRING_DEPTH);
+            e += 0.5 * k_chassis * d * d + k_chassis * CHASSIS_SPRING_DEPTH * (pen.depth - d);
+        }
+    }
+    e
+}
+
+/// Runs `total` vehicle-steps; returns the largest energy gain seen during a coasting
+/// segment, relative to the car's weight times 1 m (a gain of 0.1 is what lifting the
+/// car by 10 cm costs).
+fn soak(total: u64, seed: u64) -> f64 {
+    let mut rng = Rng(seed);
+    let terrain = soak_terrain(&mut rng);
+    let presets = [
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    ];
+    let mut steps = 0u64;
+    let mut worst_gain: f64 = 0.0;
+    let mut run = 0;
+    while steps < total {
+        let params = presets[run % 3].clone();
+        let weight = params.mass * params.gravity_w.length();
+        let mut car = Vehicle::new(params).unwrap();
+        place_clear(&mut car, &terrain, &mut rng, 50.0, 1.0);
+        let dt = [1.0 / 60.0, 1.0 / 120.0, 1.0 / 240.0][run % 3];
+        run += 1;
+        for segment in 0..12 {
+            let coast = segment % 2 == 1;
+            let c = Controls {
+                throttle: if coast { 0.0 } else { rng.range(0.3, 1.0) },
+                brake: if coast && rng.next_f64() < 0.5 {
+                    rng.range(0.0, 1.0)
+                } else {
+                    0.0
+                },
+                steer: rng.range(-1.0, 1.0),
+                handbrake: if rng.next_f64() < 0.15 { 1.0 } else { 0.0 },
+                reverse: !coast && rng.next_f64() < 0.15,
+            };
+            car.set_controls(c).unwrap();
+            let e0 = energy(&car, &terrain);
+            for _ in 0..(2.0 / dt) as usize {
+                car.step(&terrain, dt).unwrap();
+                steps += 1;
+                let s = car.state;
+                assert!(s.is_finite(), "run {run}: NaN after {steps} steps");
+                for p in car.model().chassis_points_b() {
+                    if let Some(pen) = terrain.penetration(s.position_w + s.rotation_wb.rotate(*p))
+                    {
+                        assert!(
+                            pen.depth < 0.5,
+                            "run {run}: a chassis point {:.3} m deep",
+                            pen.depth
+                        );
+                    }
+                }
+                if coast {
+                    worst_gain = worst_gain.max((energy(&car, &terrain) - e0) / weight);
+                }
+                if s.position_w.x.abs() > 78.0 || s.position_w.y.abs() > 78.0 {
+                    break;
+                }
+            }
+            if car.state.position_w.x.abs() > 78.0 || car.state.position_w.y.abs() > 78.0 {
+                break;
+            }
+        }
+    }
+    worst_gain
+}
+
+/// The energy a coasting car may gain, in metres of its own height: the explicit
+/// contact springs engage between steps and can return slightly more than they stored
+/// (of order k (v dt)^2), and slope friction (eq. (9)) cancels gravity even while a
+/// tyre drifts sideways uphill. Measured: under 0.01 m over 2e5 steps.
+const PASSIVITY_TOLERANCE_M: f64 = 0.05;
+
+#[test]
+fn random_driving_for_two_hundred_thousand_steps_stays_sane_and_passive() {
+    let gain = soak(200_000, 0x50a6_0001_dead_beef);
+    eprintln!("largest coasting energy gain: {gain:.4} m of height");
+    assert!(
+        gain < PASSIVITY_TOLERANCE_M,
+        "energy grew by {gain:.4} m x weight while coasting"
+    );
+}
+
+#[test]
+#[ignore = "ten million steps; run with `make soak`"]
+fn random_driving_for_ten_million_steps_stays_sane_and_passive() {
+    let gain = soak(10_000_000, 0x50a6_0002_feed_f00d);
+    eprintln!("largest coasting energy gain: {gain:.4} m of height");
+    assert!(
+        gain < PASSIVITY_TOLERANCE_M,
+        "energy grew by {gain:.4} m x weight while coasting"
+    );
+}
