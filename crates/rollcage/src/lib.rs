@@ -31,6 +31,7 @@
 // `!(x > 0.0)` is the NaN-rejecting form of a range check, used on purpose in validation.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
+pub mod batch;
 pub mod body_forces;
 mod chassis_contact;
 pub mod controls;
@@ -48,6 +49,7 @@ pub mod terrain;
 pub mod tyre;
 pub mod vehicle;
 
+pub use batch::{Batch, BatchError, Field, ModelId, VehicleId};
 pub use controls::{ControlError, Controls};
 pub use integrator::{FixedStepClock, MAX_ANGULAR_SPEED};
 pub use math::{Quat, Vec3};

@@ -137,3 +137,32 @@ pub fn by_name(name: &str) -> Option<Terrain> {
         _ => None,
     }
 }
+
+/// Spawn pose of car `i` of a fleet of `n` for the batch benchmark on [`bench_hills`]:
+/// a square grid over the central 360 m x 360 m (about 2.8 m apart at n = 16384), each
+/// car facing +x rotated by a small per-car yaw. Returns world `(x, y, yaw)` (m, m, rad).
+pub fn bench_fleet_spawn(i: usize, n: usize) -> (f64, f64, f64) {
+    let side = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let (ix, iy) = (i % side, i / side);
+    let span = 360.0;
+    let step = span / side as f64;
+    let x = -0.5 * span + (ix as f64 + 0.5) * step;
+    let y = -0.5 * span + (iy as f64 + 0.5) * step;
+    let yaw = 0.3 * sin(1.7 * i as f64);
+    (x, y, yaw)
+}
+
+/// Driver inputs of car `i` at time `t` (s) in the batch benchmark: constant 40 %
+/// throttle and a gently varying left turn, `steer = 0.3 + 0.05 sin(1.5 t + i)` (as a
+/// fraction of full lock), so each car circles (radius of some tens of metres) and
+/// stays on the terrain. The wobble is much faster than the circling, so it does not
+/// drive the circle's centre away; the hills still make the circles drift, by about
+/// 0.5 m/s, so a benchmark run should last at most about 60 s of simulated time
+/// (the fleet starts at least 76 m from the grid's edge).
+pub fn bench_fleet_controls(i: usize, t: f64) -> crate::controls::Controls {
+    crate::controls::Controls {
+        throttle: 0.4,
+        steer: 0.3 + 0.05 * sin(1.5 * t + i as f64),
+        ..crate::controls::Controls::default()
+    }
+}

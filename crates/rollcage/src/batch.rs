@@ -1,0 +1,717 @@
+//! [`Batch`]: many vehicles on one shared terrain, stepped together.
+//!
+//! Users who train policies or run Monte-Carlo sweeps step thousands of cars at once.
+//! The batch owns them as rows of plain arrays and advances every row through
+//! [`crate::step::step_unchecked`], the very function a single [`crate::Vehicle`] runs,
+//! so a batch of N is bit-for-bit N single-vehicle runs, whatever the thread count.
+//!
+//! Layout (argued in `docs/batch-architecture.md`):
+//! - rows are dense: `states[r]`, `controls[r]`, `model_of[r]` for `r in 0..len()`;
+//!   removing a vehicle moves the last row into its place (swap-remove), so rows stay
+//!   contiguous and a step never skips holes;
+//! - a [`VehicleId`] is a slot index plus a generation, so an id of a removed vehicle is
+//!   refused (`BatchError::StaleId`) rather than silently naming its successor;
+//! - models are shared by index (`model_of[r]` into a short `Vec<VehicleModel>`), so the
+//!   per-vehicle cost is the state, the controls and two small indices;
+//! - the terrain is an `Arc<Terrain>`: immutable, shared with other batches or the host
+//!   without a lifetime on `Batch`, which bindings (PyO3 classes, wasm handles) cannot
+//!   carry; the step reads it through a plain `&Terrain`.
+//!
+//! [`Batch::step`] advances each vehicle `n` steps in a row before moving to the next
+//! vehicle (its state stays in L1 cache), with the rows split into chunks run on an owned
+//! rayon pool when the `parallel` feature is on and more than one thread is asked for.
+
+use std::sync::Arc;
+
+use crate::controls::{ControlError, Controls};
+use crate::model::VehicleModel;
+use crate::params::WHEEL_COUNT;
+use crate::state::VehicleState;
+use crate::step::{check_time_step, step_unchecked, StepError};
+use crate::terrain::Terrain;
+use crate::vehicle::spawn_state;
+
+/// Handle of a vehicle in a [`Batch`]: slot index plus generation. An id outlives its
+/// vehicle harmlessly: once the vehicle is removed, every call with the id returns
+/// [`BatchError::StaleId`], even after the slot is reused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VehicleId {
+    index: u32,
+    generation: u32,
+}
+
+impl VehicleId {
+    /// The slot index (stable for the vehicle's life; reused after removal).
+    pub fn index(self) -> u32 {
+        self.index
+    }
+    /// The slot's generation when the vehicle was added.
+    pub fn generation(self) -> u32 {
+        self.generation
+    }
+}
+
+/// Index of a model added with [`Batch::add_model`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ModelId(u32);
+
+impl ModelId {
+    /// Position of the model in [`Batch::models`].
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// Why a batch call was refused. Nothing in the batch changed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BatchError {
+    /// The step was refused: bad `dt` (or a NaN control, for whole-batch control setters).
+    Step(StepError),
+    /// A control is NaN; `row` is the row of the offending vehicle (or 0 for one vehicle).
+    Control {
+        /// Row of the vehicle whose control is NaN.
+        row: usize,
+        /// Which control.
+        error: ControlError,
+    },
+    /// The id names a vehicle that was removed (or never belonged to this batch).
+    StaleId(VehicleId),
+    /// No model with this id.
+    UnknownModel(ModelId),
+    /// A caller slice has the wrong length.
+    WrongLength {
+        /// Length the call needs (rows x width).
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A state with a NaN or infinite pose or velocity.
+    NonFiniteState,
+    /// More than `u32::MAX - 1` vehicles or models.
+    Full,
+    /// The thread pool could not be built, or more than one thread was asked for
+    /// without the `parallel` feature.
+    Threads(String),
+}
+
+impl core::fmt::Display for BatchError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            BatchError::Step(e) => e.fmt(f),
+            BatchError::Control { row, error } => write!(f, "row {row}: {error}"),
+            BatchError::StaleId(id) => write!(
+                f,
+                "vehicle id {}:{} is stale (removed) or unknown",
+                id.index, id.generation
+            ),
+            BatchError::UnknownModel(m) => write!(f, "no model with index {}", m.0),
+            BatchError::WrongLength { expected, got } => {
+                write!(f, "slice length {got}, expected {expected}")
+            }
+            BatchError::NonFiniteState => write!(f, "state is not finite"),
+            BatchError::Full => write!(f, "batch is full"),
+            BatchError::Threads(s) => write!(f, "threads: {s}"),
+        }
+    }
+}
+
+impl std::error::Error for BatchError {}
+
+impl From<StepError> for BatchError {
+    fn from(e: StepError) -> Self {
+        BatchError::Step(e)
+    }
+}
+
+/// One state field that [`Batch::copy_field`] writes for every row: the single list
+/// from which the (rows, width) views of the bindings are made (DESIGN.md example 5).
+/// Every value is written as `f64`, row-major: row `r` occupies
+/// `out[r * width .. (r + 1) * width]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Field {
+    /// Centre-of-mass position (m, world), width 3: x, y, z.
+    Position,
+    /// Orientation `rot_wb` (unit quaternion, body to world), width 4: x, y, z, w.
+    Rotation,
+    /// Centre-of-mass velocity (m/s, world), width 3.
+    Velocity,
+    /// Angular velocity (rad/s, world), width 3.
+    AngularVelocity,
+    /// Wheel touched the ground in the last step (1.0 or 0.0), width 4 (FL, FR, RL, RR).
+    WheelInContact,
+    /// Spring compression d (m, >= 0), width 4.
+    WheelCompression,
+    /// Normal load (N, >= 0), width 4.
+    WheelLoad,
+    /// Suspension length, mount to wheel centre along body -z (m), width 4.
+    WheelSuspensionLength,
+    /// Slip angle (rad, positive when the contact point moves to the tyre's left), width 4.
+    WheelSlipAngle,
+    /// Share of the friction limit in use (dimensionless, [0, 1]), width 4.
+    WheelFrictionUsed,
+    /// Road-wheel steering angle (rad, positive = left), width 4.
+    WheelSteerAngle,
+    /// Wheel rotation about its axle (rad, [-pi, pi), positive rolls forward), width 4.
+    WheelSpinAngle,
+    /// Wheel angular speed about its axle (rad/s, positive rolls forward), width 4.
+    WheelSpinRate,
+    /// Chassis points touching the ground in the last step (count, 0-20), width 1.
+    ChassisContacts,
+    /// Time since the car last touched the ground (s), width 1.
+    AirborneTime,
+    /// Simulated time of the vehicle (s), width 1.
+    Time,
+}
+
+impl Field {
+    /// Every field, in a fixed order.
+    pub const ALL: [Field; 16] = [
+        Field::Position,
+        Field::Rotation,
+        Field::Velocity,
+        Field::AngularVelocity,
+        Field::WheelInContact,
+        Field::WheelCompression,
+        Field::WheelLoad,
+        Field::WheelSuspensionLength,
+        Field::WheelSlipAngle,
+        Field::WheelFrictionUsed,
+        Field::WheelSteerAngle,
+        Field::WheelSpinAngle,
+        Field::WheelSpinRate,
+        Field::ChassisContacts,
+        Field::AirborneTime,
+        Field::Time,
+    ];
+
+    /// Name for bindings (snake case, frame suffix where it has one).
+    pub fn name(self) -> &'static str {
+        match self {
+            Field::Position => "position_w",
+            Field::Rotation => "rotation_wb",
+            Field::Velocity => "velocity_w",
+            Field::AngularVelocity => "angular_velocity_w",
+            Field::WheelInContact => "wheel_in_contact",
+            Field::WheelCompression => "wheel_compression",
+            Field::WheelLoad => "wheel_load",
+            Field::WheelSuspensionLength => "wheel_suspension_length",
+            Field::WheelSlipAngle => "wheel_slip_angle",
+            Field::WheelFrictionUsed => "wheel_friction_used",
+            Field::WheelSteerAngle => "wheel_steer_angle",
+            Field::WheelSpinAngle => "wheel_spin_angle",
+            Field::WheelSpinRate => "wheel_spin_rate",
+            Field::ChassisContacts => "chassis_contacts",
+            Field::AirborneTime => "airborne_time",
+            Field::Time => "time",
+        }
+    }
+
+    /// Unit of the values.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Field::Position | Field::WheelCompression | Field::WheelSuspensionLength => "m",
+            Field::Rotation | Field::WheelFrictionUsed => "1",
+            Field::Velocity => "m/s",
+            Field::AngularVelocity | Field::WheelSpinRate => "rad/s",
+            Field::WheelInContact => "bool",
+            Field::WheelLoad => "N",
+            Field::WheelSlipAngle | Field::WheelSteerAngle | Field::WheelSpinAngle => "rad",
+            Field::ChassisContacts => "count",
+            Field::AirborneTime | Field::Time => "s",
+        }
+    }
+
+    /// Values per row.
+    pub fn width(self) -> usize {
+        match self {
+            Field::Position | Field::Velocity | Field::AngularVelocity => 3,
+            Field::Rotation => 4,
+            Field::ChassisContacts | Field::AirborneTime | Field::Time => 1,
+            _ => WHEEL_COUNT,
+        }
+    }
+
+    /// Writes this field of `s` into `out` (`out.len() == self.width()`).
+    #[inline]
+    fn write(self, s: &VehicleState, out: &mut [f64]) {
+        let wheels = |out: &mut [f64], f: &dyn Fn(&crate::state::WheelState) -> f64| {
+            for (o, w) in out.iter_mut().zip(s.wheels.iter()) {
+                *o = f(w);
+            }
+        };
+        match self {
+            Field::Position => out.copy_from_slice(&s.position_w.to_array()),
+            Field::Rotation => {
+                let q = s.rotation_wb;
+                out.copy_from_slice(&[q.x, q.y, q.z, q.w]);
+            }
+            Field::Velocity => out.copy_from_slice(&s.velocity_w.to_array()),
+            Field::AngularVelocity => out.copy_from_slice(&s.angular_velocity_w.to_array()),
+            Field::WheelInContact => wheels(out, &|w| if w.in_contact { 1.0 } else { 0.0 }),
+            Field::WheelCompression => wheels(out, &|w| w.compression),
+            Field::WheelLoad => wheels(out, &|w| w.load),
+            Field::WheelSuspensionLength => wheels(out, &|w| w.suspension_length),
+            Field::WheelSlipAngle => wheels(out, &|w| w.slip_angle),
+            Field::WheelFrictionUsed => wheels(out, &|w| w.friction_used),
+            Field::WheelSteerAngle => wheels(out, &|w| w.steer_angle),
+            Field::WheelSpinAngle => wheels(out, &|w| w.spin_angle),
+            Field::WheelSpinRate => wheels(out, &|w| w.spin_rate),
+            Field::ChassisContacts => out[0] = f64::from(s.chassis_contacts),
+            Field::AirborneTime => out[0] = s.airborne_time,
+            Field::Time => out[0] = s.time,
+        }
+    }
+}
+
+/// A slot of the id table: the generation it is at and the row it points to
+/// (`FREE` when no vehicle holds it).
+#[derive(Clone, Copy, Debug)]
+struct Slot {
+    generation: u32,
+    row: u32,
+}
+
+const FREE: u32 = u32::MAX;
+
+/// Many vehicles on one shared, immutable terrain. See the module docs for the layout.
+///
+/// ```
+/// use std::sync::Arc;
+/// use rollcage::{batch::Batch, scenes, Controls, VehicleModel, VehicleParams};
+///
+/// let mut batch = Batch::new(Arc::new(scenes::bench_hills()));
+/// let sedan = batch.add_model(VehicleModel::new(VehicleParams::sedan()).unwrap()).unwrap();
+/// let ids: Vec<_> = (0..8)
+///     .map(|i| batch.add_on_ground(sedan, 10.0 * i as f64, 0.0, 0.0, 0.0).unwrap())
+///     .collect();
+/// for &id in &ids {
+///     batch.set_controls(id, Controls::throttle(0.5)).unwrap();
+/// }
+/// batch.step(1.0 / 240.0, 240).unwrap(); // one second for every car
+/// let mut positions = vec![0.0; batch.len() * 3]; // shape (N, 3), metres, world
+/// batch.copy_field(rollcage::batch::Field::Position, &mut positions).unwrap();
+/// assert!(positions.iter().all(|v| v.is_finite()));
+/// ```
+#[derive(Debug)]
+pub struct Batch {
+    terrain: Arc<Terrain>,
+    models: Vec<VehicleModel>,
+    states: Vec<VehicleState>,
+    controls: Vec<Controls>,
+    model_of: Vec<u32>,
+    row_ids: Vec<VehicleId>,
+    slots: Vec<Slot>,
+    free_slots: Vec<u32>,
+    threads: usize,
+    #[cfg(feature = "parallel")]
+    pool: Option<rayon::ThreadPool>,
+}
+
+/// Rows per parallel task at least: a row is `n` steps of about a microsecond, so even
+/// small chunks amortise rayon's per-task cost; more chunks than threads balance load
+/// when some cars cost more (chassis contact, primitives).
+#[cfg(feature = "parallel")]
+const MIN_ROWS_PER_TASK: usize = 16;
+
+/// Advances rows `states[r]` by `n` steps each, in row order.
+#[inline]
+fn step_rows(
+    models: &[VehicleModel],
+    terrain: &Terrain,
+    states: &mut [VehicleState],
+    controls: &[Controls],
+    model_of: &[u32],
+    dt: f64,
+    n: u32,
+) {
+    for ((state, c), &m) in states.iter_mut().zip(controls).zip(model_of) {
+        let model = &models[m as usize];
+        for _ in 0..n {
+            step_unchecked(model, terrain, state, c, dt);
+        }
+    }
+}
+
+impl Batch {
+    /// An empty batch on `terrain`, stepping on the calling thread.
+    pub fn new(terrain: Arc<Terrain>) -> Batch {
+        Batch {
+            terrain,
+            models: Vec::new(),
+            states: Vec::new(),
+            controls: Vec::new(),
+            model_of: Vec::new(),
+            row_ids: Vec::new(),
+            slots: Vec::new(),
+            free_slots: Vec::new(),
+            threads: 1,
+            #[cfg(feature = "parallel")]
+            pool: None,
+        }
+    }
+
+    /// The shared terrain.
+    pub fn terrain(&self) -> &Arc<Terrain> {
+        &self.terrain
+    }
+
+    /// Adds a model that vehicles can share; returns its id.
+    pub fn add_model(&mut self, model: VehicleModel) -> Result<ModelId, BatchError> {
+        let id = u32::try_from(self.models.len()).map_err(|_| BatchError::Full)?;
+        self.models.push(model);
+        Ok(ModelId(id))
+    }
+
+    /// The models, indexed by [`ModelId::index`].
+    pub fn models(&self) -> &[VehicleModel] {
+        &self.models
+    }
+
+    /// Number of vehicles (rows).
+    pub fn len(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Whether the batch has no vehicle.
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
+    }
+
+    /// Reserves room for `additional` more vehicles, so adding them does not reallocate.
+    pub fn reserve(&mut self, additional: usize) {
+        self.states.reserve(additional);
+        self.controls.reserve(additional);
+        self.model_of.reserve(additional);
+        self.row_ids.reserve(additional);
+        self.slots.reserve(additional);
+    }
+
+    /// Adds a vehicle of `model` in `state` with released controls; returns its id.
+    /// The state must be finite (pose and velocities).
+    pub fn add(&mut self, model: ModelId, state: VehicleState) -> Result<VehicleId, BatchError> {
+        if model.index() >= self.models.len() {
+            return Err(BatchError::UnknownModel(model));
+        }
+        check_state(&state)?;
+        let row = u32::try_from(self.states.len())
+            .ok()
+            .filter(|&r| r != FREE)
+            .ok_or(BatchError::Full)?;
+        let id = if let Some(index) = self.free_slots.pop() {
+            let slot = &mut self.slots[index as usize];
+            slot.row = row;
+            VehicleId {
+                index,
+                generation: slot.generation,
+            }
+        } else {
+            let index = u32::try_from(self.slots.len()).map_err(|_| BatchError::Full)?;
+            self.slots.push(Slot { generation: 0, row });
+            VehicleId {
+                index,
+                generation: 0,
+            }
+        };
+        self.states.push(state);
+        self.controls.push(Controls::default());
+        self.model_of.push(model.0);
+        self.row_ids.push(id);
+        Ok(id)
+    }
+
+    /// Adds a vehicle of `model` at rest on the ground below world (x, y) (m), facing
+    /// `yaw` (rad from +x towards +y), raised by `lift` (m): [`crate::spawn_state`].
+    pub fn add_on_ground(
+        &mut self,
+        model: ModelId,
+        x: f64,
+        y: f64,
+        yaw: f64,
+        lift: f64,
+    ) -> Result<VehicleId, BatchError> {
+        let m = self
+            .models
+            .get(model.index())
+            .ok_or(BatchError::UnknownModel(model))?;
+        let state = spawn_state(m, &self.terrain, x, y, yaw, lift);
+        self.add(model, state)
+    }
+
+    /// Removes a vehicle. The last row moves into its row (swap-remove); its id stays
+    /// valid. The removed id becomes stale.
+    pub fn remove(&mut self, id: VehicleId) -> Result<VehicleState, BatchError> {
+        let row = self.row(id)?;
+        let state = self.states.swap_remove(row);
+        self.controls.swap_remove(row);
+        self.model_of.swap_remove(row);
+        self.row_ids.swap_remove(row);
+        if let Some(moved) = self.row_ids.get(row) {
+            self.slots[moved.index as usize].row = row as u32;
+        }
+        let slot = &mut self.slots[id.index as usize];
+        slot.row = FREE;
+        // A slot whose generation would wrap is retired, so no id can ever alias.
+        if let Some(g) = slot.generation.checked_add(1) {
+            slot.generation = g;
+            self.free_slots.push(id.index);
+        }
+        Ok(state)
+    }
+
+    /// Whether `id` names a vehicle of this batch.
+    pub fn contains(&self, id: VehicleId) -> bool {
+        self.row(id).is_ok()
+    }
+
+    /// Row of vehicle `id` in the row-ordered views ([`Batch::states`],
+    /// [`Batch::copy_field`]). Rows change when vehicles are removed.
+    pub fn row(&self, id: VehicleId) -> Result<usize, BatchError> {
+        match self.slots.get(id.index as usize) {
+            Some(s) if s.generation == id.generation && s.row != FREE => Ok(s.row as usize),
+            _ => Err(BatchError::StaleId(id)),
+        }
+    }
+
+    /// The ids in row order.
+    pub fn ids(&self) -> &[VehicleId] {
+        &self.row_ids
+    }
+
+    /// The states in row order.
+    pub fn states(&self) -> &[VehicleState] {
+        &self.states
+    }
+
+    /// The state of vehicle `id`.
+    pub fn state(&self, id: VehicleId) -> Result<&VehicleState, BatchError> {
+        Ok(&self.states[self.row(id)?])
+    }
+
+    /// Replaces the state of vehicle `id` (teleport, reset); it must be finite.
+    pub fn set_state(&mut self, id: VehicleId, state: VehicleState) -> Result<(), BatchError> {
+        let row = self.row(id)?;
+        check_state(&state)?;
+        self.states[row] = state;
+        Ok(())
+    }
+
+    /// Resets vehicle `id` to rest on the ground below world (x, y) facing `yaw`,
+    /// raised by `lift` (as [`Batch::add_on_ground`]), with released controls.
+    pub fn reset_on_ground(
+        &mut self,
+        id: VehicleId,
+        x: f64,
+        y: f64,
+        yaw: f64,
+        lift: f64,
+    ) -> Result<(), BatchError> {
+        let row = self.row(id)?;
+        let model = &self.models[self.model_of[row] as usize];
+        let state = spawn_state(model, &self.terrain, x, y, yaw, lift);
+        check_state(&state)?;
+        self.states[row] = state;
+        self.controls[row] = Controls::default();
+        Ok(())
+    }
+
+    /// The model of vehicle `id`.
+    pub fn model_of(&self, id: VehicleId) -> Result<ModelId, BatchError> {
+        Ok(ModelId(self.model_of[self.row(id)?]))
+    }
+
+    /// The controls of vehicle `id` (validated: in range).
+    pub fn controls(&self, id: VehicleId) -> Result<Controls, BatchError> {
+        Ok(self.controls[self.row(id)?])
+    }
+
+    /// Sets the controls of vehicle `id`: clamped to range; NaN is an error and keeps
+    /// the previous controls.
+    pub fn set_controls(&mut self, id: VehicleId, controls: Controls) -> Result<(), BatchError> {
+        let row = self.row(id)?;
+        self.controls[row] = controls
+            .validated()
+            .map_err(|error| BatchError::Control { row, error })?;
+        Ok(())
+    }
+
+    /// Sets every vehicle's controls from a row-major slice shaped (N, 4):
+    /// `[throttle, brake, steer, handbrake]` per row, in the units of [`Controls`]
+    /// (fractions; steer positive = left). The reverse gear of each row is kept. All rows
+    /// are checked before any is set: a NaN anywhere changes nothing.
+    pub fn set_controls_rows(&mut self, values: &[f64]) -> Result<(), BatchError> {
+        let expected = self.len() * 4;
+        if values.len() != expected {
+            return Err(BatchError::WrongLength {
+                expected,
+                got: values.len(),
+            });
+        }
+        let as_controls = |row: usize, v: &[f64], reverse: bool| {
+            Controls {
+                throttle: v[0],
+                brake: v[1],
+                steer: v[2],
+                handbrake: v[3],
+                reverse,
+            }
+            .validated()
+            .map_err(|error| BatchError::Control { row, error })
+        };
+        for (row, (v, c)) in values.chunks_exact(4).zip(&self.controls).enumerate() {
+            as_controls(row, v, c.reverse)?;
+        }
+        for (row, (v, c)) in values.chunks_exact(4).zip(&mut self.controls).enumerate() {
+            *c = as_controls(row, v, c.reverse)?;
+        }
+        Ok(())
+    }
+
+    /// Threads used by [`Batch::step`] (1 = the calling thread).
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Sets how many threads [`Batch::step`] uses: 1 runs inline on the calling thread;
+    /// more builds an owned rayon pool of exactly that many (needs the `parallel`
+    /// feature); 0 means one per available core. Results do not depend on it.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), BatchError> {
+        let threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            threads
+        };
+        if threads == self.threads {
+            return Ok(());
+        }
+        #[cfg(feature = "parallel")]
+        {
+            self.pool = if threads > 1 {
+                Some(
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .map_err(|e| BatchError::Threads(e.to_string()))?,
+                )
+            } else {
+                None
+            };
+            self.threads = threads;
+            Ok(())
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            if threads > 1 {
+                return Err(BatchError::Threads(
+                    "built without the `parallel` feature: one thread only".into(),
+                ));
+            }
+            self.threads = threads;
+            Ok(())
+        }
+    }
+
+    /// Advances every vehicle by `n` steps of `dt` seconds under its controls. Each
+    /// vehicle takes its `n` steps through [`crate::step::step_unchecked`], the step of a
+    /// single [`crate::Vehicle`]. No allocation. A bad `dt` is an error and changes
+    /// nothing.
+    pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
+        check_time_step(dt)?;
+        let terrain: &Terrain = &self.terrain;
+        let models = &self.models[..];
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &self.pool {
+            use rayon::prelude::*;
+            let rows = self.states.len();
+            let tasks = 4 * self.threads;
+            let chunk = rows.div_ceil(tasks).max(MIN_ROWS_PER_TASK);
+            let (states, controls, model_of) = (&mut self.states, &self.controls, &self.model_of);
+            pool.install(|| {
+                states
+                    .par_chunks_mut(chunk)
+                    .zip(controls.par_chunks(chunk))
+                    .zip(model_of.par_chunks(chunk))
+                    .for_each(|((s, c), m)| step_rows(models, terrain, s, c, m, dt, n));
+            });
+            return Ok(());
+        }
+        step_rows(
+            models,
+            terrain,
+            &mut self.states,
+            &self.controls,
+            &self.model_of,
+            dt,
+            n,
+        );
+        Ok(())
+    }
+
+    /// Copies `field` of every row into `out`, row-major shaped (N, `field.width()`);
+    /// see [`Field`] for units and frames.
+    pub fn copy_field(&self, field: Field, out: &mut [f64]) -> Result<(), BatchError> {
+        let w = field.width();
+        let expected = self.len() * w;
+        if out.len() != expected {
+            return Err(BatchError::WrongLength {
+                expected,
+                got: out.len(),
+            });
+        }
+        for (o, s) in out.chunks_exact_mut(w).zip(&self.states) {
+            field.write(s, o);
+        }
+        Ok(())
+    }
+
+    /// Centre-of-mass positions (m, world), shaped (N, 3).
+    pub fn positions(&self, out: &mut [f64]) -> Result<(), BatchError> {
+        self.copy_field(Field::Position, out)
+    }
+
+    /// Orientations `rot_wb` as unit quaternions `[x, y, z, w]`, shaped (N, 4).
+    pub fn rotations(&self, out: &mut [f64]) -> Result<(), BatchError> {
+        self.copy_field(Field::Rotation, out)
+    }
+
+    /// Centre-of-mass velocities (m/s, world), shaped (N, 3).
+    pub fn velocities(&self, out: &mut [f64]) -> Result<(), BatchError> {
+        self.copy_field(Field::Velocity, out)
+    }
+
+    /// Angular velocities (rad/s, world), shaped (N, 3).
+    pub fn angular_velocities(&self, out: &mut [f64]) -> Result<(), BatchError> {
+        self.copy_field(Field::AngularVelocity, out)
+    }
+
+    /// Wheel contact flags (1.0 touching, 0.0 not), shaped (N, 4), wheels FL, FR, RL, RR.
+    pub fn wheel_contacts(&self, out: &mut [f64]) -> Result<(), BatchError> {
+        self.copy_field(Field::WheelInContact, out)
+    }
+
+    /// Wheel normal loads (N), shaped (N, 4), wheels FL, FR, RL, RR.
+    pub fn wheel_loads(&self, out: &mut [f64]) -> Result<(), BatchError> {
+        self.copy_field(Field::WheelLoad, out)
+    }
+
+    /// Bytes the batch stores per vehicle (state, controls, model index, id tables),
+    /// from the types' sizes; the models themselves are shared and not counted.
+    pub const fn bytes_per_vehicle() -> usize {
+        core::mem::size_of::<VehicleState>()
+            + core::mem::size_of::<Controls>()
+            + core::mem::size_of::<u32>()
+            + core::mem::size_of::<VehicleId>()
+            + core::mem::size_of::<Slot>()
+    }
+}
+
+fn check_state(s: &VehicleState) -> Result<(), BatchError> {
+    if s.position_w.is_finite()
+        && s.rotation_wb.is_finite()
+        && s.velocity_w.is_finite()
+        && s.angular_velocity_w.is_finite()
+    {
+        Ok(())
+    } else {
+        Err(BatchError::NonFiniteState)
+    }
+}

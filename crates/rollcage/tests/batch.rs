@@ -1,0 +1,258 @@
+//! The batch: N vehicles stepped together equal N single vehicles, whatever the thread
+//! count; ids are generation-checked; bad input is an error; and the benchmark scene is
+//! physically sane, so a fast benchmark number cannot come from a broken simulation.
+
+use std::sync::Arc;
+
+use rollcage::batch::{Batch, BatchError, Field};
+use rollcage::{scenes, Controls, Terrain, Vehicle, VehicleModel, VehicleParams, VehicleState};
+
+const DT: f64 = 1.0 / 240.0;
+
+/// Bit-for-bit comparison of two full states: `Debug` prints every field, and an f64's
+/// `Debug` form round-trips exactly (it also tells -0.0 from 0.0, unlike `==`).
+fn bits(s: &VehicleState) -> String {
+    format!("{s:?}")
+}
+
+/// A fleet of `n` mixed cars (sedan, SUV, buggy) on the benchmark hills.
+fn fleet(terrain: &Arc<Terrain>, n: usize) -> Batch {
+    fleet_of(
+        terrain,
+        n,
+        [
+            VehicleParams::sedan(),
+            VehicleParams::suv(),
+            VehicleParams::buggy(),
+        ],
+    )
+}
+
+/// A fleet of `n` cars cycling through `presets`, spawned and driven as the benchmark.
+fn fleet_of(terrain: &Arc<Terrain>, n: usize, presets: [VehicleParams; 3]) -> Batch {
+    let mut b = Batch::new(terrain.clone());
+    let models = presets.map(|p| b.add_model(VehicleModel::new(p).unwrap()).unwrap());
+    for i in 0..n {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
+        let id = b.add_on_ground(models[i % 3], x, y, yaw, 0.0).unwrap();
+        b.set_controls(id, scenes::bench_fleet_controls(i, 0.0))
+            .unwrap();
+    }
+    b
+}
+
+/// Drives a batch for `frames` frames of 4 steps, updating the controls each frame as
+/// the benchmark does.
+fn drive(b: &mut Batch, frames: usize) {
+    for f in 0..frames {
+        let t = f as f64 * 4.0 * DT;
+        for (i, id) in b.ids().to_vec().into_iter().enumerate() {
+            b.set_controls(id, scenes::bench_fleet_controls(i, t))
+                .unwrap();
+        }
+        b.step(DT, 4).unwrap();
+    }
+}
+
+#[test]
+fn a_batch_of_n_equals_n_single_vehicle_runs_bit_for_bit() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let n = 24;
+    let mut batch = fleet(&terrain, n);
+    let presets = [
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    ];
+    let mut singles: Vec<Vehicle> = (0..n)
+        .map(|i| {
+            let mut v = Vehicle::new(presets[i % 3].clone()).unwrap();
+            v.state = *batch.states().get(i).unwrap();
+            v
+        })
+        .collect();
+    drive(&mut batch, 120);
+    for (i, v) in singles.iter_mut().enumerate() {
+        for f in 0..120 {
+            v.set_controls(scenes::bench_fleet_controls(i, f as f64 * 4.0 * DT))
+                .unwrap();
+            v.step_n(&terrain, DT, 4).unwrap();
+        }
+    }
+    for (i, v) in singles.iter().enumerate() {
+        // Same function, same inputs, same order of operations: no tolerance.
+        assert_eq!(bits(&batch.states()[i]), bits(&v.state), "vehicle {i}");
+    }
+    // Guard against a vacuous pass: the cars did move.
+    assert!(batch.states().iter().all(|s| s.speed() > 1.0));
+}
+
+#[test]
+fn results_are_bit_identical_for_one_two_and_three_threads() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let n = 100; // not a multiple of the chunk size, so chunk edges are exercised
+    let mut runs = Vec::new();
+    // Without the `parallel` feature only one thread exists; the comparison is then
+    // between three one-thread runs (still a determinism check).
+    let counts = if cfg!(feature = "parallel") {
+        [1, 2, 3]
+    } else {
+        [1, 1, 1]
+    };
+    for threads in counts {
+        let mut b = fleet(&terrain, n);
+        b.set_threads(threads).unwrap();
+        assert_eq!(b.threads(), threads);
+        drive(&mut b, 60);
+        runs.push(b.states().iter().map(bits).collect::<Vec<_>>());
+    }
+    assert_eq!(runs[0], runs[1]);
+    assert_eq!(runs[0], runs[2]);
+}
+
+#[test]
+fn a_removed_vehicle_s_id_is_stale_even_after_its_slot_is_reused() {
+    let terrain = Arc::new(Terrain::flat());
+    let mut b = Batch::new(terrain);
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let a = b.add_on_ground(m, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let c = b.add_on_ground(m, 10.0, 0.0, 0.0, 0.0).unwrap();
+    b.remove(a).unwrap();
+    assert_eq!(b.remove(a), Err(BatchError::StaleId(a)));
+    // The last row moved into the removed row; its id still finds it.
+    assert_eq!(b.row(c).unwrap(), 0);
+    assert_eq!(b.state(c).unwrap().position_w.x, 10.0);
+    let d = b.add_on_ground(m, 20.0, 0.0, 0.0, 0.0).unwrap();
+    assert_eq!(d.index(), a.index(), "the free slot is reused");
+    assert_ne!(d, a);
+    assert_eq!(
+        b.set_controls(a, Controls::throttle(1.0)),
+        Err(BatchError::StaleId(a))
+    );
+    assert!(b.state(a).is_err() && b.contains(d) && b.len() == 2);
+    assert_eq!(b.ids(), &[c, d]);
+}
+
+#[test]
+fn bad_time_steps_nan_controls_and_bad_shapes_are_errors_that_change_nothing() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = fleet(&terrain, 5);
+    let before: Vec<_> = b.states().iter().map(bits).collect();
+    for dt in [0.0, -DT, f64::NAN, f64::INFINITY, 1.0] {
+        assert!(matches!(b.step(dt, 1), Err(BatchError::Step(_))), "dt {dt}");
+    }
+    let id = b.ids()[2];
+    let old = b.controls(id).unwrap();
+    let nan = Controls {
+        steer: f64::NAN,
+        ..Controls::default()
+    };
+    assert!(matches!(
+        b.set_controls(id, nan),
+        Err(BatchError::Control { .. })
+    ));
+    assert_eq!(b.controls(id).unwrap(), old);
+    let mut rows = vec![0.5; 5 * 4];
+    rows[4 * 3 + 1] = f64::NAN;
+    assert!(matches!(
+        b.set_controls_rows(&rows),
+        Err(BatchError::Control { row: 3, .. })
+    ));
+    assert_eq!(b.controls(b.ids()[0]).unwrap().throttle, 0.4, "unchanged");
+    assert!(matches!(
+        b.set_controls_rows(&rows[..7]),
+        Err(BatchError::WrongLength { expected: 20, .. })
+    ));
+    let mut out = vec![0.0; 14];
+    assert!(b.copy_field(Field::Position, &mut out).is_err());
+    let mut s = *b.state(id).unwrap();
+    s.velocity_w.x = f64::NAN;
+    assert_eq!(b.set_state(id, s), Err(BatchError::NonFiniteState));
+    assert_eq!(b.states().iter().map(bits).collect::<Vec<_>>(), before);
+}
+
+#[test]
+fn field_views_are_row_major_with_the_documented_widths() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = fleet(&terrain, 7);
+    drive(&mut b, 30);
+    for field in Field::ALL {
+        let mut out = vec![f64::NAN; b.len() * field.width()];
+        b.copy_field(field, &mut out).unwrap();
+        assert!(out.iter().all(|v| v.is_finite()), "{}", field.name());
+    }
+    let (mut pos, mut rot, mut contact) = (vec![0.0; 21], vec![0.0; 28], vec![0.0; 28]);
+    b.positions(&mut pos).unwrap();
+    b.rotations(&mut rot).unwrap();
+    b.wheel_contacts(&mut contact).unwrap();
+    for (r, s) in b.states().iter().enumerate() {
+        assert_eq!(&pos[3 * r..3 * r + 3], &s.position_w.to_array());
+        assert_eq!(&rot[4 * r..4 * r + 4], &s.rotation_wb.to_array());
+        for w in 0..4 {
+            assert_eq!(contact[4 * r + w] == 1.0, s.wheels[w].in_contact);
+        }
+    }
+}
+
+#[test]
+fn the_benchmark_fleet_stays_on_the_hills_upright_and_at_bounded_speed() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let n = 64;
+    // The benchmark's car: the 1500 kg sedan.
+    let mut b = fleet_of(&terrain, n, [(); 3].map(|_| VehicleParams::sedan()));
+    if cfg!(feature = "parallel") {
+        b.set_threads(2).unwrap();
+    }
+    // 30 s of driving at dt = 1/240, controls updated at 60 Hz as in the benchmark.
+    let mut top_speed: f64 = 0.0;
+    for second in 0..30 {
+        drive(&mut b, 60);
+        for (i, s) in b.states().iter().enumerate() {
+            assert!(s.is_finite(), "car {i} at {second} s");
+            let p = s.position_w;
+            // Still over the 512 m grid (it spans +-256 m) ...
+            assert!(
+                p.x.abs() < 250.0 && p.y.abs() < 250.0,
+                "car {i} left: {p:?}"
+            );
+            // ... with the centre of mass between 0.2 m and 1.5 m above the ground:
+            // resting ride height is about 0.5 m; hills of +-2 m over tens of metres
+            // give no jumps, so a car outside that band fell through or took off.
+            let ground = terrain.height_at(p.x, p.y).unwrap();
+            let above = p.z - ground;
+            assert!(
+                (0.2..1.5).contains(&above),
+                "car {i}: {above} m above ground"
+            );
+            // Gentle hills and a 40 % throttle: nobody rolls (tilt < 30 degrees).
+            assert!(s.tilt() < 30f64.to_radians(), "car {i} tilted {}", s.tilt());
+            top_speed = top_speed.max(s.speed());
+        }
+    }
+    // Circling at a few tens of metres radius on grip of about 0.9 bounds the speed
+    // near sqrt(0.9 g R); 40 m/s would mean runaway energy.
+    assert!(top_speed < 40.0, "top speed {top_speed} m/s");
+    assert!(
+        top_speed > 3.0,
+        "the cars must actually drive: {top_speed} m/s"
+    );
+    let on_ground = b
+        .states()
+        .iter()
+        .filter(|s| s.wheels.iter().all(|w| w.in_contact))
+        .count();
+    assert!(
+        on_ground * 10 >= n * 9,
+        "only {on_ground} of {n} on 4 wheels"
+    );
+}
+
+#[cfg(not(feature = "parallel"))]
+#[test]
+fn without_the_parallel_feature_more_than_one_thread_is_an_error() {
+    let mut b = Batch::new(Arc::new(Terrain::flat()));
+    assert!(matches!(b.set_threads(2), Err(BatchError::Threads(_))));
+    assert_eq!(b.threads(), 1);
+}

@@ -1,0 +1,55 @@
+//! A batch step allocates nothing: the counting allocator below sees every heap
+//! allocation in this test binary (all threads), and a step must add none.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use rollcage::batch::Batch;
+use rollcage::{scenes, VehicleModel, VehicleParams};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn steps_allocate(threads: usize) -> usize {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = Batch::new(terrain);
+    b.set_threads(threads).unwrap();
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..256 {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, 256);
+        let id = b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+        b.set_controls(id, scenes::bench_fleet_controls(i, 0.0))
+            .unwrap();
+    }
+    // Warm-up: the pool's threads start and settle.
+    b.step(1.0 / 240.0, 4).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for _ in 0..20 {
+        b.step(1.0 / 240.0, 4).unwrap();
+    }
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+// One test function, so no other test of this binary allocates while it counts.
+#[test]
+fn stepping_a_batch_allocates_nothing_on_one_or_two_threads() {
+    assert_eq!(steps_allocate(1), 0, "one thread (inline)");
+    #[cfg(feature = "parallel")]
+    assert_eq!(steps_allocate(2), 0, "two threads (rayon pool)");
+}
