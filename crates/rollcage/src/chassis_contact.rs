@@ -26,11 +26,29 @@ pub(crate) fn add_chassis_contact(
     dt: f64,
     wrench: &mut Wrench,
 ) -> u32 {
+    let points: [Vec3; CHASSIS_POINT_COUNT] =
+        core::array::from_fn(|i| body.point_to_world(model.chassis_points_b[i]));
+    // Cheap exact early-out: a point above every solid under the box's footprint cannot
+    // touch; `max_height_in` bounds the terrain there from the heightfield samples (the
+    // 1 mm margin covers rounding in the interpolated height). It skips the points
+    // of the upper body on any ground, and all of them on ground flatter than the
+    // clearance over the footprint; results are the same bits as querying every point.
+    let (mut lo, mut hi) = (points[0], points[0]);
+    for p in &points[1..] {
+        lo = Vec3::new(lo.x.min(p.x), lo.y.min(p.y), lo.z.min(p.z));
+        hi = Vec3::new(hi.x.max(p.x), hi.y.max(p.y), hi.z.max(p.z));
+    }
+    if lo.z > terrain.top() {
+        return 0;
+    }
+    let bound = terrain
+        .max_height_in(lo.x, lo.y, hi.x, hi.y)
+        .min(terrain.top())
+        + 1e-3;
     let mut touches = [None::<Touch>; CHASSIS_POINT_COUNT];
     let mut count = 0u32;
-    for (slot, p_b) in touches.iter_mut().zip(model.chassis_points_b.iter()) {
-        let point = body.point_to_world(*p_b);
-        if point.z > terrain.top() {
+    for (slot, &point) in touches.iter_mut().zip(points.iter()) {
+        if point.z > bound {
             continue;
         }
         if let Some(pen) = terrain.penetration(point) {

@@ -180,6 +180,16 @@ pub(crate) fn step_unchecked(
 
     // Stage 3: tyre forces, eq. (3)-(10) with R4-R6, bounded by R5.
     let steer_angle = controls.steer * p.max_steer_angle;
+    // The steered heading's cosine and sine, taken once per step (stages 3 and 7 both
+    // need them; the rear wheels' angle is 0, whose cosine and sine are exactly 1, 0).
+    let (steer_cos, steer_sin) = (crate::math::cos(steer_angle), crate::math::sin(steer_angle));
+    let heading = |i: usize| {
+        if i < 2 {
+            (steer_cos, steer_sin)
+        } else {
+            (1.0, 0.0)
+        }
+    };
     let mut tyre_force = [Vec3::ZERO; WHEEL_COUNT];
     let mut friction_used = [0.0; WHEEL_COUNT];
     let mut slip = [0.0; WHEEL_COUNT];
@@ -191,7 +201,13 @@ pub(crate) fn step_unchecked(
         }
         let n = c.ground.normal;
         let steer = if i < 2 { steer_angle } else { 0.0 };
-        let Some(frame) = TyreFrame::new(forward, left, steer, n) else {
+        let dir = if steer == 0.0 {
+            forward
+        } else {
+            let (c, s) = heading(i);
+            forward * c + left * s
+        };
+        let Some(frame) = TyreFrame::from_heading(dir, n) else {
             continue;
         };
         let point = c.ground.point;
@@ -318,9 +334,8 @@ pub(crate) fn step_unchecked(
                 w.spin_rate = if locked[i] {
                     0.0
                 } else {
-                    let steer = w.steer_angle;
-                    let rolling =
-                        forward * crate::math::cos(steer) + left * crate::math::sin(steer);
+                    let (hc, hs) = heading(i);
+                    let rolling = forward * hc + left * hs;
                     body.point_velocity(c.ground.point).dot(rolling) / p.wheel_radius
                 };
             }

@@ -29,6 +29,14 @@ impl TyreFrame {
         } else {
             forward_w * cos(steer) + left_w * sin(steer)
         };
+        TyreFrame::from_heading(dir, normal)
+    }
+
+    /// The frame from the wheel's heading `dir_w` (unit, world: the body's forward axis
+    /// turned by the steering angle about the body's up axis) and the ground normal N;
+    /// [`TyreFrame::new`] with the heading's cosine and sine already taken.
+    #[inline]
+    pub fn from_heading(dir: Vec3, normal: Vec3) -> Option<TyreFrame> {
         let rolling = dir.reject_from(normal);
         let len2 = rolling.length_squared();
         if len2 < 1e-6 {

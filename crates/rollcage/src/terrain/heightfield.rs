@@ -262,10 +262,56 @@ impl Heightfield {
         })
     }
 
-    /// Height under world (x, y) (m), or `None` outside the grid.
+    /// Height under world (x, y) (m), or `None` outside the grid. The same bits as
+    /// `sample(x, y).height`, without computing the normal.
     #[inline]
     pub fn height_at(&self, x: f64, y: f64) -> Option<f64> {
-        self.sample(x, y).map(|s| s.height)
+        let (i, j, half) = self.locate(x, y)?;
+        Some(self.facet(i, j, half).height(x, y))
+    }
+
+    /// Height and normal under world (x, y) when the surface there is above `z`
+    /// (`height - z > 0`), else `None`; the normal is only computed in that case.
+    /// Same bits as [`Heightfield::sample`].
+    #[inline]
+    pub fn sample_if_above(&self, x: f64, y: f64, z: f64) -> Option<GroundSample> {
+        let (i, j, half) = self.locate(x, y)?;
+        let f = self.facet(i, j, half);
+        let height = f.height(x, y);
+        (height - z > 0.0).then(|| GroundSample {
+            height,
+            normal: f.normal(),
+        })
+    }
+
+    /// An upper bound of the surface height over the world rectangle
+    /// `[xmin, xmax] x [ymin, ymax]` (m): the highest sample of every cell the rectangle
+    /// touches (the surface is piecewise linear, so it never rises above its cell's
+    /// corners). `-inf` when the rectangle misses the grid.
+    pub fn max_height_in(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> f64 {
+        let c = self.cell_size;
+        let (maxu, maxv) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        let u0 = ((xmin - self.origin[0]) / c).floor();
+        let u1 = ((xmax - self.origin[0]) / c).ceil();
+        let v0 = ((ymin - self.origin[1]) / c).floor();
+        let v1 = ((ymax - self.origin[1]) / c).ceil();
+        // NaN-safe: a NaN bound fails these and gives the whole-grid maximum.
+        if !(u1 >= 0.0 && v1 >= 0.0 && u0 <= maxu && v0 <= maxv) {
+            return if u0.is_nan() || u1.is_nan() || v0.is_nan() || v1.is_nan() {
+                self.max_height
+            } else {
+                f64::NEG_INFINITY
+            };
+        }
+        let (i0, i1) = (u0.max(0.0) as usize, u1.min(maxu) as usize);
+        let (j0, j1) = (v0.max(0.0) as usize, v1.min(maxv) as usize);
+        let mut m = f64::NEG_INFINITY;
+        for j in j0..=j1 {
+            for &h in &self.heights[j * self.nx + i0..=j * self.nx + i1] {
+                m = m.max(h);
+            }
+        }
+        m
     }
 
     /// Exact intersection of the segment `origin + t * dir`, `0 <= t <= max_dist`

@@ -167,6 +167,23 @@ impl Terrain {
         self.top
     }
 
+    /// An upper bound of the height of every solid over the world rectangle
+    /// `[xmin, xmax] x [ymin, ymax]` (m): a point above it is outside the terrain
+    /// ([`Terrain::penetration`] returns `None` for it). Never above [`Terrain::top`].
+    pub fn max_height_in(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> f64 {
+        let ground = match &self.ground {
+            Ground::Heightfield(h) => h.max_height_in(xmin, ymin, xmax, ymax),
+            Ground::None => f64::NEG_INFINITY,
+            Ground::Plane(_) => return self.top,
+        };
+        self.primitives
+            .iter()
+            .map(|p| p.bounds())
+            .filter(|(lo, hi)| lo.x <= xmax && hi.x >= xmin && lo.y <= ymax && hi.y >= ymin)
+            .map(|(_, hi)| hi.z)
+            .fold(ground, f64::max)
+    }
+
     /// Kf of the ground at world (x, y) (ignores primitives).
     #[inline]
     pub fn ground_friction_at(&self, x: f64, y: f64) -> f64 {
@@ -232,14 +249,14 @@ impl Terrain {
                     friction: self.ground_friction_at(p.x, p.y),
                 })
             }
-            Ground::Heightfield(h) => h.sample(p.x, p.y).and_then(|s| {
+            Ground::Heightfield(h) => h.sample_if_above(p.x, p.y, p.z).map(|s| {
                 let below = s.height - p.z;
-                (below > 0.0).then(|| TerrainPenetration {
+                TerrainPenetration {
                     // Distance to the triangle's plane along its normal.
                     depth: below * s.normal.z,
                     normal: s.normal,
                     friction: self.ground_friction_at(p.x, p.y),
-                })
+                }
             }),
         };
         for prim in &self.primitives {
