@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run test lint rust-test setup-rust
+.PHONY: all run test lint rust-test setup-rust bench bench-quick
 
 all: test
 
@@ -22,3 +22,12 @@ lint: setup-rust
 rust-test: setup-rust
 	$(CARGO) test --workspace --all-targets
 	$(CARGO) test --workspace --doc
+
+## bench: rollcage vs rapier3d side by side (bench/, its own workspace; ~10 min on 2 cores),
+## writes bench/results/latest.json and bench/results/latest.md
+bench: setup-rust
+	cd bench && $(CARGO) run --release -- --out results
+
+## bench-quick: the same at N = 1 and 1024 with short runs (~1 min), to bench/results/quick.*
+bench-quick: setup-rust
+	cd bench && $(CARGO) run --release -- --quick --out results/quick

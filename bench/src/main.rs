@@ -1,0 +1,316 @@
+//! Side-by-side benchmark: rollcage's `Batch` against rapier3d's
+//! `DynamicRayCastVehicleController` on the same scene, in the same process, interleaved.
+//!
+//! Scene: `rollcage::scenes::bench_hills()` (256 x 256 samples over 512 m x 512 m,
+//! about +-2 m); rapier gets the very same samples as a `HeightField` collider. Cars: the
+//! 1500 kg sedan, 4 wheels, spawned by `scenes::bench_fleet_spawn`, driven by
+//! `scenes::bench_fleet_controls` (40 % throttle, gently varying steering), controls
+//! updated once per 1/60 s frame in both engines. No car-car contact: rollcage has
+//! none; rapier's chassis colliders are in a collision group that only meets the ground.
+//!
+//! A vehicle-step advances one vehicle by dt; a run of F frames at dt = 1/240 is
+//! 4 F steps per vehicle. Every run starts from a fresh spawn and simulates at most
+//! 60 s (the fleet stays on the grid that long).
+//!
+//! Usage: `rollcage-bench [--quick] [--out DIR]` (writes DIR/latest.json and
+//! DIR/latest.md), `rollcage-bench --memory ENGINE N` (child process used for RSS).
+
+mod rapier_scene;
+mod report;
+mod stages;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use rollcage::batch::Batch;
+use rollcage::{scenes, Terrain, VehicleModel, VehicleParams};
+
+/// Which engine and set-up a configuration runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Engine {
+    Rollcage,
+    /// Rapier, chassis as a rigid body with mass properties but no collider.
+    RapierNoCollider,
+    /// Rapier, chassis with a cuboid collider that collides with the ground only.
+    RapierCuboid,
+}
+
+impl Engine {
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Rollcage => "rollcage",
+            Engine::RapierNoCollider => "rapier (no chassis collider)",
+            Engine::RapierCuboid => "rapier (cuboid chassis)",
+        }
+    }
+    pub fn key(self) -> &'static str {
+        match self {
+            Engine::Rollcage => "rollcage",
+            Engine::RapierNoCollider => "rapier_nocollider",
+            Engine::RapierCuboid => "rapier_cuboid",
+        }
+    }
+}
+
+/// One benchmark configuration.
+#[derive(Clone, Copy, Debug)]
+pub struct Config {
+    pub engine: Engine,
+    pub n: usize,
+    /// Steps per 1/60 s frame: 1 (dt = 1/60) or 4 (dt = 1/240).
+    pub substeps: u32,
+    pub threads: usize,
+    /// Frames timed per run.
+    pub frames: usize,
+}
+
+impl Config {
+    pub fn dt(&self) -> f64 {
+        1.0 / (60.0 * self.substeps as f64)
+    }
+    pub fn vehicle_steps(&self) -> u64 {
+        self.n as u64 * self.frames as u64 * self.substeps as u64
+    }
+}
+
+/// What one timed run measured.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    pub seconds: f64,
+    pub sane: Sanity,
+}
+
+/// End-of-run checks: every number finite, every car over the grid and near the
+/// ground (centre of mass between -0.5 m and 3 m above the terrain below it).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Sanity {
+    pub vehicles: usize,
+    pub non_finite: usize,
+    pub off_terrain: usize,
+    pub max_speed: f64,
+}
+
+impl Sanity {
+    pub fn check(terrain: &Terrain, positions: impl Iterator<Item = ([f64; 3], f64)>) -> Sanity {
+        let mut s = Sanity::default();
+        for (p, speed) in positions {
+            s.vehicles += 1;
+            if !(p.iter().all(|v| v.is_finite()) && speed.is_finite()) {
+                s.non_finite += 1;
+                continue;
+            }
+            s.max_speed = s.max_speed.max(speed);
+            match terrain.height_at(p[0], p[1]) {
+                Some(h) if (-0.5..3.0).contains(&(p[2] - h)) => {}
+                _ => s.off_terrain += 1,
+            }
+        }
+        s
+    }
+    pub fn ok(&self) -> bool {
+        self.non_finite == 0 && self.off_terrain == 0 && self.vehicles > 0
+    }
+}
+
+pub fn sedan() -> VehicleParams {
+    VehicleParams::sedan()
+}
+
+/// Builds a rollcage batch of `n` cars, spawned as the benchmark does.
+pub fn rollcage_fleet(terrain: &Arc<Terrain>, n: usize, threads: usize) -> Batch {
+    let mut b = Batch::new(terrain.clone());
+    b.set_threads(threads).expect("thread pool");
+    b.reserve(n);
+    let m = b
+        .add_model(VehicleModel::new(sedan()).expect("valid sedan"))
+        .expect("model");
+    for i in 0..n {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
+        b.add_on_ground(m, x, y, yaw, 0.0).expect("spawn");
+    }
+    b
+}
+
+/// Sets every car's controls for frame `frame`, as both engines do.
+fn rollcage_controls(b: &mut Batch, frame: usize, rows: &mut [f64]) {
+    let t = frame as f64 / 60.0;
+    for (i, r) in rows.chunks_exact_mut(4).enumerate() {
+        let c = scenes::bench_fleet_controls(i, t);
+        r.copy_from_slice(&[c.throttle, c.brake, c.steer, c.handbrake]);
+    }
+    b.set_controls_rows(rows).expect("finite controls");
+}
+
+const WARMUP_FRAMES: usize = 2;
+
+fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
+    let mut b = rollcage_fleet(terrain, c.n, c.threads);
+    let mut rows = vec![0.0; c.n * 4];
+    for f in 0..WARMUP_FRAMES {
+        rollcage_controls(&mut b, f, &mut rows);
+        b.step(c.dt(), c.substeps).expect("step");
+    }
+    let start = Instant::now();
+    for f in WARMUP_FRAMES..WARMUP_FRAMES + c.frames {
+        rollcage_controls(&mut b, f, &mut rows);
+        b.step(c.dt(), c.substeps).expect("step");
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let sane = Sanity::check(
+        terrain,
+        b.states()
+            .iter()
+            .map(|s| (s.position_w.to_array(), s.speed())),
+    );
+    RunResult { seconds, sane }
+}
+
+fn run(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
+    match c.engine {
+        Engine::Rollcage => run_rollcage(terrain, c),
+        Engine::RapierNoCollider | Engine::RapierCuboid => rapier_scene::run(terrain, c),
+    }
+}
+
+/// Peak RSS (VmHWM) and current RSS of this process (bytes), from /proc.
+pub fn rss() -> (u64, u64) {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let field = |name: &str| {
+        status
+            .lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<u64>().ok())
+            .map_or(0, |kb| kb * 1024)
+    };
+    (field("VmHWM:"), field("VmRSS:"))
+}
+
+/// Child process: builds `n` cars of `engine`, steps 10 frames at 1/240, prints
+/// `rss_before rss_after peak_after` in bytes.
+fn memory_child(engine: &str, n: usize) {
+    let terrain = Arc::new(scenes::bench_hills());
+    let engine = match engine {
+        "rollcage" => Engine::Rollcage,
+        "rapier_nocollider" => Engine::RapierNoCollider,
+        _ => Engine::RapierCuboid,
+    };
+    let c = Config {
+        engine,
+        n,
+        substeps: 4,
+        threads: 1,
+        frames: 10,
+    };
+    let (_, before) = rss();
+    let (peak, after) = match engine {
+        Engine::Rollcage => {
+            let mut b = rollcage_fleet(&terrain, n, 1);
+            let mut rows = vec![0.0; n * 4];
+            for f in 0..c.frames {
+                rollcage_controls(&mut b, f, &mut rows);
+                b.step(c.dt(), c.substeps).expect("step");
+            }
+            let r = rss();
+            std::hint::black_box(&b);
+            r
+        }
+        _ => rapier_scene::run_and_measure_rss(&terrain, &c),
+    };
+    println!("{before} {after} {peak}");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--memory") {
+        let n = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1024);
+        memory_child(args.get(2).map_or("rollcage", String::as_str), n);
+        return;
+    }
+    let quick = args.iter().any(|a| a == "--quick");
+    let out_dir = args
+        .iter()
+        .position(|a| a == "--out")
+        .and_then(|i| args.get(i + 1).cloned())
+        .unwrap_or_else(|| "results".into());
+    let all_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let terrain = Arc::new(scenes::bench_hills());
+
+    // Vehicle-steps per timed run, per engine (rapier is ~100x slower); frames are
+    // capped at 3600 (60 s simulated) so the fleet stays on the grid.
+    let (rc_budget, rp_budget, runs) = if quick {
+        (200_000u64, 30_000u64, 3usize)
+    } else {
+        (600_000u64, 60_000u64, 5usize)
+    };
+    let ns: &[usize] = if quick {
+        &[1, 1024]
+    } else {
+        &[1, 64, 1024, 16384]
+    };
+    let mut thread_counts = vec![1];
+    if all_threads > 1 {
+        thread_counts.push(all_threads);
+    }
+    let mut configs = Vec::new();
+    for &substeps in &[1u32, 4] {
+        for &n in ns {
+            for engine in [
+                Engine::Rollcage,
+                Engine::RapierNoCollider,
+                Engine::RapierCuboid,
+            ] {
+                for &threads in &thread_counts {
+                    if threads > 1 && n < 64 {
+                        continue; // one car cannot be split across threads
+                    }
+                    let budget = if engine == Engine::Rollcage {
+                        rc_budget
+                    } else {
+                        rp_budget
+                    };
+                    let frames = (budget / (n as u64 * substeps as u64)).clamp(1, 3600) as usize;
+                    configs.push(Config {
+                        engine,
+                        n,
+                        substeps,
+                        threads,
+                        frames,
+                    });
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{} configurations x {runs} interleaved runs on {all_threads} threads",
+        configs.len()
+    );
+    let started = Instant::now();
+    let mut results: Vec<Vec<RunResult>> = vec![Vec::new(); configs.len()];
+    for r in 0..runs {
+        for (c, out) in configs.iter().zip(results.iter_mut()) {
+            let res = run(&terrain, c);
+            eprintln!(
+                "run {r} {:<30} N={:<5} dt=1/{:<3} threads={} {:>8.3} M steps/s{}",
+                c.engine.name(),
+                c.n,
+                60 * c.substeps,
+                c.threads,
+                c.vehicle_steps() as f64 / res.seconds / 1e6,
+                if res.sane.ok() { "" } else { "  INSANE" }
+            );
+            out.push(res);
+        }
+    }
+    let stage_report = stages::measure(&terrain, if quick { 20_000 } else { 200_000 });
+    let memory = report::measure_memory(if quick { 1024 } else { 16384 });
+    report::write(
+        &out_dir,
+        &configs,
+        &results,
+        &stage_report,
+        &memory,
+        started.elapsed().as_secs_f64(),
+        quick,
+    );
+}
