@@ -191,6 +191,17 @@ pub(crate) fn step_unchecked(
         p.ackermann,
     );
     let steer_of = |i: usize| if i < 2 { front_angles[i] } else { 0.0 };
+    // Each wheel's heading (body forward turned by its road-wheel angle), taken once per
+    // step: stages 3 and 7 both need it; the rear wheels' angle is 0, whose cosine and
+    // sine are exactly 1 and 0.
+    let headings: [Vec3; WHEEL_COUNT] = core::array::from_fn(|i| {
+        let steer = steer_of(i);
+        if steer == 0.0 {
+            forward
+        } else {
+            forward * crate::math::cos(steer) + left * crate::math::sin(steer)
+        }
+    });
     let mut tyre_force = [Vec3::ZERO; WHEEL_COUNT];
     let mut friction_used = [0.0; WHEEL_COUNT];
     let mut slip = [0.0; WHEEL_COUNT];
@@ -201,8 +212,7 @@ pub(crate) fn step_unchecked(
             continue;
         }
         let n = c.ground.normal;
-        let steer = steer_of(i);
-        let Some(frame) = TyreFrame::new(forward, left, steer, n) else {
+        let Some(frame) = TyreFrame::from_heading(headings[i], n) else {
             continue;
         };
         let point = c.ground.point;
@@ -333,10 +343,7 @@ pub(crate) fn step_unchecked(
                 w.spin_rate = if locked[i] {
                     0.0
                 } else {
-                    let steer = w.steer_angle;
-                    let rolling =
-                        forward * crate::math::cos(steer) + left * crate::math::sin(steer);
-                    body.point_velocity(c.ground.point).dot(rolling) / p.wheel_radius
+                    body.point_velocity(c.ground.point).dot(headings[i]) / p.wheel_radius
                 };
             }
             None => {
