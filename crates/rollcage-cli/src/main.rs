@@ -1,0 +1,264 @@
+//! `rollcage`: run scenario files headless, write telemetry, plot, list the built-ins.
+//!
+//! Exit codes: 0 success; 1 the simulation failed during the run; 2 bad input (a
+//! scenario that does not parse or validate, an output that cannot be written, bad
+//! arguments).
+
+mod plot;
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, Subcommand};
+use rollcage_scenario::{builtin, run, Prepared};
+
+#[derive(Parser)]
+#[command(
+    name = "rollcage",
+    version,
+    about = "Run rollcage vehicle scenarios headless"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario file (or a built-in by name) and print a summary table.
+    Run {
+        /// Scenario file, or the name of a built-in scenario (see `rollcage list`).
+        file: String,
+        /// Write telemetry as CSV to this path.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write plots to this path (.png or .svg).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write the summary as JSON to this path (`-` for stdout, replacing the table).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// List the built-in scenarios.
+    List,
+    /// Parse and validate a scenario without running it.
+    Check {
+        /// Scenario file or built-in name.
+        file: String,
+    },
+    /// Open a scenario in the 3D viewer.
+    View {
+        /// Scenario file or built-in name.
+        file: String,
+    },
+    /// Print the JSON schema of scenario files.
+    Schema,
+}
+
+/// A failure with its exit code.
+struct Failure(u8, String);
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(code, msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+/// Resolves a FILE argument: an existing path, else a built-in scenario's name.
+fn resolve(file: &str) -> PathBuf {
+    let p = PathBuf::from(file);
+    if !p.exists() {
+        if let Some(b) = builtin::path(file) {
+            return b;
+        }
+    }
+    p
+}
+
+fn load(file: &str) -> Result<Prepared, Failure> {
+    rollcage_scenario::load_file(&resolve(file)).map_err(|e| Failure(2, e.to_string()))
+}
+
+/// Creates (truncates) an output file now, so an unwritable path fails before the run.
+fn open_output(path: &Path, what: &str) -> Result<std::fs::File, Failure> {
+    std::fs::File::create(path).map_err(|e| {
+        Failure(
+            2,
+            format!("cannot write the {what} to {}: {e}", path.display()),
+        )
+    })
+}
+
+fn dispatch(cmd: Command) -> Result<(), Failure> {
+    match cmd {
+        Command::List => {
+            println!("{:<24} description", "name");
+            for (name, text) in builtin::BUILTIN {
+                let desc = rollcage_scenario::parse_str(text, name)
+                    .map(|s| s.description)
+                    .unwrap_or_else(|e| format!("(does not parse: {e})"));
+                println!("{name:<24} {desc}");
+            }
+            println!("\nfiles in {}", Path::new(builtin::SCENARIO_DIR).display());
+            Ok(())
+        }
+        Command::Check { file } => {
+            let p = load(&file)?;
+            println!(
+                "{}: ok ({} vehicle(s), {} steps of {} s, a telemetry row every {} step(s))",
+                resolve(&file).display(),
+                p.vehicles.len(),
+                p.steps,
+                p.scenario.dt,
+                p.record_every
+            );
+            Ok(())
+        }
+        Command::View { file } => {
+            let p = load(&file)?;
+            println!(
+                "{}: valid. The 3D viewer (viewer/, over the wasm build) is not in this \
+                 tree yet, so `rollcage view` cannot open it. Until it lands, run \
+                 `rollcage run {file} --plot out.png` for a top view and time plots.",
+                p.scenario.name
+            );
+            Err(Failure(1, "the viewer is not available yet".into()))
+        }
+        Command::Schema => {
+            print!("{}", rollcage_scenario::json_schema());
+            Ok(())
+        }
+        Command::Run {
+            file,
+            out,
+            plot,
+            json,
+            quiet,
+        } => run_cmd(&file, out, plot, json, quiet),
+    }
+}
+
+fn run_cmd(
+    file: &str,
+    out: Option<PathBuf>,
+    plot_path: Option<PathBuf>,
+    json: Option<PathBuf>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let prepared = load(file)?;
+    // Every output is opened before the run starts.
+    if let Some(p) = &plot_path {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if !ext.eq_ignore_ascii_case("png") && !ext.eq_ignore_ascii_case("svg") {
+            return Err(Failure(
+                2,
+                format!("{}: the plot's extension must be .png or .svg", p.display()),
+            ));
+        }
+    }
+    let mut csv = out
+        .as_deref()
+        .map(|p| open_output(p, "telemetry"))
+        .transpose()?;
+    let _plot_file = plot_path
+        .as_deref()
+        .map(|p| open_output(p, "plot"))
+        .transpose()?;
+    let json_to_stdout = json.as_deref() == Some(Path::new("-"));
+    let mut json_file = match &json {
+        Some(p) if !json_to_stdout => Some(open_output(p, "summary")?),
+        _ => None,
+    };
+
+    let bar = indicatif::ProgressBar::hidden();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% simulated ({eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let started = Instant::now();
+    let mut shown = false;
+    let tty = std::io::stderr().is_terminal() && !quiet;
+    let result = run::run(&prepared, &mut |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+        // Only runs longer than a second get a bar, and only on a terminal.
+        if tty && !shown && started.elapsed().as_secs_f64() > 1.0 {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            shown = true;
+        }
+    })
+    .map_err(|e| Failure(1, e.to_string()))?;
+    bar.finish_and_clear();
+
+    if let (Some(f), Some(p)) = (csv.as_mut(), &out) {
+        let mut w = std::io::BufWriter::new(f);
+        run::write_csv(&result, &mut w)
+            .and_then(|_| w.flush())
+            .map_err(|e| Failure(1, format!("writing {}: {e}", p.display())))?;
+    }
+    if let Some(p) = &plot_path {
+        plot::plot(p, &prepared, &result).map_err(|e| Failure(1, format!("plot: {e}")))?;
+    }
+    let summaries: Vec<_> = result.vehicles.iter().map(|v| &v.summary).collect();
+    let json_text = serde_json::to_string_pretty(&summaries).unwrap_or_default();
+    if let Some(f) = json_file.as_mut() {
+        writeln!(f, "{json_text}").map_err(|e| Failure(1, format!("writing summary: {e}")))?;
+    }
+    if json_to_stdout {
+        println!("{json_text}");
+    } else {
+        print_table(&prepared, &result, started.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+fn print_table(p: &Prepared, r: &run::RunResult, wall: f64) {
+    println!(
+        "{} — {:.1} s simulated in {:.2} s wall",
+        p.scenario.name,
+        p.steps as f64 * p.scenario.dt,
+        wall
+    );
+    println!(
+        "{:<14} {:>10} {:>11} {:>9} {:>9} {:>10} {:>7} {:>12}",
+        "vehicle",
+        "distance",
+        "max speed",
+        "max roll",
+        "max tilt",
+        "airborne",
+        "rolled",
+        "stopping"
+    );
+    for v in &r.vehicles {
+        let s = &v.summary;
+        let stop = match (s.brake_speed_mps, s.stopping_distance_m) {
+            (Some(_), Some(d)) => format!("{d:.2} m"),
+            (Some(_), None) => "no stop".to_string(),
+            _ => "-".to_string(),
+        };
+        println!(
+            "{:<14} {:>8.1} m {:>6.1} km/h {:>5.1} deg {:>5.1} deg {:>8.2} s {:>7} {:>12}",
+            s.name,
+            s.distance_m,
+            s.max_speed_mps * 3.6,
+            s.max_roll_deg,
+            s.max_tilt_deg,
+            s.airborne_s,
+            if s.rolled_over { "yes" } else { "no" },
+            stop
+        );
+    }
+}

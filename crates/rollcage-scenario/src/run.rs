@@ -1,0 +1,464 @@
+//! Running a prepared scenario: step every vehicle, record telemetry at the chosen rate,
+//! and summarise what each vehicle did.
+
+use std::io::Write;
+
+use rollcage::{Controls, Vehicle, VehicleState, WHEEL_COUNT};
+use serde::Serialize;
+
+use crate::driver::Driver;
+use crate::Prepared;
+
+/// One telemetry row: the state after a step and the controls that drove it.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Simulated time (s).
+    pub t: f64,
+    /// The vehicle's state.
+    pub state: VehicleState,
+    /// Controls applied during the step that ended here (zero in the row at t = 0).
+    pub controls: Controls,
+}
+
+/// What one vehicle did over the run. Angles in degrees, distances in metres, speeds
+/// in m/s.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    /// The vehicle's label.
+    pub name: String,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Path length of the centre of mass (m).
+    pub distance_m: f64,
+    /// Straight-line distance from start to end position (m).
+    pub displacement_m: f64,
+    /// Straight-line distance between the positions at half time and at the end (m):
+    /// how far a parked car crept once it had settled.
+    pub last_half_displacement_m: f64,
+    /// Highest speed (m/s).
+    pub max_speed_mps: f64,
+    /// Speed at the end (m/s).
+    pub final_speed_mps: f64,
+    /// Largest |roll| (deg), Z-Y'-X'' angles of ISO 8855.
+    pub max_roll_deg: f64,
+    /// Largest |pitch| (deg).
+    pub max_pitch_deg: f64,
+    /// Largest angle between the body's up axis and the world's up (deg).
+    pub max_tilt_deg: f64,
+    /// Whether the tilt ever passed 90 degrees (on its side or further).
+    pub rolled_over: bool,
+    /// Total time with no wheel and no body point touching the ground (s).
+    pub airborne_s: f64,
+    /// Longest single flight (s).
+    pub longest_airborne_s: f64,
+    /// Largest lateral acceleration estimate |yaw rate * horizontal speed| with all four
+    /// wheels on the ground (in g).
+    pub max_lateral_accel_g: f64,
+    /// Speed when the brake first went past half (m/s), if it did while moving.
+    pub brake_speed_mps: Option<f64>,
+    /// Path length from that moment until the speed first fell below 0.1 m/s (m); none if
+    /// the car did not brake or did not stop.
+    pub stopping_distance_m: Option<f64>,
+    /// Time from brake onset to stop (s).
+    pub stopping_time_s: Option<f64>,
+}
+
+/// One vehicle's telemetry and summary.
+#[derive(Clone, Debug)]
+pub struct VehicleRun {
+    /// Label.
+    pub name: String,
+    /// Rows at the recording rate, the first at t = 0.
+    pub samples: Vec<Sample>,
+    /// Summary.
+    pub summary: Summary,
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// Per vehicle, in file order.
+    pub vehicles: Vec<VehicleRun>,
+}
+
+/// A run that had to stop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunError(pub String);
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// Runs every vehicle of `p` for the scenario's duration. `progress(done, total)` is
+/// called now and then with steps done and steps in all (over all vehicles).
+pub fn run(p: &Prepared, progress: &mut dyn FnMut(u64, u64)) -> Result<RunResult, RunError> {
+    let dt = p.scenario.dt;
+    let total = p.steps * p.vehicles.len() as u64;
+    let mut done = 0;
+    let mut vehicles = Vec::new();
+    for pv in &p.vehicles {
+        let mut car = Vehicle::new(pv.params.clone())
+            .map_err(|e| RunError(format!("vehicle {}: {e}", pv.name)))?;
+        let [x, y, yaw, lift] = pv.start;
+        car.place_on_ground(&p.terrain, x, y, yaw, lift);
+        align_to_ground(&mut car.state, &p.terrain, x, y, yaw);
+        car.state.velocity_w = car.state.heading_w() * pv.speed;
+        for w in &mut car.state.wheels {
+            w.spin_rate = pv.speed / pv.params.wheel_radius;
+        }
+        let mut driver = Driver::new(pv.driver.clone(), x, y, yaw);
+        let mut samples = vec![Sample {
+            t: 0.0,
+            state: car.state,
+            controls: Controls::default(),
+        }];
+        let mut acc = Accumulator::new(&car.state);
+        let half = p.steps / 2;
+        for k in 0..p.steps {
+            let t = k as f64 * dt;
+            let c = driver.controls(t, &pv.params, &car.state);
+            car.set_controls(c)
+                .map_err(|e| RunError(format!("vehicle {}: driver gave {e}", pv.name)))?;
+            car.step(&p.terrain, dt)
+                .map_err(|e| RunError(format!("vehicle {}: {e}", pv.name)))?;
+            if !car.state.is_finite() {
+                return Err(RunError(format!(
+                    "vehicle {}: the state stopped being finite at t = {:.3} s",
+                    pv.name,
+                    t + dt
+                )));
+            }
+            acc.add(&car.state, &car.controls(), dt);
+            if k + 1 == half {
+                acc.half_position = car.state.position_w;
+            }
+            if (k + 1) % p.record_every == 0 {
+                samples.push(Sample {
+                    t: (k + 1) as f64 * dt,
+                    state: car.state,
+                    controls: car.controls(),
+                });
+            }
+            done += 1;
+            if done % 2048 == 0 {
+                progress(done, total);
+            }
+        }
+        let summary = acc.finish(&pv.name, &car.state, p.steps as f64 * dt);
+        vehicles.push(VehicleRun {
+            name: pv.name.clone(),
+            samples,
+            summary,
+        });
+    }
+    progress(total, total);
+    Ok(RunResult { vehicles })
+}
+
+/// Tilts a freshly placed car onto the ground's slope under (x, y): the body's up axis
+/// along the ground normal, its heading the yaw direction projected onto the slope, and
+/// the centre of mass at the same height above the ground along the normal. The core's
+/// `place_on_ground` spawns level, which on a steep slope drops the car onto two wheels.
+fn align_to_ground(s: &mut VehicleState, terrain: &rollcage::Terrain, x: f64, y: f64, yaw: f64) {
+    let Some(ground) = terrain.sample(x, y) else {
+        return;
+    };
+    let n = ground.normal;
+    if !(n.z > 0.05) {
+        return;
+    }
+    let up = rollcage::Vec3::Z;
+    let axis = up.cross(n);
+    let sin = axis.length();
+    let tilt = if sin > 1e-12 {
+        rollcage::Quat::from_axis_angle(axis * (1.0 / sin), sin.atan2(up.dot(n)))
+    } else {
+        rollcage::Quat::IDENTITY
+    };
+    let h = s.position_w.z - ground.height;
+    s.rotation_wb = (tilt * rollcage::Quat::from_axis_angle(up, yaw)).normalize();
+    s.position_w = rollcage::Vec3::new(x, y, ground.height) + n * h;
+}
+
+struct Accumulator {
+    start: rollcage::Vec3,
+    prev: rollcage::Vec3,
+    half_position: rollcage::Vec3,
+    distance: f64,
+    max_speed: f64,
+    max_roll: f64,
+    max_pitch: f64,
+    max_tilt: f64,
+    airborne: f64,
+    flight: f64,
+    longest_flight: f64,
+    max_lat: f64,
+    brake_speed: Option<f64>,
+    brake_distance: f64,
+    brake_time: f64,
+    stopped: Option<(f64, f64)>,
+}
+
+impl Accumulator {
+    fn new(s: &VehicleState) -> Accumulator {
+        Accumulator {
+            start: s.position_w,
+            prev: s.position_w,
+            half_position: s.position_w,
+            distance: 0.0,
+            max_speed: s.speed(),
+            max_roll: 0.0,
+            max_pitch: 0.0,
+            max_tilt: 0.0,
+            airborne: 0.0,
+            flight: 0.0,
+            longest_flight: 0.0,
+            max_lat: 0.0,
+            brake_speed: None,
+            brake_distance: 0.0,
+            brake_time: 0.0,
+            stopped: None,
+        }
+    }
+
+    fn add(&mut self, s: &VehicleState, c: &Controls, dt: f64) {
+        let step = (s.position_w - self.prev).length();
+        self.prev = s.position_w;
+        self.distance += step;
+        let speed = s.speed();
+        self.max_speed = self.max_speed.max(speed);
+        let (_, pitch, roll) = s.yaw_pitch_roll();
+        self.max_roll = self.max_roll.max(roll.abs().to_degrees());
+        self.max_pitch = self.max_pitch.max(pitch.abs().to_degrees());
+        self.max_tilt = self.max_tilt.max(s.tilt().to_degrees());
+        if s.airborne() {
+            self.airborne += dt;
+            self.flight += dt;
+            self.longest_flight = self.longest_flight.max(self.flight);
+        } else {
+            self.flight = 0.0;
+        }
+        if s.wheels.iter().all(|w| w.in_contact) {
+            let v_h = s.velocity_w.x.hypot(s.velocity_w.y);
+            let g = 9.80665;
+            self.max_lat = self.max_lat.max((s.angular_velocity_w.z * v_h).abs() / g);
+        }
+        match (self.brake_speed, self.stopped) {
+            (None, _) if c.brake >= 0.5 && speed > 0.5 => {
+                // The step that just ended is the first braked one.
+                self.brake_speed = Some(speed);
+                self.brake_distance = step;
+                self.brake_time = dt;
+            }
+            (Some(_), None) => {
+                self.brake_distance += step;
+                self.brake_time += dt;
+                if speed < 0.1 {
+                    self.stopped = Some((self.brake_distance, self.brake_time));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn finish(&self, name: &str, s: &VehicleState, duration: f64) -> Summary {
+        Summary {
+            name: name.to_string(),
+            duration_s: duration,
+            distance_m: self.distance,
+            displacement_m: (s.position_w - self.start).length(),
+            last_half_displacement_m: (s.position_w - self.half_position).length(),
+            max_speed_mps: self.max_speed,
+            final_speed_mps: s.speed(),
+            max_roll_deg: self.max_roll,
+            max_pitch_deg: self.max_pitch,
+            max_tilt_deg: self.max_tilt,
+            rolled_over: self.max_tilt > 90.0,
+            airborne_s: self.airborne,
+            longest_airborne_s: self.longest_flight,
+            max_lateral_accel_g: self.max_lat,
+            brake_speed_mps: self.brake_speed,
+            stopping_distance_m: self.stopped.map(|s| s.0),
+            stopping_time_s: self.stopped.map(|s| s.1),
+        }
+    }
+}
+
+/// Telemetry columns: (name, unit, meaning). `{w}` stands for each wheel's prefix
+/// `fl`, `fr`, `rl`, `rr` (front left, front right, rear left, rear right).
+pub const COLUMNS: &[(&str, &str, &str)] = &[
+    ("vehicle", "-", "vehicle label"),
+    ("t_s", "s", "simulated time"),
+    ("x_m", "m", "centre of mass x, world"),
+    ("y_m", "m", "centre of mass y, world"),
+    ("z_m", "m", "centre of mass z, world (up)"),
+    ("qx", "-", "orientation quaternion x (body to world)"),
+    ("qy", "-", "orientation quaternion y"),
+    ("qz", "-", "orientation quaternion z"),
+    ("qw", "-", "orientation quaternion w"),
+    ("vx_mps", "m/s", "velocity x, world"),
+    ("vy_mps", "m/s", "velocity y, world"),
+    ("vz_mps", "m/s", "velocity z, world"),
+    ("wx_radps", "rad/s", "angular velocity x, world"),
+    ("wy_radps", "rad/s", "angular velocity y, world"),
+    (
+        "wz_radps",
+        "rad/s",
+        "angular velocity z, world (positive turns left)",
+    ),
+    ("speed_mps", "m/s", "|velocity|"),
+    (
+        "forward_speed_mps",
+        "m/s",
+        "velocity along the body's forward axis",
+    ),
+    ("yaw_deg", "deg", "yaw, ISO 8855 Z-Y'-X'', positive left"),
+    ("pitch_deg", "deg", "pitch, positive nose down"),
+    ("roll_deg", "deg", "roll, positive right side down"),
+    (
+        "tilt_deg",
+        "deg",
+        "angle of the body's up axis from world up",
+    ),
+    (
+        "airborne",
+        "0/1",
+        "1 when no wheel and no body point touches the ground",
+    ),
+    (
+        "chassis_contacts",
+        "count",
+        "body points touching the ground",
+    ),
+    ("{w}_contact", "0/1", "1 when the wheel touches the ground"),
+    ("{w}_load_N", "N", "normal load (contact force of eq. (1))"),
+    ("{w}_compression_m", "m", "spring compression d"),
+    (
+        "{w}_suspension_m",
+        "m",
+        "mount-to-wheel-centre length (travel state)",
+    ),
+    (
+        "{w}_slip_deg",
+        "deg",
+        "slip angle, positive when the contact moves to the tyre's left",
+    ),
+    (
+        "{w}_spin_radps",
+        "rad/s",
+        "wheel spin rate, positive rolls forward",
+    ),
+    (
+        "{w}_friction_used",
+        "-",
+        "|tyre force| / (mu load), in [0, 1]",
+    ),
+    ("throttle", "-", "throttle [0, 1]"),
+    ("brake", "-", "brake [0, 1]"),
+    ("steer", "-", "steer [-1, 1], positive left"),
+    ("handbrake", "-", "handbrake [0, 1]"),
+    ("reverse", "0/1", "reverse gear"),
+];
+
+const WHEEL_PREFIXES: [&str; WHEEL_COUNT] = ["fl", "fr", "rl", "rr"];
+
+/// The CSV header: [`COLUMNS`] with the wheel templates expanded.
+pub fn csv_header() -> Vec<String> {
+    let mut out = Vec::new();
+    let mut wheel_cols = Vec::new();
+    for (name, _, _) in COLUMNS {
+        if name.starts_with("{w}") {
+            wheel_cols.push(*name);
+            continue;
+        }
+        if !wheel_cols.is_empty() {
+            for w in WHEEL_PREFIXES {
+                for c in &wheel_cols {
+                    out.push(c.replace("{w}", w));
+                }
+            }
+            wheel_cols.clear();
+        }
+        out.push(name.to_string());
+    }
+    out
+}
+
+/// Writes every vehicle's samples as CSV (one header line, then one line per sample,
+/// vehicles one after the other).
+pub fn write_csv(result: &RunResult, w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(w, "{}", csv_header().join(","))?;
+    let b = |x: bool| if x { "1" } else { "0" };
+    for v in &result.vehicles {
+        let name: String = v
+            .name
+            .chars()
+            .map(|c| {
+                if c == ',' || c == '"' || c.is_control() {
+                    '_'
+                } else {
+                    c
+                }
+            })
+            .collect();
+        for s in &v.samples {
+            let st = &s.state;
+            let q = st.rotation_wb;
+            let (yaw, pitch, roll) = st.yaw_pitch_roll();
+            write!(
+                w,
+                "{name},{:.5},{:.5},{:.5},{:.5},{:.7},{:.7},{:.7},{:.7},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.5},{:.4},{:.4},{:.4},{:.4},{},{}",
+                s.t,
+                st.position_w.x,
+                st.position_w.y,
+                st.position_w.z,
+                q.x,
+                q.y,
+                q.z,
+                q.w,
+                st.velocity_w.x,
+                st.velocity_w.y,
+                st.velocity_w.z,
+                st.angular_velocity_w.x,
+                st.angular_velocity_w.y,
+                st.angular_velocity_w.z,
+                st.speed(),
+                st.forward_speed(),
+                yaw.to_degrees(),
+                pitch.to_degrees(),
+                roll.to_degrees(),
+                st.tilt().to_degrees(),
+                b(st.airborne()),
+                st.chassis_contacts,
+            )?;
+            for wh in &st.wheels {
+                write!(
+                    w,
+                    ",{},{:.2},{:.5},{:.5},{:.4},{:.4},{:.4}",
+                    b(wh.in_contact),
+                    wh.load,
+                    wh.compression,
+                    wh.suspension_length,
+                    wh.slip_angle.to_degrees(),
+                    wh.spin_rate,
+                    wh.friction_used
+                )?;
+            }
+            let c = &s.controls;
+            writeln!(
+                w,
+                ",{:.4},{:.4},{:.4},{:.4},{}",
+                c.throttle,
+                c.brake,
+                c.steer,
+                c.handbrake,
+                b(c.reverse)
+            )?;
+        }
+    }
+    Ok(())
+}
