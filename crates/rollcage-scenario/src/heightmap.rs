@@ -231,14 +231,14 @@ pub fn read_tiff(path: &Path) -> Result<Raster, String> {
         }
     };
     let pixel_scale = dec
-        .find_tag(Tag::Unknown(33550))
+        .find_tag(Tag::ModelPixelScaleTag)
         .ok()
         .flatten()
         .and_then(|v| v.into_f64_vec().ok())
         .filter(|v| v.len() >= 2)
         .map(|v| [v[0], v[1]]);
     let tiepoint = dec
-        .find_tag(Tag::Unknown(33922))
+        .find_tag(Tag::ModelTiepointTag)
         .ok()
         .flatten()
         .and_then(|v| v.into_f64_vec().ok())

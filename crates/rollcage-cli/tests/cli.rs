@@ -1,0 +1,380 @@
+//! The `rollcage` binary end to end: every built-in scenario shows the behaviour it
+//! exists for, bad input gets one located message and exit code 2, nothing panics.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn rollcage(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rollcage"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rollcage-cli-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Runs a built-in scenario and returns its summaries by vehicle name.
+fn summaries(name: &str) -> Vec<Value> {
+    let out = rollcage(&["run", name, "--quiet", "--json", "-"]);
+    assert!(
+        out.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    v.as_array().unwrap().clone()
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} missing in {v}"))
+}
+
+fn vehicle<'a>(all: &'a [Value], name: &str) -> &'a Value {
+    all.iter().find(|v| v["name"] == name).unwrap()
+}
+
+const G: f64 = 9.80665;
+
+#[test]
+fn the_demo_car_jumps_off_the_ramp_and_lands_upright() {
+    let s = &summaries("demo")[0];
+    // Ballistic estimate: 20 m/s up an 8.5 degree ramp leaves at vz = 2.96 m/s from 1.2 m
+    // high, so the body flies (vz + sqrt(vz^2 + 2 g h)) / g = 0.88 s; the wheels droop
+    // and touch down before the body's centre would, so accept 0.4-1.0 s.
+    let flight = f(s, "longest_airborne_s");
+    assert!((0.4..=1.0).contains(&flight), "flight {flight} s");
+    assert_eq!(s["rolled_over"], false);
+    assert!(f(s, "max_tilt_deg") < 30.0);
+    assert!(
+        s["stopping_distance_m"].is_number(),
+        "it brakes to a stop after landing"
+    );
+}
+
+#[test]
+fn the_suv_rolls_over_in_the_j_turn() {
+    let s = &summaries("rollover")[0];
+    assert_eq!(s["rolled_over"], true, "{s}");
+    assert!(f(s, "max_tilt_deg") > 90.0);
+}
+
+#[test]
+fn parked_cars_stay_put_on_a_15_degree_slope() {
+    let all = summaries("parking_slope");
+    for name in ["uphill", "across"] {
+        let s = vehicle(&all, name);
+        // Once settled (second half of the 10 s run) a parked car must not creep: 1 cm in
+        // 5 s is a tenth of a tyre's contact patch, far below anything visible.
+        let creep = f(s, "last_half_displacement_m");
+        assert!(creep < 0.01, "{name} crept {creep} m");
+        // Spawned aligned with the slope, it settles by millimetres, not metres.
+        assert!(f(s, "displacement_m") < 0.05, "{name}: {s}");
+        assert_eq!(s["rolled_over"], false);
+    }
+}
+
+#[test]
+fn ice_stops_about_the_friction_ratio_later_than_asphalt() {
+    let all = summaries("braking_ice_vs_asphalt");
+    let asphalt = f(vehicle(&all, "asphalt"), "stopping_distance_m");
+    let ice = f(vehicle(&all, "ice"), "stopping_distance_m");
+    // d = v^2 / (2 mu g): from 20 m/s with mu 0.9, 22.7 m; with 0.1, 204 m; ratio 9.
+    assert!(
+        (asphalt - 400.0 / (2.0 * 0.9 * G)).abs() < 0.1 * 22.7,
+        "asphalt {asphalt} m"
+    );
+    // Rolling resistance (0.012 of the load) adds to both decelerations, which pulls the
+    // ratio towards (0.9 + 0.012) / (0.1 + 0.012) = 8.1; drag and pitch transients add a
+    // few per cent. So the ratio lies in [8.1, 9] give or take 5 %.
+    let ratio = ice / asphalt;
+    assert!(
+        (7.7..=9.45).contains(&ratio),
+        "ratio {ratio} ({ice} / {asphalt} m)"
+    );
+}
+
+#[test]
+fn the_drive_over_the_jacksboro_dem_covers_its_route_on_its_wheels() {
+    let s = &summaries("jacksboro_drive")[0];
+    // The route is 960 m; following it with pure pursuit adds a few metres.
+    let d = f(s, "distance_m");
+    assert!((940.0..=1000.0).contains(&d), "distance {d} m");
+    assert_eq!(s["rolled_over"], false);
+    // The route's steepest cell is 8.5 degrees; body pitch follows it, plus a little.
+    assert!(f(s, "max_pitch_deg") < 15.0, "{s}");
+}
+
+#[test]
+fn step_steer_settles_near_the_targeted_lateral_acceleration() {
+    let s = &summaries("step_steer")[0];
+    // 0.04 of 0.6 rad lock = 0.024 rad at 22.2 m/s on a 2.825 m wheelbase: a neutral car
+    // would pull v^2 delta / L = 4.2 m/s^2 = 0.43 g; understeer lowers it. 0.2-0.5 g.
+    let ay = f(s, "max_lateral_accel_g");
+    assert!((0.2..=0.5).contains(&ay), "lateral {ay} g");
+    assert_eq!(s["rolled_over"], false);
+}
+
+#[test]
+fn the_sedan_survives_the_fishhook() {
+    let s = &summaries("fishhook")[0];
+    // Static stability factor 1.44 exceeds mu = 0.9: it slides before it can roll.
+    assert_eq!(s["rolled_over"], false, "{s}");
+    assert!(f(s, "max_roll_deg") > 2.0, "it does lean: {s}");
+}
+
+#[test]
+fn the_steady_state_circle_saturates_near_mu_g() {
+    let s = &summaries("steady_state_circle")[0];
+    // The speed rises until the tyres saturate: a_y -> mu g = 0.9 g on asphalt; the
+    // estimate |yaw rate * speed| can overshoot while the car starts to slide, so accept
+    // 0.7-1.0 g. The matching speed on R = 40 m is sqrt(0.9 g R) = 18.8 m/s.
+    let ay = f(s, "max_lateral_accel_g");
+    assert!((0.7..=1.0).contains(&ay), "lateral {ay} g");
+    let v = f(s, "max_speed_mps");
+    assert!((16.0..=21.0).contains(&v), "max speed {v} m/s");
+}
+
+#[test]
+fn coast_down_follows_the_drag_and_rolling_resistance_closed_form() {
+    let s = &summaries("coast_down")[0];
+    let p = rollcage::VehicleParams::sedan();
+    // m dv/dt = -(Kr v^2 + c_rr m g)  =>  v(t) = sqrt(c/k) tan(atan(v0 sqrt(k/c)) - sqrt(k c) t / m)
+    let (k, c, m) = (p.drag_constant, p.rolling_resistance * p.mass * G, p.mass);
+    let v0: f64 = 25.0;
+    let t = f(s, "duration_s");
+    let expected = (c / k).sqrt() * ((v0 * (k / c).sqrt()).atan() - (k * c).sqrt() * t / m).tan();
+    let got = f(s, "final_speed_mps");
+    // 3 %: the integrator's error is far smaller; the settling bounce at the start and
+    // the suspension's pitch change the load split but not its sum.
+    assert!(
+        (got - expected).abs() < 0.03 * expected,
+        "v({t}) = {got}, closed form {expected}"
+    );
+}
+
+#[test]
+fn the_schedule_accelerates_then_brakes_to_a_stop() {
+    let s = &summaries("accelerate_brake")[0];
+    // 8 s of full throttle: the sedan reaches 100 km/h in about 8 s.
+    let v = f(s, "max_speed_mps") * 3.6;
+    assert!((90.0..=120.0).contains(&v), "max {v} km/h");
+    let vb = f(s, "brake_speed_mps");
+    let d = f(s, "stopping_distance_m");
+    let ideal = vb * vb / (2.0 * 0.9 * G);
+    assert!(
+        (d - ideal).abs() < 0.1 * ideal,
+        "stopped in {d} m, v^2/(2 mu g) = {ideal} m"
+    );
+}
+
+#[test]
+fn the_buggy_crosses_the_procedural_hills_at_constant_speed() {
+    let s = &summaries("procedural_hills")[0];
+    // 30 s at 12 m/s is 360 m; the climbs and descents of +-3 m cost little.
+    let d = f(s, "distance_m");
+    assert!((330.0..=375.0).contains(&d), "distance {d} m");
+    assert!(f(s, "max_speed_mps") < 14.0, "speed held: {s}");
+}
+
+#[test]
+fn list_names_every_built_in_scenario() {
+    let out = rollcage(&["list"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for (name, _) in rollcage_scenario::builtin::BUILTIN {
+        assert!(text.contains(name), "{name} missing from list");
+    }
+}
+
+#[test]
+fn run_writes_telemetry_csv_and_both_plot_formats() {
+    let csv = tmp("t.csv");
+    let png = tmp("t.png");
+    let svg = tmp("t.svg");
+    for plot in [&png, &svg] {
+        let out = rollcage(&[
+            "run",
+            "step_steer",
+            "-q",
+            "--out",
+            csv.to_str().unwrap(),
+            "--plot",
+            plot.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(std::fs::metadata(plot).unwrap().len() > 10_000);
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, rollcage_scenario::run::csv_header());
+    // 5 s at 120 Hz (every 2nd step of 1/240 s): the t = 0 row plus 600.
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 601);
+    assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
+    let png_bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&png_bytes[1..4], b"PNG");
+}
+
+fn check_file(name: &str, text: &str) -> Output {
+    let path = tmp(name);
+    std::fs::write(&path, text).unwrap();
+    rollcage(&["check", path.to_str().unwrap()])
+}
+
+const GOOD: &str = "name = \"x\"\nduration = 1.0\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.coast_down]\n";
+
+#[test]
+fn malformed_scenarios_get_one_located_message_and_exit_code_2() {
+    // (file text, line:col expected, words the message must contain)
+    let cases: &[(&str, &str, &str)] = &[
+        ("name = \"x\"\nduration = \"long\"\n", ":2:12:", "expected f64"),
+        (
+            "name = \"x\"\nduration = 1.0\n[terrain.ground.plain]\n",
+            ":3:17:",
+            "unknown variant `plain`",
+        ),
+        (
+            "name = \"x\"\nduration = 1.0\n[terrain.ground.flat]\n[[vehicles]]\nspeeed = 3\n",
+            ":5:1:",
+            "speeed",
+        ),
+        (
+            "name = \"x\"\nduration = 1.0\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.set]\nmass = -3\n[vehicles.driver.coast_down]\n",
+            ":6:1:",
+            "vehicles[0].set.mass",
+        ),
+        (
+            "name = \"x\"\nduration = 1.0\n[terrain.ground.flat]\n[[vehicles]]\npreset = \"tank\"\n[vehicles.driver.coast_down]\n",
+            ":5:1:",
+            "sedan, suv, buggy",
+        ),
+        ("name = \"x\"\nduration = 1.0\ndt = 0.5\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.coast_down]\n", ":3:1:", "dt"),
+        ("name = [\n", ":2:1:", "expected `]`"),
+    ];
+    for (k, (text, at, words)) in cases.iter().enumerate() {
+        let out = check_file(&format!("bad{k}.toml"), text);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k}: {err}");
+        assert_eq!(err.lines().count(), 1, "case {k}: one line: {err}");
+        assert!(err.contains(&format!("bad{k}.toml{at}")), "case {k}: {err}");
+        assert!(err.contains(words), "case {k}: {err}");
+    }
+    assert!(check_file("good.toml", GOOD).status.success());
+}
+
+#[test]
+fn nasty_files_never_make_it_panic() {
+    let huge = format!(
+        "name = \"x\"\nduration = 1e300\n{}",
+        &GOOD["name = \"x\"\nduration = 1.0\n".len()..]
+    );
+    let nasty: Vec<(String, Vec<u8>)> = vec![
+        ("empty".into(), vec![]),
+        ("binary".into(), vec![0xff, 0xfe, 0, 1, 2, 0x93]),
+        ("huge_duration".into(), huge.into_bytes()),
+        (
+            "nan".into(),
+            GOOD.replace("duration = 1.0", "duration = nan").into_bytes(),
+        ),
+        (
+            "giant_grid".into(),
+            GOOD.replace(
+                "[terrain.ground.flat]",
+                "[terrain.ground.procedural]\nseed = 1\nsamples = [100000, 100000]\ncell_size = 1.0\namplitude = 1.0\nwavelength = 10.0",
+            )
+            .into_bytes(),
+        ),
+        (
+            "missing_heightmap".into(),
+            GOOD.replace(
+                "[terrain.ground.flat]",
+                "[terrain.ground.heightfield]\nfile = \"nope.png\"\ncell_size = 1.0",
+            )
+            .into_bytes(),
+        ),
+        (
+            "bad_schedule".into(),
+            GOOD.replace(
+                "[vehicles.driver.coast_down]",
+                "[vehicles.driver.schedule]\nthrottle = [[1.0, 0.5], [0.5, 1.0]]",
+            )
+            .into_bytes(),
+        ),
+        (
+            "one_waypoint".into(),
+            GOOD.replace(
+                "[vehicles.driver.coast_down]",
+                "[vehicles.driver.path_follower]\nspeed = 5.0\nwaypoints = [[0.0, 0.0]]",
+            )
+            .into_bytes(),
+        ),
+        (
+            "inverted_patch".into(),
+            GOOD.replace(
+                "[terrain.ground.flat]",
+                "[terrain]\nground = { flat = {} }\n[[terrain.patches]]\nsurface = \"ice\"\nmin = [5.0, 5.0]\nmax = [0.0, 0.0]",
+            )
+            .into_bytes(),
+        ),
+        ("deep".into(), "a = ".bytes().chain(std::iter::repeat_n(b'[', 5000)).collect()),
+    ];
+    let garbage_png = tmp("nope.png");
+    std::fs::write(&garbage_png, b"\x89PNG\r\n\x1a\ngarbage").unwrap();
+    for (name, bytes) in nasty {
+        let path = tmp(&format!("{name}.toml"));
+        std::fs::write(&path, &bytes).unwrap();
+        for cmd in ["check", "run"] {
+            let out =
+                rollcage(&[cmd, path.to_str().unwrap(), "-q"][..if cmd == "run" { 3 } else { 2 }]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{name} ({cmd}): {err}");
+            assert!(!err.contains("panicked"), "{name}: {err}");
+        }
+    }
+}
+
+#[test]
+fn an_unwritable_output_is_reported_before_the_run_starts() {
+    // The jacksboro drive takes seconds; the refusal must come at once, with no CSV.
+    let start = std::time::Instant::now();
+    let out = rollcage(&["run", "coast_down", "--out", "/nonexistent-dir/t.csv"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write the telemetry"));
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+    let out = rollcage(&["run", "coast_down", "--plot", "plot.jpg"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!Path::new("plot.jpg").exists());
+}
+
+#[test]
+fn view_says_honestly_that_the_viewer_is_missing() {
+    let out = rollcage(&["view", "demo"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("not in this tree yet"));
+}
+
+#[test]
+fn the_committed_schema_matches_the_scenario_types() {
+    let committed = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/schema.json"),
+    )
+    .unwrap();
+    assert_eq!(
+        committed,
+        rollcage_scenario::json_schema(),
+        "scenarios/schema.json is stale: run `rollcage schema > scenarios/schema.json`"
+    );
+}
