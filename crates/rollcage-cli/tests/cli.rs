@@ -378,3 +378,17 @@ fn the_committed_schema_matches_the_scenario_types() {
         "scenarios/schema.json is stale: run `rollcage schema > scenarios/schema.json`"
     );
 }
+
+#[test]
+fn every_telemetry_column_is_documented_with_its_unit() {
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenarios.md"),
+    )
+    .unwrap();
+    for (name, unit, _) in rollcage_scenario::run::COLUMNS {
+        assert!(
+            doc.contains(&format!("| `{name}` | {unit} |")),
+            "docs/scenarios.md lacks column {name} ({unit})"
+        );
+    }
+}
