@@ -1,0 +1,94 @@
+//! Native step cost per vehicle through the C ABI, the same work as
+//! viewer/test/bench.ts does in wasm (200 cars on the demo scene on two loops; compare
+//! the printed hashes): `cargo run --release -p rollcage-ffi --example bench_step`.
+
+use rollcage_ffi::*;
+
+/// Mirror of `loopPath` in viewer/src/fleet.ts.
+fn loop_path(h: f64) -> Vec<f64> {
+    let c = [[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]];
+    let mut out = Vec::new();
+    for s in 0..4 {
+        let ([x0, y0], [x1, y1]) = (c[s], c[s + 1]);
+        let len = (x1 - x0).abs() + (y1 - y0).abs();
+        let mut d = 0.0;
+        while d < len {
+            let sign = |v: f64| {
+                if v > 0.0 {
+                    1.0
+                } else if v < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            };
+            out.push(x0 + sign(x1 - x0) * d);
+            out.push(y0 + sign(y1 - y0) * d);
+            d += 2.0;
+        }
+    }
+    out
+}
+
+fn ok(s: RcStatus) {
+    assert_eq!(s, RcStatus::Ok);
+}
+
+/// Mirror of `spawnFleet`.
+fn spawn_fleet(w: RcWorld, n: u32) {
+    ok(rc_world_set_vehicle_count(w, n));
+    let loops = [101.0, 112.0];
+    let per_loop = (n - 1).div_ceil(loops.len() as u32);
+    let mut car = 1;
+    for h in loops {
+        let path = loop_path(h);
+        let pts = path.len() / 2;
+        let first = car;
+        let mut k = 0;
+        while k < per_loop && car < n {
+            let p = (k as usize * pts) / per_loop as usize;
+            let q = (p + 1) % pts;
+            let yaw = (path[2 * q + 1] - path[2 * p + 1]).atan2(path[2 * q] - path[2 * p]);
+            ok(rc_vehicle_place(
+                w,
+                car,
+                path[2 * p],
+                path[2 * p + 1],
+                yaw,
+                0.0,
+            ));
+            k += 1;
+            car += 1;
+        }
+        if car > first {
+            ok(unsafe {
+                rc_world_set_autopilot(w, first, car - first, path.as_ptr(), pts as u32, 12.0)
+            });
+        }
+    }
+}
+
+fn main() {
+    const CARS: u32 = 200;
+    const WARM: u32 = 240;
+    const STEPS: u32 = 1200;
+    const DT: f64 = 1.0 / 240.0;
+    let mut runs = Vec::new();
+    let mut hash = 0u64;
+    for _ in 0..5 {
+        let mut w: RcWorld = 0;
+        ok(unsafe { rc_world_create(c"demo".as_ptr(), 4, &mut w) });
+        spawn_fleet(w, CARS);
+        ok(rc_world_step(w, DT, WARM));
+        let t0 = std::time::Instant::now();
+        ok(rc_world_step(w, DT, STEPS));
+        runs.push(t0.elapsed().as_secs_f64() * 1e9 / (CARS * STEPS) as f64);
+        ok(unsafe { rc_world_state_hash(w, &mut hash) });
+        ok(rc_world_destroy(w));
+    }
+    runs.sort_by(f64::total_cmp);
+    println!(
+        "native: {:.0} ns per vehicle-step (median of 5; {CARS} cars x {STEPS} steps on demo), hash {hash:016x}",
+        runs[2]
+    );
+}

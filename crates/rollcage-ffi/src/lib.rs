@@ -1,0 +1,1161 @@
+//! # rollcage-ffi
+//!
+//! A C ABI over the rollcage core, shared by C/C++ hosts (cdylib/staticlib +
+//! `include/rollcage.h`) and by the browser (the same exports built for
+//! `wasm32-unknown-unknown`, read from JS through typed-array views of wasm memory).
+//! `docs/ffi.md` is the reference; the header is generated from this file by cbindgen.
+//!
+//! Rules every export follows:
+//! - It returns an [`RcStatus`]; on failure [`rc_last_error_message`] says why.
+//! - Handles ([`RcWorld`]) are numbers checked against a table with a generation, so a
+//!   destroyed or made-up handle is an error, never a dangling pointer.
+//! - Every pointer is checked for null and alignment, every struct pointer comes with
+//!   the `size` the caller believes it has (`sizeof`), every buffer with its length;
+//!   a mismatch is an error. What the ABI cannot check is that a non-null pointer
+//!   really points at `size` (or `len`) writable bytes: that is the caller's promise.
+//! - No panic crosses the boundary: each export runs under `catch_unwind` (on
+//!   wasm32-unknown-unknown panics abort, so the checks above are what keeps it safe).
+//!
+//! Pointers: every `*const`/`*mut` argument must be null or valid for the size stated;
+//! that is the whole safety contract of the `unsafe` exports below.
+
+#![allow(clippy::missing_safety_doc)]
+
+mod autopilot;
+mod registry;
+mod world;
+
+use std::cell::RefCell;
+use std::ffi::{c_char, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use rollcage::math::Mat3;
+use rollcage::{
+    scenes, ChassisBox, Controls, DampingVelocityReading, DriveLayout, GroundPlaneReading,
+    ModelReadings, Quat, SpringMode, Vec3, VehicleParams, VehicleState,
+};
+
+use world::World;
+
+/// Version of this ABI; bumped on any change to a struct layout or a signature.
+pub const RC_ABI_VERSION: u32 = 1;
+/// Doubles per vehicle written by [`rc_world_write_poses`]: body position (3) and
+/// rotation quaternion `[x, y, z, w]` (4), then the same 7 for each wheel FL, FR, RL, RR.
+pub const RC_POSE_DOUBLES: usize = 35;
+/// Most vehicles one world holds.
+pub const RC_MAX_VEHICLES: u32 = 100_000;
+
+/// `RcParams::spring_mode`: springs from frequency (Hz) and damping ratio.
+pub const RC_SPRING_FREQUENCY: u32 = 0;
+/// `RcParams::spring_mode`: springs from stiffness (N/m) and damping (N s/m).
+pub const RC_SPRING_STIFFNESS: u32 = 1;
+/// `RcParams::drive`: front-wheel drive.
+pub const RC_DRIVE_FRONT: u32 = 0;
+/// `RcParams::drive`: rear-wheel drive.
+pub const RC_DRIVE_REAR: u32 = 1;
+/// `RcParams::drive`: all-wheel drive.
+pub const RC_DRIVE_ALL: u32 = 2;
+/// `RcParams::ground_plane`: each wheel casts onto the exact ground (project reading R1).
+pub const RC_GROUND_PER_WHEEL: u32 = 0;
+/// `RcParams::ground_plane`: the paper's plane through three wheel contacts.
+pub const RC_GROUND_THREE_CONTACT: u32 = 1;
+/// `RcParams::damping_velocity`: contact-point velocity (project reading R2).
+pub const RC_DAMPING_CONTACT_POINT: u32 = 0;
+/// `RcParams::damping_velocity`: the body's linear velocity (the paper, literally).
+pub const RC_DAMPING_BODY_LINEAR: u32 = 1;
+
+/// `RcTerrainGrid::kind`: no base ground.
+pub const RC_GROUND_NONE: u32 = 0;
+/// `RcTerrainGrid::kind`: an infinite plane, sampled on a grid for drawing.
+pub const RC_GROUND_PLANE: u32 = 1;
+/// `RcTerrainGrid::kind`: a heightfield; the grid is its own.
+pub const RC_GROUND_HEIGHTFIELD: u32 = 2;
+
+/// `RcPrimitive::kind`: a box.
+pub const RC_PRIMITIVE_BOX: u32 = 0;
+/// `RcPrimitive::kind`: a ramp (wedge).
+pub const RC_PRIMITIVE_RAMP: u32 = 1;
+
+/// What a call did.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RcStatus {
+    /// Success.
+    Ok = 0,
+    /// A required pointer was null.
+    NullPointer = 1,
+    /// The handle is not a live world (never created, or destroyed).
+    InvalidHandle = 2,
+    /// A struct's `size` argument does not match this library's `sizeof`.
+    WrongSize = 3,
+    /// An argument is out of range, not finite, misaligned or not UTF-8.
+    InvalidArgument = 4,
+    /// The vehicle parameters failed validation; the message names the field.
+    InvalidParams = 5,
+    /// No scene or preset has that name.
+    UnknownName = 6,
+    /// A buffer is shorter than the data to write or read.
+    BufferTooSmall = 7,
+    /// A vehicle index is past the world's vehicle count.
+    IndexOutOfRange = 8,
+    /// Too many worlds are alive at once.
+    TooManyWorlds = 9,
+    /// A bug inside the library: a panic was caught at the boundary.
+    Internal = 10,
+}
+
+/// A world handle: a scene, one vehicle model and its vehicles. 0 is never valid.
+pub type RcWorld = u32;
+
+/// Driver inputs. Every field is a double so hosts can write it as a plain array.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcControls {
+    /// Accelerator in [0, 1] (clamped); fraction of the propulsion force E.
+    pub throttle: f64,
+    /// Service brake in [0, 1] (clamped).
+    pub brake: f64,
+    /// Steering in [-1, 1] (clamped); positive turns left.
+    pub steer: f64,
+    /// Handbrake in [0, 1] (clamped).
+    pub handbrake: f64,
+    /// Reverse gear: 0 = forward, any other value = reverse.
+    pub reverse: f64,
+}
+
+/// One wheel's state at the end of the last step (all doubles; world frame, SI units).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcWheelState {
+    /// 1 when the wheel touched the ground in the last step, else 0.
+    pub in_contact: f64,
+    /// Spring compression d (m, >= 0).
+    pub compression: f64,
+    /// Mount to wheel centre along body -z (m).
+    pub suspension_length: f64,
+    /// Normal load (N, >= 0).
+    pub load: f64,
+    /// Contact point (m, world).
+    pub contact_point: [f64; 3],
+    /// Unit ground normal at the contact (world).
+    pub contact_normal: [f64; 3],
+    /// Kf of the ground under the wheel.
+    pub surface_friction: f64,
+    /// Tyre force in the ground plane at the contact (N, world).
+    pub tyre_force: [f64; 3],
+    /// Share of the friction limit in use, [0, 1].
+    pub friction_used: f64,
+    /// Slip angle (rad).
+    pub slip_angle: f64,
+    /// Road-wheel steering angle (rad, positive = left).
+    pub steer_angle: f64,
+    /// Rotation about the axle (rad).
+    pub spin_angle: f64,
+    /// Angular speed about the axle (rad/s).
+    pub spin_rate: f64,
+}
+
+/// A vehicle's state (all doubles; world frame Z-up, SI units).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcVehicleState {
+    /// Centre of mass (m, world).
+    pub position: [f64; 3],
+    /// Body-to-world rotation, unit quaternion `[x, y, z, w]`.
+    pub rotation: [f64; 4],
+    /// Velocity of the centre of mass (m/s, world).
+    pub velocity: [f64; 3],
+    /// Angular velocity (rad/s, world).
+    pub angular_velocity: [f64; 3],
+    /// Yaw (rad, positive turns left, about world z).
+    pub yaw: f64,
+    /// Pitch (rad, positive nose down).
+    pub pitch: f64,
+    /// Roll (rad, positive right side down).
+    pub roll: f64,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Forward speed along the body x axis (m/s, negative in reverse).
+    pub forward_speed: f64,
+    /// Angle between body up and world up (rad).
+    pub tilt: f64,
+    /// Time since the car last touched the ground (s).
+    pub airborne_time: f64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Chassis points touching the ground (0-20).
+    pub chassis_contacts: f64,
+    /// Wheels FL, FR, RL, RR.
+    pub wheels: [RcWheelState; 4],
+}
+
+/// Vehicle parameters: every field of the core's `VehicleParams` (see its docs for
+/// units and valid ranges). Doubles first, then the enumerations as `uint32_t`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcParams {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Inertia tensor, row-major (kg m^2, body frame).
+    pub inertia: [f64; 9],
+    /// Wheel mounts FL, FR, RL, RR (m, body frame).
+    pub wheel_mounts: [[f64; 3]; 4],
+    /// Wheel radius (m).
+    pub wheel_radius: f64,
+    /// Suspension length at full droop (m).
+    pub suspension_rest_length: f64,
+    /// Suspension travel before the bump stop (m).
+    pub suspension_travel: f64,
+    /// Suspension natural frequency (Hz).
+    pub suspension_frequency_hz: f64,
+    /// Suspension damping ratio.
+    pub suspension_damping_ratio: f64,
+    /// Ks per wheel (N/m), used with `RC_SPRING_STIFFNESS`.
+    pub suspension_stiffness: f64,
+    /// Kd per wheel (N s/m), used with `RC_SPRING_STIFFNESS`.
+    pub suspension_damping: f64,
+    /// Road-wheel angle at full steer (rad).
+    pub max_steer_angle: f64,
+    /// Ka, cornering-force constant (1/m).
+    pub cornering_constant: f64,
+    /// Tyre grip multiplier on the surface's Kf.
+    pub tyre_grip: f64,
+    /// E, propulsion force at full throttle on mu = 1 (N).
+    pub drive_force: f64,
+    /// Total brake force (N).
+    pub brake_force: f64,
+    /// Front share of the brake force.
+    pub brake_front_share: f64,
+    /// Handbrake force on the rear axle (N).
+    pub handbrake_force: f64,
+    /// Kr, air-resistance constant (kg/m).
+    pub drag_constant: f64,
+    /// Rolling-resistance coefficient.
+    pub rolling_resistance: f64,
+    /// Chassis box centre (m, body frame).
+    pub chassis_center: [f64; 3],
+    /// Chassis box half extents (m).
+    pub chassis_half_extents: [f64; 3],
+    /// Chassis contact frequency (Hz).
+    pub chassis_contact_frequency_hz: f64,
+    /// Chassis contact damping ratio.
+    pub chassis_contact_damping_ratio: f64,
+    /// Body-ground friction multiplier.
+    pub chassis_friction: f64,
+    /// Gravity (m/s^2, world).
+    pub gravity: [f64; 3],
+    /// `RC_SPRING_*`.
+    pub spring_mode: u32,
+    /// `RC_DRIVE_*`.
+    pub drive: u32,
+    /// `RC_GROUND_PER_WHEEL` or `RC_GROUND_THREE_CONTACT` (reading R1).
+    pub ground_plane: u32,
+    /// `RC_DAMPING_*` (reading R2).
+    pub damping_velocity: u32,
+    /// Reading R5: 1 = friction limit on (project), 0 = off (paper).
+    pub friction_limit: u32,
+    /// Unused, keeps the size a multiple of 8; write 0.
+    pub reserved: u32,
+}
+
+/// The grid the terrain is drawn on: a heightfield's own grid, or a grid sampled over
+/// a plane. Vertex (i, j) is at `origin + (i, j) * cell_size`, index `j * nx + i`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcTerrainGrid {
+    /// World x, y of vertex (0, 0) (m).
+    pub origin: [f64; 2],
+    /// Vertex spacing (m).
+    pub cell_size: f64,
+    /// Lowest and highest base-ground height on the grid (m).
+    pub min_height: f64,
+    /// See `min_height`.
+    pub max_height: f64,
+    /// Vertices along x.
+    pub nx: u32,
+    /// Vertices along y.
+    pub ny: u32,
+    /// `RC_GROUND_*`.
+    pub kind: u32,
+    /// Number of surfaces in the palette (indices written by
+    /// [`rc_world_terrain_surfaces`] are below it).
+    pub surface_count: u32,
+}
+
+/// A surface of the friction palette.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RcSurface {
+    /// Kf.
+    pub friction: f64,
+    /// Name, NUL-terminated UTF-8 ("asphalt", "ice", ...).
+    pub name: [u8; 32],
+}
+
+/// A solid primitive on the ground (all doubles).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcPrimitive {
+    /// `RC_PRIMITIVE_*` as a double.
+    pub kind: f64,
+    /// Box: centre. Ramp: centre of the low front edge (m, world).
+    pub position: [f64; 3],
+    /// Box: rotation `[x, y, z, w]`. Ramp: about z by `heading`.
+    pub rotation: [f64; 4],
+    /// Box: half extents (m). Ramp: length, width, height (m).
+    pub size: [f64; 3],
+    /// Kf of its surface.
+    pub friction: f64,
+}
+
+// ---------------------------------------------------------------------------------
+// Errors and the boundary guard.
+
+/// An error on its way to the caller.
+pub(crate) struct Error {
+    code: RcStatus,
+    message: String,
+}
+
+impl Error {
+    pub(crate) fn new(code: RcStatus, message: impl Into<String>) -> Error {
+        Error {
+            code,
+            message: message.into(),
+        }
+    }
+}
+
+pub(crate) type Result<T> = std::result::Result<T, Error>;
+
+thread_local! {
+    static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
+}
+
+fn set_last_error(message: &str) {
+    let clean: String = message.chars().filter(|&c| c != '\0').collect();
+    let c = CString::new(clean).unwrap_or_default();
+    LAST_ERROR.with(|e| *e.borrow_mut() = c);
+}
+
+/// Runs `f` at the boundary: maps errors to codes, catches panics.
+fn guard(f: impl FnOnce() -> Result<()>) -> RcStatus {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(())) => RcStatus::Ok,
+        Ok(Err(e)) => {
+            set_last_error(&e.message);
+            e.code
+        }
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            set_last_error(&format!("internal error (caught panic): {what}"));
+            RcStatus::Internal
+        }
+    }
+}
+
+fn null(what: &str) -> Error {
+    Error::new(RcStatus::NullPointer, format!("`{what}` is null"))
+}
+
+/// A checked `&mut T` from an out pointer with the caller's `size`.
+unsafe fn out_struct<'a, T>(ptr: *mut T, size: usize, what: &str) -> Result<&'a mut T> {
+    check_size::<T>(size, what)?;
+    if ptr.is_null() {
+        return Err(null(what));
+    }
+    if (ptr as usize) % std::mem::align_of::<T>() != 0 {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("`{what}` is not aligned to {}", std::mem::align_of::<T>()),
+        ));
+    }
+    Ok(&mut *ptr)
+}
+
+/// A checked copy of `*ptr` with the caller's `size`.
+unsafe fn in_struct<T: Copy>(ptr: *const T, size: usize, what: &str) -> Result<T> {
+    check_size::<T>(size, what)?;
+    if ptr.is_null() {
+        return Err(null(what));
+    }
+    Ok(std::ptr::read_unaligned(ptr))
+}
+
+fn check_size<T>(size: usize, what: &str) -> Result<()> {
+    if size != std::mem::size_of::<T>() {
+        return Err(Error::new(
+            RcStatus::WrongSize,
+            format!(
+                "`{what}`: size {size} given, this library's struct is {} bytes (ABI {RC_ABI_VERSION})",
+                std::mem::size_of::<T>()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A checked plain out value (handle, count, flag).
+unsafe fn out_value<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T> {
+    out_struct(ptr, std::mem::size_of::<T>(), what)
+}
+
+/// A checked mutable slice of `needed` elements from a buffer of `len` elements.
+unsafe fn out_slice<'a, T>(
+    ptr: *mut T,
+    len: usize,
+    needed: usize,
+    what: &str,
+) -> Result<&'a mut [T]> {
+    if ptr.is_null() {
+        return Err(null(what));
+    }
+    if (ptr as usize) % std::mem::align_of::<T>() != 0 {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("`{what}` is not aligned to {}", std::mem::align_of::<T>()),
+        ));
+    }
+    if len < needed {
+        return Err(Error::new(
+            RcStatus::BufferTooSmall,
+            format!("`{what}` holds {len} elements, {needed} needed"),
+        ));
+    }
+    Ok(std::slice::from_raw_parts_mut(ptr, needed))
+}
+
+/// A checked UTF-8 string from a pointer and a length in bytes (no NUL needed).
+unsafe fn in_str<'a>(ptr: *const c_char, len: usize, what: &str) -> Result<&'a str> {
+    if ptr.is_null() {
+        return Err(null(what));
+    }
+    if len > 4096 {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("`{what}` is {len} bytes long, at most 4096 allowed"),
+        ));
+    }
+    let bytes = std::slice::from_raw_parts(ptr as *const u8, len);
+    std::str::from_utf8(bytes)
+        .map_err(|_| Error::new(RcStatus::InvalidArgument, format!("`{what}` is not UTF-8")))
+}
+
+fn finite(v: f64, what: &str) -> Result<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("`{what}` = {v} is not finite"),
+        ))
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Conversions between the C structs and the core's types.
+
+fn v3(a: [f64; 3]) -> Vec3 {
+    Vec3::from_array(a)
+}
+
+impl RcParams {
+    /// The C struct of core parameters.
+    pub fn from_params(p: &VehicleParams) -> RcParams {
+        let mut inertia = [0.0; 9];
+        for r in 0..3 {
+            for c in 0..3 {
+                inertia[3 * r + c] = p.inertia_b.rows[r][c];
+            }
+        }
+        RcParams {
+            mass: p.mass,
+            inertia,
+            wheel_mounts: p.wheel_mounts_b.map(|m| m.to_array()),
+            wheel_radius: p.wheel_radius,
+            suspension_rest_length: p.suspension_rest_length,
+            suspension_travel: p.suspension_travel,
+            suspension_frequency_hz: p.suspension_frequency_hz,
+            suspension_damping_ratio: p.suspension_damping_ratio,
+            suspension_stiffness: p.suspension_stiffness,
+            suspension_damping: p.suspension_damping,
+            max_steer_angle: p.max_steer_angle,
+            cornering_constant: p.cornering_constant,
+            tyre_grip: p.tyre_grip,
+            drive_force: p.drive_force,
+            brake_force: p.brake_force,
+            brake_front_share: p.brake_front_share,
+            handbrake_force: p.handbrake_force,
+            drag_constant: p.drag_constant,
+            rolling_resistance: p.rolling_resistance,
+            chassis_center: p.chassis.center_b.to_array(),
+            chassis_half_extents: p.chassis.half_extents.to_array(),
+            chassis_contact_frequency_hz: p.chassis_contact_frequency_hz,
+            chassis_contact_damping_ratio: p.chassis_contact_damping_ratio,
+            chassis_friction: p.chassis_friction,
+            gravity: p.gravity_w.to_array(),
+            spring_mode: match p.spring_mode {
+                SpringMode::FrequencyAndDamping => RC_SPRING_FREQUENCY,
+                SpringMode::StiffnessAndDamping => RC_SPRING_STIFFNESS,
+            },
+            drive: match p.drive {
+                DriveLayout::Front => RC_DRIVE_FRONT,
+                DriveLayout::Rear => RC_DRIVE_REAR,
+                DriveLayout::All => RC_DRIVE_ALL,
+            },
+            ground_plane: match p.readings.ground_plane {
+                GroundPlaneReading::PerWheel => RC_GROUND_PER_WHEEL,
+                GroundPlaneReading::ThreeContactPlane => RC_GROUND_THREE_CONTACT,
+            },
+            damping_velocity: match p.readings.damping_velocity {
+                DampingVelocityReading::ContactPoint => RC_DAMPING_CONTACT_POINT,
+                DampingVelocityReading::BodyLinear => RC_DAMPING_BODY_LINEAR,
+            },
+            friction_limit: p.readings.friction_limit as u32,
+            reserved: 0,
+        }
+    }
+
+    /// The core parameters (not yet validated: the model does that), or an error naming
+    /// a bad enumeration field.
+    pub(crate) fn to_params(self) -> Result<VehicleParams> {
+        let bad = |field: &str, v: u32| {
+            Error::new(
+                RcStatus::InvalidParams,
+                format!("invalid vehicle parameter `{field}`: {v} is not one of its constants"),
+            )
+        };
+        let mut inertia = Mat3::ZERO;
+        for r in 0..3 {
+            for c in 0..3 {
+                inertia.rows[r][c] = self.inertia[3 * r + c];
+            }
+        }
+        Ok(VehicleParams {
+            mass: self.mass,
+            inertia_b: inertia,
+            wheel_mounts_b: self.wheel_mounts.map(v3),
+            wheel_radius: self.wheel_radius,
+            suspension_rest_length: self.suspension_rest_length,
+            suspension_travel: self.suspension_travel,
+            spring_mode: match self.spring_mode {
+                RC_SPRING_FREQUENCY => SpringMode::FrequencyAndDamping,
+                RC_SPRING_STIFFNESS => SpringMode::StiffnessAndDamping,
+                v => return Err(bad("spring_mode", v)),
+            },
+            suspension_frequency_hz: self.suspension_frequency_hz,
+            suspension_damping_ratio: self.suspension_damping_ratio,
+            suspension_stiffness: self.suspension_stiffness,
+            suspension_damping: self.suspension_damping,
+            max_steer_angle: self.max_steer_angle,
+            cornering_constant: self.cornering_constant,
+            tyre_grip: self.tyre_grip,
+            drive_force: self.drive_force,
+            drive: match self.drive {
+                RC_DRIVE_FRONT => DriveLayout::Front,
+                RC_DRIVE_REAR => DriveLayout::Rear,
+                RC_DRIVE_ALL => DriveLayout::All,
+                v => return Err(bad("drive", v)),
+            },
+            brake_force: self.brake_force,
+            brake_front_share: self.brake_front_share,
+            handbrake_force: self.handbrake_force,
+            drag_constant: self.drag_constant,
+            rolling_resistance: self.rolling_resistance,
+            chassis: ChassisBox {
+                center_b: v3(self.chassis_center),
+                half_extents: v3(self.chassis_half_extents),
+            },
+            chassis_contact_frequency_hz: self.chassis_contact_frequency_hz,
+            chassis_contact_damping_ratio: self.chassis_contact_damping_ratio,
+            chassis_friction: self.chassis_friction,
+            gravity_w: v3(self.gravity),
+            readings: ModelReadings {
+                ground_plane: match self.ground_plane {
+                    RC_GROUND_PER_WHEEL => GroundPlaneReading::PerWheel,
+                    RC_GROUND_THREE_CONTACT => GroundPlaneReading::ThreeContactPlane,
+                    v => return Err(bad("ground_plane", v)),
+                },
+                damping_velocity: match self.damping_velocity {
+                    RC_DAMPING_CONTACT_POINT => DampingVelocityReading::ContactPoint,
+                    RC_DAMPING_BODY_LINEAR => DampingVelocityReading::BodyLinear,
+                    v => return Err(bad("damping_velocity", v)),
+                },
+                friction_limit: match self.friction_limit {
+                    0 => false,
+                    1 => true,
+                    v => return Err(bad("friction_limit", v)),
+                },
+            },
+        })
+    }
+}
+
+impl RcControls {
+    pub(crate) fn to_controls(self) -> Result<Controls> {
+        Controls {
+            throttle: self.throttle,
+            brake: self.brake,
+            steer: self.steer,
+            handbrake: self.handbrake,
+            reverse: self.reverse != 0.0 && !self.reverse.is_nan(),
+        }
+        .validated()
+        .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
+    }
+}
+
+impl RcVehicleState {
+    /// The C struct of a core state.
+    pub fn from_state(s: &VehicleState) -> RcVehicleState {
+        let (yaw, pitch, roll) = s.yaw_pitch_roll();
+        RcVehicleState {
+            position: s.position_w.to_array(),
+            rotation: s.rotation_wb.to_array(),
+            velocity: s.velocity_w.to_array(),
+            angular_velocity: s.angular_velocity_w.to_array(),
+            yaw,
+            pitch,
+            roll,
+            speed: s.speed(),
+            forward_speed: s.forward_speed(),
+            tilt: s.tilt(),
+            airborne_time: s.airborne_time,
+            time: s.time,
+            chassis_contacts: s.chassis_contacts as f64,
+            wheels: s.wheels.map(|w| RcWheelState {
+                in_contact: if w.in_contact { 1.0 } else { 0.0 },
+                compression: w.compression,
+                suspension_length: w.suspension_length,
+                load: w.load,
+                contact_point: w.contact_point_w.to_array(),
+                contact_normal: w.contact_normal_w.to_array(),
+                surface_friction: w.surface_friction,
+                tyre_force: w.tyre_force_w.to_array(),
+                friction_used: w.friction_used,
+                slip_angle: w.slip_angle,
+                steer_angle: w.steer_angle,
+                spin_angle: w.spin_angle,
+                spin_rate: w.spin_rate,
+            }),
+        }
+    }
+}
+
+/// Normalised linear interpolation of two rotations along the shorter arc.
+pub(crate) fn nlerp(a: Quat, b: Quat, t: f64) -> Quat {
+    let d = a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+    let s = if d < 0.0 { -1.0 } else { 1.0 };
+    Quat::from_array([
+        a.x + (s * b.x - a.x) * t,
+        a.y + (s * b.y - a.y) * t,
+        a.z + (s * b.z - a.z) * t,
+        a.w + (s * b.w - a.w) * t,
+    ])
+    .normalize()
+}
+
+// ---------------------------------------------------------------------------------
+// Exports: library, names, memory.
+
+/// The ABI version ([`RC_ABI_VERSION`]).
+#[no_mangle]
+pub extern "C" fn rc_abi_version() -> u32 {
+    RC_ABI_VERSION
+}
+
+/// The message of the last failed call on this thread, NUL-terminated UTF-8; empty
+/// before any failure. Valid until the next failing call on the same thread. Never null.
+#[no_mangle]
+pub extern "C" fn rc_last_error_message() -> *const c_char {
+    LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+static SCENE_NAMES: [&std::ffi::CStr; 5] = [c"flat", c"hills", c"slope15", c"ramp_jump", c"demo"];
+static PRESET_NAMES: [&std::ffi::CStr; 3] = [c"sedan", c"suv", c"buggy"];
+
+/// Number of built-in scenes.
+#[no_mangle]
+pub extern "C" fn rc_scene_count() -> u32 {
+    SCENE_NAMES.len() as u32
+}
+
+/// Name of built-in scene `index` (static, NUL-terminated), or null past the end.
+#[no_mangle]
+pub extern "C" fn rc_scene_name(index: u32) -> *const c_char {
+    SCENE_NAMES
+        .get(index as usize)
+        .map_or(std::ptr::null(), |s| s.as_ptr())
+}
+
+/// Number of vehicle presets.
+#[no_mangle]
+pub extern "C" fn rc_preset_count() -> u32 {
+    PRESET_NAMES.len() as u32
+}
+
+/// Name of preset `index` (static, NUL-terminated), or null past the end.
+#[no_mangle]
+pub extern "C" fn rc_preset_name(index: u32) -> *const c_char {
+    PRESET_NAMES
+        .get(index as usize)
+        .map_or(std::ptr::null(), |s| s.as_ptr())
+}
+
+/// Allocates `size` bytes aligned to 8 (for wasm hosts, which have no malloc of their
+/// own); null when `size` is 0 or too large. Free with [`rc_free`] and the same size.
+#[no_mangle]
+pub extern "C" fn rc_alloc(size: usize) -> *mut u8 {
+    let Ok(layout) = std::alloc::Layout::from_size_align(size, 8) else {
+        return std::ptr::null_mut();
+    };
+    if size == 0 {
+        return std::ptr::null_mut();
+    }
+    // SAFETY: the layout has a non-zero size.
+    unsafe { std::alloc::alloc_zeroed(layout) }
+}
+
+/// Frees memory from [`rc_alloc`]; `size` must be the size it was allocated with.
+/// Null is ignored.
+#[no_mangle]
+pub unsafe extern "C" fn rc_free(ptr: *mut u8, size: usize) {
+    if ptr.is_null() || size == 0 {
+        return;
+    }
+    if let Ok(layout) = std::alloc::Layout::from_size_align(size, 8) {
+        std::alloc::dealloc(ptr, layout);
+    }
+}
+
+/// Writes the parameters of preset `name` (`name_len` bytes of UTF-8, no NUL needed)
+/// into `out`; `size` must be `sizeof(RcParams)`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_params_preset(
+    name: *const c_char,
+    name_len: usize,
+    out: *mut RcParams,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let name = in_str(name, name_len, "name")?;
+        let out = out_struct(out, size, "out")?;
+        let p = VehicleParams::preset(name).ok_or_else(|| {
+            Error::new(
+                RcStatus::UnknownName,
+                format!("no preset `{name}` (presets: sedan, suv, buggy)"),
+            )
+        })?;
+        *out = RcParams::from_params(&p);
+        Ok(())
+    })
+}
+
+/// Sets the three readings of `params` to the paper-literal ones (three-contact plane,
+/// linear damping velocity, no friction limit) when `paper` is non-zero, else to the
+/// project's.
+#[no_mangle]
+pub unsafe extern "C" fn rc_params_set_paper_readings(
+    params: *mut RcParams,
+    size: usize,
+    paper: u32,
+) -> RcStatus {
+    guard(|| {
+        let p = out_struct(params, size, "params")?;
+        let r = if paper != 0 {
+            ModelReadings::paper()
+        } else {
+            ModelReadings::default()
+        };
+        let q = RcParams::from_params(&VehicleParams {
+            readings: r,
+            ..VehicleParams::sedan()
+        });
+        p.ground_plane = q.ground_plane;
+        p.damping_velocity = q.damping_velocity;
+        p.friction_limit = q.friction_limit;
+        Ok(())
+    })
+}
+
+/// Checks `params` as the simulation would: `RC_STATUS_INVALID_PARAMS` and a message
+/// naming the first bad field, or OK.
+#[no_mangle]
+pub unsafe extern "C" fn rc_params_validate(params: *const RcParams, size: usize) -> RcStatus {
+    guard(|| {
+        let p = in_struct(params, size, "params")?.to_params()?;
+        p.validate()
+            .map_err(|e| Error::new(RcStatus::InvalidParams, e.to_string()))
+    })
+}
+
+// ---------------------------------------------------------------------------------
+// Exports: worlds.
+
+/// Creates a world on built-in scene `scene` (`scene_len` bytes of UTF-8; see
+/// [`rc_scene_name`]) with the sedan preset and no vehicles; writes its handle to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_create(
+    scene: *const c_char,
+    scene_len: usize,
+    out: *mut RcWorld,
+) -> RcStatus {
+    guard(|| {
+        let name = in_str(scene, scene_len, "scene")?;
+        let out = out_value(out, "out")?;
+        let terrain = scenes::by_name(name).ok_or_else(|| {
+            Error::new(
+                RcStatus::UnknownName,
+                format!("no scene `{name}` (scenes: {})", scenes::NAMES.join(", ")),
+            )
+        })?;
+        *out = registry::insert(World::new(terrain))?;
+        Ok(())
+    })
+}
+
+/// Destroys a world; its handle becomes invalid (a second destroy is an error).
+#[no_mangle]
+pub extern "C" fn rc_world_destroy(world: RcWorld) -> RcStatus {
+    guard(|| registry::remove(world))
+}
+
+/// Writes the world's vehicle parameters into `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_get_params(
+    world: RcWorld,
+    out: *mut RcParams,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        registry::with(world, |w| {
+            *out = RcParams::from_params(w.model().params());
+            Ok(())
+        })
+    })
+}
+
+/// Replaces the vehicle parameters of every vehicle of the world (validated first;
+/// on error nothing changes). Vehicle states are kept as they are.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_set_params(
+    world: RcWorld,
+    params: *const RcParams,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let p = in_struct(params, size, "params")?.to_params()?;
+        registry::with(world, |w| w.set_params(p))
+    })
+}
+
+/// Sets the number of vehicles. New ones are placed at rest on the ground at the
+/// origin facing +x; removed ones are dropped from the end.
+#[no_mangle]
+pub extern "C" fn rc_world_set_vehicle_count(world: RcWorld, count: u32) -> RcStatus {
+    guard(|| {
+        if count > RC_MAX_VEHICLES {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("count {count} is above RC_MAX_VEHICLES ({RC_MAX_VEHICLES})"),
+            ));
+        }
+        registry::with(world, |w| {
+            w.set_vehicle_count(count as usize);
+            Ok(())
+        })
+    })
+}
+
+/// Writes the number of vehicles to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_vehicle_count(world: RcWorld, out: *mut u32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        registry::with(world, |w| {
+            *out = w.vehicle_count() as u32;
+            Ok(())
+        })
+    })
+}
+
+/// Places vehicle `index` at rest with its wheels on the ground below (x, y), facing
+/// `yaw` (rad from +x towards +y), raised by `lift` (m). Clears its interpolation.
+#[no_mangle]
+pub extern "C" fn rc_vehicle_place(
+    world: RcWorld,
+    index: u32,
+    x: f64,
+    y: f64,
+    yaw: f64,
+    lift: f64,
+) -> RcStatus {
+    guard(|| {
+        let (x, y) = (finite(x, "x")?, finite(y, "y")?);
+        let (yaw, lift) = (finite(yaw, "yaw")?, finite(lift, "lift")?);
+        registry::with(world, |w| w.place(index, x, y, yaw, lift))
+    })
+}
+
+/// Sets the controls vehicle `index` holds for the following steps (clamped to range;
+/// NaN is an error and keeps the previous controls). Takes the vehicle off autopilot.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_set_controls(
+    world: RcWorld,
+    index: u32,
+    controls: *const RcControls,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let c = in_struct(controls, size, "controls")?.to_controls()?;
+        registry::with(world, |w| w.set_controls(index, c))
+    })
+}
+
+/// Writes the state of vehicle `index` to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_get_state(
+    world: RcWorld,
+    index: u32,
+    out: *mut RcVehicleState,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        registry::with(world, |w| {
+            *out = RcVehicleState::from_state(w.state(index)?);
+            Ok(())
+        })
+    })
+}
+
+/// Puts vehicles `first .. first + count` on autopilot: each follows the closed path
+/// of `n_points` points (`path_xy`: x0, y0, x1, y1, ... in m, world) at
+/// `target_speed` (m/s), starting from the path point nearest to it.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_set_autopilot(
+    world: RcWorld,
+    first: u32,
+    count: u32,
+    path_xy: *const f64,
+    n_points: u32,
+    target_speed: f64,
+) -> RcStatus {
+    guard(|| {
+        if path_xy.is_null() {
+            return Err(null("path_xy"));
+        }
+        if !(2..=1_000_000).contains(&n_points) {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("n_points = {n_points}: a path needs 2 to 1000000 points"),
+            ));
+        }
+        let speed = finite(target_speed, "target_speed")?;
+        let raw = std::slice::from_raw_parts(path_xy, 2 * n_points as usize);
+        let mut path = Vec::with_capacity(n_points as usize);
+        for (k, xy) in raw.chunks_exact(2).enumerate() {
+            path.push([
+                finite(xy[0], &format!("path_xy[{}]", 2 * k))?,
+                finite(xy[1], &format!("path_xy[{}]", 2 * k + 1))?,
+            ]);
+        }
+        registry::with(world, |w| w.set_autopilot(first, count, path, speed))
+    })
+}
+
+/// Sets the fixed step used by [`rc_world_advance`] (s, default 1/240).
+#[no_mangle]
+pub extern "C" fn rc_world_set_fixed_step(world: RcWorld, dt: f64) -> RcStatus {
+    guard(|| {
+        let dt = checked_dt(dt)?;
+        registry::with(world, |w| {
+            w.set_fixed_step(dt);
+            Ok(())
+        })
+    })
+}
+
+fn checked_dt(dt: f64) -> Result<f64> {
+    rollcage::step::check_time_step(dt)
+        .map(|_| dt)
+        .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
+}
+
+/// Takes `n` fixed steps of `dt` seconds for every vehicle.
+#[no_mangle]
+pub extern "C" fn rc_world_step(world: RcWorld, dt: f64, n: u32) -> RcStatus {
+    guard(|| {
+        let dt = checked_dt(dt)?;
+        registry::with(world, |w| w.step_n(dt, n))
+    })
+}
+
+/// Advances by a variable frame time (s): takes as many fixed steps as have
+/// accumulated (at most 64) and writes how many to `steps` (may be null).
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_advance(
+    world: RcWorld,
+    frame_time: f64,
+    steps: *mut u32,
+) -> RcStatus {
+    guard(|| {
+        let ft = if frame_time.is_nan() { 0.0 } else { frame_time };
+        let n = registry::with(world, |w| w.advance(ft))?;
+        if !steps.is_null() {
+            *out_value(steps, "steps")? = n;
+        }
+        Ok(())
+    })
+}
+
+/// Writes the fraction of a fixed step accumulated by [`rc_world_advance`] but not yet
+/// simulated (in [0, 1)) to `out`: pass it to [`rc_world_write_poses`].
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_interpolation_alpha(world: RcWorld, out: *mut f64) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        registry::with(world, |w| {
+            *out = w.alpha();
+            Ok(())
+        })
+    })
+}
+
+/// Writes the poses of all vehicles for drawing, [`RC_POSE_DOUBLES`] doubles each (see
+/// there), interpolated between the last two steps by `alpha` in [0, 1] (1 = the
+/// current state). `len` is the buffer's length in doubles.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_write_poses(
+    world: RcWorld,
+    alpha: f64,
+    out: *mut f64,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        let alpha = finite(alpha, "alpha")?.clamp(0.0, 1.0);
+        registry::with(world, |w| {
+            let buf = out_slice(out, len, w.vehicle_count() * RC_POSE_DOUBLES, "out")?;
+            w.write_poses(alpha, buf);
+            Ok(())
+        })
+    })
+}
+
+/// Writes a 64-bit FNV-1a hash of the exact bits of every vehicle's state (position,
+/// rotation, velocities, wheel loads, compressions and spins, times) to `out`: equal
+/// hashes on two platforms mean bit-identical simulations.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_state_hash(world: RcWorld, out: *mut u64) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        registry::with(world, |w| {
+            *out = w.state_hash();
+            Ok(())
+        })
+    })
+}
+
+// ---------------------------------------------------------------------------------
+// Exports: terrain, for drawing.
+
+/// Writes the drawing grid of the world's base ground to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_terrain_grid(
+    world: RcWorld,
+    out: *mut RcTerrainGrid,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        registry::with(world, |w| {
+            *out = w.terrain_grid();
+            Ok(())
+        })
+    })
+}
+
+/// Writes the base-ground height at every grid vertex (`nx * ny` doubles, m).
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_terrain_heights(
+    world: RcWorld,
+    out: *mut f64,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        registry::with(world, |w| {
+            let g = w.terrain_grid();
+            let buf = out_slice(out, len, g.nx as usize * g.ny as usize, "out")?;
+            w.write_heights(buf);
+            Ok(())
+        })
+    })
+}
+
+/// Writes the surface palette index at every grid vertex (`nx * ny` bytes).
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_terrain_surfaces(
+    world: RcWorld,
+    out: *mut u8,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        registry::with(world, |w| {
+            let g = w.terrain_grid();
+            let buf = out_slice(out, len, g.nx as usize * g.ny as usize, "out")?;
+            w.write_surfaces(buf);
+            Ok(())
+        })
+    })
+}
+
+/// Writes palette entry `index` (below `RcTerrainGrid::surface_count`) to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_surface(
+    world: RcWorld,
+    index: u32,
+    out: *mut RcSurface,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        registry::with(world, |w| {
+            *out = w.surface(index)?;
+            Ok(())
+        })
+    })
+}
+
+/// Writes the number of primitives (ramps, boxes) to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_primitive_count(world: RcWorld, out: *mut u32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        registry::with(world, |w| {
+            *out = w.primitive_count() as u32;
+            Ok(())
+        })
+    })
+}
+
+/// Writes primitive `index` to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_primitive(
+    world: RcWorld,
+    index: u32,
+    out: *mut RcPrimitive,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        registry::with(world, |w| {
+            *out = w.primitive(index)?;
+            Ok(())
+        })
+    })
+}

@@ -1,0 +1,373 @@
+//! [`World`]: one terrain, one vehicle model shared by all its vehicles, their states
+//! and controls, and a fixed-step clock. Shaped like a batch (one model, arrays of
+//! states) so it can sit on the core's batch once that lands.
+
+use rollcage::{
+    spawn_state, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain, Vec3, VehicleModel,
+    VehicleParams, VehicleState,
+};
+
+use crate::autopilot::Autopilot;
+use crate::{
+    nlerp, Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
+    RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES, RC_PRIMITIVE_BOX, RC_PRIMITIVE_RAMP,
+};
+
+/// Grid over which a plane ground is drawn: 241 x 241 vertices, 1 m apart, centred on
+/// the origin (the size of the demo scene).
+const PLANE_GRID: (u32, f64) = (241, 1.0);
+
+/// A scene with its vehicles.
+pub(crate) struct World {
+    terrain: Terrain,
+    model: VehicleModel,
+    states: Vec<VehicleState>,
+    /// States before the last step, for interpolation.
+    previous: Vec<VehicleState>,
+    controls: Vec<Controls>,
+    autopilot: Vec<Option<Autopilot>>,
+    clock: FixedStepClock,
+}
+
+impl World {
+    /// A world on `terrain` with the sedan and no vehicles.
+    pub fn new(terrain: Terrain) -> World {
+        World {
+            terrain,
+            model: VehicleModel::new(VehicleParams::sedan()).expect("the sedan preset is valid"),
+            states: Vec::new(),
+            previous: Vec::new(),
+            controls: Vec::new(),
+            autopilot: Vec::new(),
+            clock: FixedStepClock::new(1.0 / 240.0, 64),
+        }
+    }
+
+    /// The shared model.
+    pub fn model(&self) -> &VehicleModel {
+        &self.model
+    }
+
+    /// Rebuilds the model from `params`, keeping every state.
+    pub fn set_params(&mut self, params: VehicleParams) -> Result<()> {
+        self.model = VehicleModel::new(params)
+            .map_err(|e| Error::new(RcStatus::InvalidParams, e.to_string()))?;
+        Ok(())
+    }
+
+    /// Number of vehicles.
+    pub fn vehicle_count(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Grows or shrinks the vehicle list; new vehicles rest at the origin facing +x.
+    pub fn set_vehicle_count(&mut self, n: usize) {
+        let start = spawn_state(&self.model, &self.terrain, 0.0, 0.0, 0.0, 0.0);
+        self.states.resize(n, start);
+        self.previous.resize(n, start);
+        self.controls.resize(n, Controls::default());
+        self.autopilot.resize(n, None);
+    }
+
+    fn check(&self, index: u32) -> Result<usize> {
+        let i = index as usize;
+        if i < self.states.len() {
+            Ok(i)
+        } else {
+            Err(Error::new(
+                RcStatus::IndexOutOfRange,
+                format!(
+                    "vehicle index {index} is past the vehicle count {}",
+                    self.states.len()
+                ),
+            ))
+        }
+    }
+
+    /// The state of vehicle `index`.
+    pub fn state(&self, index: u32) -> Result<&VehicleState> {
+        Ok(&self.states[self.check(index)?])
+    }
+
+    /// Puts vehicle `index` at rest on the ground below (x, y).
+    pub fn place(&mut self, index: u32, x: f64, y: f64, yaw: f64, lift: f64) -> Result<()> {
+        let i = self.check(index)?;
+        self.states[i] = spawn_state(&self.model, &self.terrain, x, y, yaw, lift);
+        self.previous[i] = self.states[i];
+        Ok(())
+    }
+
+    /// Sets the controls of vehicle `index` and takes it off autopilot.
+    pub fn set_controls(&mut self, index: u32, c: Controls) -> Result<()> {
+        let i = self.check(index)?;
+        self.controls[i] = c;
+        self.autopilot[i] = None;
+        Ok(())
+    }
+
+    /// Puts vehicles `first .. first + count` on autopilot along `path`.
+    pub fn set_autopilot(
+        &mut self,
+        first: u32,
+        count: u32,
+        path: Vec<[f64; 2]>,
+        speed: f64,
+    ) -> Result<()> {
+        let end = first as u64 + count as u64;
+        if end > self.states.len() as u64 {
+            return Err(Error::new(
+                RcStatus::IndexOutOfRange,
+                format!(
+                    "vehicles {first}..{end} run past the vehicle count {}",
+                    self.states.len()
+                ),
+            ));
+        }
+        let path = std::sync::Arc::new(path);
+        for i in first as usize..end as usize {
+            self.autopilot[i] = Some(Autopilot::new(path.clone(), speed, &self.states[i]));
+        }
+        Ok(())
+    }
+
+    /// Sets the step of [`World::advance`].
+    pub fn set_fixed_step(&mut self, dt: f64) {
+        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
+    }
+
+    /// One step of every vehicle.
+    fn step_all(&mut self, dt: f64) -> Result<()> {
+        self.previous.copy_from_slice(&self.states);
+        for i in 0..self.states.len() {
+            if let Some(ap) = &mut self.autopilot[i] {
+                self.controls[i] = ap.controls(&self.model, &self.states[i]);
+                if ap.wants_reset(&self.states[i], dt) {
+                    let [x, y, yaw] = ap.reset_pose();
+                    self.states[i] = spawn_state(&self.model, &self.terrain, x, y, yaw, 0.2);
+                }
+            }
+            self.model
+                .step(&self.terrain, &mut self.states[i], &self.controls[i], dt)
+                .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// `n` steps of `dt`.
+    pub fn step_n(&mut self, dt: f64, n: u32) -> Result<()> {
+        for _ in 0..n {
+            self.step_all(dt)?;
+        }
+        Ok(())
+    }
+
+    /// Steps for a frame of `frame_time` seconds; returns the number of steps taken.
+    pub fn advance(&mut self, frame_time: f64) -> Result<u32> {
+        let n = self.clock.advance(frame_time);
+        let dt = self.clock.dt;
+        self.step_n(dt, n)?;
+        Ok(n)
+    }
+
+    /// Interpolation fraction of the clock.
+    pub fn alpha(&self) -> f64 {
+        self.clock.alpha()
+    }
+
+    /// Poses of every vehicle between the previous and the current state.
+    pub fn write_poses(&self, alpha: f64, out: &mut [f64]) {
+        let lerp = |a: Vec3, b: Vec3| a + (b - a) * alpha;
+        for (k, chunk) in out.chunks_exact_mut(RC_POSE_DOUBLES).enumerate() {
+            let (a, b) = (&self.previous[k], &self.states[k]);
+            let mut put = |slot: usize, p: Vec3, q: Quat| {
+                chunk[7 * slot..7 * slot + 3].copy_from_slice(&p.to_array());
+                chunk[7 * slot + 3..7 * slot + 7].copy_from_slice(&q.to_array());
+            };
+            put(
+                0,
+                lerp(a.position_w, b.position_w),
+                nlerp(a.rotation_wb, b.rotation_wb, alpha),
+            );
+            for w in 0..4 {
+                let (pa, pb) = (wheel_pose(&self.model, a, w), wheel_pose(&self.model, b, w));
+                put(
+                    w + 1,
+                    lerp(pa.center_w, pb.center_w),
+                    nlerp(pa.rotation_wb, pb.rotation_wb, alpha),
+                );
+            }
+        }
+    }
+
+    /// FNV-1a over the bits of every state.
+    pub fn state_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |v: f64| {
+            for b in v.to_bits().to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for s in &self.states {
+            s.position_w.to_array().into_iter().for_each(&mut eat);
+            s.rotation_wb.to_array().into_iter().for_each(&mut eat);
+            s.velocity_w.to_array().into_iter().for_each(&mut eat);
+            s.angular_velocity_w
+                .to_array()
+                .into_iter()
+                .for_each(&mut eat);
+            for w in &s.wheels {
+                for v in [
+                    w.compression,
+                    w.load,
+                    w.spin_angle,
+                    w.spin_rate,
+                    w.steer_angle,
+                ] {
+                    eat(v);
+                }
+            }
+            eat(s.airborne_time);
+            eat(s.time);
+        }
+        h
+    }
+
+    /// The grid the base ground is drawn on.
+    pub fn terrain_grid(&self) -> RcTerrainGrid {
+        let surface_count = self.terrain.friction_map().palette.len() as u32;
+        match self.terrain.ground() {
+            Ground::Heightfield(hf) => RcTerrainGrid {
+                origin: hf.origin(),
+                cell_size: hf.cell_size(),
+                min_height: hf.min_height(),
+                max_height: hf.max_height(),
+                nx: hf.nx() as u32,
+                ny: hf.ny() as u32,
+                kind: RC_GROUND_HEIGHTFIELD,
+                surface_count,
+            },
+            ground => {
+                let (n, cell) = PLANE_GRID;
+                let half = 0.5 * (n - 1) as f64 * cell;
+                let mut g = RcTerrainGrid {
+                    origin: [-half, -half],
+                    cell_size: cell,
+                    min_height: 0.0,
+                    max_height: 0.0,
+                    nx: n,
+                    ny: n,
+                    kind: if matches!(ground, Ground::Plane(_)) {
+                        RC_GROUND_PLANE
+                    } else {
+                        RC_GROUND_NONE
+                    },
+                    surface_count,
+                };
+                if let Ground::Plane(p) = ground {
+                    let corners = [(-half, -half), (half, -half), (-half, half), (half, half)];
+                    let hs = corners.map(|(x, y)| p.height_at(x, y).unwrap_or(0.0));
+                    g.min_height = hs.iter().copied().fold(f64::INFINITY, f64::min);
+                    g.max_height = hs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                }
+                g
+            }
+        }
+    }
+
+    fn vertices(&self) -> impl Iterator<Item = (f64, f64)> {
+        let g = self.terrain_grid();
+        (0..g.ny).flat_map(move |j| {
+            (0..g.nx).map(move |i| {
+                (
+                    g.origin[0] + i as f64 * g.cell_size,
+                    g.origin[1] + j as f64 * g.cell_size,
+                )
+            })
+        })
+    }
+
+    /// Base-ground height at every grid vertex.
+    pub fn write_heights(&self, out: &mut [f64]) {
+        match self.terrain.ground() {
+            Ground::Heightfield(hf) => out.copy_from_slice(hf.heights()),
+            Ground::Plane(p) => {
+                for (o, (x, y)) in out.iter_mut().zip(self.vertices()) {
+                    *o = p.height_at(x, y).unwrap_or(0.0);
+                }
+            }
+            Ground::None => out.fill(0.0),
+        }
+    }
+
+    /// Surface palette index at every grid vertex.
+    pub fn write_surfaces(&self, out: &mut [u8]) {
+        let map = self.terrain.friction_map();
+        for (o, (x, y)) in out.iter_mut().zip(self.vertices()) {
+            *o = map.surface_index_at(x, y);
+        }
+    }
+
+    /// Palette entry `index`.
+    pub fn surface(&self, index: u32) -> Result<RcSurface> {
+        let palette = &self.terrain.friction_map().palette;
+        let s = palette.get(index as usize).ok_or_else(|| {
+            Error::new(
+                RcStatus::IndexOutOfRange,
+                format!("surface {index} is past the palette size {}", palette.len()),
+            )
+        })?;
+        let mut name = [0u8; 32];
+        let bytes = s.name.as_bytes();
+        let n = bytes.len().min(31);
+        name[..n].copy_from_slice(&bytes[..n]);
+        Ok(RcSurface {
+            friction: s.friction,
+            name,
+        })
+    }
+
+    /// Number of primitives.
+    pub fn primitive_count(&self) -> usize {
+        self.terrain.primitives().len()
+    }
+
+    /// Primitive `index`.
+    pub fn primitive(&self, index: u32) -> Result<RcPrimitive> {
+        use rollcage::terrain::Shape;
+        let prims = self.terrain.primitives();
+        let p = prims.get(index as usize).ok_or_else(|| {
+            Error::new(
+                RcStatus::IndexOutOfRange,
+                format!("primitive {index} is past the count {}", prims.len()),
+            )
+        })?;
+        let friction = p.surface().friction;
+        Ok(match p.shape() {
+            Shape::Box {
+                center,
+                half_extents,
+                rotation,
+            } => RcPrimitive {
+                kind: RC_PRIMITIVE_BOX as f64,
+                position: center.to_array(),
+                rotation: rotation.to_array(),
+                size: half_extents.to_array(),
+                friction,
+            },
+            Shape::Ramp {
+                start,
+                heading,
+                length,
+                width,
+                height,
+            } => RcPrimitive {
+                kind: RC_PRIMITIVE_RAMP as f64,
+                position: start.to_array(),
+                rotation: Quat::from_axis_angle(Vec3::Z, heading).to_array(),
+                size: [length, width, height],
+                friction,
+            },
+        })
+    }
+}
