@@ -1,19 +1,62 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run test lint rust-test setup-rust
+.PHONY: all run tour test lint rust-test setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer
+CC ?= cc
+WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
 all: test
 
 setup-rust:
 	@./scripts/setup-rust.sh
 
-## run: build and run the default scene (drives the default car over the built-in scenes)
-run: setup-rust
+## run: build the wasm and the browser viewer and serve it on http://127.0.0.1:8080
+run: viewer
+	node viewer/serve.mjs
+
+## tour: drive the default car over the built-in scenes in the terminal
+tour: setup-rust
 	$(CARGO) run --release -p rollcage --example tour
 
+## ffi-test: the C example against the static library (bad input + determinism scenario)
+ffi-test: setup-rust
+	$(CARGO) build --release -p rollcage-ffi
+	@mkdir -p target/ffi
+	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -Icrates/rollcage-ffi/include \
+		crates/rollcage-ffi/examples/c/drive.c target/release/librollcage_ffi.a \
+		-lm -lpthread -ldl -o target/ffi/drive
+	target/ffi/drive > target/ffi/native.json
+
+## wasm: the C ABI built for the browser
+wasm: setup-rust
+	./scripts/build-wasm.sh
+
+## viewer: the page (viewer/dist) and its Node-side tests (viewer/dist-test)
+viewer: wasm
+	./scripts/setup-viewer.sh
+	cd viewer && node build.mjs
+
+viewer-typecheck: viewer
+	cd viewer && npx --no-install tsc --noEmit -p .
+
+## wasm-test: the determinism scenario in wasm (Node) equals the native one, bit for bit
+wasm-test: ffi-test viewer
+	node viewer/dist-test/determinism.mjs $(WASM) target/ffi/native.json
+
+## browser-test: the viewer in real (Debian) Chromium through playwright-core
+browser-test: viewer
+	./scripts/setup-chromium.sh
+	node viewer/dist-test/browser.mjs
+
+## bench-viewer: step cost per vehicle, native vs wasm, and 200-car frame time in Chromium
+bench-viewer: viewer
+	$(CARGO) run --release -q -p rollcage-ffi --example bench_step
+	node viewer/dist-test/bench.mjs $(WASM)
+	./scripts/setup-chromium.sh
+	RC_BENCH=1 node viewer/dist-test/browser.mjs
+
 ## test: build and run every test, with formatting and lint checks
-test: lint rust-test
+test: lint rust-test ffi-test wasm-test viewer-typecheck browser-test
 
 lint: setup-rust
 	$(CARGO) fmt --all -- --check

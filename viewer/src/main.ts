@@ -1,0 +1,472 @@
+// rollcage viewer: drive the car on 3D terrain in real time.
+//
+// Frames: everything simulated is drawn inside `simRoot`, whose one rotation turns the
+// simulation's Z-up world into three.js's Y-up. That rotation is the only place the two
+// conventions meet; meshes, poses and debug lines below are all in simulation
+// coordinates (x forward/east, y left/north, z up).
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import GUI from 'lil-gui';
+import { Params, PARAM, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData } from './rollcage';
+import { spawnFleet } from './fleet';
+import { Plot } from './plot';
+
+const DT = 1 / 240;
+const FLEET = 200;
+const SURFACE_COLOURS: Record<string, number> = {
+  asphalt: 0x55585c, wet_asphalt: 0x3b4654, gravel: 0xa08e6e, grass: 0x4f7f3a, snow: 0xeef2f5, ice: 0xa8d8f0,
+};
+
+const hud = document.getElementById('hud')!;
+const errorBox = document.getElementById('error')!;
+function showError(e: unknown): void {
+  errorBox.textContent = String(e instanceof Error ? e.message : e);
+  errorBox.style.display = 'block';
+  setTimeout(() => (errorBox.style.display = 'none'), 4000);
+}
+
+// --- three.js scene -------------------------------------------------------------
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+renderer.setSize(window.innerWidth, window.innerHeight);
+document.getElementById('view')!.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x9cc3e6);
+scene.fog = new THREE.Fog(0x9cc3e6, 150, 420);
+const camera = new THREE.PerspectiveCamera(60, window.innerWidth / window.innerHeight, 0.1, 1000);
+scene.add(new THREE.HemisphereLight(0xdfefff, 0x56503f, 1.6));
+const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+sun.position.set(60, 120, 40);
+scene.add(sun);
+
+/** The one Z-up -> Y-up conversion: sim (x, y, z) is drawn at three (x, z, -y). */
+const simRoot = new THREE.Group();
+simRoot.rotation.x = -Math.PI / 2;
+scene.add(simRoot);
+simRoot.updateMatrixWorld();
+const toView = (x: number, y: number, z: number, out = new THREE.Vector3()) =>
+  out.set(x, y, z).applyMatrix4(simRoot.matrixWorld);
+
+const orbit = new OrbitControls(camera, renderer.domElement);
+orbit.enabled = false;
+
+window.addEventListener('resize', () => {
+  camera.aspect = window.innerWidth / window.innerHeight;
+  camera.updateProjectionMatrix();
+  renderer.setSize(window.innerWidth, window.innerHeight);
+});
+
+// --- terrain ----------------------------------------------------------------------
+let terrainGroup = new THREE.Group();
+function buildTerrain(t: TerrainData): THREE.Group {
+  const g = new THREE.Group();
+  const { nx, ny, cellSize, origin, heights, surfaces, palette } = t;
+  const pos = new Float32Array(nx * ny * 3);
+  const col = new Float32Array(nx * ny * 3);
+  const c = new THREE.Color();
+  for (let j = 0; j < ny; j++) {
+    for (let i = 0; i < nx; i++) {
+      const k = j * nx + i;
+      const h = heights[k];
+      pos.set([origin[0] + i * cellSize, origin[1] + j * cellSize, h], 3 * k);
+      c.setHex(SURFACE_COLOURS[palette[surfaces[k]]?.name] ?? 0x777777);
+      // A faint checker every 10 m helps to judge speed.
+      const checker = ((Math.floor((origin[0] + i * cellSize) / 10) + Math.floor((origin[1] + j * cellSize) / 10)) & 1) ? 0.93 : 1.0;
+      c.multiplyScalar(checker);
+      col.set([c.r, c.g, c.b], 3 * k);
+    }
+  }
+  // Two triangles per cell, split along the same diagonal as the heightfield:
+  // (0,0),(1,0),(1,1) and (0,0),(1,1),(0,1).
+  const idx = new Uint32Array((nx - 1) * (ny - 1) * 6);
+  let n = 0;
+  for (let j = 0; j < ny - 1; j++) {
+    for (let i = 0; i < nx - 1; i++) {
+      const a = j * nx + i, b = a + 1, d = a + nx, e = d + 1;
+      idx.set([a, b, e, a, e, d], n);
+      n += 6;
+    }
+  }
+  const geo = new THREE.BufferGeometry();
+  geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  geo.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  geo.setIndex(new THREE.BufferAttribute(idx, 1));
+  geo.computeVertexNormals();
+  g.add(new THREE.Mesh(geo, new THREE.MeshLambertMaterial({ vertexColors: true })));
+  for (const p of t.primitives) {
+    const mat = new THREE.MeshLambertMaterial({ color: p.kind === 'ramp' ? 0xc07a3a : 0xd8d8d8 });
+    let mesh: THREE.Mesh;
+    if (p.kind === 'box') {
+      mesh = new THREE.Mesh(new THREE.BoxGeometry(2 * p.size[0], 2 * p.size[1], 2 * p.size[2]), mat);
+    } else {
+      const [l, w, h] = p.size;
+      const v = [0, -w / 2, 0, l, -w / 2, 0, l, -w / 2, h, 0, w / 2, 0, l, w / 2, 0, l, w / 2, h];
+      const f = [0, 1, 2, 3, 5, 4, 0, 2, 5, 0, 5, 3, 1, 4, 5, 1, 5, 2, 0, 3, 4, 0, 4, 1];
+      const wg = new THREE.BufferGeometry();
+      wg.setAttribute('position', new THREE.BufferAttribute(new Float32Array(v), 3));
+      wg.setIndex(f);
+      mesh = new THREE.Mesh(wg.toNonIndexed(), mat);
+      mesh.geometry.computeVertexNormals();
+    }
+    mesh.position.set(p.position[0], p.position[1], p.position[2]);
+    mesh.quaternion.set(p.rotation[0], p.rotation[1], p.rotation[2], p.rotation[3]);
+    g.add(mesh);
+  }
+  return g;
+}
+
+// --- cars -------------------------------------------------------------------------
+interface CarMeshes { body: THREE.Object3D; wheels: THREE.Object3D[]; group: THREE.Group }
+function carGeometry(p: Params): { body: THREE.BufferGeometry; wheel: THREE.BufferGeometry } {
+  const he = p.f64.subarray(PARAM.chassis_half_extents, PARAM.chassis_half_extents + 3);
+  const cc = p.f64.subarray(PARAM.chassis_center, PARAM.chassis_center + 3);
+  const body = new THREE.BoxGeometry(2 * he[0], 2 * he[1] * 0.8, 2 * he[2] * 0.75); // narrower than the contact box so the wheels show
+  body.translate(cc[0], cc[1], cc[2] - he[2] * 0.25 + 0.05);
+  const r = p.get('wheel_radius');
+  const wheel = new THREE.CylinderGeometry(r, r, 0.24, 16); // axis = local y = the axle
+  return { body, wheel };
+}
+const playerMat = new THREE.MeshLambertMaterial({ color: 0xd23a2a });
+const wheelMat = new THREE.MeshLambertMaterial({ color: 0x202020 });
+const fleetMat = new THREE.MeshLambertMaterial({ color: 0x3a6fd2 });
+let player: CarMeshes | null = null;
+let fleetBodies: THREE.InstancedMesh | null = null;
+let fleetWheels: THREE.InstancedMesh | null = null;
+
+function buildCars(p: Params, count: number): void {
+  for (const o of [player?.group, fleetBodies, fleetWheels]) if (o) simRoot.remove(o);
+  const { body, wheel } = carGeometry(p);
+  const group = new THREE.Group();
+  const b = new THREE.Mesh(body, playerMat);
+  group.add(b);
+  // Spokes: a thin box through each wheel so spin is visible.
+  const wheels = [0, 1, 2, 3].map(() => {
+    const w = new THREE.Group();
+    w.add(new THREE.Mesh(wheel, wheelMat));
+    const r = p.get('wheel_radius');
+    w.add(new THREE.Mesh(new THREE.BoxGeometry(1.9 * r, 0.26, 0.06), new THREE.MeshLambertMaterial({ color: 0xbbbbbb })));
+    group.add(w);
+    return w;
+  });
+  player = { body: b, wheels, group };
+  simRoot.add(group);
+  fleetBodies = fleetWheels = null;
+  if (count > 1) {
+    fleetBodies = new THREE.InstancedMesh(body, fleetMat, count - 1);
+    fleetWheels = new THREE.InstancedMesh(wheel, wheelMat, 4 * (count - 1));
+    fleetBodies.frustumCulled = fleetWheels.frustumCulled = false;
+    simRoot.add(fleetBodies, fleetWheels);
+  }
+}
+
+const tmpM = new THREE.Matrix4(), tmpQ = new THREE.Quaternion(), tmpP = new THREE.Vector3(), one = new THREE.Vector3(1, 1, 1);
+function applyPoses(poses: Float64Array, count: number): void {
+  const set = (o: THREE.Object3D, k: number) => {
+    o.position.set(poses[k], poses[k + 1], poses[k + 2]);
+    o.quaternion.set(poses[k + 3], poses[k + 4], poses[k + 5], poses[k + 6]);
+  };
+  if (player) {
+    set(player.body, 0);
+    player.wheels.forEach((w, i) => set(w, 7 * (i + 1)));
+  }
+  if (fleetBodies && fleetWheels) {
+    for (let c = 1; c < count; c++) {
+      const k = c * POSE_DOUBLES;
+      for (let s = 0; s < 5; s++) {
+        const o = k + 7 * s;
+        tmpP.set(poses[o], poses[o + 1], poses[o + 2]);
+        tmpQ.set(poses[o + 3], poses[o + 4], poses[o + 5], poses[o + 6]);
+        tmpM.compose(tmpP, tmpQ, one);
+        if (s === 0) fleetBodies.setMatrixAt(c - 1, tmpM);
+        else fleetWheels.setMatrixAt(4 * (c - 1) + s - 1, tmpM);
+      }
+    }
+    fleetBodies.instanceMatrix.needsUpdate = true;
+    fleetWheels.instanceMatrix.needsUpdate = true;
+  }
+}
+
+// --- debug drawing: contact normals (green) and tyre forces (yellow) ----------------
+const debugGeo = new THREE.BufferGeometry();
+debugGeo.setAttribute('position', new THREE.BufferAttribute(new Float32Array(16 * 3), 3));
+debugGeo.setAttribute('color', new THREE.BufferAttribute(new Float32Array(16 * 3), 3));
+const debugLines = new THREE.LineSegments(debugGeo, new THREE.LineBasicMaterial({ vertexColors: true, depthTest: false }));
+debugLines.renderOrder = 10;
+debugLines.frustumCulled = false;
+simRoot.add(debugLines);
+function drawDebug(s: Float64Array, forceScale: number): void {
+  const pos = debugGeo.getAttribute('position') as THREE.BufferAttribute;
+  const col = debugGeo.getAttribute('color') as THREE.BufferAttribute;
+  for (let i = 0; i < 4; i++) {
+    const w = STATE.wheels + i * WHEEL.size;
+    const on = s[w + WHEEL.in_contact] > 0;
+    const p = [s[w + WHEEL.contact_point], s[w + WHEEL.contact_point + 1], s[w + WHEEL.contact_point + 2]];
+    const n = on ? [s[w + WHEEL.contact_normal], s[w + WHEEL.contact_normal + 1], s[w + WHEEL.contact_normal + 2]] : [0, 0, 0];
+    const f = on ? [s[w + WHEEL.tyre_force], s[w + WHEEL.tyre_force + 1], s[w + WHEEL.tyre_force + 2]] : [0, 0, 0];
+    const nl = on ? s[w + WHEEL.load] * forceScale : 0;
+    pos.setXYZ(4 * i, p[0], p[1], p[2]);
+    pos.setXYZ(4 * i + 1, p[0] + n[0] * nl, p[1] + n[1] * nl, p[2] + n[2] * nl);
+    pos.setXYZ(4 * i + 2, p[0], p[1], p[2]);
+    pos.setXYZ(4 * i + 3, p[0] + f[0] * forceScale, p[1] + f[1] * forceScale, p[2] + f[2] * forceScale);
+    col.setXYZ(4 * i, 0.2, 1, 0.3); col.setXYZ(4 * i + 1, 0.2, 1, 0.3);
+    col.setXYZ(4 * i + 2, 1, 0.9, 0.1); col.setXYZ(4 * i + 3, 1, 0.9, 0.1);
+  }
+  pos.needsUpdate = col.needsUpdate = true;
+}
+
+// --- input ----------------------------------------------------------------------------
+const keys = new Set<string>();
+window.addEventListener('keydown', (e) => {
+  keys.add(e.code);
+  if (e.code === 'KeyR') resetCar();
+  if (e.code === 'KeyC') setCamera(cameraMode === 'chase' ? 'orbit' : 'chase');
+  if (e.code === 'Space' || e.code.startsWith('Arrow')) e.preventDefault();
+});
+window.addEventListener('keyup', (e) => keys.delete(e.code));
+window.addEventListener('blur', () => keys.clear());
+let reverseGear = false;
+let steer = 0;
+let padResetHeld = false;
+
+function readControls(frameDt: number, forwardSpeed: number) {
+  let up = keys.has('KeyW') || keys.has('ArrowUp') ? 1 : 0;
+  let down = keys.has('KeyS') || keys.has('ArrowDown') ? 1 : 0;
+  let steerTarget = (keys.has('KeyA') || keys.has('ArrowLeft') ? 1 : 0) - (keys.has('KeyD') || keys.has('ArrowRight') ? 1 : 0);
+  let handbrake = keys.has('Space') ? 1 : 0;
+  const pad = navigator.getGamepads?.().find((g) => g && g.connected);
+  if (pad) {
+    const ax = pad.axes[0] ?? 0;
+    if (Math.abs(ax) > 0.12) steerTarget = -ax;
+    up = Math.max(up, pad.buttons[7]?.value ?? 0);
+    down = Math.max(down, pad.buttons[6]?.value ?? 0);
+    handbrake = Math.max(handbrake, pad.buttons[0]?.value ?? 0);
+    const resetNow = !!pad.buttons[3]?.pressed;
+    if (resetNow && !padResetHeld) resetCar();
+    padResetHeld = resetNow;
+  }
+  // Steering eases towards the target (about 0.25 s lock to lock on a keyboard).
+  const rate = 4 * frameDt;
+  steer += Math.max(-rate, Math.min(rate, steerTarget - steer));
+  let throttle = 0, brake = 0;
+  // W drives forward (braking first while rolling back); S brakes, then reverses once stopped.
+  if (up > 0) {
+    if (reverseGear && forwardSpeed < -0.5) brake = up; else { reverseGear = false; throttle = up; }
+  }
+  if (down > 0) {
+    if (!reverseGear && forwardSpeed > 0.5) brake = down; else { reverseGear = true; throttle = down; }
+  }
+  return { throttle, brake, steer, handbrake, reverse: reverseGear };
+}
+
+// --- cameras ----------------------------------------------------------------------------
+let cameraMode: 'chase' | 'orbit' = 'chase';
+const carView = new THREE.Vector3(), lastCarView = new THREE.Vector3();
+function setCamera(mode: 'chase' | 'orbit'): void {
+  cameraMode = mode;
+  orbit.enabled = mode === 'orbit';
+  if (mode === 'orbit') orbit.target.copy(carView);
+  settings.camera = mode;
+  gui.controllersRecursive().forEach((c) => c.updateDisplay());
+}
+const chaseFrom = new THREE.Vector3();
+function updateCamera(s: Float64Array, frameDt: number): void {
+  toView(s[STATE.position], s[STATE.position + 1], s[STATE.position + 2], carView);
+  if (cameraMode === 'chase') {
+    const yaw = s[STATE.yaw];
+    const p = s.subarray(STATE.position, STATE.position + 3);
+    toView(p[0] - 8 * Math.cos(yaw), p[1] - 8 * Math.sin(yaw), p[2] + 3, chaseFrom);
+    const k = 1 - Math.exp(-6 * frameDt);
+    camera.position.lerp(chaseFrom, k);
+    camera.lookAt(carView.x, carView.y + 0.8, carView.z);
+  } else {
+    // Orbit follows the car: move camera and target by the car's displacement.
+    const d = carView.clone().sub(lastCarView);
+    camera.position.add(d);
+    orbit.target.add(d);
+    orbit.update();
+  }
+  lastCarView.copy(carView);
+}
+
+// --- simulation state and panels -----------------------------------------------------------
+let sim: Sim;
+let world: World;
+let terrain: TerrainData;
+let base: Params; // the preset as loaded
+let staticLoad = 3700;
+const plot = new Plot(document.getElementById('plot') as HTMLCanvasElement, 10);
+const settings = {
+  scene: 'demo', preset: 'sedan', cars: 1,
+  suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35, cornering_constant: 0.4,
+  tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
+  paper_literal: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
+  reset: () => resetCar(),
+};
+const gui = new GUI({ title: 'rollcage' });
+
+function paramsFromPanel(): Params {
+  const p = base.clone();
+  for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const) {
+    p.set(f, settings[f]);
+  }
+  // Inertia scales with mass (same shape of body).
+  const k = settings.mass / base.get('mass');
+  for (let i = 0; i < 9; i++) p.f64[PARAM.inertia + i] = base.f64[PARAM.inertia + i] * k;
+  // CoM height: raising the CoM by dz moves every body-frame point down by dz.
+  const dz = settings.com_height_shift;
+  for (let i = 0; i < 4; i++) p.f64[PARAM.wheel_mounts + 3 * i + 2] -= dz;
+  p.f64[PARAM.chassis_center + 2] -= dz;
+  return sim.withReadings(p, settings.paper_literal);
+}
+
+function applyParams(): void {
+  try {
+    const p = paramsFromPanel();
+    world.setParams(p); // rebuilds the model, keeps the state
+    staticLoad = (p.get('mass') * 9.80665) / 4;
+    buildCars(p, world.vehicleCount());
+  } catch (e) { showError(e); }
+}
+
+function loadPreset(name: string): void {
+  base = sim.preset(name);
+  for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const) {
+    settings[f] = base.get(f);
+  }
+  settings.com_height_shift = 0;
+  gui.controllersRecursive().forEach((c) => c.updateDisplay());
+  applyParams();
+}
+
+function loadScene(name: string): void {
+  world?.destroy();
+  world = sim.createWorld(name);
+  world.setFixedStep(DT);
+  world.setVehicleCount(1);
+  world.place(0, 0, 0, 0, 0);
+  simRoot.remove(terrainGroup);
+  terrain = world.terrain();
+  terrainGroup = buildTerrain(terrain);
+  simRoot.add(terrainGroup);
+  setCars(settings.cars);
+  applyParams();
+  plot.clear();
+}
+
+function setCars(n: number): void {
+  if (n > 1) spawnFleet(world, n); else world.setVehicleCount(1);
+  buildCars(paramsFromPanel(), world.vehicleCount());
+}
+
+function resetCar(): void {
+  const s = world.state(0);
+  world.place(0, s[STATE.position], s[STATE.position + 1], s[STATE.yaw], 0.5);
+  reverseGear = false;
+}
+
+function buildGui(): void {
+  gui.add(settings, 'scene', sim.sceneNames()).onChange((v: string) => loadScene(v));
+  gui.add(settings, 'preset', sim.presetNames()).onChange((v: string) => loadPreset(v));
+  gui.add(settings, 'cars', { '1 car': 1, [`${FLEET} cars`]: FLEET }).name('cars').onChange((v: number) => setCars(v));
+  const m = gui.addFolder('model (applied live)');
+  m.add(settings, 'suspension_frequency_hz', 0.5, 4, 0.05).name('suspension f (Hz)').onChange(applyParams);
+  m.add(settings, 'suspension_damping_ratio', 0, 1.5, 0.01).name('damping ratio').onChange(applyParams);
+  m.add(settings, 'cornering_constant', 0.05, 3, 0.01).name('Ka cornering (1/m)').onChange(applyParams);
+  m.add(settings, 'tyre_grip', 0.1, 2, 0.01).name('tyre grip (x Kf)').onChange(applyParams);
+  m.add(settings, 'drive_force', 0, 30000, 100).name('E drive force (N)').onChange(applyParams);
+  m.add(settings, 'drag_constant', 0, 3, 0.01).name('Kr drag (kg/m)').onChange(applyParams);
+  m.add(settings, 'mass', 200, 5000, 10).name('mass (kg)').onChange(applyParams);
+  m.add(settings, 'com_height_shift', -0.3, 0.6, 0.01).name('CoM height shift (m)').onChange(applyParams);
+  m.add(settings, 'paper_literal').name('paper-literal readings').onChange(applyParams);
+  const v = gui.addFolder('view');
+  v.add(settings, 'debug').name('contact normals / forces');
+  v.add(settings, 'camera', ['chase', 'orbit']).onChange((c: 'chase' | 'orbit') => setCamera(c));
+  v.add(settings, 'reset').name('reset car (R)');
+}
+
+// --- frame loop ----------------------------------------------------------------------------
+const frameWork: number[] = []; // ms of JS work per frame (sim + scene update + draw calls)
+let last = performance.now();
+let hudTimer = 0, plotTimer = 0, frames = 0;
+let stepsLastFrame = 0;
+let throttleSince = -1; // simulated time at which the throttle was last pressed (-1: released)
+
+function frame(now: number): void {
+  const t0 = performance.now();
+  const frameDt = Math.min(0.25, Math.max(0, (now - last) / 1000));
+  last = now;
+  const s0 = world.state(0);
+  const c = readControls(frameDt, s0[STATE.forward_speed]);
+  world.setControls(0, c);
+  if (c.throttle > 0 && throttleSince < 0) throttleSince = s0[STATE.time];
+  if (c.throttle === 0) throttleSince = -1;
+  stepsLastFrame = world.advance(frameDt);
+  const n = world.vehicleCount();
+  applyPoses(world.poses(world.alpha()), n);
+  const s = world.state(0);
+  debugLines.visible = settings.debug;
+  if (settings.debug) drawDebug(s, 1 / staticLoad);
+  updateCamera(s, frameDt);
+  plotTimer += frameDt;
+  if (plotTimer >= 1 / 30) {
+    plotTimer = 0;
+    plot.push(s[STATE.time], s[STATE.speed] * 3.6, (s[STATE.roll] * 180) / Math.PI,
+      [0, 1, 2, 3].map((i) => s[STATE.wheels + i * WHEEL.size + WHEEL.load] / staticLoad));
+  }
+  hudTimer += frameDt;
+  if (hudTimer >= 0.1) { hudTimer = 0; updateHud(s, c); plot.draw(); }
+  renderer.render(scene, camera);
+  frameWork.push(performance.now() - t0);
+  if (frameWork.length > 600) frameWork.shift();
+  frames++;
+  requestAnimationFrame(frame);
+}
+
+function updateHud(s: Float64Array, c: { throttle: number; brake: number; steer: number; reverse: boolean }): void {
+  const deg = (r: number) => ((r * 180) / Math.PI).toFixed(1).padStart(6);
+  const names = ['FL', 'FR', 'RL', 'RR'];
+  const wheels = names.map((nm, i) => {
+    const w = STATE.wheels + i * WHEEL.size;
+    return `${nm} ${s[w + WHEEL.in_contact] ? 'on ' : 'off'} ${(s[w + WHEEL.load] / 1000).toFixed(2).padStart(5)} kN`;
+  });
+  const sorted = [...frameWork].sort((a, b) => a - b);
+  hud.textContent =
+    `speed    ${(s[STATE.forward_speed] * 3.6).toFixed(1).padStart(6)} km/h ${c.reverse ? '(R)' : ''}\n` +
+    `roll     ${deg(s[STATE.roll])} deg   pitch ${deg(s[STATE.pitch])} deg\n` +
+    `airborne ${s[STATE.airborne_time].toFixed(2).padStart(6)} s   chassis contacts ${s[STATE.chassis_contacts]}\n` +
+    `${wheels[0]}   ${wheels[1]}\n${wheels[2]}   ${wheels[3]}\n` +
+    `throttle ${c.throttle.toFixed(2)} brake ${c.brake.toFixed(2)} steer ${c.steer.toFixed(2)}\n` +
+    `cars ${world.vehicleCount()}  steps/frame ${stepsLastFrame}  frame work ${(sorted[sorted.length >> 1] ?? 0).toFixed(2)} ms` +
+    (settings.paper_literal ? '\nmodel: paper-literal readings' : '');
+}
+
+// --- start ------------------------------------------------------------------------------------
+async function start(): Promise<void> {
+  const params = new URLSearchParams(location.search);
+  const bytes = await (await fetch('rollcage.wasm')).arrayBuffer();
+  sim = await Sim.load(bytes);
+  settings.scene = params.get('scene') ?? 'demo';
+  settings.cars = Number(params.get('cars') ?? 1) > 1 ? FLEET : 1;
+  base = sim.preset(settings.preset);
+  buildGui();
+  loadScene(settings.scene);
+  loadPreset(settings.preset);
+  camera.position.set(-10, 5, 0);
+  // A hook for tests and the console: read the simulation without touching the page.
+  (window as any).rollcage = {
+    sim, get world() { return world; },
+    state: () => {
+      const s = world.state(0);
+      return { x: s[STATE.position], y: s[STATE.position + 1], z: s[STATE.position + 2], yaw: s[STATE.yaw],
+        speed: s[STATE.speed], forwardSpeed: s[STATE.forward_speed], time: s[STATE.time],
+        wheelsOnGround: [0, 1, 2, 3].filter((i) => s[STATE.wheels + i * WHEEL.size + WHEEL.in_contact] > 0).length,
+        throttleSince,
+        params: { mass: base.get('mass'), drive_force: base.get('drive_force') } };
+    },
+    setCars: (n: number) => { settings.cars = n; setCars(n); },
+    frameWork: () => [...frameWork],
+    frames: () => frames,
+  };
+  requestAnimationFrame((t) => { last = t; frame(t); });
+}
+start().catch((e) => { console.error(e); hud.textContent = `failed to start: ${e}`; });

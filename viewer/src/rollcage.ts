@@ -1,0 +1,307 @@
+// The rollcage C ABI seen from JS: the wasm build's exports, with state read through
+// typed-array views of wasm memory. Layouts mirror crates/rollcage-ffi/src/lib.rs (see
+// docs/ffi.md); every struct call passes its size, so a drift fails loudly at once.
+// Runs in the browser and under Node (no DOM use here).
+
+export const ABI_VERSION = 1;
+/** Doubles per vehicle from writePoses: body pos(3) quat(4), then 4 wheels x 7. */
+export const POSE_DOUBLES = 35;
+
+export const Status = [
+  'OK', 'NULL_POINTER', 'INVALID_HANDLE', 'WRONG_SIZE', 'INVALID_ARGUMENT',
+  'INVALID_PARAMS', 'UNKNOWN_NAME', 'BUFFER_TOO_SMALL', 'INDEX_OUT_OF_RANGE',
+  'TOO_MANY_WORLDS', 'INTERNAL',
+] as const;
+
+/** Offsets (in doubles) of RcWheelState fields. */
+export const WHEEL = {
+  in_contact: 0, compression: 1, suspension_length: 2, load: 3, contact_point: 4,
+  contact_normal: 7, surface_friction: 10, tyre_force: 11, friction_used: 14,
+  slip_angle: 15, steer_angle: 16, spin_angle: 17, spin_rate: 18, size: 19,
+} as const;
+
+/** Offsets (in doubles) of RcVehicleState fields; wheel k starts at wheels + k * WHEEL.size. */
+export const STATE = {
+  position: 0, rotation: 3, velocity: 7, angular_velocity: 10, yaw: 13, pitch: 14,
+  roll: 15, speed: 16, forward_speed: 17, tilt: 18, airborne_time: 19, time: 20,
+  chassis_contacts: 21, wheels: 22, size: 22 + 4 * WHEEL.size,
+} as const;
+
+/** Offsets (in doubles) of RcParams' double fields, then (in uint32s from U32_BASE) its enums. */
+export const PARAM = {
+  mass: 0, inertia: 1, wheel_mounts: 10, wheel_radius: 22, suspension_rest_length: 23,
+  suspension_travel: 24, suspension_frequency_hz: 25, suspension_damping_ratio: 26,
+  suspension_stiffness: 27, suspension_damping: 28, max_steer_angle: 29,
+  cornering_constant: 30, tyre_grip: 31, drive_force: 32, brake_force: 33,
+  brake_front_share: 34, handbrake_force: 35, drag_constant: 36, rolling_resistance: 37,
+  chassis_center: 38, chassis_half_extents: 41, chassis_contact_frequency_hz: 44,
+  chassis_contact_damping_ratio: 45, chassis_friction: 46, gravity: 47, doubles: 50,
+} as const;
+export const PARAM_U32 = {
+  spring_mode: 0, drive: 1, ground_plane: 2, damping_velocity: 3, friction_limit: 4,
+  reserved: 5, count: 6,
+} as const;
+const PARAMS_SIZE = PARAM.doubles * 8 + PARAM_U32.count * 4;
+const CONTROLS_SIZE = 5 * 8;
+const GRID_SIZE = 5 * 8 + 4 * 4;
+const SURFACE_SIZE = 8 + 32;
+const PRIMITIVE_SIZE = 12 * 8;
+
+export interface Controls {
+  throttle: number; brake: number; steer: number; handbrake: number; reverse: boolean;
+}
+
+/** A copy of RcParams: doubles and enums, edited by field offset. */
+export class Params {
+  constructor(public f64: Float64Array, public u32: Uint32Array) {}
+  clone(): Params { return new Params(this.f64.slice(), this.u32.slice()); }
+  get(field: keyof typeof PARAM): number { return this.f64[PARAM[field]]; }
+  set(field: keyof typeof PARAM, v: number): void { this.f64[PARAM[field]] = v; }
+}
+
+export interface TerrainData {
+  kind: number; nx: number; ny: number; cellSize: number; origin: [number, number];
+  minHeight: number; maxHeight: number;
+  heights: Float64Array; surfaces: Uint8Array;
+  palette: { name: string; friction: number }[];
+  primitives: { kind: 'box' | 'ramp'; position: number[]; rotation: number[]; size: number[]; friction: number }[];
+}
+
+type Exports = Record<string, any> & { memory: WebAssembly.Memory };
+
+export class RollcageError extends Error {
+  constructor(public status: string, message: string) { super(`${status}: ${message}`); }
+}
+
+/** The loaded wasm module. */
+export class Sim {
+  private scratch: number;
+  private static SCRATCH = 4096;
+
+  private constructor(public ex: Exports) {
+    if (ex.rc_abi_version() !== ABI_VERSION) {
+      throw new Error(`wasm ABI ${ex.rc_abi_version()}, viewer expects ${ABI_VERSION}`);
+    }
+    this.scratch = ex.rc_alloc(Sim.SCRATCH);
+  }
+
+  static async load(bytes: BufferSource): Promise<Sim> {
+    const { instance } = await WebAssembly.instantiate(bytes, {});
+    return new Sim(instance.exports as unknown as Exports);
+  }
+
+  get buffer(): ArrayBuffer { return this.ex.memory.buffer; }
+
+  /** Throws with rc_last_error_message unless `status` is OK. */
+  check(status: number, what: string): void {
+    if (status === 0) return;
+    throw new RollcageError(Status[status] ?? String(status), `${what}: ${this.cstr(this.ex.rc_last_error_message())}`);
+  }
+
+  cstr(ptr: number): string {
+    const bytes = new Uint8Array(this.buffer, ptr);
+    let n = 0;
+    while (bytes[n] !== 0) n++;
+    return new TextDecoder().decode(bytes.subarray(0, n));
+  }
+
+  /** Writes a UTF-8 string into the scratch area; returns [ptr, len]. */
+  private str(s: string, at = 2048): [number, number] {
+    const b = new TextEncoder().encode(s);
+    if (b.length > 1024) throw new Error('string too long');
+    new Uint8Array(this.buffer, this.scratch + at, b.length).set(b);
+    return [this.scratch + at, b.length];
+  }
+
+  get scratchPtr(): number { return this.scratch; }
+
+  sceneNames(): string[] {
+    return Array.from({ length: this.ex.rc_scene_count() }, (_, i) => this.cstr(this.ex.rc_scene_name(i)));
+  }
+
+  presetNames(): string[] {
+    return Array.from({ length: this.ex.rc_preset_count() }, (_, i) => this.cstr(this.ex.rc_preset_name(i)));
+  }
+
+  preset(name: string): Params {
+    const [p, n] = this.str(name);
+    this.check(this.ex.rc_params_preset(p, n, this.scratch, PARAMS_SIZE), `preset ${name}`);
+    return this.readParams(this.scratch);
+  }
+
+  /** The paper-literal readings (paper = true) or the project's, applied to a copy. */
+  withReadings(params: Params, paper: boolean): Params {
+    this.writeParams(params, this.scratch);
+    this.check(this.ex.rc_params_set_paper_readings(this.scratch, PARAMS_SIZE, paper ? 1 : 0), 'readings');
+    return this.readParams(this.scratch);
+  }
+
+  readParams(ptr: number): Params {
+    const f = new Float64Array(this.buffer, ptr, PARAM.doubles).slice();
+    const u = new Uint32Array(this.buffer, ptr + PARAM.doubles * 8, PARAM_U32.count).slice();
+    return new Params(f, u);
+  }
+
+  writeParams(p: Params, ptr: number): void {
+    new Float64Array(this.buffer, ptr, PARAM.doubles).set(p.f64);
+    new Uint32Array(this.buffer, ptr + PARAM.doubles * 8, PARAM_U32.count).set(p.u32);
+  }
+
+  createWorld(scene: string): World {
+    const [p, n] = this.str(scene);
+    this.check(this.ex.rc_world_create(p, n, this.scratch), `scene ${scene}`);
+    const handle = new Uint32Array(this.buffer, this.scratch, 1)[0];
+    return new World(this, handle);
+  }
+}
+
+/** One world: a scene, a shared vehicle model, its vehicles. */
+export class World {
+  private poseBuf = 0;
+  private poseCap = 0;
+  private poseView: Float64Array | null = null;
+  private stateBuf: number;
+  private stateView: Float64Array | null = null;
+
+  constructor(private sim: Sim, public handle: number) {
+    this.stateBuf = sim.ex.rc_alloc(STATE.size * 8);
+  }
+
+  private get ex(): Exports { return this.sim.ex; }
+
+  destroy(): void {
+    this.sim.check(this.ex.rc_world_destroy(this.handle), 'destroy');
+    if (this.poseBuf) this.ex.rc_free(this.poseBuf, this.poseCap * 8);
+    this.ex.rc_free(this.stateBuf, STATE.size * 8);
+  }
+
+  vehicleCount(): number {
+    this.sim.check(this.ex.rc_world_vehicle_count(this.handle, this.sim.scratchPtr), 'count');
+    return new Uint32Array(this.sim.buffer, this.sim.scratchPtr, 1)[0];
+  }
+
+  setVehicleCount(n: number): void {
+    this.sim.check(this.ex.rc_world_set_vehicle_count(this.handle, n), 'set count');
+  }
+
+  place(i: number, x: number, y: number, yaw: number, lift = 0): void {
+    this.sim.check(this.ex.rc_vehicle_place(this.handle, i, x, y, yaw, lift), 'place');
+  }
+
+  setControls(i: number, c: Controls): void {
+    const p = this.sim.scratchPtr;
+    new Float64Array(this.sim.buffer, p, 5).set([c.throttle, c.brake, c.steer, c.handbrake, c.reverse ? 1 : 0]);
+    this.sim.check(this.ex.rc_vehicle_set_controls(this.handle, i, p, CONTROLS_SIZE), 'controls');
+  }
+
+  setAutopilot(first: number, count: number, pathXY: ArrayLike<number>, speed: number): void {
+    const bytes = pathXY.length * 8;
+    const p = this.ex.rc_alloc(bytes);
+    new Float64Array(this.sim.buffer, p, pathXY.length).set(pathXY);
+    const s = this.ex.rc_world_set_autopilot(this.handle, first, count, p, pathXY.length / 2, speed);
+    this.ex.rc_free(p, bytes);
+    this.sim.check(s, 'autopilot');
+  }
+
+  params(): Params {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_get_params(this.handle, p, PARAMS_SIZE), 'get params');
+    return this.sim.readParams(p);
+  }
+
+  /** Rebuilds the model; vehicle states are kept. Throws (and changes nothing) if invalid. */
+  setParams(params: Params): void {
+    const p = this.sim.scratchPtr;
+    this.sim.writeParams(params, p);
+    this.sim.check(this.ex.rc_world_set_params(this.handle, p, PARAMS_SIZE), 'set params');
+  }
+
+  setFixedStep(dt: number): void {
+    this.sim.check(this.ex.rc_world_set_fixed_step(this.handle, dt), 'fixed step');
+  }
+
+  step(dt: number, n = 1): void {
+    this.sim.check(this.ex.rc_world_step(this.handle, dt, n), 'step');
+  }
+
+  /** Fixed steps for a frame of `frameTime` s; returns how many were taken. */
+  advance(frameTime: number): number {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_advance(this.handle, frameTime, p), 'advance');
+    return new Uint32Array(this.sim.buffer, p, 1)[0];
+  }
+
+  alpha(): number {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_interpolation_alpha(this.handle, p), 'alpha');
+    return new Float64Array(this.sim.buffer, p, 1)[0];
+  }
+
+  /** All poses, interpolated by `alpha`: a view over wasm memory (valid until the next call). */
+  poses(alpha: number): Float64Array {
+    const need = this.vehicleCount() * POSE_DOUBLES;
+    if (need > this.poseCap) {
+      if (this.poseBuf) this.ex.rc_free(this.poseBuf, this.poseCap * 8);
+      this.poseCap = Math.max(need, POSE_DOUBLES);
+      this.poseBuf = this.ex.rc_alloc(this.poseCap * 8);
+      this.poseView = null;
+    }
+    this.sim.check(this.ex.rc_world_write_poses(this.handle, alpha, this.poseBuf, this.poseCap), 'poses');
+    // Re-create the view only when memory has grown (the old buffer is then detached).
+    if (!this.poseView || this.poseView.buffer !== this.sim.buffer) {
+      this.poseView = new Float64Array(this.sim.buffer, this.poseBuf, this.poseCap);
+    }
+    return this.poseView.subarray(0, need);
+  }
+
+  /** State of vehicle i (RcVehicleState, see STATE): a view valid until the next call. */
+  state(i: number): Float64Array {
+    this.sim.check(this.ex.rc_vehicle_get_state(this.handle, i, this.stateBuf, STATE.size * 8), 'state');
+    if (!this.stateView || this.stateView.buffer !== this.sim.buffer) {
+      this.stateView = new Float64Array(this.sim.buffer, this.stateBuf, STATE.size);
+    }
+    return this.stateView;
+  }
+
+  hash(): string {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_state_hash(this.handle, p), 'hash');
+    return new BigUint64Array(this.sim.buffer, p, 1)[0].toString(16).padStart(16, '0');
+  }
+
+  terrain(): TerrainData {
+    const s = this.sim, ex = this.ex, p = s.scratchPtr, h = this.handle;
+    s.check(ex.rc_world_terrain_grid(h, p, GRID_SIZE), 'grid');
+    const gf = new Float64Array(s.buffer, p, 5).slice();
+    const gu = new Uint32Array(s.buffer, p + 40, 4).slice();
+    const [nx, ny, kind, surfaceCount] = gu;
+    const n = nx * ny;
+    const hp = ex.rc_alloc(n * 8), sp = ex.rc_alloc(n);
+    s.check(ex.rc_world_terrain_heights(h, hp, n), 'heights');
+    s.check(ex.rc_world_terrain_surfaces(h, sp, n), 'surfaces');
+    const heights = new Float64Array(s.buffer, hp, n).slice();
+    const surfaces = new Uint8Array(s.buffer, sp, n).slice();
+    ex.rc_free(hp, n * 8);
+    ex.rc_free(sp, n);
+    const palette = [];
+    for (let i = 0; i < surfaceCount; i++) {
+      s.check(ex.rc_world_surface(h, i, p, SURFACE_SIZE), 'surface');
+      palette.push({ friction: new Float64Array(s.buffer, p, 1)[0], name: s.cstr(p + 8) });
+    }
+    s.check(ex.rc_world_primitive_count(h, p), 'primitive count');
+    const count = new Uint32Array(s.buffer, p, 1)[0];
+    const primitives: TerrainData['primitives'] = [];
+    for (let i = 0; i < count; i++) {
+      s.check(ex.rc_world_primitive(h, i, p, PRIMITIVE_SIZE), 'primitive');
+      const d = new Float64Array(s.buffer, p, 12).slice();
+      primitives.push({
+        kind: d[0] === 0 ? 'box' : 'ramp', position: [...d.subarray(1, 4)],
+        rotation: [...d.subarray(4, 8)], size: [...d.subarray(8, 11)], friction: d[11],
+      });
+    }
+    return {
+      kind, nx, ny, cellSize: gf[2], origin: [gf[0], gf[1]], minHeight: gf[3], maxHeight: gf[4],
+      heights, surfaces, palette, primitives,
+    };
+  }
+}

@@ -1,0 +1,147 @@
+// The viewer in real Chromium (Debian's /usr/bin/chromium, driven by playwright-core):
+// loads with no console errors, the car settles, W drives it forward a plausible
+// distance, A turns it left, a screenshot is saved and is not blank, and 200 cars run
+// (median frame time reported). Run by `make browser-test` after `make viewer`.
+import { chromium, type Page } from 'playwright-core';
+import { mkdtempSync, mkdirSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+// @ts-ignore: plain JS module next to the page
+import { serve } from '../serve.mjs';
+
+const here = dirname(fileURLToPath(import.meta.url)); // viewer/dist-test
+const root = join(here, '../dist');
+const results = join(here, '../test-results');
+mkdirSync(results, { recursive: true });
+
+let passed = 0, failed = 0;
+function check(name: string, ok: boolean, detail: string): void {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${name}: ${detail}`);
+  if (ok) passed++; else failed++;
+}
+
+interface SimState { x: number; y: number; z: number; yaw: number; speed: number; forwardSpeed: number; time: number; throttleSince: number; wheelsOnGround: number; params: { mass: number; drive_force: number } }
+const state = (page: Page) => page.evaluate(() => (window as any).rollcage.state() as SimState);
+const waitSimTime = async (page: Page, t: number) =>
+  page.waitForFunction((t) => (window as any).rollcage?.state().time >= t, t, { timeout: 30_000 });
+
+const server: any = await serve(root, 0);
+const url = `http://127.0.0.1:${server.address().port}/`;
+const profile = mkdtempSync(join(tmpdir(), 'rollcage-chromium-'));
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+  headless: true,
+  viewport: { width: 1280, height: 720 },
+  args: [
+    '--headless', '--no-sandbox', '--disable-gpu', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync',
+    // WebGL without a GPU: ANGLE on SwiftShader, the software Vulkan renderer.
+    '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+  ],
+});
+const t0 = Date.now();
+try {
+  const page = context.pages()[0] ?? (await context.newPage());
+  const errors: string[] = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+
+  // 1. Settles: after 2 s of simulated time on flat asphalt, at rest on four wheels.
+  await waitSimTime(page, 2.0);
+  const rest = await state(page);
+  check('car settles on the terrain', rest.wheelsOnGround === 4 && rest.speed < 0.05 && rest.z > 0.3 && rest.z < 0.9,
+    `4 wheels expected on the ground, got ${rest.wheelsOnGround}; speed ${rest.speed.toFixed(4)} m/s; CoM at z = ${rest.z.toFixed(3)} m`);
+
+  // 2. W for 2 s. From rest on flat asphalt the propulsion gives a = mu * E / m
+  // (eq. (7) with mu = 0.9 for asphalt times tyre grip 1), so d = a T^2 / 2 over the
+  // simulated time T the throttle was applied. Upper bound 1.03x: nothing else pushes
+  // the car forward on flat ground (3% for the suspension's pitch settling the CoM).
+  // Lower bound 0.85x: rolling resistance (1.2% of g, 3% of a), air drag (< 1% at
+  // 8 m/s) and the few steps the force takes to build as the front wheels unload.
+  const s0 = await state(page);
+  await page.keyboard.down('KeyW');
+  await page.waitForTimeout(2000);
+  const s1 = await state(page);
+  await page.keyboard.up('KeyW');
+  // T runs from the step the throttle was first applied (the page records it), so a
+  // slow software-rendered frame between key press and its first step does not count.
+  const T = s1.time - s1.throttleSince;
+  const a = (0.9 * s0.params.drive_force) / s0.params.mass;
+  const expected = 0.5 * a * T * T;
+  const dx = s1.x - s0.x, dy = s1.y - s0.y;
+  check('holding W drives forward a plausible distance', dx > 0.85 * expected && dx < 1.03 * expected && Math.abs(dy) < 0.05 * dx,
+    `moved ${dx.toFixed(2)} m along +x (sideways ${dy.toFixed(3)} m) in T = ${T.toFixed(3)} s of simulated time; a = mu E / m = ${a.toFixed(2)} m/s^2 gives ${expected.toFixed(2)} m, accepted [${(0.85 * expected).toFixed(2)}, ${(1.03 * expected).toFixed(2)}]`);
+
+  // 3. A turns left: yaw (positive counter-clockwise seen from above) increases.
+  const y0 = (await state(page)).yaw;
+  await page.keyboard.down('KeyW');
+  await page.keyboard.down('KeyA');
+  await page.waitForTimeout(1200);
+  const y1 = (await state(page)).yaw;
+  await page.keyboard.up('KeyA');
+  await page.keyboard.up('KeyW');
+  check('steering with A turns left', y1 - y0 > 0.1, `yaw ${y0.toFixed(3)} -> ${y1.toFixed(3)} rad`);
+
+  // 4. Screenshot, and the canvas is not blank (luminance spread of its pixels).
+  await page.screenshot({ path: join(results, 'screenshot.png') });
+  const spread = await page.evaluate(() => {
+    const gl = document.querySelector('#view canvas') as HTMLCanvasElement;
+    const c = document.createElement('canvas');
+    c.width = 320; c.height = 180;
+    const ctx = c.getContext('2d')!;
+    ctx.drawImage(gl, 0, 0, c.width, c.height);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let sum = 0, sum2 = 0;
+    const n = d.length / 4;
+    for (let i = 0; i < d.length; i += 4) {
+      const l = 0.299 * d[i] + 0.587 * d[i + 1] + 0.114 * d[i + 2];
+      sum += l; sum2 += l * l;
+    }
+    const mean = sum / n;
+    return Math.sqrt(Math.max(0, sum2 / n - mean * mean));
+  });
+  check('screenshot is not blank', spread > 8, `luminance standard deviation ${spread.toFixed(1)} (of 255), saved test-results/screenshot.png`);
+
+  // 5. 200 cars: they drive, stay finite, and the frame time is measured.
+  await page.evaluate(() => (window as any).rollcage.setCars(200));
+  await waitSimTime(page, (await state(page)).time + 3);
+  const timing = await page.evaluate(() => new Promise<{ intervals: number[]; work: number[] }>((resolve) => {
+    const intervals: number[] = [];
+    let prev = performance.now();
+    const start = (window as any).rollcage.frameWork().length;
+    const tick = (t: number) => {
+      intervals.push(t - prev); prev = t;
+      if (intervals.length < 40) requestAnimationFrame(tick);
+      else resolve({ intervals: intervals.slice(1), work: (window as any).rollcage.frameWork().slice(-100) });
+    };
+    void start;
+    requestAnimationFrame(tick);
+  }));
+  const median = (v: number[]) => { const s = [...v].sort((a, b) => a - b); return s[s.length >> 1]; };
+  const fleet = await page.evaluate(() => {
+    const w = (window as any).rollcage.world;
+    const n = w.vehicleCount();
+    const p: Float64Array = w.poses(1);
+    let finite = true, moving = 0;
+    for (let i = 0; i < p.length; i++) if (!Number.isFinite(p[i])) finite = false;
+    for (let c = 1; c < n; c++) if (w.state(c)[16] > 3) moving++;
+    return { n, finite, moving };
+  });
+  check('200-car mode runs', fleet.n === 200 && fleet.finite && fleet.moving > 150,
+    `${fleet.n} cars, all poses finite: ${fleet.finite}, ${fleet.moving} of ${fleet.n - 1} autopilot cars above 3 m/s`);
+  console.log(`frame time with 200 cars in headless Chromium (SwiftShader WebGL): median JS frame work ${median(timing.work).toFixed(2)} ms (sim + scene update + draw submission), median frame interval ${median(timing.intervals).toFixed(2)} ms over ${timing.intervals.length} frames`);
+
+  check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
+} catch (e) {
+  check('browser test ran to the end', false, String(e));
+} finally {
+  await context.close();
+  server.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+console.log(`browser test took ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
