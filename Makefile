@@ -53,7 +53,7 @@ bench-viewer: viewer
 	$(CARGO) run --release -q -p rollcage-ffi --example bench_step
 	node viewer/dist-test/bench.mjs $(WASM)
 	./scripts/setup-chromium.sh
-	RC_BENCH=1 node viewer/dist-test/browser.mjs
+	node viewer/dist-test/browser.mjs
 
 ## test: build and run every test, with formatting and lint checks
 test: lint rust-test ffi-test wasm-test viewer-typecheck browser-test

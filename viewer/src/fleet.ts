@@ -1,11 +1,12 @@
-// The many-cars mode: two closed rectangular loops around the demo scene, a point
-// every 2 m, and cars spread evenly over them. Mirrored in
+// The many-cars mode: three closed rectangular loops on the demo scene (a long one in
+// the south, one crossing the ice patch, one over the north-east hills; all clear of
+// the slope's plateau and the bank), a point every 2 m, cars spread evenly over them. Mirrored in
 // crates/rollcage-ffi/examples/bench_step.rs so wasm and native bench the same work.
 import type { World } from './rollcage';
 
-/** A rectangle loop of half-size `h` about the origin, counter-clockwise, a point every 2 m. */
-export function loopPath(h: number): number[] {
-  const c = [[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]];
+/** A rectangle loop [x0, x1] x [y0, y1], counter-clockwise, a point every 2 m. */
+export function loopPath([x0_, y0_, x1_, y1_]: number[]): number[] {
+  const c = [[x0_, y0_], [x1_, y0_], [x1_, y1_], [x0_, y1_], [x0_, y0_]];
   const out: number[] = [];
   for (let s = 0; s < 4; s++) {
     const [x0, y0] = c[s], [x1, y1] = c[s + 1];
@@ -15,7 +16,7 @@ export function loopPath(h: number): number[] {
   return out;
 }
 
-export const LOOPS = [101, 112];
+export const LOOPS = [[-110, -112, 45, -2], [-95, -95, 35, -40], [25, 25, 110, 110]];
 export const FLEET_SPEED = 12;
 
 /** Makes `n` cars (car 0 stays the player's) spread over the loops, on autopilot. */
@@ -23,8 +24,8 @@ export function spawnFleet(w: World, n: number): void {
   w.setVehicleCount(n);
   const perLoop = Math.ceil((n - 1) / LOOPS.length);
   let car = 1;
-  for (const h of LOOPS) {
-    const path = loopPath(h);
+  for (const rect of LOOPS) {
+    const path = loopPath(rect);
     const pts = path.length / 2;
     const first = car;
     for (let k = 0; k < perLoop && car < n; k++, car++) {

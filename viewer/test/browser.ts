@@ -132,6 +132,16 @@ try {
   });
   check('200-car mode runs', fleet.n === 200 && fleet.finite && fleet.moving > 150,
     `${fleet.n} cars, all poses finite: ${fleet.finite}, ${fleet.moving} of ${fleet.n - 1} autopilot cars above 3 m/s`);
+  // The simulation's share of a 60 Hz frame (4 steps of 1/240 s for all 200 cars),
+  // timed inside the page, so it is wasm in Chromium's V8 independent of rendering.
+  const simMs = await page.evaluate(() => {
+    const w = (window as any).rollcage.world;
+    const t: number[] = [];
+    for (let r = 0; r < 30; r++) { const a = performance.now(); w.step(1 / 240, 4); t.push(performance.now() - a); }
+    t.sort((a, b) => a - b);
+    return t[t.length >> 1];
+  });
+  console.log(`simulation of one 60 Hz frame (4 steps x 200 cars) in Chromium: median ${simMs.toFixed(2)} ms = ${(simMs * 1e6 / 800).toFixed(0)} ns per vehicle-step`);
   console.log(`frame time with 200 cars in headless Chromium (SwiftShader WebGL): median JS frame work ${median(timing.work).toFixed(2)} ms (sim + scene update + draw submission), median frame interval ${median(timing.intervals).toFixed(2)} ms over ${timing.intervals.length} frames`);
 
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');

@@ -1,12 +1,12 @@
 //! Native step cost per vehicle through the C ABI, the same work as
-//! viewer/test/bench.ts does in wasm (200 cars on the demo scene on two loops; compare
+//! viewer/test/bench.ts does in wasm (200 cars on the demo scene on three loops; compare
 //! the printed hashes): `cargo run --release -p rollcage-ffi --example bench_step`.
 
 use rollcage_ffi::*;
 
 /// Mirror of `loopPath` in viewer/src/fleet.ts.
-fn loop_path(h: f64) -> Vec<f64> {
-    let c = [[-h, -h], [h, -h], [h, h], [-h, h], [-h, -h]];
+fn loop_path([x0, y0, x1, y1]: [f64; 4]) -> Vec<f64> {
+    let c = [[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]];
     let mut out = Vec::new();
     for s in 0..4 {
         let ([x0, y0], [x1, y1]) = (c[s], c[s + 1]);
@@ -37,7 +37,11 @@ fn ok(s: RcStatus) {
 /// Mirror of `spawnFleet`.
 fn spawn_fleet(w: RcWorld, n: u32) {
     ok(rc_world_set_vehicle_count(w, n));
-    let loops = [101.0, 112.0];
+    let loops = [
+        [-110.0, -112.0, 45.0, -2.0],
+        [-95.0, -95.0, 35.0, -40.0],
+        [25.0, 25.0, 110.0, 110.0],
+    ];
     let per_loop = (n - 1).div_ceil(loops.len() as u32);
     let mut car = 1;
     for h in loops {
