@@ -10,4 +10,5 @@ SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update
-$SUDO apt-get install -y --no-install-recommends chromium
+# fonts-liberation: readable HUD text in screenshots on a machine with no fonts.
+$SUDO apt-get install -y --no-install-recommends chromium fonts-liberation
