@@ -325,14 +325,14 @@ impl Heightfield {
             return None;
         }
         let c = self.cell_size;
+        // Cell index of a coordinate, clamped to the grid. For u >= 0 truncation is
+        // floor (and avoids a software floor call); below 0 (or NaN) it is cell 0.
         let to_cell = |x: f64, o: f64, n: usize| -> Option<usize> {
-            let u = ((x - o) / c).floor();
-            if u < 0.0 {
-                Some(0)
-            } else if u > (n - 2) as f64 {
-                Some(n - 2)
+            let u = (x - o) / c;
+            if u >= 0.0 {
+                Some((u as usize).min(n - 2))
             } else {
-                Some(u as usize)
+                Some(0)
             }
         };
         let (xmin, xmax) = (origin.x.min(end.x), origin.x.max(end.x));
