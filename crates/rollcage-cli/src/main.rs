@@ -127,12 +127,16 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
         Command::View { file } => {
             let p = load(&file)?;
             println!(
-                "{}: valid. The 3D viewer (viewer/, over the wasm build) is not in this \
-                 tree yet, so `rollcage view` cannot open it. Until it lands, run \
+                "{}: valid. The 3D viewer (`make run`, then http://127.0.0.1:8080/) drives \
+                 the built-in scenes (?scene=demo, hills, slope15, ramp_jump, flat) but \
+                 cannot load scenario files yet. For this file, run \
                  `rollcage run {file} --plot out.png` for a top view and time plots.",
                 p.scenario.name
             );
-            Err(Failure(1, "the viewer is not available yet".into()))
+            Err(Failure(
+                1,
+                "the viewer cannot load scenario files yet".into(),
+            ))
         }
         Command::Schema => {
             print!("{}", rollcage_scenario::json_schema());

@@ -363,7 +363,7 @@ fn an_unwritable_output_is_reported_before_the_run_starts() {
 fn view_says_honestly_that_the_viewer_is_missing() {
     let out = rollcage(&["view", "demo"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("not in this tree yet"));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("cannot load scenario files yet"));
 }
 
 #[test]

@@ -5,7 +5,7 @@
 //! [`crate::step::step_unchecked`], the very function a single [`crate::Vehicle`] runs,
 //! so a batch of N is bit-for-bit N single-vehicle runs, whatever the thread count.
 //!
-//! Layout (argued in `docs/batch-architecture.md`):
+//! Layout (argued in ARCHITECTURE.md, "The batch"):
 //! - rows are dense: `states[r]`, `controls[r]`, `model_of[r]` for `r in 0..len()`;
 //!   removing a vehicle moves the last row into its place (swap-remove), so rows stay
 //!   contiguous and a step never skips holes;
