@@ -104,8 +104,8 @@ pub fn run(p: &Prepared, progress: &mut dyn FnMut(u64, u64)) -> Result<RunResult
         let mut car = Vehicle::new(pv.params.clone())
             .map_err(|e| RunError(format!("vehicle {}: {e}", pv.name)))?;
         let [x, y, yaw, lift] = pv.start;
+        // The core tilts the spawn to the ground normal and sets the ride height.
         car.place_on_ground(&p.terrain, x, y, yaw, lift);
-        align_to_ground(&mut car.state, &p.terrain, x, y, yaw);
         car.state.velocity_w = car.state.heading_w() * pv.speed;
         for w in &mut car.state.wheels {
             w.spin_rate = pv.speed / pv.params.wheel_radius;
@@ -157,31 +157,6 @@ pub fn run(p: &Prepared, progress: &mut dyn FnMut(u64, u64)) -> Result<RunResult
     }
     progress(total, total);
     Ok(RunResult { vehicles })
-}
-
-/// Tilts a freshly placed car onto the ground's slope under (x, y): the body's up axis
-/// along the ground normal, its heading the yaw direction projected onto the slope, and
-/// the centre of mass at the same height above the ground along the normal. The core's
-/// `place_on_ground` spawns level, which on a steep slope drops the car onto two wheels.
-fn align_to_ground(s: &mut VehicleState, terrain: &rollcage::Terrain, x: f64, y: f64, yaw: f64) {
-    let Some(ground) = terrain.sample(x, y) else {
-        return;
-    };
-    let n = ground.normal;
-    if !(n.z > 0.05) {
-        return;
-    }
-    let up = rollcage::Vec3::Z;
-    let axis = up.cross(n);
-    let sin = axis.length();
-    let tilt = if sin > 1e-12 {
-        rollcage::Quat::from_axis_angle(axis * (1.0 / sin), sin.atan2(up.dot(n)))
-    } else {
-        rollcage::Quat::IDENTITY
-    };
-    let h = s.position_w.z - ground.height;
-    s.rotation_wb = (tilt * rollcage::Quat::from_axis_angle(up, yaw)).normalize();
-    s.position_w = rollcage::Vec3::new(x, y, ground.height) + n * h;
 }
 
 struct Accumulator {
