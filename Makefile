@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run tour test lint rust-test setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick
+.PHONY: all run tour test lint rust-test validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -56,7 +56,7 @@ bench-viewer: viewer
 	node viewer/dist-test/browser.mjs
 
 ## test: build and run every test, with formatting and lint checks
-test: lint rust-test ffi-test wasm-test viewer-typecheck browser-test
+test: lint rust-test validate-quick ffi-test wasm-test viewer-typecheck browser-test
 
 lint: setup-rust
 	$(CARGO) fmt --all -- --check
@@ -83,3 +83,16 @@ bench: setup-rust
 ## bench-quick: the same at N = 1 and 1024 with short runs (~1 min), to bench/results/quick.*
 bench-quick: setup-rust
 	cd bench && $(CARGO) run --release -- --quick --out results/quick
+
+## validate-quick: the closed-form validation checks (Rust only, a few seconds), part of `make test`
+validate-quick: setup-rust
+	$(CARGO) run -q -p rollcage-validate -- --out target/validation-quick
+
+## validate: closed forms plus the CommonRoad KS/ST/MB comparison (Python venv in
+## .venv-validate, created from validation/requirements.txt); writes docs/validation.md
+## and docs/validation/*.png, exits non-zero on any failed check
+VALIDATE_VENV ?= .venv-validate
+validate: setup-rust
+	./scripts/setup-validate.sh $(VALIDATE_VENV)
+	$(CARGO) build -q -p rollcage-validate
+	$(VALIDATE_VENV)/bin/python validation/validate.py --bin target/debug/rollcage-validate
