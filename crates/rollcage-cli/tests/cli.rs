@@ -71,10 +71,11 @@ fn parked_cars_stay_put_on_a_15_degree_slope() {
     let all = summaries("parking_slope");
     for name in ["uphill", "across"] {
         let s = vehicle(&all, name);
-        // Once settled (second half of the 10 s run) a parked car must not creep: 1 cm in
-        // 5 s is a tenth of a tyre's contact patch, far below anything visible.
+        // Once settled (second half of the 10 s run) a parked car must not creep: the
+        // brake and slope friction hold it statically (measured: nanometres), so 0.1 mm
+        // in 5 s is already a failure of the hold, not rounding.
         let creep = f(s, "last_half_displacement_m");
-        assert!(creep < 0.01, "{name} crept {creep} m");
+        assert!(creep < 1e-4, "{name} crept {creep} m");
         // Spawned aligned with the slope, it settles by millimetres, not metres.
         assert!(f(s, "displacement_m") < 0.05, "{name}: {s}");
         assert_eq!(s["rolled_over"], false);
