@@ -1,8 +1,9 @@
 //! `rollcage`: run scenario files headless, write telemetry, plot, list the built-ins.
 //!
-//! Exit codes: 0 success; 1 the simulation failed during the run; 2 bad input (a
-//! scenario that does not parse or validate, an output that cannot be written, bad
-//! arguments).
+//! Exit codes: 0 success; 1 the simulation failed during the run, or a replay did not
+//! reproduce its recorded final states; 2 bad input (a scenario that does not parse or
+//! validate, a replay file that is corrupt, cut or of another version, an output that
+//! cannot be written, bad arguments).
 
 mod plot;
 
@@ -40,9 +41,25 @@ enum Command {
         /// Write the summary as JSON to this path (`-` for stdout, replacing the table).
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Record a replay file (terrain, parameters, initial states, every control,
+        /// final state hashes) that `rollcage replay` reproduces bit for bit.
+        #[arg(long)]
+        record: Option<PathBuf>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+    },
+    /// Play a replay file recorded with `run --record` and check that every vehicle's
+    /// final state is bit-identical to the recorded one.
+    Replay {
+        /// Replay file.
+        file: PathBuf,
+        /// Write telemetry as CSV to this path.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write the summary as JSON to this path (`-` for stdout, replacing the table).
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
     /// List the built-in scenarios.
     List,
@@ -114,6 +131,7 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
         }
         Command::Check { file } => {
             let p = load(&file)?;
+            warn_stability(&p);
             println!(
                 "{}: ok ({} vehicle(s), {} steps of {} s, a telemetry row every {} step(s))",
                 resolve(&file).display(),
@@ -143,9 +161,98 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             out,
             plot,
             json,
+            record,
             quiet,
-        } => run_cmd(&file, out, plot, json, quiet),
+        } => run_cmd(&file, out, plot, json, record, quiet),
+        Command::Replay { file, out, json } => replay_cmd(&file, out, json),
     }
+}
+
+/// Prints the stability check of every vehicle for the scenario's step to stderr.
+fn warn_stability(p: &Prepared) {
+    for v in &p.vehicles {
+        match rollcage::VehicleModel::new(v.params.clone()) {
+            Ok(m) => {
+                for w in m.stability_warnings(p.scenario.dt) {
+                    eprintln!("warning: vehicle {}: {w}", v.name);
+                }
+            }
+            Err(e) => eprintln!("warning: vehicle {}: {e}", v.name),
+        }
+    }
+}
+
+fn replay_cmd(file: &Path, out: Option<PathBuf>, json: Option<PathBuf>) -> Result<(), Failure> {
+    let bytes = std::fs::read(file)
+        .map_err(|e| Failure(2, format!("cannot read {}: {e}", file.display())))?;
+    let replay = rollcage_scenario::replay::Replay::from_bytes(&bytes)
+        .map_err(|e| Failure(2, format!("{}: {e}", file.display())))?;
+    let mut csv = out
+        .as_deref()
+        .map(|p| open_output(p, "telemetry"))
+        .transpose()?;
+    let json_to_stdout = json.as_deref() == Some(Path::new("-"));
+    let mut json_file = match &json {
+        Some(p) if !json_to_stdout => Some(open_output(p, "summary")?),
+        _ => None,
+    };
+    for v in &replay.vehicles {
+        if let Ok(m) = rollcage::VehicleModel::new(v.params.clone()) {
+            for w in m.stability_warnings(replay.dt) {
+                eprintln!("warning: vehicle {}: {w}", v.name);
+            }
+        }
+    }
+    let started = Instant::now();
+    let played = rollcage_scenario::replay::play(&replay, &mut |_, _| {})
+        .map_err(|e| Failure(1, e.to_string()))?;
+    if let (Some(f), Some(p)) = (csv.as_mut(), &out) {
+        let mut w = std::io::BufWriter::new(f);
+        run::write_csv(&played.result, &mut w)
+            .and_then(|_| w.flush())
+            .map_err(|e| Failure(1, format!("writing {}: {e}", p.display())))?;
+    }
+    let summaries: Vec<_> = played.result.vehicles.iter().map(|v| &v.summary).collect();
+    let json_text = serde_json::to_string_pretty(&summaries).unwrap_or_default();
+    if let Some(f) = json_file.as_mut() {
+        writeln!(f, "{json_text}").map_err(|e| Failure(1, format!("writing summary: {e}")))?;
+    }
+    if json_to_stdout {
+        println!("{json_text}");
+    } else {
+        println!(
+            "replay of {} — {} vehicle(s), {} steps of {} s, in {:.2} s wall",
+            replay.scenario,
+            replay.vehicles.len(),
+            replay.steps,
+            replay.dt,
+            started.elapsed().as_secs_f64()
+        );
+    }
+    let bad = played.mismatches();
+    if !bad.is_empty() {
+        let lines: Vec<String> = bad
+            .iter()
+            .map(|m| {
+                format!(
+                    "vehicle {}: final state hash {:#018x}, recorded {:#018x}",
+                    m.name, m.replayed, m.recorded
+                )
+            })
+            .collect();
+        return Err(Failure(
+            1,
+            format!(
+                "the replay diverged from the recording (this build computes different \
+                 bits, or the log was edited):\n  {}",
+                lines.join("\n  ")
+            ),
+        ));
+    }
+    if !json_to_stdout {
+        println!("every final state is bit-identical to the recording");
+    }
+    Ok(())
 }
 
 fn run_cmd(
@@ -153,9 +260,11 @@ fn run_cmd(
     out: Option<PathBuf>,
     plot_path: Option<PathBuf>,
     json: Option<PathBuf>,
+    record: Option<PathBuf>,
     quiet: bool,
 ) -> Result<(), Failure> {
     let prepared = load(file)?;
+    warn_stability(&prepared);
     // Every output is opened before the run starts.
     if let Some(p) = &plot_path {
         let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -179,6 +288,10 @@ fn run_cmd(
         Some(p) if !json_to_stdout => Some(open_output(p, "summary")?),
         _ => None,
     };
+    let mut record_file = record
+        .as_deref()
+        .map(|p| open_output(p, "replay"))
+        .transpose()?;
 
     let bar = indicatif::ProgressBar::hidden();
     bar.set_style(
@@ -190,7 +303,7 @@ fn run_cmd(
     let started = Instant::now();
     let mut shown = false;
     let tty = std::io::stderr().is_terminal() && !quiet;
-    let result = run::run(&prepared, &mut |done, total| {
+    let mut on_progress = |done, total| {
         bar.set_length(total);
         bar.set_position(done);
         // Only runs longer than a second get a bar, and only on a terminal.
@@ -198,8 +311,19 @@ fn run_cmd(
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
             shown = true;
         }
-    })
-    .map_err(|e| Failure(1, e.to_string()))?;
+    };
+    let result = if record_file.is_some() {
+        let (result, replay) = run::run_recorded(&prepared, &mut on_progress)
+            .map_err(|e| Failure(1, e.to_string()))?;
+        if let (Some(f), Some(p)) = (record_file.as_mut(), &record) {
+            f.write_all(&replay.to_bytes())
+                .and_then(|_| f.flush())
+                .map_err(|e| Failure(1, format!("writing {}: {e}", p.display())))?;
+        }
+        result
+    } else {
+        run::run(&prepared, &mut on_progress).map_err(|e| Failure(1, e.to_string()))?
+    };
     bar.finish_and_clear();
 
     if let (Some(f), Some(p)) = (csv.as_mut(), &out) {

@@ -392,3 +392,132 @@ fn every_telemetry_column_is_documented_with_its_unit() {
         );
     }
 }
+
+const SHORT_BRAKE: &str = "name = \"short\"\nduration = 1.5\n[terrain.ground.flat]\n[[vehicles]]\npreset = \"buggy\"\n[vehicles.driver.braking]\nspeed = 12.0\nat = 0.5\n";
+
+#[test]
+fn a_recorded_run_replays_bit_for_bit_with_the_same_telemetry() {
+    let scenario = tmp("short_brake.toml");
+    std::fs::write(&scenario, SHORT_BRAKE).unwrap();
+    let (rec, csv_run, csv_replay) = (tmp("run.replay"), tmp("run.csv"), tmp("replay.csv"));
+    let out = rollcage(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "-q",
+        "--record",
+        rec.to_str().unwrap(),
+        "--out",
+        csv_run.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = rollcage(&[
+        "replay",
+        rec.to_str().unwrap(),
+        "--out",
+        csv_replay.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("bit-identical"), "{stdout}");
+    assert_eq!(
+        std::fs::read(&csv_run).unwrap(),
+        std::fs::read(&csv_replay).unwrap(),
+        "the replay's telemetry is the run's"
+    );
+}
+
+#[test]
+fn a_corrupt_cut_foreign_or_missing_replay_exits_2_with_a_message() {
+    let scenario = tmp("short_brake2.toml");
+    std::fs::write(&scenario, SHORT_BRAKE).unwrap();
+    let rec = tmp("good.replay");
+    let out = rollcage(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "-q",
+        "--record",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let good = std::fs::read(&rec).unwrap();
+    let mut flipped = good.clone();
+    flipped[good.len() / 2] ^= 0x20;
+    let mut newer = good.clone();
+    newer[8] = 9;
+    let cases: [(&str, Vec<u8>, &str); 5] = [
+        ("flipped.replay", flipped, "corrupt: checksum"),
+        ("cut.replay", good[..good.len() - 100].to_vec(), "truncated"),
+        ("newer.replay", newer, "version 9 is not supported"),
+        (
+            "foreign.replay",
+            SHORT_BRAKE.as_bytes().to_vec(),
+            "not a rollcage replay",
+        ),
+        ("empty.replay", Vec::new(), "not a rollcage replay"),
+    ];
+    for (name, bytes, says) in cases {
+        let path = tmp(name);
+        std::fs::write(&path, bytes).unwrap();
+        let out = rollcage(&["replay", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(says), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    let out = rollcage(&["replay", tmp("no-such.replay").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read"));
+}
+
+#[test]
+fn a_replay_that_diverges_exits_1_naming_the_vehicle() {
+    let scenario = tmp("short_brake3.toml");
+    std::fs::write(&scenario, SHORT_BRAKE).unwrap();
+    let rec = tmp("diverge.replay");
+    let out = rollcage(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "-q",
+        "--record",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    // An edit behind a valid checksum: what a different build computing other bits
+    // would look like from the outside.
+    let mut r =
+        rollcage_scenario::replay::Replay::from_bytes(&std::fs::read(&rec).unwrap()).unwrap();
+    r.vehicles[0].final_hash ^= 1;
+    std::fs::write(&rec, r.to_bytes()).unwrap();
+    let out = rollcage(&["replay", rec.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("diverged") && err.contains("vehicle car0"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_and_run_warn_when_the_step_is_too_long_for_the_springs() {
+    let stiff = "name = \"stiff\"\nduration = 0.5\ndt = 0.03333\nrecord_hz = 10.0\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.set]\nsuspension_frequency_hz = 8.0\n[vehicles.driver.coast_down]\n";
+    let out = check_file("stiff.toml", stiff);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("warning: vehicle car0: suspension too stiff for this step"),
+        "{err}"
+    );
+    let out = rollcage(&["run", tmp("stiff.toml").to_str().unwrap(), "-q"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("suspension too stiff"));
+    // The default step and springs say nothing.
+    let out = check_file("calm.toml", GOOD);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+}

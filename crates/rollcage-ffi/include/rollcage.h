@@ -418,6 +418,31 @@ RcStatus rc_world_primitive_count(RcWorld world, uint32_t *out);
 // Writes primitive `index` to `out`.
 RcStatus rc_world_primitive(RcWorld world, uint32_t index, RcPrimitive *out, size_t size);
 
+// Number of canonical runs (the core's `scenes::CANONICAL_RUNS`).
+uint32_t rc_canonical_run_count(void);
+
+// Name of canonical run `index` (static, NUL-terminated), or null past the end.
+const char *rc_canonical_run_name(uint32_t index);
+
+// Runs canonical run `index` inside this library (its scene, car, start and control
+// schedule, a fixed number of steps) and writes the `bit_hash` of the final state to
+// `out`: the value `crates/rollcage/tests/golden.json` pins, so a host (the wasm build
+// under Node) can check that it computes the same bits as the native tests. Takes
+// about 2-10 ms of simulation per run natively.
+RcStatus rc_canonical_run_hash(uint32_t index, uint64_t *out);
+
+// Checks the world's vehicle model against step `dt` (s): writes the number of
+// springs or dampers too stiff for it to `out_count` (0 = within every bound), and
+// when `text` is not null, the warnings as NUL-terminated UTF-8, one per line (an
+// empty string when there are none). `text_len` is the buffer's size in bytes,
+// including the NUL; a shorter buffer is `RC_STATUS_BUFFER_TOO_SMALL` (the message says
+// how many bytes are needed) and writes nothing. 1024 bytes always suffice.
+RcStatus rc_world_stability_warnings(RcWorld world,
+                                     double dt,
+                                     uint32_t *out_count,
+                                     char *text,
+                                     size_t text_len);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

@@ -966,13 +966,26 @@ pub unsafe extern "C" fn rc_world_set_autopilot(
             ));
         }
         let speed = finite(target_speed, "target_speed")?;
+        if !(0.0..=150.0).contains(&speed) {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("target_speed = {speed} m/s is outside [0, 150]"),
+            ));
+        }
         let raw = std::slice::from_raw_parts(path_xy, 2 * n_points as usize);
         let mut path = Vec::with_capacity(n_points as usize);
         for (k, xy) in raw.chunks_exact(2).enumerate() {
-            path.push([
-                finite(xy[0], &format!("path_xy[{}]", 2 * k))?,
-                finite(xy[1], &format!("path_xy[{}]", 2 * k + 1))?,
-            ]);
+            let coord = |v: f64, i: usize| {
+                let v = finite(v, &format!("path_xy[{i}]"))?;
+                if v.abs() > 1e7 {
+                    return Err(Error::new(
+                        RcStatus::InvalidArgument,
+                        format!("path_xy[{i}] = {v} m is beyond 1e7 m"),
+                    ));
+                }
+                Ok(v)
+            };
+            path.push([coord(xy[0], 2 * k)?, coord(xy[1], 2 * k + 1)?]);
         }
         registry::with(world, |w| w.set_autopilot(first, count, path, speed))
     })
@@ -1167,4 +1180,103 @@ pub unsafe extern "C" fn rc_world_primitive(
             Ok(())
         })
     })
+}
+
+// ---------------------------------------------------------------------------------
+// Exports: reliability (canonical runs, stability check).
+
+static CANONICAL_NAMES: [&std::ffi::CStr; 5] = [
+    c"hills_weave",
+    c"ramp_jump",
+    c"suv_rollover",
+    c"park_on_slope",
+    c"demo_tour",
+];
+
+/// Number of canonical runs (the core's `scenes::CANONICAL_RUNS`).
+#[no_mangle]
+pub extern "C" fn rc_canonical_run_count() -> u32 {
+    scenes::CANONICAL_RUNS.len() as u32
+}
+
+/// Name of canonical run `index` (static, NUL-terminated), or null past the end.
+#[no_mangle]
+pub extern "C" fn rc_canonical_run_name(index: u32) -> *const c_char {
+    CANONICAL_NAMES
+        .get(index as usize)
+        .map_or(std::ptr::null(), |s| s.as_ptr())
+}
+
+/// Runs canonical run `index` inside this library (its scene, car, start and control
+/// schedule, a fixed number of steps) and writes the `bit_hash` of the final state to
+/// `out`: the value `crates/rollcage/tests/golden.json` pins, so a host (the wasm build
+/// under Node) can check that it computes the same bits as the native tests. Takes
+/// about 2-10 ms of simulation per run natively.
+#[no_mangle]
+pub unsafe extern "C" fn rc_canonical_run_hash(index: u32, out: *mut u64) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        let run = scenes::CANONICAL_RUNS.get(index as usize).ok_or_else(|| {
+            Error::new(
+                RcStatus::IndexOutOfRange,
+                format!(
+                    "canonical run {index} is past the count {}",
+                    scenes::CANONICAL_RUNS.len()
+                ),
+            )
+        })?;
+        *out = run.run().bit_hash();
+        Ok(())
+    })
+}
+
+/// Checks the world's vehicle model against step `dt` (s): writes the number of
+/// springs or dampers too stiff for it to `out_count` (0 = within every bound), and
+/// when `text` is not null, the warnings as NUL-terminated UTF-8, one per line (an
+/// empty string when there are none). `text_len` is the buffer's size in bytes,
+/// including the NUL; a shorter buffer is `RC_STATUS_BUFFER_TOO_SMALL` (the message says
+/// how many bytes are needed) and writes nothing. 1024 bytes always suffice.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_stability_warnings(
+    world: RcWorld,
+    dt: f64,
+    out_count: *mut u32,
+    text: *mut c_char,
+    text_len: usize,
+) -> RcStatus {
+    guard(|| {
+        let dt = checked_dt(dt)?;
+        let count = out_value(out_count, "out_count")?;
+        let warnings = registry::with(world, |w| Ok(w.model().stability_warnings(dt)))?;
+        if !text.is_null() {
+            let joined = warnings
+                .iter()
+                .map(|w| w.to_string())
+                .collect::<Vec<_>>()
+                .join("\n");
+            let bytes = joined.as_bytes();
+            let buf = out_slice(text.cast::<u8>(), text_len, bytes.len() + 1, "text")?;
+            buf[..bytes.len()].copy_from_slice(bytes);
+            buf[bytes.len()] = 0;
+        }
+        *count = warnings.len() as u32;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod reliability_tests {
+    use super::*;
+
+    #[test]
+    fn canonical_run_names_match_the_core() {
+        let core: Vec<&str> = scenes::CANONICAL_RUNS.iter().map(|r| r.name).collect();
+        let here: Vec<&str> = CANONICAL_NAMES
+            .iter()
+            .map(|c| c.to_str().unwrap())
+            .collect();
+        assert_eq!(core, here);
+        assert_eq!(rc_canonical_run_count() as usize, here.len());
+        assert!(rc_canonical_run_name(rc_canonical_run_count()).is_null());
+    }
 }

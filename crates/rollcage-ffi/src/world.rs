@@ -140,7 +140,15 @@ impl World {
         self.previous.copy_from_slice(&self.states);
         for i in 0..self.states.len() {
             if let Some(ap) = &mut self.autopilot[i] {
-                self.controls[i] = ap.controls(&self.model, &self.states[i]);
+                // A path or speed the follower cannot make sense of must not fail the
+                // step half way (the other cars have stepped): brake instead.
+                self.controls[i] = ap
+                    .controls(&self.model, &self.states[i])
+                    .validated()
+                    .unwrap_or(Controls {
+                        brake: 1.0,
+                        ..Controls::default()
+                    });
                 if ap.wants_reset(&self.states[i], dt) {
                     let [x, y, yaw] = ap.reset_pose();
                     self.states[i] = spawn_state(&self.model, &self.terrain, x, y, yaw, 0.2);

@@ -96,6 +96,35 @@ impl std::error::Error for RunError {}
 /// Runs every vehicle of `p` for the scenario's duration. `progress(done, total)` is
 /// called now and then with steps done and steps in all (over all vehicles).
 pub fn run(p: &Prepared, progress: &mut dyn FnMut(u64, u64)) -> Result<RunResult, RunError> {
+    run_inner(p, progress, None)
+}
+
+/// As [`run`], and also records a [`crate::replay::Replay`]: the terrain, each
+/// vehicle's parameters and initial state, the controls its driver applied at every
+/// step and the hash of its final state, from which [`crate::replay::play`] reproduces
+/// the run bit for bit.
+pub fn run_recorded(
+    p: &Prepared,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<(RunResult, crate::replay::Replay), RunError> {
+    let mut rec = Vec::new();
+    let result = run_inner(p, progress, Some(&mut rec))?;
+    let replay = crate::replay::Replay {
+        scenario: p.scenario.name.clone(),
+        dt: p.scenario.dt,
+        steps: p.steps,
+        record_every: p.record_every,
+        terrain: p.terrain.clone(),
+        vehicles: rec,
+    };
+    Ok((result, replay))
+}
+
+fn run_inner(
+    p: &Prepared,
+    progress: &mut dyn FnMut(u64, u64),
+    mut record: Option<&mut Vec<crate::replay::ReplayVehicle>>,
+) -> Result<RunResult, RunError> {
     let dt = p.scenario.dt;
     let total = p.steps * p.vehicles.len() as u64;
     let mut done = 0;
@@ -110,25 +139,87 @@ pub fn run(p: &Prepared, progress: &mut dyn FnMut(u64, u64)) -> Result<RunResult
         for w in &mut car.state.wheels {
             w.spin_rate = pv.speed / pv.params.wheel_radius;
         }
+        let initial = car.state;
         let mut driver = Driver::new(pv.driver.clone(), x, y, yaw);
+        let mut log = Vec::new();
+        let logging = record.is_some();
+        let steps = Steps {
+            name: &pv.name,
+            terrain: &p.terrain,
+            dt,
+            steps: p.steps,
+            record_every: p.record_every,
+        };
+        let vr = steps.drive(
+            &mut car,
+            &mut |t, s| {
+                let c = driver.controls(t, &pv.params, s);
+                Ok(c)
+            },
+            &mut |c| {
+                if logging {
+                    log.push(*c)
+                }
+            },
+            &mut |n| {
+                done += n;
+                progress(done, total);
+            },
+        )?;
+        if let Some(rec) = record.as_deref_mut() {
+            rec.push(crate::replay::ReplayVehicle {
+                name: pv.name.clone(),
+                params: pv.params.clone(),
+                initial,
+                controls: log,
+                final_hash: car.state.bit_hash(),
+            });
+        }
+        vehicles.push(vr);
+    }
+    progress(total, total);
+    Ok(RunResult { vehicles })
+}
+
+/// The stepping loop shared by [`run`] and [`crate::replay::play`].
+pub(crate) struct Steps<'a> {
+    pub name: &'a str,
+    pub terrain: &'a rollcage::Terrain,
+    pub dt: f64,
+    pub steps: u64,
+    pub record_every: u64,
+}
+
+impl Steps<'_> {
+    /// Steps `car` `self.steps` times under `controls(t, state)`, calling `applied` with
+    /// the validated controls of each step and `progress` with steps done now and then.
+    pub fn drive(
+        &self,
+        car: &mut Vehicle,
+        controls: &mut dyn FnMut(f64, &VehicleState) -> Result<Controls, RunError>,
+        applied: &mut dyn FnMut(&Controls),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<VehicleRun, RunError> {
+        let (name, dt) = (self.name, self.dt);
         let mut samples = vec![Sample {
             t: 0.0,
             state: car.state,
             controls: Controls::default(),
         }];
         let mut acc = Accumulator::new(&car.state);
-        let half = p.steps / 2;
-        for k in 0..p.steps {
+        let half = self.steps / 2;
+        let record_every = self.record_every.max(1);
+        for k in 0..self.steps {
             let t = k as f64 * dt;
-            let c = driver.controls(t, &pv.params, &car.state);
+            let c = controls(t, &car.state)?;
             car.set_controls(c)
-                .map_err(|e| RunError(format!("vehicle {}: driver gave {e}", pv.name)))?;
-            car.step(&p.terrain, dt)
-                .map_err(|e| RunError(format!("vehicle {}: {e}", pv.name)))?;
+                .map_err(|e| RunError(format!("vehicle {name}: driver gave {e}")))?;
+            applied(&car.controls());
+            car.step(self.terrain, dt)
+                .map_err(|e| RunError(format!("vehicle {name}: {e}")))?;
             if !car.state.is_finite() {
                 return Err(RunError(format!(
-                    "vehicle {}: the state stopped being finite at t = {:.3} s",
-                    pv.name,
+                    "vehicle {name}: the state stopped being finite at t = {:.3} s",
                     t + dt
                 )));
             }
@@ -136,27 +227,25 @@ pub fn run(p: &Prepared, progress: &mut dyn FnMut(u64, u64)) -> Result<RunResult
             if k + 1 == half {
                 acc.half_position = car.state.position_w;
             }
-            if (k + 1) % p.record_every == 0 {
+            if (k + 1) % record_every == 0 {
                 samples.push(Sample {
                     t: (k + 1) as f64 * dt,
                     state: car.state,
                     controls: car.controls(),
                 });
             }
-            done += 1;
-            if done % 2048 == 0 {
-                progress(done, total);
+            if (k + 1) % 2048 == 0 {
+                progress(2048);
             }
         }
-        let summary = acc.finish(&pv.name, &car.state, p.steps as f64 * dt);
-        vehicles.push(VehicleRun {
-            name: pv.name.clone(),
+        progress(self.steps % 2048);
+        let summary = acc.finish(name, &car.state, self.steps as f64 * dt);
+        Ok(VehicleRun {
+            name: name.to_string(),
             samples,
             summary,
-        });
+        })
     }
-    progress(total, total);
-    Ok(RunResult { vehicles })
 }
 
 /// Tilts a freshly placed car onto the ground's slope under (x, y): the body's up axis

@@ -26,6 +26,8 @@ use std::sync::Arc;
 use crate::controls::{ControlError, Controls};
 use crate::model::VehicleModel;
 use crate::params::WHEEL_COUNT;
+use crate::snapshot::{self, Reader, SnapshotError, Writer};
+use crate::stability::StabilityWarning;
 use crate::state::VehicleState;
 use crate::step::{check_time_step, step_unchecked, StepError};
 use crate::terrain::Terrain;
@@ -265,7 +267,7 @@ impl Field {
 
 /// A slot of the id table: the generation it is at and the row it points to
 /// (`FREE` when no vehicle holds it).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Slot {
     generation: u32,
     row: u32,
@@ -305,6 +307,8 @@ pub struct Batch {
     threads: usize,
     #[cfg(feature = "parallel")]
     pool: Option<rayon::ThreadPool>,
+    /// [`snapshot::terrain_fingerprint`] of `terrain`, computed on first use.
+    terrain_fingerprint: std::sync::OnceLock<u64>,
 }
 
 /// Rows per parallel task at least: a row is `n` steps of about a microsecond, so even
@@ -347,6 +351,7 @@ impl Batch {
             threads: 1,
             #[cfg(feature = "parallel")]
             pool: None,
+            terrain_fingerprint: std::sync::OnceLock::new(),
         }
     }
 
@@ -713,5 +718,243 @@ fn check_state(s: &VehicleState) -> Result<(), BatchError> {
         Ok(())
     } else {
         Err(BatchError::NonFiniteState)
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Snapshot and restore.
+
+/// Magic of [`BatchSnapshot::to_bytes`]: "RCBATCH" and a NUL.
+pub const BATCH_SNAPSHOT_MAGIC: [u8; 8] = *b"RCBATCH\0";
+/// Version of the byte format of [`BatchSnapshot`]; bumped on any layout change.
+pub const BATCH_SNAPSHOT_VERSION: u32 = 1;
+
+/// Everything a [`Batch`] holds apart from its terrain and thread setting: the models,
+/// the id table (slots with their generations and the free list), and per row the id,
+/// model, controls and full state (whose `time` is the vehicle's clock). Restoring it
+/// continues the simulation bit for bit, and ids issued before the snapshot stay valid
+/// (or stale) exactly as they were.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BatchSnapshot {
+    terrain_fingerprint: u64,
+    models: Vec<VehicleModel>,
+    slots: Vec<Slot>,
+    free_slots: Vec<u32>,
+    row_ids: Vec<VehicleId>,
+    model_of: Vec<u32>,
+    controls: Vec<Controls>,
+    states: Vec<VehicleState>,
+}
+
+impl BatchSnapshot {
+    /// Number of vehicles.
+    pub fn len(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Whether it holds no vehicle.
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
+    }
+
+    /// The states in row order.
+    pub fn states(&self) -> &[VehicleState] {
+        &self.states
+    }
+
+    /// [`snapshot::terrain_fingerprint`] of the terrain it was taken on.
+    pub fn terrain_fingerprint(&self) -> u64 {
+        self.terrain_fingerprint
+    }
+
+    /// The versioned little-endian encoding (layout in `docs/reliability.md`):
+    /// a frame ([`snapshot::frame`]: magic `RCBATCH\0`, version, length, FNV-1a
+    /// checksum) around the terrain fingerprint, the models' parameters, the slots,
+    /// the free list and the rows.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::new();
+        w.u64(self.terrain_fingerprint);
+        w.len(self.models.len());
+        for m in &self.models {
+            snapshot::write_params(&mut w, m.params());
+        }
+        w.len(self.slots.len());
+        for s in &self.slots {
+            w.u32(s.generation);
+            w.u32(s.row);
+        }
+        w.len(self.free_slots.len());
+        for &f in &self.free_slots {
+            w.u32(f);
+        }
+        w.len(self.states.len());
+        for r in 0..self.states.len() {
+            w.u32(self.row_ids[r].index);
+            w.u32(self.row_ids[r].generation);
+            w.u32(self.model_of[r]);
+            snapshot::write_controls(&mut w, &self.controls[r]);
+            snapshot::write_state(&mut w, &self.states[r]);
+        }
+        snapshot::frame(
+            &BATCH_SNAPSHOT_MAGIC,
+            BATCH_SNAPSHOT_VERSION,
+            &w.into_bytes(),
+        )
+    }
+
+    /// Reads [`BatchSnapshot::to_bytes`]. Never panics: a cut, changed, foreign or
+    /// newer input is an error, and so is content that no batch could hold (invalid
+    /// parameters, an id table that does not match the rows, a non-finite state).
+    pub fn from_bytes(bytes: &[u8]) -> Result<BatchSnapshot, SnapshotError> {
+        let body = snapshot::unframe(
+            bytes,
+            &BATCH_SNAPSHOT_MAGIC,
+            BATCH_SNAPSHOT_VERSION,
+            "rollcage batch snapshot",
+        )?;
+        let bad = |m: String| SnapshotError::Invalid(m);
+        let mut r = Reader::new(body);
+        let terrain_fingerprint = r.u64()?;
+        let n_models = r.count(8)?;
+        let mut models = Vec::with_capacity(n_models);
+        for k in 0..n_models {
+            let p = snapshot::read_params(&mut r)?;
+            models.push(VehicleModel::new(p).map_err(|e| bad(format!("model {k}: {e}")))?);
+        }
+        let n_slots = r.count(8)?;
+        let mut slots = Vec::with_capacity(n_slots);
+        for _ in 0..n_slots {
+            slots.push(Slot {
+                generation: r.u32()?,
+                row: r.u32()?,
+            });
+        }
+        let n_free = r.count(4)?;
+        let mut free_slots = Vec::with_capacity(n_free);
+        for _ in 0..n_free {
+            free_slots.push(r.u32()?);
+        }
+        let rows = r.count(12)?;
+        let mut row_ids = Vec::with_capacity(rows);
+        let mut model_of = Vec::with_capacity(rows);
+        let mut controls = Vec::with_capacity(rows);
+        let mut states = Vec::with_capacity(rows);
+        for _ in 0..rows {
+            row_ids.push(VehicleId {
+                index: r.u32()?,
+                generation: r.u32()?,
+            });
+            model_of.push(r.u32()?);
+            controls.push(snapshot::read_controls(&mut r)?);
+            states.push(snapshot::read_state(&mut r)?);
+        }
+        r.finish()?;
+        // The id table must be one a batch could have built.
+        if rows >= FREE as usize {
+            return Err(bad(format!("{rows} rows is more than a batch holds")));
+        }
+        for (row, (id, &m)) in row_ids.iter().zip(&model_of).enumerate() {
+            if m as usize >= models.len() {
+                return Err(bad(format!("row {row}: model {m} of {}", models.len())));
+            }
+            match slots.get(id.index as usize) {
+                Some(s) if s.generation == id.generation && s.row as usize == row => {}
+                _ => {
+                    return Err(bad(format!(
+                        "row {row}: id {}:{} does not match the slot table",
+                        id.index, id.generation
+                    )))
+                }
+            }
+        }
+        let live = slots.iter().filter(|s| s.row != FREE).count();
+        if live != rows {
+            return Err(bad(format!("{live} live slots for {rows} rows")));
+        }
+        let mut seen = vec![false; slots.len()];
+        for &f in &free_slots {
+            match slots.get(f as usize) {
+                Some(s) if s.row == FREE && !seen[f as usize] => seen[f as usize] = true,
+                _ => return Err(bad(format!("free slot {f} is in use, repeated or unknown"))),
+            }
+        }
+        Ok(BatchSnapshot {
+            terrain_fingerprint,
+            models,
+            slots,
+            free_slots,
+            row_ids,
+            model_of,
+            controls,
+            states,
+        })
+    }
+}
+
+impl Batch {
+    /// [`snapshot::terrain_fingerprint`] of this batch's terrain (computed once).
+    pub fn terrain_fingerprint(&self) -> u64 {
+        *self
+            .terrain_fingerprint
+            .get_or_init(|| snapshot::terrain_fingerprint(&self.terrain))
+    }
+
+    /// The batch's full state (see [`BatchSnapshot`]); the terrain is referred to by
+    /// its fingerprint, not copied.
+    pub fn snapshot(&self) -> BatchSnapshot {
+        BatchSnapshot {
+            terrain_fingerprint: self.terrain_fingerprint(),
+            models: self.models.clone(),
+            slots: self.slots.clone(),
+            free_slots: self.free_slots.clone(),
+            row_ids: self.row_ids.clone(),
+            model_of: self.model_of.clone(),
+            controls: self.controls.clone(),
+            states: self.states.clone(),
+        }
+    }
+
+    /// A batch on `terrain` holding `snapshot` (stepping on the calling thread). The
+    /// terrain must be the one the snapshot was taken on (same fingerprint).
+    pub fn from_snapshot(
+        terrain: Arc<Terrain>,
+        snapshot: &BatchSnapshot,
+    ) -> Result<Batch, SnapshotError> {
+        let mut b = Batch::new(terrain);
+        b.restore(snapshot)?;
+        Ok(b)
+    }
+
+    /// Replaces everything but the terrain and the thread setting with `snapshot`.
+    /// Refused (and nothing changes) when the snapshot was taken on another terrain.
+    pub fn restore(&mut self, snapshot: &BatchSnapshot) -> Result<(), SnapshotError> {
+        let given = self.terrain_fingerprint();
+        if snapshot.terrain_fingerprint != given {
+            return Err(SnapshotError::TerrainMismatch {
+                snapshot: snapshot.terrain_fingerprint,
+                given,
+            });
+        }
+        let s = snapshot.clone();
+        self.models = s.models;
+        self.slots = s.slots;
+        self.free_slots = s.free_slots;
+        self.row_ids = s.row_ids;
+        self.model_of = s.model_of;
+        self.controls = s.controls;
+        self.states = s.states;
+        Ok(())
+    }
+
+    /// [`VehicleModel::stability_warnings`] of every model for step `dt` (s), with the
+    /// model each belongs to; empty when every model is within its bounds at `dt`.
+    pub fn stability_warnings(&self, dt: f64) -> Vec<(ModelId, StabilityWarning)> {
+        let mut out = Vec::new();
+        for (k, m) in self.models.iter().enumerate() {
+            for w in m.stability_warnings(dt) {
+                out.push((ModelId(k as u32), w));
+            }
+        }
+        out
     }
 }

@@ -41,6 +41,7 @@ pub mod model;
 pub mod params;
 mod rigid_body;
 pub mod scenes;
+pub mod snapshot;
 pub mod spec;
 pub mod stability;
 pub mod state;
@@ -50,7 +51,7 @@ pub mod terrain;
 pub mod tyre;
 pub mod vehicle;
 
-pub use batch::{Batch, BatchError, Field, ModelId, VehicleId};
+pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleId};
 pub use controls::{ControlError, Controls};
 pub use integrator::{FixedStepClock, MAX_ANGULAR_SPEED};
 pub use math::{Quat, Vec3};
@@ -59,12 +60,13 @@ pub use params::{
     ChassisBox, DampingVelocityReading, DriveLayout, GroundPlaneReading, ModelReadings, ParamError,
     SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
 };
+pub use snapshot::SnapshotError;
 pub use spec::VehicleSpec;
 pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP};
 pub use terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Surface, Terrain};
-pub use vehicle::{spawn_state, wheel_pose, Vehicle, WheelPose};
+pub use vehicle::{spawn_state, wheel_pose, Vehicle, VehicleSnapshot, WheelPose};
 
 /// The README's example, compiled and run as a doctest so it cannot drift.
 #[cfg(doctest)]

@@ -668,6 +668,8 @@ impl VehicleParams {
             }
         }
         check_range("max_steer_angle", self.max_steer_angle, 0.0, 1.2, false)?;
+        // Documented as [0, 1] but was never checked: NaN steered every front wheel NaN.
+        check_range("ackermann", self.ackermann, 0.0, 1.0, false)?;
         check_range(
             "cornering_constant",
             self.cornering_constant,
@@ -717,10 +719,23 @@ impl VehicleParams {
             false,
         )?;
         check_range("chassis_friction", self.chassis_friction, 0.0, 3.0, false)?;
-        if !self.gravity_w.is_finite() || self.gravity_w.length() > 100.0 {
+        // Squared in eq. (5): an unchecked value overflowed to inf and made the state NaN
+        // (found by the C ABI fuzz test, tests/issue_7_unchecked_readings.rs).
+        check_range(
+            "readings.cornering_speed_floor",
+            self.readings.cornering_speed_floor,
+            0.0,
+            50.0,
+            false,
+        )?;
+        // Eq. (5) divides the load by g: zero gravity made an airborne car's cornering
+        // force 0 / 0 = NaN (found by the C ABI fuzz test, issue 7).
+        if !self.gravity_w.is_finite()
+            || !(self.gravity_w.length() >= 0.1 && self.gravity_w.length() <= 100.0)
+        {
             return Err(err(
                 "gravity_w",
-                "must be finite with magnitude <= 100 m/s^2",
+                "must be finite with magnitude in [0.1, 100] m/s^2",
             ));
         }
         let c = self.chassis;

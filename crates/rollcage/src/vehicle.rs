@@ -136,6 +136,56 @@ impl Vehicle {
     pub fn wheel_pose(&self, i: usize) -> WheelPose {
         wheel_pose(&self.model, &self.state, i)
     }
+
+    /// Everything the vehicle holds: model, state, held controls and the fixed-step
+    /// clock (with its accumulated frame time). [`Vehicle::restore`] continues bit for
+    /// bit from it.
+    pub fn snapshot(&self) -> VehicleSnapshot {
+        VehicleSnapshot {
+            model: self.model.clone(),
+            state: self.state,
+            controls: self.controls,
+            clock: self.clock,
+        }
+    }
+
+    /// Returns the vehicle to `snapshot`: model, state, controls and clock.
+    pub fn restore(&mut self, snapshot: &VehicleSnapshot) {
+        self.model = snapshot.model.clone();
+        self.state = snapshot.state;
+        self.controls = snapshot.controls;
+        self.clock = snapshot.clock;
+    }
+
+    /// A vehicle made from `snapshot`.
+    pub fn from_snapshot(snapshot: &VehicleSnapshot) -> Vehicle {
+        Vehicle {
+            model: snapshot.model.clone(),
+            state: snapshot.state,
+            controls: snapshot.controls,
+            clock: snapshot.clock,
+        }
+    }
+
+    /// [`VehicleModel::stability_warnings`] of this vehicle's model for step `dt` (s).
+    pub fn stability_warnings(&self, dt: f64) -> Vec<crate::StabilityWarning> {
+        self.model.stability_warnings(dt)
+    }
+}
+
+/// What [`Vehicle::snapshot`] saves: the model, the state, the held controls and the
+/// fixed-step clock. In memory only (the batch has a byte format,
+/// [`crate::BatchSnapshot::to_bytes`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleSnapshot {
+    /// The model (validated parameters).
+    pub model: VehicleModel,
+    /// The state.
+    pub state: VehicleState,
+    /// The held controls.
+    pub controls: Controls,
+    /// The fixed-step clock of [`Vehicle::advance`], with its accumulator.
+    pub clock: FixedStepClock,
 }
 
 /// Pose of wheel `i` of a vehicle in `state`, for drawing.

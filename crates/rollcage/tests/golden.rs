@@ -1,46 +1,70 @@
 //! Golden hashes of the canonical runs (`scenes::CANONICAL_RUNS`): the full final state,
-//! bit for bit. The same values are checked by every face (wasm, Python).
+//! bit for bit. The values live in `golden.json` beside this file, the one source that
+//! every face checks: this test (run by `make test` under the dev profile, the
+//! `golden-debug` profile with the core at opt-level 0, and `--release`), the wasm build
+//! under Node (`viewer/test/golden.ts`) and the Python package.
 //!
 //! A change of golden is a change of physics or of arithmetic order. Each value carries
-//! a comment saying why it last changed; update it only with such a comment.
+//! a `why` saying why it last changed; update it only with such a reason.
 
 use rollcage::scenes::CANONICAL_RUNS;
 
-/// (run name, golden hash of the final state).
-const GOLDEN: [(&str, u64); 5] = [
-    // Changed with the implicit gyroscopic term (the explicit one spun tumbling cars up)
-    // and the bounded chassis damper; park_on_slope never tumbles or touches the body
-    // and kept its value.
-    ("hills_weave", 0x747587c88eae64f0),
-    ("ramp_jump", 0x3390757dd991c70d),
-    ("suv_rollover", 0x45cf1bd78a936a1e),
-    ("park_on_slope", 0xfa350414fe105f86),
-    ("demo_tour", 0x6621bc46440e620f),
-];
+/// (run name, golden hash) from `golden.json`.
+fn golden() -> Vec<(String, u64)> {
+    let doc: serde_json::Value =
+        serde_json::from_str(include_str!("golden.json")).expect("golden.json parses");
+    doc["runs"]
+        .as_array()
+        .expect("golden.json has runs")
+        .iter()
+        .map(|r| {
+            let name = r["name"].as_str().expect("name").to_string();
+            let hex = r["hash"].as_str().expect("hash");
+            let hash = u64::from_str_radix(hex.trim_start_matches("0x"), 16).expect("hex hash");
+            assert!(
+                r["why"].as_str().is_some_and(|w| !w.is_empty()),
+                "{name}: every golden says why it last changed"
+            );
+            (name, hash)
+        })
+        .collect()
+}
+
+#[test]
+fn golden_json_lists_every_canonical_run_in_order() {
+    let names: Vec<String> = golden().into_iter().map(|g| g.0).collect();
+    let runs: Vec<&str> = CANONICAL_RUNS.iter().map(|r| r.name).collect();
+    assert_eq!(names, runs);
+}
 
 #[test]
 fn every_canonical_run_reproduces_its_golden_hash() {
+    let golden = golden();
+    let mut wrong = Vec::new();
+    let mut now = Vec::new();
     for run in CANONICAL_RUNS {
         let state = run.run();
         assert!(state.is_finite(), "{}: non-finite state", run.name);
         let hash = state.bit_hash();
-        let golden = GOLDEN
+        let want = golden
             .iter()
             .find(|g| g.0 == run.name)
             .expect("golden listed")
             .1;
-        if hash != golden {
-            panic!(
-                "{}: hash 0x{hash:016x} != golden 0x{golden:016x}\nall runs now:\n{}",
-                run.name,
-                CANONICAL_RUNS
-                    .iter()
-                    .map(|r| format!("    (\"{}\", 0x{:016x}),", r.name, r.run().bit_hash()))
-                    .collect::<Vec<_>>()
-                    .join("\n")
-            );
+        if hash != want {
+            wrong.push(format!(
+                "{}: hash 0x{hash:016x} != golden 0x{want:016x}",
+                run.name
+            ));
         }
+        now.push(format!("{}: \"0x{hash:016x}\"", run.name));
     }
+    assert!(
+        wrong.is_empty(),
+        "{}\nall runs now (paste into golden.json with a `why`):\n{}",
+        wrong.join("\n"),
+        now.join("\n")
+    );
 }
 
 #[test]

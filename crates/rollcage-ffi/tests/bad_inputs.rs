@@ -1,0 +1,568 @@
+//! The C ABI under bad input: null pointers, stale and invented handles, wrong struct
+//! sizes, short or misaligned buffers, NaN and infinite numbers each return their error
+//! code with a message; nothing panics (`RC_STATUS_INTERNAL` never comes back) and a
+//! failed call changes nothing. The random part runs `ROLLCAGE_FUZZ_CASES` calls
+//! (default 20 000; `make fuzz` runs more) from a fixed seed, so a failure reproduces.
+//!
+//! The only inputs not tried are the ones the ABI documents as the caller's promise:
+//! a non-null pointer that does not address the bytes it claims.
+
+use std::ffi::{c_char, CStr};
+use std::sync::Mutex;
+
+use rollcage_ffi::*;
+
+/// The world table is process-wide: tests in this file take turns.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn message() -> String {
+    // SAFETY: rc_last_error_message never returns null and is NUL-terminated.
+    unsafe { CStr::from_ptr(rc_last_error_message()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Checks that `got` is `want` and that a failure carries a message.
+#[track_caller]
+fn expect(got: RcStatus, want: RcStatus, what: &str) {
+    assert_eq!(got, want, "{what}: {}", message());
+    if want != RcStatus::Ok {
+        assert!(!message().is_empty(), "{what}: no message");
+    }
+}
+
+fn create(scene: &str) -> RcWorld {
+    let mut w = 0;
+    // SAFETY: valid string and out pointer.
+    let s = unsafe { rc_world_create(scene.as_ptr().cast(), scene.len(), &mut w) };
+    expect(s, RcStatus::Ok, "create");
+    w
+}
+
+fn hash(w: RcWorld) -> u64 {
+    let mut h = 0;
+    // SAFETY: valid out pointer.
+    expect(
+        unsafe { rc_world_state_hash(w, &mut h) },
+        RcStatus::Ok,
+        "hash",
+    );
+    h
+}
+
+const DT: f64 = 1.0 / 240.0;
+
+#[test]
+fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
+    let _g = serial();
+    let w = create("flat");
+    expect(rc_world_destroy(w), RcStatus::Ok, "destroy");
+    let mut st = RcVehicleState::default();
+    let mut p = RcParams::default();
+    let c = RcControls::default();
+    let mut n = 0u32;
+    let mut h = 0u64;
+    let mut a = 0.0;
+    let mut poses = [0.0; RC_POSE_DOUBLES];
+    let mut text = [0 as c_char; 64];
+    for handle in [w, 0, 0xdead_beef, w ^ 0x0001_0000, u32::MAX] {
+        let bad = RcStatus::InvalidHandle;
+        // SAFETY: every pointer below is valid for its size.
+        unsafe {
+            expect(rc_world_destroy(handle), bad, "destroy");
+            expect(rc_world_step(handle, DT, 1), bad, "step");
+            expect(rc_world_set_vehicle_count(handle, 1), bad, "count");
+            expect(rc_world_vehicle_count(handle, &mut n), bad, "get count");
+            expect(
+                rc_vehicle_place(handle, 0, 0.0, 0.0, 0.0, 0.0),
+                bad,
+                "place",
+            );
+            expect(
+                rc_vehicle_set_controls(handle, 0, &c, size_of::<RcControls>()),
+                bad,
+                "controls",
+            );
+            expect(
+                rc_vehicle_get_state(handle, 0, &mut st, size_of::<RcVehicleState>()),
+                bad,
+                "state",
+            );
+            expect(
+                rc_world_get_params(handle, &mut p, size_of::<RcParams>()),
+                bad,
+                "get params",
+            );
+            expect(rc_world_state_hash(handle, &mut h), bad, "hash");
+            expect(rc_world_advance(handle, 0.1, &mut n), bad, "advance");
+            expect(rc_world_interpolation_alpha(handle, &mut a), bad, "alpha");
+            expect(rc_world_set_fixed_step(handle, DT), bad, "fixed step");
+            expect(
+                rc_world_write_poses(handle, 1.0, poses.as_mut_ptr(), poses.len()),
+                bad,
+                "poses",
+            );
+            expect(
+                rc_world_stability_warnings(handle, DT, &mut n, text.as_mut_ptr(), text.len()),
+                bad,
+                "stability",
+            );
+        }
+    }
+}
+
+#[test]
+fn null_pointers_and_wrong_sizes_are_refused_with_their_codes() {
+    let _g = serial();
+    let w = create("flat");
+    expect(rc_world_set_vehicle_count(w, 1), RcStatus::Ok, "count");
+    let before = hash(w);
+    let mut st = RcVehicleState::default();
+    let c = RcControls::default();
+    let mut p = RcParams::default();
+    let null_state: *mut RcVehicleState = std::ptr::null_mut();
+    let sizes = |right: usize| [0, 1, right - 8, right - 1, right + 1, right + 8, usize::MAX];
+    // SAFETY: non-null pointers below are valid for their true size; the library must
+    // refuse a wrong `size` before it reads or writes.
+    unsafe {
+        for size in sizes(size_of::<RcVehicleState>()) {
+            expect(
+                rc_vehicle_get_state(w, 0, &mut st, size),
+                RcStatus::WrongSize,
+                "state size",
+            );
+        }
+        for size in sizes(size_of::<RcControls>()) {
+            expect(
+                rc_vehicle_set_controls(w, 0, &c, size),
+                RcStatus::WrongSize,
+                "controls size",
+            );
+        }
+        for size in sizes(size_of::<RcParams>()) {
+            expect(
+                rc_world_get_params(w, &mut p, size),
+                RcStatus::WrongSize,
+                "params size",
+            );
+            expect(
+                rc_params_validate(&p, size),
+                RcStatus::WrongSize,
+                "validate size",
+            );
+        }
+        let np = RcStatus::NullPointer;
+        expect(
+            rc_vehicle_get_state(w, 0, null_state, size_of::<RcVehicleState>()),
+            np,
+            "state",
+        );
+        expect(
+            rc_vehicle_set_controls(w, 0, std::ptr::null(), size_of::<RcControls>()),
+            np,
+            "controls",
+        );
+        expect(
+            rc_world_set_params(w, std::ptr::null(), size_of::<RcParams>()),
+            np,
+            "params",
+        );
+        expect(rc_world_vehicle_count(w, std::ptr::null_mut()), np, "count");
+        expect(rc_world_state_hash(w, std::ptr::null_mut()), np, "hash");
+        expect(
+            rc_world_interpolation_alpha(w, std::ptr::null_mut()),
+            np,
+            "alpha",
+        );
+        expect(
+            rc_world_write_poses(w, 1.0, std::ptr::null_mut(), 35),
+            np,
+            "poses",
+        );
+        expect(rc_world_create(std::ptr::null(), 0, &mut 0), np, "scene");
+        expect(
+            rc_world_create(c"flat".as_ptr(), 4, std::ptr::null_mut()),
+            np,
+            "out",
+        );
+        expect(
+            rc_canonical_run_hash(0, std::ptr::null_mut()),
+            np,
+            "canonical",
+        );
+        expect(
+            rc_world_stability_warnings(w, DT, std::ptr::null_mut(), std::ptr::null_mut(), 0),
+            np,
+            "stability count",
+        );
+        expect(
+            rc_world_set_autopilot(w, 0, 1, std::ptr::null(), 4, 5.0),
+            np,
+            "autopilot path",
+        );
+        let mut h = 0;
+        expect(
+            rc_canonical_run_hash(rc_canonical_run_count(), &mut h),
+            RcStatus::IndexOutOfRange,
+            "canonical index",
+        );
+    }
+    assert_eq!(hash(w), before, "failed calls changed the world");
+    expect(rc_world_destroy(w), RcStatus::Ok, "destroy");
+}
+
+#[test]
+fn the_stability_check_is_reachable_through_the_c_abi() {
+    let _g = serial();
+    let w = create("flat");
+    let mut n = 99u32;
+    let mut text = [0 as c_char; 1024];
+    // SAFETY: valid pointers and lengths.
+    unsafe {
+        expect(
+            rc_world_stability_warnings(w, DT, &mut n, text.as_mut_ptr(), text.len()),
+            RcStatus::Ok,
+            "sedan at 240 Hz",
+        );
+        assert_eq!(n, 0);
+        assert_eq!(text[0], 0, "empty text when there is nothing to say");
+        let mut p = RcParams::default();
+        expect(
+            rc_world_get_params(w, &mut p, size_of::<RcParams>()),
+            RcStatus::Ok,
+            "params",
+        );
+        p.suspension_frequency_hz = 8.0;
+        expect(
+            rc_world_set_params(w, &p, size_of::<RcParams>()),
+            RcStatus::Ok,
+            "stiff",
+        );
+        expect(
+            rc_world_stability_warnings(w, 1.0 / 30.0, &mut n, text.as_mut_ptr(), text.len()),
+            RcStatus::Ok,
+            "stiff at 30 Hz",
+        );
+        assert!(n >= 1);
+        let s = CStr::from_ptr(text.as_ptr()).to_str().unwrap();
+        assert!(s.contains("suspension too stiff"), "{s}");
+        assert_eq!(s.lines().count(), n as usize);
+        // The count alone, without a buffer.
+        let mut m = 0;
+        expect(
+            rc_world_stability_warnings(w, 1.0 / 30.0, &mut m, std::ptr::null_mut(), 0),
+            RcStatus::Ok,
+            "count only",
+        );
+        assert_eq!(m, n);
+        // A buffer one byte short is refused and left alone.
+        let mut short = [0x55 as c_char; 1024];
+        let mut k = 7u32;
+        expect(
+            rc_world_stability_warnings(w, 1.0 / 30.0, &mut k, short.as_mut_ptr(), s.len()),
+            RcStatus::BufferTooSmall,
+            "short text",
+        );
+        assert_eq!(k, 7, "count untouched on failure");
+        assert!(short.iter().all(|&b| b == 0x55));
+        expect(
+            rc_world_stability_warnings(w, f64::NAN, &mut k, std::ptr::null_mut(), 0),
+            RcStatus::InvalidArgument,
+            "NaN dt",
+        );
+    }
+    expect(rc_world_destroy(w), RcStatus::Ok, "destroy");
+}
+
+#[test]
+fn the_c_abi_computes_the_golden_hash_of_every_canonical_run() {
+    let doc: serde_json::Value =
+        serde_json::from_str(include_str!("../../rollcage/tests/golden.json")).unwrap();
+    let runs = doc["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), rc_canonical_run_count() as usize);
+    for (i, r) in runs.iter().enumerate() {
+        // SAFETY: rc_canonical_run_name returns a static NUL-terminated string.
+        let name = unsafe { CStr::from_ptr(rc_canonical_run_name(i as u32)) };
+        assert_eq!(name.to_str().unwrap(), r["name"].as_str().unwrap());
+        let mut h = 0u64;
+        // SAFETY: valid out pointer.
+        expect(
+            unsafe { rc_canonical_run_hash(i as u32, &mut h) },
+            RcStatus::Ok,
+            "run",
+        );
+        assert_eq!(
+            format!("0x{h:016x}"),
+            r["hash"].as_str().unwrap(),
+            "{name:?}"
+        );
+    }
+}
+
+/// splitmix64: a small fixed-seed generator.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
+        xs[self.below(xs.len() as u64) as usize]
+    }
+    /// A number that is sometimes sensible and sometimes hostile.
+    fn f64(&mut self) -> f64 {
+        match self.below(8) {
+            0 => f64::NAN,
+            1 => self.pick(&[f64::INFINITY, f64::NEG_INFINITY, f64::MAX, -f64::MAX]),
+            2 => self.pick(&[0.0, -0.0, f64::MIN_POSITIVE, 1e-300, 1e300]),
+            3 => f64::from_bits(self.next()),
+            _ => (self.below(2_000_001) as f64 - 1_000_000.0) / 1000.0,
+        }
+    }
+    fn dt(&mut self) -> f64 {
+        if self.below(2) == 0 {
+            self.pick(&[DT, 1.0 / 60.0, 0.05, 0.001])
+        } else {
+            self.f64()
+        }
+    }
+}
+
+fn cases() -> usize {
+    std::env::var("ROLLCAGE_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_000)
+}
+
+#[test]
+fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
+    let _g = serial();
+    let mut rng = Rng(0x5eed_0007);
+    let mut live: Vec<RcWorld> = vec![create("demo"), create("flat")];
+    let mut dead: Vec<RcWorld> = Vec::new();
+    let scenes: [&[u8]; 6] = [b"demo", b"flat", b"hills", b"moon", b"\xff\xfe", b""];
+    let mut state = RcVehicleState::default();
+
+    let mut params_buf = [RcParams::default(); 2];
+    let mut buf = vec![0.0f64; 6 * RC_POSE_DOUBLES + 1];
+    let mut text = [0 as c_char; 512];
+    let (mut ok, mut refused) = (0usize, 0usize);
+    let n = cases();
+    for case in 0..n {
+        let handle = match rng.below(10) {
+            0..=5 => rng.pick(&live),
+            6 | 7 if !dead.is_empty() => rng.pick(&dead),
+            8 => 0,
+            _ => rng.next() as u32,
+        };
+        let index = rng.pick(&[0u32, 1, 2, 5, 1000, u32::MAX]);
+        let size_of_or = |rng: &mut Rng, right: usize| {
+            if rng.below(4) == 0 {
+                rng.pick(&[0, right - 1, right + 1, usize::MAX])
+            } else {
+                right
+            }
+        };
+        let is_live = live.contains(&handle);
+
+        let before = if is_live { Some(hash(handle)) } else { None };
+        let op = rng.below(16);
+        // SAFETY: every non-null pointer is valid for the size or length passed with it
+        // (or for more); only the values and the sizes claimed are hostile.
+        let status = unsafe {
+            match op {
+                0 => {
+                    if live.len() >= 6 {
+                        let old = live.pop().unwrap();
+                        expect(rc_world_destroy(old), RcStatus::Ok, "destroy extra");
+                        dead.push(old);
+                    }
+                    let s = rng.pick(&scenes);
+                    let mut w = 0;
+                    let ptr = if rng.below(8) == 0 {
+                        std::ptr::null()
+                    } else {
+                        s.as_ptr().cast()
+                    };
+                    let st = rc_world_create(ptr, s.len(), &mut w);
+                    if st == RcStatus::Ok {
+                        live.push(w);
+                    }
+                    st
+                }
+                1 if live.len() > 2 || !is_live => {
+                    let st = rc_world_destroy(handle);
+                    if st == RcStatus::Ok {
+                        live.retain(|&h| h != handle);
+                        dead.push(handle);
+                    }
+                    st
+                }
+                2 => rc_world_set_vehicle_count(
+                    handle,
+                    rng.pick(&[0, 1, 3, 5, RC_MAX_VEHICLES + 1, u32::MAX]),
+                ),
+                3 => rc_vehicle_place(handle, index, rng.f64(), rng.f64(), rng.f64(), rng.f64()),
+                4 => {
+                    let c = RcControls {
+                        throttle: rng.f64(),
+                        brake: rng.f64(),
+                        steer: rng.f64(),
+                        handbrake: rng.f64(),
+                        reverse: rng.f64(),
+                    };
+                    let size = size_of_or(&mut rng, size_of::<RcControls>());
+                    rc_vehicle_set_controls(handle, index, &c, size)
+                }
+                5 => {
+                    let size = size_of_or(&mut rng, size_of::<RcVehicleState>());
+                    rc_vehicle_get_state(handle, index, &mut state, size)
+                }
+                6 => rc_world_step(handle, rng.dt(), rng.below(5) as u32),
+                7 => {
+                    let mut steps = 0;
+                    rc_world_advance(handle, rng.f64(), &mut steps)
+                }
+                8 => {
+                    let len = rng.below(buf.len() as u64) as usize;
+                    let ptr = match rng.below(4) {
+                        0 => std::ptr::null_mut(),
+                        // One byte in: misaligned, and still inside the buffer.
+                        1 => buf.as_mut_ptr().cast::<u8>().add(1).cast::<f64>(),
+                        _ => buf.as_mut_ptr(),
+                    };
+                    rc_world_write_poses(handle, rng.f64(), ptr, len.min(buf.len() - 1))
+                }
+                9 => {
+                    let mut p = RcParams::default();
+                    let name = rng.pick(&["sedan", "suv", "buggy"]);
+                    rc_params_preset(
+                        name.as_ptr().cast(),
+                        name.len(),
+                        &mut p,
+                        size_of::<RcParams>(),
+                    );
+                    // Break one field: a double (as raw bits of the struct) or an enum.
+                    let doubles = 52;
+                    let k = rng.below(doubles + 6) as usize;
+                    let raw = (&mut p as *mut RcParams).cast::<u8>();
+                    if k < doubles as usize {
+                        raw.add(8 * k).cast::<f64>().write_unaligned(rng.f64());
+                    } else {
+                        raw.add(8 * doubles as usize + 4 * (k - doubles as usize))
+                            .cast::<u32>()
+                            .write_unaligned(rng.next() as u32 % 5);
+                    }
+                    params_buf[0] = p;
+                    let size = size_of_or(&mut rng, size_of::<RcParams>());
+                    if rng.below(2) == 0 {
+                        rc_world_set_params(handle, &params_buf[0], size)
+                    } else {
+                        rc_params_validate(&params_buf[0], size)
+                    }
+                }
+                10 => {
+                    let size = size_of_or(&mut rng, size_of::<RcParams>());
+                    rc_world_get_params(handle, &mut params_buf[1], size)
+                }
+                11 => {
+                    let mut count = 0;
+                    let len = rng.below(text.len() as u64 + 1) as usize;
+                    let ptr = if rng.below(3) == 0 {
+                        std::ptr::null_mut()
+                    } else {
+                        text.as_mut_ptr()
+                    };
+                    rc_world_stability_warnings(handle, rng.dt(), &mut count, ptr, len)
+                }
+                12 => {
+                    let pts = rng.below(6) as u32;
+                    let path: Vec<f64> = (0..2 * pts).map(|_| rng.f64()).collect();
+                    rc_world_set_autopilot(
+                        handle,
+                        index,
+                        rng.below(3) as u32,
+                        path.as_ptr(),
+                        pts,
+                        rng.f64(),
+                    )
+                }
+                13 => rc_world_set_fixed_step(handle, rng.dt()),
+                14 => {
+                    let len = rng.below(buf.len() as u64) as usize;
+                    rc_world_terrain_heights(handle, buf.as_mut_ptr(), len)
+                }
+                _ => {
+                    let mut h = 0;
+                    // Past the end only: running a canonical run takes milliseconds.
+                    rc_canonical_run_hash(rc_canonical_run_count() + index % 7, &mut h)
+                }
+            }
+        };
+        assert_ne!(
+            status,
+            RcStatus::Internal,
+            "case {case}, op {op}: a panic reached the boundary: {}",
+            message()
+        );
+        if status == RcStatus::Ok {
+            ok += 1;
+        } else {
+            refused += 1;
+            assert!(!message().is_empty(), "case {case}, op {op}: no message");
+            if let Some(h) = before {
+                if live.contains(&handle) {
+                    let m = message();
+                    assert_eq!(
+                        hash(handle),
+                        h,
+                        "case {case}, op {op}: a failed call ({status:?}: {m}) changed the world"
+                    );
+                }
+            }
+        }
+        // The states of live worlds stay finite whatever was thrown at them.
+        if is_live && live.contains(&handle) {
+            let mut count = 0;
+            // SAFETY: valid out pointers.
+            unsafe { rc_world_vehicle_count(handle, &mut count) };
+            for i in 0..count {
+                // SAFETY: valid out pointer.
+                unsafe {
+                    rc_vehicle_get_state(handle, i, &mut state, size_of::<RcVehicleState>());
+                }
+                let pose = state.position.iter().chain(&state.rotation);
+                let motion = state.velocity.iter().chain(&state.angular_velocity);
+                if !pose.chain(motion).all(|v| v.is_finite()) {
+                    let mut p = RcParams::default();
+                    // SAFETY: valid out pointer.
+                    unsafe { rc_world_get_params(handle, &mut p, size_of::<RcParams>()) };
+                    panic!(
+                        "case {case}, op {op}: vehicle {i} is not finite: {state:?}\nparams {p:?}"
+                    );
+                }
+            }
+        }
+    }
+    for w in live {
+        rc_world_destroy(w);
+    }
+    // Both kinds of outcome happened often: the test exercised the checks and the work.
+    assert!(
+        ok > n / 10 && refused > n / 10,
+        "ok {ok}, refused {refused}"
+    );
+    eprintln!("{n} random C ABI calls: {ok} succeeded, {refused} refused with a code");
+}

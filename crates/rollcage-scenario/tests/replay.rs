@@ -1,0 +1,120 @@
+//! Replay files: a recorded run replays to bit-identical final states; a file that was
+//! cut, changed, written by a newer version or is not a replay at all is refused with a
+//! message; a control log edited behind a valid checksum replays to a reported mismatch.
+
+use rollcage_scenario::replay::{self, Replay, REPLAY_MAGIC, REPLAY_VERSION};
+use rollcage_scenario::{builtin, run};
+
+fn builtin_text(name: &str) -> &'static str {
+    builtin::BUILTIN
+        .iter()
+        .find(|b| b.0 == name)
+        .unwrap_or_else(|| panic!("built-in {name}"))
+        .1
+}
+
+fn recorded(text: &str) -> (run::RunResult, Replay) {
+    let p = rollcage_scenario::load_str(text, "test.toml", Some(std::path::Path::new("scenarios")))
+        .expect("scenario loads");
+    run::run_recorded(&p, &mut |_, _| {}).expect("runs")
+}
+
+const SHORT: &str = r#"
+name = "short"
+duration = 1.0
+[terrain.ground.flat]
+[[vehicles]]
+preset = "sedan"
+[vehicles.driver.braking]
+speed = 10.0
+at = 0.5
+"#;
+
+#[test]
+fn a_recorded_closed_loop_run_replays_to_the_same_bits() {
+    // The fishhook's driver reads the state every step: the log must carry its output.
+    let (result, rec) = recorded(builtin_text("fishhook"));
+    let bytes = rec.to_bytes();
+    let back = Replay::from_bytes(&bytes).expect("reads back");
+    assert_eq!(back, rec);
+    let played = replay::play(&back, &mut |_, _| {}).unwrap();
+    assert!(played.mismatches().is_empty(), "{:?}", played.hashes);
+    for (a, b) in played.result.vehicles.iter().zip(&result.vehicles) {
+        assert_eq!(a.samples.len(), b.samples.len());
+        for (x, y) in a.samples.iter().zip(&b.samples) {
+            assert_eq!(x.state.bit_hash(), y.state.bit_hash());
+            assert_eq!(x.controls, y.controls);
+        }
+        assert_eq!(a.summary, b.summary);
+    }
+}
+
+#[test]
+fn a_replay_needs_no_scenario_file_or_heightmap() {
+    // The Jacksboro drive reads a DEM from scenarios/terrain: the replay carries it.
+    let p = rollcage_scenario::load_file(&builtin::path("jacksboro_drive").unwrap()).unwrap();
+    let mut short = p.clone();
+    short.steps = 240;
+    let (_, rec) = run::run_recorded(&short, &mut |_, _| {}).unwrap();
+    let played = replay::play(
+        &Replay::from_bytes(&rec.to_bytes()).unwrap(),
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(played.mismatches().is_empty());
+    assert_eq!(rec.terrain, p.terrain);
+}
+
+#[test]
+fn every_one_byte_change_and_every_cut_of_a_replay_is_refused() {
+    let (_, rec) = recorded(SHORT);
+    let bytes = rec.to_bytes();
+    for i in 0..bytes.len() {
+        let mut bad = bytes.clone();
+        bad[i] ^= 0x04;
+        assert!(
+            Replay::from_bytes(&bad).is_err(),
+            "byte {i} changed, accepted"
+        );
+        assert!(
+            Replay::from_bytes(&bytes[..i]).is_err(),
+            "cut at {i}, accepted"
+        );
+    }
+}
+
+#[test]
+fn a_newer_version_is_refused_with_both_numbers() {
+    let (_, rec) = recorded(SHORT);
+    let mut bytes = rec.to_bytes();
+    bytes[8..12].copy_from_slice(&(REPLAY_VERSION + 1).to_le_bytes());
+    let e = Replay::from_bytes(&bytes).unwrap_err().to_string();
+    assert!(
+        e.contains("version 2") && e.contains("reads version 1"),
+        "{e}"
+    );
+    let e = Replay::from_bytes(b"name = \"a scenario, not a replay\"").unwrap_err();
+    assert!(e.to_string().contains("not a rollcage replay"), "{e}");
+}
+
+#[test]
+fn an_edited_control_log_behind_a_valid_checksum_replays_to_a_mismatch() {
+    let (_, rec) = recorded(SHORT);
+    let mut edited = rec.clone();
+    // One control of one step, a little.
+    edited.vehicles[0].controls[100].steer += 0.01;
+    let bytes = edited.to_bytes();
+    assert_eq!(&bytes[..8], &REPLAY_MAGIC);
+    let played = replay::play(&Replay::from_bytes(&bytes).unwrap(), &mut |_, _| {}).unwrap();
+    let m = played.mismatches();
+    assert_eq!(m.len(), 1, "the edit shows in the final state");
+    assert_eq!(m[0].recorded, rec.vehicles[0].final_hash);
+}
+
+#[test]
+fn a_log_shorter_than_the_steps_is_refused() {
+    let (_, mut rec) = recorded(SHORT);
+    rec.vehicles[0].controls.pop();
+    let e = Replay::from_bytes(&rec.to_bytes()).unwrap_err().to_string();
+    assert!(e.contains("controls for"), "{e}");
+}

@@ -1,0 +1,301 @@
+//! Snapshot and restore: a batch saved half way and restored into a fresh batch ends
+//! bit for bit where the uninterrupted run ends, in memory and through bytes; bytes that
+//! were cut, changed, written by a newer version or taken on another terrain are refused
+//! with an error, never a panic.
+
+use std::sync::Arc;
+
+use rollcage::batch::{BATCH_SNAPSHOT_MAGIC, BATCH_SNAPSHOT_VERSION};
+use rollcage::snapshot::{self, SnapshotError};
+use rollcage::{
+    scenes, Batch, BatchSnapshot, Controls, Vehicle, VehicleModel, VehicleParams, VehicleState,
+};
+
+const DT: f64 = 1.0 / 240.0;
+
+/// A batch on the demo scene with two models, eight cars doing different things, and
+/// two removals, so the id table has reused and free slots.
+fn busy_batch() -> Batch {
+    let mut b = Batch::new(Arc::new(scenes::demo()));
+    let sedan = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let buggy = b
+        .add_model(VehicleModel::new(VehicleParams::buggy()).unwrap())
+        .unwrap();
+    let mut ids = Vec::new();
+    for i in 0..10 {
+        let m = if i % 3 == 0 { buggy } else { sedan };
+        ids.push(
+            b.add_on_ground(m, -40.0 + 9.0 * i as f64, -10.0, 0.1 * i as f64, 0.0)
+                .unwrap(),
+        );
+    }
+    b.remove(ids[2]).unwrap();
+    b.remove(ids[7]).unwrap();
+    let again = b.add_on_ground(sedan, 0.0, 30.0, 1.0, 0.5).unwrap();
+    ids.push(again);
+    for (k, &id) in ids.iter().enumerate() {
+        if b.contains(id) {
+            let c = Controls {
+                throttle: 0.3 + 0.07 * k as f64,
+                steer: 0.4 * ((k as f64) - 5.0) / 5.0,
+                handbrake: if k == 4 { 1.0 } else { 0.0 },
+                reverse: k == 9,
+                ..Controls::default()
+            };
+            b.set_controls(id, c).unwrap();
+        }
+    }
+    b
+}
+
+fn hashes(b: &Batch) -> Vec<(rollcage::VehicleId, u64)> {
+    b.ids()
+        .iter()
+        .zip(b.states())
+        .map(|(&id, s)| (id, s.bit_hash()))
+        .collect()
+}
+
+#[test]
+fn a_thousand_steps_equal_five_hundred_a_restore_into_a_fresh_batch_and_five_hundred() {
+    let mut straight = busy_batch();
+    straight.step(DT, 1000).unwrap();
+
+    let mut first = busy_batch();
+    first.step(DT, 500).unwrap();
+    let snap = first.snapshot();
+    drop(first);
+    let mut second = Batch::from_snapshot(Arc::new(scenes::demo()), &snap).unwrap();
+    second.step(DT, 500).unwrap();
+
+    assert_eq!(hashes(&second), hashes(&straight));
+    // The cars did move in the second half (the test is not comparing two rests).
+    assert!(straight
+        .states()
+        .iter()
+        .zip(snap.states())
+        .all(|(a, b)| a.bit_hash() != b.bit_hash()));
+}
+
+#[test]
+fn a_restore_through_bytes_is_as_exact_as_one_in_memory() {
+    let mut straight = busy_batch();
+    straight.step(DT, 1000).unwrap();
+
+    let mut first = busy_batch();
+    first.step(DT, 500).unwrap();
+    let bytes = first.snapshot().to_bytes();
+    let snap = BatchSnapshot::from_bytes(&bytes).unwrap();
+    assert_eq!(snap, first.snapshot(), "bytes round trip");
+    let mut second = Batch::from_snapshot(Arc::new(scenes::demo()), &snap).unwrap();
+    second.set_threads(2).unwrap();
+    second.step(DT, 500).unwrap();
+    assert_eq!(hashes(&second), hashes(&straight));
+}
+
+#[test]
+fn ids_issued_before_a_snapshot_keep_their_meaning_after_a_restore() {
+    let mut b = busy_batch();
+    let ids = b.ids().to_vec();
+    let snap = b.snapshot();
+    let model = b.model_of(ids[0]).unwrap();
+    let removed = ids[3];
+    b.remove(removed).unwrap();
+    let newcomer = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+    b.restore(&snap).unwrap();
+    assert!(b.contains(removed), "restored vehicle is back under its id");
+    assert_eq!(b.ids(), &ids[..]);
+    // The newcomer took the removed vehicle's slot at a new generation: after the
+    // restore the slot holds that vehicle again at its old one, so the newcomer's id
+    // is stale.
+    assert!(!b.contains(newcomer));
+    // And the next vehicle added gets the same id as it would have before.
+    let mut c = Batch::from_snapshot(b.terrain().clone(), &snap).unwrap();
+    assert_eq!(
+        b.add_on_ground(model, 1.0, 1.0, 0.0, 0.0).unwrap(),
+        c.add_on_ground(model, 1.0, 1.0, 0.0, 0.0).unwrap()
+    );
+}
+
+#[test]
+fn a_snapshot_from_another_terrain_is_refused_and_changes_nothing() {
+    let mut b = busy_batch();
+    let snap = b.snapshot();
+    let err = Batch::from_snapshot(Arc::new(scenes::hills(64, 100.0, 1.0)), &snap).unwrap_err();
+    assert!(
+        matches!(err, SnapshotError::TerrainMismatch { .. }),
+        "{err}"
+    );
+    b.step(DT, 10).unwrap();
+    let before = hashes(&b);
+    let mut other = Batch::new(Arc::new(rollcage::Terrain::flat()));
+    assert!(other.restore(&snap).is_err());
+    assert!(other.is_empty());
+    assert_eq!(hashes(&b), before);
+}
+
+fn small_snapshot_bytes() -> Vec<u8> {
+    let mut b = Batch::new(Arc::new(rollcage::Terrain::flat()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let id = b.add_on_ground(m, 0.0, 0.0, 0.0, 0.0).unwrap();
+    b.set_controls(id, Controls::throttle(0.5)).unwrap();
+    b.step(DT, 30).unwrap();
+    b.snapshot().to_bytes()
+}
+
+#[test]
+fn every_one_byte_change_of_a_snapshot_is_refused() {
+    let bytes = small_snapshot_bytes();
+    assert!(BatchSnapshot::from_bytes(&bytes).is_ok());
+    for i in 0..bytes.len() {
+        for flip in [0x01u8, 0x80] {
+            let mut bad = bytes.clone();
+            bad[i] ^= flip;
+            assert!(
+                BatchSnapshot::from_bytes(&bad).is_err(),
+                "byte {i} ^ {flip:#x} accepted"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_snapshot_cut_at_any_length_is_refused() {
+    let bytes = small_snapshot_bytes();
+    for n in 0..bytes.len() {
+        let err = BatchSnapshot::from_bytes(&bytes[..n]).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                SnapshotError::Truncated { .. }
+                    | SnapshotError::WrongMagic { .. }
+                    | SnapshotError::ChecksumMismatch { .. }
+            ),
+            "cut at {n}: {err}"
+        );
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(BatchSnapshot::from_bytes(&longer).is_err());
+}
+
+#[test]
+fn a_newer_version_or_a_foreign_file_is_named_in_the_error() {
+    let mut bytes = small_snapshot_bytes();
+    bytes[8..12].copy_from_slice(&(BATCH_SNAPSHOT_VERSION + 1).to_le_bytes());
+    let err = BatchSnapshot::from_bytes(&bytes).unwrap_err();
+    assert_eq!(
+        err,
+        SnapshotError::UnsupportedVersion {
+            found: BATCH_SNAPSHOT_VERSION + 1,
+            supported: BATCH_SNAPSHOT_VERSION
+        }
+    );
+    assert!(err.to_string().contains("version 2"), "{err}");
+    let err = BatchSnapshot::from_bytes(b"PK\x03\x04 a zip file, say").unwrap_err();
+    assert!(matches!(err, SnapshotError::WrongMagic { .. }), "{err}");
+}
+
+/// Re-frames a changed body with a valid checksum, so only the content checks stand.
+fn reframed(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    let mut body = snapshot::unframe(bytes, &BATCH_SNAPSHOT_MAGIC, 1, "x")
+        .unwrap()
+        .to_vec();
+    edit(&mut body);
+    snapshot::frame(&BATCH_SNAPSHOT_MAGIC, BATCH_SNAPSHOT_VERSION, &body)
+}
+
+#[test]
+fn well_framed_but_impossible_content_is_refused() {
+    let bytes = small_snapshot_bytes();
+    // Body: fingerprint (8), model count (8), then the sedan's mass.
+    let negative_mass = reframed(&bytes, |b| {
+        b[16..24].copy_from_slice(&(-1.0f64).to_le_bytes())
+    });
+    let err = BatchSnapshot::from_bytes(&negative_mass).unwrap_err();
+    assert!(err.to_string().contains("mass"), "{err}");
+    // The last 8 bytes of the body are the last wheel's spin rate: make the state NaN
+    // elsewhere, in the first row's position x (right after the row header and controls).
+    let body_len = snapshot::unframe(&bytes, &BATCH_SNAPSHOT_MAGIC, 1, "x")
+        .unwrap()
+        .len();
+    let state_bytes = state_len();
+    let pos_x = body_len - state_bytes;
+    let nan_state = reframed(&bytes, |b| {
+        b[pos_x..pos_x + 8].copy_from_slice(&f64::NAN.to_le_bytes())
+    });
+    let err = BatchSnapshot::from_bytes(&nan_state).unwrap_err();
+    assert!(err.to_string().contains("not finite"), "{err}");
+    // A row pointing at a model that does not exist.
+    let model_at = body_len - state_bytes - snapshot::CONTROLS_BYTES - 4;
+    let bad_model = reframed(&bytes, |b| {
+        b[model_at..model_at + 4].copy_from_slice(&7u32.to_le_bytes())
+    });
+    let err = BatchSnapshot::from_bytes(&bad_model).unwrap_err();
+    assert!(err.to_string().contains("model 7"), "{err}");
+}
+
+fn state_len() -> usize {
+    let mut w = snapshot::Writer::new();
+    snapshot::write_state(&mut w, &VehicleState::default());
+    w.into_bytes().len()
+}
+
+#[test]
+fn a_vehicle_snapshot_holds_its_controls_and_its_clock() {
+    let terrain = scenes::demo();
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
+    car.set_controls(Controls {
+        throttle: 0.8,
+        steer: 0.3,
+        ..Controls::default()
+    })
+    .unwrap();
+    // Frame times that leave a remainder in the accumulator.
+    for _ in 0..50 {
+        car.advance(&terrain, 1.0 / 61.0);
+    }
+    let snap = car.snapshot();
+    let alpha = car.interpolation_alpha();
+    assert!(alpha > 0.0, "the accumulator holds part of a step");
+    let mut later = car.clone();
+    for _ in 0..100 {
+        later.advance(&terrain, 1.0 / 61.0);
+    }
+    // Meanwhile the original is driven elsewhere with other controls.
+    car.set_controls(Controls::default()).unwrap();
+    car.advance(&terrain, 0.013);
+    car.restore(&snap);
+    assert_eq!(car.controls(), snap.controls);
+    assert_eq!(car.interpolation_alpha(), alpha);
+    let mut fresh = Vehicle::from_snapshot(&snap);
+    for _ in 0..100 {
+        car.advance(&terrain, 1.0 / 61.0);
+        fresh.advance(&terrain, 1.0 / 61.0);
+    }
+    assert_eq!(car.state.bit_hash(), later.state.bit_hash());
+    assert_eq!(fresh.state.bit_hash(), later.state.bit_hash());
+    assert_eq!(fresh.interpolation_alpha(), later.interpolation_alpha());
+}
+
+#[test]
+fn a_batch_reports_the_stability_warnings_of_its_models() {
+    let mut b = Batch::new(Arc::new(rollcage::Terrain::flat()));
+    b.add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let mut stiff = VehicleParams::sedan();
+    stiff.suspension_frequency_hz = 8.0;
+    let m = b.add_model(VehicleModel::new(stiff).unwrap()).unwrap();
+    assert!(b.stability_warnings(1.0 / 240.0).is_empty());
+    let w = b.stability_warnings(1.0 / 30.0);
+    assert!(!w.is_empty());
+    assert!(
+        w.iter().all(|(id, _)| *id == m),
+        "only the stiff model warns"
+    );
+}
