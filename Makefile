@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run tour test lint rust-test setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick
+.PHONY: all run tour test lint rust-test golden setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -39,9 +39,11 @@ viewer: wasm
 viewer-typecheck: viewer
 	cd viewer && npx --no-install tsc --noEmit -p .
 
-## wasm-test: the determinism scenario in wasm (Node) equals the native one, bit for bit
+## wasm-test: the determinism scenario in wasm (Node) equals the native one, bit for bit,
+## and the wasm build reproduces the golden hashes of the canonical runs
 wasm-test: ffi-test viewer
 	node viewer/dist-test/determinism.mjs $(WASM) target/ffi/native.json
+	node viewer/dist-test/golden.mjs $(WASM) crates/rollcage/tests/golden.json
 
 ## browser-test: the viewer in real (Debian) Chromium through playwright-core
 browser-test: viewer
@@ -56,7 +58,7 @@ bench-viewer: viewer
 	node viewer/dist-test/browser.mjs
 
 ## test: build and run every test, with formatting and lint checks
-test: lint rust-test ffi-test wasm-test viewer-typecheck browser-test
+test: lint rust-test golden ffi-test wasm-test viewer-typecheck browser-test
 
 lint: setup-rust
 	$(CARGO) fmt --all -- --check
@@ -66,10 +68,20 @@ rust-test: setup-rust
 	$(CARGO) test --workspace --all-targets
 	$(CARGO) test --workspace --doc
 
-## fuzz: the property tests with many more random cases (ROLLCAGE_FUZZ_CASES, default 5000)
+## golden: the golden hashes of the canonical runs (tests/golden.json) with the core at
+## opt-level 0 (profile golden-debug) and in release; rust-test covers the dev profile
+## and wasm-test the wasm build
+golden: setup-rust
+	$(CARGO) test -p rollcage --test golden --profile golden-debug
+	$(CARGO) test --release -p rollcage --test golden
+
+## fuzz: the property tests and the C ABI bad-input test with many more random cases
+## (ROLLCAGE_FUZZ_CASES, default 5000 property cases and 500000 C ABI calls)
 FUZZ_CASES ?= 5000
+FFI_FUZZ_CASES ?= 500000
 fuzz: setup-rust
 	ROLLCAGE_FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release -p rollcage --test property
+	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test bad_inputs -- --nocapture
 
 ## soak: ten million vehicle-steps of random driving (no NaN, no tunnelling, passivity)
 soak: setup-rust

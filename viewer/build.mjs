@@ -19,7 +19,7 @@ await build({
   outfile: join(here, 'dist/main.js'), sourcemap: true, logLevel: 'warning', minify: true,
 });
 await build({
-  entryPoints: ['determinism', 'bench', 'browser'].map((n) => join(here, `test/${n}.ts`)),
+  entryPoints: ['determinism', 'golden', 'bench', 'browser'].map((n) => join(here, `test/${n}.ts`)),
   bundle: true, platform: 'node', format: 'esm', target: 'node20', outdir: join(here, 'dist-test'),
   outExtension: { '.js': '.mjs' }, logLevel: 'warning', packages: 'external',
 });
