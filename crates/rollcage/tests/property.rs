@@ -108,18 +108,17 @@ fn random_terrain(rng: &mut Rng) -> Terrain {
     t = t.with_friction_map(map).unwrap();
     for _ in 0..(rng.next_f64() * 4.0) as usize {
         let p = if rng.next_f64() < 0.5 {
-            Primitive::ramp(
-                Vec3::new(
-                    rng.range(-20.0, 20.0),
-                    rng.range(-20.0, 20.0),
-                    rng.range(-1.0, 0.0),
-                ),
+            Ok(ramp_on_ground(
+                &t,
+                rng.range(-20.0, 20.0),
+                rng.range(-20.0, 20.0),
                 rng.range(-3.2, 3.2),
                 rng.range(2.0, 12.0),
                 rng.range(1.0, 6.0),
                 rng.range(0.2, 3.0),
+                rng.range(0.0, 1.0),
                 Surface::ASPHALT,
-            )
+            ))
         } else {
             // Standing on or sunk into the ground: primitives have no overhangs (their
             // bottom faces never push, see `Primitive`).
@@ -128,12 +127,19 @@ fn random_terrain(rng: &mut Rng) -> Terrain {
                 rng.range(0.2, 4.0),
                 rng.range(0.1, 1.5),
             );
+            let (x, y) = (rng.range(-20.0, 20.0), rng.range(-20.0, 20.0));
+            // The box may be tilted by up to 0.3 rad: sink it by its tilt's reach too.
+            let reach = half.x.max(half.y) * 0.3;
+            let low = lowest_ground(
+                &t,
+                x,
+                y,
+                0.0,
+                half.x.max(half.y) + 1.0,
+                half.x.max(half.y) + 1.0,
+            );
             Primitive::cuboid(
-                Vec3::new(
-                    rng.range(-20.0, 20.0),
-                    rng.range(-20.0, 20.0),
-                    half.z - rng.range(0.0, 1.5),
-                ),
+                Vec3::new(x, y, low + half.z - reach - rng.range(0.0, 1.5)),
                 half,
                 Quat::from_yaw_pitch_roll(rng.range(-3.0, 3.0), rng.range(-0.3, 0.3), 0.0),
                 Surface::GRAVEL,

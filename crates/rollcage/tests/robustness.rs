@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use rollcage::{Controls, Heightfield, Primitive, Surface, Terrain, Vehicle, VehicleParams};
+use rollcage::{Controls, Heightfield, Surface, Terrain, Vehicle, VehicleParams};
 
 /// Rough terrain: 1 m cells with +-0.25 m of noise on +-3 m hills, and a few ramps.
 fn rough_terrain(rng: &mut Rng) -> Terrain {
@@ -18,15 +18,12 @@ fn rough_terrain(rng: &mut Rng) -> Terrain {
     let hf = Heightfield::new(n, n, 1.0, [-60.0, -60.0], heights).unwrap();
     let mut t = Terrain::heightfield(hf);
     for k in 0..4 {
-        let ramp = Primitive::ramp(
-            rollcage::Vec3::new(-30.0 + 20.0 * k as f64, rng.range(-30.0, 30.0), -1.0),
+        let (x, y, heading) = (
+            -30.0 + 20.0 * k as f64,
+            rng.range(-30.0, 30.0),
             rng.range(-3.0, 3.0),
-            8.0,
-            4.0,
-            2.5,
-            Surface::GRAVEL,
-        )
-        .unwrap();
+        );
+        let ramp = ramp_on_ground(&t, x, y, heading, 8.0, 4.0, 2.5, 0.3, Surface::GRAVEL);
         t.add_primitive(ramp);
     }
     t

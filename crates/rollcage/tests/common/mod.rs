@@ -72,3 +72,66 @@ impl Rng {
         lo + (hi - lo) * self.next_f64()
     }
 }
+
+/// The lowest ground height (m) under the world rectangle centred at (x, y), `half_x` by
+/// `half_y` metres either side, rotated by `heading` (sampled on a 9 x 9 grid plus the
+/// heightfield's cell size keeps the error under the terrain's slope times a cell).
+pub fn lowest_ground(
+    terrain: &Terrain,
+    x: f64,
+    y: f64,
+    heading: f64,
+    half_x: f64,
+    half_y: f64,
+) -> f64 {
+    let (c, s) = (heading.cos(), heading.sin());
+    let mut low = f64::INFINITY;
+    for a in 0..9 {
+        for b in 0..9 {
+            let u = (a as f64 / 4.0 - 1.0) * half_x;
+            let v = (b as f64 / 4.0 - 1.0) * half_y;
+            if let Some(h) = terrain.height_at(x + c * u - s * v, y + s * u + c * v) {
+                low = low.min(h);
+            }
+        }
+    }
+    low
+}
+
+/// A ramp standing on the ground (its base sunk `sink` metres below the lowest ground
+/// under it), so it has no overhang: primitives are solid from above and the sides only.
+#[allow(clippy::too_many_arguments)]
+pub fn ramp_on_ground(
+    terrain: &Terrain,
+    x: f64,
+    y: f64,
+    heading: f64,
+    length: f64,
+    width: f64,
+    height: f64,
+    sink: f64,
+    surface: Surface,
+) -> rollcage::Primitive {
+    let (c, s) = (heading.cos(), heading.sin());
+    let mid = (x + c * 0.5 * length, y + s * 0.5 * length);
+    // Grow the footprint by a metre so the sampling grid's gaps cannot hide a dip.
+    let low = lowest_ground(
+        terrain,
+        mid.0,
+        mid.1,
+        heading,
+        0.5 * length + 1.0,
+        0.5 * width + 1.0,
+    );
+    let base = low - sink;
+    let start_ground = terrain.height_at(x, y).unwrap_or(low);
+    rollcage::Primitive::ramp(
+        rollcage::Vec3::new(x, y, base),
+        heading,
+        length,
+        width,
+        height + (start_ground - base),
+        surface,
+    )
+    .expect("valid ramp")
+}
