@@ -1,0 +1,442 @@
+"""gymnasium environments over :class:`rollcage.Batch`: drive to waypoints on hills.
+
+``rollcage/Drive-v0`` (:class:`DriveEnv`) and its native vector form
+(:class:`DriveVectorEnv`, ``gymnasium.make_vec("rollcage/Drive-v0", num_envs=N)``) run
+the same vectorised task code (:class:`DriveTask`) over a batch of 1 or N cars; the
+vector env steps all copies in one native call and autoresets in gymnasium's
+``NEXT_STEP`` mode, so it matches ``SyncVectorEnv`` over N ``DriveEnv`` step for step.
+
+Task (one episode): a sedan starts at rest at a random place and heading on hills of
+about +-3 m (256 m x 256 m heightfield) and must pass ``n_waypoints`` waypoints in
+order, each 15-30 m from the previous.
+
+- Action, ``Box(3,)`` float32: [throttle 0..1, brake 0..1, steer -1..1 (positive = left)].
+- Observation, ``Box(16,)`` float32, body frame (x forward, y left, z up):
+  [0:3] velocity (m/s), [3:6] angular velocity (rad/s), [6:9] gravity direction (unit),
+  [9:13] wheel contacts FL, FR, RL, RR (0/1), [13:15] horizontal unit direction to the
+  current waypoint, [15] horizontal distance to it (m).
+- Reward per step: metres of progress towards the current waypoint, ``waypoint_bonus``
+  per waypoint reached (within ``reach_radius`` m), ``-rollover_penalty`` when the car
+  rolls over (tilt > 70 degrees) or leaves the map.
+- Terminated: rolled over, left the map, or every waypoint reached. Truncated: after
+  ``max_steps`` steps (default 1200 = 20 s).
+- One env step is ``frame_time`` = 1/60 s of simulated time in ``substeps`` equal
+  physics steps (default 1 step of 1/60 s; ``substeps=4`` gives 1/240 s steps).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ._rollcage import Batch, Terrain, VehicleParams
+
+__all__ = ["DriveEnv", "DriveVectorEnv", "DriveTask", "drive_terrain", "OBS_SIZE"]
+
+OBS_SIZE = 16
+MAP_SIZE = 256.0  # m, side of the square heightfield centred on the origin
+_TILT_LIMIT_COS = float(np.cos(np.radians(70.0)))
+_TERRAIN: Terrain | None = None
+
+
+def drive_terrain() -> Terrain:
+    """The Drive task's hills (built once and shared: terrains are immutable)."""
+    global _TERRAIN
+    if _TERRAIN is None:
+        _TERRAIN = Terrain.hills(samples=129, size=MAP_SIZE, amplitude=3.0)
+    return _TERRAIN
+
+
+def sample_episode(rng: np.random.Generator, n_waypoints: int) -> tuple[np.ndarray, np.ndarray]:
+    """Start pose [x m, y m, yaw rad, lift m] (4,) and waypoints (n_waypoints, 2) (m)."""
+    x, y = rng.uniform(-40.0, 40.0, size=2)
+    yaw = rng.uniform(-np.pi, np.pi)
+    wps = np.empty((n_waypoints, 2))
+    px, py, heading = x, y, yaw
+    for k in range(n_waypoints):
+        heading = heading + rng.uniform(-1.0, 1.0)
+        d = rng.uniform(15.0, 30.0)
+        px = float(np.clip(px + d * np.cos(heading), -100.0, 100.0))
+        py = float(np.clip(py + d * np.sin(heading), -100.0, 100.0))
+        wps[k] = (px, py)
+    return np.array([x, y, yaw, 0.0]), wps
+
+
+class DriveTask:
+    """The Drive task vectorised over the N rows of one :class:`Batch`.
+
+    Holds the batch, the per-row episode data (waypoints, target index, step count) and
+    preallocated state arrays read with ``out=``; both environments are views of it.
+    """
+
+    def __init__(
+        self,
+        num_envs: int,
+        *,
+        params: VehicleParams | None = None,
+        frame_time: float = 1.0 / 60.0,
+        substeps: int = 1,
+        max_steps: int = 1200,
+        n_waypoints: int = 5,
+        reach_radius: float = 4.0,
+        waypoint_bonus: float = 5.0,
+        rollover_penalty: float = 20.0,
+        threads: int = 1,
+    ) -> None:
+        if num_envs < 1 or substeps < 1 or max_steps < 1 or n_waypoints < 1:
+            raise ValueError("num_envs, substeps, max_steps and n_waypoints must be >= 1")
+        self.n = num_envs
+        self.substeps = int(substeps)
+        self.max_steps = int(max_steps)
+        self.n_waypoints = int(n_waypoints)
+        self.reach_radius = float(reach_radius)
+        self.waypoint_bonus = float(waypoint_bonus)
+        self.rollover_penalty = float(rollover_penalty)
+        self.batch = Batch(drive_terrain(), threads=threads, dt=frame_time / substeps)
+        self.batch.add_model(params if params is not None else VehicleParams.sedan())
+        self.batch.add_many(0, np.zeros((num_envs, 4)))
+        self.waypoints = np.zeros((num_envs, n_waypoints, 2))
+        self.target = np.zeros(num_envs, dtype=np.int64)
+        self.steps = np.zeros(num_envs, dtype=np.int64)
+        self.prev_dist = np.zeros(num_envs)
+        self.pos = np.zeros((num_envs, 3))
+        self.quat = np.zeros((num_envs, 4))
+        self.vel = np.zeros((num_envs, 3))
+        self.angvel = np.zeros((num_envs, 3))
+        self.contacts = np.zeros((num_envs, 4))
+        self._rows = np.arange(num_envs)
+
+    # -- state ------------------------------------------------------------------------
+    def read(self) -> None:
+        """Copies the batch state into the preallocated arrays (no allocation)."""
+        b = self.batch
+        b.positions(out=self.pos)
+        b.quaternions(out=self.quat)
+        b.velocities(out=self.vel)
+        b.angular_velocities(out=self.angvel)
+        b.wheel_contacts(out=self.contacts)
+
+    def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
+        """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
+        poses = np.empty((len(rows), 4))
+        for i, (r, rng) in enumerate(zip(rows, rngs)):
+            poses[i], self.waypoints[r] = sample_episode(rng, self.n_waypoints)
+        self.batch.reset(rows, poses)
+        self.target[rows] = 0
+        self.steps[rows] = 0
+        self.read()
+        self.prev_dist[rows] = self._distance()[rows]
+
+    def _axes(self) -> np.ndarray:
+        """Body axes in the world, (N, 3, 3): ``axes[:, i]`` is body axis i."""
+        x, y, z, w = self.quat.T
+        a = np.empty((self.n, 3, 3))
+        a[:, 0, 0] = 1 - 2 * (y * y + z * z)
+        a[:, 0, 1] = 2 * (x * y + z * w)
+        a[:, 0, 2] = 2 * (x * z - y * w)
+        a[:, 1, 0] = 2 * (x * y - z * w)
+        a[:, 1, 1] = 1 - 2 * (x * x + z * z)
+        a[:, 1, 2] = 2 * (y * z + x * w)
+        a[:, 2, 0] = 2 * (x * z + y * w)
+        a[:, 2, 1] = 2 * (y * z - x * w)
+        a[:, 2, 2] = 1 - 2 * (x * x + y * y)
+        return a
+
+    def _target_xy(self) -> np.ndarray:
+        idx = np.minimum(self.target, self.n_waypoints - 1)
+        return self.waypoints[self._rows, idx]
+
+    def _distance(self) -> np.ndarray:
+        d = self._target_xy() - self.pos[:, :2]
+        return np.sqrt((d * d).sum(axis=1))
+
+    def observe(self) -> np.ndarray:
+        """Observations (N, 16) float32 from the arrays last read (see module doc)."""
+        axes = self._axes()
+        obs = np.empty((self.n, OBS_SIZE), dtype=np.float32)
+        obs[:, 0:3] = np.einsum("nij,nj->ni", axes, self.vel)
+        obs[:, 3:6] = np.einsum("nij,nj->ni", axes, self.angvel)
+        obs[:, 6:9] = -axes[:, :, 2]
+        obs[:, 9:13] = self.contacts
+        d = self._target_xy() - self.pos[:, :2]
+        db = np.einsum("nij,nj->ni", axes[:, :2, :2], d)
+        norm = np.sqrt((db * db).sum(axis=1))
+        obs[:, 13:15] = db / np.maximum(norm, 1e-9)[:, None]
+        obs[:, 15] = np.sqrt((d * d).sum(axis=1))
+        return obs
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Applies ``actions`` (N, 3), steps one frame, returns (reward (N,) float64,
+        terminated (N,) bool, truncated (N,) bool)."""
+        self.batch.set_controls(actions)
+        self.batch.step(self.substeps)
+        self.read()
+        self.steps += 1
+        dist = self._distance()
+        reward = self.prev_dist - dist
+        reached = dist < self.reach_radius
+        reward += self.waypoint_bonus * reached
+        self.target += reached
+        done = self.target >= self.n_waypoints
+        if reached.any():
+            dist = self._distance()
+        self.prev_dist = dist
+        up_z = 1 - 2 * (self.quat[:, 0] ** 2 + self.quat[:, 1] ** 2)
+        half = 0.5 * MAP_SIZE - 2.0
+        lost = (
+            (up_z < _TILT_LIMIT_COS)
+            | (np.abs(self.pos[:, 0]) > half)
+            | (np.abs(self.pos[:, 1]) > half)
+            | ~np.isfinite(self.pos).all(axis=1)
+        )
+        reward -= self.rollover_penalty * lost
+        terminated = done | lost
+        truncated = (self.steps >= self.max_steps) & ~terminated
+        return reward, terminated, truncated
+
+    def info_row(self, r: int) -> dict[str, Any]:
+        return {"waypoints_reached": int(self.target[r]), "distance": float(self.prev_dist[r])}
+
+
+# -- drawing (numpy only) ---------------------------------------------------------------
+def _background(size: int) -> np.ndarray:
+    """Hill-shaded top-down image of the Drive terrain, (size, size, 3) uint8, row 0 at
+    the north edge (y = +MAP_SIZE/2)."""
+    t = drive_terrain()
+    c = (np.arange(size) + 0.5) / size * MAP_SIZE - 0.5 * MAP_SIZE
+    gx, gy = np.meshgrid(c, c[::-1])
+    h = t.heights_at(np.stack([gx.ravel(), gy.ravel()], axis=1)).reshape(size, size)
+    h = np.nan_to_num(h)
+    dy, dx = np.gradient(h)
+    shade = np.clip(0.75 + 2.0 * (dx - dy), 0.35, 1.0)
+    tone = (h - h.min()) / max(np.ptp(h), 1e-9)
+    img = np.empty((size, size, 3))
+    img[..., 0] = (90 + 60 * tone) * shade
+    img[..., 1] = (140 + 60 * tone) * shade
+    img[..., 2] = (80 + 40 * tone) * shade
+    return img.astype(np.uint8)
+
+
+def _to_px(xy: np.ndarray, size: int) -> np.ndarray:
+    s = size / MAP_SIZE
+    return np.stack([(xy[..., 0] + 0.5 * MAP_SIZE) * s, (0.5 * MAP_SIZE - xy[..., 1]) * s], -1)
+
+
+def _disc(img: np.ndarray, centre: np.ndarray, radius: float, colour: tuple[int, int, int]) -> None:
+    size = img.shape[0]
+    cx, cy = centre
+    x0, x1 = int(max(cx - radius - 1, 0)), int(min(cx + radius + 2, size))
+    y0, y1 = int(max(cy - radius - 1, 0)), int(min(cy + radius + 2, size))
+    if x0 >= x1 or y0 >= y1:
+        return
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    mask = (xx + 0.5 - cx) ** 2 + (yy + 0.5 - cy) ** 2 <= radius * radius
+    img[y0:y1, x0:x1][mask] = colour
+
+
+def _polygon(img: np.ndarray, pts: np.ndarray, colour: tuple[int, int, int]) -> None:
+    """Fills a convex polygon given in pixel coordinates (counter-clockwise or not)."""
+    size = img.shape[0]
+    x0, y0 = np.floor(pts.min(axis=0)).astype(int).clip(0, size)
+    x1, y1 = (np.ceil(pts.max(axis=0)).astype(int) + 1).clip(0, size)
+    if x0 >= x1 or y0 >= y1:
+        return
+    yy, xx = np.mgrid[y0:y1, x0:x1] + 0.5
+    inside_pos = np.ones(xx.shape, dtype=bool)
+    inside_neg = np.ones(xx.shape, dtype=bool)
+    for a, b in zip(pts, np.roll(pts, -1, axis=0)):
+        cross = (b[0] - a[0]) * (yy - a[1]) - (b[1] - a[1]) * (xx - a[0])
+        inside_pos &= cross >= 0
+        inside_neg &= cross <= 0
+    img[y0:y1, x0:x1][inside_pos | inside_neg] = colour
+
+
+class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
+    """``rollcage/Drive-v0``: drive a sedan through waypoints on hills (module doc).
+
+    Keyword arguments are those of :class:`DriveTask` (``frame_time``, ``substeps``,
+    ``max_steps``, ``n_waypoints``, ``reach_radius``, ``waypoint_bonus``,
+    ``rollover_penalty``, ``params``) plus ``render_mode`` ("rgb_array": a top-down
+    (256, 256, 3) uint8 image of the whole map) and ``render_size`` (pixels).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
+
+    def __init__(self, render_mode: str | None = None, render_size: int = 256, **task: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.task = DriveTask(1, **task)
+        self.action_space = spaces.Box(
+            low=np.array([0.0, 0.0, -1.0], dtype=np.float32),
+            high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
+            dtype=np.float32,
+        )
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        self._render_size = int(render_size)
+        self._background: np.ndarray | None = None
+        self._action = np.zeros((1, 3))
+        self._trail: list[np.ndarray] = []
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.task.reset_rows(np.array([0]), [self.np_random])
+        self._trail = [self.task.pos[0, :2].copy()]
+        return self.task.observe()[0], self.task.info_row(0)
+
+    def step(self, action: np.ndarray):
+        self._action[0] = action
+        reward, terminated, truncated = self.task.step(self._action)
+        self._trail.append(self.task.pos[0, :2].copy())
+        return (
+            self.task.observe()[0],
+            float(reward[0]),
+            bool(terminated[0]),
+            bool(truncated[0]),
+            self.task.info_row(0),
+        )
+
+    def render(self) -> np.ndarray | None:
+        """Top-down image (render_size, render_size, 3) uint8: hills shaded, past and
+        future waypoints (grey / yellow, current one red), the path, and the car (blue
+        body, white nose)."""
+        if self.render_mode != "rgb_array":
+            return None
+        size = self._render_size
+        if self._background is None:
+            self._background = _background(size)
+        img = self._background.copy()
+        s = size / MAP_SIZE
+        for k, wp in enumerate(self.task.waypoints[0]):
+            t = self.task.target[0]
+            colour = (150, 150, 150) if k < t else (230, 40, 40) if k == t else (240, 220, 60)
+            _disc(img, _to_px(wp, size), max(self.task.reach_radius * s, 2.0), colour)
+        if len(self._trail) > 1:
+            for p in _to_px(np.array(self._trail[-600:]), size)[::3]:
+                _disc(img, p, 0.8, (30, 30, 30))
+        x, y = self.task.pos[0, :2]
+        axes = self.task._axes()[0]
+        fwd, left = axes[0, :2], axes[1, :2]
+        half_l, half_w = max(2.4, 3.0 / s), max(0.9, 1.5 / s)
+        corners = np.array([
+            (x, y) + half_l * fwd + half_w * left,
+            (x, y) - half_l * fwd + half_w * left,
+            (x, y) - half_l * fwd - half_w * left,
+            (x, y) + half_l * fwd - half_w * left,
+        ])
+        _polygon(img, _to_px(corners, size), (40, 70, 200))
+        _disc(img, _to_px(np.array([x, y]) + 0.8 * half_l * fwd, size), 1.2, (255, 255, 255))
+        return img
+
+
+class DriveVectorEnv(VectorEnv):
+    """``num_envs`` copies of ``rollcage/Drive-v0`` in one :class:`Batch`, stepped in one
+    native call per ``step`` (``threads`` native threads; 0 = one per core).
+
+    gymnasium ``VectorEnv`` with ``AutoresetMode.NEXT_STEP``: a copy that terminated or
+    truncated is reset by the following ``step`` (its action ignored, reward 0, not
+    done). Sub-env i uses its own random generator, seeded ``seed + i`` by
+    ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly.
+    ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
+    ``waypoints_reached`` and ``distance`` (N,) with their ``_`` masks.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, *, threads: int = 0, render_mode: str | None = None, **task: Any) -> None:
+        if render_mode is not None:
+            raise ValueError("DriveVectorEnv does not render; use DriveEnv")
+        self.num_envs = int(num_envs)
+        self.render_mode = None
+        self.task = DriveTask(self.num_envs, threads=threads, **task)
+        self.single_action_space = spaces.Box(
+            low=np.array([0.0, 0.0, -1.0], dtype=np.float32),
+            high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
+            dtype=np.float32,
+        )
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rngs: list[np.random.Generator] | None = None
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+
+    def _seed(self, seed: int | list[int | None] | None, rows: np.ndarray) -> None:
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed list must have num_envs={self.num_envs} entries, got {len(seeds)}")
+        if self._rngs is None:
+            self._rngs = [np.random.default_rng(s) for s in seeds]
+            self._np_random = self._rngs[0]
+            self._np_random_seed = seeds[0] if seeds[0] is not None else -1
+        else:
+            for r in rows:
+                if seeds[r] is not None:
+                    self._rngs[r] = gym.utils.seeding.np_random(seeds[r])[0]
+            self._np_random = self._rngs[0]
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        mask = None if options is None else options.get("reset_mask")
+        if mask is not None:
+            mask = np.asarray(mask)
+            if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},)")
+            rows = np.flatnonzero(mask)
+        else:
+            rows = np.arange(self.num_envs)
+        if self._rngs is None:
+            # First reset: per-env generators as gymnasium.Env.reset(seed=...) makes them.
+            seeds = [None] * self.num_envs
+            if isinstance(seed, (int, np.integer)):
+                seeds = [int(seed) + i for i in range(self.num_envs)]
+            elif seed is not None:
+                seeds = list(seed)
+            self._rngs = [gym.utils.seeding.np_random(s)[0] for s in seeds]
+            self._np_random = self._rngs[0]
+        else:
+            self._seed(seed, rows)
+        self.task.reset_rows(rows, [self._rngs[r] for r in rows])
+        self._autoreset[rows] = False
+        obs = self.task.observe()
+        return obs, self._infos(rows)
+
+    def _infos(self, rows: np.ndarray) -> dict[str, Any]:
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[rows] = True
+        reached = np.zeros(self.num_envs, dtype=int)
+        dist = np.zeros(self.num_envs, dtype=float)
+        reached[rows] = self.task.target[rows]
+        dist[rows] = self.task.prev_dist[rows]
+        return {"waypoints_reached": reached, "_waypoints_reached": mask, "distance": dist, "_distance": mask.copy()}
+
+    def step(self, actions: np.ndarray):
+        if self._rngs is None:
+            raise RuntimeError("call reset() before step()")
+        reward, terminated, truncated = self.task.step(actions)
+        rows = np.flatnonzero(self._autoreset)
+        if rows.size:
+            self.task.reset_rows(rows, [self._rngs[r] for r in rows])
+            reward[rows] = 0.0
+            terminated[rows] = False
+            truncated[rows] = False
+        self._autoreset = terminated | truncated
+        return self.task.observe(), reward, terminated, truncated, self._infos(np.arange(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        pass
+
+
+gym.register(
+    id="rollcage/Drive-v0",
+    entry_point="rollcage.envs:DriveEnv",
+    vector_entry_point="rollcage.envs:DriveVectorEnv",
+)

@@ -1,0 +1,735 @@
+//! `Batch`: N vehicles on one shared terrain (the core's `Batch`), set and read through
+//! numpy arrays shaped (N, width) in row order.
+
+use pyo3::exceptions::{PyIndexError, PyKeyError, PyValueError};
+use pyo3::prelude::*;
+use rollcage::{
+    spawn_state, Batch, Controls, Field, ModelId, Quat, Vec3, VehicleId, VehicleModel, VehicleState,
+};
+
+use crate::arrays::{bools, indices, with_out, with_rows};
+use crate::errors::{batch_err, value_err};
+use crate::guard;
+use crate::params::PyVehicleParams;
+use crate::terrain::PyTerrain;
+
+/// Python int of a vehicle id: generation in the high 32 bits, slot in the low 32.
+fn id_to_int(id: VehicleId) -> u64 {
+    (u64::from(id.generation()) << 32) | u64::from(id.index())
+}
+
+fn field_by_name(name: &str) -> PyResult<Field> {
+    Field::ALL
+        .iter()
+        .copied()
+        .find(|f| f.name() == name)
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "unknown field {name:?}; fields: {}",
+                Field::ALL.map(|f| f.name()).join(", ")
+            ))
+        })
+}
+
+/// A state at rest on the ground below (x, y) facing `yaw` (rad), raised by `lift` (m),
+/// moving at `speed` (m/s) along its heading: the start of a canonical run.
+pub(crate) fn start_state(
+    model: &VehicleModel,
+    terrain: &rollcage::Terrain,
+    pose: &[f64],
+    speed: f64,
+) -> VehicleState {
+    let mut s = spawn_state(model, terrain, pose[0], pose[1], pose[2], pose[3]);
+    if speed != 0.0 {
+        s.velocity_w = s.heading_w() * speed;
+    }
+    s
+}
+
+/// N vehicles on one shared, immutable terrain, stepped together in one native call
+/// (the core's `Batch`; the same step as a single car, bit for bit, for any thread
+/// count). Rows are 0..N in the order vehicles were added; removing one moves the last
+/// row into its place. Every array is row-major shaped (N, width), SI units, world
+/// frame (Z up) unless stated. Quaternions are [x, y, z, w] (scalar last), rotating
+/// body vectors into the world. Wheels are ordered FL, FR, RL, RR.
+#[pyclass(name = "Batch", module = "rollcage")]
+pub struct PyBatch {
+    pub(crate) inner: Batch,
+    /// Ids of the models, by index (`ModelId` has no public constructor).
+    models: Vec<ModelId>,
+    dt: f64,
+    terrain: PyTerrain,
+    /// (N, 4) control rows handed to `Batch::set_controls_rows`, kept to avoid allocating.
+    scratch: Vec<f64>,
+}
+
+impl PyBatch {
+    pub(crate) fn build(terrain: PyTerrain, threads: usize, dt: f64) -> PyResult<Self> {
+        rollcage::step::check_time_step(dt).map_err(|e| value_err(format!("`dt`: {e}")))?;
+        let mut inner = Batch::new(terrain.inner.clone());
+        inner
+            .set_threads(threads)
+            .map_err(|e| batch_err(e, "threads"))?;
+        Ok(PyBatch {
+            inner,
+            models: Vec::new(),
+            dt,
+            terrain,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Records a model added straight to `inner` (by the scenario loader).
+    pub(crate) fn push_model(&mut self, m: ModelId) {
+        self.models.push(m);
+    }
+
+    fn model_id(&self, model: usize) -> PyResult<ModelId> {
+        self.models.get(model).copied().ok_or_else(|| {
+            PyIndexError::new_err(format!(
+                "no model {model} (the batch has {}): add one first with Batch.add_model(params)",
+                self.models.len()
+            ))
+        })
+    }
+
+    fn id_of(&self, id: u64) -> PyResult<VehicleId> {
+        self.inner
+            .ids()
+            .iter()
+            .copied()
+            .find(|v| id_to_int(*v) == id)
+            .ok_or_else(|| {
+                PyKeyError::new_err(format!("vehicle id {id} is stale (removed) or unknown"))
+            })
+    }
+
+    fn rows_of(&self, rows: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<usize>> {
+        let n = self.inner.len();
+        match rows {
+            None => Ok((0..n).collect()),
+            Some(r) => indices(r, "rows")?
+                .into_iter()
+                .map(|i| {
+                    let j = if i < 0 { i + n as i64 } else { i };
+                    if (0..n as i64).contains(&j) {
+                        Ok(j as usize)
+                    } else {
+                        Err(PyIndexError::new_err(format!(
+                            "`rows`: row {i} is out of range for a batch of {n}"
+                        )))
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    fn read(
+        &self,
+        py: Python<'_>,
+        field: Field,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let n = self.inner.len();
+        with_out(py, out, n, field.width(), true, |o| {
+            self.inner
+                .copy_field(field, o)
+                .map_err(|e| batch_err(e, "out"))
+        })
+        .map(Bound::unbind)
+    }
+}
+
+#[pymethods]
+impl PyBatch {
+    /// An empty batch on `terrain`. `threads`: 1 steps on the calling thread, more uses
+    /// an owned pool of that many, 0 one per core (results are identical for any
+    /// count). `dt`: the default step (s, (0, MAX_TIME_STEP]) of `step`.
+    #[new]
+    #[pyo3(signature = (terrain, threads = 1, dt = 1.0 / 240.0))]
+    fn new(terrain: PyRef<'_, PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {
+        PyBatch::build((*terrain).clone(), threads, dt)
+    }
+
+    /// Validates `params` and adds them as a model vehicles can share; returns the model
+    /// index (0, 1, ...). Raises `ValueError` with the core's message naming the bad
+    /// field.
+    fn add_model(&mut self, params: &PyVehicleParams) -> PyResult<usize> {
+        let model = VehicleModel::new(params.inner.clone()).map_err(value_err)?;
+        let id = self.inner.add_model(model).map_err(|e| batch_err(e, ""))?;
+        self.models.push(id);
+        Ok(self.models.len() - 1)
+    }
+
+    /// Number of models.
+    #[getter]
+    fn model_count(&self) -> usize {
+        self.models.len()
+    }
+
+    /// The parameters of model `model`.
+    fn model_params(&self, model: usize) -> PyResult<PyVehicleParams> {
+        let id = self.model_id(model)?;
+        Ok(PyVehicleParams {
+            inner: self.inner.models()[id.index()].params().clone(),
+        })
+    }
+
+    /// Adds a vehicle of `model` at rest on the ground below world (`x`, `y`) (m),
+    /// facing `yaw` (rad from +x towards +y), raised by `lift` (m), moving at `speed`
+    /// (m/s) along its heading (wheels not yet spinning). Controls released. Returns its
+    /// id (an int; see `row`).
+    #[pyo3(signature = (model = 0, x = 0.0, y = 0.0, yaw = 0.0, lift = 0.0, speed = 0.0))]
+    fn add(
+        &mut self,
+        model: usize,
+        x: f64,
+        y: f64,
+        yaw: f64,
+        lift: f64,
+        speed: f64,
+    ) -> PyResult<u64> {
+        let m = self.model_id(model)?;
+        let state = start_state(
+            &self.inner.models()[m.index()],
+            &self.terrain.inner,
+            &[x, y, yaw, lift],
+            speed,
+        );
+        self.inner
+            .add(m, state)
+            .map(id_to_int)
+            .map_err(|e| batch_err(e, "pose"))
+    }
+
+    /// Adds M vehicles of `model`: `poses` shaped (M, 4) [x m, y m, yaw rad, lift m],
+    /// `speeds` (M,) m/s along the heading (default 0). Returns their ids, (M,) uint64.
+    /// All poses are checked before any vehicle is added.
+    #[pyo3(signature = (model, poses, speeds = None))]
+    fn add_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        model: usize,
+        poses: &Bound<'py, PyAny>,
+        speeds: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.model_id(model)?;
+        let count = leading_len(poses);
+        let pose = with_rows(poses, "poses", count, 4, false, "[x, y, yaw, lift]", |p| {
+            Ok(p.to_vec())
+        })?;
+        let speed = match speeds {
+            None => vec![0.0; count],
+            Some(s) => with_rows(s, "speeds", count, 0, true, "(m/s)", |v| Ok(v.to_vec()))?,
+        };
+        let model_ref = &self.inner.models()[m.index()];
+        let states: Vec<VehicleState> = pose
+            .chunks_exact(4)
+            .zip(&speed)
+            .map(|(p, &v)| start_state(model_ref, &self.terrain.inner, p, v))
+            .collect();
+        if states.iter().any(|s| !s.is_finite()) {
+            return Err(PyValueError::new_err("`poses`/`speeds` must be finite"));
+        }
+        self.inner.reserve(states.len());
+        let mut ids = Vec::with_capacity(states.len());
+        for s in states {
+            ids.push(self.inner.add(m, s).map_err(|e| batch_err(e, "poses"))?);
+        }
+        let ints: Vec<u64> = ids.into_iter().map(id_to_int).collect();
+        Ok(numpy::PyArray1::from_vec(py, ints).into_any())
+    }
+
+    /// Removes the vehicle `id`; the last row moves into its row. Raises `KeyError` for a
+    /// stale id.
+    fn remove(&mut self, id: u64) -> PyResult<()> {
+        let vid = self.id_of(id)?;
+        self.inner
+            .remove(vid)
+            .map(|_| ())
+            .map_err(|e| batch_err(e, "id"))
+    }
+
+    /// Whether `id` names a vehicle of this batch.
+    fn contains(&self, id: u64) -> bool {
+        self.id_of(id).is_ok()
+    }
+
+    /// Row of vehicle `id` in the arrays (changes when vehicles are removed).
+    fn row(&self, id: u64) -> PyResult<usize> {
+        let vid = self.id_of(id)?;
+        self.inner.row(vid).map_err(|e| batch_err(e, "id"))
+    }
+
+    /// The vehicle ids in row order, (N,) uint64.
+    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let ints: Vec<u64> = self.inner.ids().iter().copied().map(id_to_int).collect();
+        numpy::PyArray1::from_vec(py, ints).into_any()
+    }
+
+    /// Model index of each row, (N,) int64.
+    fn models_of<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut v = Vec::with_capacity(self.inner.len());
+        for &id in self.inner.ids() {
+            v.push(
+                self.inner
+                    .model_of(id)
+                    .map_err(|e| batch_err(e, ""))?
+                    .index() as i64,
+            );
+        }
+        Ok(numpy::PyArray1::from_vec(py, v).into_any())
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Resets rows `rows` ((K,) ints) to rest on the ground at `poses` (K, 4) [x m, y m,
+    /// yaw rad, lift m], moving at `speeds` (K,) m/s along the heading (default 0), with
+    /// released controls. All rows are checked before any changes.
+    #[pyo3(signature = (rows, poses, speeds = None))]
+    fn reset(
+        &mut self,
+        rows: &Bound<'_, PyAny>,
+        poses: &Bound<'_, PyAny>,
+        speeds: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let rows = self.rows_of(Some(rows))?;
+        let k = rows.len();
+        let pose = with_rows(poses, "poses", k, 4, false, "[x, y, yaw, lift]", |p| {
+            Ok(p.to_vec())
+        })?;
+        let speed = match speeds {
+            None => vec![0.0; k],
+            Some(s) => with_rows(s, "speeds", k, 0, true, "(m/s)", |v| Ok(v.to_vec()))?,
+        };
+        let mut planned = Vec::with_capacity(k);
+        for ((&r, p), &v) in rows.iter().zip(pose.chunks_exact(4)).zip(&speed) {
+            let id = self.inner.ids()[r];
+            let m = self.inner.model_of(id).map_err(|e| batch_err(e, ""))?;
+            let s = start_state(&self.inner.models()[m.index()], &self.terrain.inner, p, v);
+            if !s.is_finite() {
+                return Err(PyValueError::new_err(format!(
+                    "`poses`/`speeds`: row {r} is not finite"
+                )));
+            }
+            planned.push((id, s));
+        }
+        for (id, s) in planned {
+            self.inner
+                .set_state(id, s)
+                .map_err(|e| batch_err(e, "poses"))?;
+            self.inner
+                .set_controls(id, Controls::default())
+                .map_err(|e| batch_err(e, ""))?;
+        }
+        Ok(())
+    }
+
+    /// Sets the pose of rows `rows` (default all N): `positions` (K, 3) m of the centre
+    /// of mass, `quaternions` (K, 4) [x, y, z, w] body to world (normalised here).
+    /// Velocities are kept.
+    #[pyo3(signature = (positions, quaternions, rows = None))]
+    fn set_poses(
+        &mut self,
+        positions: &Bound<'_, PyAny>,
+        quaternions: &Bound<'_, PyAny>,
+        rows: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let rows = self.rows_of(rows)?;
+        let k = rows.len();
+        let pos = with_rows(positions, "positions", k, 3, false, "[x, y, z] m", |p| {
+            Ok(p.to_vec())
+        })?;
+        let quat = with_rows(
+            quaternions,
+            "quaternions",
+            k,
+            4,
+            false,
+            "[x, y, z, w]",
+            |q| Ok(q.to_vec()),
+        )?;
+        let mut planned = Vec::with_capacity(k);
+        for (i, &r) in rows.iter().enumerate() {
+            let id = self.inner.ids()[r];
+            let mut s = *self.inner.state(id).map_err(|e| batch_err(e, ""))?;
+            let q = Quat::from_array([
+                quat[4 * i],
+                quat[4 * i + 1],
+                quat[4 * i + 2],
+                quat[4 * i + 3],
+            ]);
+            let norm2: f64 = quat[4 * i..4 * i + 4].iter().map(|c| c * c).sum();
+            if !(norm2 > 1e-24 && norm2.is_finite()) {
+                return Err(PyValueError::new_err(format!(
+                    "`quaternions`: row {i} must be a finite non-zero quaternion [x, y, z, w]"
+                )));
+            }
+            s.position_w = Vec3::new(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
+            s.rotation_wb = q.normalize();
+            if !s.position_w.is_finite() {
+                return Err(PyValueError::new_err(format!(
+                    "`positions`: row {i} is not finite"
+                )));
+            }
+            planned.push((id, s));
+        }
+        for (id, s) in planned {
+            self.inner
+                .set_state(id, s)
+                .map_err(|e| batch_err(e, "positions"))?;
+        }
+        Ok(())
+    }
+
+    /// Sets the velocities of rows `rows` (default all N): `velocities` (K, 3) m/s and
+    /// `angular_velocities` (K, 3) rad/s (kept when None), world frame.
+    #[pyo3(signature = (velocities, angular_velocities = None, rows = None))]
+    fn set_velocities(
+        &mut self,
+        velocities: &Bound<'_, PyAny>,
+        angular_velocities: Option<&Bound<'_, PyAny>>,
+        rows: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let rows = self.rows_of(rows)?;
+        let k = rows.len();
+        let vel = with_rows(
+            velocities,
+            "velocities",
+            k,
+            3,
+            false,
+            "[vx, vy, vz] m/s",
+            |v| Ok(v.to_vec()),
+        )?;
+        let ang = match angular_velocities {
+            None => None,
+            Some(a) => Some(with_rows(
+                a,
+                "angular_velocities",
+                k,
+                3,
+                false,
+                "[wx, wy, wz] rad/s",
+                |v| Ok(v.to_vec()),
+            )?),
+        };
+        if vel
+            .iter()
+            .chain(ang.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err(PyValueError::new_err(
+                "`velocities`/`angular_velocities` must be finite",
+            ));
+        }
+        for (i, &r) in rows.iter().enumerate() {
+            let id = self.inner.ids()[r];
+            let mut s = *self.inner.state(id).map_err(|e| batch_err(e, ""))?;
+            s.velocity_w = Vec3::new(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]);
+            if let Some(a) = &ang {
+                s.angular_velocity_w = Vec3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
+            }
+            self.inner
+                .set_state(id, s)
+                .map_err(|e| batch_err(e, "velocities"))?;
+        }
+        Ok(())
+    }
+
+    /// Sets every vehicle's controls from `controls` shaped (N, 3) [throttle 0..1,
+    /// brake 0..1, steer -1..1 (positive = left)] (or (3,) for all rows), with optional
+    /// `handbrake` (N,) 0..1 (released when None) and `reverse` (N,) bool (kept when
+    /// None). Out-of-range values are clamped; a NaN anywhere raises `ValueError` naming
+    /// the row and control and changes nothing.
+    #[pyo3(signature = (controls, handbrake = None, reverse = None))]
+    fn set_controls(
+        &mut self,
+        controls: &Bound<'_, PyAny>,
+        handbrake: Option<&Bound<'_, PyAny>>,
+        reverse: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let n = self.inner.len();
+        let mut buf = std::mem::take(&mut self.scratch);
+        buf.clear();
+        buf.resize(n * 4, 0.0);
+        let filled = with_rows(
+            controls,
+            "controls",
+            n,
+            3,
+            true,
+            "[throttle, brake, steer]",
+            |c| {
+                for (row, dst) in c.chunks_exact(3).zip(buf.chunks_exact_mut(4)) {
+                    dst[..3].copy_from_slice(row);
+                }
+                Ok(())
+            },
+        )
+        .and_then(|_| match handbrake {
+            None => Ok(()),
+            Some(h) => with_rows(h, "handbrake", n, 0, true, "(0..1)", |h| {
+                for (v, dst) in h.iter().zip(buf.chunks_exact_mut(4)) {
+                    dst[3] = *v;
+                }
+                Ok(())
+            }),
+        });
+        let result = filled.and_then(|_| match reverse {
+            None => self
+                .inner
+                .set_controls_rows(&buf)
+                .map_err(|e| batch_err(e, "controls")),
+            Some(r) => {
+                let rev = bools(r, "reverse", n, true)?;
+                let mut all = Vec::with_capacity(n);
+                for (row, (v, &back)) in buf.chunks_exact(4).zip(&rev).enumerate() {
+                    let c = Controls {
+                        throttle: v[0],
+                        brake: v[1],
+                        steer: v[2],
+                        handbrake: v[3],
+                        reverse: back,
+                    }
+                    .validated()
+                    .map_err(|error| {
+                        batch_err(rollcage::BatchError::Control { row, error }, "controls")
+                    })?;
+                    all.push(c);
+                }
+                for (id, c) in self.inner.ids().to_vec().into_iter().zip(all) {
+                    self.inner
+                        .set_controls(id, c)
+                        .map_err(|e| batch_err(e, "controls"))?;
+                }
+                Ok(())
+            }
+        });
+        self.scratch = buf;
+        result
+    }
+
+    /// The controls in force, (N, 4) [throttle, brake, steer, handbrake] (clamped).
+    #[pyo3(signature = (out = None))]
+    fn controls<'py>(
+        &self,
+        py: Python<'py>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.inner.len();
+        with_out(py, out, n, 4, false, |o| {
+            for (dst, &id) in o.chunks_exact_mut(4).zip(self.inner.ids()) {
+                let c = self.inner.controls(id).map_err(|e| batch_err(e, ""))?;
+                dst.copy_from_slice(&[c.throttle, c.brake, c.steer, c.handbrake]);
+            }
+            Ok(())
+        })
+    }
+
+    /// Reverse gear of each row, (N,) bool.
+    fn reverse_gears<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut v = Vec::with_capacity(self.inner.len());
+        for &id in self.inner.ids() {
+            v.push(
+                self.inner
+                    .controls(id)
+                    .map_err(|e| batch_err(e, ""))?
+                    .reverse,
+            );
+        }
+        Ok(numpy::PyArray1::from_vec(py, v).into_any())
+    }
+
+    /// Advances every vehicle `n` steps of `dt` seconds (default `self.dt`) under its
+    /// controls, in one native call with the GIL released. A bad `dt` raises
+    /// `ValueError` and changes nothing.
+    #[pyo3(signature = (n = 1, dt = None))]
+    fn step(&mut self, py: Python<'_>, n: u32, dt: Option<f64>) -> PyResult<()> {
+        let dt = dt.unwrap_or(self.dt);
+        let batch = &mut self.inner;
+        py.detach(|| guard(|| batch.step(dt, n).map_err(|e| batch_err(e, "dt"))))
+    }
+
+    /// The default step of `step` (s).
+    #[getter]
+    fn get_dt(&self) -> f64 {
+        self.dt
+    }
+
+    #[setter]
+    fn set_dt(&mut self, dt: f64) -> PyResult<()> {
+        rollcage::step::check_time_step(dt).map_err(|e| value_err(format!("`dt`: {e}")))?;
+        self.dt = dt;
+        Ok(())
+    }
+
+    /// Threads `step` uses.
+    #[getter]
+    fn get_threads(&self) -> usize {
+        self.inner.threads()
+    }
+
+    #[setter]
+    fn set_threads(&mut self, threads: usize) -> PyResult<()> {
+        self.inner
+            .set_threads(threads)
+            .map_err(|e| batch_err(e, "threads"))
+    }
+
+    /// The shared terrain.
+    #[getter]
+    fn terrain(&self) -> PyTerrain {
+        self.terrain.clone()
+    }
+
+    /// Centre-of-mass positions (m, world), (N, 3). `out=`: a float64 (N, 3) array to
+    /// fill (no allocation) and return.
+    #[pyo3(signature = (out = None))]
+    fn positions(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::Position, out)
+    }
+
+    /// Orientations `rot_wb` as unit quaternions [x, y, z, w] (scalar last), (N, 4).
+    #[pyo3(signature = (out = None))]
+    fn quaternions(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::Rotation, out)
+    }
+
+    /// Centre-of-mass velocities (m/s, world), (N, 3).
+    #[pyo3(signature = (out = None))]
+    fn velocities(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::Velocity, out)
+    }
+
+    /// Angular velocities (rad/s, world), (N, 3).
+    #[pyo3(signature = (out = None))]
+    fn angular_velocities(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::AngularVelocity, out)
+    }
+
+    /// Wheel touched the ground in the last step (1.0 / 0.0), (N, 4) FL, FR, RL, RR.
+    #[pyo3(signature = (out = None))]
+    fn wheel_contacts(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::WheelInContact, out)
+    }
+
+    /// Wheel normal loads (N, >= 0), (N, 4).
+    #[pyo3(signature = (out = None))]
+    fn wheel_loads(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::WheelLoad, out)
+    }
+
+    /// Suspension travel: spring compression d (m, >= 0, 0 when airborne), (N, 4).
+    #[pyo3(signature = (out = None))]
+    fn wheel_compressions(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::WheelCompression, out)
+    }
+
+    /// Suspension length, mount to wheel centre along body -z (m), (N, 4).
+    #[pyo3(signature = (out = None))]
+    fn wheel_suspension_lengths(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::WheelSuspensionLength, out)
+    }
+
+    /// Wheel rotation about the axle (rad, [-pi, pi), positive rolls forward), (N, 4).
+    #[pyo3(signature = (out = None))]
+    fn wheel_spin_angles(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::WheelSpinAngle, out)
+    }
+
+    /// Wheel angular speed about the axle (rad/s, positive rolls forward), (N, 4).
+    #[pyo3(signature = (out = None))]
+    fn wheel_spin_rates(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, Field::WheelSpinRate, out)
+    }
+
+    /// Any state field by name (`Batch.FIELDS`), (N, width); width-1 fields (chassis
+    /// contacts, airborne time, time) come as (N,).
+    #[pyo3(signature = (name, out = None))]
+    fn field(
+        &self,
+        py: Python<'_>,
+        name: &str,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        self.read(py, field_by_name(name)?, out)
+    }
+
+    /// (name, width, unit) of every state field `field` reads.
+    #[classattr]
+    #[pyo3(name = "FIELDS")]
+    fn fields() -> Vec<(&'static str, usize, &'static str)> {
+        Field::ALL
+            .iter()
+            .map(|f| (f.name(), f.width(), f.unit()))
+            .collect()
+    }
+
+    /// Bit-exact hash of row `row`'s whole state (the core's `VehicleState::bit_hash`,
+    /// FNV-1a over every number), as the golden tests pin it.
+    fn state_hash(&self, row: usize) -> PyResult<u64> {
+        self.inner
+            .states()
+            .get(row)
+            .map(VehicleState::bit_hash)
+            .ok_or_else(|| {
+                PyIndexError::new_err(format!(
+                    "row {row} is out of range for a batch of {}",
+                    self.inner.len()
+                ))
+            })
+    }
+
+    /// Bytes the batch stores per vehicle (state, controls, indices).
+    #[staticmethod]
+    fn bytes_per_vehicle() -> usize {
+        Batch::bytes_per_vehicle()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Batch(vehicles={}, models={}, threads={}, dt={})",
+            self.inner.len(),
+            self.models.len(),
+            self.inner.threads(),
+            self.dt
+        )
+    }
+}
+
+/// Rows of an array-like: its first dimension (0 for a scalar).
+fn leading_len(obj: &Bound<'_, PyAny>) -> usize {
+    obj.getattr("shape")
+        .ok()
+        .and_then(|s| s.extract::<Vec<usize>>().ok())
+        .and_then(|s| s.first().copied())
+        .or_else(|| obj.len().ok())
+        .unwrap_or(0)
+}
