@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run tour test lint rust-test setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick
+.PHONY: all run tour test lint rust-test setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test wheel bench-python
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -56,7 +56,7 @@ bench-viewer: viewer
 	node viewer/dist-test/browser.mjs
 
 ## test: build and run every test, with formatting and lint checks
-test: lint rust-test ffi-test wasm-test viewer-typecheck browser-test
+test: lint rust-test ffi-test wasm-test viewer-typecheck browser-test python-test
 
 lint: setup-rust
 	$(CARGO) fmt --all -- --check
@@ -65,6 +65,23 @@ lint: setup-rust
 rust-test: setup-rust
 	$(CARGO) test --workspace --all-targets
 	$(CARGO) test --workspace --doc
+
+## python-setup: .venv with the pinned Python tools, and the rollcage package built (release)
+python-setup: setup-rust
+	./scripts/setup-python.sh
+
+## python-test: the Python package's tests (numpy API, bad input, golden hashes, gymnasium)
+python-test: python-setup
+	.venv/bin/python -m pytest -q crates/rollcage-py/tests
+
+## wheel: a wheel of the Python package (abi3, CPython >= 3.9) in target/wheels
+wheel: python-setup
+	.venv/bin/maturin build --release --strip -m crates/rollcage-py/Cargo.toml -o target/wheels
+
+## bench-python: vector env (1024 copies) vs a loop over single envs vs the Rust batch
+bench-python: python-setup
+	$(CARGO) run --release -q -p rollcage-py --example bench_batch
+	.venv/bin/python crates/rollcage-py/bench/bench_envs.py
 
 ## fuzz: the property tests with many more random cases (ROLLCAGE_FUZZ_CASES, default 5000)
 FUZZ_CASES ?= 5000

@@ -270,6 +270,10 @@ pub(crate) fn with_out<'py>(
                     shape_str(a.shape())
                 )));
             }
+            // rust-numpy's slices accept Fortran order too; rows must be C order.
+            if !a.is_c_contiguous() {
+                return Err(PyValueError::new_err("`out` must be C-contiguous"));
+            }
             a.clone()
         }
     };

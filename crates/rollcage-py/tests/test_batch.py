@@ -1,0 +1,198 @@
+"""Batch: numpy in, numpy out, shapes (N, width), out= without allocation."""
+
+import numpy as np
+import pytest
+
+import rollcage
+from rollcage import Batch, Terrain, VehicleParams
+
+
+def make_batch(n=6, threads=1, terrain=None):
+    b = Batch(terrain or Terrain.scene("hills"), threads=threads)
+    b.add_model(VehicleParams.sedan())
+    poses = np.column_stack([np.arange(n) * 8.0, np.zeros(n), np.zeros(n), np.zeros(n)])
+    b.add_many(0, poses)
+    return b
+
+
+def test_every_reader_returns_its_documented_shape():
+    b = make_batch(5)
+    b.step(10)
+    shapes = {
+        "positions": (5, 3), "quaternions": (5, 4), "velocities": (5, 3),
+        "angular_velocities": (5, 3), "wheel_contacts": (5, 4), "wheel_loads": (5, 4),
+        "wheel_compressions": (5, 4), "wheel_suspension_lengths": (5, 4),
+        "wheel_spin_angles": (5, 4), "wheel_spin_rates": (5, 4), "controls": (5, 4),
+    }
+    for name, shape in shapes.items():
+        a = getattr(b, name)()
+        assert a.shape == shape and a.dtype == np.float64, name
+    for name, width, _unit in Batch.FIELDS:
+        assert b.field(name).shape == ((5,) if width == 1 else (5, width)), name
+
+
+def test_cars_at_rest_carry_their_weight_on_four_wheels():
+    b = make_batch(3, terrain=Terrain.flat())
+    b.step(240 * 2)
+    loads = b.wheel_loads()
+    weight = VehicleParams.sedan().mass * 9.80665
+    assert np.allclose(loads.sum(axis=1), weight, rtol=0.01)
+    assert (b.wheel_contacts() == 1.0).all()
+    q = b.quaternions()
+    assert np.allclose(np.linalg.norm(q, axis=1), 1.0) and np.allclose(q[:, 3], 1.0, atol=1e-3)
+
+
+def test_out_arrays_are_filled_in_place_and_match_new_arrays():
+    b = make_batch(4)
+    b.set_controls(np.tile([0.6, 0.0, 0.1], (4, 1)))
+    b.step(100)
+    out = np.full((4, 3), np.nan)
+    back = b.positions(out=out)
+    assert back is out and np.array_equal(out, b.positions())
+    loads = np.empty((4, 4))
+    assert b.wheel_loads(out=loads) is loads and np.array_equal(loads, b.wheel_loads())
+    t = np.empty(4)
+    assert b.field("time", out=t) is t and np.allclose(t, 100 / 240)
+
+
+def test_bad_out_arrays_are_refused_naming_out_and_the_shape():
+    b = make_batch(4)
+    with pytest.raises(TypeError, match=r"`out` must be a numpy float64 array shaped \(4, 3\)"):
+        b.positions(out=np.zeros((4, 3), dtype=np.float32))
+    with pytest.raises(TypeError, match="`out`"):
+        b.positions(out=[[0.0] * 3] * 4)
+    with pytest.raises(ValueError, match=r"`out` must have shape \(4, 4\), got \(4, 3\)"):
+        b.quaternions(out=np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        b.positions(out=np.zeros((3, 4)).T)
+    ro = np.zeros((4, 3))
+    ro.flags.writeable = False
+    with pytest.raises(ValueError, match="`out` cannot be written"):
+        b.positions(out=ro)
+
+
+def test_throttle_from_numpy_moves_the_cars_forward_and_steer_turns_them_left():
+    b = make_batch(2, terrain=Terrain.flat())
+    b.set_controls(np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.5]]))
+    b.step(240 * 3)
+    v = b.velocities()
+    assert v[0, 0] > 8.0 and abs(v[0, 1]) < 0.05  # straight along +x
+    assert b.positions()[1, 1] > 1.0  # turned left (+y)
+
+
+def test_controls_clamp_broadcast_and_keep_reverse():
+    b = make_batch(3)
+    b.set_controls([2.0, -1.0, 7.0])
+    assert np.array_equal(b.controls(), np.tile([1.0, 0.0, 1.0, 0.0], (3, 1)))
+    b.set_controls(np.zeros((3, 3)), handbrake=np.array([0.0, 0.5, 1.0]), reverse=np.array([False, True, False]))
+    assert np.array_equal(b.controls()[:, 3], [0.0, 0.5, 1.0])
+    assert b.reverse_gears().tolist() == [False, True, False]
+    b.set_controls(np.zeros((3, 3)))  # reverse is kept, handbrake released
+    assert b.reverse_gears().tolist() == [False, True, False] and (b.controls()[:, 3] == 0).all()
+
+
+def test_reverse_gear_drives_backwards():
+    b = make_batch(1, terrain=Terrain.flat())
+    b.set_controls([[1.0, 0.0, 0.0]], reverse=[True])
+    b.step(240)
+    assert b.velocities()[0, 0] < -1.0
+
+
+def test_nan_controls_raise_and_change_nothing():
+    b = make_batch(3)
+    b.set_controls(np.tile([0.5, 0.0, 0.2], (3, 1)))
+    before = b.controls()
+    bad = np.tile([0.5, 0.0, 0.2], (3, 1))
+    bad[2, 2] = np.nan
+    with pytest.raises(ValueError, match=r"`controls`: row 2: control `steer` is NaN"):
+        b.set_controls(bad)
+    with pytest.raises(ValueError, match="handbrake"):
+        b.set_controls(np.zeros((3, 3)), handbrake=[0.0, np.nan, 0.0])
+    assert np.array_equal(b.controls(), before)
+
+
+def test_wrong_control_shapes_and_dtypes_name_the_argument():
+    b = make_batch(3)
+    with pytest.raises(ValueError, match=r"`controls` must have shape \(3, 3\) \[throttle, brake, steer\]"):
+        b.set_controls(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match=r"`controls` must have shape \(3, 3\)"):
+        b.set_controls(np.zeros((2, 3)))
+    with pytest.raises(TypeError, match="`controls` must be a numeric array"):
+        b.set_controls(np.array([["a", "b", "c"]] * 3))
+    with pytest.raises(TypeError, match="`controls`.*None"):
+        b.set_controls(None)
+    with pytest.raises(ValueError, match=r"`handbrake` must have shape \(3,\)"):
+        b.set_controls(np.zeros((3, 3)), handbrake=np.zeros(2))
+    # float32 and int inputs are converted, not refused.
+    b.set_controls(np.ones((3, 3), dtype=np.float32))
+    b.set_controls(np.zeros((3, 3), dtype=np.int32))
+
+
+def test_step_time_is_validated():
+    b = make_batch(2)
+    for dt in (0.0, -1.0, float("nan"), 1.0):
+        with pytest.raises(ValueError, match="dt|time step"):
+            b.step(1, dt)
+    with pytest.raises(ValueError):
+        Batch(Terrain.flat(), dt=0.0)
+    assert b.field("time")[0] == 0.0
+
+
+def test_thread_count_does_not_change_a_bit():
+    hashes = []
+    for threads in (1, 2, 3):
+        b = make_batch(40, threads=threads)
+        rng = np.random.default_rng(7)
+        for _ in range(20):
+            b.set_controls(rng.uniform([0, 0, -1], [1, 0.2, 1], size=(40, 3)))
+            b.step(4)
+        hashes.append([b.state_hash(r) for r in range(40)])
+    assert hashes[0] == hashes[1] == hashes[2]
+
+
+def test_reset_poses_and_velocities_set_what_they_say():
+    b = make_batch(3, terrain=Terrain.flat())
+    b.reset([1], [[50.0, -20.0, np.pi / 2, 0.0]], speeds=[5.0])
+    p, v = b.positions(), b.velocities()
+    assert np.allclose(p[1, :2], [50.0, -20.0]) and np.allclose(v[1], [0.0, 5.0, 0.0], atol=1e-12)
+    b.set_poses([[1.0, 2.0, 3.0]], [[0.0, 0.0, 0.0, 2.0]], rows=[2])
+    assert np.allclose(b.positions()[2], [1, 2, 3]) and np.allclose(b.quaternions()[2], [0, 0, 0, 1])
+    b.set_velocities(np.ones((3, 3)), angular_velocities=np.zeros((3, 3)))
+    assert np.array_equal(b.velocities(), np.ones((3, 3)))
+    with pytest.raises(ValueError, match="quaternions"):
+        b.set_poses([[0.0, 0.0, 1.0]], [[0.0, 0.0, 0.0, 0.0]], rows=[0])
+    with pytest.raises(ValueError, match="finite"):
+        b.set_velocities(np.full((3, 3), np.inf))
+    with pytest.raises(IndexError, match="row 7"):
+        b.reset([7], [[0.0, 0.0, 0.0, 0.0]])
+
+
+def test_removed_vehicle_ids_go_stale():
+    b = make_batch(3)
+    ids = b.ids()
+    b.remove(int(ids[0]))
+    assert len(b) == 2 and not b.contains(int(ids[0])) and b.row(int(ids[2])) == 0
+    with pytest.raises(KeyError, match="stale"):
+        b.remove(int(ids[0]))
+    new = b.add(0, 0.0, 0.0)
+    assert new != ids[0] and b.contains(new)
+
+
+def test_unknown_model_index_is_an_index_error():
+    b = Batch(Terrain.flat())
+    with pytest.raises(IndexError, match="add_model"):
+        b.add(0)
+
+
+def test_vehicle_convenience_class_drives_like_the_batch():
+    car = rollcage.Vehicle(Terrain.flat())
+    car.set_controls(throttle=1.0, steer=0.2)
+    car.step(240 * 2)
+    assert car.forward_speed > 5.0 and car.position[1] > 0.0 and car.position.shape == (3,)
+    assert car.wheel_contacts.shape == (4,) and abs(car.time - 2.0) < 1e-9
+    b = make_batch(1, terrain=Terrain.flat())
+    b.set_controls([[1.0, 0.0, 0.2]])
+    b.step(240 * 2)
+    assert b.state_hash(0) == car.state_hash()
+    with pytest.raises(ValueError, match="NaN"):
+        car.set_controls(steer=float("nan"))

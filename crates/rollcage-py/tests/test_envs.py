@@ -1,0 +1,132 @@
+"""gymnasium: Drive-v0 passes check_env; the native vector env follows the VectorEnv
+API (NEXT_STEP autoreset) and matches SyncVectorEnv over single envs step for step."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env, data_equivalence
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.vector.utils import batch_space
+
+import rollcage  # noqa: F401  (registers rollcage/Drive-v0)
+from rollcage.envs import OBS_SIZE, DriveEnv, DriveVectorEnv
+
+pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space (minimum|maximum) value is")
+
+
+def test_drive_v0_passes_gymnasiums_env_checker():
+    env = gym.make("rollcage/Drive-v0", render_mode="rgb_array")
+    check_env(env.unwrapped)
+    env.close()
+
+
+def test_drive_v0_observation_is_body_frame_and_rewards_progress():
+    env = gym.make("rollcage/Drive-v0")
+    obs, info = env.reset(seed=4)
+    assert obs.shape == (OBS_SIZE,) and obs.dtype == np.float32
+    assert np.linalg.norm(obs[6:9]) == pytest.approx(1.0, abs=1e-5) and obs[8] < -0.9  # gravity down
+    assert obs[15] == pytest.approx(info["distance"])
+    # Drive straight at the target with a proportional steer: progress is rewarded.
+    total = 0.0
+    for _ in range(240):
+        steer = float(np.clip(2.0 * np.arctan2(obs[14], obs[13]), -1, 1))
+        obs, r, term, trunc, info = env.step(np.array([0.7, 0.0, steer], dtype=np.float32))
+        total += r
+        if term or trunc:
+            break
+    assert total > 10.0 and obs[0] > 3.0  # metres of progress, moving forward in body x
+    assert info["waypoints_reached"] >= 1
+
+
+def test_a_rollover_terminates_with_the_penalty():
+    env = DriveEnv(params=rollcage.VehicleParams.suv())
+    env.reset(seed=0)
+    env.task.batch.set_poses([env.task.pos[0]], [[np.sin(0.7), 0.0, 0.0, np.cos(0.7)]])  # 80 deg roll
+    _, r, term, trunc, _ = env.step(np.zeros(3, dtype=np.float32))
+    assert term and not trunc and r < -10.0
+
+
+def test_time_out_truncates():
+    env = DriveEnv(max_steps=5)
+    env.reset(seed=1)
+    flags = [env.step(np.zeros(3, dtype=np.float32))[3] for _ in range(5)]
+    assert flags == [False] * 4 + [True]
+
+
+def test_render_draws_a_top_down_rgb_image_with_the_car():
+    env = gym.make("rollcage/Drive-v0", render_mode="rgb_array")
+    env.reset(seed=2)
+    img = env.render()
+    assert img.shape == (256, 256, 3) and img.dtype == np.uint8
+    assert ((img[..., 2] == 200) & (img[..., 0] == 40)).any()  # the blue car body
+    assert ((img[..., 0] == 230) & (img[..., 1] == 40)).any()  # the current waypoint
+
+
+def test_nan_actions_raise_value_error():
+    env = DriveEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.array([np.nan, 0, 0], dtype=np.float32))
+
+
+def test_vector_env_declares_the_vectorenv_api():
+    env = gym.make_vec("rollcage/Drive-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    assert isinstance(env.unwrapped, DriveVectorEnv) and env.num_envs == 4
+    assert env.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert env.observation_space == batch_space(env.single_observation_space, 4)
+    assert env.action_space == batch_space(env.single_action_space, 4)
+    obs, info = env.reset(seed=0)
+    assert obs in env.observation_space and set(info) >= {"distance", "_distance"}
+    out = env.step(env.action_space.sample())
+    assert out[0] in env.observation_space
+    assert out[1].dtype == np.float64 and out[2].dtype == np.bool_ and out[3].dtype == np.bool_
+    env.close()
+
+
+def test_vector_env_matches_sync_vector_env_of_single_envs_through_autoresets():
+    n, steps = 6, 160
+    kwargs = dict(max_steps=37)  # forces truncations and NEXT_STEP autoresets
+    native = DriveVectorEnv(n, threads=2, **kwargs)
+    sync = SyncVectorEnv([lambda: DriveEnv(**kwargs) for _ in range(n)], autoreset_mode=AutoresetMode.NEXT_STEP)
+    o1, i1 = native.reset(seed=11)
+    o2, i2 = sync.reset(seed=11)
+    assert data_equivalence(o1, o2) and data_equivalence(i1, i2)
+    rng = np.random.default_rng(0)
+    resets = 0
+    for _ in range(steps):
+        a = rng.uniform([0, 0, -1], [1, 0.3, 1], size=(n, 3)).astype(np.float32)
+        a[:, 0] = 1.0
+        r1 = native.step(a)
+        r2 = sync.step(a)
+        assert np.allclose(r1[0], r2[0], rtol=1e-6, atol=1e-6)
+        assert np.allclose(r1[1], r2[1], rtol=1e-9, atol=1e-9)
+        assert np.array_equal(r1[2], r2[2]) and np.array_equal(r1[3], r2[3])
+        assert set(r1[4]) == set(r2[4])
+        resets += int(r1[3].sum())
+    assert resets >= n * 3  # every copy truncated and was reset several times
+
+
+def test_vector_env_reset_mask_resets_only_those_copies():
+    env = DriveVectorEnv(4, threads=1)
+    obs0, _ = env.reset(seed=3)
+    for _ in range(30):
+        obs, *_ = env.step(np.tile([1.0, 0.0, 0.0], (4, 1)).astype(np.float32))
+    mask = np.array([True, False, False, True])
+    obs2, info = env.reset(options={"reset_mask": mask})
+    assert np.array_equal(info["_distance"], mask)
+    assert np.abs(obs2[1:3, 0]).min() > 1.0  # still driving
+    assert np.allclose(obs2[mask, 0:3], 0.0)  # reset copies at rest
+
+
+def test_gymnasium_vector_wrappers_run_on_the_native_vector_env():
+    env = DriveVectorEnv(8, threads=1, max_steps=20)
+    env = gym.wrappers.vector.RecordEpisodeStatistics(env)
+    env = gym.wrappers.vector.ClipAction(env)
+    env = gym.wrappers.vector.NormalizeObservation(env)
+    env.reset(seed=0)
+    episodes = 0
+    for _ in range(45):
+        _, _, term, trunc, info = env.step(env.action_space.sample())
+        if "episode" in info:
+            episodes += int(info["_episode"].sum())
+    assert episodes >= 8
