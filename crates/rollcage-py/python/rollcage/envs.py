@@ -101,6 +101,7 @@ class DriveTask:
         self.batch.add_model(params if params is not None else VehicleParams.sedan())
         self.batch.add_many(0, np.zeros((num_envs, 4)))
         self.waypoints = np.zeros((num_envs, n_waypoints, 2))
+        self.target_xy = np.zeros((num_envs, 2))  # current waypoint of each row (m)
         self.target = np.zeros(num_envs, dtype=np.int64)
         self.steps = np.zeros(num_envs, dtype=np.int64)
         self.prev_dist = np.zeros(num_envs)
@@ -129,6 +130,7 @@ class DriveTask:
         self.batch.reset(rows, poses)
         self.target[rows] = 0
         self.steps[rows] = 0
+        self._update_targets()
         self.read()
         self.prev_dist[rows] = self._distance()[rows]
 
@@ -147,24 +149,27 @@ class DriveTask:
         a[:, 2, 2] = 1 - 2 * (x * x + y * y)
         return a
 
-    def _target_xy(self) -> np.ndarray:
+    def _update_targets(self) -> None:
         idx = np.minimum(self.target, self.n_waypoints - 1)
-        return self.waypoints[self._rows, idx]
+        self.target_xy = self.waypoints[self._rows, idx]
 
     def _distance(self) -> np.ndarray:
-        d = self._target_xy() - self.pos[:, :2]
+        d = self.target_xy - self.pos[:, :2]
         return np.sqrt((d * d).sum(axis=1))
 
     def observe(self) -> np.ndarray:
         """Observations (N, 16) float32 from the arrays last read (see module doc)."""
         axes = self._axes()
         obs = np.empty((self.n, OBS_SIZE), dtype=np.float32)
-        obs[:, 0:3] = np.einsum("nij,nj->ni", axes, self.vel)
-        obs[:, 3:6] = np.einsum("nij,nj->ni", axes, self.angvel)
+        # Body components of a world vector v: axes @ v, written out (faster than
+        # matmul/einsum on (N, 3, 3) blocks).
+        v, w = self.vel, self.angvel
+        obs[:, 0:3] = axes[:, :, 0] * v[:, 0:1] + axes[:, :, 1] * v[:, 1:2] + axes[:, :, 2] * v[:, 2:3]
+        obs[:, 3:6] = axes[:, :, 0] * w[:, 0:1] + axes[:, :, 1] * w[:, 1:2] + axes[:, :, 2] * w[:, 2:3]
         obs[:, 6:9] = -axes[:, :, 2]
         obs[:, 9:13] = self.contacts
-        d = self._target_xy() - self.pos[:, :2]
-        db = np.einsum("nij,nj->ni", axes[:, :2, :2], d)
+        d = self.target_xy - self.pos[:, :2]
+        db = axes[:, :2, 0] * d[:, 0:1] + axes[:, :2, 1] * d[:, 1:2]
         norm = np.sqrt((db * db).sum(axis=1))
         obs[:, 13:15] = db / np.maximum(norm, 1e-9)[:, None]
         obs[:, 15] = np.sqrt((d * d).sum(axis=1))
@@ -184,6 +189,7 @@ class DriveTask:
         self.target += reached
         done = self.target >= self.n_waypoints
         if reached.any():
+            self._update_targets()
             dist = self._distance()
         self.prev_dist = dist
         up_z = 1 - 2 * (self.quat[:, 0] ** 2 + self.quat[:, 1] ** 2)
@@ -192,7 +198,7 @@ class DriveTask:
             (up_z < _TILT_LIMIT_COS)
             | (np.abs(self.pos[:, 0]) > half)
             | (np.abs(self.pos[:, 1]) > half)
-            | ~np.isfinite(self.pos).all(axis=1)
+            | ~np.isfinite(self.pos[:, 0] + self.pos[:, 1] + self.pos[:, 2])
         )
         reward -= self.rollover_penalty * lost
         terminated = done | lost
@@ -365,24 +371,16 @@ class DriveVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator] | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
 
-    def _seed(self, seed: int | list[int | None] | None, rows: np.ndarray) -> None:
+    def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
+        """Per-copy seeds as SyncVectorEnv assigns them: ``seed + i``, or a list."""
         if seed is None:
-            seeds: list[int | None] = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed list must have num_envs={self.num_envs} entries, got {len(seeds)}")
-        if self._rngs is None:
-            self._rngs = [np.random.default_rng(s) for s in seeds]
-            self._np_random = self._rngs[0]
-            self._np_random_seed = seeds[0] if seeds[0] is not None else -1
-        else:
-            for r in rows:
-                if seeds[r] is not None:
-                    self._rngs[r] = gym.utils.seeding.np_random(seeds[r])[0]
-            self._np_random = self._rngs[0]
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            return [int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed list must have num_envs={self.num_envs} entries, got {len(seeds)}")
+        return seeds
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         mask = None if options is None else options.get("reset_mask")
@@ -393,17 +391,14 @@ class DriveVectorEnv(VectorEnv):
             rows = np.flatnonzero(mask)
         else:
             rows = np.arange(self.num_envs)
-        if self._rngs is None:
-            # First reset: per-env generators as gymnasium.Env.reset(seed=...) makes them.
-            seeds = [None] * self.num_envs
-            if isinstance(seed, (int, np.integer)):
-                seeds = [int(seed) + i for i in range(self.num_envs)]
-            elif seed is not None:
-                seeds = list(seed)
+        seeds = self._seeds(seed)
+        if self._rngs is None:  # first reset: a generator per copy, as Env.reset makes it
             self._rngs = [gym.utils.seeding.np_random(s)[0] for s in seeds]
-            self._np_random = self._rngs[0]
         else:
-            self._seed(seed, rows)
+            for r in rows:
+                if seeds[r] is not None:
+                    self._rngs[r] = gym.utils.seeding.np_random(seeds[r])[0]
+        self._np_random = self._rngs[0]
         self.task.reset_rows(rows, [self._rngs[r] for r in rows])
         self._autoreset[rows] = False
         obs = self.task.observe()
