@@ -11,7 +11,7 @@ import numpy as np
 import rollcage  # noqa: F401  (registers rollcage/Drive-v0)
 
 
-def main(num_envs: int = 1024, steps: int = 600) -> None:
+def main(num_envs: int = 1024, steps: int = 1500) -> None:
     envs = gym.make_vec("rollcage/Drive-v0", num_envs=num_envs, vectorization_mode="vector_entry_point")
     envs.action_space.seed(0)
     obs, info = envs.reset(seed=0)

@@ -48,7 +48,8 @@ def bench_vector(substeps: int, frames: int = 300) -> list[float]:
     rng = np.random.default_rng(0)
     actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3)).astype(np.float32)
     out = []
-    for _ in range(RUNS):
+    for _ in range(RUNS):  # each run from the same fresh spawns (not timed)
+        env.reset(seed=0)
         it = iter(actions)
         out.append(rate(lambda: env.step(next(it)), N, frames))
     return out
@@ -76,7 +77,8 @@ def bench_binding_floor(substeps: int, frames: int = 300) -> list[float]:
     rng = np.random.default_rng(0)
     actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3))
     out = []
-    for _ in range(RUNS):
+    for _ in range(RUNS):  # the vector env's fresh spawns, same seeds (not timed)
+        task.reset_rows(np.arange(N), [np.random.default_rng(s) for s in range(N)])
         it = iter(actions)
 
         def frame():
