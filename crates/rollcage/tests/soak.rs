@@ -7,9 +7,7 @@
 mod common;
 use common::*;
 use rollcage::params::{BUMP_STOP_DEPTH, BUMP_STOP_STIFFNESS_RATIO, CHASSIS_SPRING_DEPTH};
-use rollcage::{
-    Controls, Heightfield, Primitive, Surface, Terrain, Vec3, Vehicle, VehicleParams, WHEEL_COUNT,
-};
+use rollcage::{Controls, Heightfield, Surface, Terrain, Vehicle, VehicleParams, WHEEL_COUNT};
 
 fn soak_terrain(rng: &mut Rng) -> Terrain {
     let n = 161;
