@@ -1,4 +1,4 @@
-//! `make run`: drives the default car (and the SUV for the rollover) over the built-in
+//! `make tour`: drives the default car (and the SUV for the rollover) over the built-in
 //! scenes and prints what happened in each.
 
 use rollcage::{scenes, Controls, Terrain, Vehicle, VehicleParams};
