@@ -1,10 +1,14 @@
 //! Drivers: control logic that turns (time, vehicle state) into [`Controls`] each step,
 //! for the open-loop schedule and the standard manoeuvres of [`DriverSpec`].
 //!
+//! Drivers compute with `rollcage::math` (pure-Rust libm), not std's platform math, so a
+//! closed-loop scenario gives the same controls, and the same run, on every platform.
+//!
 //! Closed-loop drivers share two helpers: a speed controller (throttle from a
 //! drag-and-rolling-resistance feed-forward plus a proportional term; brake when more
 //! than 0.5 m/s too fast) and pure-pursuit steering towards a look-ahead point.
 
+use rollcage::math::{atan, atan2, cos, sin};
 use rollcage::{Controls, VehicleParams, VehicleState};
 
 use crate::spec::{DriverSpec, SchedulePoint, TurnSpec};
@@ -19,6 +23,10 @@ pub struct Driver {
     segment: usize,
     /// Throttle frozen at the step (step steer).
     frozen_throttle: Option<f64>,
+    /// Integral of the radial error over time (m s, steady-state circle), and the time
+    /// it was last updated (s).
+    radial_integral: f64,
+    last_t: Option<f64>,
 }
 
 /// Value at `t` of a piecewise-linear schedule (0 when empty).
@@ -67,12 +75,12 @@ fn hold_speed(p: &VehicleParams, s: &VehicleState, target: f64) -> (f64, f64) {
 /// Steer input that points the front axle at world point `target` (pure pursuit).
 fn pursue(p: &VehicleParams, s: &VehicleState, target: [f64; 2]) -> f64 {
     let h = s.heading_w();
-    let yaw = h.y.atan2(h.x);
+    let yaw = atan2(h.y, h.x);
     let (dx, dy) = (target[0] - s.position_w.x, target[1] - s.position_w.y);
     let ld = dx.hypot(dy).max(1e-3);
-    let alpha = dy.atan2(dx) - yaw;
-    let alpha = alpha.sin().atan2(alpha.cos());
-    let delta = (2.0 * p.wheelbase() * alpha.sin() / ld).atan();
+    let alpha = atan2(dy, dx) - yaw;
+    let alpha = atan2(sin(alpha), cos(alpha));
+    let delta = atan(2.0 * p.wheelbase() * sin(alpha) / ld);
     let sign = if s.forward_speed() < -0.1 { -1.0 } else { 1.0 };
     (sign * delta / p.max_steer_angle.max(1e-6)).clamp(-1.0, 1.0)
 }
@@ -98,6 +106,8 @@ impl Driver {
             start: [x, y, yaw],
             segment: 0,
             frozen_throttle: None,
+            radial_integral: 0.0,
+            last_t: None,
         }
     }
 
@@ -187,14 +197,24 @@ impl Driver {
                 let side = if *turn == TurnSpec::Left { 1.0 } else { -1.0 };
                 let [x0, y0, yaw0] = self.start;
                 // Centre to the turn's side of the start pose.
-                let cx = x0 - side * radius * yaw0.sin();
-                let cy = y0 + side * radius * yaw0.cos();
-                let phi = (s.position_w.y - cy).atan2(s.position_w.x - cx);
+                let cx = x0 - side * radius * sin(yaw0);
+                let cy = y0 + side * radius * cos(yaw0);
+                let phi = atan2(s.position_w.y - cy, s.position_w.x - cx);
                 let ahead = phi + side * (8.0f64.min(*radius)) / radius;
-                let target = [cx + radius * ahead.cos(), cy + radius * ahead.sin()];
+                let target = [cx + radius * cos(ahead), cy + radius * sin(ahead)];
                 (c.throttle, c.brake) = hold_speed(p, s, speed_start + speed_rate * t);
                 c.brake = 0.0; // quasi-steady: never brake, only ease off
-                c.steer = pursue(p, s, target);
+                               // Pure pursuit alone settles a few per cent wide where the tyres need a
+                               // large slip angle (low friction: the model's cornering stiffness scales
+                               // with Kf); an integral of the radial error trims it out, bounded so it
+                               // cannot wind up once the car can no longer hold the circle.
+                let (dx, dy) = (s.position_w.x - cx, s.position_w.y - cy);
+                let wide = (dx * dx + dy * dy).sqrt() - radius;
+                let dt = self.last_t.map_or(0.0, |t0| (t - t0).max(0.0));
+                self.last_t = Some(t);
+                self.radial_integral = (self.radial_integral + wide * dt).clamp(-40.0, 40.0);
+                c.steer =
+                    (pursue(p, s, target) + side * 0.02 * self.radial_integral).clamp(-1.0, 1.0);
             }
             DriverSpec::StepSteer {
                 speed,
