@@ -59,10 +59,25 @@ pub struct Heightfield {
     nx: usize,
     ny: usize,
     cell_size: f64,
+    /// `1 / cell_size`: cell coordinates and slopes multiply by it instead of dividing.
+    inv_cell: f64,
+    /// Largest cell coordinate on the grid, `nx - 1` and `ny - 1`, as floats.
+    max_uv: [f64; 2],
+    /// Largest cell index, `nx - 2` and `ny - 2`, as floats.
+    max_cell: [f64; 2],
+    /// World (x, y) of the far corner, `origin + extent`.
+    far: [f64; 2],
     origin: [f64; 2],
     heights: Vec<f64>,
     min_height: f64,
     max_height: f64,
+}
+
+/// A grid index as a float: the same value as `i as f64` for any index a grid can
+/// hold, in one signed conversion instead of the unsigned one.
+#[inline(always)]
+fn index_f64(i: usize) -> f64 {
+    i as i64 as f64
 }
 
 /// Which of a cell's two triangles.
@@ -141,6 +156,13 @@ impl Heightfield {
             nx,
             ny,
             cell_size,
+            inv_cell: 1.0 / cell_size,
+            max_uv: [(nx - 1) as f64, (ny - 1) as f64],
+            max_cell: [(nx - 2) as f64, (ny - 2) as f64],
+            far: [
+                origin[0] + (nx - 1) as f64 * cell_size,
+                origin[1] + (ny - 1) as f64 * cell_size,
+            ],
             origin,
             heights,
             min_height,
@@ -212,19 +234,19 @@ impl Heightfield {
     /// The facet of cell (i, j), half `half`.
     #[inline]
     fn facet(&self, i: usize, j: usize, half: Half) -> Facet {
-        let c = self.cell_size;
-        let x0 = self.origin[0] + i as f64 * c;
-        let y0 = self.origin[1] + j as f64 * c;
+        let r = self.inv_cell;
+        let x0 = self.origin[0] + index_f64(i) * self.cell_size;
+        let y0 = self.origin[1] + index_f64(j) * self.cell_size;
         let h00 = self.h(i, j);
         let h11 = self.h(i + 1, j + 1);
         let (gx, gy) = match half {
             Half::Lower => {
                 let h10 = self.h(i + 1, j);
-                ((h10 - h00) / c, (h11 - h10) / c)
+                ((h10 - h00) * r, (h11 - h10) * r)
             }
             Half::Upper => {
                 let h01 = self.h(i, j + 1);
-                ((h11 - h01) / c, (h01 - h00) / c)
+                ((h11 - h01) * r, (h01 - h00) * r)
             }
         };
         Facet {
@@ -236,18 +258,43 @@ impl Heightfield {
         }
     }
 
+    /// Both facets of cell (i, j), lower then upper (the corners loaded once).
+    #[inline]
+    fn cell_facets(&self, i: usize, j: usize) -> [Facet; 2] {
+        let c = self.cell_size;
+        let r = self.inv_cell;
+        let x0 = self.origin[0] + index_f64(i) * c;
+        let y0 = self.origin[1] + index_f64(j) * c;
+        let k = j * self.nx + i;
+        let row = &self.heights[k..k + self.nx + 2];
+        let (h00, h10) = (row[0], row[1]);
+        let (h01, h11) = (row[self.nx], row[self.nx + 1]);
+        let facet = |gx: f64, gy: f64| Facet {
+            x0,
+            y0,
+            z0: h00,
+            gx,
+            gy,
+        };
+        [
+            facet((h10 - h00) * r, (h11 - h10) * r),
+            facet((h11 - h01) * r, (h01 - h00) * r),
+        ]
+    }
+
     /// Cell indices and local coordinates of (x, y), or `None` outside the grid.
     #[inline]
     fn locate(&self, x: f64, y: f64) -> Option<(usize, usize, Half)> {
-        let u = (x - self.origin[0]) / self.cell_size;
-        let v = (y - self.origin[1]) / self.cell_size;
-        let (maxu, maxv) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
+        let u = (x - self.origin[0]) * self.inv_cell;
+        let v = (y - self.origin[1]) * self.inv_cell;
+        let [maxu, maxv] = self.max_uv;
         if !(u >= 0.0 && v >= 0.0 && u <= maxu && v <= maxv) {
             return None;
         }
-        let i = (u as usize).min(self.nx - 2);
-        let j = (v as usize).min(self.ny - 2);
-        let (fu, fv) = (u - i as f64, v - j as f64);
+        // Same as truncating and clamping to `n - 2`, for 0 <= u <= n - 1.
+        let i = u.min(self.max_cell[0]) as i64 as usize;
+        let j = v.min(self.max_cell[1]) as i64 as usize;
+        let (fu, fv) = (u - index_f64(i), v - index_f64(j));
         Some((i, j, if fu >= fv { Half::Lower } else { Half::Upper }))
     }
 
@@ -324,36 +371,35 @@ impl Heightfield {
         if origin.z.min(end.z) > self.max_height {
             return None;
         }
-        let c = self.cell_size;
-        // Cell index of a coordinate, clamped to the grid. For u >= 0 truncation is
-        // floor (and avoids a software floor call); below 0 (or NaN) it is cell 0.
-        let to_cell = |x: f64, o: f64, n: usize| -> Option<usize> {
-            let u = (x - o) / c;
-            if u >= 0.0 {
-                Some((u as usize).min(n - 2))
-            } else {
-                Some(0)
-            }
-        };
         let (xmin, xmax) = (origin.x.min(end.x), origin.x.max(end.x));
         let (ymin, ymax) = (origin.y.min(end.y), origin.y.max(end.y));
-        let ext = self.extent();
-        if xmax < self.origin[0]
-            || ymax < self.origin[1]
-            || xmin > self.origin[0] + ext[0]
-            || ymin > self.origin[1] + ext[1]
-        {
+        let (ox, oy) = (self.origin[0], self.origin[1]);
+        if xmax < ox || ymax < oy || xmin > self.far[0] || ymin > self.far[1] {
             return None;
         }
-        let i0 = to_cell(xmin, self.origin[0], self.nx)?;
-        let i1 = to_cell(xmax, self.origin[0], self.nx)?;
-        let j0 = to_cell(ymin, self.origin[1], self.ny)?;
-        let j1 = to_cell(ymax, self.origin[1], self.ny)?;
-        let mut best: Option<(f64, Vec3)> = None;
+        let r = self.inv_cell;
+        // Cell index of a coordinate, clamped to the grid. For u >= 0 truncation is
+        // floor (and avoids a software floor call); below 0 (or NaN) it is cell 0.
+        let to_cell = |x: f64, o: f64, max_cell: f64| -> usize {
+            let u = (x - o) * r;
+            if u >= 0.0 {
+                u.min(max_cell) as i64 as usize
+            } else {
+                0
+            }
+        };
+        let i0 = to_cell(xmin, ox, self.max_cell[0]);
+        let i1 = to_cell(xmax, ox, self.max_cell[0]);
+        let j0 = to_cell(ymin, oy, self.max_cell[1]);
+        let j1 = to_cell(ymax, oy, self.max_cell[1]);
+        // Best hit so far: distance (infinite while none) and its facet's normal, taken
+        // only once the search is over.
+        let mut best_t = f64::INFINITY;
+        let mut best_f: Option<Facet> = None;
         for j in j0..=j1 {
             for i in i0..=i1 {
-                for half in [Half::Lower, Half::Upper] {
-                    let f = self.facet(i, j, half);
+                let facets = self.cell_facets(i, j);
+                for (f, half) in facets.iter().zip([Half::Lower, Half::Upper]) {
                     // Height of the ray above the facet's plane: g(t) = g0 + t * gd.
                     let g0 = origin.z - f.height(origin.x, origin.y);
                     let gd = dir.z - f.gx * dir.x - f.gy * dir.y;
@@ -361,17 +407,18 @@ impl Heightfield {
                         continue;
                     }
                     let t = -g0 / gd;
-                    if t > max_dist || best.is_some_and(|(bt, _)| t >= bt) {
+                    if t > max_dist || t >= best_t {
                         continue;
                     }
                     let p = origin + dir * t;
                     if self.facet_contains(i, j, half, p.x, p.y) {
-                        best = Some((t, f.normal()));
+                        best_t = t;
+                        best_f = Some(*f);
                     }
                 }
             }
         }
-        best
+        best_f.map(|f| (best_t, f.normal()))
     }
 
     /// Whether (x, y) lies on triangle `half` of cell (i, j), with a tolerance of 1e-9
@@ -379,10 +426,12 @@ impl Heightfield {
     #[inline]
     fn facet_contains(&self, i: usize, j: usize, half: Half, x: f64, y: f64) -> bool {
         const EPS: f64 = 1e-9;
-        let fu = (x - self.origin[0]) / self.cell_size - i as f64;
-        let fv = (y - self.origin[1]) / self.cell_size - j as f64;
-        let range = -EPS..=1.0 + EPS;
-        let inside_cell = range.contains(&fu) && range.contains(&fv);
+        let fu = (x - self.origin[0]) * self.inv_cell - index_f64(i);
+        let fv = (y - self.origin[1]) * self.inv_cell - index_f64(j);
+        // Plain comparisons: `RangeInclusive::contains` costs about 100 instructions a
+        // vehicle-step more here (measured with callgrind); the same NaN-false result.
+        #[allow(clippy::manual_range_contains)]
+        let inside_cell = fu >= -EPS && fu <= 1.0 + EPS && fv >= -EPS && fv <= 1.0 + EPS;
         inside_cell
             && match half {
                 Half::Lower => fu >= fv - EPS,

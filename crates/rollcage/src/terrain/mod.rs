@@ -198,6 +198,9 @@ impl Terrain {
         if origin.z.min(end_z) > self.top {
             return None;
         }
+        if let (Ground::Heightfield(h), true) = (&self.ground, self.primitives.is_empty()) {
+            return self.raycast_heightfield(h, origin, dir, max_dist);
+        }
         if let Some(p) = self.penetration(origin) {
             return Some(TerrainHit {
                 distance: 0.0,
@@ -229,6 +232,37 @@ impl Terrain {
             point: origin + dir * t,
             normal: n,
             friction: f,
+        })
+    }
+
+    /// [`Terrain::raycast`] on a bare heightfield (no primitives): the same hits, the
+    /// origin's facet tested once without the general penetration query.
+    #[inline]
+    fn raycast_heightfield(
+        &self,
+        h: &Heightfield,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+    ) -> Option<TerrainHit> {
+        // What `penetration(origin)` finds on a bare heightfield.
+        if !(origin.z > self.top) {
+            if let Some(s) = h.sample_if_above(origin.x, origin.y, origin.z) {
+                return Some(TerrainHit {
+                    distance: 0.0,
+                    point: origin,
+                    normal: s.normal,
+                    friction: self.ground_friction_at(origin.x, origin.y),
+                });
+            }
+        }
+        let (t, n) = h.raycast(origin, dir, max_dist)?;
+        let p = origin + dir * t;
+        Some(TerrainHit {
+            distance: t,
+            point: p,
+            normal: n,
+            friction: self.ground_friction_at(p.x, p.y),
         })
     }
 
