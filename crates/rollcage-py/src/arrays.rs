@@ -189,30 +189,24 @@ pub(crate) fn indices(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<i64>> 
 
 /// 2-D integer array shaped (ny, nx), returned with its shape.
 pub(crate) fn grid_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<i64>, usize, usize)> {
-    let a = as_array(obj, name, "int64", b"iu", "(ny, nx) of integers")?;
-    let a = a.cast_into::<PyArrayDyn<i64>>()?;
-    let ro = a
-        .try_readonly()
-        .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
-    match *ro.shape() {
-        [ny, nx] => Ok((
-            ro.as_slice()
-                .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?
-                .to_vec(),
-            ny,
-            nx,
-        )),
-        ref s => Err(PyValueError::new_err(format!(
-            "`{name}` must be 2-D (ny, nx), got shape {}",
-            shape_str(s)
-        ))),
-    }
+    grid(obj, name, "int64", b"iu", "(ny, nx) of integers")
 }
 
 /// 2-D float array shaped (ny, nx), returned row-major with its shape.
 pub(crate) fn grid_f64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, usize, usize)> {
-    let a = as_array(obj, name, "float64", REAL, "(ny, nx)")?;
-    let a = a.cast_into::<PyArrayDyn<f64>>()?;
+    grid(obj, name, "float64", REAL, "(ny, nx)")
+}
+
+/// 2-D array of `dtype` shaped (ny, nx), copied out row-major with its shape.
+fn grid<T: numpy::Element + Copy>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    dtype: &str,
+    kinds: &[u8],
+    expected: &str,
+) -> PyResult<(Vec<T>, usize, usize)> {
+    let a = as_array(obj, name, dtype, kinds, expected)?;
+    let a = a.cast_into::<PyArrayDyn<T>>()?;
     let ro = a
         .try_readonly()
         .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
