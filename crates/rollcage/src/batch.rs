@@ -2,7 +2,7 @@
 //!
 //! Users who train policies or run Monte-Carlo sweeps step thousands of cars at once.
 //! The batch owns them as rows of plain arrays and advances every row through
-//! [`crate::step::step_unchecked`], the very function a single [`crate::Vehicle`] runs,
+//! [`crate::step::step_n_unchecked`], the very function a single [`crate::Vehicle`] runs,
 //! so a batch of N is bit-for-bit N single-vehicle runs, whatever the thread count.
 //!
 //! Layout (argued in ARCHITECTURE.md, "The batch"):
@@ -29,7 +29,7 @@ use crate::params::WHEEL_COUNT;
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::stability::StabilityWarning;
 use crate::state::VehicleState;
-use crate::step::{check_time_step, step_unchecked, StepError};
+use crate::step::{check_time_step, step_n_unchecked, StepError};
 use crate::terrain::Terrain;
 use crate::vehicle::spawn_state;
 
@@ -329,10 +329,7 @@ fn step_rows(
     n: u32,
 ) {
     for ((state, c), &m) in states.iter_mut().zip(controls).zip(model_of) {
-        let model = &models[m as usize];
-        for _ in 0..n {
-            step_unchecked(model, terrain, state, c, dt);
-        }
+        step_n_unchecked(&models[m as usize], terrain, state, c, dt, n);
     }
 }
 
@@ -616,7 +613,7 @@ impl Batch {
     }
 
     /// Advances every vehicle by `n` steps of `dt` seconds under its controls. Each
-    /// vehicle takes its `n` steps through [`crate::step::step_unchecked`], the step of a
+    /// vehicle takes its `n` steps through [`crate::step::step_n_unchecked`], the step of a
     /// single [`crate::Vehicle`]. No allocation. A bad `dt` is an error and changes
     /// nothing.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {

@@ -10,7 +10,7 @@ use crate::rigid_body::{BodyFrame, Wrench};
 use crate::terrain::Terrain;
 
 /// One chassis point inside the terrain.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Touch {
     point: Vec3,
     depth: f64,
@@ -27,18 +27,21 @@ pub(crate) fn add_chassis_contact(
     dt: f64,
     wrench: &mut Wrench,
 ) -> u32 {
-    let points: [Vec3; CHASSIS_POINT_COUNT] =
-        core::array::from_fn(|i| body.point_to_world(model.chassis_points_b[i]));
     // Cheap exact early-out: a point above every solid under the box's footprint cannot
     // touch; `max_height_in` bounds the terrain there from the heightfield samples (the
-    // 1 mm margin covers rounding in the interpolated height). It skips the points
-    // of the upper body on any ground, and all of them on ground flatter than the
-    // clearance over the footprint; results are the same bits as querying every point.
-    let (mut lo, mut hi) = (points[0], points[0]);
-    for p in &points[1..] {
-        lo = Vec3::new(lo.x.min(p.x), lo.y.min(p.y), lo.z.min(p.z));
-        hi = Vec3::new(hi.x.max(p.x), hi.y.max(p.y), hi.z.max(p.z));
-    }
+    // 1 mm margin covers rounding in the interpolated height). The footprint is the
+    // box's world bounding box, from its centre and |R| times its half extents (padded
+    // by a micrometre, so rounding never shrinks it below the points' own bounds):
+    // nothing is transformed while the whole box is above the bound, and then only the
+    // points at or below it are queried. Results are the same bits as querying every
+    // point, since a point above the bound is never inside the terrain.
+    let centre = body.point_to_world(model.chassis_center_b);
+    let h = model.chassis_half_b;
+    let r = &body.rotation.rows;
+    let reach =
+        |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z + 1e-6;
+    let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+    let (lo, hi) = (centre - reach, centre + reach);
     if lo.z > terrain.top() {
         return 0;
     }
@@ -46,22 +49,31 @@ pub(crate) fn add_chassis_contact(
         .max_height_in(lo.x, lo.y, hi.x, hi.y)
         .min(terrain.top())
         + 1e-3;
-    let mut touches = [None::<Touch>; CHASSIS_POINT_COUNT];
-    let mut count = 0u32;
-    for (slot, &point) in touches.iter_mut().zip(points.iter()) {
-        if point.z > bound {
+    if lo.z > bound {
+        return 0;
+    }
+    let mut touches = [Touch::default(); CHASSIS_POINT_COUNT];
+    let mut count = 0usize;
+    let rz = r[2];
+    for p_b in &model.chassis_points_b {
+        // The world height first (the same bits as `point_to_world(p_b).z`): most
+        // points are above the bound and need nothing more.
+        let z = body.position.z + (rz[0] * p_b.x + rz[1] * p_b.y + rz[2] * p_b.z);
+        if z > bound {
             continue;
         }
+        let point = body.point_to_world(*p_b);
         if let Some(pen) = terrain.penetration(point) {
-            *slot = Some(Touch {
+            touches[count] = Touch {
                 point,
                 depth: pen.depth,
                 normal: pen.normal,
                 friction: pen.friction,
-            });
+            };
             count += 1;
         }
     }
+    let touches = &touches[..count];
     if count == 0 {
         return 0;
     }
@@ -71,27 +83,24 @@ pub(crate) fn add_chassis_contact(
     let mut normal_forces = [0.0; CHASSIS_POINT_COUNT];
     let mut total_normal = 0.0;
     for (fn_k, t) in normal_forces.iter_mut().zip(touches.iter()) {
-        if let Some(t) = t {
-            let vn = body.point_velocity(t.point).dot(t.normal);
-            let depth = t.depth.min(CHASSIS_SPRING_DEPTH);
-            // The body is soft for stability, so a crash at speed would sink into a wall
-            // by v / omega. Whatever the spring gives, the contact also stops the point's
-            // approach within the step (an inelastic impact, shared by the touching
-            // points): nothing tunnels, at any speed. The damper is bounded by the same
-            // stop, so a corner hitting fast cannot be thrown back harder than it came.
-            let stop = if vn < 0.0 {
-                body.effective_mass(t.point, t.normal) * -vn / (dt * count as f64)
-            } else {
-                0.0
-            };
-            let spring = model.chassis_spring * depth;
-            let damper = (-model.chassis_damper * vn).min(stop);
-            *fn_k = (spring + damper).max(stop).max(0.0);
-            total_normal += *fn_k;
-        }
+        let vn = body.point_velocity(t.point).dot(t.normal);
+        let depth = t.depth.min(CHASSIS_SPRING_DEPTH);
+        // The body is soft for stability, so a crash at speed would sink into a wall
+        // by v / omega. Whatever the spring gives, the contact also stops the point's
+        // approach within the step (an inelastic impact, shared by the touching
+        // points): nothing tunnels, at any speed. The damper is bounded by the same
+        // stop, so a corner hitting fast cannot be thrown back harder than it came.
+        let stop = if vn < 0.0 {
+            body.effective_mass(t.point, t.normal) * -vn / (dt * count as f64)
+        } else {
+            0.0
+        };
+        let spring = model.chassis_spring * depth;
+        let damper = (-model.chassis_damper * vn).min(stop);
+        *fn_k = (spring + damper).max(stop).max(0.0);
+        total_normal += *fn_k;
     }
     for (t, &normal_force) in touches.iter().zip(normal_forces.iter()) {
-        let Some(t) = t else { continue };
         let v = body.point_velocity(t.point);
         let v_t = v.reject_from(t.normal);
         // Static friction target (R5): the tangential force that would stop this point's
@@ -117,5 +126,5 @@ pub(crate) fn add_chassis_contact(
         }
         wrench.add_at(t.normal * normal_force + target, t.point, body.position);
     }
-    count
+    count as u32
 }

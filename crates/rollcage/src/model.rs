@@ -28,6 +28,10 @@ pub struct VehicleModel {
     pub(crate) handbrake_per_wheel: [f64; WHEEL_COUNT],
     /// Chassis contact points (m, body frame).
     pub(crate) chassis_points_b: [Vec3; CHASSIS_POINT_COUNT],
+    /// Centre of the chassis box (m, body frame), `params.chassis.center_b`.
+    pub(crate) chassis_center_b: Vec3,
+    /// Half extents of the chassis box (m, body axes), `params.chassis.half_extents`.
+    pub(crate) chassis_half_b: Vec3,
     /// Chassis contact spring per point (N/m).
     pub(crate) chassis_spring: f64,
     /// Chassis contact damper per point (N s/m).
@@ -88,6 +92,8 @@ impl VehicleModel {
             brake_per_wheel: [front, front, rear, rear],
             handbrake_per_wheel: [0.0, 0.0, hb, hb],
             chassis_points_b: pts,
+            chassis_center_b: c.center_b,
+            chassis_half_b: e,
             chassis_spring: quarter * omega_c * omega_c,
             chassis_damper: 2.0 * params.chassis_contact_damping_ratio * quarter * omega_c,
             gravity: params.gravity_w.length(),

@@ -75,7 +75,7 @@ impl VehicleModel {
     ) -> Result<(), StepError> {
         check_time_step(dt)?;
         let c = controls.validated()?;
-        step_unchecked(self, terrain, state, &c, dt);
+        step_n_unchecked(self, terrain, state, &c, dt, 1);
         Ok(())
     }
 }
@@ -84,6 +84,9 @@ impl VehicleModel {
 #[derive(Clone, Copy, Debug)]
 struct Contact {
     ground: WheelGround,
+    /// Velocity of the ground point as a point of the body (m/s, world), at the start
+    /// of the step: stages 2, 3 and 7 all read it.
+    velocity: Vec3,
     compression: f64,
     load: f64,
 }
@@ -117,12 +120,62 @@ fn ground_under_wheels(
     mounts.map(|m| cast_wheel(terrain, m, down, model.cast_length))
 }
 
-/// The whole step without input checks: `controls` must be validated and `dt` checked.
-pub(crate) fn step_unchecked(
+/// The road-wheel angles of the front wheels for one set of controls, and the cosine
+/// and sine of each: fixed while the controls are, so taken once for the `n` steps of
+/// [`step_n_unchecked`] instead of once per step (the same values either way).
+#[derive(Clone, Copy, Debug)]
+struct Steering {
+    /// Road-wheel angle of FL and FR (rad, positive = left).
+    angles: [f64; 2],
+    /// `(cos, sin)` of each angle; unused when the angle is 0.
+    cos_sin: [(f64, f64); 2],
+}
+
+impl Steering {
+    fn new(model: &VehicleModel, controls: &Controls) -> Steering {
+        let p = model.params();
+        let angles = road_wheel_angles(
+            controls.steer * p.max_steer_angle,
+            model.wheelbase,
+            model.front_offsets[0],
+            model.front_offsets[1],
+            p.ackermann,
+        );
+        let cos_sin = angles.map(|a| {
+            if a == 0.0 {
+                (1.0, 0.0)
+            } else {
+                (crate::math::cos(a), crate::math::sin(a))
+            }
+        });
+        Steering { angles, cos_sin }
+    }
+}
+
+/// `n` steps without input checks: `controls` must be validated and `dt` checked. Every
+/// face (single vehicle, batch, C ABI, Python) steps through this function.
+#[inline]
+pub(crate) fn step_n_unchecked(
     model: &VehicleModel,
     terrain: &Terrain,
     state: &mut VehicleState,
     controls: &Controls,
+    dt: f64,
+    n: u32,
+) {
+    let steering = Steering::new(model, controls);
+    for _ in 0..n {
+        step_unchecked(model, terrain, state, controls, &steering, dt);
+    }
+}
+
+/// One step without input checks, with the steering taken from the same controls.
+fn step_unchecked(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    state: &mut VehicleState,
+    controls: &Controls,
+    steering: &Steering,
     dt: f64,
 ) {
     let p = model.params();
@@ -156,8 +209,9 @@ pub(crate) fn step_unchecked(
         // Past the bump stop's own give the wheel cannot move further into the body:
         // deeper ground (a mount inside a ramp, say) is the chassis contact's job.
         let compression = compression.min(p.suspension_travel + BUMP_STOP_DEPTH);
+        let velocity = body.point_velocity(ground.point);
         let v_damp = match p.readings.damping_velocity {
-            DampingVelocityReading::ContactPoint => body.point_velocity(ground.point),
+            DampingVelocityReading::ContactPoint => velocity,
             DampingVelocityReading::BodyLinear => body.velocity,
         };
         let load = contact_force(
@@ -172,6 +226,7 @@ pub(crate) fn step_unchecked(
         total_load += load;
         contacts[i] = Some(Contact {
             ground,
+            velocity,
             compression,
             load,
         });
@@ -182,24 +237,16 @@ pub(crate) fn step_unchecked(
         .count();
 
     // Stage 3: tyre forces, eq. (3)-(10) with R4-R6, bounded by R5.
-    let steer_angle = controls.steer * p.max_steer_angle;
-    let front_angles = road_wheel_angles(
-        steer_angle,
-        model.wheelbase,
-        model.front_offsets[0],
-        model.front_offsets[1],
-        p.ackermann,
-    );
-    let steer_of = |i: usize| if i < 2 { front_angles[i] } else { 0.0 };
-    // Each wheel's heading (body forward turned by its road-wheel angle), taken once per
-    // step: stages 3 and 7 both need it; the rear wheels' angle is 0, whose cosine and
-    // sine are exactly 1 and 0.
+    let steer_of = |i: usize| if i < 2 { steering.angles[i] } else { 0.0 };
+    // Each wheel's heading (body forward turned by its road-wheel angle): stages 3 and 7
+    // both need it; the rear wheels' angle is 0, whose cosine and sine are exactly 1
+    // and 0.
     let headings: [Vec3; WHEEL_COUNT] = core::array::from_fn(|i| {
-        let steer = steer_of(i);
-        if steer == 0.0 {
+        if steer_of(i) == 0.0 {
             forward
         } else {
-            forward * crate::math::cos(steer) + left * crate::math::sin(steer)
+            let (c, s) = steering.cos_sin[i];
+            forward * c + left * s
         }
     });
     let mut tyre_force = [Vec3::ZERO; WHEEL_COUNT];
@@ -218,7 +265,7 @@ pub(crate) fn step_unchecked(
         let point = c.ground.point;
         let mu = p.tyre_grip * c.ground.friction;
         let grip = mu * c.load;
-        let v = body.point_velocity(point);
+        let v = c.velocity;
         let v_long = v.dot(frame.rolling);
         let v_lat = v.dot(frame.side);
         slip[i] = slip_angle(v_long, v_lat);
@@ -343,7 +390,7 @@ pub(crate) fn step_unchecked(
                 w.spin_rate = if locked[i] {
                     0.0
                 } else {
-                    body.point_velocity(c.ground.point).dot(headings[i]) / p.wheel_radius
+                    c.velocity.dot(headings[i]) / p.wheel_radius
                 };
             }
             None => {

@@ -7,7 +7,7 @@ use crate::math::{Quat, Vec3};
 use crate::model::VehicleModel;
 use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
 use crate::state::VehicleState;
-use crate::step::{check_time_step, step_unchecked, StepError};
+use crate::step::{check_time_step, step_n_unchecked, StepError};
 use crate::terrain::Terrain;
 
 /// Where a wheel is and how it is turned, for drawing it.
@@ -78,16 +78,14 @@ impl Vehicle {
     /// One fixed step of `dt` seconds.
     pub fn step(&mut self, terrain: &Terrain, dt: f64) -> Result<(), StepError> {
         check_time_step(dt)?;
-        step_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt);
+        step_n_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt, 1);
         Ok(())
     }
 
     /// `n` fixed steps of `dt` seconds.
     pub fn step_n(&mut self, terrain: &Terrain, dt: f64, n: u32) -> Result<(), StepError> {
         check_time_step(dt)?;
-        for _ in 0..n {
-            step_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt);
-        }
+        step_n_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt, n);
         Ok(())
     }
 
@@ -115,15 +113,14 @@ impl Vehicle {
     /// and returns how many. Use [`Vehicle::interpolation_alpha`] to draw between states.
     pub fn advance(&mut self, terrain: &Terrain, frame_time: f64) -> u32 {
         let n = self.clock.advance(frame_time);
-        for _ in 0..n {
-            step_unchecked(
-                &self.model,
-                terrain,
-                &mut self.state,
-                &self.controls,
-                self.clock.dt,
-            );
-        }
+        step_n_unchecked(
+            &self.model,
+            terrain,
+            &mut self.state,
+            &self.controls,
+            self.clock.dt,
+            n,
+        );
         n
     }
 

@@ -80,13 +80,24 @@ fn index_f64(i: usize) -> f64 {
     i as i64 as f64
 }
 
-/// Which of a cell's two triangles.
+/// Which of a cell's two triangles (the discriminant indexes [`Heightfield::cell_facets`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Half {
     /// Below the diagonal (u >= v): corners (0,0), (1,0), (1,1).
-    Lower,
+    Lower = 0,
     /// Above the diagonal (v > u): corners (0,0), (1,1), (0,1).
-    Upper,
+    Upper = 1,
+}
+
+/// Where a segment cast met a heightfield.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SegmentHit {
+    /// Distance along the segment (m), 0 when `at_origin`.
+    pub distance: f64,
+    /// Unit normal of the triangle met (world).
+    pub normal: Vec3,
+    /// The segment starts below the surface.
+    pub at_origin: bool,
 }
 
 /// A triangle's plane written as `z = z0 + gx * (x - x0) + gy * (y - y0)`.
@@ -334,14 +345,16 @@ impl Heightfield {
     /// An upper bound of the surface height over the world rectangle
     /// `[xmin, xmax] x [ymin, ymax]` (m): the highest sample of every cell the rectangle
     /// touches (the surface is piecewise linear, so it never rises above its cell's
-    /// corners). `-inf` when the rectangle misses the grid.
+    /// corners). `-inf` when the rectangle misses the grid. Exact up to the rounding of
+    /// one multiplication at the rectangle's edges (a sliver of about 1e-13 cells), so
+    /// callers add a small margin.
     pub fn max_height_in(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> f64 {
-        let c = self.cell_size;
-        let (maxu, maxv) = ((self.nx - 1) as f64, (self.ny - 1) as f64);
-        let u0 = ((xmin - self.origin[0]) / c).floor();
-        let u1 = ((xmax - self.origin[0]) / c).ceil();
-        let v0 = ((ymin - self.origin[1]) / c).floor();
-        let v1 = ((ymax - self.origin[1]) / c).ceil();
+        let r = self.inv_cell;
+        let [maxu, maxv] = self.max_uv;
+        let u0 = (xmin - self.origin[0]) * r;
+        let u1 = (xmax - self.origin[0]) * r;
+        let v0 = (ymin - self.origin[1]) * r;
+        let v1 = (ymax - self.origin[1]) * r;
         // NaN-safe: a NaN bound fails these and gives the whole-grid maximum.
         if !(u1 >= 0.0 && v1 >= 0.0 && u0 <= maxu && v0 <= maxv) {
             return if u0.is_nan() || u1.is_nan() || v0.is_nan() || v1.is_nan() {
@@ -350,8 +363,19 @@ impl Heightfield {
                 f64::NEG_INFINITY
             };
         }
-        let (i0, i1) = (u0.max(0.0) as usize, u1.min(maxu) as usize);
-        let (j0, j1) = (v0.max(0.0) as usize, v1.min(maxv) as usize);
+        // Sample columns floor(u0) ..= floor(u1) + 1 (one more than ceil(u1) when u1 is
+        // whole: still a bound, and truncation of a non-negative value is floor, without
+        // a software floor call). The +-1 ulp of the multiplication by 1 / cell_size
+        // can drop a sliver of at most that width at an edge, whose height the callers'
+        // 1 mm margin covers.
+        let (i0, i1) = (
+            u0.max(0.0) as i64 as usize,
+            (u1.min(maxu) as i64 as usize + 1).min(self.nx - 1),
+        );
+        let (j0, j1) = (
+            v0.max(0.0) as i64 as usize,
+            (v1.min(maxv) as i64 as usize + 1).min(self.ny - 1),
+        );
         let mut m = f64::NEG_INFINITY;
         for j in j0..=j1 {
             for &h in &self.heights[j * self.nx + i0..=j * self.nx + i1] {
@@ -367,6 +391,54 @@ impl Heightfield {
     /// overlaps the segment's is tested, so the cast is exact on slopes and across
     /// seams (a suspension cast spans one to four cells).
     pub fn raycast(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<(f64, Vec3)> {
+        self.raycast_reusing(origin, dir, max_dist, None)
+    }
+
+    /// [`Heightfield::raycast`], but first: when `check_origin`, whether `origin` is
+    /// below the surface, as [`Heightfield::sample_if_above`] decides it; then the hit
+    /// is at the origin itself (`at_origin` true, distance 0) with that facet's normal.
+    /// The origin's cell is located once for both questions: the same bits as the two
+    /// calls one after the other.
+    #[inline]
+    pub(crate) fn cast_from(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        check_origin: bool,
+    ) -> Option<SegmentHit> {
+        let mut known = None;
+        if check_origin {
+            if let Some((i, j, half)) = self.locate(origin.x, origin.y) {
+                let facets = self.cell_facets(i, j);
+                let f = facets[half as usize];
+                if f.height(origin.x, origin.y) - origin.z > 0.0 {
+                    return Some(SegmentHit {
+                        distance: 0.0,
+                        normal: f.normal(),
+                        at_origin: true,
+                    });
+                }
+                known = Some((i, j, facets));
+            }
+        }
+        self.raycast_reusing(origin, dir, max_dist, known)
+            .map(|(distance, normal)| SegmentHit {
+                distance,
+                normal,
+                at_origin: false,
+            })
+    }
+
+    /// The cast, with the facets of one cell already computed (`known`).
+    #[inline]
+    fn raycast_reusing(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        known: Option<(usize, usize, [Facet; 2])>,
+    ) -> Option<(f64, Vec3)> {
         let end = origin + dir * max_dist;
         if origin.z.min(end.z) > self.max_height {
             return None;
@@ -398,7 +470,10 @@ impl Heightfield {
         let mut best_f: Option<Facet> = None;
         for j in j0..=j1 {
             for i in i0..=i1 {
-                let facets = self.cell_facets(i, j);
+                let facets = match known {
+                    Some((ki, kj, f)) if ki == i && kj == j => f,
+                    _ => self.cell_facets(i, j),
+                };
                 for (f, half) in facets.iter().zip([Half::Lower, Half::Upper]) {
                     // Height of the ray above the facet's plane: g(t) = g0 + t * gd.
                     let g0 = origin.z - f.height(origin.x, origin.y);

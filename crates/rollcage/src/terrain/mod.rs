@@ -245,24 +245,19 @@ impl Terrain {
         dir: Vec3,
         max_dist: f64,
     ) -> Option<TerrainHit> {
-        // What `penetration(origin)` finds on a bare heightfield.
-        if !(origin.z > self.top) {
-            if let Some(s) = h.sample_if_above(origin.x, origin.y, origin.z) {
-                return Some(TerrainHit {
-                    distance: 0.0,
-                    point: origin,
-                    normal: s.normal,
-                    friction: self.ground_friction_at(origin.x, origin.y),
-                });
-            }
-        }
-        let (t, n) = h.raycast(origin, dir, max_dist)?;
-        let p = origin + dir * t;
+        // What `penetration(origin)` finds on a bare heightfield, then the cast, from one
+        // lookup of the origin's cell.
+        let hit = h.cast_from(origin, dir, max_dist, !(origin.z > self.top))?;
+        let point = if hit.at_origin {
+            origin
+        } else {
+            origin + dir * hit.distance
+        };
         Some(TerrainHit {
-            distance: t,
-            point: p,
-            normal: n,
-            friction: self.ground_friction_at(p.x, p.y),
+            distance: hit.distance,
+            point,
+            normal: hit.normal,
+            friction: self.ground_friction_at(point.x, point.y),
         })
     }
 

@@ -237,6 +237,10 @@ impl FrictionMap {
     /// Palette index of the surface under world point (x, y).
     #[inline]
     pub fn surface_index_at(&self, x: f64, y: f64) -> u8 {
+        // A uniform map (no cells) is `outside` everywhere; skip the divisions.
+        if self.cells.is_empty() {
+            return self.outside;
+        }
         let u = (x - self.origin[0]) / self.cell_size;
         let v = (y - self.origin[1]) / self.cell_size;
         if u >= 0.0 && v >= 0.0 && u < self.nx as f64 && v < self.ny as f64 {
