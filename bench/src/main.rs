@@ -220,6 +220,30 @@ fn memory_child(engine: &str, n: usize) {
     println!("{before} {after} {peak}");
 }
 
+/// Seconds for `threads` threads each running the same arithmetic loop (a dependent
+/// chain of multiply-adds over 4 accumulators: no memory traffic, no shared data), so
+/// `threads * t(1) / t(threads)` is how well this machine itself scales.
+fn control_loop_seconds(threads: usize) -> f64 {
+    fn kernel(seed: f64) -> f64 {
+        let mut a = [seed, seed + 1.0, seed + 2.0, seed + 3.0];
+        for _ in 0..20_000_000u32 {
+            for x in a.iter_mut() {
+                *x = *x * 0.999_999_9 + 1e-7;
+            }
+        }
+        a.iter().sum()
+    }
+    let t0 = Instant::now();
+    let sum: f64 = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|k| s.spawn(move || kernel(std::hint::black_box(k as f64))))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).sum()
+    });
+    std::hint::black_box(sum);
+    t0.elapsed().as_secs_f64()
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.get(1).map(String::as_str) == Some("--memory") {
@@ -287,7 +311,19 @@ fn main() {
     );
     let started = Instant::now();
     let mut results: Vec<Vec<RunResult>> = vec![Vec::new(); configs.len()];
+    // Machine control, interleaved with the runs: the scaling of a loop that cannot be
+    // limited by anything but the cores (next to rollcage's own in the report).
+    let mut control_scaling = Vec::new();
     for r in 0..runs {
+        if all_threads > 1 {
+            let one = control_loop_seconds(1);
+            let all = control_loop_seconds(all_threads);
+            control_scaling.push(all_threads as f64 * one / all);
+            eprintln!(
+                "run {r} control loop: {:.2}x on {all_threads} threads",
+                control_scaling.last().unwrap()
+            );
+        }
         for (c, out) in configs.iter().zip(results.iter_mut()) {
             let res = run(&terrain, c);
             eprintln!(
@@ -310,6 +346,7 @@ fn main() {
         &results,
         &stage_report,
         &memory,
+        &control_scaling,
         started.elapsed().as_secs_f64(),
         quick,
     );

@@ -98,6 +98,7 @@ pub fn write(
     results: &[Vec<RunResult>],
     stages: &StageReport,
     memory: &Memory,
+    control_scaling: &[f64],
     wall_s: f64,
     quick: bool,
 ) {
@@ -117,6 +118,14 @@ pub fn write(
     // JSON.
     let mut j = String::from("{\n");
     let _ = writeln!(j, "  \"quick\": {quick},\n  \"wall_seconds\": {wall_s:.1},");
+    let control = (!control_scaling.is_empty()).then(|| stats(control_scaling.to_vec()));
+    if let Some(c) = control {
+        let _ = writeln!(
+            j,
+            "  \"control_loop_scaling\": {{\"median\": {:.3}, \"min\": {:.3}, \"max\": {:.3}}},",
+            c.median, c.min, c.max
+        );
+    }
     let _ = writeln!(
         j,
         "  \"rustc\": {},\n  \"lscpu\": {},",
@@ -282,6 +291,16 @@ pub fn write(
                 }
             }
         }
+    }
+    if let Some(c) = control {
+        let _ = writeln!(
+            m,
+            "\nMachine control: an arithmetic loop with no memory traffic and nothing shared \
+             (`control_loop_seconds` in bench/src/main.rs) runs {:.2}x [{:.2}-{:.2}] as fast \
+             on {tmax} threads as on 1, measured between the runs: the most any code can \
+             scale here.",
+            c.median, c.min, c.max
+        );
     }
     // Latency.
     if let Some(a) = find(Engine::Rollcage, 1, 4, 1) {
