@@ -92,6 +92,7 @@ fn json_str(s: &str) -> String {
     )
 }
 
+#[allow(clippy::too_many_arguments)] // one report, written from every measurement
 pub fn write(
     dir: &str,
     configs: &[Config],
