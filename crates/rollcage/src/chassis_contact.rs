@@ -10,7 +10,7 @@ use crate::rigid_body::{BodyFrame, Wrench};
 use crate::terrain::Terrain;
 
 /// One chassis point inside the terrain.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 struct Touch {
     point: Vec3,
     depth: f64,
@@ -52,31 +52,40 @@ pub(crate) fn add_chassis_contact(
     if lo.z > bound {
         return 0;
     }
-    let mut touches = [Touch::default(); CHASSIS_POINT_COUNT];
-    let mut count = 0usize;
     let rz = r[2];
-    for p_b in &model.chassis_points_b {
+    let probe = |p_b: &Vec3| -> Option<Touch> {
         // The world height first (the same bits as `point_to_world(p_b).z`): most
         // points are above the bound and need nothing more.
         let z = body.position.z + (rz[0] * p_b.x + rz[1] * p_b.y + rz[2] * p_b.z);
         if z > bound {
-            continue;
+            return None;
         }
         let point = body.point_to_world(*p_b);
-        if let Some(pen) = terrain.penetration(point) {
-            touches[count] = Touch {
-                point,
-                depth: pen.depth,
-                normal: pen.normal,
-                friction: pen.friction,
-            };
+        terrain.penetration(point).map(|pen| Touch {
+            point,
+            depth: pen.depth,
+            normal: pen.normal,
+            friction: pen.friction,
+        })
+    };
+    // Most steps nothing touches: find the first touch before setting up the list.
+    let points = &model.chassis_points_b;
+    let Some((first_k, first)) = points
+        .iter()
+        .enumerate()
+        .find_map(|(k, p_b)| probe(p_b).map(|t| (k, t)))
+    else {
+        return 0;
+    };
+    let mut touches = [first; CHASSIS_POINT_COUNT];
+    let mut count = 1usize;
+    for p_b in &points[first_k + 1..] {
+        if let Some(t) = probe(p_b) {
+            touches[count] = t;
             count += 1;
         }
     }
     let touches = &touches[..count];
-    if count == 0 {
-        return 0;
-    }
     let params = model.params();
     let friction_scale = params.chassis_friction;
     // First pass: the spring-damper normal force of each touching point (eq. (1), R3).
