@@ -17,8 +17,35 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(0, 150, 160),
 ];
 
+/// Colour of car `i`: the six above, then hues stepped by the golden angle (successive
+/// cars far apart in hue) at three lightness levels taken in turn, so cars whose golden-
+/// angle hues nearly coincide (indices a Fibonacci number apart) differ in lightness.
+/// Beyond a few dozen cars, colours are distinct but no longer easy to tell apart.
 fn colour(i: usize) -> RGBColor {
-    COLOURS[i % COLOURS.len()]
+    if let Some(&c) = COLOURS.get(i) {
+        return c;
+    }
+    let hue = (i as f64 * 0.618_033_988_749_895).fract();
+    let lightness = [0.38, 0.50, 0.62][i % 3];
+    hsl_to_rgb(hue, 0.70, lightness)
+}
+
+/// HSL (each in [0, 1]) to 8-bit RGB.
+fn hsl_to_rgb(h: f64, s: f64, l: f64) -> RGBColor {
+    let c = (1.0 - (2.0 * l - 1.0).abs()) * s;
+    let hp = h * 6.0;
+    let x = c * (1.0 - (hp % 2.0 - 1.0).abs());
+    let (r, g, b) = match hp as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = l - c / 2.0;
+    let to8 = |v: f64| ((v + m) * 255.0).round().clamp(0.0, 255.0) as u8;
+    RGBColor(to8(r), to8(g), to8(b))
 }
 
 /// Registers the embedded font for the bitmap backend (once; later calls are harmless).
@@ -285,4 +312,30 @@ fn top_view<DB: DrawingBackend>(
         .label_font(("sans-serif", 13))
         .draw()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_hundred_cars_get_distinct_colours() {
+        let cs: Vec<RGBColor> = (0..100).map(colour).collect();
+        for i in 0..cs.len() {
+            for j in 0..i {
+                let (a, b) = (cs[i], cs[j]);
+                let d = (a.0 as i32 - b.0 as i32).abs()
+                    + (a.1 as i32 - b.1 as i32).abs()
+                    + (a.2 as i32 - b.2 as i32).abs();
+                assert!(d >= 6, "cars {j} and {i}: {b:?} vs {a:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn hsl_primaries_convert_exactly() {
+        assert_eq!(hsl_to_rgb(0.0, 1.0, 0.5), RGBColor(255, 0, 0));
+        assert_eq!(hsl_to_rgb(1.0 / 3.0, 1.0, 0.5), RGBColor(0, 255, 0));
+        assert_eq!(hsl_to_rgb(2.0 / 3.0, 1.0, 0.5), RGBColor(0, 0, 255));
+    }
 }
