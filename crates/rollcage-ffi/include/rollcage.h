@@ -162,6 +162,42 @@ typedef struct {
 // A world handle: a scene, one vehicle model and its vehicles. 0 is never valid.
 typedef uint32_t RcWorld;
 
+// The grid the terrain is drawn on: a heightfield's own grid, or a grid sampled over
+// a plane. Vertex (i, j) is at `origin + (i, j) * cell_size`, index `j * nx + i`.
+typedef struct {
+  // World x, y of vertex (0, 0) (m).
+  double origin[2];
+  // Vertex spacing (m).
+  double cell_size;
+  // Lowest and highest base-ground height on the grid (m).
+  double min_height;
+  // See `min_height`.
+  double max_height;
+  // Vertices along x.
+  uint32_t nx;
+  // Vertices along y.
+  uint32_t ny;
+  // `RC_GROUND_*`.
+  uint32_t kind;
+  // Number of surfaces in the palette (indices written by
+  // [`rc_world_terrain_surfaces`] are below it).
+  uint32_t surface_count;
+} RcTerrainGrid;
+
+// A solid primitive on the ground (all doubles).
+typedef struct {
+  // `RC_PRIMITIVE_*` as a double.
+  double kind;
+  // Box: centre. Ramp: centre of the low front edge (m, world).
+  double position[3];
+  // Box: rotation `[x, y, z, w]`. Ramp: about z by `heading`.
+  double rotation[4];
+  // Box: half extents (m). Ramp: length, width, height (m).
+  double size[3];
+  // Kf of its surface.
+  double friction;
+} RcPrimitive;
+
 // Driver inputs. Every field is a double so hosts can write it as a plain array.
 typedef struct {
   // Accelerator in [0, 1] (clamped); fraction of the propulsion force E.
@@ -238,28 +274,6 @@ typedef struct {
   RcWheelState wheels[4];
 } RcVehicleState;
 
-// The grid the terrain is drawn on: a heightfield's own grid, or a grid sampled over
-// a plane. Vertex (i, j) is at `origin + (i, j) * cell_size`, index `j * nx + i`.
-typedef struct {
-  // World x, y of vertex (0, 0) (m).
-  double origin[2];
-  // Vertex spacing (m).
-  double cell_size;
-  // Lowest and highest base-ground height on the grid (m).
-  double min_height;
-  // See `min_height`.
-  double max_height;
-  // Vertices along x.
-  uint32_t nx;
-  // Vertices along y.
-  uint32_t ny;
-  // `RC_GROUND_*`.
-  uint32_t kind;
-  // Number of surfaces in the palette (indices written by
-  // [`rc_world_terrain_surfaces`] are below it).
-  uint32_t surface_count;
-} RcTerrainGrid;
-
 // A surface of the friction palette.
 typedef struct {
   // Kf.
@@ -267,20 +281,6 @@ typedef struct {
   // Name, NUL-terminated UTF-8 ("asphalt", "ice", ...).
   uint8_t name[32];
 } RcSurface;
-
-// A solid primitive on the ground (all doubles).
-typedef struct {
-  // `RC_PRIMITIVE_*` as a double.
-  double kind;
-  // Box: centre. Ramp: centre of the low front edge (m, world).
-  double position[3];
-  // Box: rotation `[x, y, z, w]`. Ramp: about z by `heading`.
-  double rotation[4];
-  // Box: half extents (m). Ramp: length, width, height (m).
-  double size[3];
-  // Kf of its surface.
-  double friction;
-} RcPrimitive;
 
 #ifdef __cplusplus
 extern "C" {
@@ -329,6 +329,33 @@ RcStatus rc_params_validate(const RcParams *params, size_t size);
 // Creates a world on built-in scene `scene` (`scene_len` bytes of UTF-8; see
 // [`rc_scene_name`]) with the sedan preset and no vehicles; writes its handle to `out`.
 RcStatus rc_world_create(const char *scene, size_t scene_len, RcWorld *out);
+
+// Creates a world on your own terrain, with the sedan preset and no vehicles; writes
+// its handle to `out`.
+//
+// - `grid`: the heightfield's `origin` (m, world x and y of vertex (0, 0)),
+//   `cell_size` (m, > 0), `nx` and `ny` (vertices along x and y, each >= 2); its other
+//   fields are ignored (they are outputs of [`rc_world_terrain_grid`]).
+// - `heights`: `nx * ny` heights (m, world z), row-major with x fastest (vertex
+//   `(i, j)` at `heights[j * nx + i]`), all finite; `heights_len` must be `nx * ny`.
+// - `surfaces`: null (asphalt everywhere) or `nx * ny` indices into the standard
+//   palette (`rc_world_surface` lists it: 0 asphalt .. 5 ice), one per vertex; the
+//   surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+// - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
+//   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
+//
+// Bad input (sizes, non-finite heights, an unknown surface index, a degenerate
+// primitive) gives `RC_STATUS_INVALID_ARGUMENT` or `RC_STATUS_WRONG_SIZE` and a message
+// naming it; nothing is created.
+RcStatus rc_world_create_heightfield(const RcTerrainGrid *grid,
+                                     size_t grid_size,
+                                     const double *heights,
+                                     size_t heights_len,
+                                     const uint8_t *surfaces,
+                                     const RcPrimitive *primitives,
+                                     size_t primitive_count,
+                                     size_t primitive_size,
+                                     RcWorld *out);
 
 // Destroys a world; its handle becomes invalid (a second destroy is an error).
 RcStatus rc_world_destroy(RcWorld world);

@@ -30,6 +30,7 @@ use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use rollcage::math::Mat3;
+use rollcage::terrain::{FrictionMap, Heightfield, Primitive, Surface, Terrain};
 use rollcage::{
     scenes, ChassisBox, Controls, DampingVelocityReading, DriveLayout, GroundPlaneReading,
     ModelReadings, Quat, SpringMode, Vec3, VehicleParams, VehicleState,
@@ -433,6 +434,21 @@ unsafe fn out_slice<'a, T>(
     Ok(std::slice::from_raw_parts_mut(ptr, needed))
 }
 
+/// A checked shared slice of `len` elements (alignment checked; a null pointer is an
+/// error even for `len == 0`).
+unsafe fn in_slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T]> {
+    if ptr.is_null() {
+        return Err(null(what));
+    }
+    if (ptr as usize) % std::mem::align_of::<T>() != 0 {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("`{what}` is not aligned to {}", std::mem::align_of::<T>()),
+        ));
+    }
+    Ok(std::slice::from_raw_parts(ptr, len))
+}
+
 /// A checked UTF-8 string from a pointer and a length in bytes (no NUL needed).
 unsafe fn in_str<'a>(ptr: *const c_char, len: usize, what: &str) -> Result<&'a str> {
     if ptr.is_null() {
@@ -825,6 +841,129 @@ pub unsafe extern "C" fn rc_world_create(
         *out = registry::insert(World::new(terrain))?;
         Ok(())
     })
+}
+
+/// Creates a world on your own terrain, with the sedan preset and no vehicles; writes
+/// its handle to `out`.
+///
+/// - `grid`: the heightfield's `origin` (m, world x and y of vertex (0, 0)),
+///   `cell_size` (m, > 0), `nx` and `ny` (vertices along x and y, each >= 2); its other
+///   fields are ignored (they are outputs of [`rc_world_terrain_grid`]).
+/// - `heights`: `nx * ny` heights (m, world z), row-major with x fastest (vertex
+///   `(i, j)` at `heights[j * nx + i]`), all finite; `heights_len` must be `nx * ny`.
+/// - `surfaces`: null (asphalt everywhere) or `nx * ny` indices into the standard
+///   palette (`rc_world_surface` lists it: 0 asphalt .. 5 ice), one per vertex; the
+///   surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+/// - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
+///   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
+///
+/// Bad input (sizes, non-finite heights, an unknown surface index, a degenerate
+/// primitive) gives `RC_STATUS_INVALID_ARGUMENT` or `RC_STATUS_WRONG_SIZE` and a message
+/// naming it; nothing is created.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)] // one flat C call; a struct of pointers is no clearer
+pub unsafe extern "C" fn rc_world_create_heightfield(
+    grid: *const RcTerrainGrid,
+    grid_size: usize,
+    heights: *const f64,
+    heights_len: usize,
+    surfaces: *const u8,
+    primitives: *const RcPrimitive,
+    primitive_count: usize,
+    primitive_size: usize,
+    out: *mut RcWorld,
+) -> RcStatus {
+    guard(|| {
+        let g = in_struct(grid, grid_size, "grid")?;
+        let out = out_value(out, "out")?;
+        let invalid = |m: String| Error::new(RcStatus::InvalidArgument, m);
+        let (nx, ny) = (g.nx as usize, g.ny as usize);
+        let count = nx
+            .checked_mul(ny)
+            .filter(|&c| c <= 1 << 26)
+            .ok_or_else(|| {
+                invalid(format!(
+                    "grid: {nx} x {ny} vertices is too many (at most 2^26)"
+                ))
+            })?;
+        if heights_len != count {
+            return Err(invalid(format!(
+                "heights: {heights_len} given, nx * ny = {count} needed"
+            )));
+        }
+        let heights = in_slice(heights, count, "heights")?.to_vec();
+        let hf = Heightfield::new(nx, ny, g.cell_size, g.origin, heights)
+            .map_err(|e| invalid(e.to_string()))?;
+        let mut terrain = Terrain::heightfield(hf);
+        if !surfaces.is_null() {
+            let cells = in_slice(surfaces, count, "surfaces")?;
+            let half = 0.5 * g.cell_size;
+            let mut map = FrictionMap::standard(
+                [g.origin[0] - half, g.origin[1] - half],
+                g.cell_size,
+                nx,
+                ny,
+            );
+            map.cells.copy_from_slice(cells);
+            terrain = terrain
+                .with_friction_map(map)
+                .map_err(|e| invalid(format!("surfaces: {e}")))?;
+        }
+        if primitive_count > 0 {
+            check_size::<RcPrimitive>(primitive_size, "primitives")?;
+            if primitive_count > 4096 {
+                return Err(invalid(format!(
+                    "primitives: {primitive_count} given, at most 4096"
+                )));
+            }
+            let prims = in_slice(primitives, primitive_count, "primitives")?;
+            for (k, p) in prims.iter().enumerate() {
+                let prim =
+                    primitive_from_c(p).map_err(|m| invalid(format!("primitive {k}: {m}")))?;
+                terrain.add_primitive(prim);
+            }
+        }
+        *out = registry::insert(World::new(terrain))?;
+        Ok(())
+    })
+}
+
+/// The core primitive an [`RcPrimitive`] describes, made of asphalt with its friction.
+fn primitive_from_c(p: &RcPrimitive) -> core::result::Result<Primitive, String> {
+    let v = |a: [f64; 3]| Vec3::new(a[0], a[1], a[2]);
+    if !(p.friction >= 0.0 && p.friction <= 1.0) {
+        return Err(format!("friction {} is outside [0, 1]", p.friction));
+    }
+    let surface = Surface::STANDARD
+        .iter()
+        .copied()
+        .find(|s| s.friction == p.friction)
+        .unwrap_or(Surface {
+            name: "custom",
+            friction: p.friction,
+        });
+    let made = if p.kind == RC_PRIMITIVE_BOX as f64 {
+        let [x, y, z, w] = p.rotation;
+        Primitive::cuboid(v(p.position), v(p.size), Quat { x, y, z, w }, surface)
+    } else if p.kind == RC_PRIMITIVE_RAMP as f64 {
+        // Ramps written by `rc_world_primitive` carry their heading as a rotation about z.
+        let [_, _, z, w] = p.rotation;
+        let heading = 2.0 * rollcage::math::atan2(z, w);
+        Primitive::ramp(
+            v(p.position),
+            heading,
+            p.size[0],
+            p.size[1],
+            p.size[2],
+            surface,
+        )
+    } else {
+        return Err(format!(
+            "kind {} is neither RC_PRIMITIVE_BOX (0) nor RC_PRIMITIVE_RAMP (1)",
+            p.kind
+        ));
+    };
+    made.map_err(|e| e.to_string())
 }
 
 /// Destroys a world; its handle becomes invalid (a second destroy is an error).

@@ -1,0 +1,392 @@
+//! Worlds on the caller's own terrain (`rc_world_create_heightfield`): a terrain read
+//! back from a built-in scene drives the same bits as the scene itself, a flat
+//! heightfield holds a parked car where flat ground does, and bad terrain data is refused
+//! with its code and a message naming what is wrong.
+
+use std::ffi::CStr;
+use std::sync::Mutex;
+
+use rollcage_ffi::*;
+
+/// The world table is process-wide: tests in this file take turns.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn message() -> String {
+    // SAFETY: rc_last_error_message never returns null and is NUL-terminated.
+    unsafe { CStr::from_ptr(rc_last_error_message()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[track_caller]
+fn ok(s: RcStatus, what: &str) {
+    assert_eq!(s, RcStatus::Ok, "{what}: {}", message());
+}
+
+fn create(scene: &str) -> RcWorld {
+    let mut w = 0;
+    // SAFETY: valid string and out pointer.
+    ok(
+        unsafe { rc_world_create(scene.as_ptr().cast(), scene.len(), &mut w) },
+        "create",
+    );
+    w
+}
+
+/// Everything `rc_world_create_heightfield` takes, read back from `world`.
+struct Exported {
+    grid: RcTerrainGrid,
+    heights: Vec<f64>,
+    surfaces: Vec<u8>,
+    primitives: Vec<RcPrimitive>,
+}
+
+fn export(world: RcWorld) -> Exported {
+    let mut grid = RcTerrainGrid::default();
+    let size = std::mem::size_of::<RcTerrainGrid>();
+    // SAFETY: every out pointer addresses a buffer of the stated size.
+    unsafe {
+        ok(rc_world_terrain_grid(world, &mut grid, size), "grid");
+        let n = (grid.nx * grid.ny) as usize;
+        let mut heights = vec![0.0; n];
+        ok(
+            rc_world_terrain_heights(world, heights.as_mut_ptr(), n),
+            "heights",
+        );
+        let mut surfaces = vec![0u8; n];
+        ok(
+            rc_world_terrain_surfaces(world, surfaces.as_mut_ptr(), n),
+            "surfaces",
+        );
+        let mut count = 0;
+        ok(
+            rc_world_primitive_count(world, &mut count),
+            "primitive count",
+        );
+        let primitives = (0..count)
+            .map(|k| {
+                let mut p = RcPrimitive::default();
+                let s = std::mem::size_of::<RcPrimitive>();
+                ok(rc_world_primitive(world, k, &mut p, s), "primitive");
+                p
+            })
+            .collect();
+        Exported {
+            grid,
+            heights,
+            surfaces,
+            primitives,
+        }
+    }
+}
+
+/// Creates a world from `e`, with `surfaces` when `with_surfaces`.
+fn import(e: &Exported, with_surfaces: bool) -> (RcStatus, RcWorld) {
+    let mut w = 0;
+    // SAFETY: the slices are live and sized as passed.
+    let s = unsafe {
+        rc_world_create_heightfield(
+            &e.grid,
+            std::mem::size_of::<RcTerrainGrid>(),
+            e.heights.as_ptr(),
+            e.heights.len(),
+            if with_surfaces {
+                e.surfaces.as_ptr()
+            } else {
+                std::ptr::null()
+            },
+            if e.primitives.is_empty() {
+                std::ptr::null()
+            } else {
+                e.primitives.as_ptr()
+            },
+            e.primitives.len(),
+            std::mem::size_of::<RcPrimitive>(),
+            &mut w,
+        )
+    };
+    (s, w)
+}
+
+/// Drives one car for 6 s from (x, y) with throttle and a weave; returns the state hash.
+fn drive(world: RcWorld, x: f64, y: f64) -> u64 {
+    ok(rc_world_set_vehicle_count(world, 1), "count");
+    ok(rc_vehicle_place(world, 0, x, y, 0.3, 0.0), "place");
+    for frame in 0..360 {
+        let c = RcControls {
+            throttle: 0.7,
+            steer: (frame as f64 * 0.02).sin() * 0.4,
+            ..Default::default()
+        };
+        // SAFETY: valid struct and size.
+        ok(
+            unsafe { rc_vehicle_set_controls(world, 0, &c, std::mem::size_of::<RcControls>()) },
+            "controls",
+        );
+        ok(rc_world_step(world, 1.0 / 240.0, 4), "step");
+    }
+    let mut h = 0;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_state_hash(world, &mut h) }, "hash");
+    h
+}
+
+#[test]
+fn a_terrain_read_back_from_a_scene_drives_the_same_bits_as_the_scene() {
+    let _g = serial();
+    // The hills scene: one heightfield, one surface, no primitives, so the export is
+    // the whole terrain and the two worlds must agree exactly.
+    let hills = create("hills");
+    let e = export(hills);
+    assert!(e.grid.nx >= 2 && e.primitives.is_empty());
+    let (s, copy) = import(&e, true);
+    ok(s, "import hills");
+    assert_eq!(drive(hills, 3.0, -2.0), drive(copy, 3.0, -2.0));
+    // The copy's own export is the same terrain again.
+    let again = export(copy);
+    assert_eq!(again.heights, e.heights);
+    assert_eq!(again.surfaces, e.surfaces);
+    for w in [hills, copy] {
+        ok(rc_world_destroy(w), "destroy");
+    }
+}
+
+#[test]
+fn surfaces_and_primitives_round_trip_through_the_export() {
+    let _g = serial();
+    // The demo scene has a friction map and ramps/boxes; per-vertex surfaces and the
+    // primitives come back as they went in.
+    let demo = create("demo");
+    let e = export(demo);
+    assert!(!e.primitives.is_empty(), "demo has primitives");
+    assert!(
+        e.surfaces.iter().any(|&s| s != e.surfaces[0]),
+        "demo has several surfaces"
+    );
+    let (s, copy) = import(&e, true);
+    ok(s, "import demo");
+    let back = export(copy);
+    assert_eq!(back.surfaces, e.surfaces);
+    assert_eq!(back.primitives.len(), e.primitives.len());
+    for (a, b) in back.primitives.iter().zip(&e.primitives) {
+        assert_eq!(
+            (a.kind, a.position, a.size, a.friction),
+            (b.kind, b.position, b.size, b.friction)
+        );
+        // Ramps pass through heading <-> quaternion: equal to rounding.
+        for (x, y) in a.rotation.iter().zip(b.rotation) {
+            assert!(
+                (x - y).abs() < 1e-12,
+                "{:?} vs {:?}",
+                a.rotation,
+                b.rotation
+            );
+        }
+    }
+    for w in [demo, copy] {
+        ok(rc_world_destroy(w), "destroy");
+    }
+}
+
+#[test]
+fn a_car_parks_on_a_raised_flat_heightfield_as_high_above_it_as_on_flat_ground() {
+    let _g = serial();
+    let lift = 1.5;
+    let e = Exported {
+        grid: RcTerrainGrid {
+            origin: [-50.0, -50.0],
+            cell_size: 2.0,
+            nx: 51,
+            ny: 51,
+            ..Default::default()
+        },
+        heights: vec![lift; 51 * 51],
+        surfaces: Vec::new(),
+        primitives: Vec::new(),
+    };
+    let (s, raised) = import(&e, false);
+    ok(s, "import flat");
+    let flat = create("flat");
+    let rest_z = |w: RcWorld| {
+        ok(rc_world_set_vehicle_count(w, 1), "count");
+        ok(rc_vehicle_place(w, 0, 0.5, 0.5, 0.0, 0.0), "place");
+        ok(rc_world_step(w, 1.0 / 240.0, 240 * 5), "settle");
+        let mut st = RcVehicleState::default();
+        // SAFETY: valid struct and size.
+        ok(
+            unsafe { rc_vehicle_get_state(w, 0, &mut st, std::mem::size_of::<RcVehicleState>()) },
+            "state",
+        );
+        st.position[2]
+    };
+    let (z_raised, z_flat) = (rest_z(raised), rest_z(flat));
+    // Same springs on the same level ground 1.5 m up: the rest height is 1.5 m higher,
+    // to rounding of the larger coordinates (and the 5 s of settling left, nanometres).
+    assert!(
+        (z_raised - z_flat - lift).abs() < 1e-6,
+        "raised {z_raised} vs flat {z_flat}"
+    );
+    for w in [raised, flat] {
+        ok(rc_world_destroy(w), "destroy");
+    }
+}
+
+/// A change that makes good terrain data bad.
+type Spoil = Box<dyn Fn(&mut Exported)>;
+
+#[test]
+fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
+    let _g = serial();
+    let good = Exported {
+        grid: RcTerrainGrid {
+            origin: [0.0, 0.0],
+            cell_size: 1.0,
+            nx: 4,
+            ny: 3,
+            ..Default::default()
+        },
+        heights: vec![0.0; 12],
+        surfaces: vec![0; 12],
+        primitives: vec![RcPrimitive {
+            kind: RC_PRIMITIVE_BOX as f64,
+            position: [1.0, 1.0, 0.5],
+            rotation: [0.0, 0.0, 0.0, 1.0],
+            size: [0.5, 0.5, 0.5],
+            friction: 0.9,
+        }],
+    };
+    let (s, w) = import(&good, true);
+    ok(s, "the good terrain");
+    ok(rc_world_destroy(w), "destroy");
+
+    let cases: Vec<(&str, Spoil, RcStatus, &str)> = vec![
+        (
+            "too few heights",
+            Box::new(|e| {
+                e.heights.pop();
+            }),
+            RcStatus::InvalidArgument,
+            "heights",
+        ),
+        (
+            "NaN height",
+            Box::new(|e| e.heights[5] = f64::NAN),
+            RcStatus::InvalidArgument,
+            "sample 5",
+        ),
+        (
+            "one column",
+            Box::new(|e| {
+                e.grid.nx = 1;
+                e.heights.truncate(3);
+                e.surfaces.truncate(3);
+            }),
+            RcStatus::InvalidArgument,
+            "2x2",
+        ),
+        (
+            "zero cell size",
+            Box::new(|e| e.grid.cell_size = 0.0),
+            RcStatus::InvalidArgument,
+            "cell size",
+        ),
+        (
+            "unknown surface",
+            Box::new(|e| e.surfaces[7] = 6),
+            RcStatus::InvalidArgument,
+            "surfaces",
+        ),
+        (
+            "unknown primitive kind",
+            Box::new(|e| e.primitives[0].kind = 7.0),
+            RcStatus::InvalidArgument,
+            "primitive 0",
+        ),
+        (
+            "flat box",
+            Box::new(|e| e.primitives[0].size[2] = 0.0),
+            RcStatus::InvalidArgument,
+            "primitive 0",
+        ),
+        (
+            "friction above 1",
+            Box::new(|e| e.primitives[0].friction = 1.5),
+            RcStatus::InvalidArgument,
+            "friction",
+        ),
+        (
+            "NaN box centre",
+            Box::new(|e| e.primitives[0].position[0] = f64::NAN),
+            RcStatus::InvalidArgument,
+            "primitive 0",
+        ),
+    ];
+    for (what, spoil, code, needle) in cases {
+        let mut e = Exported {
+            grid: good.grid,
+            heights: good.heights.clone(),
+            surfaces: good.surfaces.clone(),
+            primitives: good.primitives.clone(),
+        };
+        spoil(&mut e);
+        let (s, _) = import(&e, true);
+        assert_eq!(s, code, "{what}: {}", message());
+        assert!(
+            message().contains(needle),
+            "{what}: message `{}` lacks `{needle}`",
+            message()
+        );
+    }
+
+    // Pointers and sizes.
+    let g = &good.grid;
+    let gs = std::mem::size_of::<RcTerrainGrid>();
+    let ps = std::mem::size_of::<RcPrimitive>();
+    let h = good.heights.as_ptr();
+    let p = good.primitives.as_ptr();
+    let mut w = 0;
+    // SAFETY: every non-null pointer addresses what its length says.
+    unsafe {
+        let null_g: *const RcTerrainGrid = std::ptr::null();
+        let null_h: *const f64 = std::ptr::null();
+        let null = std::ptr::null::<u8>();
+        let null_p: *const RcPrimitive = std::ptr::null();
+        assert_eq!(
+            rc_world_create_heightfield(null_g, gs, h, 12, null, null_p, 0, ps, &mut w),
+            RcStatus::NullPointer
+        );
+        assert_eq!(
+            rc_world_create_heightfield(g, gs - 8, h, 12, null, null_p, 0, ps, &mut w),
+            RcStatus::WrongSize
+        );
+        assert_eq!(
+            rc_world_create_heightfield(g, gs, null_h, 12, null, null_p, 0, ps, &mut w),
+            RcStatus::NullPointer
+        );
+        assert_eq!(
+            rc_world_create_heightfield(g, gs, h, 12, null, null_p, 1, ps, &mut w),
+            RcStatus::NullPointer
+        );
+        assert_eq!(
+            rc_world_create_heightfield(g, gs, h, 12, null, p, 1, ps + 8, &mut w),
+            RcStatus::WrongSize
+        );
+        assert_eq!(
+            rc_world_create_heightfield(g, gs, h, 12, null, p, 1, ps, std::ptr::null_mut()),
+            RcStatus::NullPointer
+        );
+        let huge = RcTerrainGrid {
+            nx: u32::MAX,
+            ny: u32::MAX,
+            ..*g
+        };
+        assert_eq!(
+            rc_world_create_heightfield(&huge, gs, h, 12, null, null_p, 0, ps, &mut w),
+            RcStatus::InvalidArgument
+        );
+    }
+}
