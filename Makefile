@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run tour test lint rust-test golden validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test wheel bench-python
+.PHONY: all run view tour test lint rust-test golden validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test wheel bench-python
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -12,6 +12,13 @@ setup-rust:
 
 ## run: build the wasm and the browser viewer and serve it on http://127.0.0.1:8080
 run: viewer
+	node viewer/serve.mjs
+
+## view: a scenario file in the viewer: make view SCENARIO=scenarios/rollover.toml, then
+## open http://127.0.0.1:8080/?scenario=scenario.json
+view: viewer
+	@test -n "$(SCENARIO)" || { echo "usage: make view SCENARIO=path/to/scenario.toml"; exit 2; }
+	$(CARGO) run -q --release -p rollcage-cli -- view $(SCENARIO) --out viewer/dist/scenario.json
 	node viewer/serve.mjs
 
 ## tour: drive the default car over the built-in scenes in the terminal
@@ -48,6 +55,7 @@ wasm-test: ffi-test viewer
 ## browser-test: the viewer in real (Debian) Chromium through playwright-core
 browser-test: viewer
 	./scripts/setup-chromium.sh
+	$(CARGO) run -q -p rollcage-cli -- view scenarios/parking_slope.toml --out viewer/dist/test-scenario.json > /dev/null
 	node viewer/dist-test/browser.mjs
 
 ## bench-viewer: step cost per vehicle, native vs wasm, and 200-car frame time in Chromium

@@ -7,7 +7,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import GUI from 'lil-gui';
-import { Params, PARAM, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData } from './rollcage';
+import { Params, PARAM, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData, type ScenarioFile } from './rollcage';
 import { spawnFleet } from './fleet';
 import { Plot } from './plot';
 
@@ -292,6 +292,7 @@ function updateCamera(s: Float64Array, frameDt: number): void {
 let sim: Sim;
 let world: World;
 let terrain: TerrainData;
+let scenarioFile: ScenarioFile | null = null; // from ?scenario=FILE.json (`rollcage view`)
 let base: Params; // the preset as loaded
 let staticLoad = 3700;
 const plot = new Plot(document.getElementById('plot') as HTMLCanvasElement, 10);
@@ -329,7 +330,12 @@ function applyParams(): void {
 }
 
 function loadPreset(name: string): void {
-  base = sim.preset(name);
+  useParams(sim.preset(name));
+}
+
+/** Makes `p` the panel's base parameters and applies them. */
+function useParams(p: Params): void {
+  base = p;
   for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const) {
     settings[f] = base.get(f);
   }
@@ -340,17 +346,35 @@ function loadPreset(name: string): void {
 
 function loadScene(name: string): void {
   world?.destroy();
-  world = sim.createWorld(name);
+  const sc = scenarioFile && name === scenarioLabel() ? scenarioFile : null;
+  world = sc ? sim.createScenarioWorld(sc) : sim.createWorld(name);
   world.setFixedStep(DT);
-  world.setVehicleCount(1);
-  world.place(0, 0, 0, 0, 0);
   simRoot.remove(terrainGroup);
   terrain = world.terrain();
   terrainGroup = buildTerrain(terrain);
   simRoot.add(terrainGroup);
-  setCars(settings.cars);
-  applyParams();
+  if (sc) {
+    // The file's cars where it starts them, at rest (the viewer has no initial speed);
+    // one model for all of them: the first car's parameters.
+    world.setVehicleCount(sc.vehicles.length);
+    sc.vehicles.forEach((v, i) => world.place(i, v.start[0], v.start[1], v.start[2], v.start[3]));
+    const v0 = sc.vehicles[0];
+    if (sc.vehicles.some((v) => v.params_f64.some((x, k) => x !== v0.params_f64[k]))) {
+      console.warn(`scenario ${sc.name}: cars differ in parameters; the viewer drives all with ${v0.name}'s`);
+    }
+    useParams(sim.paramsFromWords(v0.params_f64, v0.params_u32));
+  } else {
+    world.setVehicleCount(1);
+    world.place(0, 0, 0, 0, 0);
+    setCars(settings.cars);
+    applyParams();
+  }
   plot.clear();
+}
+
+/** The scene picker's entry for a loaded scenario file. */
+function scenarioLabel(): string {
+  return scenarioFile ? `scenario: ${scenarioFile.name}` : '';
 }
 
 function setCars(n: number): void {
@@ -365,7 +389,8 @@ function resetCar(): void {
 }
 
 function buildGui(): void {
-  gui.add(settings, 'scene', sim.sceneNames()).onChange((v: string) => loadScene(v));
+  const scenes = scenarioFile ? [scenarioLabel(), ...sim.sceneNames()] : sim.sceneNames();
+  gui.add(settings, 'scene', scenes).onChange((v: string) => loadScene(v));
   gui.add(settings, 'preset', sim.presetNames()).onChange((v: string) => loadPreset(v));
   gui.add(settings, 'cars', { '1 car': 1, [`${FLEET} cars`]: FLEET }).name('cars').onChange((v: number) => setCars(v));
   const m = gui.addFolder('model (applied live)');
@@ -447,10 +472,18 @@ async function start(): Promise<void> {
   sim = await Sim.load(bytes);
   settings.scene = params.get('scene') ?? 'demo';
   settings.cars = Number(params.get('cars') ?? 1) > 1 ? FLEET : 1;
+  const scenarioUrl = params.get('scenario');
+  if (scenarioUrl) {
+    const res = await fetch(scenarioUrl);
+    if (!res.ok) throw new Error(`scenario ${scenarioUrl}: HTTP ${res.status} (write it with \`rollcage view FILE\`)`);
+    scenarioFile = (await res.json()) as ScenarioFile;
+    settings.scene = scenarioLabel();
+    settings.cars = 1;
+  }
   base = sim.preset(settings.preset);
   buildGui();
   loadScene(settings.scene);
-  loadPreset(settings.preset);
+  if (!scenarioFile) loadPreset(settings.preset);
   camera.position.set(-10, 5, 0);
   // A hook for tests and the console: read the simulation without touching the page.
   (window as any).rollcage = {
@@ -463,6 +496,14 @@ async function start(): Promise<void> {
         throttleSince,
         params: { mass: base.get('mass'), drive_force: base.get('drive_force') } };
     },
+    car: (i: number) => {
+      const s = world.state(i);
+      return { x: s[STATE.position], y: s[STATE.position + 1], z: s[STATE.position + 2],
+        forwardSpeed: s[STATE.forward_speed], pitch: s[STATE.pitch], time: s[STATE.time] };
+    },
+    vehicleCount: () => world.vehicleCount(),
+    scene: () => settings.scene,
+    rollingResistance: () => base.get('rolling_resistance'),
     setCars: (n: number) => { settings.cars = n; setCars(n); },
     frameWork: () => [...frameWork],
     frames: () => frames,

@@ -68,6 +68,19 @@ export interface TerrainData {
   primitives: { kind: 'box' | 'ramp'; position: number[]; rotation: number[]; size: number[]; friction: number }[];
 }
 
+/** What `rollcage view FILE` writes (crates/rollcage-cli/src/viewer_export.rs). */
+export interface ScenarioFile {
+  format: string; version: number; name: string;
+  terrain: {
+    origin: [number, number]; cell_size: number; nx: number; ny: number;
+    heights: number[]; surfaces: number[]; palette: { name: string; friction: number }[];
+    primitives: { kind: number; position: number[]; rotation: number[]; size: number[]; friction: number }[];
+  };
+  vehicles: { name: string; start: [number, number, number, number]; speed: number; params_f64: number[]; params_u32: number[] }[];
+}
+export const SCENARIO_FORMAT = 'rollcage-viewer-scenario';
+export const SCENARIO_VERSION = 1;
+
 type Exports = Record<string, any> & { memory: WebAssembly.Memory };
 
 export class RollcageError extends Error {
@@ -146,6 +159,44 @@ export class Sim {
   writeParams(p: Params, ptr: number): void {
     new Float64Array(this.buffer, ptr, PARAM.doubles).set(p.f64);
     new Uint32Array(this.buffer, ptr + PARAM.doubles * 8, PARAM_U32.count).set(p.u32);
+  }
+
+  /** Parameters from the `RcParams` memory image a scenario file carries. */
+  paramsFromWords(f64: number[], u32: number[]): Params {
+    if (f64.length !== PARAM.doubles || u32.length !== PARAM_U32.count) {
+      throw new Error(`scenario parameters: ${f64.length} + ${u32.length} words, ${PARAM.doubles} + ${PARAM_U32.count} expected`);
+    }
+    return new Params(Float64Array.from(f64), Uint32Array.from(u32));
+  }
+
+  /** A world on a scenario file's terrain (rc_world_create_heightfield), no vehicles yet. */
+  createScenarioWorld(file: ScenarioFile): World {
+    if (file.format !== SCENARIO_FORMAT || file.version !== SCENARIO_VERSION) {
+      throw new Error(`not a viewer scenario of version ${SCENARIO_VERSION} (format ${file.format}, version ${file.version})`);
+    }
+    const t = file.terrain, ex = this.ex, n = t.nx * t.ny;
+    const np = t.palette.length, nq = t.primitives.length;
+    const bytes = [GRID_SIZE, n * 8, n, np * SURFACE_SIZE, nq * PRIMITIVE_SIZE];
+    const [g, h, su, pa, pr] = bytes.map((b) => (b > 0 ? ex.rc_alloc(b) : 0));
+    try {
+      new Float64Array(this.buffer, g, 5).set([t.origin[0], t.origin[1], t.cell_size, 0, 0]);
+      new Uint32Array(this.buffer, g + 40, 4).set([t.nx, t.ny, 0, 0]);
+      new Float64Array(this.buffer, h, n).set(t.heights);
+      new Uint8Array(this.buffer, su, n).set(t.surfaces);
+      t.palette.forEach((s, i) => {
+        const at = pa + i * SURFACE_SIZE;
+        new Float64Array(this.buffer, at, 1)[0] = s.friction;
+        new Uint8Array(this.buffer, at + 8, 32).set(new TextEncoder().encode(s.name).subarray(0, 31));
+      });
+      t.primitives.forEach((q, i) => {
+        new Float64Array(this.buffer, pr + i * PRIMITIVE_SIZE, 12).set([q.kind, ...q.position, ...q.rotation, ...q.size, q.friction]);
+      });
+      const out = this.scratch;
+      this.check(ex.rc_world_create_heightfield(g, GRID_SIZE, h, n, su, pa, np, SURFACE_SIZE, pr, nq, PRIMITIVE_SIZE, out), `scenario ${file.name}`);
+      return new World(this, new Uint32Array(this.buffer, out, 1)[0]);
+    } finally {
+      [g, h, su, pa, pr].forEach((p, i) => { if (p) ex.rc_free(p, bytes[i]); });
+    }
   }
 
   createWorld(scene: string): World {

@@ -1,7 +1,8 @@
 // The viewer in real Chromium (Debian's /usr/bin/chromium, driven by playwright-core):
 // loads with no console errors, the car settles, W drives it forward a plausible
 // distance, A turns it left, a screenshot is saved and is not blank, and 200 cars run
-// (median frame time reported). Run by `make browser-test` after `make viewer`.
+// (median frame time reported), and a scenario file from `rollcage view` loads and
+// behaves on its slope. Run by `make browser-test` after `make viewer`.
 import { chromium, type Page } from 'playwright-core';
 import { mkdtempSync, mkdirSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -143,6 +144,30 @@ try {
   });
   console.log(`simulation of one 60 Hz frame (4 steps x 200 cars) in Chromium: median ${simMs.toFixed(2)} ms = ${(simMs * 1e6 / 800).toFixed(0)} ns per vehicle-step`);
   console.log(`frame time with 200 cars in headless Chromium (SwiftShader WebGL): median JS frame work ${median(timing.work).toFixed(2)} ms (sim + scene update + draw submission), median frame interval ${median(timing.intervals).toFixed(2)} ms over ${timing.intervals.length} frames`);
+
+  // 6. A scenario file (written by `rollcage view scenarios/parking_slope.toml` before
+  // this test): two sedans on a 15 degree plane, one facing uphill, one across. The
+  // viewer applies no brake, so the uphill car rolls back with a = g (sin t - c_rr cos t)
+  // (gravity along the slope less rolling resistance; air drag below 3 m/s is under
+  // 0.5 % of it, hence the 3 % tolerance, with the suspension's pitch settling), while
+  // the car across the slope is held by eq. (9) and must not move.
+  await page.goto(`${url}?scenario=test-scenario.json`);
+  await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+  const sc = await page.evaluate(() => ({ n: (window as any).rollcage.vehicleCount(), scene: (window as any).rollcage.scene(), crr: (window as any).rollcage.rollingResistance() }));
+  check('a scenario file loads with its cars', sc.n === 2 && sc.scene === 'scenario: parking_slope', `${sc.n} cars (2 expected), scene "${sc.scene}"`);
+  const car = (i: number) => page.evaluate((i) => (window as any).rollcage.car(i), i) as Promise<{ x: number; y: number; z: number; forwardSpeed: number; pitch: number; time: number }>;
+  await waitSimTime(page, 0.5);
+  const [a0, b0] = [await car(0), await car(1)];
+  await waitSimTime(page, a0.time + 1.0);
+  const [a1, b1] = [await car(0), await car(1)];
+  const th = (15 * Math.PI) / 180;
+  const want = -9.80665 * (Math.sin(th) - sc.crr * Math.cos(th));
+  const acc = (a1.forwardSpeed - a0.forwardSpeed) / (a1.time - a0.time);
+  check('the uphill car rolls back at g (sin - c_rr cos) of the slope', Math.abs(acc - want) < 0.03 * Math.abs(want),
+    `a = ${acc.toFixed(3)} m/s^2 over ${(a1.time - a0.time).toFixed(2)} s, expected ${want.toFixed(3)} (+-3 %)`);
+  await page.screenshot({ path: join(results, 'scenario.png') });
+  const moved = Math.hypot(b1.x - b0.x, b1.y - b0.y);
+  check('the car across the slope stays put', moved < 0.01, `moved ${(moved * 1000).toFixed(2)} mm in ${(b1.time - b0.time).toFixed(2)} s`);
 
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {

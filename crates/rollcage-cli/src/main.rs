@@ -6,6 +6,7 @@
 //! cannot be written, bad arguments).
 
 mod plot;
+mod viewer_export;
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -68,10 +69,15 @@ enum Command {
         /// Scenario file or built-in name.
         file: String,
     },
-    /// Open a scenario in the 3D viewer.
+    /// Write a scenario for the 3D viewer (its terrain, primitives and cars' starts and
+    /// parameters) and print the address to open it at.
     View {
         /// Scenario file or built-in name.
         file: String,
+        /// Where to write the viewer's JSON (the viewer serves its own folder, so the
+        /// default puts it there: `make run` then serves it).
+        #[arg(long, default_value = "viewer/dist/scenario.json")]
+        out: PathBuf,
     },
     /// Print the JSON schema of scenario files.
     Schema,
@@ -142,19 +148,30 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             );
             Ok(())
         }
-        Command::View { file } => {
+        Command::View { file, out } => {
             let p = load(&file)?;
+            let doc = viewer_export::scenario_json(&p)
+                .map_err(|e| Failure(1, format!("{}: {e}", resolve(&file).display())))?;
+            if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .map_err(|e| Failure(2, format!("cannot create {}: {e}", dir.display())))?;
+            }
+            let mut f = open_output(&out, "viewer scenario")?;
+            f.write_all(doc.to_string().as_bytes())
+                .map_err(|e| Failure(2, format!("cannot write {}: {e}", out.display())))?;
+            let name = out
+                .file_name()
+                .map_or("scenario.json".into(), |n| n.to_string_lossy().into_owned());
             println!(
-                "{}: valid. The 3D viewer (`make run`, then http://127.0.0.1:8080/) drives \
-                 the built-in scenes (?scene=demo, hills, slope15, ramp_jump, flat) but \
-                 cannot load scenario files yet. For this file, run \
-                 `rollcage run {file} --plot out.png` for a top view and time plots.",
-                p.scenario.name
+                "{}: wrote {} ({} vehicle(s)). Serve the viewer (`make run`, or `make view \
+                 SCENARIO={file}` for both steps) and open \
+                 http://127.0.0.1:8080/?scenario={name} ; you drive the first car, the \
+                 others start parked where the file puts them.",
+                p.scenario.name,
+                out.display(),
+                p.vehicles.len()
             );
-            Err(Failure(
-                1,
-                "the viewer cannot load scenario files yet".into(),
-            ))
+            Ok(())
         }
         Command::Schema => {
             print!("{}", rollcage_scenario::json_schema());

@@ -361,10 +361,76 @@ fn an_unwritable_output_is_reported_before_the_run_starts() {
 }
 
 #[test]
-fn view_says_honestly_that_the_viewer_is_missing() {
-    let out = rollcage(&["view", "demo"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("cannot load scenario files yet"));
+fn view_writes_the_scenario_terrain_and_cars_for_the_viewer() {
+    // A plane (15 degrees, sampled on a grid) and a heightfield with primitives.
+    for (file, cars) in [
+        ("scenarios/parking_slope.toml", 2),
+        ("scenarios/demo.toml", 0),
+    ] {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let path = root.join(file);
+        let out_file = tmp(&format!("view-{cars}.json"));
+        let out = rollcage(&[
+            "view",
+            path.to_str().unwrap(),
+            "--out",
+            out_file.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains("?scenario=view-"));
+        let doc: Value =
+            serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+        assert_eq!(doc["format"], "rollcage-viewer-scenario");
+        let p = rollcage_scenario::load_file(&path).unwrap();
+        let t = &doc["terrain"];
+        let (nx, ny) = (
+            t["nx"].as_u64().unwrap() as usize,
+            t["ny"].as_u64().unwrap() as usize,
+        );
+        let heights: Vec<f64> = serde_json::from_value(t["heights"].clone()).unwrap();
+        let origin: [f64; 2] = serde_json::from_value(t["origin"].clone()).unwrap();
+        let cell = t["cell_size"].as_f64().unwrap();
+        assert_eq!(heights.len(), nx * ny);
+        assert_eq!(t["surfaces"].as_array().unwrap().len(), nx * ny);
+        // Every vertex carries the scenario's own ground height there (exactly: the
+        // same evaluation the scenario's terrain makes, without primitives).
+        for (k, &h) in heights.iter().enumerate().step_by(97) {
+            let (x, y) = (
+                origin[0] + (k % nx) as f64 * cell,
+                origin[1] + (k / nx) as f64 * cell,
+            );
+            let want = match p.terrain.ground() {
+                rollcage::terrain::Ground::Plane(pl) => pl.height_at(x, y).unwrap(),
+                rollcage::terrain::Ground::Heightfield(hf) => hf.heights()[k],
+                rollcage::terrain::Ground::None => unreachable!(),
+            };
+            assert_eq!(h, want, "{file}: vertex {k}");
+        }
+        assert_eq!(
+            t["primitives"].as_array().unwrap().len(),
+            p.terrain.primitives().len()
+        );
+        let vs = doc["vehicles"].as_array().unwrap();
+        assert_eq!(vs.len(), p.vehicles.len());
+        if cars > 0 {
+            assert_eq!(vs.len(), cars);
+        }
+        for (v, pv) in vs.iter().zip(&p.vehicles) {
+            let f: Vec<f64> = serde_json::from_value(v["params_f64"].clone()).unwrap();
+            assert_eq!(
+                (f.len(), f[0]),
+                (52, pv.params.mass),
+                "RcParams image starts with the mass"
+            );
+            let start: [f64; 4] = serde_json::from_value(v["start"].clone()).unwrap();
+            assert_eq!(start, pv.start);
+        }
+    }
 }
 
 #[test]

@@ -62,6 +62,12 @@
 // `RcPrimitive::kind`: a ramp (wedge).
 #define RC_PRIMITIVE_RAMP 1
 
+// Doubles at the start of [`RcParams`]; its `uint32_t` enumerations follow.
+#define RC_PARAMS_DOUBLES 52
+
+// `uint32_t` fields at the end of [`RcParams`].
+#define RC_PARAMS_WORDS 6
+
 // What a call did.
 typedef enum {
   // Success.
@@ -184,6 +190,14 @@ typedef struct {
   uint32_t surface_count;
 } RcTerrainGrid;
 
+// A surface of the friction palette.
+typedef struct {
+  // Kf.
+  double friction;
+  // Name, NUL-terminated UTF-8 ("asphalt", "ice", ...).
+  uint8_t name[32];
+} RcSurface;
+
 // A solid primitive on the ground (all doubles).
 typedef struct {
   // `RC_PRIMITIVE_*` as a double.
@@ -274,14 +288,6 @@ typedef struct {
   RcWheelState wheels[4];
 } RcVehicleState;
 
-// A surface of the friction palette.
-typedef struct {
-  // Kf.
-  double friction;
-  // Name, NUL-terminated UTF-8 ("asphalt", "ice", ...).
-  uint8_t name[32];
-} RcSurface;
-
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -338,9 +344,12 @@ RcStatus rc_world_create(const char *scene, size_t scene_len, RcWorld *out);
 //   fields are ignored (they are outputs of [`rc_world_terrain_grid`]).
 // - `heights`: `nx * ny` heights (m, world z), row-major with x fastest (vertex
 //   `(i, j)` at `heights[j * nx + i]`), all finite; `heights_len` must be `nx * ny`.
-// - `surfaces`: null (asphalt everywhere) or `nx * ny` indices into the standard
-//   palette (`rc_world_surface` lists it: 0 asphalt .. 5 ice), one per vertex; the
-//   surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+// - `surfaces`: null (asphalt everywhere) or `nx * ny` palette indices, one per vertex;
+//   the surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+// - `palette`: null for the standard palette (`rc_world_surface` of a built-in scene
+//   lists it: 0 asphalt .. 5 ice), or `palette_count` (1-256) surfaces of
+//   `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in [0, 1]; a name that is a
+//   standard surface's keeps it, any other reads back as "custom".
 // - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
 //   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
 //
@@ -352,6 +361,9 @@ RcStatus rc_world_create_heightfield(const RcTerrainGrid *grid,
                                      const double *heights,
                                      size_t heights_len,
                                      const uint8_t *surfaces,
+                                     const RcSurface *palette,
+                                     size_t palette_count,
+                                     size_t palette_size,
                                      const RcPrimitive *primitives,
                                      size_t primitive_count,
                                      size_t primitive_size,

@@ -313,6 +313,69 @@ pub struct RcPrimitive {
     pub friction: f64,
 }
 
+impl RcPrimitive {
+    /// The C description of a core primitive (what [`rc_world_primitive`] writes).
+    pub fn from_primitive(p: &Primitive) -> RcPrimitive {
+        use rollcage::terrain::Shape;
+        let friction = p.surface().friction;
+        match p.shape() {
+            Shape::Box {
+                center,
+                half_extents,
+                rotation,
+            } => RcPrimitive {
+                kind: RC_PRIMITIVE_BOX as f64,
+                position: center.to_array(),
+                rotation: rotation.to_array(),
+                size: half_extents.to_array(),
+                friction,
+            },
+            Shape::Ramp {
+                start,
+                heading,
+                length,
+                width,
+                height,
+            } => RcPrimitive {
+                kind: RC_PRIMITIVE_RAMP as f64,
+                position: start.to_array(),
+                rotation: Quat::from_axis_angle(Vec3::Z, heading).to_array(),
+                size: [length, width, height],
+                friction,
+            },
+        }
+    }
+}
+
+/// Doubles at the start of [`RcParams`]; its `uint32_t` enumerations follow.
+pub const RC_PARAMS_DOUBLES: usize = 52;
+/// `uint32_t` fields at the end of [`RcParams`].
+pub const RC_PARAMS_WORDS: usize = 6;
+const _: () = assert!(
+    std::mem::size_of::<RcParams>() == RC_PARAMS_DOUBLES * 8 + RC_PARAMS_WORDS * 4
+        && std::mem::align_of::<RcParams>() == 8
+);
+
+impl RcParams {
+    /// The struct as its C memory image: the doubles, then the `uint32_t` fields, in
+    /// declaration order (how the wasm viewer reads and writes it through typed arrays).
+    pub fn to_words(&self) -> ([f64; RC_PARAMS_DOUBLES], [u32; RC_PARAMS_WORDS]) {
+        let base = (self as *const RcParams).cast::<u8>();
+        // SAFETY: RcParams is repr(C), 8-aligned, made of RC_PARAMS_DOUBLES f64 followed
+        // by RC_PARAMS_WORDS u32 with no padding (the assertion above), and `self` is a
+        // live reference, so both reads stay inside it and are aligned.
+        unsafe {
+            (
+                std::ptr::read(base.cast::<[f64; RC_PARAMS_DOUBLES]>()),
+                std::ptr::read(
+                    base.add(RC_PARAMS_DOUBLES * 8)
+                        .cast::<[u32; RC_PARAMS_WORDS]>(),
+                ),
+            )
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------
 // Errors and the boundary guard.
 
@@ -851,9 +914,12 @@ pub unsafe extern "C" fn rc_world_create(
 ///   fields are ignored (they are outputs of [`rc_world_terrain_grid`]).
 /// - `heights`: `nx * ny` heights (m, world z), row-major with x fastest (vertex
 ///   `(i, j)` at `heights[j * nx + i]`), all finite; `heights_len` must be `nx * ny`.
-/// - `surfaces`: null (asphalt everywhere) or `nx * ny` indices into the standard
-///   palette (`rc_world_surface` lists it: 0 asphalt .. 5 ice), one per vertex; the
-///   surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+/// - `surfaces`: null (asphalt everywhere) or `nx * ny` palette indices, one per vertex;
+///   the surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+/// - `palette`: null for the standard palette (`rc_world_surface` of a built-in scene
+///   lists it: 0 asphalt .. 5 ice), or `palette_count` (1-256) surfaces of
+///   `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in [0, 1]; a name that is a
+///   standard surface's keeps it, any other reads back as "custom".
 /// - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
 ///   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
 ///
@@ -868,6 +934,9 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
     heights: *const f64,
     heights_len: usize,
     surfaces: *const u8,
+    palette: *const RcSurface,
+    palette_count: usize,
+    palette_size: usize,
     primitives: *const RcPrimitive,
     primitive_count: usize,
     primitive_size: usize,
@@ -905,6 +974,18 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
                 ny,
             );
             map.cells.copy_from_slice(cells);
+            if !palette.is_null() {
+                check_size::<RcSurface>(palette_size, "palette")?;
+                if !(1..=256).contains(&palette_count) {
+                    return Err(invalid(format!(
+                        "palette: {palette_count} surfaces given, 1 to 256 allowed"
+                    )));
+                }
+                map.palette = in_slice(palette, palette_count, "palette")?
+                    .iter()
+                    .map(surface_from_c)
+                    .collect();
+            }
             terrain = terrain
                 .with_friction_map(map)
                 .map_err(|e| invalid(format!("surfaces: {e}")))?;
@@ -926,6 +1007,21 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
         *out = registry::insert(World::new(terrain))?;
         Ok(())
     })
+}
+
+/// The core surface an [`RcSurface`] describes (its name kept when it is a standard
+/// surface's; the friction range is checked by the friction map's validation).
+fn surface_from_c(s: &RcSurface) -> Surface {
+    let len = s.name.iter().position(|&b| b == 0).unwrap_or(s.name.len());
+    let name = std::str::from_utf8(&s.name[..len]).unwrap_or("");
+    let name = Surface::STANDARD
+        .iter()
+        .find(|q| q.name == name)
+        .map_or("custom", |q| q.name);
+    Surface {
+        name,
+        friction: s.friction,
+    }
 }
 
 /// The core primitive an [`RcPrimitive`] describes, made of asphalt with its friction.

@@ -10,7 +10,7 @@ use rollcage::{
 use crate::autopilot::Autopilot;
 use crate::{
     nlerp, Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
-    RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES, RC_PRIMITIVE_BOX, RC_PRIMITIVE_RAMP,
+    RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES,
 };
 
 /// Grid over which a plane ground is drawn: 241 x 241 vertices, 1 m apart, centred on
@@ -342,7 +342,6 @@ impl World {
 
     /// Primitive `index`.
     pub fn primitive(&self, index: u32) -> Result<RcPrimitive> {
-        use rollcage::terrain::Shape;
         let prims = self.terrain.primitives();
         let p = prims.get(index as usize).ok_or_else(|| {
             Error::new(
@@ -350,32 +349,6 @@ impl World {
                 format!("primitive {index} is past the count {}", prims.len()),
             )
         })?;
-        let friction = p.surface().friction;
-        Ok(match p.shape() {
-            Shape::Box {
-                center,
-                half_extents,
-                rotation,
-            } => RcPrimitive {
-                kind: RC_PRIMITIVE_BOX as f64,
-                position: center.to_array(),
-                rotation: rotation.to_array(),
-                size: half_extents.to_array(),
-                friction,
-            },
-            Shape::Ramp {
-                start,
-                heading,
-                length,
-                width,
-                height,
-            } => RcPrimitive {
-                kind: RC_PRIMITIVE_RAMP as f64,
-                position: start.to_array(),
-                rotation: Quat::from_axis_angle(Vec3::Z, heading).to_array(),
-                size: [length, width, height],
-                friction,
-            },
-        })
+        Ok(RcPrimitive::from_primitive(p))
     }
 }

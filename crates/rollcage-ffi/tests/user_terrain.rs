@@ -42,6 +42,8 @@ struct Exported {
     grid: RcTerrainGrid,
     heights: Vec<f64>,
     surfaces: Vec<u8>,
+    /// Empty: the standard palette.
+    palette: Vec<RcSurface>,
     primitives: Vec<RcPrimitive>,
 }
 
@@ -75,10 +77,22 @@ fn export(world: RcWorld) -> Exported {
                 p
             })
             .collect();
+        let palette = (0..grid.surface_count)
+            .map(|k| {
+                let mut p = RcSurface {
+                    friction: 0.0,
+                    name: [0; 32],
+                };
+                let s = std::mem::size_of::<RcSurface>();
+                ok(rc_world_surface(world, k, &mut p, s), "surface");
+                p
+            })
+            .collect();
         Exported {
             grid,
             heights,
             surfaces,
+            palette,
             primitives,
         }
     }
@@ -99,6 +113,13 @@ fn import(e: &Exported, with_surfaces: bool) -> (RcStatus, RcWorld) {
             } else {
                 std::ptr::null()
             },
+            if e.palette.is_empty() {
+                std::ptr::null()
+            } else {
+                e.palette.as_ptr()
+            },
+            e.palette.len(),
+            std::mem::size_of::<RcSurface>(),
             if e.primitives.is_empty() {
                 std::ptr::null()
             } else {
@@ -193,6 +214,66 @@ fn surfaces_and_primitives_round_trip_through_the_export() {
 }
 
 #[test]
+fn a_custom_palette_reads_back_with_its_friction_and_a_standard_name_kept() {
+    let _g = serial();
+    let name = |s: &str| {
+        let mut n = [0u8; 32];
+        n[..s.len()].copy_from_slice(s.as_bytes());
+        n
+    };
+    let e = Exported {
+        grid: RcTerrainGrid {
+            origin: [0.0, 0.0],
+            cell_size: 2.0,
+            nx: 3,
+            ny: 2,
+            ..Default::default()
+        },
+        heights: vec![0.0; 6],
+        surfaces: vec![0, 0, 1, 1, 2, 2],
+        palette: vec![
+            RcSurface {
+                friction: 1.0,
+                name: name("asphalt"),
+            },
+            RcSurface {
+                friction: 0.05,
+                name: name("ice"),
+            },
+            RcSurface {
+                friction: 0.33,
+                name: name("moon dust"),
+            },
+        ],
+        primitives: Vec::new(),
+    };
+    let (s, w) = import(&e, true);
+    ok(s, "import");
+    let back = export(w);
+    assert_eq!(back.surfaces, e.surfaces);
+    let got: Vec<(f64, String)> = back
+        .palette
+        .iter()
+        .map(|p| {
+            let n = p.name.iter().position(|&b| b == 0).unwrap_or(32);
+            (
+                p.friction,
+                String::from_utf8_lossy(&p.name[..n]).into_owned(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        vec![
+            (1.0, "asphalt".into()),
+            (0.05, "ice".into()),
+            (0.33, "custom".into())
+        ]
+    );
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
 fn a_car_parks_on_a_raised_flat_heightfield_as_high_above_it_as_on_flat_ground() {
     let _g = serial();
     let lift = 1.5;
@@ -206,6 +287,7 @@ fn a_car_parks_on_a_raised_flat_heightfield_as_high_above_it_as_on_flat_ground()
         },
         heights: vec![lift; 51 * 51],
         surfaces: Vec::new(),
+        palette: Vec::new(),
         primitives: Vec::new(),
     };
     let (s, raised) = import(&e, false);
@@ -251,6 +333,7 @@ fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
         },
         heights: vec![0.0; 12],
         surfaces: vec![0; 12],
+        palette: Vec::new(),
         primitives: vec![RcPrimitive {
             kind: RC_PRIMITIVE_BOX as f64,
             position: [1.0, 1.0, 0.5],
@@ -330,6 +413,7 @@ fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
             grid: good.grid,
             heights: good.heights.clone(),
             surfaces: good.surfaces.clone(),
+            palette: good.palette.clone(),
             primitives: good.primitives.clone(),
         };
         spoil(&mut e);
@@ -355,28 +439,60 @@ fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
         let null_h: *const f64 = std::ptr::null();
         let null = std::ptr::null::<u8>();
         let null_p: *const RcPrimitive = std::ptr::null();
+        let null_s: *const RcSurface = std::ptr::null();
+        let ss = std::mem::size_of::<RcSurface>();
         assert_eq!(
-            rc_world_create_heightfield(null_g, gs, h, 12, null, null_p, 0, ps, &mut w),
+            rc_world_create_heightfield(
+                null_g, gs, h, 12, null, null_s, 0, ss, null_p, 0, ps, &mut w
+            ),
             RcStatus::NullPointer
         );
         assert_eq!(
-            rc_world_create_heightfield(g, gs - 8, h, 12, null, null_p, 0, ps, &mut w),
+            rc_world_create_heightfield(
+                g,
+                gs - 8,
+                h,
+                12,
+                null,
+                null_s,
+                0,
+                ss,
+                null_p,
+                0,
+                ps,
+                &mut w
+            ),
             RcStatus::WrongSize
         );
         assert_eq!(
-            rc_world_create_heightfield(g, gs, null_h, 12, null, null_p, 0, ps, &mut w),
+            rc_world_create_heightfield(
+                g, gs, null_h, 12, null, null_s, 0, ss, null_p, 0, ps, &mut w
+            ),
             RcStatus::NullPointer
         );
         assert_eq!(
-            rc_world_create_heightfield(g, gs, h, 12, null, null_p, 1, ps, &mut w),
+            rc_world_create_heightfield(g, gs, h, 12, null, null_s, 0, ss, null_p, 1, ps, &mut w),
             RcStatus::NullPointer
         );
         assert_eq!(
-            rc_world_create_heightfield(g, gs, h, 12, null, p, 1, ps + 8, &mut w),
+            rc_world_create_heightfield(g, gs, h, 12, null, null_s, 0, ss, p, 1, ps + 8, &mut w),
             RcStatus::WrongSize
         );
         assert_eq!(
-            rc_world_create_heightfield(g, gs, h, 12, null, p, 1, ps, std::ptr::null_mut()),
+            rc_world_create_heightfield(
+                g,
+                gs,
+                h,
+                12,
+                null,
+                null_s,
+                0,
+                ss,
+                p,
+                1,
+                ps,
+                std::ptr::null_mut()
+            ),
             RcStatus::NullPointer
         );
         let huge = RcTerrainGrid {
@@ -385,7 +501,9 @@ fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
             ..*g
         };
         assert_eq!(
-            rc_world_create_heightfield(&huge, gs, h, 12, null, null_p, 0, ps, &mut w),
+            rc_world_create_heightfield(
+                &huge, gs, h, 12, null, null_s, 0, ss, null_p, 0, ps, &mut w
+            ),
             RcStatus::InvalidArgument
         );
     }

@@ -1,0 +1,109 @@
+//! `rollcage view`: a scenario as the 3D viewer loads it (`?scenario=FILE.json`): the
+//! terrain as a heightfield (a plane is sampled on a grid, which reproduces it exactly,
+//! being linear), per-vertex surfaces with the terrain's palette, the primitives, and each
+//! vehicle's start and parameters as the C ABI's `RcParams` memory image. The viewer
+//! builds the world through `rc_world_create_heightfield`, so what it drives is the
+//! scenario's terrain, not a look-alike.
+
+use rollcage::terrain::Ground;
+use rollcage_ffi::{RcParams, RcPrimitive};
+use rollcage_scenario::Prepared;
+use serde_json::json;
+
+/// Format tag and version the viewer checks.
+pub const FORMAT: &str = "rollcage-viewer-scenario";
+/// Bumped when a field changes meaning.
+pub const VERSION: u32 = 1;
+
+/// Vertices along each axis when a plane is sampled (at most), and the margin around
+/// the scenario's extent (m).
+const PLANE_SAMPLES: usize = 257;
+const PLANE_MARGIN: f64 = 60.0;
+
+/// The viewer's JSON for `p`, or why it cannot be shown.
+pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
+    let t = &p.terrain;
+    let (origin, cell, nx, ny, heights) = match t.ground() {
+        Ground::Heightfield(h) => (
+            h.origin(),
+            h.cell_size(),
+            h.nx(),
+            h.ny(),
+            h.heights().to_vec(),
+        ),
+        Ground::Plane(plane) => {
+            // A square over the plotted extent (or the starts) plus a margin.
+            let [x0, y0, x1, y1] = p.extent.unwrap_or_else(|| {
+                let xs = p.vehicles.iter().map(|v| v.start[0]);
+                let ys = p.vehicles.iter().map(|v| v.start[1]);
+                let (lx, hx) = xs.fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+                let (ly, hy) = ys.fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+                [lx, ly, hx, hy]
+            });
+            let side = (x1 - x0).max(y1 - y0) + 2.0 * PLANE_MARGIN;
+            let cell = (side / (PLANE_SAMPLES - 1) as f64).max(1.0);
+            let n = ((side / cell).ceil() as usize + 1).max(2);
+            let origin = [
+                0.5 * (x0 + x1) - 0.5 * cell * (n - 1) as f64,
+                0.5 * (y0 + y1) - 0.5 * cell * (n - 1) as f64,
+            ];
+            let mut heights = Vec::with_capacity(n * n);
+            for j in 0..n {
+                for i in 0..n {
+                    let (x, y) = (origin[0] + i as f64 * cell, origin[1] + j as f64 * cell);
+                    heights.push(plane.height_at(x, y).ok_or_else(|| {
+                        "the ground plane is vertical: the viewer needs a height everywhere"
+                            .to_string()
+                    })?);
+                }
+            }
+            (origin, cell, n, n, heights)
+        }
+        Ground::None => {
+            return Err("the scenario has no ground: the viewer draws a heightfield".into())
+        }
+    };
+    // Per-vertex indices into the terrain's own palette, which travels with them.
+    let map = t.friction_map();
+    let mut surfaces = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x, y) = (origin[0] + i as f64 * cell, origin[1] + j as f64 * cell);
+            surfaces.push(map.surface_index_at(x, y));
+        }
+    }
+    let palette: Vec<_> = map
+        .palette
+        .iter()
+        .map(|s| json!({"name": s.name, "friction": s.friction}))
+        .collect();
+    let primitives: Vec<_> = t
+        .primitives()
+        .iter()
+        .map(|q| {
+            let c = RcPrimitive::from_primitive(q);
+            json!({"kind": c.kind, "position": c.position, "rotation": c.rotation,
+                   "size": c.size, "friction": c.friction})
+        })
+        .collect();
+    let vehicles: Vec<_> = p
+        .vehicles
+        .iter()
+        .map(|v| {
+            let (f64s, u32s) = RcParams::from_params(&v.params).to_words();
+            json!({"name": v.name, "start": v.start, "speed": v.speed,
+                   "params_f64": f64s.to_vec(), "params_u32": u32s.to_vec()})
+        })
+        .collect();
+    Ok(json!({
+        "format": FORMAT,
+        "version": VERSION,
+        "name": p.scenario.name,
+        "terrain": {
+            "origin": origin, "cell_size": cell, "nx": nx, "ny": ny,
+            "heights": heights, "surfaces": surfaces, "palette": palette,
+            "primitives": primitives,
+        },
+        "vehicles": vehicles,
+    }))
+}
