@@ -367,6 +367,12 @@ impl Batch {
         Ok(ModelId(id))
     }
 
+    /// The id of model `index` (the `index`-th added, or of a restored snapshot), if
+    /// there is one.
+    pub fn model_id(&self, index: usize) -> Option<ModelId> {
+        (index < self.models.len()).then_some(ModelId(index as u32))
+    }
+
     /// The models, indexed by [`ModelId::index`].
     pub fn models(&self) -> &[VehicleModel] {
         &self.models
@@ -728,6 +734,8 @@ fn check_state(s: &VehicleState) -> Result<(), BatchError> {
 pub const BATCH_SNAPSHOT_MAGIC: [u8; 8] = *b"RCBATCH\0";
 /// Version of the byte format of [`BatchSnapshot`]; bumped on any layout change.
 pub const BATCH_SNAPSHOT_VERSION: u32 = 1;
+/// What a batch snapshot is called in errors.
+pub(crate) const BATCH_SNAPSHOT_NAME: &str = "rollcage batch snapshot";
 
 /// Everything a [`Batch`] holds apart from its terrain and thread setting: the models,
 /// the id table (slots with their generations and the free list), and per row the id,
@@ -810,7 +818,7 @@ impl BatchSnapshot {
             bytes,
             &BATCH_SNAPSHOT_MAGIC,
             BATCH_SNAPSHOT_VERSION,
-            "rollcage batch snapshot",
+            BATCH_SNAPSHOT_NAME,
         )?;
         let bad = |m: String| SnapshotError::Invalid(m);
         let mut r = Reader::new(body);

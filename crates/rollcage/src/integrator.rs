@@ -4,6 +4,7 @@
 use crate::math::{Mat3, Quat, Vec3};
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::state::VehicleState;
+use crate::step::{check_time_step, StepError};
 
 /// Angular speeds above this are clamped (rad/s): about 1900 rpm, far beyond any
 /// tumbling car; it keeps the explicit gyroscopic term bounded at large steps.
@@ -94,8 +95,37 @@ impl FixedStepClock {
         }
     }
 
+    /// A clock that continues from `accumulated` seconds of frame time not simulated yet
+    /// (what [`FixedStepClock::accumulated`] returned), as a restored snapshot does.
+    /// Refused unless `dt` is a valid time step ([`crate::step::check_time_step`]) and
+    /// `accumulated` is finite and in `[0, dt)`, the range [`FixedStepClock::advance`]
+    /// keeps it in.
+    pub fn resume(
+        dt: f64,
+        max_steps_per_frame: u32,
+        accumulated: f64,
+    ) -> Result<FixedStepClock, ClockError> {
+        check_time_step(dt).map_err(|_| ClockError::BadTimeStep(dt))?;
+        if !(accumulated >= 0.0 && accumulated < dt) {
+            return Err(ClockError::BadAccumulated { accumulated, dt });
+        }
+        Ok(FixedStepClock {
+            dt,
+            max_steps_per_frame,
+            accumulated,
+        })
+    }
+
+    /// Frame time (s) added by [`FixedStepClock::advance`] but not simulated yet: in
+    /// `[0, dt)`. With `dt` and `max_steps_per_frame` it is the whole clock, so
+    /// [`FixedStepClock::resume`] rebuilds it exactly.
+    pub fn accumulated(&self) -> f64 {
+        self.accumulated
+    }
+
     /// Adds a frame of `frame_time` seconds (negative or NaN counts as 0) and returns
-    /// how many fixed steps to take now.
+    /// how many fixed steps to take now. Time beyond `max_steps_per_frame` steps is
+    /// dropped (an infinite frame takes the most steps and leaves nothing behind).
     pub fn advance(&mut self, frame_time: f64) -> u32 {
         let ft = if frame_time > 0.0 { frame_time } else { 0.0 };
         self.accumulated += ft;
@@ -105,7 +135,12 @@ impl FixedStepClock {
             n += 1;
         }
         if n == self.max_steps_per_frame && self.accumulated >= self.dt {
-            self.accumulated %= self.dt;
+            // `inf % dt` is NaN, which would stop the clock for good.
+            self.accumulated = if self.accumulated.is_finite() {
+                self.accumulated % self.dt
+            } else {
+                0.0
+            };
         }
         n
     }
@@ -117,9 +152,68 @@ impl FixedStepClock {
     }
 }
 
+/// Why [`FixedStepClock::resume`] refused a clock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ClockError {
+    /// The step is not finite, not positive, or above [`crate::MAX_TIME_STEP`].
+    BadTimeStep(f64),
+    /// The accumulated time is not finite or not in `[0, dt)`.
+    BadAccumulated {
+        /// The accumulated time given (s).
+        accumulated: f64,
+        /// The clock's step (s).
+        dt: f64,
+    },
+}
+
+impl core::fmt::Display for ClockError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ClockError::BadTimeStep(dt) => StepError::BadTimeStep(*dt).fmt(f),
+            ClockError::BadAccumulated { accumulated, dt } => write!(
+                f,
+                "accumulated frame time {accumulated} s must be finite and in [0, dt = {dt} s)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ClockError {}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_infinite_frame_takes_the_most_steps_and_leaves_a_working_clock() {
+        let mut c = FixedStepClock::new(0.01, 8);
+        assert_eq!(c.advance(f64::INFINITY), 8);
+        assert_eq!(c.accumulated(), 0.0);
+        assert_eq!(c.advance(0.025), 2);
+        assert!((c.accumulated() - 0.005).abs() < 1e-12);
+        assert_eq!(c.advance(f64::NAN), 0);
+        assert_eq!(c.advance(-1.0), 0);
+    }
+
+    #[test]
+    fn a_clock_resumes_only_from_what_advance_can_leave() {
+        let mut c = FixedStepClock::new(0.01, 8);
+        c.advance(0.037);
+        let r = FixedStepClock::resume(c.dt, c.max_steps_per_frame, c.accumulated()).unwrap();
+        assert_eq!(r, c);
+        for (dt, acc) in [
+            (0.01, -1e-9),
+            (0.01, 0.01),
+            (0.01, f64::NAN),
+            (0.01, f64::INFINITY),
+            (0.0, 0.0),
+            (f64::NAN, 0.0),
+            (1.0, 0.5),
+        ] {
+            assert!(FixedStepClock::resume(dt, 8, acc).is_err(), "{dt} {acc}");
+        }
+        assert!(FixedStepClock::resume(0.01, 8, 0.0).is_ok());
+    }
 
     #[test]
     fn the_clock_takes_the_same_steps_at_30_and_144_hz() {

@@ -53,7 +53,7 @@ pub mod vehicle;
 
 pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleId};
 pub use controls::{ControlError, Controls};
-pub use integrator::{FixedStepClock, MAX_ANGULAR_SPEED};
+pub use integrator::{ClockError, FixedStepClock, MAX_ANGULAR_SPEED};
 pub use math::{Quat, Vec3};
 pub use model::{VehicleModel, CHASSIS_POINT_COUNT};
 pub use params::{
@@ -66,7 +66,10 @@ pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP};
 pub use terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Surface, Terrain};
-pub use vehicle::{spawn_state, wheel_pose, Vehicle, VehicleSnapshot, WheelPose};
+pub use vehicle::{
+    spawn_state, wheel_pose, Vehicle, VehicleSnapshot, WheelPose, VEHICLE_SNAPSHOT_MAGIC,
+    VEHICLE_SNAPSHOT_VERSION,
+};
 
 /// The README's example, compiled and run as a doctest so it cannot drift.
 #[cfg(doctest)]

@@ -45,6 +45,14 @@ pub enum SnapshotError {
         /// Checksum of the bytes as read.
         computed: u64,
     },
+    /// The input is another kind of rollcage file (a batch snapshot given where a
+    /// vehicle snapshot is expected, a replay, ...).
+    WrongKind {
+        /// What was expected.
+        expected: &'static str,
+        /// What the input is.
+        found: &'static str,
+    },
     /// Bytes after the end of the data.
     TrailingBytes {
         /// How many.
@@ -79,6 +87,9 @@ impl core::fmt::Display for SnapshotError {
                 f,
                 "corrupt: checksum {computed:#018x} of the data != stored {stored:#018x}"
             ),
+            SnapshotError::WrongKind { expected, found } => {
+                write!(f, "this is a {found}, not a {expected}")
+            }
             SnapshotError::TrailingBytes { count } => {
                 write!(f, "corrupt: {count} unexpected byte(s) after the end")
             }
@@ -281,8 +292,25 @@ pub fn frame(magic: &[u8; 8], version: u32, body: &[u8]) -> Vec<u8> {
     w.into_bytes()
 }
 
+/// The rollcage files framed by [`frame`]: magic and name. The replay's magic is
+/// `rollcage_scenario::replay::REPLAY_MAGIC`.
+pub const KNOWN_MAGICS: [(&[u8; 8], &str); 4] = [
+    (&TERRAIN_MAGIC, TERRAIN_NAME),
+    (
+        &crate::batch::BATCH_SNAPSHOT_MAGIC,
+        crate::batch::BATCH_SNAPSHOT_NAME,
+    ),
+    (
+        &crate::vehicle::VEHICLE_SNAPSHOT_MAGIC,
+        crate::vehicle::VEHICLE_SNAPSHOT_NAME,
+    ),
+    (b"RCREPLAY", "rollcage replay"),
+];
+
 /// Checks the frame written by [`frame`] and returns the body. `what` names the kind of
-/// file in errors. Checked in this order: magic, version, length, checksum.
+/// file in errors. Checked in this order: magic, version, length, checksum. Another
+/// rollcage file's magic ([`KNOWN_MAGICS`]) is [`SnapshotError::WrongKind`], any other
+/// [`SnapshotError::WrongMagic`].
 pub fn unframe<'a>(
     bytes: &'a [u8],
     magic: &[u8; 8],
@@ -290,7 +318,16 @@ pub fn unframe<'a>(
     what: &'static str,
 ) -> Result<&'a [u8], SnapshotError> {
     if bytes.len() < 8 || &bytes[..8] != magic {
-        return Err(SnapshotError::WrongMagic { expected: what });
+        let other = KNOWN_MAGICS
+            .iter()
+            .find(|(m, _)| bytes.len() >= 8 && &bytes[..8] == *m && *m != magic);
+        return Err(match other {
+            Some(&(_, found)) => SnapshotError::WrongKind {
+                expected: what,
+                found,
+            },
+            None => SnapshotError::WrongMagic { expected: what },
+        });
     }
     let mut r = Reader::new(&bytes[8..]);
     let found = r
@@ -722,6 +759,29 @@ pub fn terrain_bytes(t: &Terrain) -> Vec<u8> {
     w.into_bytes()
 }
 
+/// Magic of [`terrain_to_bytes`]: "RCTERRN" and a NUL.
+pub const TERRAIN_MAGIC: [u8; 8] = *b"RCTERRN\0";
+/// Version of the framed terrain format; bumped on any layout change.
+pub const TERRAIN_VERSION: u32 = 1;
+const TERRAIN_NAME: &str = "rollcage terrain";
+
+/// A terrain as a file of its own: [`terrain_bytes`] in a [`frame`] (magic `RCTERRN\0`,
+/// version, length, checksum), for hosts that save a terrain beside a vehicle snapshot
+/// (the Python binding pickles terrains this way).
+pub fn terrain_to_bytes(t: &Terrain) -> Vec<u8> {
+    frame(&TERRAIN_MAGIC, TERRAIN_VERSION, &terrain_bytes(t))
+}
+
+/// Reads [`terrain_to_bytes`]: the frame is checked as [`unframe`] does, the terrain as
+/// its constructors check it. Never panics.
+pub fn terrain_from_bytes(bytes: &[u8]) -> Result<Terrain, SnapshotError> {
+    let body = unframe(bytes, &TERRAIN_MAGIC, TERRAIN_VERSION, TERRAIN_NAME)?;
+    let mut r = Reader::new(body);
+    let t = read_terrain(&mut r)?;
+    r.finish()?;
+    Ok(t)
+}
+
 /// FNV-1a of [`terrain_bytes`]: equal fingerprints mean the same ground, surfaces and
 /// primitives, bit for bit (barring collisions).
 pub fn terrain_fingerprint(t: &Terrain) -> u64 {
@@ -743,6 +803,27 @@ mod tests {
             assert_eq!(back, t, "{name}");
             assert_eq!(terrain_fingerprint(&back), terrain_fingerprint(&t));
         }
+    }
+
+    #[test]
+    fn a_framed_terrain_comes_back_equal_and_refuses_cuts_and_other_kinds() {
+        let t = crate::scenes::by_name("demo").unwrap();
+        let bytes = terrain_to_bytes(&t);
+        assert_eq!(terrain_from_bytes(&bytes).unwrap(), t);
+        for n in (0..bytes.len()).step_by(97) {
+            assert!(terrain_from_bytes(&bytes[..n]).is_err(), "cut {n}");
+        }
+        let mut bad = bytes.clone();
+        bad[bytes.len() / 2] ^= 1;
+        assert!(terrain_from_bytes(&bad).is_err());
+        let err = unframe(&bytes, &crate::batch::BATCH_SNAPSHOT_MAGIC, 1, "batch").unwrap_err();
+        assert_eq!(
+            err,
+            SnapshotError::WrongKind {
+                expected: "batch",
+                found: "rollcage terrain"
+            }
+        );
     }
 
     #[test]

@@ -6,6 +6,7 @@ use crate::integrator::FixedStepClock;
 use crate::math::{Quat, Vec3};
 use crate::model::VehicleModel;
 use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
+use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::state::VehicleState;
 use crate::step::{check_time_step, step_unchecked, StepError};
 use crate::terrain::Terrain;
@@ -167,15 +168,35 @@ impl Vehicle {
         }
     }
 
+    /// The vehicle as bytes: [`VehicleSnapshot::to_bytes`] of [`Vehicle::snapshot`].
+    /// [`Vehicle::from_bytes`] continues bit for bit from them.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        self.snapshot().to_bytes()
+    }
+
+    /// A vehicle read from [`Vehicle::to_bytes`] ([`VehicleSnapshot::from_bytes`]): cut,
+    /// changed, foreign (a batch snapshot, a replay), newer or impossible input is an
+    /// error, never a panic.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Vehicle, SnapshotError> {
+        Ok(Vehicle::from_snapshot(&VehicleSnapshot::from_bytes(bytes)?))
+    }
+
     /// [`VehicleModel::stability_warnings`] of this vehicle's model for step `dt` (s).
     pub fn stability_warnings(&self, dt: f64) -> Vec<crate::StabilityWarning> {
         self.model.stability_warnings(dt)
     }
 }
 
+/// Magic of [`VehicleSnapshot::to_bytes`]: "RCVEHICL".
+pub const VEHICLE_SNAPSHOT_MAGIC: [u8; 8] = *b"RCVEHICL";
+/// Version of the byte format of [`VehicleSnapshot`]; bumped on any layout change.
+pub const VEHICLE_SNAPSHOT_VERSION: u32 = 1;
+
 /// What [`Vehicle::snapshot`] saves: the model, the state, the held controls and the
-/// fixed-step clock. In memory only (the batch has a byte format,
-/// [`crate::BatchSnapshot::to_bytes`]).
+/// fixed-step clock (with its accumulated frame time): everything that decides how the
+/// vehicle goes on, given the terrain and the calls made on it. In memory, or as bytes
+/// with [`VehicleSnapshot::to_bytes`] (the batch snapshot's framing and encoders). The
+/// terrain is not part of it: a [`Vehicle`] does not hold one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleSnapshot {
     /// The model (validated parameters).
@@ -187,6 +208,62 @@ pub struct VehicleSnapshot {
     /// The fixed-step clock of [`Vehicle::advance`], with its accumulator.
     pub clock: FixedStepClock,
 }
+
+impl VehicleSnapshot {
+    /// The versioned little-endian encoding (layout in `docs/reliability.md`): a frame
+    /// ([`snapshot::frame`]: magic `RCVEHICL`, version, length, FNV-1a checksum) around
+    /// the parameters, the controls, the state and the clock (step, most steps per
+    /// frame, accumulated time), each `f64` as its IEEE-754 bits.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::new();
+        snapshot::write_params(&mut w, self.model.params());
+        snapshot::write_controls(&mut w, &self.controls);
+        snapshot::write_state(&mut w, &self.state);
+        w.f64(self.clock.dt);
+        w.u32(self.clock.max_steps_per_frame);
+        w.f64(self.clock.accumulated());
+        snapshot::frame(
+            &VEHICLE_SNAPSHOT_MAGIC,
+            VEHICLE_SNAPSHOT_VERSION,
+            &w.into_bytes(),
+        )
+    }
+
+    /// Reads [`VehicleSnapshot::to_bytes`]. Never panics. Checked in order: magic (a
+    /// batch snapshot or a replay is [`SnapshotError::WrongKind`]), version, length,
+    /// checksum, then the content: the parameters must pass
+    /// [`VehicleParams::validate`], the controls must be in range, the state finite, the
+    /// clock's step valid and its accumulated time finite and in `[0, dt)`.
+    pub fn from_bytes(bytes: &[u8]) -> Result<VehicleSnapshot, SnapshotError> {
+        let body = snapshot::unframe(
+            bytes,
+            &VEHICLE_SNAPSHOT_MAGIC,
+            VEHICLE_SNAPSHOT_VERSION,
+            VEHICLE_SNAPSHOT_NAME,
+        )?;
+        let bad = |m: String| SnapshotError::Invalid(m);
+        let mut r = Reader::new(body);
+        let params = snapshot::read_params(&mut r)?;
+        let model = VehicleModel::new(params).map_err(|e| bad(e.to_string()))?;
+        let controls = snapshot::read_controls(&mut r)?;
+        let state = snapshot::read_state(&mut r)?;
+        let dt = r.f64()?;
+        let max_steps_per_frame = r.u32()?;
+        let accumulated = r.f64()?;
+        r.finish()?;
+        let clock = FixedStepClock::resume(dt, max_steps_per_frame, accumulated)
+            .map_err(|e| bad(format!("fixed-step clock: {e}")))?;
+        Ok(VehicleSnapshot {
+            model,
+            state,
+            controls,
+            clock,
+        })
+    }
+}
+
+/// What a vehicle snapshot is called in errors.
+pub(crate) const VEHICLE_SNAPSHOT_NAME: &str = "rollcage vehicle snapshot";
 
 /// Pose of wheel `i` of a vehicle in `state`, for drawing.
 pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelPose {

@@ -8,7 +8,9 @@ use std::sync::Arc;
 use rollcage::batch::{BATCH_SNAPSHOT_MAGIC, BATCH_SNAPSHOT_VERSION};
 use rollcage::snapshot::{self, SnapshotError};
 use rollcage::{
-    scenes, Batch, BatchSnapshot, Controls, Vehicle, VehicleModel, VehicleParams, VehicleState,
+    scenes, Batch, BatchSnapshot, Controls, FixedStepClock, ModelReadings, Terrain, Vehicle,
+    VehicleModel, VehicleParams, VehicleSnapshot, VehicleState, VEHICLE_SNAPSHOT_MAGIC,
+    VEHICLE_SNAPSHOT_VERSION,
 };
 
 const DT: f64 = 1.0 / 240.0;
@@ -298,4 +300,279 @@ fn a_batch_reports_the_stability_warnings_of_its_models() {
         w.iter().all(|(id, _)| *id == m),
         "only the stiff model warns"
     );
+}
+
+// ---------------------------------------------------------------------------------
+// A single vehicle through bytes.
+
+/// Controls that change along the run (throttle, steering both ways, a brake, the
+/// handbrake and reverse), so the held controls matter at the restore.
+fn controls_at(i: usize) -> Controls {
+    let t = i as f64;
+    Controls {
+        throttle: 0.5 + 0.5 * (t * 0.013).sin(),
+        brake: if i % 200 > 180 { 0.6 } else { 0.0 },
+        steer: (t * 0.007).sin(),
+        handbrake: if i % 330 > 320 { 1.0 } else { 0.0 },
+        reverse: (700..760).contains(&i),
+    }
+}
+
+/// Frame `i` of a render loop with uneven frame times: a fixed frame of 4 substeps
+/// every third call, otherwise `advance` by frame times that are no multiple of the
+/// 1/240 s fixed step, so the accumulator is rarely empty.
+fn drive_frame(car: &mut Vehicle, terrain: &Terrain, i: usize) {
+    if i % 50 == 0 {
+        car.set_controls(controls_at(i)).unwrap();
+    }
+    if i % 3 == 0 {
+        car.step_frame(terrain, 1.0 / 60.0, 4).unwrap();
+    } else {
+        car.advance(terrain, 1.0 / 61.0 + 0.0007 * (i % 5) as f64);
+    }
+}
+
+fn driven_car(terrain: &Terrain) -> Vehicle {
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    car.place_on_ground(terrain, -20.0, 5.0, 0.3, 0.0);
+    car.set_fixed_step(1.0 / 240.0).unwrap();
+    car
+}
+
+#[test]
+fn a_thousand_frames_equal_five_hundred_a_byte_restore_into_a_fresh_vehicle_and_five_hundred() {
+    let terrain = scenes::demo();
+    let mut straight = driven_car(&terrain);
+    for i in 0..1000 {
+        drive_frame(&mut straight, &terrain, i);
+    }
+
+    // The first half in a vehicle that is gone before the second half starts.
+    let (half_way, bytes) = {
+        let mut first = driven_car(&terrain);
+        for i in 0..500 {
+            drive_frame(&mut first, &terrain, i);
+        }
+        // The clock is part of what is saved: the accumulator holds part of a step.
+        assert!(
+            first.interpolation_alpha() > 0.05,
+            "{}",
+            first.interpolation_alpha()
+        );
+        (first.state, first.to_bytes())
+    };
+    let mut second = Vehicle::from_bytes(&bytes).unwrap();
+    assert_eq!(second.state.bit_hash(), half_way.bit_hash());
+    for i in 500..1000 {
+        drive_frame(&mut second, &terrain, i);
+    }
+
+    assert_eq!(second.state.bit_hash(), straight.state.bit_hash());
+    assert_eq!(
+        format!("{:?}", second.state),
+        format!("{:?}", straight.state)
+    );
+    assert_eq!(second.controls(), straight.controls());
+    assert_eq!(
+        second.interpolation_alpha().to_bits(),
+        straight.interpolation_alpha().to_bits()
+    );
+    assert_eq!(second.to_bytes(), straight.to_bytes(), "the whole vehicle");
+    // The second half went somewhere (the test is not comparing two rests).
+    assert!((straight.state.position_w - half_way.position_w).length() > 5.0);
+
+    // And the accumulator matters: the same restore with an emptied clock ends elsewhere.
+    let mut snap = VehicleSnapshot::from_bytes(&bytes).unwrap();
+    snap.clock = FixedStepClock::new(snap.clock.dt, snap.clock.max_steps_per_frame);
+    let mut no_clock = Vehicle::from_snapshot(&snap);
+    for i in 500..1000 {
+        drive_frame(&mut no_clock, &terrain, i);
+    }
+    assert_ne!(no_clock.state.bit_hash(), straight.state.bit_hash());
+}
+
+#[test]
+fn a_vehicle_snapshot_round_trips_every_preset_and_reading_exactly() {
+    let terrain = scenes::demo();
+    for name in VehicleParams::PRESETS {
+        for paper in [false, true] {
+            let mut p = VehicleParams::preset(name).unwrap();
+            if paper {
+                p.readings = ModelReadings::paper();
+            }
+            let mut car = Vehicle::new(p.clone()).unwrap();
+            car.place_on_ground(&terrain, 10.0, -3.0, 1.0, 0.2);
+            car.set_controls(Controls {
+                throttle: 0.7,
+                steer: -0.4,
+                reverse: paper,
+                ..Controls::default()
+            })
+            .unwrap();
+            car.set_fixed_step(1.0 / 120.0).unwrap();
+            for _ in 0..40 {
+                car.advance(&terrain, 0.0123);
+            }
+            let bytes = car.to_bytes();
+            let back = VehicleSnapshot::from_bytes(&bytes).unwrap();
+            assert_eq!(back, car.snapshot(), "{name} paper={paper}");
+            assert_eq!(back.model.params(), &p);
+            assert_eq!(back.clock.accumulated(), car.snapshot().clock.accumulated());
+            assert_eq!(Vehicle::from_bytes(&bytes).unwrap().to_bytes(), bytes);
+            // Size: the frame, the parameters, controls, state and 20 bytes of clock
+            // (1206 bytes, as docs/reliability.md says).
+            assert_eq!(bytes.len(), 1206);
+            assert_eq!(
+                bytes.len(),
+                snapshot::FRAME_OVERHEAD
+                    + params_len()
+                    + snapshot::CONTROLS_BYTES
+                    + state_len()
+                    + 20
+            );
+        }
+    }
+}
+
+fn params_len() -> usize {
+    let mut w = snapshot::Writer::new();
+    snapshot::write_params(&mut w, &VehicleParams::sedan());
+    w.into_bytes().len()
+}
+
+fn small_vehicle_bytes() -> Vec<u8> {
+    let terrain = Terrain::flat();
+    let mut car = Vehicle::new(VehicleParams::buggy()).unwrap();
+    car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
+    car.set_controls(Controls::throttle(0.5)).unwrap();
+    for _ in 0..9 {
+        car.advance(&terrain, 1.0 / 70.0);
+    }
+    assert!(car.interpolation_alpha() > 0.0);
+    car.to_bytes()
+}
+
+#[test]
+fn every_one_byte_change_of_a_vehicle_snapshot_is_refused() {
+    let bytes = small_vehicle_bytes();
+    assert!(Vehicle::from_bytes(&bytes).is_ok());
+    // Every byte, every other value it could hold.
+    for i in 0..bytes.len() {
+        for x in 1..=255u8 {
+            let mut bad = bytes.clone();
+            bad[i] ^= x;
+            assert!(
+                VehicleSnapshot::from_bytes(&bad).is_err(),
+                "byte {i} ^ {x:#x} accepted"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_vehicle_snapshot_cut_at_any_length_or_lengthened_is_refused() {
+    let bytes = small_vehicle_bytes();
+    for n in 0..bytes.len() {
+        let err = Vehicle::from_bytes(&bytes[..n]).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                SnapshotError::Truncated { .. }
+                    | SnapshotError::WrongMagic { .. }
+                    | SnapshotError::ChecksumMismatch { .. }
+            ),
+            "cut at {n}: {err}"
+        );
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(Vehicle::from_bytes(&longer).is_err());
+}
+
+#[test]
+fn a_batch_snapshot_is_not_a_vehicle_snapshot_nor_the_other_way_round() {
+    let batch = small_snapshot_bytes();
+    let err = Vehicle::from_bytes(&batch).unwrap_err();
+    assert_eq!(
+        err,
+        SnapshotError::WrongKind {
+            expected: "rollcage vehicle snapshot",
+            found: "rollcage batch snapshot"
+        }
+    );
+    assert_eq!(
+        err.to_string(),
+        "this is a rollcage batch snapshot, not a rollcage vehicle snapshot"
+    );
+    let err = BatchSnapshot::from_bytes(&small_vehicle_bytes()).unwrap_err();
+    assert!(matches!(err, SnapshotError::WrongKind { .. }), "{err}");
+    let err = Vehicle::from_bytes(b"").unwrap_err();
+    assert!(matches!(err, SnapshotError::WrongMagic { .. }), "{err}");
+    let mut newer = small_vehicle_bytes();
+    newer[8..12].copy_from_slice(&(VEHICLE_SNAPSHOT_VERSION + 1).to_le_bytes());
+    assert_eq!(
+        Vehicle::from_bytes(&newer).unwrap_err(),
+        SnapshotError::UnsupportedVersion {
+            found: VEHICLE_SNAPSHOT_VERSION + 1,
+            supported: VEHICLE_SNAPSHOT_VERSION
+        }
+    );
+}
+
+/// Re-frames a changed vehicle body with a valid checksum.
+fn vehicle_reframed(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    let mut body = snapshot::unframe(bytes, &VEHICLE_SNAPSHOT_MAGIC, 1, "x")
+        .unwrap()
+        .to_vec();
+    edit(&mut body);
+    snapshot::frame(&VEHICLE_SNAPSHOT_MAGIC, VEHICLE_SNAPSHOT_VERSION, &body)
+}
+
+#[test]
+fn a_well_framed_vehicle_snapshot_with_impossible_content_is_refused() {
+    let bytes = small_vehicle_bytes();
+    let snap = VehicleSnapshot::from_bytes(&bytes).unwrap();
+    let dt = snap.clock.dt;
+    let body_len = bytes.len() - snapshot::FRAME_OVERHEAD;
+    // Body: params | controls | state | dt f64 | max steps u32 | accumulated f64.
+    let (acc_at, dt_at) = (body_len - 8, body_len - 20);
+    let controls_at = params_len();
+    let state_at = controls_at + snapshot::CONTROLS_BYTES;
+    let f64_at =
+        |at: usize, v: f64| move |b: &mut Vec<u8>| b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    let cases: Vec<(Vec<u8>, &str)> = vec![
+        (vehicle_reframed(&bytes, f64_at(0, -1.0)), "mass"),
+        (
+            vehicle_reframed(&bytes, f64_at(controls_at, 2.0)),
+            "out of its range",
+        ),
+        (
+            vehicle_reframed(&bytes, f64_at(controls_at + 16, f64::NAN)),
+            "NaN",
+        ),
+        (
+            vehicle_reframed(&bytes, f64_at(state_at, f64::INFINITY)),
+            "not finite",
+        ),
+        (vehicle_reframed(&bytes, f64_at(acc_at, dt)), "accumulated"),
+        (
+            vehicle_reframed(&bytes, f64_at(acc_at, -1e-12)),
+            "accumulated",
+        ),
+        (
+            vehicle_reframed(&bytes, f64_at(acc_at, f64::NAN)),
+            "accumulated",
+        ),
+        (vehicle_reframed(&bytes, f64_at(dt_at, 0.0)), "time step"),
+        (vehicle_reframed(&bytes, f64_at(dt_at, 1.0)), "time step"),
+        (vehicle_reframed(&bytes, |b| b.push(0)), "unexpected byte"),
+        (
+            vehicle_reframed(&bytes, |b| b.truncate(b.len() - 1)),
+            "truncated",
+        ),
+    ];
+    for (bad, needle) in cases {
+        let err = Vehicle::from_bytes(&bad).unwrap_err();
+        assert!(err.to_string().contains(needle), "{needle}: {err}");
+    }
 }
