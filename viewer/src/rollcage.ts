@@ -10,7 +10,7 @@ export const POSE_DOUBLES = 35;
 export const Status = [
   'OK', 'NULL_POINTER', 'INVALID_HANDLE', 'WRONG_SIZE', 'INVALID_ARGUMENT',
   'INVALID_PARAMS', 'UNKNOWN_NAME', 'BUFFER_TOO_SMALL', 'INDEX_OUT_OF_RANGE',
-  'TOO_MANY_WORLDS', 'INTERNAL',
+  'TOO_MANY_WORLDS', 'INTERNAL', 'INVALID_SNAPSHOT',
 ] as const;
 
 /** Offsets (in doubles) of RcWheelState fields. */

@@ -20,6 +20,10 @@
 // Most vehicles one world holds.
 #define RC_MAX_VEHICLES 100000
 
+// Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
+// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
+#define RC_VEHICLE_SNAPSHOT_BYTES 1206
+
 // `RcParams::spring_mode`: springs from frequency (Hz) and damping ratio.
 #define RC_SPRING_FREQUENCY 0
 
@@ -86,6 +90,9 @@ typedef enum {
   RC_STATUS_TOO_MANY_WORLDS = 9,
   // A bug inside the library: a panic was caught at the boundary.
   RC_STATUS_INTERNAL = 10,
+  // Bytes given as a vehicle snapshot are not one: cut, changed, another kind of
+  // file, a newer format, or impossible content; the message says which.
+  RC_STATUS_INVALID_SNAPSHOT = 11,
 } RcStatus;
 
 // Vehicle parameters: every field of the core's `VehicleParams` (see its docs for
@@ -365,6 +372,31 @@ RcStatus rc_vehicle_set_controls(RcWorld world,
 
 // Writes the state of vehicle `index` to `out`.
 RcStatus rc_vehicle_get_state(RcWorld world, uint32_t index, RcVehicleState *out, size_t size);
+
+// Saves vehicle `index` as a vehicle snapshot: the bytes of the core's
+// `Vehicle::to_bytes` (magic `RCVEHICL`, version, length, FNV-1a checksum around the
+// world's parameters, the vehicle's state and held controls, and the world's fixed-step
+// clock with its accumulated time). `*out_len` receives the snapshot's size in bytes
+// ([`RC_VEHICLE_SNAPSHOT_BYTES`]). With `out` null only the size is written (a size
+// query); otherwise `out` must hold `len >= *out_len` bytes, else
+// `RC_STATUS_BUFFER_TOO_SMALL` (with `*out_len` set and nothing else written). A vehicle
+// on autopilot is saved with the controls it holds now; the autopilot is not saved.
+RcStatus rc_vehicle_save(RcWorld world, uint32_t index, uint8_t *out, size_t len, size_t *out_len);
+
+// Restores vehicle `index` from a vehicle snapshot (`len` bytes at `data`, from
+// [`rc_vehicle_save`] or the core's `Vehicle::to_bytes`): its state and held controls,
+// and the world's fixed-step clock (step and accumulated time, which all the world's
+// vehicles share), so `rc_world_advance` goes on exactly as it would have. The vehicle
+// leaves autopilot and is not interpolated from its old pose. The snapshot's parameters
+// must be the world's, bit for bit, else `RC_STATUS_INVALID_PARAMS` (read them with
+// [`rc_vehicle_snapshot_params`] and set them with `rc_world_set_params` first). Bytes
+// that are cut, changed, of another kind or a newer version are
+// `RC_STATUS_INVALID_SNAPSHOT`. A failed call changes nothing.
+RcStatus rc_vehicle_restore(RcWorld world, uint32_t index, const uint8_t *data, size_t len);
+
+// Writes the parameters stored in a vehicle snapshot (`len` bytes at `data`) to `out`,
+// after checking the snapshot as [`rc_vehicle_restore`] does.
+RcStatus rc_vehicle_snapshot_params(const uint8_t *data, size_t len, RcParams *out, size_t size);
 
 // Puts vehicles `first .. first + count` on autopilot: each follows the closed path
 // of `n_points` points (`path_xy`: x0, y0, x1, y1, ... in m, world) at

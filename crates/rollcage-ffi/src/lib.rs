@@ -32,7 +32,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use rollcage::math::Mat3;
 use rollcage::{
     scenes, ChassisBox, Controls, DampingVelocityReading, DriveLayout, GroundPlaneReading,
-    ModelReadings, Quat, SpringMode, Vec3, VehicleParams, VehicleState,
+    ModelReadings, Quat, SpringMode, Vec3, VehicleParams, VehicleSnapshot, VehicleState,
 };
 
 use world::World;
@@ -44,6 +44,9 @@ pub const RC_ABI_VERSION: u32 = 1;
 pub const RC_POSE_DOUBLES: usize = 35;
 /// Most vehicles one world holds.
 pub const RC_MAX_VEHICLES: u32 = 100_000;
+/// Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
+/// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
+pub const RC_VEHICLE_SNAPSHOT_BYTES: usize = 1206;
 
 /// `RcParams::spring_mode`: springs from frequency (Hz) and damping ratio.
 pub const RC_SPRING_FREQUENCY: u32 = 0;
@@ -102,6 +105,9 @@ pub enum RcStatus {
     TooManyWorlds = 9,
     /// A bug inside the library: a panic was caught at the boundary.
     Internal = 10,
+    /// Bytes given as a vehicle snapshot are not one: cut, changed, another kind of
+    /// file, a newer format, or impossible content; the message says which.
+    InvalidSnapshot = 11,
 }
 
 /// A world handle: a scene, one vehicle model and its vehicles. 0 is never valid.
@@ -940,6 +946,92 @@ pub unsafe extern "C" fn rc_vehicle_get_state(
             *out = RcVehicleState::from_state(w.state(index)?);
             Ok(())
         })
+    })
+}
+
+/// Saves vehicle `index` as a vehicle snapshot: the bytes of the core's
+/// `Vehicle::to_bytes` (magic `RCVEHICL`, version, length, FNV-1a checksum around the
+/// world's parameters, the vehicle's state and held controls, and the world's fixed-step
+/// clock with its accumulated time). `*out_len` receives the snapshot's size in bytes
+/// ([`RC_VEHICLE_SNAPSHOT_BYTES`]). With `out` null only the size is written (a size
+/// query); otherwise `out` must hold `len >= *out_len` bytes, else
+/// `RC_STATUS_BUFFER_TOO_SMALL` (with `*out_len` set and nothing else written). A vehicle
+/// on autopilot is saved with the controls it holds now; the autopilot is not saved.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_save(
+    world: RcWorld,
+    index: u32,
+    out: *mut u8,
+    len: usize,
+    out_len: *mut usize,
+) -> RcStatus {
+    guard(|| {
+        let size = out_value(out_len, "out_len")?;
+        let bytes = registry::with(world, |w| Ok(w.vehicle_snapshot(index)?.to_bytes()))?;
+        *size = bytes.len();
+        if !out.is_null() {
+            out_slice(out, len, bytes.len(), "out")?.copy_from_slice(&bytes);
+        }
+        Ok(())
+    })
+}
+
+/// Restores vehicle `index` from a vehicle snapshot (`len` bytes at `data`, from
+/// [`rc_vehicle_save`] or the core's `Vehicle::to_bytes`): its state and held controls,
+/// and the world's fixed-step clock (step and accumulated time, which all the world's
+/// vehicles share), so `rc_world_advance` goes on exactly as it would have. The vehicle
+/// leaves autopilot and is not interpolated from its old pose. The snapshot's parameters
+/// must be the world's, bit for bit, else `RC_STATUS_INVALID_PARAMS` (read them with
+/// [`rc_vehicle_snapshot_params`] and set them with `rc_world_set_params` first). Bytes
+/// that are cut, changed, of another kind or a newer version are
+/// `RC_STATUS_INVALID_SNAPSHOT`. A failed call changes nothing.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_restore(
+    world: RcWorld,
+    index: u32,
+    data: *const u8,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        let snap = in_snapshot(data, len)?;
+        registry::with(world, |w| w.restore_vehicle(index, &snap))
+    })
+}
+
+/// Writes the parameters stored in a vehicle snapshot (`len` bytes at `data`) to `out`,
+/// after checking the snapshot as [`rc_vehicle_restore`] does.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_snapshot_params(
+    data: *const u8,
+    len: usize,
+    out: *mut RcParams,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        let snap = in_snapshot(data, len)?;
+        *out = RcParams::from_params(snap.model.params());
+        Ok(())
+    })
+}
+
+/// A checked vehicle snapshot from `len` bytes at `data`.
+unsafe fn in_snapshot(data: *const u8, len: usize) -> Result<VehicleSnapshot> {
+    if data.is_null() {
+        return Err(null("data"));
+    }
+    if len > 1 << 20 {
+        return Err(Error::new(
+            RcStatus::InvalidSnapshot,
+            format!("`len` {len} is far more than a vehicle snapshot's {RC_VEHICLE_SNAPSHOT_BYTES} bytes"),
+        ));
+    }
+    let bytes = std::slice::from_raw_parts(data, len);
+    VehicleSnapshot::from_bytes(bytes).map_err(|e| {
+        Error::new(
+            RcStatus::InvalidSnapshot,
+            format!("`data` is not a usable vehicle snapshot: {e}"),
+        )
     })
 }
 

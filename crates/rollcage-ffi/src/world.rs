@@ -2,9 +2,10 @@
 //! and controls, and a fixed-step clock. Shaped like a batch (one model, arrays of
 //! states) so it can sit on the core's batch once that lands.
 
+use rollcage::snapshot::{write_params, Writer};
 use rollcage::{
     spawn_state, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain, Vec3, VehicleModel,
-    VehicleParams, VehicleState,
+    VehicleParams, VehicleSnapshot, VehicleState,
 };
 
 use crate::autopilot::Autopilot;
@@ -102,6 +103,42 @@ impl World {
         let i = self.check(index)?;
         self.controls[i] = c;
         self.autopilot[i] = None;
+        Ok(())
+    }
+
+    /// Vehicle `index` as a core vehicle snapshot: the world's model and clock, the
+    /// vehicle's state and controls.
+    pub fn vehicle_snapshot(&self, index: u32) -> Result<VehicleSnapshot> {
+        let i = self.check(index)?;
+        Ok(VehicleSnapshot {
+            model: self.model.clone(),
+            state: self.states[i],
+            controls: self.controls[i],
+            clock: self.clock,
+        })
+    }
+
+    /// Restores vehicle `index` (state, controls, off autopilot) and the world's clock
+    /// from `snap`, whose parameters must be the world's, bit for bit.
+    pub fn restore_vehicle(&mut self, index: u32, snap: &VehicleSnapshot) -> Result<()> {
+        let i = self.check(index)?;
+        let bits = |p: &VehicleParams| {
+            let mut w = Writer::new();
+            write_params(&mut w, p);
+            w.into_bytes()
+        };
+        if bits(snap.model.params()) != bits(self.model.params()) {
+            return Err(Error::new(
+                RcStatus::InvalidParams,
+                "the snapshot's vehicle parameters are not this world's: set them first \
+                 (rc_vehicle_snapshot_params, then rc_world_set_params)",
+            ));
+        }
+        self.states[i] = snap.state;
+        self.previous[i] = snap.state;
+        self.controls[i] = snap.controls;
+        self.autopilot[i] = None;
+        self.clock = snap.clock;
         Ok(())
     }
 

@@ -60,6 +60,8 @@ const DT: f64 = 1.0 / 240.0;
 fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
     let _g = serial();
     let w = create("flat");
+    expect(rc_world_set_vehicle_count(w, 1), RcStatus::Ok, "count");
+    let saved = save(w, 0);
     expect(rc_world_destroy(w), RcStatus::Ok, "destroy");
     let mut st = RcVehicleState::default();
     let mut p = RcParams::default();
@@ -110,6 +112,18 @@ fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
                 rc_world_stability_warnings(handle, DT, &mut n, text.as_mut_ptr(), text.len()),
                 bad,
                 "stability",
+            );
+            let mut bytes = [0u8; RC_VEHICLE_SNAPSHOT_BYTES];
+            let mut len = 0usize;
+            expect(
+                rc_vehicle_save(handle, 0, bytes.as_mut_ptr(), bytes.len(), &mut len),
+                bad,
+                "save",
+            );
+            expect(
+                rc_vehicle_restore(handle, 0, saved.as_ptr(), saved.len()),
+                bad,
+                "restore",
             );
         }
     }
@@ -303,6 +317,283 @@ fn the_c_abi_computes_the_golden_hash_of_every_canonical_run() {
     }
 }
 
+/// Vehicle `index` of `w` as snapshot bytes, through the size query and the write.
+fn save(w: RcWorld, index: u32) -> Vec<u8> {
+    let mut len = 0usize;
+    // SAFETY: null buffer (a size query) and a valid out pointer.
+    let s = unsafe { rc_vehicle_save(w, index, std::ptr::null_mut(), 0, &mut len) };
+    expect(s, RcStatus::Ok, "size query");
+    assert_eq!(len, RC_VEHICLE_SNAPSHOT_BYTES);
+    let mut bytes = vec![0u8; len];
+    let mut written = 0usize;
+    // SAFETY: the buffer holds `len` bytes.
+    let s = unsafe { rc_vehicle_save(w, index, bytes.as_mut_ptr(), len, &mut written) };
+    expect(s, RcStatus::Ok, "save");
+    assert_eq!(written, len);
+    bytes
+}
+
+fn restore(w: RcWorld, index: u32, bytes: &[u8]) -> RcStatus {
+    // SAFETY: `bytes` is valid for its length.
+    unsafe { rc_vehicle_restore(w, index, bytes.as_ptr(), bytes.len()) }
+}
+
+/// A world on the demo scene with three cars driving, advanced by frame times that
+/// leave part of a step in the clock.
+fn driving_world() -> RcWorld {
+    let w = create("demo");
+    // SAFETY: valid world and struct pointers.
+    unsafe {
+        expect(rc_world_set_vehicle_count(w, 3), RcStatus::Ok, "count");
+        for i in 0..3u32 {
+            expect(
+                rc_vehicle_place(w, i, -30.0 + 12.0 * i as f64, 4.0, 0.2 * i as f64, 0.0),
+                RcStatus::Ok,
+                "place",
+            );
+            let c = RcControls {
+                throttle: 0.4 + 0.2 * i as f64,
+                steer: 0.3 - 0.3 * i as f64,
+                reverse: if i == 2 { 1.0 } else { 0.0 },
+                ..RcControls::default()
+            };
+            expect(
+                rc_vehicle_set_controls(w, i, &c, size_of::<RcControls>()),
+                RcStatus::Ok,
+                "controls",
+            );
+        }
+    }
+    w
+}
+
+fn advance(w: RcWorld, frames: usize) {
+    for k in 0..frames {
+        let mut n = 0;
+        // SAFETY: valid out pointer.
+        let s = unsafe { rc_world_advance(w, 1.0 / 61.0 + 0.0011 * (k % 3) as f64, &mut n) };
+        expect(s, RcStatus::Ok, "advance");
+    }
+}
+
+fn state(w: RcWorld, index: u32) -> RcVehicleState {
+    let mut st = RcVehicleState::default();
+    // SAFETY: valid out pointer of the right size.
+    let s = unsafe { rc_vehicle_get_state(w, index, &mut st, size_of::<RcVehicleState>()) };
+    expect(s, RcStatus::Ok, "state");
+    st
+}
+
+#[test]
+fn a_vehicle_saved_and_restored_into_a_fresh_world_continues_bit_for_bit() {
+    let _g = serial();
+    let straight = driving_world();
+    advance(straight, 300);
+
+    let first = driving_world();
+    advance(first, 150);
+    let saved: Vec<Vec<u8>> = (0..3).map(|i| save(first, i)).collect();
+    let mut alpha = 0.0;
+    // SAFETY: valid out pointer.
+    unsafe { rc_world_interpolation_alpha(first, &mut alpha) };
+    assert!(alpha > 0.0, "the clock holds part of a step");
+    expect(rc_world_destroy(first), RcStatus::Ok, "destroy");
+
+    let second = create("demo");
+    expect(rc_world_set_vehicle_count(second, 3), RcStatus::Ok, "count");
+    for (i, bytes) in saved.iter().enumerate() {
+        expect(restore(second, i as u32, bytes), RcStatus::Ok, "restore");
+    }
+    advance(second, 150);
+    for i in 0..3 {
+        let (a, b) = (state(straight, i), state(second, i));
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "vehicle {i}");
+    }
+    assert_eq!(hash(second), hash(straight));
+    // The core reads what the C ABI wrote, and writes what the C ABI reads.
+    let car = rollcage::Vehicle::from_bytes(&save(second, 1)).unwrap();
+    assert_eq!(car.to_bytes(), save(second, 1));
+    for w in [straight, second] {
+        rc_world_destroy(w);
+    }
+}
+
+#[test]
+fn a_bad_vehicle_snapshot_or_buffer_is_refused_and_changes_nothing() {
+    let _g = serial();
+    let w = driving_world();
+    advance(w, 20);
+    let good = save(w, 1);
+    advance(w, 7);
+    let before = (hash(w), save(w, 0), save(w, 1), save(w, 2));
+    let unchanged = |what: &str| {
+        assert_eq!(
+            (hash(w), save(w, 0), save(w, 1), save(w, 2)),
+            before,
+            "{what}"
+        );
+    };
+    let mut buf = vec![0u8; RC_VEHICLE_SNAPSHOT_BYTES + 8];
+    let mut len = 0usize;
+    // SAFETY: every non-null pointer is valid for the length passed with it.
+    unsafe {
+        // Null pointers.
+        expect(
+            rc_vehicle_save(w, 0, buf.as_mut_ptr(), buf.len(), std::ptr::null_mut()),
+            RcStatus::NullPointer,
+            "save without out_len",
+        );
+        expect(
+            rc_vehicle_restore(w, 0, std::ptr::null(), good.len()),
+            RcStatus::NullPointer,
+            "restore from null",
+        );
+        let mut p = RcParams::default();
+        expect(
+            rc_vehicle_snapshot_params(std::ptr::null(), 0, &mut p, size_of::<RcParams>()),
+            RcStatus::NullPointer,
+            "params from null",
+        );
+        expect(
+            rc_vehicle_snapshot_params(
+                good.as_ptr(),
+                good.len(),
+                std::ptr::null_mut(),
+                size_of::<RcParams>(),
+            ),
+            RcStatus::NullPointer,
+            "params into null",
+        );
+        expect(
+            rc_vehicle_snapshot_params(
+                good.as_ptr(),
+                good.len(),
+                &mut p,
+                size_of::<RcParams>() - 8,
+            ),
+            RcStatus::WrongSize,
+            "params size",
+        );
+        // Short buffers: the size comes back, nothing is written.
+        for short in [0, 1, RC_VEHICLE_SNAPSHOT_BYTES - 1] {
+            buf.fill(0xAA);
+            len = 0;
+            expect(
+                rc_vehicle_save(w, 0, buf.as_mut_ptr(), short, &mut len),
+                RcStatus::BufferTooSmall,
+                "short buffer",
+            );
+            assert_eq!(len, RC_VEHICLE_SNAPSHOT_BYTES);
+            assert!(buf.iter().all(|&b| b == 0xAA), "wrote into a short buffer");
+        }
+        // Index out of range.
+        expect(
+            rc_vehicle_save(w, 3, buf.as_mut_ptr(), buf.len(), &mut len),
+            RcStatus::IndexOutOfRange,
+            "save index",
+        );
+        expect(
+            restore(w, 3, &good),
+            RcStatus::IndexOutOfRange,
+            "restore index",
+        );
+        // A longer buffer than needed is fine, and the size says how much was written.
+        expect(
+            rc_vehicle_save(w, 0, buf.as_mut_ptr(), buf.len(), &mut len),
+            RcStatus::Ok,
+            "long buffer",
+        );
+        assert_eq!(len, RC_VEHICLE_SNAPSHOT_BYTES);
+        assert_eq!(&buf[..len], &before.1[..]);
+        // Absurd lengths are refused before anything is read.
+        expect(
+            rc_vehicle_restore(w, 0, good.as_ptr(), usize::MAX),
+            RcStatus::InvalidSnapshot,
+            "SIZE_MAX",
+        );
+    }
+    unchanged("after the pointer and buffer checks");
+    // Corrupt bytes: every single-byte change, every cut, one byte more.
+    for i in 0..good.len() {
+        let mut bad = good.clone();
+        bad[i] ^= 0x21;
+        expect(
+            restore(w, 1, &bad),
+            RcStatus::InvalidSnapshot,
+            "changed byte",
+        );
+    }
+    for n in 0..good.len() {
+        expect(restore(w, 1, &good[..n]), RcStatus::InvalidSnapshot, "cut");
+    }
+    let mut longer = good.clone();
+    longer.push(0);
+    expect(restore(w, 1, &longer), RcStatus::InvalidSnapshot, "longer");
+    assert!(message().contains("unexpected byte"), "{}", message());
+    expect(
+        restore(w, 1, b"RCBATCH\0 and more"),
+        RcStatus::InvalidSnapshot,
+        "batch",
+    );
+    assert!(message().contains("batch snapshot"), "{}", message());
+    // A snapshot of another model: refused until the world has those parameters.
+    let other = create("demo");
+    let suv = "suv";
+    let mut p = RcParams::default();
+    // SAFETY: valid pointers and sizes.
+    unsafe {
+        expect(rc_world_set_vehicle_count(other, 1), RcStatus::Ok, "count");
+        expect(
+            rc_params_preset(
+                suv.as_ptr().cast(),
+                suv.len(),
+                &mut p,
+                size_of::<RcParams>(),
+            ),
+            RcStatus::Ok,
+            "suv",
+        );
+        expect(
+            rc_world_set_params(other, &p, size_of::<RcParams>()),
+            RcStatus::Ok,
+            "set",
+        );
+    }
+    let suv_car = save(other, 0);
+    expect(
+        restore(w, 1, &suv_car),
+        RcStatus::InvalidParams,
+        "other model",
+    );
+    assert!(message().contains("rc_world_set_params"), "{}", message());
+    unchanged("after the refused restores");
+    // SAFETY: valid pointers and sizes.
+    unsafe {
+        let mut q = RcParams::default();
+        expect(
+            rc_vehicle_snapshot_params(
+                suv_car.as_ptr(),
+                suv_car.len(),
+                &mut q,
+                size_of::<RcParams>(),
+            ),
+            RcStatus::Ok,
+            "snapshot params",
+        );
+        assert_eq!(q, p);
+        expect(
+            rc_world_set_params(w, &q, size_of::<RcParams>()),
+            RcStatus::Ok,
+            "set",
+        );
+    }
+    expect(restore(w, 1, &suv_car), RcStatus::Ok, "same model now");
+    assert_eq!(save(w, 1), suv_car);
+    for h in [w, other] {
+        rc_world_destroy(h);
+    }
+}
+
 /// splitmix64: a small fixed-seed generator.
 struct Rng(u64);
 
@@ -358,6 +649,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
     let mut params_buf = [RcParams::default(); 2];
     let mut buf = vec![0.0f64; 6 * RC_POSE_DOUBLES + 1];
     let mut text = [0 as c_char; 512];
+    let mut snap = vec![0u8; RC_VEHICLE_SNAPSHOT_BYTES];
     let (mut ok, mut refused) = (0usize, 0usize);
     let n = cases();
     for case in 0..n {
@@ -378,7 +670,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
         let is_live = live.contains(&handle);
 
         let before = if is_live { Some(hash(handle)) } else { None };
-        let op = rng.below(16);
+        let op = rng.below(18);
         // SAFETY: every non-null pointer is valid for the size or length passed with it
         // (or for more); only the values and the sizes claimed are hostile.
         let status = unsafe {
@@ -503,6 +795,29 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
                 14 => {
                     let len = rng.below(buf.len() as u64) as usize;
                     rc_world_terrain_heights(handle, buf.as_mut_ptr(), len)
+                }
+                16 => {
+                    let len = rng.pick(&[0, 1, RC_VEHICLE_SNAPSHOT_BYTES - 1, snap.len()]);
+                    let ptr = if rng.below(4) == 0 {
+                        std::ptr::null_mut()
+                    } else {
+                        snap.as_mut_ptr()
+                    };
+                    let mut written = 0;
+                    rc_vehicle_save(handle, index, ptr, len, &mut written)
+                }
+                17 => {
+                    // What the last save wrote, changed or cut now and then.
+                    let mut bytes = snap.clone();
+                    match rng.below(4) {
+                        0 => {
+                            let i = rng.below(bytes.len() as u64) as usize;
+                            bytes[i] ^= 1 << rng.below(8);
+                        }
+                        1 => bytes.truncate(rng.below(bytes.len() as u64) as usize),
+                        _ => {}
+                    }
+                    rc_vehicle_restore(handle, index, bytes.as_ptr(), bytes.len())
                 }
                 _ => {
                     let mut h = 0;
