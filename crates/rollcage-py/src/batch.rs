@@ -3,8 +3,12 @@
 
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedBytes;
+use pyo3::types::{PyBytes, PyTuple};
+use rollcage::snapshot::{write_params, Writer};
 use rollcage::{
-    spawn_state, Batch, Controls, Field, ModelId, Quat, Vec3, VehicleId, VehicleModel, VehicleState,
+    spawn_state, Batch, BatchSnapshot, Controls, Field, FixedStepClock, ModelId, Quat, Vec3,
+    VehicleId, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
 };
 
 use crate::arrays::{bools, indices, with_out, with_rows};
@@ -122,6 +126,41 @@ impl PyBatch {
                 })
                 .collect(),
         }
+    }
+
+    /// Adds the vehicle of `snap`: its model (an existing one with the same parameters,
+    /// bit for bit, or a new one), state and controls.
+    fn add_snapshot(&mut self, snap: &VehicleSnapshot) -> PyResult<u64> {
+        let bits = |p: &VehicleParams| {
+            let mut w = Writer::new();
+            write_params(&mut w, p);
+            w.into_bytes()
+        };
+        let wanted = bits(snap.model.params());
+        let existing = self
+            .models
+            .iter()
+            .copied()
+            .find(|m| bits(self.inner.models()[m.index()].params()) == wanted);
+        let m = match existing {
+            Some(m) => m,
+            None => {
+                let m = self
+                    .inner
+                    .add_model(snap.model.clone())
+                    .map_err(|e| batch_err(e, ""))?;
+                self.models.push(m);
+                m
+            }
+        };
+        let id = self
+            .inner
+            .add(m, snap.state)
+            .map_err(|e| batch_err(e, "data"))?;
+        self.inner
+            .set_controls(id, snap.controls)
+            .map_err(|e| batch_err(e, "data"))?;
+        Ok(id_to_int(id))
     }
 
     fn read(
@@ -705,6 +744,99 @@ impl PyBatch {
                     self.inner.len()
                 ))
             })
+    }
+
+    /// The whole batch as bytes (the core's `BatchSnapshot::to_bytes`: models, ids,
+    /// controls and full states, versioned and checksummed; the terrain by its
+    /// fingerprint, not copied). `restore` continues from it bit for bit.
+    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        guard(|| Ok(PyBytes::new(py, &self.inner.snapshot().to_bytes())))
+    }
+
+    /// Replaces the vehicles, models and ids with those of `data` (from `snapshot`),
+    /// which must have been taken on this batch's terrain. Cut, changed, foreign or
+    /// newer bytes, or another terrain, raise `ValueError` and change nothing.
+    fn restore(&mut self, data: PyBackedBytes) -> PyResult<()> {
+        guard(|| {
+            let snap =
+                BatchSnapshot::from_bytes(&data).map_err(|e| value_err(format!("`data`: {e}")))?;
+            self.inner
+                .restore(&snap)
+                .map_err(|e| value_err(format!("`data`: {e}")))?;
+            self.models = (0..self.inner.models().len())
+                .filter_map(|k| self.inner.model_id(k))
+                .collect();
+            Ok(())
+        })
+    }
+
+    /// Row `row` as a vehicle snapshot (the core's `Vehicle::to_bytes`: parameters,
+    /// state, controls and a fixed-step clock of this batch's `dt` with nothing
+    /// accumulated), readable by `Vehicle.from_bytes`, `add_from_bytes`, the core and the
+    /// C ABI's `rc_vehicle_restore`.
+    fn vehicle_to_bytes<'py>(&self, py: Python<'py>, row: usize) -> PyResult<Bound<'py, PyBytes>> {
+        guard(|| {
+            let n = self.inner.len();
+            let id = *self.inner.ids().get(row).ok_or_else(|| {
+                PyIndexError::new_err(format!("row {row} is out of range for a batch of {n}"))
+            })?;
+            let m = self.inner.model_of(id).map_err(|e| batch_err(e, ""))?;
+            let snap = VehicleSnapshot {
+                model: self.inner.models()[m.index()].clone(),
+                state: self.inner.states()[row],
+                controls: self.inner.controls(id).map_err(|e| batch_err(e, ""))?,
+                clock: FixedStepClock::new(self.dt, 64),
+            };
+            Ok(PyBytes::new(py, &snap.to_bytes()))
+        })
+    }
+
+    /// Adds the vehicle of a vehicle snapshot (`vehicle_to_bytes`, `Vehicle.to_bytes`,
+    /// the core's `Vehicle::to_bytes`, the C ABI's `rc_vehicle_save`) with its state and
+    /// controls; its parameters reuse an equal model or add one. Returns its id. The
+    /// snapshot's clock is not used (the batch steps by `step`). Bad bytes raise
+    /// `ValueError` and add nothing.
+    fn add_from_bytes(&mut self, data: PyBackedBytes) -> PyResult<u64> {
+        guard(|| {
+            let snap = VehicleSnapshot::from_bytes(&data)
+                .map_err(|e| value_err(format!("`data`: {e}")))?;
+            self.add_snapshot(&snap)
+        })
+    }
+
+    /// A batch of one on `terrain` holding the vehicle of a vehicle snapshot, with its
+    /// `dt` the snapshot clock's step. Bad bytes raise `ValueError`.
+    #[staticmethod]
+    #[pyo3(signature = (terrain, data, threads = 1))]
+    fn from_vehicle_bytes(
+        terrain: PyRef<'_, PyTerrain>,
+        data: PyBackedBytes,
+        threads: usize,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let snap = VehicleSnapshot::from_bytes(&data)
+                .map_err(|e| value_err(format!("`data`: {e}")))?;
+            let mut b = PyBatch::build((*terrain).clone(), threads, snap.clock.dt)?;
+            b.add_snapshot(&snap)?;
+            Ok(b)
+        })
+    }
+
+    /// Pickle support: a batch is rebuilt on its terrain (pickled with it) with its
+    /// thread count and `dt`, then restored from `snapshot`.
+    fn __getnewargs__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let terrain = Bound::new(py, self.terrain.clone())?.into_any();
+        let threads = self.inner.threads().into_pyobject(py)?.into_any();
+        let dt = self.dt.into_pyobject(py)?.into_any();
+        PyTuple::new(py, [terrain, threads, dt])
+    }
+
+    fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        self.snapshot(py)
+    }
+
+    fn __setstate__(&mut self, state: PyBackedBytes) -> PyResult<()> {
+        self.restore(state)
     }
 
     /// Bytes the batch stores per vehicle (state, controls, indices).

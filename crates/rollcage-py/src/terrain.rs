@@ -5,8 +5,11 @@ use std::sync::Arc;
 
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::pybacked::PyBackedBytes;
+use pyo3::types::{PyBytes, PyTuple};
 use rollcage::{
-    scenes, FrictionMap, Ground, Heightfield, Plane, Primitive, Quat, Surface, Terrain, Vec3,
+    scenes, snapshot, FrictionMap, Ground, Heightfield, Plane, Primitive, Quat, Surface, Terrain,
+    Vec3,
 };
 
 use crate::arrays::{grid_f64, grid_i64, with_out, with_rows};
@@ -153,6 +156,30 @@ impl PyTerrain {
 
 #[pymethods]
 impl PyTerrain {
+    /// The terrain as bytes (the core's `snapshot::terrain_to_bytes`: versioned and
+    /// checksummed, every number as its IEEE-754 bits), for saving it beside a vehicle
+    /// or batch snapshot. `Terrain.from_bytes` gives it back equal.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &snapshot::terrain_to_bytes(&self.inner))
+    }
+
+    /// A terrain read from `to_bytes`. Cut, changed or foreign bytes raise `ValueError`.
+    #[staticmethod]
+    fn from_bytes(data: PyBackedBytes) -> PyResult<Self> {
+        guard(|| {
+            snapshot::terrain_from_bytes(&data)
+                .map(PyTerrain::wrap)
+                .map_err(|e| value_err(format!("`data`: {e}")))
+        })
+    }
+
+    /// Pickle support: through `to_bytes` / `from_bytes`.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let from_bytes = py.get_type::<PyTerrain>().getattr("from_bytes")?;
+        let args = PyTuple::new(py, [self.to_bytes(py)])?;
+        PyTuple::new(py, [from_bytes, args.into_any()])
+    }
+
     /// Horizontal ground at `height` (m) of one `surface` (name or Kf).
     #[staticmethod]
     #[pyo3(signature = (height = 0.0, surface = None))]

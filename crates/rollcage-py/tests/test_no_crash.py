@@ -25,6 +25,9 @@ def calls(b):
         lambda g: FrictionMap(g, 1.0), lambda g: VehicleParams.from_spec(mass=g),
         lambda g: setattr(VehicleParams(), "inertia_b", g), lambda g: rollcage.load_scenario(g),
         lambda g: rollcage.canonical_controls(g), lambda g: Terrain.flat().with_box(g, g),
+        lambda g: b.restore(g), lambda g: b.add_from_bytes(g), lambda g: b.vehicle_to_bytes(g),
+        lambda g: Terrain.from_bytes(g), lambda g: Batch.from_vehicle_bytes(Terrain.flat(), g),
+        lambda g: rollcage.Vehicle.from_bytes(g), lambda g: b.__setstate__(g),
     ]
 
 

@@ -181,6 +181,41 @@ class Vehicle:
         """Bit-exact hash of the whole state (the core's ``VehicleState::bit_hash``)."""
         return self.batch.state_hash(0)
 
+    def to_bytes(self) -> bytes:
+        """The car as a vehicle snapshot (the core's ``Vehicle::to_bytes``: parameters,
+        full state, held controls and a fixed-step clock of this car's ``dt``, versioned
+        and checksummed). The terrain is not in it. :meth:`from_bytes` continues from it
+        bit for bit; the core and the C ABI (``rc_vehicle_restore``) read it too."""
+        return self.batch.vehicle_to_bytes(0)
+
+    @classmethod
+    def from_bytes(cls, data: bytes, terrain: Terrain | None = None) -> Vehicle:
+        """A car from a vehicle snapshot (:meth:`to_bytes`, or one written by the core or
+        the C ABI) on ``terrain`` (default flat asphalt; pass the one it was saved on),
+        stepping by the snapshot's ``dt``. A snapshot's accumulated frame time is not
+        kept: this class steps by :meth:`step` only. Cut, changed, foreign or newer bytes
+        raise ``ValueError``."""
+        car = cls.__new__(cls)
+        car._load(terrain if terrain is not None else Terrain.flat(), data)
+        return car
+
+    def _load(self, terrain: Terrain, data: bytes) -> None:
+        self.batch = Batch.from_vehicle_bytes(terrain, data)
+        held = self.batch.controls()
+        self._controls = held[:, :3].copy()
+        self._handbrake = held[:, 3].copy()
+        self._reverse = self.batch.reverse_gears()
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickle support: the terrain and :meth:`to_bytes`."""
+        return {"terrain": self.batch.terrain, "vehicle": self.to_bytes()}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        terrain, data = state["terrain"], state["vehicle"]
+        if not isinstance(terrain, Terrain) or not isinstance(data, bytes):
+            raise ValueError("a pickled Vehicle holds a Terrain and vehicle snapshot bytes")
+        self._load(terrain, data)
+
 
 try:  # Register the gymnasium environments when gymnasium is installed.
     import gymnasium as _gymnasium  # noqa: F401

@@ -223,6 +223,12 @@ class Terrain:
         """(x_min, y_min, x_max, y_max) m of a heightfield; None for a plane."""
     @property
     def primitive_count(self) -> int: ...
+    def to_bytes(self) -> bytes:
+        """Versioned, checksummed bytes (every number as its IEEE-754 bits); pickling
+        uses them."""
+    @staticmethod
+    def from_bytes(data: bytes) -> Terrain:
+        """The terrain of ``to_bytes``; ValueError for cut, changed or foreign bytes."""
 
 class Batch:
     """N vehicles on one terrain stepped in one native call (GIL released); bit-identical
@@ -305,6 +311,21 @@ class Batch:
         """Bit-exact hash of the row's whole state (golden tests)."""
     @staticmethod
     def bytes_per_vehicle() -> int: ...
+    def snapshot(self) -> bytes:
+        """The whole batch (models, ids, controls, full states; the terrain by its
+        fingerprint), versioned and checksummed. Pickling uses it."""
+    def restore(self, data: bytes) -> None:
+        """Back to ``snapshot`` bit for bit; ValueError for bad bytes or another
+        terrain, nothing changed."""
+    def vehicle_to_bytes(self, row: int) -> bytes:
+        """Row ``row`` as a vehicle snapshot (``Vehicle.to_bytes``; the core and the C
+        ABI read it)."""
+    def add_from_bytes(self, data: bytes) -> int:
+        """Adds the vehicle of a vehicle snapshot (state, controls; an equal model is
+        reused); returns its id. ValueError for bad bytes."""
+    @staticmethod
+    def from_vehicle_bytes(terrain: Terrain, data: bytes, threads: int = 1) -> Batch:
+        """A batch of one on ``terrain`` from a vehicle snapshot, ``dt`` its clock's step."""
 
 class Scenario:
     """A scenario file parsed, checked and built (``load_scenario``)."""
