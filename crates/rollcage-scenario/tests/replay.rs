@@ -118,3 +118,24 @@ fn a_log_shorter_than_the_steps_is_refused() {
     let e = Replay::from_bytes(&rec.to_bytes()).unwrap_err().to_string();
     assert!(e.contains("controls for"), "{e}");
 }
+
+#[test]
+fn a_replay_and_a_vehicle_snapshot_are_refused_by_name_as_each_other() {
+    // The core names the replay's magic for its errors; it must be this crate's.
+    assert!(rollcage::snapshot::KNOWN_MAGICS
+        .iter()
+        .any(|(m, name)| **m == REPLAY_MAGIC && *name == "rollcage replay"));
+    let (_, rec) = recorded(SHORT);
+    let err = rollcage::Vehicle::from_bytes(&rec.to_bytes()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "this is a rollcage replay, not a rollcage vehicle snapshot"
+    );
+    let car = rollcage::Vehicle::new(rollcage::VehicleParams::sedan()).unwrap();
+    let e = Replay::from_bytes(&car.to_bytes()).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("rollcage vehicle snapshot, not a rollcage replay"),
+        "{e}"
+    );
+}
