@@ -299,3 +299,75 @@ fn a_batch_reports_the_stability_warnings_of_its_models() {
         "only the stiff model warns"
     );
 }
+
+/// A batch of exact values (no step, no trigonometry in the cars): two models, three
+/// cars, one removed so the id table has a free slot, controls set, on the demo scene
+/// (heightfield, friction map, ramps and boxes).
+fn fixed_batch() -> Batch {
+    let mut b = Batch::new(Arc::new(scenes::demo()));
+    let sedan = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let buggy = b
+        .add_model(VehicleModel::new(VehicleParams::buggy()).unwrap())
+        .unwrap();
+    let mut state = VehicleState::at_rest(
+        rollcage::Vec3::new(1.5, -2.25, 0.75),
+        rollcage::Quat {
+            x: 0.0,
+            y: 0.0,
+            z: 0.6,
+            w: 0.8,
+        },
+    );
+    state.velocity_w = rollcage::Vec3::new(3.0, -0.5, 0.125);
+    state.time = 2.5;
+    state.chassis_contacts = 3;
+    state.wheels[1].in_contact = true;
+    state.wheels[1].load = 4321.0;
+    state.wheels[3].spin_rate = -7.75;
+    let a = b.add(sedan, state).unwrap();
+    state.position_w.x = 20.0;
+    let gone = b.add(buggy, state).unwrap();
+    state.position_w.y = 30.0;
+    let c = b.add(buggy, state).unwrap();
+    b.remove(gone).unwrap();
+    b.set_controls(a, Controls::throttle(0.5)).unwrap();
+    b.set_controls(
+        c,
+        Controls {
+            brake: 0.25,
+            steer: -0.375,
+            reverse: true,
+            ..Controls::default()
+        },
+    )
+    .unwrap();
+    b
+}
+
+/// The byte format is the same on every machine: explicit little-endian, nothing of the
+/// host's byte order or word size. `make cross-test` runs this on big-endian s390x and on
+/// aarch64. The pinned values change with the format (then also the version), the
+/// presets' parameters or the demo scene; update them only for such a reason.
+#[test]
+fn snapshot_bytes_are_the_same_on_every_platform() {
+    let bytes = fixed_batch().snapshot().to_bytes();
+    assert_eq!(&bytes[..8], b"RCBATCH\0");
+    assert_eq!(&bytes[8..12], &[1, 0, 0, 0], "version 1, little-endian");
+    let body_len = (bytes.len() - 28) as u64;
+    assert_eq!(&bytes[12..20], &body_len.to_le_bytes());
+    let got = (
+        bytes.len(),
+        snapshot::fnv1a(&bytes),
+        snapshot::terrain_fingerprint(&scenes::demo()),
+    );
+    assert_eq!(
+        got,
+        (2436, 0xfe9f_e5c5_2978_5aab, 0x7f5e_d6d2_bacc_b446),
+        "(length, FNV-1a of the bytes, demo terrain fingerprint) as {got:#x?}"
+    );
+    // And the bytes read back to the same batch.
+    let back = BatchSnapshot::from_bytes(&bytes).unwrap();
+    assert_eq!(back.to_bytes(), bytes);
+}
