@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run tour test lint rust-test golden validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test wheel bench-python
+.PHONY: all run tour test lint rust-test golden cross-test validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test wheel bench-python
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -58,7 +58,7 @@ bench-viewer: viewer
 	node viewer/dist-test/browser.mjs
 
 ## test: build and run every test, with formatting and lint checks
-test: lint rust-test golden validate-quick ffi-test wasm-test viewer-typecheck browser-test python-test
+test: lint rust-test golden cross-test validate-quick ffi-test wasm-test viewer-typecheck browser-test python-test
 
 lint: setup-rust
 	$(CARGO) fmt --all -- --check
@@ -74,6 +74,23 @@ rust-test: setup-rust
 golden: setup-rust
 	$(CARGO) test -p rollcage --test golden --profile golden-debug
 	$(CARGO) test --release -p rollcage --test golden
+
+## cross-test: the core's golden hashes, snapshot byte format and determinism rules on
+## other CPUs: built for aarch64 and big-endian s390x Linux (Debian's cross linkers) and
+## run under qemu-user; scripts/setup-cross.sh installs both and the Rust targets (part
+## of `make test`, about 3 min from nothing; CROSS_TARGETS=aarch64-unknown-linux-gnu picks fewer)
+CROSS_TARGETS ?= aarch64-unknown-linux-gnu s390x-unknown-linux-gnu
+CROSS_TESTS := --test golden --test snapshot --test determinism_rules
+cross-test: export CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER ?= aarch64-linux-gnu-gcc
+cross-test: export CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER ?= qemu-aarch64 -L /usr/aarch64-linux-gnu
+cross-test: export CARGO_TARGET_S390X_UNKNOWN_LINUX_GNU_LINKER ?= s390x-linux-gnu-gcc
+cross-test: export CARGO_TARGET_S390X_UNKNOWN_LINUX_GNU_RUNNER ?= qemu-s390x -L /usr/s390x-linux-gnu
+cross-test: setup-rust
+	./scripts/setup-cross.sh $(CROSS_TARGETS)
+	@fail=0; for t in $(CROSS_TARGETS); do \
+		echo "cross-test: $$t"; \
+		$(CARGO) test -p rollcage --target $$t $(CROSS_TESTS) || { echo "cross-test: $$t FAILED"; fail=1; }; \
+	done; exit $$fail
 
 ## python-setup: .venv with the pinned Python tools, and the rollcage package built (release)
 python-setup: setup-rust
