@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run tour test lint rust-test golden validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test wheel bench-python
+.PHONY: all run tour test lint rust-test golden validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test python-typecheck wheel bench-python
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -79,9 +79,17 @@ golden: setup-rust
 python-setup: setup-rust
 	./scripts/setup-python.sh
 
-## python-test: the Python package's tests (numpy API, bad input, golden hashes, gymnasium)
+## python-test: mypy --strict over the package and examples (a second or two with its
+## cache in .mypy_cache), then the Python package's tests (numpy API, bad input, golden
+## hashes, gymnasium, the examples)
 python-test: python-setup
+	.venv/bin/python -m mypy --config-file crates/rollcage-py/mypy.ini crates/rollcage-py/python/rollcage examples/python
 	.venv/bin/python -m pytest -q crates/rollcage-py/tests
+
+## python-typecheck: stubtest of _rollcage.pyi against the built module, plus the mypy
+## run of python-test (~20 s of CPU, ~1-1.5 min on the loaded 2-core machine: not in `make test`)
+python-typecheck: python-setup
+	./scripts/typecheck-python.sh
 
 ## wheel: a wheel of the Python package (abi3, CPython >= 3.9) in target/wheels
 wheel: python-setup

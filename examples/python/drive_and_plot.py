@@ -1,6 +1,7 @@
-"""Drive a car over the demo scene from Python and plot its path (needs matplotlib).
+"""Drive a car over the demo scene from Python and plot its path (needs matplotlib,
+which ``make python-setup`` installs into .venv; the plot is drawn with the headless
+Agg backend and written as a PNG).
 
-    .venv/bin/pip install matplotlib
     .venv/bin/python examples/python/drive_and_plot.py [out.png]
 """
 
@@ -14,14 +15,15 @@ import rollcage
 def main() -> None:
     terrain = rollcage.Terrain.scene("demo")
     car = rollcage.Vehicle(terrain, rollcage.VehicleParams.sedan(), dt=1.0 / 240.0)
-    path, speeds = [], []
+    positions: list[np.ndarray] = []
+    speeds: list[float] = []
     for k in range(60 * 20):  # 20 s in 1/60 s frames of 4 steps
         t = k / 60.0
         car.set_controls(throttle=0.8 if t < 12 else 0.0, brake=0.6 if t > 15 else 0.0, steer=0.4 * np.sin(0.3 * t))
         car.step(4)
-        path.append(car.position.copy())
+        positions.append(car.position)
         speeds.append(car.speed)
-    path = np.array(path)
+    path = np.array(positions)  # (frames, 3) m, world
     print(f"final position {path[-1].round(2)} m, top speed {max(speeds):.1f} m/s")
     try:
         import matplotlib

@@ -32,7 +32,7 @@ def main() -> None:
     while not done:
         action, _ = model.predict(obs, deterministic=True)
         obs, r, term, trunc, info = env.step(action)
-        total += r
+        total += float(r)
         done = term or trunc
     print(f"evaluation return {total:.1f}, waypoints reached {info['waypoints_reached']}")
 

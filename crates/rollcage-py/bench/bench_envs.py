@@ -2,7 +2,10 @@
 
 One env-step = 1/60 s of simulated time (``substeps`` physics steps). Compared:
 1. ``DriveVectorEnv`` with 1024 copies: one native call per step for all copies
-   (threads = all cores), plus the vectorised numpy observation/reward code;
+   (threads = all cores), plus the vectorised numpy observation/reward code; with
+   ``copy=True`` (the default: new arrays returned) and ``copy=False`` (its buffers);
+   and the same with the physics call replaced by a no-op, which times the Python and
+   binding side alone (reads, observation, reward, flags, infos; CPU time of the process);
 2. the same 1024 copies as 1024 ``DriveEnv`` stepped in a Python loop (what
    ``SyncVectorEnv`` does), to show the per-call overhead;
 3. the binding floor: ``Batch.set_controls`` + ``Batch.step`` + the five state reads
@@ -31,19 +34,34 @@ N = 1024
 RUNS = 5
 
 
-def rate(fn, steps_per_call: int, calls: int) -> float:
-    t = time.perf_counter()
+def rate(fn, steps_per_call: int, calls: int, clock=time.perf_counter) -> float:
+    t = clock()
     for _ in range(calls):
         fn()
-    return steps_per_call * calls / (time.perf_counter() - t)
+    return steps_per_call * calls / (clock() - t)
 
 
 def summary(label: str, rates: list[float]) -> str:
     return f"  {label:<58} {statistics.median(rates) / 1e6:7.3f} M env-steps/s  [min {min(rates) / 1e6:.3f}, max {max(rates) / 1e6:.3f}]"
 
 
-def bench_vector(substeps: int, frames: int = 300) -> list[float]:
-    env = DriveVectorEnv(N, threads=0, substeps=substeps)
+class _NoPhysics:
+    """A Batch whose ``step`` does nothing (everything else passes through)."""
+
+    def __init__(self, batch):
+        self._batch = batch
+
+    def step(self, *args, **kwargs):
+        pass
+
+    def __getattr__(self, name):
+        return getattr(self._batch, name)
+
+
+def bench_vector(substeps: int, frames: int = 300, copy: bool = True, physics: bool = True) -> list[float]:
+    env = DriveVectorEnv(N, threads=0, substeps=substeps, copy=copy)
+    if not physics:
+        env.task.batch = _NoPhysics(env.task.batch)
     env.reset(seed=0)
     rng = np.random.default_rng(0)
     actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3)).astype(np.float32)
@@ -51,7 +69,10 @@ def bench_vector(substeps: int, frames: int = 300) -> list[float]:
     for _ in range(RUNS):  # each run from the same fresh spawns (not timed)
         env.reset(seed=0)
         it = iter(actions)
-        out.append(rate(lambda: env.step(next(it)), N, frames))
+        # Without physics all the work is on this thread: its CPU time is steadier than
+        # wall time on a shared machine.
+        clock = time.perf_counter if physics else time.process_time
+        out.append(rate(lambda: env.step(next(it)), N, frames, clock))
     return out
 
 
@@ -102,6 +123,9 @@ def main() -> None:
     for substeps in (1, 4):
         print(f"substeps {substeps} (physics dt 1/{60 * substeps} s):")
         print(summary("DriveVectorEnv(1024), one native call per step", bench_vector(substeps)))
+        print(summary("DriveVectorEnv(1024, copy=False)", bench_vector(substeps, copy=False)))
+        if substeps == 1:
+            print(summary("DriveVectorEnv(1024) Python side alone (no physics; CPU time)", bench_vector(1, physics=False)))
         print(summary("Batch from Python: set_controls + step + 5 reads", bench_binding_floor(substeps)))
     print("substeps 1:")
     print(summary("1024 x DriveEnv stepped in a Python loop", bench_single_loop()))

@@ -55,7 +55,12 @@ pub struct PyFrictionMap {
 #[pymethods]
 impl PyFrictionMap {
     #[new]
-    #[pyo3(signature = (cells, cell_size, origin = (0.0, 0.0), palette = None, outside = 0))]
+    // text_signature: PyO3 renders tuple defaults as `...`; this keeps the real ones in
+    // `inspect.signature` (and so in stubtest's check of `_rollcage.pyi`).
+    #[pyo3(
+        signature = (cells, cell_size, origin = (0.0, 0.0), palette = None, outside = 0),
+        text_signature = "(cells, cell_size, origin=(0.0, 0.0), palette=None, outside=0)"
+    )]
     fn new(
         cells: &Bound<'_, PyAny>,
         cell_size: f64,
@@ -100,7 +105,10 @@ impl PyFrictionMap {
     /// A grid of `nx` x `ny` cells of `cell_size` (m) from `origin` (m) over the
     /// standard palette, every cell asphalt; paint with `paint_rect`.
     #[staticmethod]
-    #[pyo3(signature = (nx, ny, cell_size, origin = (0.0, 0.0)))]
+    #[pyo3(
+        signature = (nx, ny, cell_size, origin = (0.0, 0.0)),
+        text_signature = "(nx, ny, cell_size, origin=(0.0, 0.0))"
+    )]
     fn standard(nx: usize, ny: usize, cell_size: f64, origin: (f64, f64)) -> PyResult<Self> {
         if nx.checked_mul(ny).is_none_or(|n| n > 1 << 28) {
             return Err(PyValueError::new_err("friction map: nx * ny is too large"));
@@ -170,7 +178,10 @@ impl PyTerrain {
     /// The infinite plane through `point` (m) with upward `normal` (normalised here; its
     /// z component must be > 0).
     #[staticmethod]
-    #[pyo3(signature = (normal, point = [0.0, 0.0, 0.0], surface = None))]
+    #[pyo3(
+        signature = (normal, point = [0.0, 0.0, 0.0], surface = None),
+        text_signature = "(normal, point=(0.0, 0.0, 0.0), surface=None)"
+    )]
     fn plane(
         normal: [f64; 3],
         point: [f64; 3],
@@ -212,7 +223,10 @@ impl PyTerrain {
     /// cell_size)`, two triangles per cell; outside the grid there is no ground.
     /// `friction`: a `FrictionMap`, a surface name or a Kf; default asphalt.
     #[staticmethod]
-    #[pyo3(signature = (heights, cell_size, origin = (0.0, 0.0), friction = None))]
+    #[pyo3(
+        signature = (heights, cell_size, origin = (0.0, 0.0), friction = None),
+        text_signature = "(heights, cell_size, origin=(0.0, 0.0), friction=None)"
+    )]
     fn heightfield(
         heights: &Bound<'_, PyAny>,
         cell_size: f64,

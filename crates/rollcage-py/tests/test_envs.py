@@ -130,3 +130,59 @@ def test_gymnasium_vector_wrappers_run_on_the_native_vector_env():
         if "episode" in info:
             episodes += int(info["_episode"].sum())
     assert episodes >= 8
+
+
+def _reference_observation(task, row):
+    """The observation of one row computed the slow, obvious way from the batch state."""
+    b = task.batch
+    x, y, z, w = b.quaternions()[row]
+    r = np.array([  # body to world; column i is body axis i
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+    d = np.append(task.target_xy[row] - b.positions()[row, :2], 0.0)
+    db = r.T @ d
+    return np.concatenate([
+        r.T @ b.velocities()[row],
+        r.T @ b.angular_velocities()[row],
+        r.T @ np.array([0.0, 0.0, -1.0]),
+        b.wheel_contacts()[row],
+        db[:2] / np.linalg.norm(db[:2]),
+        [np.linalg.norm(d)],
+    ])
+
+
+def test_vector_env_observation_matches_a_per_row_reference_while_tilted_and_moving():
+    env = DriveVectorEnv(5, threads=1)
+    env.reset(seed=7)
+    rng = np.random.default_rng(1)
+    for _ in range(90):
+        obs, *_ = env.step(rng.uniform([0.5, 0, -1], [1, 0.1, 1], size=(5, 3)).astype(np.float32))
+    # Tilt and spin two cars so that every body axis has world components in all of x, y, z.
+    q = np.array([[0.2, -0.3, 0.4, 0.0], [-0.1, 0.25, -0.6, 0.0]])
+    q[:, 3] = np.sqrt(1 - (q[:, :3] ** 2).sum(axis=1))
+    env.task.batch.set_poses(env.task.pos[:2] + [0, 0, 1.0], q, rows=[0, 1])
+    env.task.batch.set_velocities([[3.0, -2.0, 1.0], [-1.0, 4.0, 0.5]], [[0.3, -0.2, 1.1], [0.0, 0.5, -0.7]], rows=[0, 1])
+    env.task.read()
+    obs = env.task.observe()
+    assert abs(obs[0, 0]) > 0.5 and abs(obs[0, 1]) > 0.5 and abs(obs[0, 2]) > 0.5
+    for row in range(5):
+        np.testing.assert_allclose(obs[row], _reference_observation(env.task, row), rtol=1e-5, atol=1e-5)
+
+
+def test_vector_env_copy_false_returns_its_buffers_and_copy_true_new_arrays():
+    a = np.tile([1.0, 0.0, 0.0], (3, 1)).astype(np.float32)
+    shared = DriveVectorEnv(3, threads=1, copy=False)
+    o0, _ = shared.reset(seed=0)
+    o1, r1, t1, u1, i1 = shared.step(a)
+    o2, r2, t2, u2, i2 = shared.step(a)
+    assert o0 is o1 is o2 and r1 is r2 and t1 is t2 and u1 is u2
+    assert i1["distance"] is i2["distance"]
+    own = DriveVectorEnv(3, threads=1)
+    p0, _ = own.reset(seed=0)
+    p1, q1, *_ = own.step(a)
+    p2, q2, *_ = own.step(a)
+    assert p1 is not p2 and q1 is not q2 and not np.array_equal(p1, p2)  # the cars moved
+    np.testing.assert_array_equal(p2, o2)  # same seeds and actions, same values
+    np.testing.assert_array_equal(q2, r2)

@@ -129,32 +129,32 @@ class Vehicle:
     @property
     def position(self) -> np.ndarray:
         """Centre-of-mass position (m, world), shape (3,)."""
-        return self.batch.positions()[0]
+        return self.batch.positions().reshape(3)  # the one row, (1, 3) -> (3,)
 
     @property
     def quaternion(self) -> np.ndarray:
         """Orientation body to world, [x, y, z, w], shape (4,)."""
-        return self.batch.quaternions()[0]
+        return self.batch.quaternions().reshape(4)  # the one row, (1, 4) -> (4,)
 
     @property
     def velocity(self) -> np.ndarray:
         """Centre-of-mass velocity (m/s, world), shape (3,)."""
-        return self.batch.velocities()[0]
+        return self.batch.velocities().reshape(3)  # the one row, (1, 3) -> (3,)
 
     @property
     def angular_velocity(self) -> np.ndarray:
         """Angular velocity (rad/s, world), shape (3,)."""
-        return self.batch.angular_velocities()[0]
+        return self.batch.angular_velocities().reshape(3)  # the one row, (1, 3) -> (3,)
 
     @property
     def wheel_contacts(self) -> np.ndarray:
         """Wheel on the ground (1.0/0.0), shape (4,) FL, FR, RL, RR."""
-        return self.batch.wheel_contacts()[0]
+        return self.batch.wheel_contacts().reshape(4)  # the one row, (1, 4) -> (4,)
 
     @property
     def wheel_loads(self) -> np.ndarray:
         """Wheel normal loads (N), shape (4,)."""
-        return self.batch.wheel_loads()[0]
+        return self.batch.wheel_loads().reshape(4)  # the one row, (1, 4) -> (4,)
 
     @property
     def speed(self) -> float:

@@ -9,15 +9,34 @@ Errors: wrong shape -> ValueError, wrong type/dtype -> TypeError (both name the
 argument and the expected shape); NaN controls and invalid parameters -> ValueError.
 """
 
-from typing import Literal, Sequence
+from typing import Literal, Sequence, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import TypeAlias
 
-Vec3 = tuple[float, float, float]
-ArrayLike = npt.ArrayLike
-F64 = npt.NDArray[np.float64]
-SurfaceLike = str | float
+__all__ = [
+    "VehicleParams",
+    "Terrain",
+    "FrictionMap",
+    "Batch",
+    "Scenario",
+    "load_scenario",
+    "builtin_scenarios",
+    "canonical_runs",
+    "canonical_controls",
+    "run_canonical",
+    "native_canonical_hash",
+    "MAX_TIME_STEP",
+    "WHEEL_NAMES",
+    "__version__",
+]
+
+# Stub-only aliases (private: the native module has no such names).
+_Vec3: TypeAlias = tuple[float, float, float]
+_ArrayLike: TypeAlias = npt.ArrayLike
+_F64: TypeAlias = npt.NDArray[np.float64]
+_SurfaceLike: TypeAlias = str | float
 """A surface name (asphalt, wet_asphalt, gravel, grass, snow, ice) or a Kf in [0, 1]."""
 
 MAX_TIME_STEP: float
@@ -26,6 +45,7 @@ WHEEL_NAMES: list[str]
 """['front_left', 'front_right', 'rear_left', 'rear_right']."""
 __version__: str
 
+@final
 class VehicleParams:
     """Everything that defines a vehicle (the core's ``VehicleParams``). Every field of
     ``FIELDS`` is an attribute; setting checks the type only, ``validate()`` and
@@ -39,7 +59,7 @@ class VehicleParams:
     """kg, [1, 1e5]"""
     inertia_b: tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
     """kg m^2, body frame, symmetric positive definite 3x3"""
-    wheel_mounts_b: tuple[Vec3, Vec3, Vec3, Vec3]
+    wheel_mounts_b: tuple[_Vec3, _Vec3, _Vec3, _Vec3]
     """m, body frame from the CoM, FL, FR, RL, RR"""
     wheel_radius: float
     """m, (0, 2]"""
@@ -79,9 +99,9 @@ class VehicleParams:
     """Kr, kg/m: drag = -Kr |v| v"""
     rolling_resistance: float
     """[0, 0.5]"""
-    chassis_center_b: Vec3
+    chassis_center_b: _Vec3
     """m, body frame: centre of the chassis contact box"""
-    chassis_half_extents: Vec3
+    chassis_half_extents: _Vec3
     """m, body frame: half length, width, height of the box"""
     chassis_contact_frequency_hz: float
     """Hz, (0, 20]"""
@@ -89,7 +109,7 @@ class VehicleParams:
     """[0, 2]"""
     chassis_friction: float
     """[0, 3]: multiplier on Kf"""
-    gravity_w: Vec3
+    gravity_w: _Vec3
     """m/s^2, world frame"""
     readings_ground_plane: Literal['per_wheel', 'three_contact_plane']
     """reading R1"""
@@ -100,7 +120,7 @@ class VehicleParams:
     readings_cornering_speed_floor: float
     """m/s, >= 0: low-speed floor of eq. (5)"""
 
-    def __init__(self, preset: str = "sedan", **fields: object) -> None:
+    def __new__(cls, preset: str = "sedan", **fields: object) -> VehicleParams:
         """A preset with some fields replaced by keyword."""
     @staticmethod
     def sedan() -> VehicleParams: ...
@@ -139,20 +159,21 @@ class VehicleParams:
     def track(self) -> float:
         """m (front)."""
 
+@final
 class FrictionMap:
     """Palette indices on a grid: ``cells[j, i]`` (ny, nx) covers world
     [x0 + i c, x0 + (i+1) c] x [y0 + j c, y0 + (j+1) c] (m). ``palette``: surface names
     or Kf values, default the standard palette (0 asphalt, 1 wet_asphalt, 2 gravel,
     3 grass, 4 snow, 5 ice). Outside the grid the ``outside`` entry applies."""
 
-    def __init__(
-        self,
-        cells: ArrayLike,
+    def __new__(
+        cls,
+        cells: _ArrayLike,
         cell_size: float,
         origin: tuple[float, float] = (0.0, 0.0),
-        palette: Sequence[SurfaceLike] | None = None,
+        palette: Sequence[_SurfaceLike] | None = None,
         outside: int = 0,
-    ) -> None: ...
+    ) -> FrictionMap: ...
     @staticmethod
     def standard(nx: int, ny: int, cell_size: float, origin: tuple[float, float] = (0.0, 0.0)) -> FrictionMap:
         """Every cell asphalt over the standard palette."""
@@ -164,6 +185,7 @@ class FrictionMap:
     def shape(self) -> tuple[int, int]:
         """(ny, nx)."""
 
+@final
 class Terrain:
     """The ground (the core's ``Terrain``): plane or heightfield, primitives, friction
     map. Immutable; ``with_*`` return a new terrain; batches share it."""
@@ -172,20 +194,20 @@ class Terrain:
     """Canonical scene names: flat, hills, slope15, ramp_jump, demo."""
 
     @staticmethod
-    def flat(height: float = 0.0, surface: SurfaceLike | None = None) -> Terrain:
+    def flat(height: float = 0.0, surface: _SurfaceLike | None = None) -> Terrain:
         """Horizontal ground at ``height`` (m)."""
     @staticmethod
-    def plane(normal: Vec3, point: Vec3 = (0.0, 0.0, 0.0), surface: SurfaceLike | None = None) -> Terrain:
+    def plane(normal: _Vec3, point: _Vec3 = (0.0, 0.0, 0.0), surface: _SurfaceLike | None = None) -> Terrain:
         """The plane through ``point`` (m) with upward ``normal`` (z > 0)."""
     @staticmethod
-    def slope(angle: float, heading: float = 0.0, surface: SurfaceLike | None = None) -> Terrain:
+    def slope(angle: float, heading: float = 0.0, surface: _SurfaceLike | None = None) -> Terrain:
         """Rising ``angle`` (rad, [0, pi/2)) towards ``heading`` (rad from +x)."""
     @staticmethod
     def heightfield(
-        heights: ArrayLike,
+        heights: _ArrayLike,
         cell_size: float,
         origin: tuple[float, float] = (0.0, 0.0),
-        friction: FrictionMap | SurfaceLike | None = None,
+        friction: FrictionMap | _SurfaceLike | None = None,
     ) -> Terrain:
         """``heights`` (ny, nx) m, at least 2 x 2: sample [j, i] at world
         (origin[0] + i cell_size, origin[1] + j cell_size); no ground outside."""
@@ -197,24 +219,24 @@ class Terrain:
     def scene(name: str) -> Terrain:
         """A canonical scene (``Terrain.SCENES``)."""
     def with_ramp(
-        self, start: Vec3, heading: float, length: float, width: float, height: float,
-        surface: SurfaceLike | None = None,
+        self, start: _Vec3, heading: float, length: float, width: float, height: float,
+        surface: _SurfaceLike | None = None,
     ) -> Terrain:
         """Plus a ramp: low edge centred on ``start`` (m), climbing ``height`` (m) over
         ``length`` (m) towards ``heading`` (rad), ``width`` (m) across."""
     def with_box(
-        self, center: Vec3, half_extents: Vec3, yaw: float = 0.0,
+        self, center: _Vec3, half_extents: _Vec3, yaw: float = 0.0,
         rotation: tuple[float, float, float, float] | None = None,
-        surface: SurfaceLike | None = None,
+        surface: _SurfaceLike | None = None,
     ) -> Terrain:
         """Plus a box (m), turned by ``yaw`` (rad) or ``rotation`` [x, y, z, w]."""
-    def with_surface(self, surface: SurfaceLike) -> Terrain: ...
+    def with_surface(self, surface: _SurfaceLike) -> Terrain: ...
     def with_friction_map(self, friction_map: FrictionMap) -> Terrain: ...
     def height_at(self, x: float, y: float) -> float | None:
         """Top surface height (m) under (x, y), None where there is no ground."""
-    def sample(self, x: float, y: float) -> tuple[float, Vec3, float] | None:
+    def sample(self, x: float, y: float) -> tuple[float, _Vec3, float] | None:
         """(height m, unit normal, Kf) under (x, y), or None."""
-    def heights_at(self, xy: ArrayLike, out: F64 | None = None) -> F64:
+    def heights_at(self, xy: _ArrayLike, out: _F64 | None = None) -> _F64:
         """``xy`` (M, 2) m -> heights (M,) m, NaN where there is no ground."""
     @property
     def kind(self) -> Literal["plane", "heightfield", "none"]: ...
@@ -224,6 +246,7 @@ class Terrain:
     @property
     def primitive_count(self) -> int: ...
 
+@final
 class Batch:
     """N vehicles on one terrain stepped in one native call (GIL released); bit-identical
     to single cars for any thread count. Rows 0..N in insertion order; removal moves the
@@ -236,7 +259,7 @@ class Batch:
     threads: int
     """Threads ``step`` uses (set 0 for one per core)."""
 
-    def __init__(self, terrain: Terrain, threads: int = 1, dt: float = 1.0 / 240.0) -> None: ...
+    def __new__(cls, terrain: Terrain, threads: int = 1, dt: float = 1.0 / 240.0) -> Batch: ...
     def __len__(self) -> int: ...
     @property
     def terrain(self) -> Terrain: ...
@@ -250,7 +273,7 @@ class Batch:
             lift: float = 0.0, speed: float = 0.0) -> int:
         """A vehicle at rest on the ground below (x, y) (m) facing ``yaw`` (rad), raised
         ``lift`` (m), moving ``speed`` (m/s) along its heading. Returns its id."""
-    def add_many(self, model: int, poses: ArrayLike, speeds: ArrayLike | None = None) -> npt.NDArray[np.uint64]:
+    def add_many(self, model: int, poses: _ArrayLike, speeds: _ArrayLike | None = None) -> npt.NDArray[np.uint64]:
         """``poses`` (M, 4) [x m, y m, yaw rad, lift m], ``speeds`` (M,) m/s -> ids (M,)."""
     def remove(self, id: int) -> None:
         """KeyError for a stale id."""
@@ -260,52 +283,53 @@ class Batch:
         """(N,) ids in row order."""
     def models_of(self) -> npt.NDArray[np.int64]:
         """(N,) model index per row."""
-    def reset(self, rows: ArrayLike, poses: ArrayLike, speeds: ArrayLike | None = None) -> None:
+    def reset(self, rows: _ArrayLike, poses: _ArrayLike, speeds: _ArrayLike | None = None) -> None:
         """Rows (K,) back to rest on the ground at ``poses`` (K, 4) [x, y, yaw, lift],
         moving ``speeds`` (K,) m/s; controls released."""
-    def set_poses(self, positions: ArrayLike, quaternions: ArrayLike, rows: ArrayLike | None = None) -> None:
+    def set_poses(self, positions: _ArrayLike, quaternions: _ArrayLike, rows: _ArrayLike | None = None) -> None:
         """``positions`` (K, 3) m, ``quaternions`` (K, 4) [x, y, z, w] (normalised)."""
-    def set_velocities(self, velocities: ArrayLike, angular_velocities: ArrayLike | None = None,
-                       rows: ArrayLike | None = None) -> None:
+    def set_velocities(self, velocities: _ArrayLike, angular_velocities: _ArrayLike | None = None,
+                       rows: _ArrayLike | None = None) -> None:
         """(K, 3) m/s and (K, 3) rad/s, world frame."""
-    def set_controls(self, controls: ArrayLike, handbrake: ArrayLike | None = None,
-                     reverse: ArrayLike | None = None) -> None:
+    def set_controls(self, controls: _ArrayLike, handbrake: _ArrayLike | None = None,
+                     reverse: _ArrayLike | None = None) -> None:
         """``controls`` (N, 3) [throttle 0..1, brake 0..1, steer -1..1 (+ = left)] or
         (3,); ``handbrake`` (N,) 0..1 (released if None); ``reverse`` (N,) bool (kept if
         None). Clamped; NaN -> ValueError naming row and control, nothing changed."""
-    def controls(self, out: F64 | None = None) -> F64:
+    def controls(self, out: _F64 | None = None) -> _F64:
         """(N, 4) [throttle, brake, steer, handbrake]."""
     def reverse_gears(self) -> npt.NDArray[np.bool_]:
         """(N,)."""
     def step(self, n: int = 1, dt: float | None = None) -> None:
         """``n`` steps of ``dt`` s (default ``self.dt``) for every vehicle."""
-    def positions(self, out: F64 | None = None) -> F64:
+    def positions(self, out: _F64 | None = None) -> _F64:
         """(N, 3) m, world: centre of mass."""
-    def quaternions(self, out: F64 | None = None) -> F64:
+    def quaternions(self, out: _F64 | None = None) -> _F64:
         """(N, 4) [x, y, z, w] body to world."""
-    def velocities(self, out: F64 | None = None) -> F64:
+    def velocities(self, out: _F64 | None = None) -> _F64:
         """(N, 3) m/s, world."""
-    def angular_velocities(self, out: F64 | None = None) -> F64:
+    def angular_velocities(self, out: _F64 | None = None) -> _F64:
         """(N, 3) rad/s, world."""
-    def wheel_contacts(self, out: F64 | None = None) -> F64:
+    def wheel_contacts(self, out: _F64 | None = None) -> _F64:
         """(N, 4) 1.0 touching / 0.0."""
-    def wheel_loads(self, out: F64 | None = None) -> F64:
+    def wheel_loads(self, out: _F64 | None = None) -> _F64:
         """(N, 4) N."""
-    def wheel_compressions(self, out: F64 | None = None) -> F64:
+    def wheel_compressions(self, out: _F64 | None = None) -> _F64:
         """(N, 4) m: suspension travel (spring compression d)."""
-    def wheel_suspension_lengths(self, out: F64 | None = None) -> F64:
+    def wheel_suspension_lengths(self, out: _F64 | None = None) -> _F64:
         """(N, 4) m: mount to wheel centre."""
-    def wheel_spin_angles(self, out: F64 | None = None) -> F64:
+    def wheel_spin_angles(self, out: _F64 | None = None) -> _F64:
         """(N, 4) rad in [-pi, pi)."""
-    def wheel_spin_rates(self, out: F64 | None = None) -> F64:
+    def wheel_spin_rates(self, out: _F64 | None = None) -> _F64:
         """(N, 4) rad/s."""
-    def field(self, name: str, out: F64 | None = None) -> F64:
+    def field(self, name: str, out: _F64 | None = None) -> _F64:
         """Any field of ``FIELDS``: (N, width), or (N,) for width 1."""
     def state_hash(self, row: int) -> int:
         """Bit-exact hash of the row's whole state (golden tests)."""
     @staticmethod
     def bytes_per_vehicle() -> int: ...
 
+@final
 class Scenario:
     """A scenario file parsed, checked and built (``load_scenario``)."""
 
@@ -339,7 +363,7 @@ def load_scenario(source: str) -> Scenario:
 def builtin_scenarios() -> list[str]: ...
 def canonical_runs() -> list[dict[str, object]]:
     """name, scene, preset, spawn (x, y, yaw, lift), initial_speed, dt, steps."""
-def canonical_controls(name: str) -> F64:
+def canonical_controls(name: str) -> _F64:
     """(steps, 5) [throttle, brake, steer, handbrake, reverse] per step."""
 def run_canonical(name: str, threads: int = 1) -> int:
     """The canonical run through a Batch; the final state's bit hash."""

@@ -67,11 +67,37 @@ def sample_episode(rng: np.random.Generator, n_waypoints: int) -> tuple[np.ndarr
     return np.array([x, y, yaw, 0.0]), wps
 
 
+# The body axes from a unit quaternion q = [x, y, z, w] as one small matrix product:
+# axes[i, j] (body axis i, world component j) = sum_k _QUAT_TO_AXES[3 i + j, k] * p_k
+# over the products p = (xx, yy, zz, xy, xz, yz, xw, yw, zw, 1).
+_QUAT_FACTORS_A = np.array([0, 1, 2, 0, 0, 1, 0, 1, 2])
+_QUAT_FACTORS_B = np.array([0, 1, 2, 1, 2, 2, 3, 3, 3])
+_QUAT_TO_AXES = np.array(
+    [
+        # xx   yy   zz   xy   xz   yz   xw   yw   zw   1
+        [0.0, -2.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],  # x axis: 1 - 2(yy + zz)
+        [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0],  # 2(xy + zw)
+        [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, -2.0, 0.0, 0.0],  # 2(xz - yw)
+        [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, -2.0, 0.0],  # y axis: 2(xy - zw)
+        [-2.0, 0.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],  # 1 - 2(xx + zz)
+        [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 2.0, 0.0, 0.0, 0.0],  # 2(yz + xw)
+        [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0],  # z axis: 2(xz + yw)
+        [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, -2.0, 0.0, 0.0, 0.0],  # 2(yz - xw)
+        [-2.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],  # 1 - 2(xx + yy)
+    ]
+)
+
+
 class DriveTask:
     """The Drive task vectorised over the N rows of one :class:`Batch`.
 
     Holds the batch, the per-row episode data (waypoints, target index, step count) and
-    preallocated state arrays read with ``out=``; both environments are views of it.
+    preallocated arrays: the state read with ``out=`` (``pos``, ``quat``, ``vel``,
+    ``angvel``, ``contacts``, row per car), the body axes (``axes``), and the outputs of
+    :meth:`step` and :meth:`observe`, which the next call overwrites (copy what you
+    keep). The arithmetic runs on component-major (width, N) arrays, where numpy's
+    loops are long; a step allocates no numpy array unless a waypoint is reached or a
+    row is reset.
     """
 
     def __init__(
@@ -90,7 +116,7 @@ class DriveTask:
     ) -> None:
         if num_envs < 1 or substeps < 1 or max_steps < 1 or n_waypoints < 1:
             raise ValueError("num_envs, substeps, max_steps and n_waypoints must be >= 1")
-        self.n = num_envs
+        n = self.n = int(num_envs)
         self.substeps = int(substeps)
         self.max_steps = int(max_steps)
         self.n_waypoints = int(n_waypoints)
@@ -99,28 +125,65 @@ class DriveTask:
         self.rollover_penalty = float(rollover_penalty)
         self.batch = Batch(drive_terrain(), threads=threads, dt=frame_time / substeps)
         self.batch.add_model(params if params is not None else VehicleParams.sedan())
-        self.batch.add_many(0, np.zeros((num_envs, 4)))
-        self.waypoints = np.zeros((num_envs, n_waypoints, 2))
-        self.target_xy = np.zeros((num_envs, 2))  # current waypoint of each row (m)
-        self.target = np.zeros(num_envs, dtype=np.int64)
-        self.steps = np.zeros(num_envs, dtype=np.int64)
-        self.prev_dist = np.zeros(num_envs)
-        self.pos = np.zeros((num_envs, 3))
-        self.quat = np.zeros((num_envs, 4))
-        self.vel = np.zeros((num_envs, 3))
-        self.angvel = np.zeros((num_envs, 3))
-        self.contacts = np.zeros((num_envs, 4))
-        self._rows = np.arange(num_envs)
+        self.batch.add_many(0, np.zeros((n, 4)))
+        self.waypoints = np.zeros((n, n_waypoints, 2))
+        self.target_xy = np.zeros((n, 2))  # current waypoint of each row (m)
+        self.target = np.zeros(n, dtype=np.int64)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.prev_dist = np.zeros(n)
+        # State, row per car, filled by read().
+        self.pos = np.zeros((n, 3))
+        self.quat = np.zeros((n, 4))
+        self.vel = np.zeros((n, 3))
+        self.angvel = np.zeros((n, 3))
+        self.contacts = np.zeros((n, 4))
+        # Component-major copies and derived values, (width, N).
+        self._pos_t = np.zeros((3, n))
+        self._quat_t = np.zeros((4, n))
+        self._products = np.ones((10, n))  # the 9 products of _QUAT_TO_AXES, and 1
+        self._factor = np.zeros((9, n))
+        self._axes_t = np.zeros((3, 3, n))  # _axes_t[i, j] = world component j of body axis i
+        self._vel_t = np.zeros((3, n))
+        self._angvel_t = np.zeros((3, n))
+        self._target_t = np.zeros((2, n))
+        self._offset_t = np.zeros((3, n))  # horizontal offset to the target (m), z = 0
+        self._obs_t = np.zeros((OBS_SIZE, n))
+        self._norm = np.zeros(n)
+        self._dist = np.zeros(n)
+        self._scalar = np.zeros(n)
+        # Outputs.
+        self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
+        self.reward = np.zeros(n)
+        self.terminated = np.zeros(n, dtype=bool)
+        self.truncated = np.zeros(n, dtype=bool)
+        self._reached = np.zeros(n, dtype=bool)
+        self._lost = np.zeros(n, dtype=bool)
+        self._flag = np.zeros(n, dtype=bool)
+        self._rows = np.arange(n)
+
+    @property
+    def axes(self) -> np.ndarray:
+        """Body axes in the world, (N, 3, 3): ``axes[:, i]`` is body axis i (a copy)."""
+        return np.ascontiguousarray(self._axes_t.transpose(2, 0, 1))
 
     # -- state ------------------------------------------------------------------------
     def read(self) -> None:
-        """Copies the batch state into the preallocated arrays (no allocation)."""
+        """Copies the batch state into the preallocated arrays and updates the body
+        axes (no allocation)."""
         b = self.batch
         b.positions(out=self.pos)
         b.quaternions(out=self.quat)
         b.velocities(out=self.vel)
         b.angular_velocities(out=self.angvel)
         b.wheel_contacts(out=self.contacts)
+        np.copyto(self._pos_t, self.pos.T)
+        q = self._quat_t
+        np.copyto(q, self.quat.T)
+        products = self._products[:9]
+        np.take(q, _QUAT_FACTORS_A, axis=0, out=products)
+        np.take(q, _QUAT_FACTORS_B, axis=0, out=self._factor)
+        np.multiply(products, self._factor, out=products)
+        np.matmul(_QUAT_TO_AXES, self._products, out=self._axes_t.reshape(9, self.n))
 
     def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
         """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
@@ -134,75 +197,69 @@ class DriveTask:
         self.read()
         self.prev_dist[rows] = self._distance()[rows]
 
-    def _axes(self) -> np.ndarray:
-        """Body axes in the world, (N, 3, 3): ``axes[:, i]`` is body axis i."""
-        x, y, z, w = self.quat.T
-        a = np.empty((self.n, 3, 3))
-        a[:, 0, 0] = 1 - 2 * (y * y + z * z)
-        a[:, 0, 1] = 2 * (x * y + z * w)
-        a[:, 0, 2] = 2 * (x * z - y * w)
-        a[:, 1, 0] = 2 * (x * y - z * w)
-        a[:, 1, 1] = 1 - 2 * (x * x + z * z)
-        a[:, 1, 2] = 2 * (y * z + x * w)
-        a[:, 2, 0] = 2 * (x * z + y * w)
-        a[:, 2, 1] = 2 * (y * z - x * w)
-        a[:, 2, 2] = 1 - 2 * (x * x + y * y)
-        return a
-
     def _update_targets(self) -> None:
         idx = np.minimum(self.target, self.n_waypoints - 1)
-        self.target_xy = self.waypoints[self._rows, idx]
+        self.target_xy[:] = self.waypoints[self._rows, idx]
+        np.copyto(self._target_t, self.target_xy.T)
 
     def _distance(self) -> np.ndarray:
-        d = self.target_xy - self.pos[:, :2]
-        return np.sqrt((d * d).sum(axis=1))
+        """Horizontal distance (m) to the current waypoint, (N,), in a buffer; the
+        offset goes to ``_offset_t``."""
+        d = np.subtract(self._target_t, self._pos_t[:2], out=self._offset_t[:2])
+        np.hypot(d[0], d[1], out=self._dist)
+        return self._dist
 
     def observe(self) -> np.ndarray:
-        """Observations (N, 16) float32 from the arrays last read (see module doc)."""
-        axes = self._axes()
-        obs = np.empty((self.n, OBS_SIZE), dtype=np.float32)
-        # Body components of a world vector v: axes @ v, written out (faster than
-        # matmul/einsum on (N, 3, 3) blocks).
-        v, w = self.vel, self.angvel
-        obs[:, 0:3] = axes[:, :, 0] * v[:, 0:1] + axes[:, :, 1] * v[:, 1:2] + axes[:, :, 2] * v[:, 2:3]
-        obs[:, 3:6] = axes[:, :, 0] * w[:, 0:1] + axes[:, :, 1] * w[:, 1:2] + axes[:, :, 2] * w[:, 2:3]
-        obs[:, 6:9] = -axes[:, :, 2]
-        obs[:, 9:13] = self.contacts
-        d = self.target_xy - self.pos[:, :2]
-        db = axes[:, :2, 0] * d[:, 0:1] + axes[:, :2, 1] * d[:, 1:2]
-        norm = np.sqrt((db * db).sum(axis=1))
-        obs[:, 13:15] = db / np.maximum(norm, 1e-9)[:, None]
-        obs[:, 15] = np.sqrt((d * d).sum(axis=1))
-        return obs
+        """Observations (N, 16) float32 from the arrays last read (see module doc), in
+        a buffer that the next call overwrites."""
+        o, axes = self._obs_t, self._axes_t
+        # Body components of a world vector v: axes[i] . v, for each car.
+        np.copyto(self._vel_t, self.vel.T)
+        np.einsum("ijn,jn->in", axes, self._vel_t, out=o[0:3])
+        np.copyto(self._angvel_t, self.angvel.T)
+        np.einsum("ijn,jn->in", axes, self._angvel_t, out=o[3:6])
+        np.negative(axes[:, 2], out=o[6:9])  # gravity direction: -(world z in body)
+        np.copyto(o[9:13], self.contacts.T)
+        dist = self._distance()
+        np.einsum("ijn,jn->in", axes[:2], self._offset_t, out=o[13:15])
+        norm = np.hypot(o[13], o[14], out=self._norm)
+        np.maximum(norm, 1e-9, out=norm)
+        np.divide(o[13:15], norm, out=o[13:15])
+        o[15] = dist
+        np.copyto(self.obs, o.T)
+        return self.obs
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Applies ``actions`` (N, 3), steps one frame, returns (reward (N,) float64,
-        terminated (N,) bool, truncated (N,) bool)."""
+        terminated (N,) bool, truncated (N,) bool), in buffers that the next call
+        overwrites."""
         self.batch.set_controls(actions)
         self.batch.step(self.substeps)
         self.read()
         self.steps += 1
+        reward, terminated, truncated = self.reward, self.terminated, self.truncated
+        lost, flag = self._lost, self._flag
         dist = self._distance()
-        reward = self.prev_dist - dist
-        reached = dist < self.reach_radius
-        reward += self.waypoint_bonus * reached
-        self.target += reached
-        done = self.target >= self.n_waypoints
+        np.subtract(self.prev_dist, dist, out=reward)
+        reached = np.less(dist, self.reach_radius, out=self._reached)
         if reached.any():
+            np.add(reward, self.waypoint_bonus, out=reward, where=reached)
+            self.target += reached
             self._update_targets()
             dist = self._distance()
-        self.prev_dist = dist
-        up_z = 1 - 2 * (self.quat[:, 0] ** 2 + self.quat[:, 1] ** 2)
+        np.copyto(self.prev_dist, dist)
+        # Lost: tilted past the limit (body z . world z = axes[2, 2]), off the map or NaN.
+        np.less(self._axes_t[2, 2], _TILT_LIMIT_COS, out=lost)
         half = 0.5 * MAP_SIZE - 2.0
-        lost = (
-            (up_z < _TILT_LIMIT_COS)
-            | (np.abs(self.pos[:, 0]) > half)
-            | (np.abs(self.pos[:, 1]) > half)
-            | ~np.isfinite(self.pos[:, 0] + self.pos[:, 1] + self.pos[:, 2])
-        )
-        reward -= self.rollover_penalty * lost
-        terminated = done | lost
-        truncated = (self.steps >= self.max_steps) & ~terminated
+        lost |= np.greater(np.abs(self._pos_t[0], out=self._scalar), half, out=flag)
+        lost |= np.greater(np.abs(self._pos_t[1], out=self._scalar), half, out=flag)
+        np.sum(self._pos_t, axis=0, out=self._scalar)
+        lost |= np.logical_not(np.isfinite(self._scalar, out=flag), out=flag)
+        np.subtract(reward, self.rollover_penalty, out=reward, where=lost)
+        np.greater_equal(self.target, self.n_waypoints, out=terminated)  # all reached
+        terminated |= lost
+        np.greater_equal(self.steps, self.max_steps, out=truncated)
+        truncated &= np.logical_not(terminated, out=flag)
         return reward, terminated, truncated
 
     def info_row(self, r: int) -> dict[str, Any]:
@@ -289,18 +346,20 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
         self._action = np.zeros((1, 3))
         self._trail: list[np.ndarray] = []
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.task.reset_rows(np.array([0]), [self.np_random])
         self._trail = [self.task.pos[0, :2].copy()]
-        return self.task.observe()[0], self.task.info_row(0)
+        return self.task.observe()[0].copy(), self.task.info_row(0)
 
-    def step(self, action: np.ndarray):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         self._action[0] = action
         reward, terminated, truncated = self.task.step(self._action)
         self._trail.append(self.task.pos[0, :2].copy())
         return (
-            self.task.observe()[0],
+            self.task.observe()[0].copy(),
             float(reward[0]),
             bool(terminated[0]),
             bool(truncated[0]),
@@ -326,7 +385,7 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
             for p in _to_px(np.array(self._trail[-600:]), size)[::3]:
                 _disc(img, p, 0.8, (30, 30, 30))
         x, y = self.task.pos[0, :2]
-        axes = self.task._axes()[0]
+        axes = self.task.axes[0]
         fwd, left = axes[0, :2], axes[1, :2]
         half_l, half_w = max(2.4, 3.0 / s), max(0.9, 1.5 / s)
         corners = np.array([
@@ -350,15 +409,29 @@ class DriveVectorEnv(VectorEnv):
     ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly.
     ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
     ``waypoints_reached`` and ``distance`` (N,) with their ``_`` masks.
+
+    ``copy`` (default True, as in ``SyncVectorEnv``): ``reset`` and ``step`` return new
+    arrays. With ``copy=False`` they return the env's own buffers (observations,
+    rewards, flags and infos), which the next ``step`` or ``reset`` overwrites: no
+    allocation per step, for a trainer that copies what it keeps.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 1, *, threads: int = 0, render_mode: str | None = None, **task: Any) -> None:
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        threads: int = 0,
+        copy: bool = True,
+        render_mode: str | None = None,
+        **task: Any,
+    ) -> None:
         if render_mode is not None:
             raise ValueError("DriveVectorEnv does not render; use DriveEnv")
         self.num_envs = int(num_envs)
         self.render_mode = None
+        self.copy = bool(copy)
         self.task = DriveTask(self.num_envs, threads=threads, **task)
         self.single_action_space = spaces.Box(
             low=np.array([0.0, 0.0, -1.0], dtype=np.float32),
@@ -370,6 +443,9 @@ class DriveVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._info_mask = np.zeros(self.num_envs, dtype=bool)
+        self._info_reached = np.zeros(self.num_envs, dtype=np.int64)
+        self._info_dist = np.zeros(self.num_envs)
 
     def _seeds(self, seed: int | list[int | None] | None) -> list[int | None]:
         """Per-copy seeds as SyncVectorEnv assigns them: ``seed + i``, or a list."""
@@ -382,7 +458,9 @@ class DriveVectorEnv(VectorEnv):
             raise ValueError(f"seed list must have num_envs={self.num_envs} entries, got {len(seeds)}")
         return seeds
 
-    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         mask = None if options is None else options.get("reset_mask")
         if mask is not None:
             mask = np.asarray(mask)
@@ -402,29 +480,42 @@ class DriveVectorEnv(VectorEnv):
         self.task.reset_rows(rows, [self._rngs[r] for r in rows])
         self._autoreset[rows] = False
         obs = self.task.observe()
-        return obs, self._infos(rows)
+        return (obs.copy() if self.copy else obs), self._infos(rows)
 
-    def _infos(self, rows: np.ndarray) -> dict[str, Any]:
-        mask = np.zeros(self.num_envs, dtype=bool)
-        mask[rows] = True
-        reached = np.zeros(self.num_envs, dtype=int)
-        dist = np.zeros(self.num_envs, dtype=float)
-        reached[rows] = self.task.target[rows]
-        dist[rows] = self.task.prev_dist[rows]
-        return {"waypoints_reached": reached, "_waypoints_reached": mask, "distance": dist, "_distance": mask.copy()}
+    def _infos(self, rows: np.ndarray | None) -> dict[str, Any]:
+        """Infos of ``rows`` (None: every copy); the other entries are 0 and unmasked."""
+        mask, reached, dist = self._info_mask, self._info_reached, self._info_dist
+        if rows is None:
+            mask[:] = True
+            reached[:] = self.task.target
+            dist[:] = self.task.prev_dist
+        else:
+            mask[:] = False
+            mask[rows] = True
+            reached[:] = 0
+            dist[:] = 0.0
+            reached[rows] = self.task.target[rows]
+            dist[rows] = self.task.prev_dist[rows]
+        if self.copy:
+            return {"waypoints_reached": reached.copy(), "_waypoints_reached": mask.copy(),
+                    "distance": dist.copy(), "_distance": mask.copy()}
+        return {"waypoints_reached": reached, "_waypoints_reached": mask, "distance": dist, "_distance": mask}
 
-    def step(self, actions: np.ndarray):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._rngs is None:
             raise RuntimeError("call reset() before step()")
         reward, terminated, truncated = self.task.step(actions)
-        rows = np.flatnonzero(self._autoreset)
-        if rows.size:
+        if self._autoreset.any():  # NEXT_STEP: copies done last step start over now
+            rows = np.flatnonzero(self._autoreset)
             self.task.reset_rows(rows, [self._rngs[r] for r in rows])
             reward[rows] = 0.0
             terminated[rows] = False
             truncated[rows] = False
-        self._autoreset = terminated | truncated
-        return self.task.observe(), reward, terminated, truncated, self._infos(np.arange(self.num_envs))
+        np.logical_or(terminated, truncated, out=self._autoreset)
+        obs = self.task.observe()
+        if self.copy:
+            return obs.copy(), reward.copy(), terminated.copy(), truncated.copy(), self._infos(None)
+        return obs, reward, terminated, truncated, self._infos(None)
 
     def close_extras(self, **kwargs: Any) -> None:
         pass
