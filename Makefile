@@ -132,6 +132,7 @@ FFI_FUZZ_CASES ?= 500000
 fuzz: setup-rust
 	ROLLCAGE_FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release -p rollcage --test property
 	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test bad_inputs -- --nocapture
+	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test user_terrain -- --nocapture
 
 ## soak: ten million vehicle-steps of random driving (no NaN, no tunnelling, passivity)
 soak: setup-rust

@@ -1,7 +1,9 @@
 //! Worlds on the caller's own terrain (`rc_world_create_heightfield`): a terrain read
 //! back from a built-in scene drives the same bits as the scene itself, a flat
-//! heightfield holds a parked car where flat ground does, and bad terrain data is refused
-//! with its code and a message naming what is wrong.
+//! heightfield holds a parked car where flat ground does, bad terrain data is refused
+//! with its code and a message naming what is wrong, and random terrain data (300 cases
+//! from a fixed seed; `make fuzz` runs ROLLCAGE_FUZZ_CASES / 50) is either refused that
+//! way or driven on with a finite state, never a crash.
 
 use std::ffi::CStr;
 use std::sync::Mutex;
@@ -507,4 +509,148 @@ fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
             RcStatus::InvalidArgument
         );
     }
+}
+
+/// A small fixed-seed generator (xorshift64*), so a failure reproduces.
+struct Rng(u64, bool);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Values in [-a, a]; while `self.1` (a hostile case) sometimes NaN, infinite, huge
+    /// or zero.
+    fn value(&mut self, a: f64) -> f64 {
+        if !self.1 {
+            return (2.0 * self.unit() - 1.0) * a;
+        }
+        match self.below(12) {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => -1e300,
+            3 => 0.0,
+            _ => (2.0 * self.unit() - 1.0) * a,
+        }
+    }
+}
+
+#[test]
+fn random_terrain_data_is_refused_or_driven_on_never_crashed() {
+    let _g = serial();
+    let mut rng = Rng(0x7e44_a1d5_0b1c_9e37, false);
+    let cases = std::env::var("ROLLCAGE_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .map_or(300, |n| (n / 50).max(300));
+    let (mut made, mut refused) = (0, 0);
+    for case in 0..cases {
+        // Half the cases hostile throughout, half with only their shape and sizes random.
+        rng.1 = rng.below(2) == 0;
+        let nx = [0, 1, 2, 3, 8, 17][rng.below(6) as usize];
+        let ny = [0, 1, 2, 5, 9][rng.below(5) as usize];
+        let n = nx * ny;
+        let cell = [rng.value(4.0), 0.5, 2.0, 1e-9, 1e9, 1.0][rng.below(6) as usize];
+        let e = Exported {
+            grid: RcTerrainGrid {
+                origin: [rng.value(50.0), rng.value(50.0)],
+                cell_size: cell,
+                nx: nx as u32,
+                ny: ny as u32,
+                ..Default::default()
+            },
+            heights: (0..n)
+                .map(|_| {
+                    if rng.below(40) == 0 {
+                        rng.value(1e3)
+                    } else {
+                        rng.value(3.0)
+                    }
+                })
+                .collect(),
+            surfaces: (0..n)
+                .map(|_| rng.below(if rng.1 { 7 } else { 6 }) as u8)
+                .collect(),
+            palette: Vec::new(),
+            primitives: (0..rng.below(3))
+                .map(|_| RcPrimitive {
+                    kind: rng.below(if rng.1 { 3 } else { 2 }) as f64,
+                    position: [rng.value(20.0), rng.value(20.0), rng.value(2.0)],
+                    rotation: [
+                        rng.value(1.0),
+                        rng.value(1.0),
+                        rng.value(1.0),
+                        rng.value(1.0),
+                    ],
+                    size: [rng.value(5.0), rng.value(5.0), rng.value(2.0)],
+                    friction: rng.unit() * if rng.1 { 1.2 } else { 1.0 },
+                })
+                .collect(),
+        };
+        let (s, w) = import(&e, rng.below(2) == 0);
+        match s {
+            RcStatus::Ok => {
+                made += 1;
+                // Drive a car on whatever was accepted: placing may refuse (no ground
+                // there), stepping never fails and the state stays finite.
+                ok(rc_world_set_vehicle_count(w, 1), "count");
+                let (x, y) = (e.grid.origin[0] + 1.0, e.grid.origin[1] + 1.0);
+                let placed = rc_vehicle_place(w, 0, x, y, 0.2, 0.0);
+                assert!(
+                    matches!(placed, RcStatus::Ok | RcStatus::InvalidArgument),
+                    "case {case}: place gave {placed:?}: {}",
+                    message()
+                );
+                let c = RcControls {
+                    throttle: 1.0,
+                    steer: 0.5,
+                    ..Default::default()
+                };
+                // SAFETY: valid struct and size.
+                ok(
+                    unsafe { rc_vehicle_set_controls(w, 0, &c, std::mem::size_of::<RcControls>()) },
+                    "controls",
+                );
+                ok(rc_world_step(w, 1.0 / 240.0, 240), "step");
+                let mut st = RcVehicleState::default();
+                // SAFETY: valid struct and size.
+                ok(
+                    unsafe {
+                        rc_vehicle_get_state(w, 0, &mut st, std::mem::size_of::<RcVehicleState>())
+                    },
+                    "state",
+                );
+                assert!(
+                    st.position
+                        .iter()
+                        .chain(&st.velocity)
+                        .all(|v| v.is_finite()),
+                    "case {case}: state {st:?}"
+                );
+                ok(rc_world_destroy(w), "destroy");
+            }
+            RcStatus::InvalidArgument | RcStatus::WrongSize => {
+                refused += 1;
+                assert!(
+                    !message().is_empty(),
+                    "case {case}: a refusal without a message"
+                );
+            }
+            other => panic!("case {case}: {other:?}: {}", message()),
+        }
+    }
+    eprintln!("random terrains: {made} made and driven on, {refused} refused");
+    // Both outcomes must occur, or the generator tests only one path.
+    assert!(
+        made > cases / 20 && refused > cases / 20,
+        "made {made}, refused {refused}"
+    );
 }
