@@ -436,9 +436,8 @@ fn null(what: &str) -> Error {
     Error::new(RcStatus::NullPointer, format!("`{what}` is null"))
 }
 
-/// A checked `&mut T` from an out pointer with the caller's `size`.
-unsafe fn out_struct<'a, T>(ptr: *mut T, size: usize, what: &str) -> Result<&'a mut T> {
-    check_size::<T>(size, what)?;
+/// A pointer the library will dereference as `T`: not null, and aligned for `T`.
+fn check_ptr<T>(ptr: *const T, what: &str) -> Result<()> {
     if ptr.is_null() {
         return Err(null(what));
     }
@@ -448,6 +447,13 @@ unsafe fn out_struct<'a, T>(ptr: *mut T, size: usize, what: &str) -> Result<&'a 
             format!("`{what}` is not aligned to {}", std::mem::align_of::<T>()),
         ));
     }
+    Ok(())
+}
+
+/// A checked `&mut T` from an out pointer with the caller's `size`.
+unsafe fn out_struct<'a, T>(ptr: *mut T, size: usize, what: &str) -> Result<&'a mut T> {
+    check_size::<T>(size, what)?;
+    check_ptr(ptr, what)?;
     Ok(&mut *ptr)
 }
 
@@ -485,15 +491,7 @@ unsafe fn out_slice<'a, T>(
     needed: usize,
     what: &str,
 ) -> Result<&'a mut [T]> {
-    if ptr.is_null() {
-        return Err(null(what));
-    }
-    if (ptr as usize) % std::mem::align_of::<T>() != 0 {
-        return Err(Error::new(
-            RcStatus::InvalidArgument,
-            format!("`{what}` is not aligned to {}", std::mem::align_of::<T>()),
-        ));
-    }
+    check_ptr(ptr, what)?;
     if len < needed {
         return Err(Error::new(
             RcStatus::BufferTooSmall,
@@ -506,15 +504,7 @@ unsafe fn out_slice<'a, T>(
 /// A checked shared slice of `len` elements (alignment checked; a null pointer is an
 /// error even for `len == 0`).
 unsafe fn in_slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T]> {
-    if ptr.is_null() {
-        return Err(null(what));
-    }
-    if (ptr as usize) % std::mem::align_of::<T>() != 0 {
-        return Err(Error::new(
-            RcStatus::InvalidArgument,
-            format!("`{what}` is not aligned to {}", std::mem::align_of::<T>()),
-        ));
-    }
+    check_ptr(ptr, what)?;
     Ok(std::slice::from_raw_parts(ptr, len))
 }
 
