@@ -8,40 +8,11 @@
 //! a non-null pointer that does not address the bytes it claims.
 
 use std::ffi::{c_char, CStr};
-use std::sync::Mutex;
 
 use rollcage_ffi::*;
 
-/// The world table is process-wide: tests in this file take turns.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn message() -> String {
-    // SAFETY: rc_last_error_message never returns null and is NUL-terminated.
-    unsafe { CStr::from_ptr(rc_last_error_message()) }
-        .to_string_lossy()
-        .into_owned()
-}
-
-/// Checks that `got` is `want` and that a failure carries a message.
-#[track_caller]
-fn expect(got: RcStatus, want: RcStatus, what: &str) {
-    assert_eq!(got, want, "{what}: {}", message());
-    if want != RcStatus::Ok {
-        assert!(!message().is_empty(), "{what}: no message");
-    }
-}
-
-fn create(scene: &str) -> RcWorld {
-    let mut w = 0;
-    // SAFETY: valid string and out pointer.
-    let s = unsafe { rc_world_create(scene.as_ptr().cast(), scene.len(), &mut w) };
-    expect(s, RcStatus::Ok, "create");
-    w
-}
+mod common;
+use common::*;
 
 fn hash(w: RcWorld) -> u64 {
     let mut h = 0;

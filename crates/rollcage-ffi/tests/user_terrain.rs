@@ -5,39 +5,10 @@
 //! from a fixed seed; `make fuzz` runs ROLLCAGE_FUZZ_CASES / 50) is either refused that
 //! way or driven on with a finite state, never a crash.
 
-use std::ffi::CStr;
-use std::sync::Mutex;
-
 use rollcage_ffi::*;
 
-/// The world table is process-wide: tests in this file take turns.
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn message() -> String {
-    // SAFETY: rc_last_error_message never returns null and is NUL-terminated.
-    unsafe { CStr::from_ptr(rc_last_error_message()) }
-        .to_string_lossy()
-        .into_owned()
-}
-
-#[track_caller]
-fn ok(s: RcStatus, what: &str) {
-    assert_eq!(s, RcStatus::Ok, "{what}: {}", message());
-}
-
-fn create(scene: &str) -> RcWorld {
-    let mut w = 0;
-    // SAFETY: valid string and out pointer.
-    ok(
-        unsafe { rc_world_create(scene.as_ptr().cast(), scene.len(), &mut w) },
-        "create",
-    );
-    w
-}
+mod common;
+use common::*;
 
 /// Everything `rc_world_create_heightfield` takes, read back from `world`.
 struct Exported {

@@ -151,25 +151,44 @@ fn small_snapshot_bytes() -> Vec<u8> {
 
 #[test]
 fn every_one_byte_change_of_a_snapshot_is_refused() {
-    let bytes = small_snapshot_bytes();
-    assert!(BatchSnapshot::from_bytes(&bytes).is_ok());
+    // The lowest and the highest bit of every byte.
+    every_byte_changed_is_refused(&small_snapshot_bytes(), &[0x01, 0x80], |b| {
+        BatchSnapshot::from_bytes(b).map(|_| ())
+    });
+}
+
+/// `bytes` reads, and every byte of it XORed with each of `flips` does not.
+fn every_byte_changed_is_refused(
+    bytes: &[u8],
+    flips: &[u8],
+    read: impl Fn(&[u8]) -> Result<(), SnapshotError>,
+) {
+    assert!(read(bytes).is_ok());
+    let mut bad = bytes.to_vec();
     for i in 0..bytes.len() {
-        for flip in [0x01u8, 0x80] {
-            let mut bad = bytes.clone();
+        for &flip in flips {
             bad[i] ^= flip;
-            assert!(
-                BatchSnapshot::from_bytes(&bad).is_err(),
-                "byte {i} ^ {flip:#x} accepted"
-            );
+            assert!(read(&bad).is_err(), "byte {i} ^ {flip:#x} accepted");
+            bad[i] ^= flip;
         }
     }
 }
 
 #[test]
 fn a_snapshot_cut_at_any_length_is_refused() {
-    let bytes = small_snapshot_bytes();
+    every_cut_and_a_longer_file_are_refused(&small_snapshot_bytes(), |b| {
+        BatchSnapshot::from_bytes(b).map(|_| ())
+    });
+}
+
+/// Every prefix of `bytes` fails to `read` as a cut file (too short, a broken magic or a
+/// checksum that no longer matches), and so does `bytes` with one byte more.
+fn every_cut_and_a_longer_file_are_refused(
+    bytes: &[u8],
+    read: impl Fn(&[u8]) -> Result<(), SnapshotError>,
+) {
     for n in 0..bytes.len() {
-        let err = BatchSnapshot::from_bytes(&bytes[..n]).unwrap_err();
+        let err = read(&bytes[..n]).unwrap_err();
         assert!(
             matches!(
                 err,
@@ -180,9 +199,9 @@ fn a_snapshot_cut_at_any_length_is_refused() {
             "cut at {n}: {err}"
         );
     }
-    let mut longer = bytes.clone();
+    let mut longer = bytes.to_vec();
     longer.push(0);
-    assert!(BatchSnapshot::from_bytes(&longer).is_err());
+    assert!(read(&longer).is_err());
 }
 
 #[test]
@@ -457,36 +476,15 @@ fn every_one_byte_change_of_a_vehicle_snapshot_is_refused() {
     let bytes = small_vehicle_bytes();
     assert!(Vehicle::from_bytes(&bytes).is_ok());
     // Every byte, every other value it could hold.
-    for i in 0..bytes.len() {
-        for x in 1..=255u8 {
-            let mut bad = bytes.clone();
-            bad[i] ^= x;
-            assert!(
-                VehicleSnapshot::from_bytes(&bad).is_err(),
-                "byte {i} ^ {x:#x} accepted"
-            );
-        }
-    }
+    let all: Vec<u8> = (1..=255).collect();
+    every_byte_changed_is_refused(&bytes, &all, |b| VehicleSnapshot::from_bytes(b).map(|_| ()));
 }
 
 #[test]
 fn a_vehicle_snapshot_cut_at_any_length_or_lengthened_is_refused() {
-    let bytes = small_vehicle_bytes();
-    for n in 0..bytes.len() {
-        let err = Vehicle::from_bytes(&bytes[..n]).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                SnapshotError::Truncated { .. }
-                    | SnapshotError::WrongMagic { .. }
-                    | SnapshotError::ChecksumMismatch { .. }
-            ),
-            "cut at {n}: {err}"
-        );
-    }
-    let mut longer = bytes.clone();
-    longer.push(0);
-    assert!(Vehicle::from_bytes(&longer).is_err());
+    every_cut_and_a_longer_file_are_refused(&small_vehicle_bytes(), |b| {
+        Vehicle::from_bytes(b).map(|_| ())
+    });
 }
 
 #[test]
