@@ -18,8 +18,9 @@
 //!   carry; the step reads it through a plain `&Terrain`.
 //!
 //! [`Batch::step`] advances each vehicle `n` steps in a row before moving to the next
-//! vehicle (its state stays in L1 cache), with the rows split into chunks run on an owned
-//! rayon pool when the `parallel` feature is on and more than one thread is asked for.
+//! vehicle (its state stays in L1 cache), with the rows split into chunks that the calling
+//! thread and the batch's own workers (`crate::workers`) take from one counter, when the
+//! `parallel` feature is on and more than one thread is asked for.
 
 use std::sync::Arc;
 
@@ -306,16 +307,41 @@ pub struct Batch {
     free_slots: Vec<u32>,
     threads: usize,
     #[cfg(feature = "parallel")]
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<crate::workers::Workers>,
     /// [`snapshot::terrain_fingerprint`] of `terrain`, computed on first use.
     terrain_fingerprint: std::sync::OnceLock<u64>,
 }
 
-/// Rows per parallel task at least: a row is `n` steps of about a microsecond, so even
-/// small chunks amortise rayon's per-task cost; more chunks than threads balance load
-/// when some cars cost more (chassis contact, primitives).
+/// Rows per parallel chunk at least: a row is `n` steps of one to two microseconds, and
+/// taking a chunk costs one atomic add, so even small chunks amortise it.
 #[cfg(feature = "parallel")]
-const MIN_ROWS_PER_TASK: usize = 16;
+const MIN_ROWS_PER_CHUNK: usize = 4;
+
+/// Chunks per thread at most: many small chunks taken from one counter keep both the
+/// late-waking worker and the uneven car (chassis contact, primitives) from leaving a
+/// thread idle at the end of a call.
+#[cfg(feature = "parallel")]
+const CHUNKS_PER_THREAD: usize = 64;
+
+/// `*mut T` that may cross threads: each parallel chunk turns it into a slice of rows no
+/// other chunk touches.
+#[cfg(feature = "parallel")]
+#[derive(Clone, Copy)]
+struct RowsPtr<T>(*mut T);
+// SAFETY: only used by `Batch::step` to hand disjoint row ranges to the workers.
+#[cfg(feature = "parallel")]
+unsafe impl<T: Send> Send for RowsPtr<T> {}
+// SAFETY: as above; the chunks a pointer is shared for are disjoint.
+#[cfg(feature = "parallel")]
+unsafe impl<T: Send> Sync for RowsPtr<T> {}
+
+#[cfg(feature = "parallel")]
+impl<T> RowsPtr<T> {
+    /// The pointer (a method, so closures capture the `Sync` wrapper, not the field).
+    fn get(self) -> *mut T {
+        self.0
+    }
+}
 
 /// Advances rows `states[r]` by `n` steps each, in row order.
 #[inline]
@@ -580,8 +606,9 @@ impl Batch {
     }
 
     /// Sets how many threads [`Batch::step`] uses: 1 runs inline on the calling thread;
-    /// more builds an owned rayon pool of exactly that many (needs the `parallel`
-    /// feature); 0 means one per available core. Results do not depend on it.
+    /// more starts `threads - 1` worker threads owned by the batch, which join the
+    /// calling thread in every step (needs the `parallel` feature); 0 means one per
+    /// available core. Results do not depend on it.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), BatchError> {
         let threads = if threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -593,16 +620,13 @@ impl Batch {
         }
         #[cfg(feature = "parallel")]
         {
-            self.pool = if threads > 1 {
-                Some(
-                    rayon::ThreadPoolBuilder::new()
-                        .num_threads(threads)
-                        .build()
+            self.pool = None; // joins the old workers first
+            if threads > 1 {
+                self.pool = Some(
+                    crate::workers::Workers::new(threads)
                         .map_err(|e| BatchError::Threads(e.to_string()))?,
-                )
-            } else {
-                None
-            };
+                );
+            }
             self.threads = threads;
             Ok(())
         }
@@ -627,18 +651,31 @@ impl Batch {
         let terrain: &Terrain = &self.terrain;
         let models = &self.models[..];
         #[cfg(feature = "parallel")]
-        if let Some(pool) = &self.pool {
-            use rayon::prelude::*;
+        if let Some(pool) = &mut self.pool {
             let rows = self.states.len();
-            let tasks = 4 * self.threads;
-            let chunk = rows.div_ceil(tasks).max(MIN_ROWS_PER_TASK);
-            let (states, controls, model_of) = (&mut self.states, &self.controls, &self.model_of);
-            pool.install(|| {
-                states
-                    .par_chunks_mut(chunk)
-                    .zip(controls.par_chunks(chunk))
-                    .zip(model_of.par_chunks(chunk))
-                    .for_each(|((s, c), m)| step_rows(models, terrain, s, c, m, dt, n));
+            let chunk = rows
+                .div_ceil(CHUNKS_PER_THREAD * pool.threads())
+                .max(MIN_ROWS_PER_CHUNK);
+            let chunks = rows.div_ceil(chunk);
+            let states = RowsPtr(self.states.as_mut_ptr());
+            let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
+            pool.run(chunks, &|i| {
+                let start = i * chunk;
+                let len = chunk.min(rows - start);
+                // SAFETY: `run` hands out each chunk index once, so the ranges
+                // `start..start + len` are disjoint and inside `states`, which this
+                // call borrows mutably until `run` returns.
+                let s = unsafe { std::slice::from_raw_parts_mut(states.get().add(start), len) };
+                let r = start..start + len;
+                step_rows(
+                    models,
+                    terrain,
+                    s,
+                    &controls[r.clone()],
+                    &model_of[r],
+                    dt,
+                    n,
+                );
             });
             return Ok(());
         }

@@ -50,6 +50,8 @@ pub mod suspension;
 pub mod terrain;
 pub mod tyre;
 pub mod vehicle;
+#[cfg(feature = "parallel")]
+mod workers;
 
 pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleId};
 pub use controls::{ControlError, Controls};

@@ -53,16 +53,8 @@ fn steps_allocate(threads: usize) -> usize {
 fn stepping_a_batch_allocates_nothing_on_one_or_two_threads() {
     // The step itself: not one allocation in 50 batch steps.
     assert_eq!(steps_allocate(1), 0, "one thread (inline)");
-    // On a pool, rayon's scheduler may allocate a queue block or a worker's thread-local
-    // state the first time a worker steals, which on a loaded machine can come after the
-    // warm-up. The chunks run the same code as the inline case above, so what remains is
-    // a small constant of the pool's, never one allocation per step (50 steps here).
+    // On two threads: the batch's own workers (src/workers.rs) take chunks from an
+    // atomic counter and park on a condvar; neither allocates.
     #[cfg(feature = "parallel")]
-    {
-        let pool = steps_allocate(2);
-        assert!(
-            pool <= 4,
-            "two threads (rayon pool): {pool} allocations in 50 steps"
-        );
-    }
+    assert_eq!(steps_allocate(2), 0, "two threads (the batch's workers)");
 }

@@ -1,0 +1,323 @@
+//! The batch's fork-join pool: `threads - 1` parked worker threads and the calling
+//! thread share one job, split into numbered chunks taken from one atomic counter.
+//!
+//! Why not rayon: a `Batch::step` call is one short parallel loop (about a millisecond for
+//! 1024 cars), called in a tight loop (an RL environment steps once per frame). Handing
+//! the loop to a rayon pool blocks the caller while the pool's sleeping workers are woken
+//! one after another; on the 2-core KVM guest this project is measured on that cost about
+//! 0.25 ms per call (docs/performance.md). Here the caller starts on the chunks at once and
+//! a worker that wakes late only finds fewer chunks left; the caller never waits for a
+//! worker to wake, only for a joined worker to finish the chunk it holds. Workers spin
+//! briefly before parking, so back-to-back calls rarely pay a wake-up at all. Nothing is
+//! allocated per job.
+//!
+//! Protocol (one `AtomicU64`, `state`): bits 0-31 count the workers inside the current
+//! job, bit 32 says the job is open to joiners, bits 33-63 are the job's epoch. The caller
+//! writes the job, opens a new epoch, takes chunks itself, closes the epoch once no chunk
+//! is left, then waits for the joined count to reach zero. A worker joins only by a
+//! compare-and-swap on an open epoch, so after the close nobody can start on the job,
+//! and after the count reaches zero nobody is still on it: only then does `run` return
+//! and the job's borrowed data go out of scope.
+
+use std::any::Any;
+use std::cell::UnsafeCell;
+use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// A job: called once for each chunk index in `0..chunks`, from any thread.
+type Job<'a> = dyn Fn(usize) + Sync + 'a;
+
+const ACTIVE_MASK: u64 = (1 << 32) - 1;
+const OPEN: u64 = 1 << 32;
+const EPOCH_SHIFT: u32 = 33;
+
+/// How long an idle worker keeps polling for the next job before it parks: long enough
+/// to cover the gap between two `step` calls of a tight loop (the Python environment's
+/// own work between steps is a few hundred microseconds), short enough not to hold a
+/// core when the caller has stopped stepping.
+const SPIN: Duration = Duration::from_micros(500);
+
+fn epoch(state: u64) -> u64 {
+    state >> EPOCH_SHIFT
+}
+
+struct Shared {
+    state: AtomicU64,
+    /// Next chunk index to hand out.
+    next: AtomicUsize,
+    /// Chunks in the current job.
+    chunks: AtomicUsize,
+    /// The current job, lifetime erased. Written only while no epoch is open and no
+    /// worker is joined; read only by a worker that joined the open epoch.
+    job: UnsafeCell<Option<*const Job<'static>>>,
+    /// A panic caught in a worker during the current job, re-raised by the caller.
+    panic: Mutex<Option<Box<dyn Any + Send>>>,
+    shutdown: AtomicBool,
+    /// Workers parked (or about to park) on `wake`.
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+// SAFETY: `job` is the only non-Sync field; the protocol above orders every write of it
+// (caller, no epoch open, no worker joined) before every read (a worker joined to the
+// epoch opened after the write, through the Release store / Acquire CAS on `state`), and
+// every read before the next write (the caller waits for the joined count to drop to 0,
+// which each worker decrements with Release after its last use).
+unsafe impl Sync for Shared {}
+// SAFETY: the raw pointer in `job` is only dereferenced under the protocol above.
+unsafe impl Send for Shared {}
+
+/// A fixed set of worker threads; `run` uses them and the calling thread.
+pub(crate) struct Workers {
+    shared: Arc<Shared>,
+    handles: Vec<JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for Workers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Workers({} threads)", self.threads())
+    }
+}
+
+impl Workers {
+    /// `threads` in total, counting the caller of `run`: spawns `threads - 1` workers.
+    pub(crate) fn new(threads: usize) -> std::io::Result<Workers> {
+        let shared = Arc::new(Shared {
+            state: AtomicU64::new(0),
+            next: AtomicUsize::new(0),
+            chunks: AtomicUsize::new(0),
+            job: UnsafeCell::new(None),
+            panic: Mutex::new(None),
+            shutdown: AtomicBool::new(false),
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        });
+        let mut workers = Workers {
+            shared,
+            handles: Vec::new(),
+        };
+        for i in 1..threads.max(1) {
+            let shared = workers.shared.clone();
+            let handle = std::thread::Builder::new()
+                .name(format!("rollcage-batch-{i}"))
+                .spawn(move || worker_loop(&shared))?;
+            // On an error here, `workers` drops and joins the threads spawned so far.
+            workers.handles.push(handle);
+        }
+        Ok(workers)
+    }
+
+    /// Threads a `run` uses, the caller included.
+    pub(crate) fn threads(&self) -> usize {
+        self.handles.len() + 1
+    }
+
+    /// Calls `job(i)` exactly once for every `i` in `0..chunks`, spread over the workers
+    /// and the calling thread, and returns when every call has returned. A panic in any
+    /// call is re-raised here once all threads are off the job.
+    pub(crate) fn run(&mut self, chunks: usize, job: &Job<'_>) {
+        if self.handles.is_empty() || chunks <= 1 {
+            (0..chunks).for_each(job);
+            return;
+        }
+        let s = &*self.shared;
+        // A payload left by a worker during a job whose caller itself panicked.
+        drop(s.panic.lock().unwrap_or_else(|p| p.into_inner()).take());
+        // `&mut self`: no other `run` is in flight, the previous epoch is closed and
+        // every worker has left it, so the job slot is free to write.
+        // SAFETY: lifetime erasure; the pointer is dropped from use before `run` returns
+        // (see the module protocol), so it never outlives `job`'s borrow.
+        let erased: *const Job<'static> = unsafe { std::mem::transmute(job as *const Job<'_>) };
+        // SAFETY: no reader can exist now (no epoch open, joined count 0).
+        unsafe { *s.job.get() = Some(erased) };
+        s.next.store(0, Ordering::Relaxed);
+        s.chunks.store(chunks, Ordering::Relaxed);
+        let e = epoch(s.state.load(Ordering::Relaxed)) + 1;
+        s.state.store((e << EPOCH_SHIFT) | OPEN, Ordering::SeqCst);
+        if s.sleepers.load(Ordering::SeqCst) > 0 {
+            let _g = s.lock.lock().unwrap_or_else(|p| p.into_inner());
+            s.wake.notify_all();
+        }
+        // Close and drain even if one of our own calls panics, so no worker is left
+        // holding a pointer into this frame.
+        struct Drain<'a>(&'a Shared);
+        impl Drop for Drain<'_> {
+            fn drop(&mut self) {
+                let s = self.0;
+                s.state.fetch_and(!OPEN, Ordering::AcqRel);
+                let mut spins = 0u32;
+                while s.state.load(Ordering::Acquire) & ACTIVE_MASK != 0 {
+                    spins += 1;
+                    if spins < 1 << 12 {
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::yield_now();
+                    }
+                }
+                // SAFETY: closed and no worker joined: nobody reads the slot.
+                unsafe { *s.job.get() = None };
+            }
+        }
+        let drain = Drain(s);
+        take_chunks(s, job);
+        drop(drain);
+        let caught = s.panic.lock().unwrap_or_else(|p| p.into_inner()).take();
+        if let Some(payload) = caught {
+            resume_unwind(payload);
+        }
+    }
+}
+
+impl Drop for Workers {
+    fn drop(&mut self) {
+        let s = &*self.shared;
+        s.shutdown.store(true, Ordering::SeqCst);
+        {
+            let _g = s.lock.lock().unwrap_or_else(|p| p.into_inner());
+            s.wake.notify_all();
+        }
+        for h in self.handles.drain(..) {
+            let _ = h.join();
+        }
+    }
+}
+
+fn take_chunks(s: &Shared, job: &Job<'_>) {
+    let chunks = s.chunks.load(Ordering::Relaxed);
+    loop {
+        let i = s.next.fetch_add(1, Ordering::Relaxed);
+        if i >= chunks {
+            return;
+        }
+        job(i);
+    }
+}
+
+fn worker_loop(s: &Shared) {
+    let mut seen = 0u64;
+    loop {
+        // Wait for an epoch newer than `seen`: poll for `SPIN`, then park.
+        let started = Instant::now();
+        let mut polls = 0u32;
+        let state = loop {
+            if s.shutdown.load(Ordering::Relaxed) {
+                return;
+            }
+            let st = s.state.load(Ordering::Acquire);
+            if epoch(st) != seen {
+                break st;
+            }
+            polls += 1;
+            if polls % 64 != 0 || started.elapsed() < SPIN {
+                std::hint::spin_loop();
+                continue;
+            }
+            let mut g = s.lock.lock().unwrap_or_else(|p| p.into_inner());
+            s.sleepers.fetch_add(1, Ordering::SeqCst);
+            while epoch(s.state.load(Ordering::SeqCst)) == seen
+                && !s.shutdown.load(Ordering::SeqCst)
+            {
+                g = s.wake.wait(g).unwrap_or_else(|p| p.into_inner());
+            }
+            s.sleepers.fetch_sub(1, Ordering::SeqCst);
+            drop(g);
+            polls = 0;
+        };
+        // Join the epoch if it is still open; whether or not, it counts as seen.
+        let mut st = state;
+        let joined = loop {
+            seen = epoch(st);
+            if st & OPEN == 0 {
+                break false;
+            }
+            match s
+                .state
+                .compare_exchange_weak(st, st + 1, Ordering::Acquire, Ordering::Acquire)
+            {
+                Ok(_) => break true,
+                Err(now) => st = now,
+            }
+        };
+        if !joined {
+            continue;
+        }
+        // SAFETY: joined to the open epoch, so the caller wrote the job before opening it
+        // and will not touch it until this worker leaves (the decrement below).
+        let job = unsafe { (*s.job.get()).map(|p| &*p) };
+        if let Some(job) = job {
+            if let Err(payload) = catch_unwind(AssertUnwindSafe(|| take_chunks(s, job))) {
+                let mut slot = s.panic.lock().unwrap_or_else(|p| p.into_inner());
+                slot.get_or_insert(payload);
+                // Stop handing out chunks; the caller re-raises after the drain.
+                s.next.store(usize::MAX / 2, Ordering::Relaxed);
+            }
+        }
+        s.state.fetch_sub(1, Ordering::Release);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_chunk_runs_exactly_once_for_any_thread_count() {
+        for threads in 1..=4 {
+            let mut w = Workers::new(threads).unwrap();
+            assert_eq!(w.threads(), threads);
+            for chunks in [0usize, 1, 2, 3, 7, 64, 1000] {
+                for _ in 0..20 {
+                    let counts: Vec<AtomicUsize> =
+                        (0..chunks).map(|_| AtomicUsize::new(0)).collect();
+                    w.run(chunks, &|i| {
+                        counts[i].fetch_add(1, Ordering::Relaxed);
+                    });
+                    assert!(
+                        counts.iter().all(|c| c.load(Ordering::Relaxed) == 1),
+                        "threads {threads}, chunks {chunks}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn parked_workers_wake_for_a_later_job() {
+        let mut w = Workers::new(2).unwrap();
+        let total = AtomicUsize::new(0);
+        for round in 0..3 {
+            // Longer than SPIN, so the worker has parked before the job comes.
+            std::thread::sleep(SPIN * 4);
+            w.run(100, &|i| {
+                total.fetch_add(i, Ordering::Relaxed);
+            });
+            assert_eq!(total.load(Ordering::Relaxed), (round + 1) * 4950);
+        }
+    }
+
+    #[test]
+    fn a_panic_in_a_chunk_reaches_the_caller_and_the_pool_stays_usable() {
+        let mut w = Workers::new(3).unwrap();
+        for _ in 0..10 {
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                w.run(200, &|i| {
+                    if i == 150 {
+                        panic!("chunk 150");
+                    }
+                })
+            }));
+            let msg = r.expect_err("the panic must reach the caller");
+            assert_eq!(msg.downcast_ref::<&str>(), Some(&"chunk 150"));
+            let n = AtomicUsize::new(0);
+            w.run(50, &|_| {
+                n.fetch_add(1, Ordering::Relaxed);
+            });
+            assert_eq!(n.load(Ordering::Relaxed), 50);
+        }
+    }
+}
