@@ -8,12 +8,16 @@ One env-step = 1/60 s of simulated time (``substeps`` physics steps). Compared:
    binding side alone (reads, observation, reward, flags, infos; CPU time of the process);
 2. the same 1024 copies as 1024 ``DriveEnv`` stepped in a Python loop (what
    ``SyncVectorEnv`` does), to show the per-call overhead;
-3. the binding floor: ``Batch.set_controls`` + ``Batch.step`` + the five state reads
-   the env does, from Python, no env code.
+3. the binding floor: ``Batch.set_controls`` + ``Batch.step`` + the one state read
+   (``Batch.read_fields``) the env does, from Python, no env code; and the same without
+   the read: the physics and its controls.
+Configurations 1 and 3 run interleaved (each once per round), so their ratio is
+measured under the same machine conditions; the machine is shared and noisy, so read
+the ratios rather than the absolute rates across separate runs.
 The Rust floor without Python is ``cargo run --release -p rollcage-py --example
 bench_batch`` (run first by ``make bench-python``).
 
-Medians over several runs; the machine is shared, so the numbers are noisy.
+Medians over several runs.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import statistics
 import subprocess
 import sys
 import time
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +36,7 @@ import rollcage
 from rollcage.envs import DriveEnv, DriveTask, DriveVectorEnv
 
 N = 1024
-RUNS = 5
+RUNS = 7
 
 
 def rate(fn, steps_per_call: int, calls: int, clock=time.perf_counter) -> float:
@@ -58,22 +63,69 @@ class _NoPhysics:
         return getattr(self._batch, name)
 
 
-def bench_vector(substeps: int, frames: int = 300, copy: bool = True, physics: bool = True) -> list[float]:
-    env = DriveVectorEnv(N, threads=0, substeps=substeps, copy=copy)
-    if not physics:
-        env.task.batch = _NoPhysics(env.task.batch)
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3)).astype(np.float32)
-    out = []
-    for _ in range(RUNS):  # each run from the same fresh spawns (not timed)
-        env.reset(seed=0)
-        it = iter(actions)
+class _Vector:
+    """DriveVectorEnv(N): ``prepare`` resets it to the same seeded spawns (not timed)."""
+
+    def __init__(self, substeps: int, frames: int, copy: bool = True, physics: bool = True) -> None:
+        self.env = DriveVectorEnv(N, threads=0, substeps=substeps, copy=copy)
+        if not physics:
+            self.env.task.batch = _NoPhysics(self.env.task.batch)
         # Without physics all the work is on this thread: its CPU time is steadier than
         # wall time on a shared machine.
-        clock = time.perf_counter if physics else time.process_time
-        out.append(rate(lambda: env.step(next(it)), N, frames, clock))
-    return out
+        self.clock = time.perf_counter if physics else time.process_time
+        rng = np.random.default_rng(0)
+        self.actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3)).astype(np.float32)
+
+    def prepare(self) -> None:
+        self.env.reset(seed=0)
+        self.it = iter(self.actions)
+
+    def frame(self) -> None:
+        self.env.step(next(self.it))
+
+
+class _Floor:
+    """The batch from Python without the env: ``set_controls`` + ``step`` + the one state
+    read the env makes (``read``), or without the read (``physics_only``)."""
+
+    def __init__(self, substeps: int, frames: int, physics_only: bool = False) -> None:
+        self.task = DriveTask(N, threads=0, substeps=substeps)
+        self.substeps, self.physics_only = substeps, physics_only
+        self.clock = time.perf_counter
+        rng = np.random.default_rng(0)
+        self.actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3))
+
+    def prepare(self) -> None:  # the vector env's fresh spawns, same seeds
+        self.task.reset_rows(np.arange(N), [np.random.default_rng(s) for s in range(N)])
+        self.it = iter(self.actions)
+
+    def frame(self) -> None:
+        b = self.task.batch
+        b.set_controls(next(self.it))
+        b.step(self.substeps)
+        if not self.physics_only:
+            self.task.read()
+
+
+def bench_interleaved(substeps: int, frames: int = 300) -> dict[str, list[float]]:
+    """Every configuration once per round, RUNS rounds, so all of them see the same
+    machine conditions; returns the rates per configuration, in round order."""
+    configs: dict[str, Any] = {
+        "DriveVectorEnv(1024), one native call per step": _Vector(substeps, frames),
+        "DriveVectorEnv(1024, copy=False)": _Vector(substeps, frames, copy=False),
+        "Batch from Python: set_controls + step + one read": _Floor(substeps, frames),
+        "Batch.set_controls + step (the physics, two native calls)": _Floor(substeps, frames, physics_only=True),
+    }
+    if substeps == 1:
+        configs["DriveVectorEnv(1024) Python side alone (no physics; CPU time)"] = _Vector(
+            1, frames, physics=False
+        )
+    rates: dict[str, list[float]] = {k: [] for k in configs}
+    for _ in range(RUNS):
+        for label, c in configs.items():
+            c.prepare()
+            rates[label].append(rate(c.frame, N, frames, c.clock))
+    return rates
 
 
 def bench_single_loop(frames: int = 20) -> list[float]:
@@ -92,25 +144,6 @@ def bench_single_loop(frames: int = 20) -> list[float]:
     return [rate(frame, N, frames) for _ in range(3)]
 
 
-def bench_binding_floor(substeps: int, frames: int = 300) -> list[float]:
-    task = DriveTask(N, threads=0, substeps=substeps)
-    b = task.batch
-    rng = np.random.default_rng(0)
-    actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3))
-    out = []
-    for _ in range(RUNS):  # the vector env's fresh spawns, same seeds (not timed)
-        task.reset_rows(np.arange(N), [np.random.default_rng(s) for s in range(N)])
-        it = iter(actions)
-
-        def frame():
-            b.set_controls(next(it))
-            b.step(substeps)
-            task.read()
-
-        out.append(rate(frame, N, frames))
-    return out
-
-
 def main() -> None:
     cores = os.cpu_count()
     print(f"rollcage {rollcage.__version__}, Python {platform.python_version()}, numpy {np.__version__}, {cores} cores")
@@ -121,12 +154,14 @@ def main() -> None:
     print(f"load average at start: {os.getloadavg()}")
     print(f"Drive task, N = {N}, one env-step = 1/60 s; medians of {RUNS} runs (3 for the loop)")
     for substeps in (1, 4):
-        print(f"substeps {substeps} (physics dt 1/{60 * substeps} s):")
-        print(summary("DriveVectorEnv(1024), one native call per step", bench_vector(substeps)))
-        print(summary("DriveVectorEnv(1024, copy=False)", bench_vector(substeps, copy=False)))
-        if substeps == 1:
-            print(summary("DriveVectorEnv(1024) Python side alone (no physics; CPU time)", bench_vector(1, physics=False)))
-        print(summary("Batch from Python: set_controls + step + 5 reads", bench_binding_floor(substeps)))
+        print(f"substeps {substeps} (physics dt 1/{60 * substeps} s), {RUNS} interleaved rounds:")
+        rates = bench_interleaved(substeps)
+        for label, r in rates.items():
+            print(summary(label, r))
+        # Per round: the env's rate over the physics call's alone, same machine state.
+        env, phys = rates["DriveVectorEnv(1024, copy=False)"], rates["Batch.set_controls + step (the physics, two native calls)"]
+        share = statistics.median(e / p for e, p in zip(env, phys))
+        print(f"  vector env (copy=False) / physics alone, median of per-round ratios: {share:.2f}")
     print("substeps 1:")
     print(summary("1024 x DriveEnv stepped in a Python loop", bench_single_loop()))
     print(f"load average at end: {os.getloadavg()}")

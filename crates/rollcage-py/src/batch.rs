@@ -721,6 +721,30 @@ impl PyBatch {
         self.read(py, field_by_name(name)?, out)
     }
 
+    /// Several state fields by name, side by side, in one native call: (N, W) with W the
+    /// sum of their widths (`Batch.FIELDS`), row r holding vehicle r's `names[0]`, then
+    /// `names[1]`, ... `out=`: a C-contiguous float64 (N, W) array to fill and return.
+    /// What an observation reads per step, instead of one call per field.
+    #[pyo3(signature = (names, out = None))]
+    fn read_fields(
+        &self,
+        py: Python<'_>,
+        names: Vec<String>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let fields = names
+            .iter()
+            .map(|n| field_by_name(n))
+            .collect::<PyResult<Vec<Field>>>()?;
+        let width = fields.iter().map(|f| f.width()).sum();
+        with_out(py, out, self.inner.len(), width, false, |o| {
+            self.inner
+                .copy_fields(&fields, o)
+                .map_err(|e| batch_err(e, "out"))
+        })
+        .map(Bound::unbind)
+    }
+
     /// (name, width, unit) of every state field `field` reads.
     #[classattr]
     #[pyo3(name = "FIELDS")]

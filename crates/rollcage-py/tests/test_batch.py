@@ -55,6 +55,31 @@ def test_out_arrays_are_filled_in_place_and_match_new_arrays():
     assert b.field("time", out=t) is t and np.allclose(t, 100 / 240)
 
 
+def test_read_fields_puts_the_named_fields_side_by_side_in_one_call():
+    b = make_batch(4)
+    b.set_controls(np.tile([0.6, 0.0, 0.3], (4, 1)))
+    b.step(240)
+    names = ["position_w", "velocity_b", "wheel_in_contact", "time", "rotation_matrix_wb"]
+    out = np.full((4, 3 + 3 + 4 + 1 + 9), np.nan)
+    assert b.read_fields(names, out=out) is out
+    at = 0
+    for name in names:
+        w = dict((n, w) for n, w, _ in Batch.FIELDS)[name]
+        assert np.array_equal(out[:, at:at + w], b.field(name).reshape(4, w)), name
+        at += w
+    # The body-frame velocity is the world velocity in the body axes: R^T v.
+    R = out[:, 11:20].reshape(4, 3, 3)
+    v_b = np.einsum("nji,nj->ni", R, b.velocities())
+    assert np.allclose(out[:, 3:6], v_b, atol=1e-12)  # a few ulps of <= 20 m/s
+    assert (out[:, 3] > 1.0).all()  # driving forward: body x carries the speed
+    with pytest.raises(ValueError, match="no_such_field"):
+        b.read_fields(["position_w", "no_such_field"])
+    with pytest.raises(ValueError, match=r"\(4, 6\)"):
+        b.read_fields(["position_w", "velocity_b"], out=np.zeros((4, 5)))
+    with pytest.raises(TypeError):
+        b.read_fields("position_w")  # a str is not a list of names
+
+
 def test_bad_out_arrays_are_refused_naming_out_and_the_shape():
     b = make_batch(4)
     with pytest.raises(TypeError, match=r"`out` must be a numpy float64 array shaped \(4, 3\)"):

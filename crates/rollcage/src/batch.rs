@@ -25,6 +25,7 @@
 use std::sync::Arc;
 
 use crate::controls::{ControlError, Controls};
+use crate::math::Vec3;
 use crate::model::VehicleModel;
 use crate::params::WHEEL_COUNT;
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
@@ -164,11 +165,23 @@ pub enum Field {
     AirborneTime,
     /// Simulated time of the vehicle (s), width 1.
     Time,
+    /// Centre-of-mass velocity in the body frame (m/s, body ISO 8855: x forward, y left,
+    /// z up), width 3: `rot_wb^T v_w`.
+    VelocityBody,
+    /// Angular velocity in the body frame (rad/s, body ISO 8855; x roll rate, y pitch
+    /// rate, z yaw rate), width 3.
+    AngularVelocityBody,
+    /// The world's straight-down direction (-z) in the body frame (unit, body ISO 8855),
+    /// width 3: (0, 0, -1) when level; its z is minus the cosine of the tilt.
+    WorldDownBody,
+    /// Rotation matrix `rot_wb` (body to world), row-major, width 9: column k is body
+    /// axis k (forward, left, up) in the world.
+    RotationMatrix,
 }
 
 impl Field {
     /// Every field, in a fixed order.
-    pub const ALL: [Field; 16] = [
+    pub const ALL: [Field; 20] = [
         Field::Position,
         Field::Rotation,
         Field::Velocity,
@@ -185,6 +198,10 @@ impl Field {
         Field::ChassisContacts,
         Field::AirborneTime,
         Field::Time,
+        Field::VelocityBody,
+        Field::AngularVelocityBody,
+        Field::WorldDownBody,
+        Field::RotationMatrix,
     ];
 
     /// Name for bindings (snake case, frame suffix where it has one).
@@ -206,6 +223,10 @@ impl Field {
             Field::ChassisContacts => "chassis_contacts",
             Field::AirborneTime => "airborne_time",
             Field::Time => "time",
+            Field::VelocityBody => "velocity_b",
+            Field::AngularVelocityBody => "angular_velocity_b",
+            Field::WorldDownBody => "world_down_b",
+            Field::RotationMatrix => "rotation_matrix_wb",
         }
     }
 
@@ -213,9 +234,12 @@ impl Field {
     pub fn unit(self) -> &'static str {
         match self {
             Field::Position | Field::WheelCompression | Field::WheelSuspensionLength => "m",
-            Field::Rotation | Field::WheelFrictionUsed => "1",
-            Field::Velocity => "m/s",
-            Field::AngularVelocity | Field::WheelSpinRate => "rad/s",
+            Field::Rotation
+            | Field::WheelFrictionUsed
+            | Field::WorldDownBody
+            | Field::RotationMatrix => "1",
+            Field::Velocity | Field::VelocityBody => "m/s",
+            Field::AngularVelocity | Field::AngularVelocityBody | Field::WheelSpinRate => "rad/s",
             Field::WheelInContact => "bool",
             Field::WheelLoad => "N",
             Field::WheelSlipAngle | Field::WheelSteerAngle | Field::WheelSpinAngle => "rad",
@@ -227,8 +251,14 @@ impl Field {
     /// Values per row.
     pub fn width(self) -> usize {
         match self {
-            Field::Position | Field::Velocity | Field::AngularVelocity => 3,
+            Field::Position
+            | Field::Velocity
+            | Field::AngularVelocity
+            | Field::VelocityBody
+            | Field::AngularVelocityBody
+            | Field::WorldDownBody => 3,
             Field::Rotation => 4,
+            Field::RotationMatrix => 9,
             Field::ChassisContacts | Field::AirborneTime | Field::Time => 1,
             _ => WHEEL_COUNT,
         }
@@ -262,6 +292,27 @@ impl Field {
             Field::ChassisContacts => out[0] = f64::from(s.chassis_contacts),
             Field::AirborneTime => out[0] = s.airborne_time,
             Field::Time => out[0] = s.time,
+            Field::VelocityBody => {
+                out.copy_from_slice(&s.rotation_wb.inverse_rotate(s.velocity_w).to_array());
+            }
+            Field::AngularVelocityBody => out.copy_from_slice(
+                &s.rotation_wb
+                    .inverse_rotate(s.angular_velocity_w)
+                    .to_array(),
+            ),
+            Field::WorldDownBody => out.copy_from_slice(
+                &s.rotation_wb
+                    .inverse_rotate(Vec3::new(0.0, 0.0, -1.0))
+                    .to_array(),
+            ),
+            Field::RotationMatrix => {
+                for (o, x) in out
+                    .iter_mut()
+                    .zip(s.rotation_wb.to_mat3().rows.as_flattened())
+                {
+                    *o = *x;
+                }
+            }
         }
     }
 }
@@ -704,6 +755,32 @@ impl Batch {
         }
         for (o, s) in out.chunks_exact_mut(w).zip(&self.states) {
             field.write(s, o);
+        }
+        Ok(())
+    }
+
+    /// Several fields side by side in one pass over the rows: row `r` of `out` (shaped
+    /// (N, W), W the sum of the fields' widths) holds `fields[0]` of vehicle `r`, then
+    /// `fields[1]`, and so on. What an observation reads in one call instead of one per
+    /// field.
+    pub fn copy_fields(&self, fields: &[Field], out: &mut [f64]) -> Result<(), BatchError> {
+        let w: usize = fields.iter().map(|f| f.width()).sum();
+        let expected = self.len() * w;
+        if out.len() != expected {
+            return Err(BatchError::WrongLength {
+                expected,
+                got: out.len(),
+            });
+        }
+        if w == 0 {
+            return Ok(());
+        }
+        for (row, s) in out.chunks_exact_mut(w).zip(&self.states) {
+            let mut at = 0;
+            for f in fields {
+                f.write(s, &mut row[at..at + f.width()]);
+                at += f.width();
+            }
         }
         Ok(())
     }

@@ -197,6 +197,74 @@ fn field_views_are_row_major_with_the_documented_widths() {
 }
 
 #[test]
+fn body_frame_fields_rotate_back_to_the_world_values_and_read_together_as_one_call() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = fleet(&terrain, 9);
+    drive(&mut b, 120); // two seconds: moving, turning, pitched on the hills
+    let n = b.len();
+    let fields = [
+        Field::Position,
+        Field::VelocityBody,
+        Field::AngularVelocityBody,
+        Field::WorldDownBody,
+        Field::RotationMatrix,
+    ];
+    let w = 3 + 3 + 3 + 3 + 9;
+    let mut all = vec![f64::NAN; n * w];
+    b.copy_fields(&fields, &mut all).unwrap();
+    for (r, s) in b.states().iter().enumerate() {
+        let row = &all[r * w..(r + 1) * w];
+        assert_eq!(
+            &row[0..3],
+            &s.position_w.to_array(),
+            "row {r}: position first"
+        );
+        let m = &row[12..21];
+        let body_to_world = |v: &[f64]| -> [f64; 3] {
+            core::array::from_fn(|i| m[3 * i] * v[0] + m[3 * i + 1] * v[1] + m[3 * i + 2] * v[2])
+        };
+        // R v_b = v_w: the body components are the world vector in the body axes. A
+        // unit-quaternion rotation and its matrix agree to a few ulps of the
+        // magnitudes here (<= 20 m/s, <= 5 rad/s), hence 1e-12.
+        for (body, world) in [
+            (&row[3..6], s.velocity_w.to_array()),
+            (&row[6..9], s.angular_velocity_w.to_array()),
+            (&row[9..12], [0.0, 0.0, -1.0]),
+        ] {
+            let back = body_to_world(body);
+            for k in 0..3 {
+                assert!(
+                    (back[k] - world[k]).abs() < 1e-12,
+                    "row {r}: {back:?} vs {world:?}"
+                );
+            }
+        }
+        // A car driving forward on gentle hills: body x carries the speed, the car is
+        // upright, so down in the body is close to -z (tilt under 25 degrees here).
+        let v_b = &row[3..6];
+        assert!(
+            v_b[0] > 0.5 * s.velocity_w.length(),
+            "row {r}: forward speed {v_b:?}"
+        );
+        assert!(
+            row[11] < -(25f64.to_radians().cos()),
+            "row {r}: tilt {:?}",
+            &row[9..12]
+        );
+    }
+    // Each field of the combined read equals its own read.
+    let mut single = vec![0.0; n * 3];
+    b.copy_field(Field::VelocityBody, &mut single).unwrap();
+    for r in 0..n {
+        assert_eq!(&single[3 * r..3 * r + 3], &all[r * w + 3..r * w + 6]);
+    }
+    assert!(matches!(
+        b.copy_fields(&fields, &mut vec![0.0; n * w - 1]),
+        Err(BatchError::WrongLength { .. })
+    ));
+}
+
+#[test]
 fn the_benchmark_fleet_stays_on_the_hills_upright_and_at_bounded_speed() {
     let terrain = Arc::new(scenes::bench_hills());
     let n = 64;

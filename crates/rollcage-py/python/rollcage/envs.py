@@ -61,43 +61,39 @@ def sample_episode(rng: np.random.Generator, n_waypoints: int) -> tuple[np.ndarr
     for k in range(n_waypoints):
         heading = heading + rng.uniform(-1.0, 1.0)
         d = rng.uniform(15.0, 30.0)
-        px = float(np.clip(px + d * np.cos(heading), -100.0, 100.0))
-        py = float(np.clip(py + d * np.sin(heading), -100.0, 100.0))
+        # min/max on Python floats: the same values as np.clip, without its per-call cost
+        # (a reset of 1024 copies spent most of its time here).
+        px = min(max(float(px + d * np.cos(heading)), -100.0), 100.0)
+        py = min(max(float(py + d * np.sin(heading)), -100.0), 100.0)
         wps[k] = (px, py)
     return np.array([x, y, yaw, 0.0]), wps
 
 
-# The body axes from a unit quaternion q = [x, y, z, w] as one small matrix product:
-# axes[i, j] (body axis i, world component j) = sum_k _QUAT_TO_AXES[3 i + j, k] * p_k
-# over the products p = (xx, yy, zz, xy, xz, yz, xw, yw, zw, 1).
-_QUAT_FACTORS_A = np.array([0, 1, 2, 0, 0, 1, 0, 1, 2])
-_QUAT_FACTORS_B = np.array([0, 1, 2, 1, 2, 2, 3, 3, 3])
-_QUAT_TO_AXES = np.array(
-    [
-        # xx   yy   zz   xy   xz   yz   xw   yw   zw   1
-        [0.0, -2.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],  # x axis: 1 - 2(yy + zz)
-        [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0],  # 2(xy + zw)
-        [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, -2.0, 0.0, 0.0],  # 2(xz - yw)
-        [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, -2.0, 0.0],  # y axis: 2(xy - zw)
-        [-2.0, 0.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],  # 1 - 2(xx + zz)
-        [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 2.0, 0.0, 0.0, 0.0],  # 2(yz + xw)
-        [0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0],  # z axis: 2(xz + yw)
-        [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, -2.0, 0.0, 0.0, 0.0],  # 2(yz - xw)
-        [-2.0, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],  # 1 - 2(xx + yy)
-    ]
+# What the task reads from the batch each step, in one call (``Batch.read_fields``), as
+# the columns of ``DriveTask.state`` (N, 25): position_w 0:3 | velocity_b 3:6 |
+# angular_velocity_b 6:9 | world_down_b 9:12 | wheel_in_contact 12:16 |
+# rotation_matrix_wb 16:25 (row-major). Columns 3:16 are observation 0:13 as they are.
+_STATE_FIELDS = (
+    "position_w",
+    "velocity_b",
+    "angular_velocity_b",
+    "world_down_b",
+    "wheel_in_contact",
+    "rotation_matrix_wb",
 )
+_STATE_WIDTH = 25
+_R = 16  # first column of the rotation matrix: R[r][c] is column _R + 3 r + c
 
 
 class DriveTask:
     """The Drive task vectorised over the N rows of one :class:`Batch`.
 
     Holds the batch, the per-row episode data (waypoints, target index, step count) and
-    preallocated arrays: the state read with ``out=`` (``pos``, ``quat``, ``vel``,
-    ``angvel``, ``contacts``, row per car), the body axes (``axes``), and the outputs of
-    :meth:`step` and :meth:`observe`, which the next call overwrites (copy what you
-    keep). The arithmetic runs on component-major (width, N) arrays, where numpy's
-    loops are long; a step allocates no numpy array unless a waypoint is reached or a
-    row is reset.
+    preallocated arrays: the state read in one native call per step (``state``, (N, 25),
+    columns as listed at ``_STATE_FIELDS``; ``pos`` and ``contacts`` are views of it), and
+    the outputs of :meth:`step` and :meth:`observe`, which the next call overwrites (copy
+    what you keep). The body-frame quantities come from the core already rotated; a step
+    allocates no numpy array unless a waypoint is reached or a row is reset.
     """
 
     def __init__(
@@ -132,25 +128,18 @@ class DriveTask:
         self.steps = np.zeros(n, dtype=np.int64)
         self.prev_dist = np.zeros(n)
         # State, row per car, filled by read().
-        self.pos = np.zeros((n, 3))
-        self.quat = np.zeros((n, 4))
-        self.vel = np.zeros((n, 3))
-        self.angvel = np.zeros((n, 3))
-        self.contacts = np.zeros((n, 4))
-        # Component-major copies and derived values, (width, N).
-        self._pos_t = np.zeros((3, n))
-        self._quat_t = np.zeros((4, n))
-        self._products = np.ones((10, n))  # the 9 products of _QUAT_TO_AXES, and 1
-        self._factor = np.zeros((9, n))
-        self._axes_t = np.zeros((3, 3, n))  # _axes_t[i, j] = world component j of body axis i
-        self._vel_t = np.zeros((3, n))
-        self._angvel_t = np.zeros((3, n))
-        self._target_t = np.zeros((2, n))
-        self._offset_t = np.zeros((3, n))  # horizontal offset to the target (m), z = 0
-        self._obs_t = np.zeros((OBS_SIZE, n))
+        self.state = np.zeros((n, _STATE_WIDTH))
+        self.pos = self.state[:, 0:3]
+        self.contacts = self.state[:, 12:16]
+        # Work arrays (N,) and (N, 2).
+        self._offset = np.zeros((n, 2))  # horizontal offset to the target (m), world
+        self._bx = np.zeros(n)
+        self._by = np.zeros(n)
+        self._tmp = np.zeros(n)
         self._norm = np.zeros(n)
         self._dist = np.zeros(n)
         self._scalar = np.zeros(n)
+        self._dist_fresh = False  # whether _dist / _offset match state and target_xy
         # Outputs.
         self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
         self.reward = np.zeros(n)
@@ -164,26 +153,13 @@ class DriveTask:
     @property
     def axes(self) -> np.ndarray:
         """Body axes in the world, (N, 3, 3): ``axes[:, i]`` is body axis i (a copy)."""
-        return np.ascontiguousarray(self._axes_t.transpose(2, 0, 1))
+        return np.ascontiguousarray(self.state[:, _R:].reshape(self.n, 3, 3).transpose(0, 2, 1))
 
     # -- state ------------------------------------------------------------------------
     def read(self) -> None:
-        """Copies the batch state into the preallocated arrays and updates the body
-        axes (no allocation)."""
-        b = self.batch
-        b.positions(out=self.pos)
-        b.quaternions(out=self.quat)
-        b.velocities(out=self.vel)
-        b.angular_velocities(out=self.angvel)
-        b.wheel_contacts(out=self.contacts)
-        np.copyto(self._pos_t, self.pos.T)
-        q = self._quat_t
-        np.copyto(q, self.quat.T)
-        products = self._products[:9]
-        np.take(q, _QUAT_FACTORS_A, axis=0, out=products)
-        np.take(q, _QUAT_FACTORS_B, axis=0, out=self._factor)
-        np.multiply(products, self._factor, out=products)
-        np.matmul(_QUAT_TO_AXES, self._products, out=self._axes_t.reshape(9, self.n))
+        """Reads the batch state into ``state`` in one native call (no allocation)."""
+        self.batch.read_fields(_STATE_FIELDS, out=self.state)
+        self._dist_fresh = False
 
     def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
         """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
@@ -200,33 +176,36 @@ class DriveTask:
     def _update_targets(self) -> None:
         idx = np.minimum(self.target, self.n_waypoints - 1)
         self.target_xy[:] = self.waypoints[self._rows, idx]
-        np.copyto(self._target_t, self.target_xy.T)
+        self._dist_fresh = False
 
     def _distance(self) -> np.ndarray:
-        """Horizontal distance (m) to the current waypoint, (N,), in a buffer; the
-        offset goes to ``_offset_t``."""
-        d = np.subtract(self._target_t, self._pos_t[:2], out=self._offset_t[:2])
-        np.hypot(d[0], d[1], out=self._dist)
+        """Horizontal distance (m) to the current waypoint, (N,), in a buffer; the world
+        offset goes to ``_offset``."""
+        d = np.subtract(self.target_xy, self.state[:, 0:2], out=self._offset)
+        np.hypot(d[:, 0], d[:, 1], out=self._dist)
+        self._dist_fresh = True
         return self._dist
 
     def observe(self) -> np.ndarray:
-        """Observations (N, 16) float32 from the arrays last read (see module doc), in
-        a buffer that the next call overwrites."""
-        o, axes = self._obs_t, self._axes_t
-        # Body components of a world vector v: axes[i] . v, for each car.
-        np.copyto(self._vel_t, self.vel.T)
-        np.einsum("ijn,jn->in", axes, self._vel_t, out=o[0:3])
-        np.copyto(self._angvel_t, self.angvel.T)
-        np.einsum("ijn,jn->in", axes, self._angvel_t, out=o[3:6])
-        np.negative(axes[:, 2], out=o[6:9])  # gravity direction: -(world z in body)
-        np.copyto(o[9:13], self.contacts.T)
-        dist = self._distance()
-        np.einsum("ijn,jn->in", axes[:2], self._offset_t, out=o[13:15])
-        norm = np.hypot(o[13], o[14], out=self._norm)
+        """Observations (N, 16) float32 from the state last read (see module doc), in a
+        buffer that the next call overwrites."""
+        o, s = self.obs, self.state
+        np.copyto(o[:, 0:13], s[:, 3:16], casting="same_kind")
+        # `step` and `reset_rows` leave the distance of the current state and targets.
+        dist = self._dist if self._dist_fresh else self._distance()
+        dx, dy = self._offset[:, 0], self._offset[:, 1]
+        # Body x and y components of the world offset (dx, dy, 0): R^T applied, i.e.
+        # R[0][k] dx + R[1][k] dy for k = 0, 1.
+        bx, by, tmp = self._bx, self._by, self._tmp
+        np.multiply(dx, s[:, _R + 0], out=bx)
+        bx += np.multiply(dy, s[:, _R + 3], out=tmp)
+        np.multiply(dx, s[:, _R + 1], out=by)
+        by += np.multiply(dy, s[:, _R + 4], out=tmp)
+        norm = np.hypot(bx, by, out=self._norm)
         np.maximum(norm, 1e-9, out=norm)
-        np.divide(o[13:15], norm, out=o[13:15])
-        o[15] = dist
-        np.copyto(self.obs, o.T)
+        np.divide(bx, norm, out=o[:, 13], casting="same_kind")
+        np.divide(by, norm, out=o[:, 14], casting="same_kind")
+        np.copyto(o[:, 15], dist, casting="same_kind")
         return self.obs
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -248,12 +227,13 @@ class DriveTask:
             self._update_targets()
             dist = self._distance()
         np.copyto(self.prev_dist, dist)
-        # Lost: tilted past the limit (body z . world z = axes[2, 2]), off the map or NaN.
-        np.less(self._axes_t[2, 2], _TILT_LIMIT_COS, out=lost)
+        # Lost: tilted past the limit (body z . world z = R[2][2]), off the map or NaN.
+        st = self.state
+        np.less(st[:, _R + 8], _TILT_LIMIT_COS, out=lost)
         half = 0.5 * MAP_SIZE - 2.0
-        lost |= np.greater(np.abs(self._pos_t[0], out=self._scalar), half, out=flag)
-        lost |= np.greater(np.abs(self._pos_t[1], out=self._scalar), half, out=flag)
-        np.sum(self._pos_t, axis=0, out=self._scalar)
+        lost |= np.greater(np.abs(st[:, 0], out=self._scalar), half, out=flag)
+        lost |= np.greater(np.abs(st[:, 1], out=self._scalar), half, out=flag)
+        np.sum(st[:, 0:3], axis=1, out=self._scalar)
         lost |= np.logical_not(np.isfinite(self._scalar, out=flag), out=flag)
         np.subtract(reward, self.rollover_penalty, out=reward, where=lost)
         np.greater_equal(self.target, self.n_waypoints, out=terminated)  # all reached
