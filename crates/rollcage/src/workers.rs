@@ -1,5 +1,5 @@
 //! The batch's fork-join pool: `threads - 1` parked worker threads and the calling
-//! thread share one job, split into numbered chunks taken from one atomic counter.
+//! thread share one job, split into numbered chunks taken from atomic counters.
 //!
 //! Why not rayon: a `Batch::step` call is one short parallel loop (about a millisecond for
 //! 1024 cars), called in a tight loop (an RL environment steps once per frame). Handing
@@ -10,6 +10,12 @@
 //! worker to wake, only for a joined worker to finish the chunk it holds. Workers spin
 //! briefly before parking, so back-to-back calls rarely pay a wake-up at all. Nothing is
 //! allocated per job.
+//!
+//! Each thread owns a contiguous segment of the chunks and takes from it first, then
+//! from the others' segments: the same rows go to the same core call after call, so a
+//! vehicle's state stays in that core's cache (with one shared counter, rows moved
+//! between cores at random, and at one step per call the cache misses cost about as much
+//! as the step).
 //!
 //! Protocol (one `AtomicU64`, `state`): bits 0-31 count the workers inside the current
 //! job, bit 32 says the job is open to joiners, bits 33-63 are the job's epoch. The caller
@@ -44,12 +50,19 @@ fn epoch(state: u64) -> u64 {
     state >> EPOCH_SHIFT
 }
 
+/// Chunks `next..end` of one thread's share, handed out by `next.fetch_add(1)` to its
+/// owner and, once the owner's is done, to the others. On its own cache lines, so the
+/// owners' counters do not share one.
+#[repr(align(128))]
+struct Segment {
+    next: AtomicUsize,
+    end: AtomicUsize,
+}
+
 struct Shared {
     state: AtomicU64,
-    /// Next chunk index to hand out.
-    next: AtomicUsize,
-    /// Chunks in the current job.
-    chunks: AtomicUsize,
+    /// One segment of the current job's chunks per thread (the caller's is 0).
+    segments: Box<[Segment]>,
     /// The current job, lifetime erased. Written only while no epoch is open and no
     /// worker is joined; read only by a worker that joined the open epoch.
     job: UnsafeCell<Option<*const Job<'static>>>,
@@ -88,8 +101,12 @@ impl Workers {
     pub(crate) fn new(threads: usize) -> std::io::Result<Workers> {
         let shared = Arc::new(Shared {
             state: AtomicU64::new(0),
-            next: AtomicUsize::new(0),
-            chunks: AtomicUsize::new(0),
+            segments: (0..threads.max(1))
+                .map(|_| Segment {
+                    next: AtomicUsize::new(0),
+                    end: AtomicUsize::new(0),
+                })
+                .collect(),
             job: UnsafeCell::new(None),
             panic: Mutex::new(None),
             shutdown: AtomicBool::new(false),
@@ -105,7 +122,7 @@ impl Workers {
             let shared = workers.shared.clone();
             let handle = std::thread::Builder::new()
                 .name(format!("rollcage-batch-{i}"))
-                .spawn(move || worker_loop(&shared))?;
+                .spawn(move || worker_loop(&shared, i))?;
             // On an error here, `workers` drops and joins the threads spawned so far.
             workers.handles.push(handle);
         }
@@ -135,8 +152,11 @@ impl Workers {
         let erased: *const Job<'static> = unsafe { std::mem::transmute(job as *const Job<'_>) };
         // SAFETY: no reader can exist now (no epoch open, joined count 0).
         unsafe { *s.job.get() = Some(erased) };
-        s.next.store(0, Ordering::Relaxed);
-        s.chunks.store(chunks, Ordering::Relaxed);
+        let t = s.segments.len();
+        for (k, seg) in s.segments.iter().enumerate() {
+            seg.next.store(k * chunks / t, Ordering::Relaxed);
+            seg.end.store((k + 1) * chunks / t, Ordering::Relaxed);
+        }
         let e = epoch(s.state.load(Ordering::Relaxed)) + 1;
         s.state.store((e << EPOCH_SHIFT) | OPEN, Ordering::SeqCst);
         if s.sleepers.load(Ordering::SeqCst) > 0 {
@@ -164,7 +184,7 @@ impl Workers {
             }
         }
         let drain = Drain(s);
-        take_chunks(s, job);
+        take_chunks(s, 0, job);
         drop(drain);
         let caught = s.panic.lock().unwrap_or_else(|p| p.into_inner()).take();
         if let Some(payload) = caught {
@@ -187,18 +207,23 @@ impl Drop for Workers {
     }
 }
 
-fn take_chunks(s: &Shared, job: &Job<'_>) {
-    let chunks = s.chunks.load(Ordering::Relaxed);
-    loop {
-        let i = s.next.fetch_add(1, Ordering::Relaxed);
-        if i >= chunks {
-            return;
+/// Runs chunks until none is left: segment `me` first, then the others in turn.
+fn take_chunks(s: &Shared, me: usize, job: &Job<'_>) {
+    let t = s.segments.len();
+    for k in 0..t {
+        let seg = &s.segments[(me + k) % t];
+        let end = seg.end.load(Ordering::Relaxed);
+        loop {
+            let i = seg.next.fetch_add(1, Ordering::Relaxed);
+            if i >= end {
+                break;
+            }
+            job(i);
         }
-        job(i);
     }
 }
 
-fn worker_loop(s: &Shared) {
+fn worker_loop(s: &Shared, me: usize) {
     let mut seen = 0u64;
     loop {
         // Wait for an epoch newer than `seen`: poll for `SPIN`, then park.
@@ -250,11 +275,13 @@ fn worker_loop(s: &Shared) {
         // and will not touch it until this worker leaves (the decrement below).
         let job = unsafe { (*s.job.get()).map(|p| &*p) };
         if let Some(job) = job {
-            if let Err(payload) = catch_unwind(AssertUnwindSafe(|| take_chunks(s, job))) {
+            if let Err(payload) = catch_unwind(AssertUnwindSafe(|| take_chunks(s, me, job))) {
                 let mut slot = s.panic.lock().unwrap_or_else(|p| p.into_inner());
                 slot.get_or_insert(payload);
                 // Stop handing out chunks; the caller re-raises after the drain.
-                s.next.store(usize::MAX / 2, Ordering::Relaxed);
+                for seg in s.segments.iter() {
+                    seg.next.store(usize::MAX / 2, Ordering::Relaxed);
+                }
             }
         }
         s.state.fetch_sub(1, Ordering::Release);
