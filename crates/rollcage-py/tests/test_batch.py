@@ -221,3 +221,36 @@ def test_vehicle_convenience_class_drives_like_the_batch():
     assert b.state_hash(0) == car.state_hash()
     with pytest.raises(ValueError, match="NaN"):
         car.set_controls(steer=float("nan"))
+
+
+def _step_in_child(conn, batch):
+    batch.step(60)
+    batch.threads = 1  # drops the workers: must not wait for the parent's threads
+    conn.send(batch.positions().tobytes())
+    conn.close()
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="needs fork (POSIX)")
+def test_a_two_thread_batch_keeps_stepping_in_a_forked_child():
+    # A forked child (multiprocessing's default on Linux, SubprocVecEnv's workers) has
+    # none of the parent's worker threads; the batch's calling thread then takes every
+    # chunk itself, with the same bits as the parent, and dropping the batch does not
+    # wait for threads that are not there.
+    import multiprocessing as mp
+
+    b = make_batch(64, threads=2)
+    b.set_controls(np.tile([0.5, 0.0, 0.2], (64, 1)))
+    b.step(30)
+    ctx = mp.get_context("fork")
+    parent_end, child_end = ctx.Pipe()
+    child = ctx.Process(target=_step_in_child, args=(child_end, b))
+    child.start()
+    finished = parent_end.poll(30)
+    if not finished:
+        child.kill()
+    assert finished, "the child hung stepping or dropping its workers"
+    got = np.frombuffer(parent_end.recv(), dtype=np.float64).reshape(64, 3)
+    child.join(30)
+    assert child.exitcode == 0
+    b.step(60)
+    assert np.array_equal(got, b.positions())

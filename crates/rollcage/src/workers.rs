@@ -88,6 +88,9 @@ unsafe impl Send for Shared {}
 pub(crate) struct Workers {
     shared: Arc<Shared>,
     handles: Vec<JoinHandle<()>>,
+    /// Process that spawned the workers. A forked child (Python's multiprocessing on
+    /// Linux) has none of them: there `run` works alone and drop joins nothing.
+    pid: u32,
 }
 
 impl std::fmt::Debug for Workers {
@@ -117,6 +120,7 @@ impl Workers {
         let mut workers = Workers {
             shared,
             handles: Vec::new(),
+            pid: std::process::id(),
         };
         for i in 1..threads.max(1) {
             let shared = workers.shared.clone();
@@ -138,7 +142,7 @@ impl Workers {
     /// and the calling thread, and returns when every call has returned. A panic in any
     /// call is re-raised here once all threads are off the job.
     pub(crate) fn run(&mut self, chunks: usize, job: &Job<'_>) {
-        if self.handles.is_empty() || chunks <= 1 {
+        if self.handles.is_empty() || chunks <= 1 || std::process::id() != self.pid {
             (0..chunks).for_each(job);
             return;
         }
@@ -195,6 +199,12 @@ impl Workers {
 
 impl Drop for Workers {
     fn drop(&mut self) {
+        if std::process::id() != self.pid {
+            // A forked child: the threads are the parent's; joining one would wait for
+            // ever. Their handles are plain data here.
+            std::mem::forget(std::mem::take(&mut self.handles));
+            return;
+        }
         let s = &*self.shared;
         s.shutdown.store(true, Ordering::SeqCst);
         {
