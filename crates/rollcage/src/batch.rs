@@ -659,7 +659,8 @@ impl Batch {
     /// Sets how many threads [`Batch::step`] uses: 1 runs inline on the calling thread;
     /// more starts `threads - 1` worker threads owned by the batch, which join the
     /// calling thread in every step (needs the `parallel` feature); 0 means one per
-    /// available core. Results do not depend on it.
+    /// available core. Results do not depend on it. If the threads cannot be started,
+    /// the error says why and the batch steps on the calling thread (`threads() == 1`).
     pub fn set_threads(&mut self, threads: usize) -> Result<(), BatchError> {
         let threads = if threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -673,10 +674,14 @@ impl Batch {
         {
             self.pool = None; // joins the old workers first
             if threads > 1 {
-                self.pool = Some(
-                    crate::workers::Workers::new(threads)
-                        .map_err(|e| BatchError::Threads(e.to_string()))?,
-                );
+                match crate::workers::Workers::new(threads) {
+                    Ok(w) => self.pool = Some(w),
+                    Err(e) => {
+                        // The old workers are gone: say so, and step on this thread.
+                        self.threads = 1;
+                        return Err(BatchError::Threads(e.to_string()));
+                    }
+                }
             }
             self.threads = threads;
             Ok(())

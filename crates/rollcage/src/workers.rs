@@ -39,6 +39,8 @@ type Job<'a> = dyn Fn(usize) + Sync + 'a;
 const ACTIVE_MASK: u64 = (1 << 32) - 1;
 const OPEN: u64 = 1 << 32;
 const EPOCH_SHIFT: u32 = 33;
+/// Epochs wrap at 2^31 (equality is all a worker asks of them).
+const EPOCH_MASK: u64 = (1 << 31) - 1;
 
 /// How long an idle worker keeps polling for the next job before it parks: long enough
 /// to cover the gap between two `step` calls of a tight loop (the Python environment's
@@ -161,7 +163,7 @@ impl Workers {
             seg.next.store(k * chunks / t, Ordering::Relaxed);
             seg.end.store((k + 1) * chunks / t, Ordering::Relaxed);
         }
-        let e = epoch(s.state.load(Ordering::Relaxed)) + 1;
+        let e = (epoch(s.state.load(Ordering::Relaxed)) + 1) & EPOCH_MASK;
         s.state.store((e << EPOCH_SHIFT) | OPEN, Ordering::SeqCst);
         if s.sleepers.load(Ordering::SeqCst) > 0 {
             let _g = s.lock.lock().unwrap_or_else(|p| p.into_inner());
@@ -321,6 +323,26 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn jobs_keep_running_once_each_across_the_epoch_wrap() {
+        let mut w = Workers::new(3).unwrap();
+        // The last epoch before the wrap, closed, nobody joined.
+        w.shared
+            .state
+            .store(EPOCH_MASK << EPOCH_SHIFT, Ordering::SeqCst);
+        for _ in 0..5 {
+            let counts: Vec<AtomicUsize> = (0..300).map(|_| AtomicUsize::new(0)).collect();
+            w.run(300, &|i| {
+                counts[i].fetch_add(1, Ordering::Relaxed);
+            });
+            assert!(counts.iter().all(|c| c.load(Ordering::Relaxed) == 1));
+        }
+        assert!(
+            epoch(w.shared.state.load(Ordering::SeqCst)) < 5,
+            "the epoch wrapped to 0"
+        );
     }
 
     #[test]
