@@ -4,8 +4,10 @@
 //! states stay bit-identical and each pair of blocks does the same work under the same
 //! machine conditions); the scaling is the median over 101 pairs of the ratio of the
 //! two blocks' times. `cargo run --release -p rollcage --example thread_scaling -- N
-//! STEPS_PER_CALL` (defaults 1024 and 4); docs/performance.md quotes it to separate the
-//! per-call fork-join cost from the step's own scaling.
+//! STEPS_PER_CALL [fixed]` (defaults 1024 and 4); with `fixed` the controls are set once
+//! instead of every call, which leaves only `Batch::step` on the calling thread.
+//! docs/performance.md quotes it to separate the per-call fork-join cost and the caller's
+//! serial work from the step's own scaling.
 use rollcage::{batch::Field, scenes, Batch, VehicleModel, VehicleParams};
 use std::sync::Arc;
 use std::time::Instant;
@@ -23,16 +25,26 @@ fn fleet(terrain: &Arc<rollcage::Terrain>, n: usize, threads: usize) -> Batch {
     b
 }
 
-/// Seconds for `frames` calls of `per_call` steps, from frame `first`.
-fn block(b: &mut Batch, rows: &mut [f64], first: usize, frames: usize, per_call: u32) -> f64 {
+/// Seconds for `frames` calls of `per_call` steps, from frame `first`; the controls are
+/// set before every call unless `fixed`.
+fn block(
+    b: &mut Batch,
+    rows: &mut [f64],
+    first: usize,
+    frames: usize,
+    per_call: u32,
+    fixed: bool,
+) -> f64 {
     let t0 = Instant::now();
     for f in first..first + frames {
-        let t = f as f64 / 60.0;
-        for (i, r) in rows.chunks_exact_mut(4).enumerate() {
-            let c = scenes::bench_fleet_controls(i, t);
-            r.copy_from_slice(&[c.throttle, c.brake, c.steer, c.handbrake]);
+        if !fixed || f == 0 {
+            let t = f as f64 / 60.0;
+            for (i, r) in rows.chunks_exact_mut(4).enumerate() {
+                let c = scenes::bench_fleet_controls(i, t);
+                r.copy_from_slice(&[c.throttle, c.brake, c.steer, c.handbrake]);
+            }
+            b.set_controls_rows(rows).unwrap();
         }
-        b.set_controls_rows(rows).unwrap();
         b.step(1.0 / 240.0, per_call).unwrap();
     }
     t0.elapsed().as_secs_f64()
@@ -50,6 +62,7 @@ fn main() {
         })
     };
     let (n, per_call) = (arg(1, 1024), arg(2, 4) as u32);
+    let fixed = std::env::args().nth(3).is_some_and(|a| a == "fixed");
     let terrain = Arc::new(scenes::bench_hills());
     let (mut one, mut two) = (fleet(&terrain, n, 1), fleet(&terrain, n, 2));
     let frames = (20_000 / (n * per_call as usize)).max(1);
@@ -57,8 +70,8 @@ fn main() {
     let mut rows = vec![0.0; n * 4];
     let (mut r1, mut r2, mut ratio) = (vec![], vec![], vec![]);
     for pair in 0..101 {
-        let t1 = block(&mut one, &mut rows, pair * frames, frames, per_call);
-        let t2 = block(&mut two, &mut rows, pair * frames, frames, per_call);
+        let t1 = block(&mut one, &mut rows, pair * frames, frames, per_call, fixed);
+        let t2 = block(&mut two, &mut rows, pair * frames, frames, per_call, fixed);
         r1.push(steps / t1 / 1e6);
         r2.push(steps / t2 / 1e6);
         ratio.push(t1 / t2);
@@ -73,7 +86,8 @@ fn main() {
         ratio.iter().copied().fold(0.0, f64::max),
     );
     println!(
-        "N={n} steps/call={per_call}: 1 thread {:.3} M/s, 2 threads {:.3} M/s, scaling {:.2}x [{lo:.2}-{hi:.2}] over 101 block pairs of {frames} calls",
+        "N={n} steps/call={per_call}{}: 1 thread {:.3} M/s, 2 threads {:.3} M/s, scaling {:.2}x [{lo:.2}-{hi:.2}] over 101 block pairs of {frames} calls",
+        if fixed { " (controls fixed)" } else { "" },
         median(&mut r1),
         median(&mut r2),
         median(&mut ratio),

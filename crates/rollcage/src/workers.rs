@@ -45,7 +45,10 @@ const EPOCH_MASK: u64 = (1 << 31) - 1;
 /// How long an idle worker keeps polling for the next job before it parks: long enough
 /// to cover the gap between two `step` calls of a tight loop (the Python environment's
 /// own work between steps is a few hundred microseconds), short enough not to hold a
-/// core when the caller has stopped stepping.
+/// core when the caller has stopped stepping. Only when the pool has no more threads
+/// than the machine has cores: with more, a polling worker would take the core from a
+/// thread that has work (1024 cars on 8 threads of 2 cores ran at 0.74x one thread), so
+/// such pools park at once.
 const SPIN: Duration = Duration::from_micros(500);
 
 fn epoch(state: u64) -> u64 {
@@ -73,6 +76,9 @@ struct Shared {
     shutdown: AtomicBool,
     /// Workers parked (or about to park) on `wake`.
     sleepers: AtomicUsize,
+    /// How long an idle worker polls before parking: `SPIN`, or zero when the pool has
+    /// more threads than the machine has cores.
+    spin: Duration,
     lock: Mutex<()>,
     wake: Condvar,
 }
@@ -116,6 +122,11 @@ impl Workers {
             panic: Mutex::new(None),
             shutdown: AtomicBool::new(false),
             sleepers: AtomicUsize::new(0),
+            spin: if threads <= std::thread::available_parallelism().map_or(1, |n| n.get()) {
+                SPIN
+            } else {
+                Duration::ZERO
+            },
             lock: Mutex::new(()),
             wake: Condvar::new(),
         });
@@ -250,7 +261,7 @@ fn worker_loop(s: &Shared, me: usize) {
                 break st;
             }
             polls += 1;
-            if polls % 64 != 0 || started.elapsed() < SPIN {
+            if polls % 64 != 0 || started.elapsed() < s.spin {
                 std::hint::spin_loop();
                 continue;
             }
@@ -350,7 +361,7 @@ mod tests {
         let mut w = Workers::new(2).unwrap();
         let total = AtomicUsize::new(0);
         for round in 0..3 {
-            // Longer than SPIN, so the worker has parked before the job comes.
+            // Longer than the polling time, so the worker has parked before the job comes.
             std::thread::sleep(SPIN * 4);
             w.run(100, &|i| {
                 total.fetch_add(i, Ordering::Relaxed);
