@@ -1,7 +1,7 @@
 # rollcage: the two set-up commands are `make run` and `make test` (see README.md).
 CARGO ?= cargo
 
-.PHONY: all run view tour test lint rust-test golden cross-test validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak bench bench-quick python-setup python-test python-typecheck wheel bench-python
+.PHONY: all run view tour test lint rust-test golden cross-test validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak miri bench bench-quick python-setup python-test python-typecheck wheel bench-python
 CC ?= cc
 WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
@@ -133,6 +133,13 @@ fuzz: setup-rust
 	ROLLCAGE_FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release -p rollcage --test property
 	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test bad_inputs -- --nocapture
 	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test user_terrain -- --nocapture
+
+## miri: the batch's thread pool (src/workers.rs) and its row slicing under Miri, which
+## reports data races and undefined behaviour in the unsafe code (installs a nightly
+## toolchain with miri and rust-src the first time; about a minute)
+miri: setup-rust
+	./scripts/setup-miri.sh
+	MIRIFLAGS="-Zmiri-disable-isolation" cargo +nightly miri test -p rollcage --lib -- workers batch::tests
 
 ## soak: ten million vehicle-steps of random driving (no NaN, no tunnelling, passivity)
 soak: setup-rust

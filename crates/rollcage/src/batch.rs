@@ -1082,3 +1082,41 @@ impl Batch {
         out
     }
 }
+
+#[cfg(all(test, feature = "parallel"))]
+mod tests {
+    use super::*;
+    use crate::{scenes, VehicleParams};
+
+    /// Small enough for Miri (`cargo +nightly miri test -p rollcage --lib batch`), which
+    /// checks the row slices `step` hands to the workers; tests/batch.rs covers big fleets.
+    #[test]
+    fn rows_stepped_on_three_threads_equal_rows_stepped_on_one() {
+        // Small hills (17 x 17 samples over 64 m), so Miri builds the terrain quickly.
+        let terrain = Arc::new(scenes::hills(17, 64.0, 1.0));
+        let fleet = |threads: usize| {
+            let mut b = Batch::new(terrain.clone());
+            b.set_threads(threads).unwrap();
+            let m = b
+                .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+                .unwrap();
+            for i in 0..13 {
+                let (x, y, yaw) = (
+                    4.0 * (i % 5) as f64 - 8.0,
+                    6.0 * (i / 5) as f64 - 6.0,
+                    0.5 * i as f64,
+                );
+                let id = b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+                b.set_controls(id, scenes::bench_fleet_controls(i, 0.0))
+                    .unwrap();
+            }
+            b.step(1.0 / 60.0, 3).unwrap();
+            b
+        };
+        let (one, three) = (fleet(1), fleet(3));
+        assert_eq!(three.threads(), 3);
+        for (a, b) in one.states().iter().zip(three.states()) {
+            assert_eq!(a.bit_hash(), b.bit_hash());
+        }
+    }
+}

@@ -317,11 +317,18 @@ mod tests {
 
     #[test]
     fn every_chunk_runs_exactly_once_for_any_thread_count() {
+        // Smaller under Miri (`cargo +nightly miri test -p rollcage --lib workers`), which
+        // checks the protocol's unsafe code for data races and undefined behaviour.
+        let (sizes, reps): (&[usize], usize) = if cfg!(miri) {
+            (&[0, 1, 2, 3, 7, 20], 3)
+        } else {
+            (&[0, 1, 2, 3, 7, 64, 1000], 20)
+        };
         for threads in 1..=4 {
             let mut w = Workers::new(threads).unwrap();
             assert_eq!(w.threads(), threads);
-            for chunks in [0usize, 1, 2, 3, 7, 64, 1000] {
-                for _ in 0..20 {
+            for &chunks in sizes {
+                for _ in 0..reps {
                     let counts: Vec<AtomicUsize> =
                         (0..chunks).map(|_| AtomicUsize::new(0)).collect();
                     w.run(chunks, &|i| {
