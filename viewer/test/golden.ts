@@ -35,5 +35,22 @@ for (let i = 0; i < Math.min(n, golden.runs.length); i++) {
 // The check can fail: an index past the end is refused with its code.
 const past = ex.rc_canonical_run_hash(n, p);
 if (past === 8) passed++; else { console.log(`FAIL run ${n} past the end gave status ${past}, expected 8`); failed++; }
+// The browser build has no threads: more than one is refused by code, never a trap, and
+// the world keeps stepping on its one thread.
+{
+  const w = sim.createWorld('flat');
+  const two = ex.rc_world_set_threads(w.handle, 2);
+  const why = sim.cstr(ex.rc_last_error_message());
+  const one = ex.rc_world_set_threads(w.handle, 1);
+  const step = ex.rc_world_step(w.handle, 1 / 240, 4);
+  if (two === 4 && one === 0 && step === 0) {
+    console.log(`ok   rc_world_set_threads(2) refused in wasm: ${why}`);
+    passed++;
+  } else {
+    console.log(`FAIL rc_world_set_threads in wasm: 2 -> ${two}, 1 -> ${one}, step -> ${step}`);
+    failed++;
+  }
+  w.destroy();
+}
 console.log(`${passed} passed, ${failed} failed`);
 if (failed) process.exit(1);

@@ -390,6 +390,15 @@ RcStatus rc_world_set_params(RcWorld world, const RcParams *params, size_t size)
 // origin facing +x; removed ones are dropped from the end.
 RcStatus rc_world_set_vehicle_count(RcWorld world, uint32_t count);
 
+// Sets how many threads `rc_world_step` and `rc_world_advance` use: 1 (the default)
+// steps on the calling thread, more starts `threads - 1` worker threads owned by the
+// world, 0 means one per core. Results are the same bits for any count. The wasm build
+// is single-threaded: more than 1 is `RC_STATUS_INVALID_ARGUMENT` there.
+RcStatus rc_world_set_threads(RcWorld world, uint32_t threads);
+
+// Writes the number of threads the world steps on to `out`.
+RcStatus rc_world_threads(RcWorld world, uint32_t *out);
+
 // Writes the number of vehicles to `out`.
 RcStatus rc_world_vehicle_count(RcWorld world, uint32_t *out);
 

@@ -1105,8 +1105,26 @@ pub extern "C" fn rc_world_set_vehicle_count(world: RcWorld, count: u32) -> RcSt
                 format!("count {count} is above RC_MAX_VEHICLES ({RC_MAX_VEHICLES})"),
             ));
         }
+        registry::with(world, |w| w.set_vehicle_count(count as usize))
+    })
+}
+
+/// Sets how many threads `rc_world_step` and `rc_world_advance` use: 1 (the default)
+/// steps on the calling thread, more starts `threads - 1` worker threads owned by the
+/// world, 0 means one per core. Results are the same bits for any count. The wasm build
+/// is single-threaded: more than 1 is `RC_STATUS_INVALID_ARGUMENT` there.
+#[no_mangle]
+pub extern "C" fn rc_world_set_threads(world: RcWorld, threads: u32) -> RcStatus {
+    guard(|| registry::with(world, |w| w.set_threads(threads as usize)))
+}
+
+/// Writes the number of threads the world steps on to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_threads(world: RcWorld, out: *mut u32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
         registry::with(world, |w| {
-            w.set_vehicle_count(count as usize);
+            *out = w.threads() as u32;
             Ok(())
         })
     })

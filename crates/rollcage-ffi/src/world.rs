@@ -1,7 +1,12 @@
 //! [`World`]: one terrain, one vehicle model shared by all its vehicles, their states
-//! and controls, and a fixed-step clock. Shaped like a batch (one model, arrays of
-//! states) so it can sit on the core's batch once that lands.
+//! and controls, and a fixed-step clock. The vehicles are the rows of a core
+//! [`Batch`] (vehicle `i` is row `i`: vehicles are only added and removed at the end),
+//! so the C ABI steps them through the same code as the Rust and Python batches, on as
+//! many threads as `rc_world_set_threads` asks, with the same bits for any count.
 
+use std::sync::Arc;
+
+use rollcage::batch::{Batch, BatchError, ModelId};
 use rollcage::snapshot::{write_params, Writer};
 use rollcage::{
     spawn_state, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain, Vec3, VehicleModel,
@@ -20,88 +25,137 @@ const PLANE_GRID: (u32, f64) = (241, 1.0);
 
 /// A scene with its vehicles.
 pub(crate) struct World {
-    terrain: Terrain,
-    model: VehicleModel,
-    states: Vec<VehicleState>,
+    /// The vehicles (row `i` = vehicle `i`) on the terrain, under the one model.
+    batch: Batch,
+    model_id: ModelId,
     /// States before the last step, for interpolation.
     previous: Vec<VehicleState>,
-    controls: Vec<Controls>,
     autopilot: Vec<Option<Autopilot>>,
     clock: FixedStepClock,
 }
 
+/// A batch error of a call the world has already checked (an index in range, validated
+/// controls, a finite state): reported as internal rather than unwrapped.
+fn internal(e: BatchError) -> Error {
+    Error::new(RcStatus::Internal, e.to_string())
+}
+
 impl World {
-    /// A world on `terrain` with the sedan and no vehicles.
+    /// A world on `terrain` with the sedan and no vehicles, stepping on the calling
+    /// thread.
     pub fn new(terrain: Terrain) -> World {
+        let mut batch = Batch::new(Arc::new(terrain));
+        let model_id = batch
+            .add_model(
+                VehicleModel::new(VehicleParams::sedan()).expect("the sedan preset is valid"),
+            )
+            .expect("a new batch takes a model");
         World {
-            terrain,
-            model: VehicleModel::new(VehicleParams::sedan()).expect("the sedan preset is valid"),
-            states: Vec::new(),
+            batch,
+            model_id,
             previous: Vec::new(),
-            controls: Vec::new(),
             autopilot: Vec::new(),
             clock: FixedStepClock::new(1.0 / 240.0, 64),
         }
     }
 
+    fn terrain(&self) -> &Terrain {
+        self.batch.terrain()
+    }
+
     /// The shared model.
     pub fn model(&self) -> &VehicleModel {
-        &self.model
+        &self.batch.models()[self.model_id.index()]
     }
 
     /// Rebuilds the model from `params`, keeping every state.
     pub fn set_params(&mut self, params: VehicleParams) -> Result<()> {
-        self.model = VehicleModel::new(params)
+        let model = VehicleModel::new(params)
             .map_err(|e| Error::new(RcStatus::InvalidParams, e.to_string()))?;
-        Ok(())
+        self.batch.set_model(self.model_id, model).map_err(internal)
+    }
+
+    /// Threads `step` uses (1 = the calling thread; 0 = one per core).
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        self.batch
+            .set_threads(threads)
+            .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
+    }
+
+    /// Threads `step` uses.
+    pub fn threads(&self) -> usize {
+        self.batch.threads()
     }
 
     /// Number of vehicles.
     pub fn vehicle_count(&self) -> usize {
-        self.states.len()
+        self.batch.len()
     }
 
     /// Grows or shrinks the vehicle list; new vehicles rest at the origin facing +x.
-    pub fn set_vehicle_count(&mut self, n: usize) {
-        let start = spawn_state(&self.model, &self.terrain, 0.0, 0.0, 0.0, 0.0);
-        self.states.resize(n, start);
-        self.previous.resize(n, start);
-        self.controls.resize(n, Controls::default());
+    pub fn set_vehicle_count(&mut self, n: usize) -> Result<()> {
+        while self.batch.len() > n {
+            let last = self.batch.ids()[self.batch.len() - 1];
+            self.batch.remove(last).map_err(internal)?;
+        }
+        if self.batch.len() < n {
+            let start = spawn_state(self.model(), self.terrain(), 0.0, 0.0, 0.0, 0.0);
+            self.batch.reserve(n - self.batch.len());
+            while self.batch.len() < n {
+                self.batch.add(self.model_id, start).map_err(internal)?;
+            }
+        }
+        // Kept vehicles keep their interpolation; new ones start from their state.
+        self.previous.truncate(n);
+        let kept = self.previous.len();
+        self.previous
+            .extend_from_slice(&self.batch.states()[kept..]);
         self.autopilot.resize(n, None);
+        Ok(())
     }
 
     fn check(&self, index: u32) -> Result<usize> {
         let i = index as usize;
-        if i < self.states.len() {
+        if i < self.batch.len() {
             Ok(i)
         } else {
             Err(Error::new(
                 RcStatus::IndexOutOfRange,
                 format!(
                     "vehicle index {index} is past the vehicle count {}",
-                    self.states.len()
+                    self.batch.len()
                 ),
             ))
         }
     }
 
+    /// Vehicle `i`'s state, for an `i` already checked.
+    fn set_state(&mut self, i: usize, state: VehicleState) -> Result<()> {
+        let id = self.batch.ids()[i];
+        self.batch.set_state(id, state).map_err(internal)
+    }
+
     /// The state of vehicle `index`.
     pub fn state(&self, index: u32) -> Result<&VehicleState> {
-        Ok(&self.states[self.check(index)?])
+        Ok(&self.batch.states()[self.check(index)?])
     }
 
     /// Puts vehicle `index` at rest on the ground below (x, y).
     pub fn place(&mut self, index: u32, x: f64, y: f64, yaw: f64, lift: f64) -> Result<()> {
         let i = self.check(index)?;
-        self.states[i] = spawn_state(&self.model, &self.terrain, x, y, yaw, lift);
-        self.previous[i] = self.states[i];
+        let state = spawn_state(self.model(), self.terrain(), x, y, yaw, lift);
+        self.set_state(i, state)?;
+        self.previous[i] = state;
         Ok(())
     }
 
     /// Sets the controls of vehicle `index` and takes it off autopilot.
     pub fn set_controls(&mut self, index: u32, c: Controls) -> Result<()> {
         let i = self.check(index)?;
-        self.controls[i] = c;
+        let id = self.batch.ids()[i];
+        self.batch
+            .set_controls(id, c)
+            .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
         self.autopilot[i] = None;
         Ok(())
     }
@@ -110,10 +164,11 @@ impl World {
     /// vehicle's state and controls.
     pub fn vehicle_snapshot(&self, index: u32) -> Result<VehicleSnapshot> {
         let i = self.check(index)?;
+        let id = self.batch.ids()[i];
         Ok(VehicleSnapshot {
-            model: self.model.clone(),
-            state: self.states[i],
-            controls: self.controls[i],
+            model: self.model().clone(),
+            state: self.batch.states()[i],
+            controls: self.batch.controls(id).map_err(internal)?,
             clock: self.clock,
         })
     }
@@ -127,16 +182,21 @@ impl World {
             write_params(&mut w, p);
             w.into_bytes()
         };
-        if bits(snap.model.params()) != bits(self.model.params()) {
+        if bits(snap.model.params()) != bits(self.model().params()) {
             return Err(Error::new(
                 RcStatus::InvalidParams,
                 "the snapshot's vehicle parameters are not this world's: set them first \
                  (rc_vehicle_snapshot_params, then rc_world_set_params)",
             ));
         }
-        self.states[i] = snap.state;
+        let id = self.batch.ids()[i];
+        self.batch
+            .set_controls(id, snap.controls)
+            .map_err(|e| Error::new(RcStatus::InvalidSnapshot, e.to_string()))?;
+        self.batch
+            .set_state(id, snap.state)
+            .map_err(|e| Error::new(RcStatus::InvalidSnapshot, e.to_string()))?;
         self.previous[i] = snap.state;
-        self.controls[i] = snap.controls;
         self.autopilot[i] = None;
         self.clock = snap.clock;
         Ok(())
@@ -151,18 +211,19 @@ impl World {
         speed: f64,
     ) -> Result<()> {
         let end = first as u64 + count as u64;
-        if end > self.states.len() as u64 {
+        if end > self.batch.len() as u64 {
             return Err(Error::new(
                 RcStatus::IndexOutOfRange,
                 format!(
                     "vehicles {first}..{end} run past the vehicle count {}",
-                    self.states.len()
+                    self.batch.len()
                 ),
             ));
         }
         let path = std::sync::Arc::new(path);
         for i in first as usize..end as usize {
-            self.autopilot[i] = Some(Autopilot::new(path.clone(), speed, &self.states[i]));
+            let state = &self.batch.states()[i];
+            self.autopilot[i] = Some(Autopilot::new(path.clone(), speed, state));
         }
         Ok(())
     }
@@ -172,36 +233,54 @@ impl World {
         self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
     }
 
-    /// One step of every vehicle.
-    fn step_all(&mut self, dt: f64) -> Result<()> {
-        self.previous.copy_from_slice(&self.states);
-        for i in 0..self.states.len() {
-            if let Some(ap) = &mut self.autopilot[i] {
-                // A path or speed the follower cannot make sense of must not fail the
-                // step half way (the other cars have stepped): brake instead.
-                self.controls[i] = ap
-                    .controls(&self.model, &self.states[i])
-                    .validated()
-                    .unwrap_or(Controls {
-                        brake: 1.0,
-                        ..Controls::default()
-                    });
-                if ap.wants_reset(&self.states[i], dt) {
-                    let [x, y, yaw] = ap.reset_pose();
-                    self.states[i] = spawn_state(&self.model, &self.terrain, x, y, yaw, 0.2);
-                }
+    /// Sets the autopilots' controls and resets for the coming step (every other car
+    /// keeps its controls).
+    fn drive_autopilots(&mut self, dt: f64) -> Result<()> {
+        for i in 0..self.autopilot.len() {
+            let Some(ap) = &mut self.autopilot[i] else {
+                continue;
+            };
+            let model = &self.batch.models()[self.model_id.index()];
+            let state = &self.batch.states()[i];
+            // A path or speed the follower cannot make sense of must not fail the step
+            // half way (the other cars have stepped): brake instead.
+            let controls = ap.controls(model, state).validated().unwrap_or(Controls {
+                brake: 1.0,
+                ..Controls::default()
+            });
+            let reset = ap.wants_reset(state, dt).then(|| ap.reset_pose());
+            let id = self.batch.ids()[i];
+            self.batch.set_controls(id, controls).map_err(internal)?;
+            if let Some([x, y, yaw]) = reset {
+                let s = spawn_state(self.model(), self.terrain(), x, y, yaw, 0.2);
+                self.batch.set_state(id, s).map_err(internal)?;
             }
-            self.model
-                .step(&self.terrain, &mut self.states[i], &self.controls[i], dt)
-                .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
         }
         Ok(())
     }
 
-    /// `n` steps of `dt`.
+    /// `n` steps of `dt`. Without autopilots the first `n - 1` go to the batch in one
+    /// call (the same bits as one at a time); the last is always its own, so `previous`
+    /// holds the states before it for interpolation.
     pub fn step_n(&mut self, dt: f64, n: u32) -> Result<()> {
+        let step = |b: &mut Batch, k: u32| {
+            b.step(dt, k)
+                .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
+        };
+        if n == 0 {
+            return Ok(());
+        }
+        if self.autopilot.iter().all(Option::is_none) {
+            if n > 1 {
+                step(&mut self.batch, n - 1)?;
+            }
+            self.previous.copy_from_slice(self.batch.states());
+            return step(&mut self.batch, 1);
+        }
         for _ in 0..n {
-            self.step_all(dt)?;
+            self.drive_autopilots(dt)?;
+            self.previous.copy_from_slice(self.batch.states());
+            step(&mut self.batch, 1)?;
         }
         Ok(())
     }
@@ -223,7 +302,7 @@ impl World {
     pub fn write_poses(&self, alpha: f64, out: &mut [f64]) {
         let lerp = |a: Vec3, b: Vec3| a + (b - a) * alpha;
         for (k, chunk) in out.chunks_exact_mut(RC_POSE_DOUBLES).enumerate() {
-            let (a, b) = (&self.previous[k], &self.states[k]);
+            let (a, b) = (&self.previous[k], &self.batch.states()[k]);
             let mut put = |slot: usize, p: Vec3, q: Quat| {
                 chunk[7 * slot..7 * slot + 3].copy_from_slice(&p.to_array());
                 chunk[7 * slot + 3..7 * slot + 7].copy_from_slice(&q.to_array());
@@ -234,7 +313,10 @@ impl World {
                 nlerp(a.rotation_wb, b.rotation_wb, alpha),
             );
             for w in 0..4 {
-                let (pa, pb) = (wheel_pose(&self.model, a, w), wheel_pose(&self.model, b, w));
+                let (pa, pb) = (
+                    wheel_pose(self.model(), a, w),
+                    wheel_pose(self.model(), b, w),
+                );
                 put(
                     w + 1,
                     lerp(pa.center_w, pb.center_w),
@@ -253,7 +335,7 @@ impl World {
                 h = h.wrapping_mul(0x0000_0100_0000_01b3);
             }
         };
-        for s in &self.states {
+        for s in self.batch.states() {
             s.position_w.to_array().into_iter().for_each(&mut eat);
             s.rotation_wb.to_array().into_iter().for_each(&mut eat);
             s.velocity_w.to_array().into_iter().for_each(&mut eat);
@@ -280,8 +362,8 @@ impl World {
 
     /// The grid the base ground is drawn on.
     pub fn terrain_grid(&self) -> RcTerrainGrid {
-        let surface_count = self.terrain.friction_map().palette.len() as u32;
-        match self.terrain.ground() {
+        let surface_count = self.terrain().friction_map().palette.len() as u32;
+        match self.terrain().ground() {
             Ground::Heightfield(hf) => RcTerrainGrid {
                 origin: hf.origin(),
                 cell_size: hf.cell_size(),
@@ -334,7 +416,7 @@ impl World {
 
     /// Base-ground height at every grid vertex.
     pub fn write_heights(&self, out: &mut [f64]) {
-        match self.terrain.ground() {
+        match self.terrain().ground() {
             Ground::Heightfield(hf) => out.copy_from_slice(hf.heights()),
             Ground::Plane(p) => {
                 for (o, (x, y)) in out.iter_mut().zip(self.vertices()) {
@@ -347,7 +429,7 @@ impl World {
 
     /// Surface palette index at every grid vertex.
     pub fn write_surfaces(&self, out: &mut [u8]) {
-        let map = self.terrain.friction_map();
+        let map = self.terrain().friction_map();
         for (o, (x, y)) in out.iter_mut().zip(self.vertices()) {
             *o = map.surface_index_at(x, y);
         }
@@ -355,7 +437,7 @@ impl World {
 
     /// Palette entry `index`.
     pub fn surface(&self, index: u32) -> Result<RcSurface> {
-        let palette = &self.terrain.friction_map().palette;
+        let palette = &self.terrain().friction_map().palette;
         let s = palette.get(index as usize).ok_or_else(|| {
             Error::new(
                 RcStatus::IndexOutOfRange,
@@ -374,12 +456,12 @@ impl World {
 
     /// Number of primitives.
     pub fn primitive_count(&self) -> usize {
-        self.terrain.primitives().len()
+        self.terrain().primitives().len()
     }
 
     /// Primitive `index`.
     pub fn primitive(&self, index: u32) -> Result<RcPrimitive> {
-        let prims = self.terrain.primitives();
+        let prims = self.terrain().primitives();
         let p = prims.get(index as usize).ok_or_else(|| {
             Error::new(
                 RcStatus::IndexOutOfRange,

@@ -363,6 +363,11 @@ pub struct Batch {
     terrain_fingerprint: std::sync::OnceLock<u64>,
 }
 
+/// Most threads [`Batch::set_threads`] accepts: far past any useful count, low enough
+/// that a mistaken huge value is refused rather than spawning threads until the system
+/// runs out.
+pub const MAX_THREADS: usize = 256;
+
 /// Rows per parallel chunk at least: a row is `n` steps of one to two microseconds, and
 /// taking a chunk costs one atomic add, so even small chunks amortise it.
 #[cfg(feature = "parallel")]
@@ -439,6 +444,17 @@ impl Batch {
         let id = u32::try_from(self.models.len()).map_err(|_| BatchError::Full)?;
         self.models.push(model);
         Ok(ModelId(id))
+    }
+
+    /// Replaces model `id` with `model`; every vehicle on it keeps its state and steps
+    /// under the new one from the next step (a host that retunes a car's parameters).
+    pub fn set_model(&mut self, id: ModelId, model: VehicleModel) -> Result<(), BatchError> {
+        let slot = self
+            .models
+            .get_mut(id.0 as usize)
+            .ok_or(BatchError::UnknownModel(id))?;
+        *slot = model;
+        Ok(())
     }
 
     /// The id of model `index` (the `index`-th added, or of a restored snapshot), if
@@ -659,14 +675,20 @@ impl Batch {
     /// Sets how many threads [`Batch::step`] uses: 1 runs inline on the calling thread;
     /// more starts `threads - 1` worker threads owned by the batch, which join the
     /// calling thread in every step (needs the `parallel` feature); 0 means one per
-    /// available core. Results do not depend on it. If the threads cannot be started,
-    /// the error says why and the batch steps on the calling thread (`threads() == 1`).
+    /// available core; more than [`MAX_THREADS`] is refused. Results do not depend on it.
+    /// If the threads cannot be started, the error says why and the batch steps on the
+    /// calling thread (`threads() == 1`).
     pub fn set_threads(&mut self, threads: usize) -> Result<(), BatchError> {
         let threads = if threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
             threads
         };
+        if threads > MAX_THREADS {
+            return Err(BatchError::Threads(format!(
+                "{threads} threads asked for; at most {MAX_THREADS}"
+            )));
+        }
         if threads == self.threads {
             return Ok(());
         }

@@ -110,6 +110,13 @@ impl std::fmt::Debug for Workers {
 impl Workers {
     /// `threads` in total, counting the caller of `run`: spawns `threads - 1` workers.
     pub(crate) fn new(threads: usize) -> std::io::Result<Workers> {
+        if cfg!(target_family = "wasm") && threads > 1 {
+            // No threads (and no process id, which std panics on) in the browser build.
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::Unsupported,
+                "this build (wasm) has no threads: one thread only",
+            ));
+        }
         let shared = Arc::new(Shared {
             state: AtomicU64::new(0),
             segments: (0..threads.max(1))

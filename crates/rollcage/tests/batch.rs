@@ -324,3 +324,73 @@ fn without_the_parallel_feature_more_than_one_thread_is_an_error() {
     assert!(matches!(b.set_threads(2), Err(BatchError::Threads(_))));
     assert_eq!(b.threads(), 1);
 }
+
+#[test]
+fn more_threads_than_the_limit_are_refused_and_the_count_is_kept() {
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    assert!(matches!(
+        b.set_threads(rollcage::batch::MAX_THREADS + 1),
+        Err(BatchError::Threads(_))
+    ));
+    assert_eq!(b.threads(), 1);
+}
+
+#[test]
+fn a_replaced_model_keeps_every_state_and_steps_them_under_the_new_parameters() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = fleet_of(
+        &terrain,
+        4,
+        [
+            VehicleParams::sedan(),
+            VehicleParams::sedan(),
+            VehicleParams::sedan(),
+        ],
+    );
+    drive(&mut b, 10);
+    let before = b.states().to_vec();
+    let mut twin = fleet_of(
+        &terrain,
+        4,
+        [
+            VehicleParams::sedan(),
+            VehicleParams::sedan(),
+            VehicleParams::sedan(),
+        ],
+    );
+    drive(&mut twin, 10);
+    let heavy = VehicleParams {
+        mass: 2.0 * VehicleParams::sedan().mass,
+        ..VehicleParams::sedan()
+    };
+    let m = b.model_id(0).unwrap();
+    b.set_model(m, VehicleModel::new(heavy.clone()).unwrap())
+        .unwrap();
+    assert_eq!(
+        b.states(),
+        &before[..],
+        "replacing the model changes no state"
+    );
+    assert_eq!(b.models()[0].params().mass, heavy.mass);
+    b.step(DT, 1).unwrap();
+    twin.step(DT, 1).unwrap();
+    // Row 0 is on model 0 (fleet_of cycles models): it now steps as a heavier car.
+    assert_ne!(bits(&b.states()[0]), bits(&twin.states()[0]));
+    assert_eq!(
+        bits(&b.states()[1]),
+        bits(&twin.states()[1]),
+        "model 1 untouched"
+    );
+    // A model id of another batch with more models names no model here.
+    let mut other = Batch::new(terrain.clone());
+    for _ in 0..5 {
+        other
+            .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+            .unwrap();
+    }
+    let unknown = other.model_id(4).unwrap();
+    assert!(matches!(
+        b.set_model(unknown, VehicleModel::new(heavy).unwrap()),
+        Err(BatchError::UnknownModel(_))
+    ));
+}
