@@ -254,3 +254,12 @@ def test_a_two_thread_batch_keeps_stepping_in_a_forked_child():
     assert child.exitcode == 0
     b.step(60)
     assert np.array_equal(got, b.positions())
+
+
+def test_a_thread_count_past_the_limit_is_a_value_error_naming_threads():
+    with pytest.raises(ValueError, match=r"`threads`: 100000 threads asked for; at most 256"):
+        Batch(Terrain.flat(), threads=100_000)
+    b = make_batch(2, threads=2)
+    with pytest.raises(ValueError, match="at most 256"):
+        b.threads = 257
+    assert b.threads == 2

@@ -96,6 +96,8 @@ pub enum BatchError {
     /// The thread pool could not be built, or more than one thread was asked for
     /// without the `parallel` feature.
     Threads(String),
+    /// More threads asked for than [`MAX_THREADS`] (the count asked for).
+    TooManyThreads(usize),
 }
 
 impl core::fmt::Display for BatchError {
@@ -115,6 +117,9 @@ impl core::fmt::Display for BatchError {
             BatchError::NonFiniteState => write!(f, "state is not finite"),
             BatchError::Full => write!(f, "batch is full"),
             BatchError::Threads(s) => write!(f, "threads: {s}"),
+            BatchError::TooManyThreads(n) => {
+                write!(f, "{n} threads asked for; at most {MAX_THREADS}")
+            }
         }
     }
 }
@@ -685,9 +690,7 @@ impl Batch {
             threads
         };
         if threads > MAX_THREADS {
-            return Err(BatchError::Threads(format!(
-                "{threads} threads asked for; at most {MAX_THREADS}"
-            )));
+            return Err(BatchError::TooManyThreads(threads));
         }
         if threads == self.threads {
             return Ok(());

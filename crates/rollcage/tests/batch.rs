@@ -330,7 +330,7 @@ fn more_threads_than_the_limit_are_refused_and_the_count_is_kept() {
     let mut b = Batch::new(Arc::new(scenes::bench_hills()));
     assert!(matches!(
         b.set_threads(rollcage::batch::MAX_THREADS + 1),
-        Err(BatchError::Threads(_))
+        Err(BatchError::TooManyThreads(257))
     ));
     assert_eq!(b.threads(), 1);
 }
