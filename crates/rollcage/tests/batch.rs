@@ -338,27 +338,14 @@ fn more_threads_than_the_limit_are_refused_and_the_count_is_kept() {
 #[test]
 fn a_replaced_model_keeps_every_state_and_steps_them_under_the_new_parameters() {
     let terrain = Arc::new(scenes::bench_hills());
-    let mut b = fleet_of(
-        &terrain,
-        4,
-        [
-            VehicleParams::sedan(),
-            VehicleParams::sedan(),
-            VehicleParams::sedan(),
-        ],
-    );
-    drive(&mut b, 10);
+    // Four sedans on three (equal) models, driven 10 frames; `twin` is the same fleet.
+    let sedans = || {
+        let mut b = fleet_of(&terrain, 4, [(); 3].map(|_| VehicleParams::sedan()));
+        drive(&mut b, 10);
+        b
+    };
+    let (mut b, mut twin) = (sedans(), sedans());
     let before = b.states().to_vec();
-    let mut twin = fleet_of(
-        &terrain,
-        4,
-        [
-            VehicleParams::sedan(),
-            VehicleParams::sedan(),
-            VehicleParams::sedan(),
-        ],
-    );
-    drive(&mut twin, 10);
     let heavy = VehicleParams {
         mass: 2.0 * VehicleParams::sedan().mass,
         ..VehicleParams::sedan()
