@@ -19,8 +19,9 @@
 //!
 //! [`Batch::step`] advances each vehicle `n` steps in a row before moving to the next
 //! vehicle (its state stays in L1 cache), with the rows split into chunks that the calling
-//! thread and the batch's own workers (`crate::workers`) take from one counter, when the
-//! `parallel` feature is on and more than one thread is asked for.
+//! thread and the batch's own workers (`crate::workers`) share out, each taking its own
+//! segment of them first, when the `parallel` feature is on and more than one thread is
+//! asked for.
 
 use std::sync::Arc;
 
@@ -311,12 +312,7 @@ impl Field {
                     .to_array(),
             ),
             Field::RotationMatrix => {
-                for (o, x) in out
-                    .iter_mut()
-                    .zip(s.rotation_wb.to_mat3().rows.as_flattened())
-                {
-                    *o = *x;
-                }
+                out.copy_from_slice(s.rotation_wb.to_mat3().rows.as_flattened());
             }
         }
     }
@@ -378,9 +374,9 @@ pub const MAX_THREADS: usize = 256;
 #[cfg(feature = "parallel")]
 const MIN_ROWS_PER_CHUNK: usize = 4;
 
-/// Chunks per thread at most: many small chunks taken from one counter keep both the
-/// late-waking worker and the uneven car (chassis contact, primitives) from leaving a
-/// thread idle at the end of a call.
+/// Chunks per thread at most: many small chunks, stolen once a thread's own segment is
+/// done, keep both the late-waking worker and the uneven car (chassis contact,
+/// primitives) from leaving a thread idle at the end of a call.
 #[cfg(feature = "parallel")]
 const CHUNKS_PER_THREAD: usize = 64;
 
@@ -775,18 +771,7 @@ impl Batch {
     /// Copies `field` of every row into `out`, row-major shaped (N, `field.width()`);
     /// see [`Field`] for units and frames.
     pub fn copy_field(&self, field: Field, out: &mut [f64]) -> Result<(), BatchError> {
-        let w = field.width();
-        let expected = self.len() * w;
-        if out.len() != expected {
-            return Err(BatchError::WrongLength {
-                expected,
-                got: out.len(),
-            });
-        }
-        for (o, s) in out.chunks_exact_mut(w).zip(&self.states) {
-            field.write(s, o);
-        }
-        Ok(())
+        self.copy_fields(core::slice::from_ref(&field), out)
     }
 
     /// Several fields side by side in one pass over the rows: row `r` of `out` (shaped

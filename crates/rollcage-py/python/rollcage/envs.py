@@ -81,7 +81,7 @@ _STATE_FIELDS = (
     "wheel_in_contact",
     "rotation_matrix_wb",
 )
-_STATE_WIDTH = 25
+_STATE_WIDTH = sum(w for name, w, _ in Batch.FIELDS if name in _STATE_FIELDS)  # 25
 _R = 16  # first column of the rotation matrix: R[r][c] is column _R + 3 r + c
 
 
