@@ -120,6 +120,12 @@ pub fn sedan() -> VehicleParams {
 pub fn rollcage_fleet(terrain: &Arc<Terrain>, n: usize, threads: usize) -> Batch {
     let mut b = Batch::new(terrain.clone());
     b.set_threads(threads).expect("thread pool");
+    fill_rollcage_fleet(&mut b, n);
+    b
+}
+
+/// Adds the sedan model and `n` cars on the spawn grid to `b`.
+fn fill_rollcage_fleet(b: &mut Batch, n: usize) {
     b.reserve(n);
     let m = b
         .add_model(VehicleModel::new(sedan()).expect("valid sedan"))
@@ -128,7 +134,6 @@ pub fn rollcage_fleet(terrain: &Arc<Terrain>, n: usize, threads: usize) -> Batch
         let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
         b.add_on_ground(m, x, y, yaw, 0.0).expect("spawn");
     }
-    b
 }
 
 /// Sets every car's controls for frame `frame`, as both engines do.
@@ -158,9 +163,7 @@ fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
     let seconds = start.elapsed().as_secs_f64();
     let sane = Sanity::check(
         terrain,
-        b.states()
-            .iter()
-            .map(|s| (s.position_w.to_array(), s.speed())),
+        b.states().map(|s| (s.position_w.to_array(), s.speed())),
     );
     RunResult { seconds, sane }
 }
@@ -190,8 +193,10 @@ pub fn rss() -> (u64, u64) {
 /// `rss_before rss_after peak_after` in bytes.
 fn memory_child(engine: &str, n: usize) {
     let terrain = Arc::new(scenes::bench_hills());
+    // "rollcage_lean": the same fleet without the wheels' world vectors.
+    let lean = engine == "rollcage_lean";
     let engine = match engine {
-        "rollcage" => Engine::Rollcage,
+        "rollcage" | "rollcage_lean" => Engine::Rollcage,
         "rapier_nocollider" => Engine::RapierNoCollider,
         _ => Engine::RapierCuboid,
     };
@@ -205,7 +210,9 @@ fn memory_child(engine: &str, n: usize) {
     let (_, before) = rss();
     let (peak, after) = match engine {
         Engine::Rollcage => {
-            let mut b = rollcage_fleet(&terrain, n, 1);
+            let mut b = Batch::new(terrain.clone());
+            b.set_keep_wheel_vectors(!lean);
+            fill_rollcage_fleet(&mut b, n);
             let mut rows = vec![0.0; n * 4];
             for f in 0..c.frames {
                 rollcage_controls(&mut b, f, &mut rows);

@@ -12,34 +12,42 @@ pub struct Memory {
     /// (engine key, RSS after minus RSS before building and stepping the fleet, bytes)
     pub rss_delta: Vec<(String, Option<i64>)>,
     pub rollcage_bytes_per_vehicle: usize,
+    /// The same without the wheels' world vectors (`Batch::set_keep_wheel_vectors(false)`).
+    pub rollcage_lean_bytes_per_vehicle: usize,
     pub state_bytes: usize,
     pub controls_bytes: usize,
 }
 
 pub fn measure_memory(n: usize) -> Memory {
     let exe = std::env::current_exe().expect("own path");
-    let rss_delta = ["rollcage", "rapier_nocollider", "rapier_cuboid"]
-        .iter()
-        .map(|engine| {
-            let out = Command::new(&exe)
-                .args(["--memory", engine, &n.to_string()])
-                .output()
-                .ok();
-            let delta = out.and_then(|o| {
-                let s = String::from_utf8_lossy(&o.stdout).to_string();
-                let v: Vec<i64> = s
-                    .split_whitespace()
-                    .filter_map(|x| x.parse().ok())
-                    .collect();
-                (v.len() == 3).then(|| v[1] - v[0])
-            });
-            (engine.to_string(), delta)
-        })
-        .collect();
+    let rss_delta = [
+        "rollcage",
+        "rollcage_lean",
+        "rapier_nocollider",
+        "rapier_cuboid",
+    ]
+    .iter()
+    .map(|engine| {
+        let out = Command::new(&exe)
+            .args(["--memory", engine, &n.to_string()])
+            .output()
+            .ok();
+        let delta = out.and_then(|o| {
+            let s = String::from_utf8_lossy(&o.stdout).to_string();
+            let v: Vec<i64> = s
+                .split_whitespace()
+                .filter_map(|x| x.parse().ok())
+                .collect();
+            (v.len() == 3).then(|| v[1] - v[0])
+        });
+        (engine.to_string(), delta)
+    })
+    .collect();
     Memory {
         n,
         rss_delta,
-        rollcage_bytes_per_vehicle: rollcage::Batch::bytes_per_vehicle(),
+        rollcage_bytes_per_vehicle: rollcage::Batch::bytes_per_vehicle(true),
+        rollcage_lean_bytes_per_vehicle: rollcage::Batch::bytes_per_vehicle(false),
         state_bytes: core::mem::size_of::<rollcage::VehicleState>(),
         controls_bytes: core::mem::size_of::<rollcage::Controls>(),
     }
@@ -178,10 +186,11 @@ pub fn write(
     let _ = writeln!(
         j,
         "  ],\n  \"full_step_ns\": {:.1},\n  \"memory\": {{\"n\": {}, \"rollcage_bytes_per_vehicle\": {}, \
-         \"vehicle_state_bytes\": {}, \"controls_bytes\": {}, \"rss_delta_bytes\": {{{}}}}}\n}}",
+         \"rollcage_lean_bytes_per_vehicle\": {}, \"vehicle_state_bytes\": {}, \"controls_bytes\": {}, \"rss_delta_bytes\": {{{}}}}}\n}}",
         stages.full_step_ns,
         memory.n,
         memory.rollcage_bytes_per_vehicle,
+        memory.rollcage_lean_bytes_per_vehicle,
         memory.state_bytes,
         memory.controls_bytes,
         memory
@@ -353,11 +362,16 @@ pub fn write(
     let _ = writeln!(m, "\n## Memory per vehicle (N = {})\n", memory.n);
     let _ = writeln!(
         m,
-        "rollcage stores {} B per vehicle in the batch (VehicleState {} B + Controls {} B + model \
-         index and id tables); the shared model and terrain are not per vehicle. RSS delta = \
-         resident set after building and stepping N cars minus before (child process, \
+        "rollcage stores {} B per vehicle in the batch (a compact row of the {} B VehicleState, \
+         the wheels' world vectors, Controls {} B, model index and id tables), {} B without the \
+         wheels' world vectors (`rollcage_lean`: `Batch::set_keep_wheel_vectors(false)`, same \
+         trajectories); the shared model and terrain are not per vehicle. RSS delta = resident \
+         set after building and stepping N cars minus before (child process, \
          `/proc/self/status`), divided by N:\n",
-        memory.rollcage_bytes_per_vehicle, memory.state_bytes, memory.controls_bytes
+        memory.rollcage_bytes_per_vehicle,
+        memory.state_bytes,
+        memory.controls_bytes,
+        memory.rollcage_lean_bytes_per_vehicle
     );
     let _ = writeln!(m, "| engine | RSS delta / vehicle |");
     let _ = writeln!(m, "|---|---|");

@@ -41,7 +41,7 @@ pub fn measure(terrain: &Arc<Terrain>, steps: usize) -> StageReport {
         fleet.set_controls_rows(&rows).unwrap();
         fleet.step(dt, 4).unwrap();
     }
-    let states: Vec<VehicleState> = fleet.states().to_vec();
+    let states: Vec<VehicleState> = fleet.states().collect::<Vec<_>>();
     let model = VehicleModel::new(crate::sedan()).unwrap();
     let p = model.params().clone();
     let reps = (steps / states.len()).max(1);

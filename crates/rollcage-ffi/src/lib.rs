@@ -1186,7 +1186,7 @@ pub unsafe extern "C" fn rc_vehicle_get_state(
     guard(|| {
         let out = out_struct(out, size, "out")?;
         registry::with(world, |w| {
-            *out = RcVehicleState::from_state(w.state(index)?);
+            *out = RcVehicleState::from_state(&w.state(index)?);
             Ok(())
         })
     })

@@ -108,8 +108,9 @@ impl World {
         // Kept vehicles keep their interpolation; new ones start from their state.
         self.previous.truncate(n);
         let kept = self.previous.len();
+        let batch = &self.batch;
         self.previous
-            .extend_from_slice(&self.batch.states()[kept..]);
+            .extend((kept..batch.len()).map(|r| batch.state_at(r)));
         self.autopilot.resize(n, None);
         Ok(())
     }
@@ -136,8 +137,8 @@ impl World {
     }
 
     /// The state of vehicle `index`.
-    pub fn state(&self, index: u32) -> Result<&VehicleState> {
-        Ok(&self.batch.states()[self.check(index)?])
+    pub fn state(&self, index: u32) -> Result<VehicleState> {
+        Ok(self.batch.state_at(self.check(index)?))
     }
 
     /// Puts vehicle `index` at rest on the ground below (x, y).
@@ -167,7 +168,7 @@ impl World {
         let id = self.batch.ids()[i];
         Ok(VehicleSnapshot {
             model: self.model().clone(),
-            state: self.batch.states()[i],
+            state: self.batch.state_at(i),
             controls: self.batch.controls(id).map_err(internal)?,
             clock: self.clock,
         })
@@ -222,7 +223,7 @@ impl World {
         }
         let path = std::sync::Arc::new(path);
         for i in first as usize..end as usize {
-            let state = &self.batch.states()[i];
+            let state = &self.batch.state_at(i);
             self.autopilot[i] = Some(Autopilot::new(path.clone(), speed, state));
         }
         Ok(())
@@ -241,7 +242,7 @@ impl World {
                 continue;
             };
             let model = &self.batch.models()[self.model_id.index()];
-            let state = &self.batch.states()[i];
+            let state = &self.batch.state_at(i);
             // A path or speed the follower cannot make sense of must not fail the step
             // half way (the other cars have stepped): brake instead.
             let controls = ap.controls(model, state).validated().unwrap_or(Controls {
@@ -274,15 +275,22 @@ impl World {
             if n > 1 {
                 step(&mut self.batch, n - 1)?;
             }
-            self.previous.copy_from_slice(self.batch.states());
+            self.remember_states();
             return step(&mut self.batch, 1);
         }
         for _ in 0..n {
             self.drive_autopilots(dt)?;
-            self.previous.copy_from_slice(self.batch.states());
+            self.remember_states();
             step(&mut self.batch, 1)?;
         }
         Ok(())
+    }
+
+    /// Copies the current states into `previous` (the start of the interpolation).
+    fn remember_states(&mut self) {
+        for (p, s) in self.previous.iter_mut().zip(self.batch.states()) {
+            *p = s;
+        }
     }
 
     /// Steps for a frame of `frame_time` seconds; returns the number of steps taken.
@@ -302,7 +310,7 @@ impl World {
     pub fn write_poses(&self, alpha: f64, out: &mut [f64]) {
         let lerp = |a: Vec3, b: Vec3| a + (b - a) * alpha;
         for (k, chunk) in out.chunks_exact_mut(RC_POSE_DOUBLES).enumerate() {
-            let (a, b) = (&self.previous[k], &self.batch.states()[k]);
+            let (a, b) = (&self.previous[k], &self.batch.state_at(k));
             let mut put = |slot: usize, p: Vec3, q: Quat| {
                 chunk[7 * slot..7 * slot + 3].copy_from_slice(&p.to_array());
                 chunk[7 * slot + 3..7 * slot + 7].copy_from_slice(&q.to_array());

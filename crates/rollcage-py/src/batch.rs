@@ -393,7 +393,7 @@ impl PyBatch {
         let mut planned = Vec::with_capacity(k);
         for (i, &r) in rows.iter().enumerate() {
             let id = self.inner.ids()[r];
-            let mut s = *self.inner.state(id).map_err(|e| batch_err(e, ""))?;
+            let mut s = self.inner.state(id).map_err(|e| batch_err(e, ""))?;
             let q = Quat::from_array([
                 quat[4 * i],
                 quat[4 * i + 1],
@@ -466,7 +466,7 @@ impl PyBatch {
         }
         for (i, &r) in rows.iter().enumerate() {
             let id = self.inner.ids()[r];
-            let mut s = *self.inner.state(id).map_err(|e| batch_err(e, ""))?;
+            let mut s = self.inner.state(id).map_err(|e| batch_err(e, ""))?;
             s.velocity_w = Vec3::new(vel[3 * i], vel[3 * i + 1], vel[3 * i + 2]);
             if let Some(a) = &ang {
                 s.angular_velocity_w = Vec3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
@@ -758,16 +758,14 @@ impl PyBatch {
     /// Bit-exact hash of row `row`'s whole state (the core's `VehicleState::bit_hash`,
     /// FNV-1a over every number), as the golden tests pin it.
     fn state_hash(&self, row: usize) -> PyResult<u64> {
-        self.inner
-            .states()
-            .get(row)
-            .map(VehicleState::bit_hash)
-            .ok_or_else(|| {
-                PyIndexError::new_err(format!(
-                    "row {row} is out of range for a batch of {}",
-                    self.inner.len()
-                ))
-            })
+        if row < self.inner.len() {
+            Ok(self.inner.state_at(row).bit_hash())
+        } else {
+            Err(PyIndexError::new_err(format!(
+                "row {row} is out of range for a batch of {}",
+                self.inner.len()
+            )))
+        }
     }
 
     /// The whole batch as bytes (the core's `BatchSnapshot::to_bytes`: models, ids,
@@ -807,7 +805,7 @@ impl PyBatch {
             let m = self.inner.model_of(id).map_err(|e| batch_err(e, ""))?;
             let snap = VehicleSnapshot {
                 model: self.inner.models()[m.index()].clone(),
-                state: self.inner.states()[row],
+                state: self.inner.state_at(row),
                 controls: self.inner.controls(id).map_err(|e| batch_err(e, ""))?,
                 clock: FixedStepClock::new(self.dt, 64),
             };
@@ -863,10 +861,26 @@ impl PyBatch {
         self.restore(state)
     }
 
-    /// Bytes the batch stores per vehicle (state, controls, indices).
-    #[staticmethod]
-    fn bytes_per_vehicle() -> usize {
-        Batch::bytes_per_vehicle()
+    /// Bytes this batch stores per vehicle (state, the wheels' vectors when kept,
+    /// controls, indices): 796, or 476 with `wheel_vectors` off.
+    fn bytes_per_vehicle(&self) -> usize {
+        Batch::bytes_per_vehicle(self.inner.keeps_wheel_vectors())
+    }
+
+    /// Whether the batch keeps each wheel's world vectors of the last step (contact
+    /// point, ground normal, tyre force; on for a new batch). No field reads them and the
+    /// step never does, so turning it off changes no trajectory and no field: it saves
+    /// 320 B per vehicle, and `state_hash` and snapshots then see NaN in those vectors
+    /// (turned back on: the tyre forces from the next step, a contact point and normal
+    /// when the wheel next touches the ground).
+    #[getter]
+    fn wheel_vectors(&self) -> bool {
+        self.inner.keeps_wheel_vectors()
+    }
+
+    #[setter]
+    fn set_wheel_vectors(&mut self, keep: bool) {
+        self.inner.set_keep_wheel_vectors(keep);
     }
 
     fn __repr__(&self) -> String {

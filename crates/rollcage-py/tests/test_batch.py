@@ -263,3 +263,19 @@ def test_a_thread_count_past_the_limit_is_a_value_error_naming_threads():
     with pytest.raises(ValueError, match="at most 256"):
         b.threads = 257
     assert b.threads == 2
+
+
+def test_dropping_the_wheel_vectors_keeps_every_field_bit_for_bit_in_476_bytes():
+    full, lean = make_batch(8), make_batch(8)
+    assert full.wheel_vectors and full.bytes_per_vehicle() == 796
+    lean.wheel_vectors = False
+    # 476 B: issue 3's 512 B bound per vehicle, a million cars in under 1 GiB.
+    assert not lean.wheel_vectors and lean.bytes_per_vehicle() == 476
+    names = [name for name, _w, _u in Batch.FIELDS]
+    for b in (full, lean):
+        b.set_controls(np.tile([0.6, 0.0, 0.2], (8, 1)))
+        b.step(240)
+    a, b = full.read_fields(names), lean.read_fields(names)
+    assert a.tobytes() == b.tobytes()
+    # Only the state hash (which covers the vectors, NaN here) tells them apart.
+    assert full.state_hash(0) != lean.state_hash(0)

@@ -6,7 +6,9 @@
 //! so a batch of N is bit-for-bit N single-vehicle runs, whatever the thread count.
 //!
 //! Layout (argued in ARCHITECTURE.md, "The batch"):
-//! - rows are dense: `states[r]`, `controls[r]`, `model_of[r]` for `r in 0..len()`;
+//! - rows are dense: `rows[r]`, `controls[r]`, `model_of[r]` for `r in 0..len()`; a row
+//!   is the full [`VehicleState`] (736 B), or, when the batch drops the wheels' world
+//!   vectors, a compact state of every other number (416 B; `crate::batch_rows`);
 //!   removing a vehicle moves the last row into its place (swap-remove), so rows stay
 //!   contiguous and a step never skips holes;
 //! - a [`VehicleId`] is a slot index plus a generation, so an id of a removed vehicle is
@@ -25,6 +27,7 @@
 
 use std::sync::Arc;
 
+use crate::batch_rows::{each, CompactState, Row, Rows};
 use crate::controls::{ControlError, Controls};
 use crate::math::Vec3;
 use crate::model::VehicleModel;
@@ -32,7 +35,7 @@ use crate::params::WHEEL_COUNT;
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::stability::StabilityWarning;
 use crate::state::VehicleState;
-use crate::step::{check_time_step, step_n_unchecked, StepError};
+use crate::step::{check_time_step, StepError};
 use crate::terrain::Terrain;
 use crate::vehicle::spawn_state;
 
@@ -270,23 +273,29 @@ impl Field {
         }
     }
 
-    /// Writes this field of `s` into `out` (`out.len() == self.width()`).
+    /// Writes this field of row `s` into `out` (`out.len() == self.width()`).
     #[inline]
-    fn write(self, s: &VehicleState, out: &mut [f64]) {
-        let wheels = |out: &mut [f64], f: &dyn Fn(&crate::state::WheelState) -> f64| {
-            for (o, w) in out.iter_mut().zip(s.wheels.iter()) {
-                *o = f(w);
+    fn write<R: Row>(self, s: &R, out: &mut [f64]) {
+        let wheels = |out: &mut [f64], f: &dyn Fn(&crate::batch_rows::CompactWheel) -> f64| {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = f(&s.wheel(i));
             }
         };
+        let (position_w, rotation_wb, velocity_w, angular_velocity_w) = s.body();
+        let (airborne_time, time, chassis_contacts) = s.clocks();
         match self {
-            Field::Position => out.copy_from_slice(&s.position_w.to_array()),
+            Field::Position => out.copy_from_slice(&position_w.to_array()),
             Field::Rotation => {
-                let q = s.rotation_wb;
+                let q = rotation_wb;
                 out.copy_from_slice(&[q.x, q.y, q.z, q.w]);
             }
-            Field::Velocity => out.copy_from_slice(&s.velocity_w.to_array()),
-            Field::AngularVelocity => out.copy_from_slice(&s.angular_velocity_w.to_array()),
-            Field::WheelInContact => wheels(out, &|w| if w.in_contact { 1.0 } else { 0.0 }),
+            Field::Velocity => out.copy_from_slice(&velocity_w.to_array()),
+            Field::AngularVelocity => out.copy_from_slice(&angular_velocity_w.to_array()),
+            Field::WheelInContact => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = if s.in_contact(i) { 1.0 } else { 0.0 };
+                }
+            }
             Field::WheelCompression => wheels(out, &|w| w.compression),
             Field::WheelLoad => wheels(out, &|w| w.load),
             Field::WheelSuspensionLength => wheels(out, &|w| w.suspension_length),
@@ -295,24 +304,22 @@ impl Field {
             Field::WheelSteerAngle => wheels(out, &|w| w.steer_angle),
             Field::WheelSpinAngle => wheels(out, &|w| w.spin_angle),
             Field::WheelSpinRate => wheels(out, &|w| w.spin_rate),
-            Field::ChassisContacts => out[0] = f64::from(s.chassis_contacts),
-            Field::AirborneTime => out[0] = s.airborne_time,
-            Field::Time => out[0] = s.time,
+            Field::ChassisContacts => out[0] = f64::from(chassis_contacts),
+            Field::AirborneTime => out[0] = airborne_time,
+            Field::Time => out[0] = time,
             Field::VelocityBody => {
-                out.copy_from_slice(&s.rotation_wb.inverse_rotate(s.velocity_w).to_array());
+                out.copy_from_slice(&rotation_wb.inverse_rotate(velocity_w).to_array());
             }
-            Field::AngularVelocityBody => out.copy_from_slice(
-                &s.rotation_wb
-                    .inverse_rotate(s.angular_velocity_w)
-                    .to_array(),
-            ),
+            Field::AngularVelocityBody => {
+                out.copy_from_slice(&rotation_wb.inverse_rotate(angular_velocity_w).to_array())
+            }
             Field::WorldDownBody => out.copy_from_slice(
-                &s.rotation_wb
+                &rotation_wb
                     .inverse_rotate(Vec3::new(0.0, 0.0, -1.0))
                     .to_array(),
             ),
             Field::RotationMatrix => {
-                out.copy_from_slice(s.rotation_wb.to_mat3().rows.as_flattened());
+                out.copy_from_slice(rotation_wb.to_mat3().rows.as_flattened());
             }
         }
     }
@@ -351,7 +358,8 @@ const FREE: u32 = u32::MAX;
 pub struct Batch {
     terrain: Arc<Terrain>,
     models: Vec<VehicleModel>,
-    states: Vec<VehicleState>,
+    /// Per row: the state, full or compact (`crate::batch_rows`).
+    rows: Rows,
     controls: Vec<Controls>,
     model_of: Vec<u32>,
     row_ids: Vec<VehicleId>,
@@ -400,20 +408,61 @@ impl<T> RowsPtr<T> {
     }
 }
 
-/// Advances rows `states[r]` by `n` steps each, in row order.
+/// Advances `rows[r]` by `n` steps each, in row order, through
+/// [`crate::step::step_n_unchecked`] ([`Row::step_n`]).
 #[inline]
-fn step_rows(
+fn step_rows<R: Row>(
     models: &[VehicleModel],
     terrain: &Terrain,
-    states: &mut [VehicleState],
+    rows: &mut [R],
     controls: &[Controls],
     model_of: &[u32],
     dt: f64,
     n: u32,
 ) {
-    for ((state, c), &m) in states.iter_mut().zip(controls).zip(model_of) {
-        step_n_unchecked(&models[m as usize], terrain, state, c, dt, n);
+    for ((row, c), &m) in rows.iter_mut().zip(controls).zip(model_of) {
+        row.step_n(&models[m as usize], terrain, c, dt, n);
     }
+}
+
+/// [`step_rows`] over every row, the rows split into chunks that the calling thread and
+/// `pool`'s workers share out.
+#[cfg(feature = "parallel")]
+#[allow(clippy::too_many_arguments)]
+fn step_rows_parallel<R: Row>(
+    pool: &mut crate::workers::Workers,
+    models: &[VehicleModel],
+    terrain: &Terrain,
+    rows: &mut [R],
+    controls: &[Controls],
+    model_of: &[u32],
+    dt: f64,
+    n: u32,
+) {
+    let len = rows.len();
+    let chunk = len
+        .div_ceil(CHUNKS_PER_THREAD * pool.threads())
+        .max(MIN_ROWS_PER_CHUNK);
+    let chunks = len.div_ceil(chunk);
+    let ptr = RowsPtr(rows.as_mut_ptr());
+    pool.run(chunks, &|i| {
+        let start = i * chunk;
+        let count = chunk.min(len - start);
+        // SAFETY: `run` hands out each chunk index once, so the ranges
+        // `start..start + count` are disjoint and inside `rows`, which this call borrows
+        // mutably until `run` returns.
+        let s = unsafe { std::slice::from_raw_parts_mut(ptr.get().add(start), count) };
+        let r = start..start + count;
+        step_rows(
+            models,
+            terrain,
+            s,
+            &controls[r.clone()],
+            &model_of[r],
+            dt,
+            n,
+        );
+    });
 }
 
 impl Batch {
@@ -422,7 +471,7 @@ impl Batch {
         Batch {
             terrain,
             models: Vec::new(),
-            states: Vec::new(),
+            rows: Rows::Full(Vec::new()),
             controls: Vec::new(),
             model_of: Vec::new(),
             row_ids: Vec::new(),
@@ -471,17 +520,17 @@ impl Batch {
 
     /// Number of vehicles (rows).
     pub fn len(&self) -> usize {
-        self.states.len()
+        self.rows.len()
     }
 
     /// Whether the batch has no vehicle.
     pub fn is_empty(&self) -> bool {
-        self.states.is_empty()
+        self.rows.len() == 0
     }
 
     /// Reserves room for `additional` more vehicles, so adding them does not reallocate.
     pub fn reserve(&mut self, additional: usize) {
-        self.states.reserve(additional);
+        self.rows.reserve(additional);
         self.controls.reserve(additional);
         self.model_of.reserve(additional);
         self.row_ids.reserve(additional);
@@ -495,7 +544,7 @@ impl Batch {
             return Err(BatchError::UnknownModel(model));
         }
         check_state(&state)?;
-        let row = u32::try_from(self.states.len())
+        let row = u32::try_from(self.rows.len())
             .ok()
             .filter(|&r| r != FREE)
             .ok_or(BatchError::Full)?;
@@ -514,7 +563,7 @@ impl Batch {
                 generation: 0,
             }
         };
-        self.states.push(state);
+        self.rows.push(&state);
         self.controls.push(Controls::default());
         self.model_of.push(model.0);
         self.row_ids.push(id);
@@ -543,7 +592,8 @@ impl Batch {
     /// valid. The removed id becomes stale.
     pub fn remove(&mut self, id: VehicleId) -> Result<VehicleState, BatchError> {
         let row = self.row(id)?;
-        let state = self.states.swap_remove(row);
+        let state = self.state_at(row);
+        self.rows.swap_remove(row);
         self.controls.swap_remove(row);
         self.model_of.swap_remove(row);
         self.row_ids.swap_remove(row);
@@ -565,7 +615,7 @@ impl Batch {
         self.row(id).is_ok()
     }
 
-    /// Row of vehicle `id` in the row-ordered views ([`Batch::states`],
+    /// Row of vehicle `id` in the row-ordered views ([`Batch::state_at`],
     /// [`Batch::copy_field`]). Rows change when vehicles are removed.
     pub fn row(&self, id: VehicleId) -> Result<usize, BatchError> {
         match self.slots.get(id.index as usize) {
@@ -579,22 +629,46 @@ impl Batch {
         &self.row_ids
     }
 
-    /// The states in row order.
-    pub fn states(&self) -> &[VehicleState] {
-        &self.states
+    /// The states in row order, each assembled from the batch's compact rows (see
+    /// [`Batch::set_keep_wheel_vectors`] for what the wheels' vectors read as).
+    pub fn states(&self) -> impl ExactSizeIterator<Item = VehicleState> + '_ {
+        (0..self.len()).map(|r| self.state_at(r))
+    }
+
+    /// The state of the vehicle in `row` (`row < len()`, else a panic, as slice indexing).
+    pub fn state_at(&self, row: usize) -> VehicleState {
+        self.rows.get(row)
     }
 
     /// The state of vehicle `id`.
-    pub fn state(&self, id: VehicleId) -> Result<&VehicleState, BatchError> {
-        Ok(&self.states[self.row(id)?])
+    pub fn state(&self, id: VehicleId) -> Result<VehicleState, BatchError> {
+        Ok(self.state_at(self.row(id)?))
     }
 
     /// Replaces the state of vehicle `id` (teleport, reset); it must be finite.
     pub fn set_state(&mut self, id: VehicleId, state: VehicleState) -> Result<(), BatchError> {
         let row = self.row(id)?;
         check_state(&state)?;
-        self.states[row] = state;
+        self.rows.set(row, &state);
         Ok(())
+    }
+
+    /// Whether the batch keeps each wheel's world vectors of the last step (contact
+    /// point, ground normal, tyre force): on for a new batch.
+    pub fn keeps_wheel_vectors(&self) -> bool {
+        self.rows.full()
+    }
+
+    /// Keeps (`true`) or drops (`false`) each wheel's world vectors of the last step:
+    /// `contact_point_w`, `contact_normal_w` and `tyre_force_w` of [`crate::WheelState`].
+    /// Without them a row is 416 B instead of 736 B ([`Batch::bytes_per_vehicle`]). The
+    /// step never reads them, so the trajectories and every other number are the same
+    /// bits either way, and every [`Field`] is unaffected. Without them, a state read
+    /// from the batch (and a snapshot) has NaN in those vectors. Turned back on, the
+    /// tyre forces are written by the next step, a wheel's contact point and normal the
+    /// next time it touches the ground.
+    pub fn set_keep_wheel_vectors(&mut self, keep: bool) {
+        self.rows.convert(keep);
     }
 
     /// Resets vehicle `id` to rest on the ground below world (x, y) facing `yaw`,
@@ -611,7 +685,7 @@ impl Batch {
         let model = &self.models[self.model_of[row] as usize];
         let state = spawn_state(model, &self.terrain, x, y, yaw, lift);
         check_state(&state)?;
-        self.states[row] = state;
+        self.rows.set(row, &state);
         self.controls[row] = Controls::default();
         Ok(())
     }
@@ -729,42 +803,14 @@ impl Batch {
         let models = &self.models[..];
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
-            let rows = self.states.len();
-            let chunk = rows
-                .div_ceil(CHUNKS_PER_THREAD * pool.threads())
-                .max(MIN_ROWS_PER_CHUNK);
-            let chunks = rows.div_ceil(chunk);
-            let states = RowsPtr(self.states.as_mut_ptr());
             let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
-            pool.run(chunks, &|i| {
-                let start = i * chunk;
-                let len = chunk.min(rows - start);
-                // SAFETY: `run` hands out each chunk index once, so the ranges
-                // `start..start + len` are disjoint and inside `states`, which this
-                // call borrows mutably until `run` returns.
-                let s = unsafe { std::slice::from_raw_parts_mut(states.get().add(start), len) };
-                let r = start..start + len;
-                step_rows(
-                    models,
-                    terrain,
-                    s,
-                    &controls[r.clone()],
-                    &model_of[r],
-                    dt,
-                    n,
-                );
-            });
+            each!(&mut self.rows, rows => step_rows_parallel(
+                pool, models, terrain, rows, controls, model_of, dt, n
+            ));
             return Ok(());
         }
-        step_rows(
-            models,
-            terrain,
-            &mut self.states,
-            &self.controls,
-            &self.model_of,
-            dt,
-            n,
-        );
+        let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
+        each!(&mut self.rows, rows => step_rows(models, terrain, rows, controls, model_of, dt, n));
         Ok(())
     }
 
@@ -790,13 +836,15 @@ impl Batch {
         if w == 0 {
             return Ok(());
         }
-        for (row, s) in out.chunks_exact_mut(w).zip(&self.states) {
-            let mut at = 0;
-            for f in fields {
-                f.write(s, &mut row[at..at + f.width()]);
-                at += f.width();
+        each!(&self.rows, rows => {
+            for (row, s) in out.chunks_exact_mut(w).zip(rows) {
+                let mut at = 0;
+                for f in fields {
+                    f.write(s, &mut row[at..at + f.width()]);
+                    at += f.width();
+                }
             }
-        }
+        });
         Ok(())
     }
 
@@ -830,11 +878,16 @@ impl Batch {
         self.copy_field(Field::WheelLoad, out)
     }
 
-    /// Bytes the batch stores per vehicle (state, controls, model index, id tables),
-    /// from the types' sizes; the models themselves are shared and not counted.
-    pub const fn bytes_per_vehicle() -> usize {
-        core::mem::size_of::<VehicleState>()
-            + core::mem::size_of::<Controls>()
+    /// Bytes a batch stores per vehicle (state row, controls, model index, id tables),
+    /// from the types' sizes, with or without the wheels' world vectors
+    /// ([`Batch::set_keep_wheel_vectors`]); the models themselves are shared and not
+    /// counted. 796 with the wheel vectors, 476 without.
+    pub const fn bytes_per_vehicle(keep_wheel_vectors: bool) -> usize {
+        (if keep_wheel_vectors {
+            core::mem::size_of::<VehicleState>()
+        } else {
+            core::mem::size_of::<CompactState>()
+        }) + core::mem::size_of::<Controls>()
             + core::mem::size_of::<u32>()
             + core::mem::size_of::<VehicleId>()
             + core::mem::size_of::<Slot>()
@@ -1044,7 +1097,7 @@ impl Batch {
             row_ids: self.row_ids.clone(),
             model_of: self.model_of.clone(),
             controls: self.controls.clone(),
-            states: self.states.clone(),
+            states: self.states().collect(),
         }
     }
 
@@ -1076,7 +1129,10 @@ impl Batch {
         self.row_ids = s.row_ids;
         self.model_of = s.model_of;
         self.controls = s.controls;
-        self.states = s.states;
+        self.rows.clear();
+        for state in &s.states {
+            self.rows.push(state);
+        }
         Ok(())
     }
 
@@ -1125,7 +1181,7 @@ mod tests {
         };
         let (one, three) = (fleet(1), fleet(3));
         assert_eq!(three.threads(), 3);
-        for (a, b) in one.states().iter().zip(three.states()) {
+        for (a, b) in one.states().zip(three.states()) {
             assert_eq!(a.bit_hash(), b.bit_hash());
         }
     }

@@ -32,6 +32,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod batch;
+mod batch_rows;
 pub mod body_forces;
 mod chassis_contact;
 pub mod controls;

@@ -67,7 +67,7 @@ fn a_batch_of_n_equals_n_single_vehicle_runs_bit_for_bit() {
     let mut singles: Vec<Vehicle> = (0..n)
         .map(|i| {
             let mut v = Vehicle::new(presets[i % 3].clone()).unwrap();
-            v.state = *batch.states().get(i).unwrap();
+            v.state = batch.state_at(i);
             v
         })
         .collect();
@@ -81,10 +81,10 @@ fn a_batch_of_n_equals_n_single_vehicle_runs_bit_for_bit() {
     }
     for (i, v) in singles.iter().enumerate() {
         // Same function, same inputs, same order of operations: no tolerance.
-        assert_eq!(bits(&batch.states()[i]), bits(&v.state), "vehicle {i}");
+        assert_eq!(bits(&batch.state_at(i)), bits(&v.state), "vehicle {i}");
     }
     // Guard against a vacuous pass: the cars did move.
-    assert!(batch.states().iter().all(|s| s.speed() > 1.0));
+    assert!(batch.states().all(|s| s.speed() > 1.0));
 }
 
 #[test]
@@ -104,7 +104,7 @@ fn results_are_bit_identical_for_one_two_and_three_threads() {
         b.set_threads(threads).unwrap();
         assert_eq!(b.threads(), threads);
         drive(&mut b, 60);
-        runs.push(b.states().iter().map(bits).collect::<Vec<_>>());
+        runs.push(b.states().map(|s| bits(&s)).collect::<Vec<_>>());
     }
     assert_eq!(runs[0], runs[1]);
     assert_eq!(runs[0], runs[2]);
@@ -139,7 +139,7 @@ fn a_removed_vehicle_s_id_is_stale_even_after_its_slot_is_reused() {
 fn bad_time_steps_nan_controls_and_bad_shapes_are_errors_that_change_nothing() {
     let terrain = Arc::new(scenes::bench_hills());
     let mut b = fleet(&terrain, 5);
-    let before: Vec<_> = b.states().iter().map(bits).collect();
+    let before: Vec<_> = b.states().map(|s| bits(&s)).collect();
     for dt in [0.0, -DT, f64::NAN, f64::INFINITY, 1.0] {
         assert!(matches!(b.step(dt, 1), Err(BatchError::Step(_))), "dt {dt}");
     }
@@ -167,10 +167,10 @@ fn bad_time_steps_nan_controls_and_bad_shapes_are_errors_that_change_nothing() {
     ));
     let mut out = vec![0.0; 14];
     assert!(b.copy_field(Field::Position, &mut out).is_err());
-    let mut s = *b.state(id).unwrap();
+    let mut s = b.state(id).unwrap();
     s.velocity_w.x = f64::NAN;
     assert_eq!(b.set_state(id, s), Err(BatchError::NonFiniteState));
-    assert_eq!(b.states().iter().map(bits).collect::<Vec<_>>(), before);
+    assert_eq!(b.states().map(|s| bits(&s)).collect::<Vec<_>>(), before);
 }
 
 #[test]
@@ -187,7 +187,7 @@ fn field_views_are_row_major_with_the_documented_widths() {
     b.positions(&mut pos).unwrap();
     b.rotations(&mut rot).unwrap();
     b.wheel_contacts(&mut contact).unwrap();
-    for (r, s) in b.states().iter().enumerate() {
+    for (r, s) in b.states().enumerate() {
         assert_eq!(&pos[3 * r..3 * r + 3], &s.position_w.to_array());
         assert_eq!(&rot[4 * r..4 * r + 4], &s.rotation_wb.to_array());
         for w in 0..4 {
@@ -212,7 +212,7 @@ fn body_frame_fields_rotate_back_to_the_world_values_and_read_together_as_one_ca
     let w = 3 + 3 + 3 + 3 + 9;
     let mut all = vec![f64::NAN; n * w];
     b.copy_fields(&fields, &mut all).unwrap();
-    for (r, s) in b.states().iter().enumerate() {
+    for (r, s) in b.states().enumerate() {
         let row = &all[r * w..(r + 1) * w];
         assert_eq!(
             &row[0..3],
@@ -277,7 +277,7 @@ fn the_benchmark_fleet_stays_on_the_hills_upright_and_at_bounded_speed() {
     let mut top_speed: f64 = 0.0;
     for second in 0..30 {
         drive(&mut b, 60);
-        for (i, s) in b.states().iter().enumerate() {
+        for (i, s) in b.states().enumerate() {
             assert!(s.is_finite(), "car {i} at {second} s");
             let p = s.position_w;
             // Still over the 512 m grid (it spans +-256 m) ...
@@ -308,7 +308,6 @@ fn the_benchmark_fleet_stays_on_the_hills_upright_and_at_bounded_speed() {
     );
     let on_ground = b
         .states()
-        .iter()
         .filter(|s| s.wheels.iter().all(|w| w.in_contact))
         .count();
     assert!(
@@ -345,7 +344,7 @@ fn a_replaced_model_keeps_every_state_and_steps_them_under_the_new_parameters() 
         b
     };
     let (mut b, mut twin) = (sedans(), sedans());
-    let before = b.states().to_vec();
+    let before = b.states().collect::<Vec<_>>();
     let heavy = VehicleParams {
         mass: 2.0 * VehicleParams::sedan().mass,
         ..VehicleParams::sedan()
@@ -354,18 +353,18 @@ fn a_replaced_model_keeps_every_state_and_steps_them_under_the_new_parameters() 
     b.set_model(m, VehicleModel::new(heavy.clone()).unwrap())
         .unwrap();
     assert_eq!(
-        b.states(),
-        &before[..],
+        b.states().collect::<Vec<_>>(),
+        before,
         "replacing the model changes no state"
     );
     assert_eq!(b.models()[0].params().mass, heavy.mass);
     b.step(DT, 1).unwrap();
     twin.step(DT, 1).unwrap();
     // Row 0 is on model 0 (fleet_of cycles models): it now steps as a heavier car.
-    assert_ne!(bits(&b.states()[0]), bits(&twin.states()[0]));
+    assert_ne!(bits(&b.state_at(0)), bits(&twin.state_at(0)));
     assert_eq!(
-        bits(&b.states()[1]),
-        bits(&twin.states()[1]),
+        bits(&b.state_at(1)),
+        bits(&twin.state_at(1)),
         "model 1 untouched"
     );
     // A model id of another batch with more models names no model here.
@@ -380,4 +379,79 @@ fn a_replaced_model_keeps_every_state_and_steps_them_under_the_new_parameters() 
         b.set_model(unknown, VehicleModel::new(heavy).unwrap()),
         Err(BatchError::UnknownModel(_))
     ));
+}
+
+/// `s` with the wheels' world vectors as a batch without them reports them: NaN.
+fn without_vectors(s: &VehicleState) -> VehicleState {
+    let nan = rollcage::Vec3::new(f64::NAN, f64::NAN, f64::NAN);
+    let mut s = *s;
+    for w in &mut s.wheels {
+        w.contact_point_w = nan;
+        w.contact_normal_w = nan;
+        w.tyre_force_w = nan;
+    }
+    s
+}
+
+#[test]
+fn dropping_the_wheel_vectors_changes_no_other_number_of_any_trajectory() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let (mut full, mut lean) = (fleet(&terrain, 30), fleet(&terrain, 30));
+    lean.set_keep_wheel_vectors(false);
+    assert!(full.keeps_wheel_vectors() && !lean.keeps_wheel_vectors());
+    #[cfg(feature = "parallel")]
+    lean.set_threads(2).unwrap();
+    // Remove and reset some cars mid-run in both, so every row operation is exercised.
+    drive(&mut full, 30);
+    drive(&mut lean, 30);
+    for b in [&mut full, &mut lean] {
+        let id = b.ids()[3];
+        b.remove(id).unwrap();
+        let id = b.ids()[5];
+        b.reset_on_ground(id, 10.0, -20.0, 1.0, 0.1).unwrap();
+        b.set_controls(id, Controls::throttle(0.8)).unwrap();
+    }
+    drive(&mut full, 60);
+    drive(&mut lean, 60);
+    assert_eq!(lean.len(), 29);
+    for (r, (a, b)) in full.states().zip(lean.states()).enumerate() {
+        assert_eq!(bits(&without_vectors(&a)), bits(&b), "row {r}");
+        assert!(a
+            .wheels
+            .iter()
+            .any(|w| w.in_contact && w.contact_point_w.is_finite()));
+    }
+    let mut a = vec![0.0; full.len() * Field::ALL.iter().map(|f| f.width()).sum::<usize>()];
+    let mut b = a.clone();
+    full.copy_fields(&Field::ALL, &mut a).unwrap();
+    lean.copy_fields(&Field::ALL, &mut b).unwrap();
+    assert_eq!(
+        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        "every field is the same bits"
+    );
+    // Snapshots carry the NaN vectors; restored into a full batch they read NaN until
+    // the step writes them (here every wheel is on the ground, so one step writes all),
+    // and then the two batches agree bit for bit again.
+    let mut back = Batch::from_snapshot(terrain.clone(), &lean.snapshot()).unwrap();
+    assert!(back.keeps_wheel_vectors());
+    assert!(back.state_at(0).wheels[0].contact_point_w.x.is_nan());
+    back.step(DT, 1).unwrap();
+    full.step(DT, 1).unwrap();
+    for (r, (a, b)) in full.states().zip(back.states()).enumerate() {
+        assert_eq!(bits(&a), bits(&b), "row {r} after one step");
+    }
+}
+
+#[test]
+fn without_the_wheel_vectors_a_vehicle_takes_at_most_512_bytes() {
+    // Issue 3's bound for state plus per-vehicle parameters (the models are shared):
+    // a million cars in 1 GiB.
+    let lean = Batch::bytes_per_vehicle(false);
+    assert!(lean <= 512, "{lean} B");
+    assert!(lean * 1_000_000 <= 1 << 30);
+    // The full rows are the whole VehicleState; the difference is the 12 vectors.
+    let full = Batch::bytes_per_vehicle(true);
+    assert!(full >= core::mem::size_of::<VehicleState>());
+    assert!(full - lean >= 12 * 24);
 }

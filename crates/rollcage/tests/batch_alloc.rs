@@ -24,10 +24,11 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn steps_allocate(threads: usize) -> usize {
+fn steps_allocate(threads: usize, keep_wheel_vectors: bool) -> usize {
     let terrain = Arc::new(scenes::bench_hills());
     let mut b = Batch::new(terrain);
     b.set_threads(threads).unwrap();
+    b.set_keep_wheel_vectors(keep_wheel_vectors);
     let m = b
         .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
         .unwrap();
@@ -52,9 +53,17 @@ fn steps_allocate(threads: usize) -> usize {
 #[test]
 fn stepping_a_batch_allocates_nothing_on_one_or_two_threads() {
     // The step itself: not one allocation in 50 batch steps.
-    assert_eq!(steps_allocate(1), 0, "one thread (inline)");
+    assert_eq!(steps_allocate(1, true), 0, "one thread (inline)");
+    // Compact rows are expanded on the stack, not the heap.
+    assert_eq!(steps_allocate(1, false), 0, "one thread, compact rows");
     // On two threads: the batch's own workers (src/workers.rs) take chunks from an
     // atomic counter and park on a condvar; neither allocates.
     #[cfg(feature = "parallel")]
-    assert_eq!(steps_allocate(2), 0, "two threads (the batch's workers)");
+    assert_eq!(
+        steps_allocate(2, true),
+        0,
+        "two threads (the batch's workers)"
+    );
+    #[cfg(feature = "parallel")]
+    assert_eq!(steps_allocate(2, false), 0, "two threads, compact rows");
 }

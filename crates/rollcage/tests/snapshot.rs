@@ -76,7 +76,6 @@ fn a_thousand_steps_equal_five_hundred_a_restore_into_a_fresh_batch_and_five_hun
     // The cars did move in the second half (the test is not comparing two rests).
     assert!(straight
         .states()
-        .iter()
         .zip(snap.states())
         .all(|(a, b)| a.bit_hash() != b.bit_hash()));
 }

@@ -264,6 +264,12 @@ class Batch:
     """Default step of ``step`` (s), (0, MAX_TIME_STEP]."""
     threads: int
     """Threads ``step`` uses (set 0 for one per core)."""
+    wheel_vectors: bool
+    """Keep each wheel's world vectors of the last step (contact point, normal, tyre
+    force; default True). Off saves 320 B per vehicle and changes no field or trajectory;
+    ``state_hash`` and snapshots then see NaN in those vectors. Turned back on, the tyre
+    forces return with the next step, a contact point and normal when the wheel next
+    touches the ground."""
 
     def __new__(cls, terrain: Terrain, threads: int = 1, dt: float = 1.0 / 240.0) -> Batch: ...
     def __len__(self) -> int: ...
@@ -335,8 +341,8 @@ class Batch:
         row r holding vehicle r's ``names[0]``, then ``names[1]``, ..."""
     def state_hash(self, row: int) -> int:
         """Bit-exact hash of the row's whole state (golden tests)."""
-    @staticmethod
-    def bytes_per_vehicle() -> int: ...
+    def bytes_per_vehicle(self) -> int:
+        """Bytes stored per vehicle: 796, or 476 with ``wheel_vectors`` off."""
     def snapshot(self) -> bytes:
         """The whole batch (models, ids, controls, full states; the terrain by its
         fingerprint), versioned and checksummed. Pickling uses it."""

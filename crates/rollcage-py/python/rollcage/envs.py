@@ -120,6 +120,7 @@ class DriveTask:
         self.waypoint_bonus = float(waypoint_bonus)
         self.rollover_penalty = float(rollover_penalty)
         self.batch = Batch(drive_terrain(), threads=threads, dt=frame_time / substeps)
+        self.batch.wheel_vectors = False  # observations read fields only: 476 B per car
         self.batch.add_model(params if params is not None else VehicleParams.sedan())
         self.batch.add_many(0, np.zeros((n, 4)))
         self.waypoints = np.zeros((n, n_waypoints, 2))
