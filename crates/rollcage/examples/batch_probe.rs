@@ -1,0 +1,33 @@
+//! Times a batch on the benchmark hills on one thread, for instruction counts under
+//! callgrind (run it with `CALLS` and with 0, and subtract the set-up):
+//! `batch_probe N STEPS_PER_CALL CALLS [compact]` steps N cars `CALLS` times by
+//! `STEPS_PER_CALL` steps of 1/240 s after one second of warm-up; `compact` drops the
+//! wheels' world vectors (`Batch::set_keep_wheel_vectors(false)`).
+use std::sync::Arc;
+
+use rollcage::{scenes, Batch, VehicleModel, VehicleParams};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |i: usize, default: u32| args.get(i).map_or(default, |s| s.parse().unwrap());
+    let (n, per_call, calls) = (arg(1, 256) as usize, arg(2, 1), arg(3, 240));
+    let compact = args.get(4).is_some_and(|s| s == "compact");
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    b.set_keep_wheel_vectors(!compact);
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..n {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
+        let id = b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+        b.set_controls(id, scenes::bench_fleet_controls(i, 0.0))
+            .unwrap();
+    }
+    b.step(1.0 / 240.0, 240).unwrap();
+    let t0 = std::time::Instant::now();
+    for _ in 0..calls {
+        b.step(1.0 / 240.0, per_call).unwrap();
+    }
+    let ns = t0.elapsed().as_secs_f64() * 1e9 / (n as f64 * f64::from(per_call * calls));
+    println!("{ns:.1} ns per vehicle-step ({n} cars, {per_call} steps x {calls} calls, compact {compact})");
+}
