@@ -1155,14 +1155,16 @@ mod tests {
     use crate::{scenes, VehicleParams};
 
     /// Small enough for Miri (`cargo +nightly miri test -p rollcage --lib batch`), which
-    /// checks the row slices `step` hands to the workers; tests/batch.rs covers big fleets.
+    /// checks the row slices `step` hands to the workers, of whole and of compact rows;
+    /// tests/batch.rs covers big fleets.
     #[test]
     fn rows_stepped_on_three_threads_equal_rows_stepped_on_one() {
         // Small hills (17 x 17 samples over 64 m), so Miri builds the terrain quickly.
         let terrain = Arc::new(scenes::hills(17, 64.0, 1.0));
-        let fleet = |threads: usize| {
+        let fleet = |threads: usize, whole: bool| {
             let mut b = Batch::new(terrain.clone());
             b.set_threads(threads).unwrap();
+            b.set_keep_wheel_vectors(whole);
             let m = b
                 .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
                 .unwrap();
@@ -1179,8 +1181,12 @@ mod tests {
             b.step(1.0 / 60.0, 3).unwrap();
             b
         };
-        let (one, three) = (fleet(1), fleet(3));
+        let (one, three) = (fleet(1, true), fleet(3, true));
         assert_eq!(three.threads(), 3);
+        for (a, b) in one.states().zip(three.states()) {
+            assert_eq!(a.bit_hash(), b.bit_hash());
+        }
+        let (one, three) = (fleet(1, false), fleet(3, false));
         for (a, b) in one.states().zip(three.states()) {
             assert_eq!(a.bit_hash(), b.bit_hash());
         }
