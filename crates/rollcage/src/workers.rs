@@ -11,11 +11,13 @@
 //! briefly before parking, so back-to-back calls rarely pay a wake-up at all. Nothing is
 //! allocated per job.
 //!
-//! Each thread owns a contiguous segment of the chunks and takes from it first, then
-//! from the others' segments: the same rows go to the same core call after call, so a
-//! vehicle's state stays in that core's cache (with one shared counter, rows moved
-//! between cores at random, and at one step per call the cache misses cost about as much
-//! as the step).
+//! Each thread owns a contiguous segment of the chunks and takes from its front first,
+//! then from the back of the others' segments: the same rows go to the same core call
+//! after call, so a vehicle's state stays in that core's cache (with one shared counter,
+//! rows moved between cores at random, and at one step per call the cache misses cost
+//! about as much as the step). Stealing from the back keeps the rows that change hands
+//! the same ones from call to call, where taking the owner's next chunk scattered them
+//! through its segment.
 //!
 //! Protocol (one `AtomicU64`, `state`): bits 0-31 count the workers inside the current
 //! job, bit 32 says the job is open to joiners, bits 33-63 are the job's epoch. The caller
@@ -55,13 +57,44 @@ fn epoch(state: u64) -> u64 {
     state >> EPOCH_SHIFT
 }
 
-/// Chunks `next..end` of one thread's share, handed out by `next.fetch_add(1)` to its
-/// owner and, once the owner's is done, to the others. On its own cache lines, so the
-/// owners' counters do not share one.
+/// Chunks `front..back` of one thread's share, packed as `front | back << 32`: its
+/// owner takes chunks from the front, and the other threads, once their own are done,
+/// from the back, so the chunks that change hands are the same ones call after call.
+/// On its own cache lines, so the owners' counters do not share one.
 #[repr(align(128))]
 struct Segment {
-    next: AtomicUsize,
-    end: AtomicUsize,
+    range: AtomicU64,
+}
+
+impl Segment {
+    /// Sets the range to `front..back`.
+    fn set(&self, front: usize, back: usize) {
+        self.range
+            .store(front as u64 | (back as u64) << 32, Ordering::Relaxed);
+    }
+
+    /// Takes the first chunk left (`owner`) or the last one, if any is left.
+    fn take(&self, owner: bool) -> Option<usize> {
+        let mut r = self.range.load(Ordering::Relaxed);
+        loop {
+            let (front, back) = (r & 0xffff_ffff, r >> 32);
+            if front >= back {
+                return None;
+            }
+            let (next, chunk) = if owner {
+                (r + 1, front)
+            } else {
+                (r - (1 << 32), back - 1)
+            };
+            match self
+                .range
+                .compare_exchange_weak(r, next, Ordering::Relaxed, Ordering::Relaxed)
+            {
+                Ok(_) => return Some(chunk as usize),
+                Err(now) => r = now,
+            }
+        }
+    }
 }
 
 struct Shared {
@@ -121,8 +154,7 @@ impl Workers {
             state: AtomicU64::new(0),
             segments: (0..threads.max(1))
                 .map(|_| Segment {
-                    next: AtomicUsize::new(0),
-                    end: AtomicUsize::new(0),
+                    range: AtomicU64::new(0),
                 })
                 .collect(),
             job: UnsafeCell::new(None),
@@ -177,9 +209,10 @@ impl Workers {
         // SAFETY: no reader can exist now (no epoch open, joined count 0).
         unsafe { *s.job.get() = Some(erased) };
         let t = s.segments.len();
+        // A segment packs two u32 bounds; a batch has fewer than 2^32 rows, so fewer chunks.
+        assert!(chunks <= u32::MAX as usize, "{chunks} chunks");
         for (k, seg) in s.segments.iter().enumerate() {
-            seg.next.store(k * chunks / t, Ordering::Relaxed);
-            seg.end.store((k + 1) * chunks / t, Ordering::Relaxed);
+            seg.set(k * chunks / t, (k + 1) * chunks / t);
         }
         let e = (epoch(s.state.load(Ordering::Relaxed)) + 1) & EPOCH_MASK;
         s.state.store((e << EPOCH_SHIFT) | OPEN, Ordering::SeqCst);
@@ -242,12 +275,7 @@ fn take_chunks(s: &Shared, me: usize, job: &Job<'_>) {
     let t = s.segments.len();
     for k in 0..t {
         let seg = &s.segments[(me + k) % t];
-        let end = seg.end.load(Ordering::Relaxed);
-        loop {
-            let i = seg.next.fetch_add(1, Ordering::Relaxed);
-            if i >= end {
-                break;
-            }
+        while let Some(i) = seg.take(k == 0) {
             job(i);
         }
     }
@@ -310,7 +338,7 @@ fn worker_loop(s: &Shared, me: usize) {
                 slot.get_or_insert(payload);
                 // Stop handing out chunks; the caller re-raises after the drain.
                 for seg in s.segments.iter() {
-                    seg.next.store(usize::MAX / 2, Ordering::Relaxed);
+                    seg.set(0, 0);
                 }
             }
         }
