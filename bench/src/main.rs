@@ -29,6 +29,9 @@ use rollcage::{scenes, Terrain, VehicleModel, VehicleParams};
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Engine {
     Rollcage,
+    /// Rollcage with compact rows: without the wheels' world vectors
+    /// (`Batch::set_keep_wheel_vectors(false)`; the same trajectories).
+    RollcageCompact,
     /// Rapier, chassis as a rigid body with mass properties but no collider.
     RapierNoCollider,
     /// Rapier, chassis with a cuboid collider that collides with the ground only.
@@ -36,9 +39,13 @@ pub enum Engine {
 }
 
 impl Engine {
+    pub fn is_rollcage(self) -> bool {
+        matches!(self, Engine::Rollcage | Engine::RollcageCompact)
+    }
     pub fn name(self) -> &'static str {
         match self {
             Engine::Rollcage => "rollcage",
+            Engine::RollcageCompact => "rollcage (compact rows)",
             Engine::RapierNoCollider => "rapier (no chassis collider)",
             Engine::RapierCuboid => "rapier (cuboid chassis)",
         }
@@ -46,6 +53,7 @@ impl Engine {
     pub fn key(self) -> &'static str {
         match self {
             Engine::Rollcage => "rollcage",
+            Engine::RollcageCompact => "rollcage_compact",
             Engine::RapierNoCollider => "rapier_nocollider",
             Engine::RapierCuboid => "rapier_cuboid",
         }
@@ -150,6 +158,7 @@ const WARMUP_FRAMES: usize = 2;
 
 fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
     let mut b = rollcage_fleet(terrain, c.n, c.threads);
+    b.set_keep_wheel_vectors(c.engine == Engine::Rollcage);
     let mut rows = vec![0.0; c.n * 4];
     for f in 0..WARMUP_FRAMES {
         rollcage_controls(&mut b, f, &mut rows);
@@ -170,7 +179,7 @@ fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
 
 fn run(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
     match c.engine {
-        Engine::Rollcage => run_rollcage(terrain, c),
+        Engine::Rollcage | Engine::RollcageCompact => run_rollcage(terrain, c),
         Engine::RapierNoCollider | Engine::RapierCuboid => rapier_scene::run(terrain, c),
     }
 }
@@ -193,10 +202,9 @@ pub fn rss() -> (u64, u64) {
 /// `rss_before rss_after peak_after` in bytes.
 fn memory_child(engine: &str, n: usize) {
     let terrain = Arc::new(scenes::bench_hills());
-    // "rollcage_lean": the same fleet without the wheels' world vectors.
-    let lean = engine == "rollcage_lean";
     let engine = match engine {
-        "rollcage" | "rollcage_lean" => Engine::Rollcage,
+        "rollcage" => Engine::Rollcage,
+        "rollcage_compact" => Engine::RollcageCompact,
         "rapier_nocollider" => Engine::RapierNoCollider,
         _ => Engine::RapierCuboid,
     };
@@ -209,9 +217,9 @@ fn memory_child(engine: &str, n: usize) {
     };
     let (_, before) = rss();
     let (peak, after) = match engine {
-        Engine::Rollcage => {
+        Engine::Rollcage | Engine::RollcageCompact => {
             let mut b = Batch::new(terrain.clone());
-            b.set_keep_wheel_vectors(!lean);
+            b.set_keep_wheel_vectors(engine == Engine::Rollcage);
             fill_rollcage_fleet(&mut b, n);
             let mut rows = vec![0.0; n * 4];
             for f in 0..c.frames {
@@ -288,6 +296,7 @@ fn main() {
         for &n in ns {
             for engine in [
                 Engine::Rollcage,
+                Engine::RollcageCompact,
                 Engine::RapierNoCollider,
                 Engine::RapierCuboid,
             ] {
@@ -295,7 +304,10 @@ fn main() {
                     if threads > 1 && n < 64 {
                         continue; // one car cannot be split across threads
                     }
-                    let budget = if engine == Engine::Rollcage {
+                    if engine == Engine::RollcageCompact && n < 1024 {
+                        continue; // compact rows are for big fleets
+                    }
+                    let budget = if engine.is_rollcage() {
                         rc_budget
                     } else {
                         rp_budget

@@ -13,7 +13,7 @@ pub struct Memory {
     pub rss_delta: Vec<(String, Option<i64>)>,
     pub rollcage_bytes_per_vehicle: usize,
     /// The same without the wheels' world vectors (`Batch::set_keep_wheel_vectors(false)`).
-    pub rollcage_lean_bytes_per_vehicle: usize,
+    pub rollcage_compact_bytes_per_vehicle: usize,
     pub state_bytes: usize,
     pub controls_bytes: usize,
 }
@@ -22,7 +22,7 @@ pub fn measure_memory(n: usize) -> Memory {
     let exe = std::env::current_exe().expect("own path");
     let rss_delta = [
         "rollcage",
-        "rollcage_lean",
+        "rollcage_compact",
         "rapier_nocollider",
         "rapier_cuboid",
     ]
@@ -47,7 +47,7 @@ pub fn measure_memory(n: usize) -> Memory {
         n,
         rss_delta,
         rollcage_bytes_per_vehicle: rollcage::Batch::bytes_per_vehicle(true),
-        rollcage_lean_bytes_per_vehicle: rollcage::Batch::bytes_per_vehicle(false),
+        rollcage_compact_bytes_per_vehicle: rollcage::Batch::bytes_per_vehicle(false),
         state_bytes: core::mem::size_of::<rollcage::VehicleState>(),
         controls_bytes: core::mem::size_of::<rollcage::Controls>(),
     }
@@ -186,11 +186,11 @@ pub fn write(
     let _ = writeln!(
         j,
         "  ],\n  \"full_step_ns\": {:.1},\n  \"memory\": {{\"n\": {}, \"rollcage_bytes_per_vehicle\": {}, \
-         \"rollcage_lean_bytes_per_vehicle\": {}, \"vehicle_state_bytes\": {}, \"controls_bytes\": {}, \"rss_delta_bytes\": {{{}}}}}\n}}",
+         \"rollcage_compact_bytes_per_vehicle\": {}, \"vehicle_state_bytes\": {}, \"controls_bytes\": {}, \"rss_delta_bytes\": {{{}}}}}\n}}",
         stages.full_step_ns,
         memory.n,
         memory.rollcage_bytes_per_vehicle,
-        memory.rollcage_lean_bytes_per_vehicle,
+        memory.rollcage_compact_bytes_per_vehicle,
         memory.state_bytes,
         memory.controls_bytes,
         memory
@@ -312,6 +312,33 @@ pub fn write(
             c.median, c.min, c.max
         );
     }
+    // Compact rows.
+    let _ = writeln!(
+        m,
+        "\n## Compact rows (rollcage without the wheels' world vectors, median)\n\n\
+         The same fleet and controls with `Batch::set_keep_wheel_vectors(false)`: the same \
+         trajectories, 476 B per vehicle instead of 796.\n\n\
+         | dt | N | threads | whole states | compact rows | compact / whole |\n|---|---|---|---|---|---|"
+    );
+    for substeps in [1u32, 4] {
+        for &n in &ns {
+            for &t in &threads {
+                if let (Some(a), Some(b)) = (
+                    find(Engine::Rollcage, n, substeps, t),
+                    find(Engine::RollcageCompact, n, substeps, t),
+                ) {
+                    let _ = writeln!(
+                        m,
+                        "| 1/{} | {n} | {t} | {} | {} | {:.2}x |",
+                        60 * substeps,
+                        fmt(rates[a]),
+                        fmt(rates[b]),
+                        rates[b].median / rates[a].median
+                    );
+                }
+            }
+        }
+    }
     // Latency.
     if let Some(a) = find(Engine::Rollcage, 1, 4, 1) {
         let _ = writeln!(
@@ -362,16 +389,17 @@ pub fn write(
     let _ = writeln!(m, "\n## Memory per vehicle (N = {})\n", memory.n);
     let _ = writeln!(
         m,
-        "rollcage stores {} B per vehicle in the batch (a compact row of the {} B VehicleState, \
-         the wheels' world vectors, Controls {} B, model index and id tables), {} B without the \
-         wheels' world vectors (`rollcage_lean`: `Batch::set_keep_wheel_vectors(false)`, same \
-         trajectories); the shared model and terrain are not per vehicle. RSS delta = resident \
-         set after building and stepping N cars minus before (child process, \
-         `/proc/self/status`), divided by N:\n",
+        "rollcage stores {} B per vehicle in the batch (the {} B VehicleState, Controls {} B, model \
+         index and id tables), {} B with compact rows (`rollcage_compact`: \
+         `Batch::set_keep_wheel_vectors(false)`, a 416 B row without the wheels' world vectors, \
+         same trajectories); the shared model and terrain are not per vehicle. RSS delta = \
+         resident set after building and stepping N cars minus before (child process, \
+         `/proc/self/status`), divided by N; it includes the benchmark's own 32 B per vehicle \
+         of control rows:\n",
         memory.rollcage_bytes_per_vehicle,
         memory.state_bytes,
         memory.controls_bytes,
-        memory.rollcage_lean_bytes_per_vehicle
+        memory.rollcage_compact_bytes_per_vehicle
     );
     let _ = writeln!(m, "| engine | RSS delta / vehicle |");
     let _ = writeln!(m, "|---|---|");
