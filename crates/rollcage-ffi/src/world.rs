@@ -28,10 +28,20 @@ pub(crate) struct World {
     /// The vehicles (row `i` = vehicle `i`) on the terrain, under the one model.
     batch: Batch,
     model_id: ModelId,
-    /// States before the last step, for interpolation.
-    previous: Vec<VehicleState>,
-    autopilot: Vec<Option<Autopilot>>,
+    /// Per vehicle: what the world keeps beside its batch row.
+    rows: Vec<Row>,
     clock: FixedStepClock,
+}
+
+/// What the world keeps per vehicle beside the batch's row.
+#[derive(Clone)]
+struct Row {
+    /// The state before the last step, for interpolation.
+    previous: VehicleState,
+    autopilot: Option<Autopilot>,
+    /// The autopilot's controls for the coming step and the pose (x, y, yaw) to reset
+    /// to first, if any: worked out in parallel, set by the calling thread.
+    plan: Option<(Controls, Option<[f64; 3]>)>,
 }
 
 /// A batch error of a call the world has already checked (an index in range, validated
@@ -53,8 +63,7 @@ impl World {
         World {
             batch,
             model_id,
-            previous: Vec::new(),
-            autopilot: Vec::new(),
+            rows: Vec::new(),
             clock: FixedStepClock::new(1.0 / 240.0, 64),
         }
     }
@@ -106,12 +115,13 @@ impl World {
             }
         }
         // Kept vehicles keep their interpolation; new ones start from their state.
-        self.previous.truncate(n);
-        let kept = self.previous.len();
-        let batch = &self.batch;
-        self.previous
-            .extend((kept..batch.len()).map(|r| batch.state_at(r)));
-        self.autopilot.resize(n, None);
+        self.rows.truncate(n);
+        let (kept, batch) = (self.rows.len(), &self.batch);
+        self.rows.extend((kept..batch.len()).map(|r| Row {
+            previous: batch.state_at(r),
+            autopilot: None,
+            plan: None,
+        }));
         Ok(())
     }
 
@@ -146,7 +156,7 @@ impl World {
         let i = self.check(index)?;
         let state = spawn_state(self.model(), self.terrain(), x, y, yaw, lift);
         self.set_state(i, state)?;
-        self.previous[i] = state;
+        self.rows[i].previous = state;
         Ok(())
     }
 
@@ -157,7 +167,7 @@ impl World {
         self.batch
             .set_controls(id, c)
             .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
-        self.autopilot[i] = None;
+        self.rows[i].autopilot = None;
         Ok(())
     }
 
@@ -197,8 +207,8 @@ impl World {
         self.batch
             .set_state(id, snap.state)
             .map_err(|e| Error::new(RcStatus::InvalidSnapshot, e.to_string()))?;
-        self.previous[i] = snap.state;
-        self.autopilot[i] = None;
+        self.rows[i].previous = snap.state;
+        self.rows[i].autopilot = None;
         self.clock = snap.clock;
         Ok(())
     }
@@ -224,7 +234,7 @@ impl World {
         let path = std::sync::Arc::new(path);
         for i in first as usize..end as usize {
             let state = &self.batch.state_at(i);
-            self.autopilot[i] = Some(Autopilot::new(path.clone(), speed, state));
+            self.rows[i].autopilot = Some(Autopilot::new(path.clone(), speed, state));
         }
         Ok(())
     }
@@ -234,27 +244,38 @@ impl World {
         self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
     }
 
-    /// Sets the autopilots' controls and resets for the coming step (every other car
-    /// keeps its controls).
+    /// Remembers every state in `previous` and, for the cars on autopilot, works out
+    /// and sets their controls (and resets) for the coming step; every other car keeps
+    /// its controls. The per-car work runs on the batch's threads
+    /// ([`Batch::for_each_row`]); the controls and resets are set on this one, in row
+    /// order, so the bits are those of one thread.
     fn drive_autopilots(&mut self, dt: f64) -> Result<()> {
-        for i in 0..self.autopilot.len() {
-            let Some(ap) = &mut self.autopilot[i] else {
+        self.batch
+            .for_each_row(&mut self.rows, |_, model, state, row| {
+                row.previous = *state;
+                if let Some(ap) = &mut row.autopilot {
+                    // A path or speed the follower cannot make sense of must not fail
+                    // the step half way (the other cars have stepped): brake instead.
+                    let controls = ap.controls(model, state).validated().unwrap_or(Controls {
+                        brake: 1.0,
+                        ..Controls::default()
+                    });
+                    let reset = ap.wants_reset(state, dt).then(|| ap.reset_pose());
+                    row.plan = Some((controls, reset));
+                }
+            })
+            .map_err(internal)?;
+        for i in 0..self.rows.len() {
+            let Some((controls, reset)) = self.rows[i].plan.take() else {
                 continue;
             };
-            let model = &self.batch.models()[self.model_id.index()];
-            let state = &self.batch.state_at(i);
-            // A path or speed the follower cannot make sense of must not fail the step
-            // half way (the other cars have stepped): brake instead.
-            let controls = ap.controls(model, state).validated().unwrap_or(Controls {
-                brake: 1.0,
-                ..Controls::default()
-            });
-            let reset = ap.wants_reset(state, dt).then(|| ap.reset_pose());
             let id = self.batch.ids()[i];
             self.batch.set_controls(id, controls).map_err(internal)?;
             if let Some([x, y, yaw]) = reset {
                 let s = spawn_state(self.model(), self.terrain(), x, y, yaw, 0.2);
                 self.batch.set_state(id, s).map_err(internal)?;
+                // Interpolate from the reset pose, not from where the car rolled over.
+                self.rows[i].previous = s;
             }
         }
         Ok(())
@@ -271,26 +292,18 @@ impl World {
         if n == 0 {
             return Ok(());
         }
-        if self.autopilot.iter().all(Option::is_none) {
+        if self.rows.iter().all(|r| r.autopilot.is_none()) {
             if n > 1 {
                 step(&mut self.batch, n - 1)?;
             }
-            self.remember_states();
+            self.drive_autopilots(dt)?; // no autopilot: remembers the states only
             return step(&mut self.batch, 1);
         }
         for _ in 0..n {
             self.drive_autopilots(dt)?;
-            self.remember_states();
             step(&mut self.batch, 1)?;
         }
         Ok(())
-    }
-
-    /// Copies the current states into `previous` (the start of the interpolation).
-    fn remember_states(&mut self) {
-        for (p, s) in self.previous.iter_mut().zip(self.batch.states()) {
-            *p = s;
-        }
     }
 
     /// Steps for a frame of `frame_time` seconds; returns the number of steps taken.
@@ -310,7 +323,7 @@ impl World {
     pub fn write_poses(&self, alpha: f64, out: &mut [f64]) {
         let lerp = |a: Vec3, b: Vec3| a + (b - a) * alpha;
         for (k, chunk) in out.chunks_exact_mut(RC_POSE_DOUBLES).enumerate() {
-            let (a, b) = (&self.previous[k], &self.batch.state_at(k));
+            let (a, b) = (&self.rows[k].previous, &self.batch.state_at(k));
             let mut put = |slot: usize, p: Vec3, q: Quat| {
                 chunk[7 * slot..7 * slot + 3].copy_from_slice(&p.to_array());
                 chunk[7 * slot + 3..7 * slot + 7].copy_from_slice(&q.to_array());

@@ -391,8 +391,16 @@ const CHUNKS_PER_THREAD: usize = 64;
 /// `*mut T` that may cross threads: each parallel chunk turns it into a slice of rows no
 /// other chunk touches.
 #[cfg(feature = "parallel")]
-#[derive(Clone, Copy)]
 struct RowsPtr<T>(*mut T);
+// By hand: derived, they would ask `T: Copy` of the rows.
+#[cfg(feature = "parallel")]
+impl<T> Clone for RowsPtr<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+#[cfg(feature = "parallel")]
+impl<T> Copy for RowsPtr<T> {}
 // SAFETY: only used by `Batch::step` to hand disjoint row ranges to the workers.
 #[cfg(feature = "parallel")]
 unsafe impl<T: Send> Send for RowsPtr<T> {}
@@ -422,6 +430,24 @@ fn step_rows<R: Row>(
 ) {
     for ((row, c), &m) in rows.iter_mut().zip(controls).zip(model_of) {
         row.step_n(&models[m as usize], terrain, c, dt, n);
+    }
+}
+
+/// Calls `f(row, model, state, &mut user[row])` for rows `first..first + rows.len()`
+/// (`rows` and `user` are those rows).
+#[inline]
+fn visit_rows<R: Row, T, F>(
+    models: &[VehicleModel],
+    first: usize,
+    rows: &[R],
+    model_of: &[u32],
+    user: &mut [T],
+    f: &F,
+) where
+    F: Fn(usize, &VehicleModel, &VehicleState, &mut T),
+{
+    for (k, ((row, &m), u)) in rows.iter().zip(model_of).zip(user).enumerate() {
+        row.with_state(|s| f(first + k, &models[m as usize], s, u));
     }
 }
 
@@ -811,6 +837,46 @@ impl Batch {
         }
         let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
         each!(&mut self.rows, rows => step_rows(models, terrain, rows, controls, model_of, dt, n));
+        Ok(())
+    }
+
+    /// Calls `f(row, model, state, &mut user[row])` for every row (`user.len() ==
+    /// len()`), spread over the batch's threads as [`Batch::step`] spreads its rows:
+    /// per-vehicle work that reads the states, such as a controller that works out each
+    /// car's next controls (into `user`, to be set with [`Batch::set_controls`]) or an
+    /// observation, in parallel and without changing the batch. Which thread makes which
+    /// call, and in what order, is unspecified; each `user[row]` is given to one call.
+    /// A panic in `f` reaches the caller once every thread is off the rows.
+    pub fn for_each_row<T: Send, F>(&mut self, user: &mut [T], f: F) -> Result<(), BatchError>
+    where
+        F: Fn(usize, &VehicleModel, &VehicleState, &mut T) + Sync,
+    {
+        let len = self.rows.len();
+        if user.len() != len {
+            return Err(BatchError::WrongLength {
+                expected: len,
+                got: user.len(),
+            });
+        }
+        let (models, model_of) = (&self.models[..], &self.model_of[..]);
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            let chunk = len
+                .div_ceil(CHUNKS_PER_THREAD * pool.threads())
+                .max(MIN_ROWS_PER_CHUNK);
+            let ptr = RowsPtr(user.as_mut_ptr());
+            each!(&self.rows, rows => pool.run(len.div_ceil(chunk), &|i| {
+                let start = i * chunk;
+                let r = start..start + chunk.min(len - start);
+                // SAFETY: `run` hands out each chunk index once, so the ranges are
+                // disjoint and inside `user`, which this call borrows mutably until
+                // `run` returns.
+                let u = unsafe { std::slice::from_raw_parts_mut(ptr.get().add(start), r.len()) };
+                visit_rows(models, start, &rows[r.clone()], &model_of[r], u, &f);
+            }));
+            return Ok(());
+        }
+        each!(&self.rows, rows => visit_rows(models, 0, rows, model_of, user, &f));
         Ok(())
     }
 

@@ -76,6 +76,8 @@ pub(crate) trait Row: Copy + Send + Sync {
     fn expand(&self) -> VehicleState;
     /// `n` steps, as [`step_n_unchecked`] (the same bits).
     fn step_n(&mut self, model: &VehicleModel, terrain: &Terrain, c: &Controls, dt: f64, n: u32);
+    /// `g` of the row as a full state (the row itself when it is one).
+    fn with_state<U>(&self, g: impl FnOnce(&VehicleState) -> U) -> U;
     /// Position (m, world), orientation, velocity (m/s, world), angular velocity (rad/s,
     /// world).
     fn body(&self) -> (Vec3, Quat, Vec3, Vec3);
@@ -116,6 +118,10 @@ impl Row for VehicleState {
     #[inline]
     fn step_n(&mut self, model: &VehicleModel, terrain: &Terrain, c: &Controls, dt: f64, n: u32) {
         step_n_unchecked(model, terrain, self, c, dt, n);
+    }
+    #[inline]
+    fn with_state<U>(&self, g: impl FnOnce(&VehicleState) -> U) -> U {
+        g(self)
     }
     #[inline]
     fn body(&self) -> (Vec3, Quat, Vec3, Vec3) {
@@ -198,6 +204,10 @@ impl Row for CompactState {
         let mut s = self.expand();
         step_n_unchecked(model, terrain, &mut s, c, dt, n);
         *self = CompactState::pack(&s);
+    }
+    #[inline]
+    fn with_state<U>(&self, g: impl FnOnce(&VehicleState) -> U) -> U {
+        g(&self.expand())
     }
     #[inline]
     fn body(&self) -> (Vec3, Quat, Vec3, Vec3) {

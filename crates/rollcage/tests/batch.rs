@@ -455,3 +455,58 @@ fn without_the_wheel_vectors_a_vehicle_takes_at_most_512_bytes() {
     assert!(full >= core::mem::size_of::<VehicleState>());
     assert!(full - lean >= 12 * 24);
 }
+
+/// A driver that steers each car towards the origin at half throttle: a function of the
+/// state alone, as a controller run through `for_each_row` must be.
+fn towards_origin(s: &VehicleState) -> Controls {
+    let p = s.position_w;
+    let h = s.heading_w();
+    // Sine of the angle from the heading to the direction of the origin (+ = left).
+    let to = rollcage::Vec3::new(-p.x, -p.y, 0.0).normalize_or_zero();
+    let cross = h.x * to.y - h.y * to.x;
+    Controls {
+        throttle: 0.5,
+        steer: (2.0 * cross).clamp(-1.0, 1.0),
+        ..Controls::default()
+    }
+}
+
+#[test]
+fn a_controller_run_through_for_each_row_on_two_threads_drives_as_one_run_in_a_loop() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let (mut par, mut ser) = (fleet(&terrain, 40), fleet(&terrain, 40));
+    #[cfg(feature = "parallel")]
+    par.set_threads(2).unwrap();
+    par.set_keep_wheel_vectors(false); // the callback sees expanded compact rows too
+    let mut next = vec![(usize::MAX, Controls::default()); 40];
+    for _ in 0..40 {
+        par.for_each_row(&mut next, |row, model, s, out| {
+            assert!(model.params().mass > 0.0);
+            *out = (row, towards_origin(s));
+        })
+        .unwrap();
+        for (r, &(row, c)) in next.iter().enumerate() {
+            assert_eq!(row, r, "each slot is given the call of its own row");
+            par.set_controls(par.ids()[r], c).unwrap();
+        }
+        let serial: Vec<Controls> = ser.states().map(|s| towards_origin(&s)).collect();
+        for (r, c) in serial.into_iter().enumerate() {
+            ser.set_controls(ser.ids()[r], c).unwrap();
+        }
+        par.step(DT, 4).unwrap();
+        ser.step(DT, 4).unwrap();
+    }
+    for (r, (a, b)) in par.states().zip(ser.states()).enumerate() {
+        assert_eq!(bits(&a), bits(&without_vectors(&b)), "row {r}");
+    }
+    // The cars did turn: the controller is not a no-op.
+    assert!(next.iter().any(|(_, c)| c.steer.abs() > 0.1));
+    let mut short = vec![0u8; 39];
+    assert_eq!(
+        par.for_each_row(&mut short, |_, _, _, _| {}),
+        Err(BatchError::WrongLength {
+            expected: 40,
+            got: 39
+        })
+    );
+}
