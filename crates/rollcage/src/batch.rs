@@ -1256,5 +1256,14 @@ mod tests {
         for (a, b) in one.states().zip(three.states()) {
             assert_eq!(a.bit_hash(), b.bit_hash());
         }
+        // for_each_row hands each caller slot to exactly one call, of its own row.
+        let mut three = three;
+        let mut seen = vec![(usize::MAX, 0u64); three.len()];
+        three
+            .for_each_row(&mut seen, |row, _, s, slot| *slot = (row, s.bit_hash()))
+            .unwrap();
+        for (r, (&(row, hash), s)) in seen.iter().zip(one.states()).enumerate() {
+            assert_eq!((row, hash), (r, s.bit_hash()));
+        }
     }
 }
