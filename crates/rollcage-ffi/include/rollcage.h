@@ -379,12 +379,34 @@ RcStatus rc_world_create_heightfield(const RcTerrainGrid *grid,
 // Destroys a world; its handle becomes invalid (a second destroy is an error).
 RcStatus rc_world_destroy(RcWorld world);
 
-// Writes the world's vehicle parameters into `out`.
+// Writes the parameters of the world's default model (model 0, the one new vehicles
+// get) into `out`.
 RcStatus rc_world_get_params(RcWorld world, RcParams *out, size_t size);
 
-// Replaces the vehicle parameters of every vehicle of the world (validated first;
-// on error nothing changes). Vehicle states are kept as they are.
+// Replaces the parameters of the world's default model (model 0), and so of every
+// vehicle on it: all of them unless models were added (validated first; on error
+// nothing changes). Vehicle states are kept as they are.
 RcStatus rc_world_set_params(RcWorld world, const RcParams *params, size_t size);
+
+// Adds a vehicle model built from `params` (validated first; on error nothing
+// changes) and writes its index to `*out_model` (1, 2, ...; model 0 is the world's
+// default). Vehicles are put on it with [`rc_vehicle_set_model`]. A world holds at most
+// 256 models (`RC_STATUS_INVALID_ARGUMENT` past that).
+RcStatus rc_world_add_model(RcWorld world,
+                            const RcParams *params,
+                            size_t size,
+                            uint32_t *out_model);
+
+// Writes the number of models of the world (1 + those added) to `*out`.
+RcStatus rc_world_model_count(RcWorld world, uint32_t *out);
+
+// Puts vehicle `index` on model `model` (from [`rc_world_add_model`], or 0): it keeps
+// its state and steps under that model's parameters from the next step. An index or
+// model out of range is `RC_STATUS_INDEX_OUT_OF_RANGE` and changes nothing.
+RcStatus rc_vehicle_set_model(RcWorld world, uint32_t index, uint32_t model);
+
+// Writes the model index of vehicle `index` to `*out`.
+RcStatus rc_vehicle_model(RcWorld world, uint32_t index, uint32_t *out);
 
 // Sets the number of vehicles. New ones are placed at rest on the ground at the
 // origin facing +x; removed ones are dropped from the end.
@@ -511,12 +533,13 @@ const char *rc_canonical_run_name(uint32_t index);
 // about 2-10 ms of simulation per run natively.
 RcStatus rc_canonical_run_hash(uint32_t index, uint64_t *out);
 
-// Checks the world's vehicle model against step `dt` (s): writes the number of
+// Checks the world's vehicle models against step `dt` (s): writes the number of
 // springs or dampers too stiff for it to `out_count` (0 = within every bound), and
 // when `text` is not null, the warnings as NUL-terminated UTF-8, one per line (an
-// empty string when there are none). `text_len` is the buffer's size in bytes,
-// including the NUL; a shorter buffer is `RC_STATUS_BUFFER_TOO_SMALL` (the message says
-// how many bytes are needed) and writes nothing. 1024 bytes always suffice.
+// empty string when there are none; with more than one model each line starts with
+// `model K: `). `text_len` is the buffer's size in bytes, including the NUL; a shorter
+// buffer is `RC_STATUS_BUFFER_TOO_SMALL` (the message says how many bytes are needed)
+// and writes nothing. 1024 bytes per model always suffice.
 RcStatus rc_world_stability_warnings(RcWorld world,
                                      double dt,
                                      uint32_t *out_count,

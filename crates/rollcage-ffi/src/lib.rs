@@ -1064,7 +1064,8 @@ pub extern "C" fn rc_world_destroy(world: RcWorld) -> RcStatus {
     guard(|| registry::remove(world))
 }
 
-/// Writes the world's vehicle parameters into `out`.
+/// Writes the parameters of the world's default model (model 0, the one new vehicles
+/// get) into `out`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_get_params(
     world: RcWorld,
@@ -1080,8 +1081,9 @@ pub unsafe extern "C" fn rc_world_get_params(
     })
 }
 
-/// Replaces the vehicle parameters of every vehicle of the world (validated first;
-/// on error nothing changes). Vehicle states are kept as they are.
+/// Replaces the parameters of the world's default model (model 0), and so of every
+/// vehicle on it: all of them unless models were added (validated first; on error
+/// nothing changes). Vehicle states are kept as they are.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_set_params(
     world: RcWorld,
@@ -1091,6 +1093,53 @@ pub unsafe extern "C" fn rc_world_set_params(
     guard(|| {
         let p = in_struct(params, size, "params")?.to_params()?;
         registry::with(world, |w| w.set_params(p))
+    })
+}
+
+/// Adds a vehicle model built from `params` (validated first; on error nothing
+/// changes) and writes its index to `*out_model` (1, 2, ...; model 0 is the world's
+/// default). Vehicles are put on it with [`rc_vehicle_set_model`]. A world holds at most
+/// 256 models (`RC_STATUS_INVALID_ARGUMENT` past that).
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_add_model(
+    world: RcWorld,
+    params: *const RcParams,
+    size: usize,
+    out_model: *mut u32,
+) -> RcStatus {
+    guard(|| {
+        let out = out_value(out_model, "out_model")?;
+        let p = in_struct(params, size, "params")?.to_params()?;
+        *out = registry::with(world, |w| w.add_model(p))?;
+        Ok(())
+    })
+}
+
+/// Writes the number of models of the world (1 + those added) to `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_model_count(world: RcWorld, out: *mut u32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        *out = registry::with(world, |w| Ok(w.model_count() as u32))?;
+        Ok(())
+    })
+}
+
+/// Puts vehicle `index` on model `model` (from [`rc_world_add_model`], or 0): it keeps
+/// its state and steps under that model's parameters from the next step. An index or
+/// model out of range is `RC_STATUS_INDEX_OUT_OF_RANGE` and changes nothing.
+#[no_mangle]
+pub extern "C" fn rc_vehicle_set_model(world: RcWorld, index: u32, model: u32) -> RcStatus {
+    guard(|| registry::with(world, |w| w.set_vehicle_model(index, model)))
+}
+
+/// Writes the model index of vehicle `index` to `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_model(world: RcWorld, index: u32, out: *mut u32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        *out = registry::with(world, |w| w.vehicle_model(index))?;
+        Ok(())
     })
 }
 
@@ -1565,12 +1614,13 @@ pub unsafe extern "C" fn rc_canonical_run_hash(index: u32, out: *mut u64) -> RcS
     })
 }
 
-/// Checks the world's vehicle model against step `dt` (s): writes the number of
+/// Checks the world's vehicle models against step `dt` (s): writes the number of
 /// springs or dampers too stiff for it to `out_count` (0 = within every bound), and
 /// when `text` is not null, the warnings as NUL-terminated UTF-8, one per line (an
-/// empty string when there are none). `text_len` is the buffer's size in bytes,
-/// including the NUL; a shorter buffer is `RC_STATUS_BUFFER_TOO_SMALL` (the message says
-/// how many bytes are needed) and writes nothing. 1024 bytes always suffice.
+/// empty string when there are none; with more than one model each line starts with
+/// `model K: `). `text_len` is the buffer's size in bytes, including the NUL; a shorter
+/// buffer is `RC_STATUS_BUFFER_TOO_SMALL` (the message says how many bytes are needed)
+/// and writes nothing. 1024 bytes per model always suffice.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_stability_warnings(
     world: RcWorld,
@@ -1582,13 +1632,9 @@ pub unsafe extern "C" fn rc_world_stability_warnings(
     guard(|| {
         let dt = checked_dt(dt)?;
         let count = out_value(out_count, "out_count")?;
-        let warnings = registry::with(world, |w| Ok(w.model().stability_warnings(dt)))?;
+        let warnings = registry::with(world, |w| Ok(w.stability_warnings(dt)))?;
         if !text.is_null() {
-            let joined = warnings
-                .iter()
-                .map(|w| w.to_string())
-                .collect::<Vec<_>>()
-                .join("\n");
+            let joined = warnings.join("\n");
             let bytes = joined.as_bytes();
             let buf = out_slice(text.cast::<u8>(), text_len, bytes.len() + 1, "text")?;
             buf[..bytes.len()].copy_from_slice(bytes);

@@ -1,5 +1,5 @@
-//! [`World`]: one terrain, one vehicle model shared by all its vehicles, their states
-//! and controls, and a fixed-step clock. The vehicles are the rows of a core
+//! [`World`]: one terrain, its vehicle models (model 0, the default, and any added; each
+//! vehicle is on one), the vehicles' states and controls, and a fixed-step clock. The vehicles are the rows of a core
 //! [`Batch`] (vehicle `i` is row `i`: vehicles are only added and removed at the end),
 //! so the C ABI steps them through the same code as the Rust and Python batches, on as
 //! many threads as `rc_world_set_threads` asks, with the same bits for any count.
@@ -19,14 +19,19 @@ use crate::{
     RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES,
 };
 
+/// Most models one world holds: far more than a scene has kinds of car, few enough that
+/// a runaway loop of `rc_world_add_model` is refused rather than eating memory.
+pub(crate) const MAX_MODELS: usize = 256;
+
 /// Grid over which a plane ground is drawn: 241 x 241 vertices, 1 m apart, centred on
 /// the origin (the size of the demo scene).
 const PLANE_GRID: (u32, f64) = (241, 1.0);
 
 /// A scene with its vehicles.
 pub(crate) struct World {
-    /// The vehicles (row `i` = vehicle `i`) on the terrain, under the one model.
+    /// The vehicles (row `i` = vehicle `i`) on the terrain, and the models.
     batch: Batch,
+    /// The default model (0): what new vehicles get and `rc_world_set_params` replaces.
     model_id: ModelId,
     /// Per vehicle: what the world keeps beside its batch row.
     rows: Vec<Row>,
@@ -72,12 +77,77 @@ impl World {
         self.batch.terrain()
     }
 
-    /// The shared model.
+    /// The default model (model 0): the one new vehicles get.
     pub fn model(&self) -> &VehicleModel {
         &self.batch.models()[self.model_id.index()]
     }
 
-    /// Rebuilds the model from `params`, keeping every state.
+    /// The model of vehicle `i` (an index already checked).
+    fn model_at(&self, i: usize) -> &VehicleModel {
+        let id = self.batch.ids()[i];
+        let m = self.batch.model_of(id).expect("a checked row has a model");
+        &self.batch.models()[m.index()]
+    }
+
+    /// Number of models (1 + those added).
+    pub fn model_count(&self) -> usize {
+        self.batch.models().len()
+    }
+
+    /// Adds a model built from `params` (validated first); returns its index.
+    pub fn add_model(&mut self, params: VehicleParams) -> Result<u32> {
+        if self.model_count() >= MAX_MODELS {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("a world holds at most {MAX_MODELS} models"),
+            ));
+        }
+        let model = VehicleModel::new(params)
+            .map_err(|e| Error::new(RcStatus::InvalidParams, e.to_string()))?;
+        let id = self.batch.add_model(model).map_err(internal)?;
+        Ok(id.index() as u32)
+    }
+
+    /// The model index of vehicle `index`.
+    pub fn vehicle_model(&self, index: u32) -> Result<u32> {
+        let id = self.batch.ids()[self.check(index)?];
+        Ok(self.batch.model_of(id).map_err(internal)?.index() as u32)
+    }
+
+    /// Puts vehicle `index` on model `model`, keeping its state.
+    pub fn set_vehicle_model(&mut self, index: u32, model: u32) -> Result<()> {
+        let i = self.check(index)?;
+        let m = self.batch.model_id(model as usize).ok_or_else(|| {
+            Error::new(
+                RcStatus::IndexOutOfRange,
+                format!(
+                    "model {model} is past the model count {}",
+                    self.model_count()
+                ),
+            )
+        })?;
+        let id = self.batch.ids()[i];
+        self.batch.set_model_of(id, m).map_err(internal)
+    }
+
+    /// Stability warnings of every model at `dt`; with more than one model each is
+    /// prefixed with its index.
+    pub fn stability_warnings(&self, dt: f64) -> Vec<String> {
+        let many = self.model_count() > 1;
+        self.batch
+            .stability_warnings(dt)
+            .into_iter()
+            .map(|(m, w)| {
+                if many {
+                    format!("model {}: {w}", m.index())
+                } else {
+                    w.to_string()
+                }
+            })
+            .collect()
+    }
+
+    /// Rebuilds the default model (model 0) from `params`, keeping every state.
     pub fn set_params(&mut self, params: VehicleParams) -> Result<()> {
         let model = VehicleModel::new(params)
             .map_err(|e| Error::new(RcStatus::InvalidParams, e.to_string()))?;
@@ -154,7 +224,7 @@ impl World {
     /// Puts vehicle `index` at rest on the ground below (x, y).
     pub fn place(&mut self, index: u32, x: f64, y: f64, yaw: f64, lift: f64) -> Result<()> {
         let i = self.check(index)?;
-        let state = spawn_state(self.model(), self.terrain(), x, y, yaw, lift);
+        let state = spawn_state(self.model_at(i), self.terrain(), x, y, yaw, lift);
         self.set_state(i, state)?;
         self.rows[i].previous = state;
         Ok(())
@@ -171,13 +241,13 @@ impl World {
         Ok(())
     }
 
-    /// Vehicle `index` as a core vehicle snapshot: the world's model and clock, the
+    /// Vehicle `index` as a core vehicle snapshot: its model, the world's clock, the
     /// vehicle's state and controls.
     pub fn vehicle_snapshot(&self, index: u32) -> Result<VehicleSnapshot> {
         let i = self.check(index)?;
         let id = self.batch.ids()[i];
         Ok(VehicleSnapshot {
-            model: self.model().clone(),
+            model: self.model_at(i).clone(),
             state: self.batch.state_at(i),
             controls: self.batch.controls(id).map_err(internal)?,
             clock: self.clock,
@@ -185,7 +255,8 @@ impl World {
     }
 
     /// Restores vehicle `index` (state, controls, off autopilot) and the world's clock
-    /// from `snap`, whose parameters must be the world's, bit for bit.
+    /// from `snap`, whose parameters must be those of one of the world's models, bit for
+    /// bit: the vehicle is put on that model (the first such, in index order).
     pub fn restore_vehicle(&mut self, index: u32, snap: &VehicleSnapshot) -> Result<()> {
         let i = self.check(index)?;
         let bits = |p: &VehicleParams| {
@@ -193,20 +264,34 @@ impl World {
             write_params(&mut w, p);
             w.into_bytes()
         };
-        if bits(snap.model.params()) != bits(self.model().params()) {
+        let want = bits(snap.model.params());
+        let Some(model) = (0..self.model_count())
+            .find(|&k| bits(self.batch.models()[k].params()) == want)
+            .and_then(|k| self.batch.model_id(k))
+        else {
             return Err(Error::new(
                 RcStatus::InvalidParams,
-                "the snapshot's vehicle parameters are not this world's: set them first \
-                 (rc_vehicle_snapshot_params, then rc_world_set_params)",
+                "the snapshot's vehicle parameters are none of this world's models: add them \
+                 first (rc_vehicle_snapshot_params, then rc_world_add_model or \
+                 rc_world_set_params)",
             ));
-        }
+        };
         let id = self.batch.ids()[i];
-        self.batch
-            .set_controls(id, snap.controls)
-            .map_err(|e| Error::new(RcStatus::InvalidSnapshot, e.to_string()))?;
-        self.batch
-            .set_state(id, snap.state)
-            .map_err(|e| Error::new(RcStatus::InvalidSnapshot, e.to_string()))?;
+        let before = self.batch.model_of(id).map_err(internal)?;
+        self.batch.set_model_of(id, model).map_err(internal)?;
+        // A state or controls the batch refuses leave the vehicle as it was.
+        let old_controls = self.batch.controls(id).map_err(internal)?;
+        let refused = |b: &mut Batch, e: BatchError| {
+            let _ = b.set_model_of(id, before);
+            let _ = b.set_controls(id, old_controls);
+            Error::new(RcStatus::InvalidSnapshot, e.to_string())
+        };
+        if let Err(e) = self.batch.set_controls(id, snap.controls) {
+            return Err(refused(&mut self.batch, e));
+        }
+        if let Err(e) = self.batch.set_state(id, snap.state) {
+            return Err(refused(&mut self.batch, e));
+        }
         self.rows[i].previous = snap.state;
         self.rows[i].autopilot = None;
         self.clock = snap.clock;
@@ -272,7 +357,7 @@ impl World {
             let id = self.batch.ids()[i];
             self.batch.set_controls(id, controls).map_err(internal)?;
             if let Some([x, y, yaw]) = reset {
-                let s = spawn_state(self.model(), self.terrain(), x, y, yaw, 0.2);
+                let s = spawn_state(self.model_at(i), self.terrain(), x, y, yaw, 0.2);
                 self.batch.set_state(id, s).map_err(internal)?;
                 // Interpolate from the reset pose, not from where the car rolled over.
                 self.rows[i].previous = s;
@@ -324,6 +409,7 @@ impl World {
         let lerp = |a: Vec3, b: Vec3| a + (b - a) * alpha;
         for (k, chunk) in out.chunks_exact_mut(RC_POSE_DOUBLES).enumerate() {
             let (a, b) = (&self.rows[k].previous, &self.batch.state_at(k));
+            let model = self.model_at(k);
             let mut put = |slot: usize, p: Vec3, q: Quat| {
                 chunk[7 * slot..7 * slot + 3].copy_from_slice(&p.to_array());
                 chunk[7 * slot + 3..7 * slot + 7].copy_from_slice(&q.to_array());
@@ -334,10 +420,7 @@ impl World {
                 nlerp(a.rotation_wb, b.rotation_wb, alpha),
             );
             for w in 0..4 {
-                let (pa, pb) = (
-                    wheel_pose(self.model(), a, w),
-                    wheel_pose(self.model(), b, w),
-                );
+                let (pa, pb) = (wheel_pose(model, a, w), wheel_pose(model, b, w));
                 put(
                     w + 1,
                     lerp(pa.center_w, pb.center_w),

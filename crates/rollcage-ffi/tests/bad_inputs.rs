@@ -71,6 +71,15 @@ fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
                 "get params",
             );
             expect(rc_world_state_hash(handle, &mut h), bad, "hash");
+            let sedan = RcParams::default();
+            expect(
+                rc_world_add_model(handle, &sedan, size_of::<RcParams>(), &mut n),
+                bad,
+                "add model",
+            );
+            expect(rc_world_model_count(handle, &mut n), bad, "model count");
+            expect(rc_vehicle_set_model(handle, 0, 0), bad, "set model");
+            expect(rc_vehicle_model(handle, 0, &mut n), bad, "vehicle model");
             expect(rc_world_advance(handle, 0.1, &mut n), bad, "advance");
             expect(rc_world_interpolation_alpha(handle, &mut a), bad, "alpha");
             expect(rc_world_set_fixed_step(handle, DT), bad, "fixed step");

@@ -721,6 +721,17 @@ impl Batch {
         Ok(ModelId(self.model_of[self.row(id)?]))
     }
 
+    /// Moves vehicle `id` onto model `model`: it keeps its state and steps under the
+    /// model from the next step (a car swapped for another kind where it stands).
+    pub fn set_model_of(&mut self, id: VehicleId, model: ModelId) -> Result<(), BatchError> {
+        let row = self.row(id)?;
+        if model.index() >= self.models.len() {
+            return Err(BatchError::UnknownModel(model));
+        }
+        self.model_of[row] = model.0;
+        Ok(())
+    }
+
     /// The controls of vehicle `id` (validated: in range).
     pub fn controls(&self, id: VehicleId) -> Result<Controls, BatchError> {
         Ok(self.controls[self.row(id)?])

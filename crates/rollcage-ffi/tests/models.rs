@@ -1,0 +1,230 @@
+//! More than one vehicle model in a world: each car steps, is drawn and is saved under
+//! its own model, and bad model indices are refused without changing anything.
+
+mod common;
+
+use common::{create, expect, ok, serial};
+use rollcage_ffi::*;
+
+const DT: f64 = 1.0 / 240.0;
+
+fn params(w: RcWorld) -> RcParams {
+    let mut p = RcParams::default();
+    // SAFETY: valid out pointer of the right size.
+    ok(
+        unsafe { rc_world_get_params(w, &mut p, size_of::<RcParams>()) },
+        "get params",
+    );
+    p
+}
+
+fn add_model(w: RcWorld, p: &RcParams) -> u32 {
+    let mut m = u32::MAX;
+    // SAFETY: valid pointers of the right sizes.
+    ok(
+        unsafe { rc_world_add_model(w, p, size_of::<RcParams>(), &mut m) },
+        "add model",
+    );
+    m
+}
+
+fn state(w: RcWorld, i: u32) -> RcVehicleState {
+    let mut s = RcVehicleState::default();
+    // SAFETY: valid out pointer of the right size.
+    ok(
+        unsafe { rc_vehicle_get_state(w, i, &mut s, size_of::<RcVehicleState>()) },
+        "state",
+    );
+    s
+}
+
+fn model_of(w: RcWorld, i: u32) -> u32 {
+    let mut m = u32::MAX;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_vehicle_model(w, i, &mut m) }, "vehicle model");
+    m
+}
+
+fn save(w: RcWorld, i: u32) -> Vec<u8> {
+    let mut bytes = vec![0u8; RC_VEHICLE_SNAPSHOT_BYTES];
+    let mut len = 0usize;
+    // SAFETY: the buffer holds `bytes.len()` bytes.
+    ok(
+        unsafe { rc_vehicle_save(w, i, bytes.as_mut_ptr(), bytes.len(), &mut len) },
+        "save",
+    );
+    bytes.truncate(len);
+    bytes
+}
+
+#[test]
+fn a_car_on_a_heavier_model_rests_on_wheels_that_carry_its_weight() {
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 2), "count");
+    let light = params(w);
+    let heavy = RcParams {
+        mass: 1.5 * light.mass,
+        ..light
+    };
+    let m = add_model(w, &heavy);
+    assert_eq!(m, 1);
+    let mut count = 0;
+    // SAFETY: valid out pointer.
+    ok(
+        unsafe { rc_world_model_count(w, &mut count) },
+        "model count",
+    );
+    assert_eq!(count, 2);
+    ok(rc_vehicle_place(w, 0, 0.0, 0.0, 0.0, 0.0), "place 0");
+    ok(rc_vehicle_place(w, 1, 0.0, 10.0, 0.0, 0.0), "place 1");
+    ok(rc_vehicle_set_model(w, 1, m), "set model");
+    assert_eq!((model_of(w, 0), model_of(w, 1)), (0, 1));
+    ok(rc_world_step(w, DT, 3 * 240), "settle");
+    // At rest on flat ground the four normal loads carry the weight, m g.
+    let g = 9.80665;
+    for (i, mass) in [(0, light.mass), (1, heavy.mass)] {
+        let total: f64 = state(w, i).wheels.iter().map(|wh| wh.load).sum();
+        // Settled for 3 s with damping: what is left of the bounce is well under 1 %.
+        assert!(
+            (total / (mass * g) - 1.0).abs() < 0.01,
+            "car {i}: loads {total} N for {mass} kg"
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
+fn a_saved_car_comes_back_on_the_model_with_its_parameters() {
+    let _g = serial();
+    let (a, b) = (create("flat"), create("flat"));
+    for w in [a, b] {
+        ok(rc_world_set_vehicle_count(w, 1), "count");
+    }
+    let long = RcParams {
+        wheel_radius: 1.25 * params(a).wheel_radius,
+        ..params(a)
+    };
+    ok(rc_vehicle_set_model(a, 0, add_model(a, &long)), "set model");
+    ok(rc_world_step(a, DT, 60), "step");
+    let bytes = save(a, 0);
+    // World b lacks the model: refused, nothing changed.
+    let before = state(b, 0);
+    // SAFETY: the buffer holds `bytes.len()` bytes.
+    expect(
+        unsafe { rc_vehicle_restore(b, 0, bytes.as_ptr(), bytes.len()) },
+        RcStatus::InvalidParams,
+        "restore without the model",
+    );
+    assert_eq!(state(b, 0).position, before.position);
+    assert_eq!(model_of(b, 0), 0);
+    // With it (at another index), the car is put on it and continues bit for bit.
+    let filler = RcParams {
+        mass: 2000.0,
+        ..params(b)
+    };
+    add_model(b, &filler);
+    let m = add_model(b, &long);
+    assert_eq!(m, 2);
+    // SAFETY: as above.
+    ok(
+        unsafe { rc_vehicle_restore(b, 0, bytes.as_ptr(), bytes.len()) },
+        "restore",
+    );
+    assert_eq!(model_of(b, 0), 2);
+    ok(rc_world_step(a, DT, 60), "step a");
+    ok(rc_world_step(b, DT, 60), "step b");
+    let (sa, sb) = (state(a, 0), state(b, 0));
+    assert_eq!(sa.position, sb.position);
+    assert_eq!(sa.rotation, sb.rotation);
+    // Drawn with its own wheels: the wheel centres sit 1.25x the radius above the ground
+    // (flat at z = 0), to rounding of the spring's give.
+    let mut poses = [0.0; RC_POSE_DOUBLES];
+    // SAFETY: the buffer holds one vehicle's poses.
+    ok(
+        unsafe { rc_world_write_poses(b, 1.0, poses.as_mut_ptr(), poses.len()) },
+        "poses",
+    );
+    let wheel_z = poses[7 + 2];
+    // A loaded tyre sits on the ground at its centre height, the radius (no tyre
+    // deflection in the model); 1 mm for the contact's rounding.
+    assert!(
+        (wheel_z - long.wheel_radius).abs() < 1e-3,
+        "wheel centre {wheel_z} m, radius {} m",
+        long.wheel_radius
+    );
+    for w in [a, b] {
+        ok(rc_world_destroy(w), "destroy");
+    }
+}
+
+#[test]
+fn bad_model_indices_and_parameters_are_refused_and_change_nothing() {
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 1), "count");
+    expect(
+        rc_vehicle_set_model(w, 0, 1),
+        RcStatus::IndexOutOfRange,
+        "no model 1",
+    );
+    expect(
+        rc_vehicle_set_model(w, 1, 0),
+        RcStatus::IndexOutOfRange,
+        "no vehicle 1",
+    );
+    assert_eq!(model_of(w, 0), 0);
+    let bad = RcParams {
+        mass: -1.0,
+        ..params(w)
+    };
+    let mut m = 7u32;
+    // SAFETY: valid pointers; then null ones, which must be refused.
+    unsafe {
+        expect(
+            rc_world_add_model(w, &bad, size_of::<RcParams>(), &mut m),
+            RcStatus::InvalidParams,
+            "negative mass",
+        );
+        assert_eq!(m, 7, "nothing written");
+        let good = params(w);
+        expect(
+            rc_world_add_model(w, &good, size_of::<RcParams>(), std::ptr::null_mut()),
+            RcStatus::NullPointer,
+            "null out",
+        );
+        expect(
+            rc_world_add_model(w, std::ptr::null(), size_of::<RcParams>(), &mut m),
+            RcStatus::NullPointer,
+            "null params",
+        );
+        expect(
+            rc_world_add_model(w, &good, size_of::<RcParams>() - 8, &mut m),
+            RcStatus::WrongSize,
+            "short params",
+        );
+        expect(
+            rc_vehicle_model(w, 0, std::ptr::null_mut()),
+            RcStatus::NullPointer,
+            "null model out",
+        );
+        let mut count = 0;
+        ok(rc_world_model_count(w, &mut count), "count");
+        assert_eq!(count, 1, "no refused call added a model");
+        // The 256th model is the last one taken.
+        for _ in 1..256 {
+            ok(
+                rc_world_add_model(w, &good, size_of::<RcParams>(), &mut m),
+                "add",
+            );
+        }
+        expect(
+            rc_world_add_model(w, &good, size_of::<RcParams>(), &mut m),
+            RcStatus::InvalidArgument,
+            "257th model",
+        );
+        ok(rc_world_model_count(w, &mut count), "count");
+        assert_eq!(count, 256);
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
