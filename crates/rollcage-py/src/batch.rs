@@ -320,6 +320,31 @@ impl PyBatch {
         Ok(numpy::PyArray1::from_vec(py, v).into_any())
     }
 
+    /// Puts rows `rows` ((K,) ints; default all N) on model `model`: each keeps its state
+    /// and steps under that model from the next step (for domain randomisation: add a
+    /// model per variant, then move rows onto them). All rows are checked first.
+    #[pyo3(signature = (model, rows = None))]
+    fn set_models(&mut self, model: usize, rows: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let m = self.model_id(model)?;
+        let rows = self.rows_of(rows)?;
+        for r in rows {
+            let id = self.inner.ids()[r];
+            self.inner
+                .set_model_of(id, m)
+                .map_err(|e| batch_err(e, "rows"))?;
+        }
+        Ok(())
+    }
+
+    /// Replaces the parameters of model `model` (validated first; `ValueError` naming the
+    /// field, nothing changed): every vehicle on it keeps its state and steps under the
+    /// new parameters from the next step.
+    fn set_model_params(&mut self, model: usize, params: &PyVehicleParams) -> PyResult<()> {
+        let m = self.model_id(model)?;
+        let built = VehicleModel::new(params.inner.clone()).map_err(value_err)?;
+        self.inner.set_model(m, built).map_err(|e| batch_err(e, ""))
+    }
+
     fn __len__(&self) -> usize {
         self.inner.len()
     }

@@ -279,3 +279,35 @@ def test_dropping_the_wheel_vectors_keeps_every_field_bit_for_bit_in_476_bytes()
     assert a.tobytes() == b.tobytes()
     # Only the state hash (which covers the vectors, NaN here) tells them apart.
     assert full.state_hash(0) != lean.state_hash(0)
+
+
+def test_rows_moved_onto_a_heavier_model_rest_on_wheels_that_carry_its_weight():
+    # Domain randomisation: a model per variant, rows moved onto them.
+    b = make_batch(6, terrain=Terrain.flat())
+    heavy = VehicleParams.sedan().copy()
+    heavy.mass = 2.0 * heavy.mass
+    m = b.add_model(heavy)
+    b.set_models(m, rows=[1, 3, 5])
+    assert b.models_of().tolist() == [0, 1, 0, 1, 0, 1]
+    b.step(240 * 3)
+    g = 9.80665
+    loads = b.wheel_loads().sum(axis=1)
+    mass = np.where(b.models_of() == 1, heavy.mass, VehicleParams.sedan().mass)
+    # At rest on flat ground the four normal loads carry m g; 3 s of damping leave
+    # well under 1 % of bounce.
+    np.testing.assert_allclose(loads, mass * g, rtol=0.01)
+    # Retuning the model moves all its cars: 3x the sedan's mass now.
+    heavier = VehicleParams.sedan().copy()
+    heavier.mass = 3.0 * heavier.mass
+    b.set_model_params(m, heavier)
+    b.step(240 * 3)
+    np.testing.assert_allclose(b.wheel_loads().sum(axis=1)[1::2], heavier.mass * g, rtol=0.01)
+    bad = VehicleParams.sedan().copy()
+    bad.mass = -1.0
+    with pytest.raises(ValueError, match="mass"):
+        b.set_model_params(m, bad)
+    with pytest.raises(IndexError, match="no model 2"):
+        b.set_models(2)
+    with pytest.raises(IndexError, match="row 6"):
+        b.set_models(0, rows=[0, 6])
+    assert b.models_of().tolist() == [0, 1, 0, 1, 0, 1], "a refused call moves no row"

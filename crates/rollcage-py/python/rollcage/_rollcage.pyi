@@ -281,6 +281,11 @@ class Batch:
         """Validates and adds a shared model; returns its index. ValueError naming the
         bad field."""
     def model_params(self, model: int) -> VehicleParams: ...
+    def set_model_params(self, model: int, params: VehicleParams) -> None:
+        """Replaces a model's parameters (ValueError naming the bad field); its vehicles
+        keep their states."""
+    def set_models(self, model: int, rows: _ArrayLike | None = None) -> None:
+        """Puts rows (default all) on ``model``, states kept (domain randomisation)."""
     def add(self, model: int = 0, x: float = 0.0, y: float = 0.0, yaw: float = 0.0,
             lift: float = 0.0, speed: float = 0.0) -> int:
         """A vehicle at rest on the ground below (x, y) (m) facing ``yaw`` (rad), raised
