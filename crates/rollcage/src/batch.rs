@@ -451,43 +451,26 @@ fn visit_rows<R: Row, T, F>(
     }
 }
 
-/// [`step_rows`] over every row, the rows split into chunks that the calling thread and
-/// `pool`'s workers share out.
+/// Calls `f(start, &mut items[start..start + len])` for consecutive chunks covering
+/// `items`, which the calling thread and `pool`'s workers share out: the one place the
+/// batch hands disjoint slices to other threads.
 #[cfg(feature = "parallel")]
-#[allow(clippy::too_many_arguments)]
-fn step_rows_parallel<R: Row>(
-    pool: &mut crate::workers::Workers,
-    models: &[VehicleModel],
-    terrain: &Terrain,
-    rows: &mut [R],
-    controls: &[Controls],
-    model_of: &[u32],
-    dt: f64,
-    n: u32,
-) {
-    let len = rows.len();
+fn for_each_chunk<T: Send, F>(pool: &mut crate::workers::Workers, items: &mut [T], f: F)
+where
+    F: Fn(usize, &mut [T]) + Sync,
+{
+    let len = items.len();
     let chunk = len
         .div_ceil(CHUNKS_PER_THREAD * pool.threads())
         .max(MIN_ROWS_PER_CHUNK);
-    let chunks = len.div_ceil(chunk);
-    let ptr = RowsPtr(rows.as_mut_ptr());
-    pool.run(chunks, &|i| {
-        let start = i * chunk;
-        let count = chunk.min(len - start);
+    let ptr = RowsPtr(items.as_mut_ptr());
+    pool.run(len.div_ceil(chunk), &|i| {
+        let (start, count) = (i * chunk, chunk.min(len - i * chunk));
         // SAFETY: `run` hands out each chunk index once, so the ranges
-        // `start..start + count` are disjoint and inside `rows`, which this call borrows
-        // mutably until `run` returns.
-        let s = unsafe { std::slice::from_raw_parts_mut(ptr.get().add(start), count) };
-        let r = start..start + count;
-        step_rows(
-            models,
-            terrain,
-            s,
-            &controls[r.clone()],
-            &model_of[r],
-            dt,
-            n,
-        );
+        // `start..start + count` are disjoint and inside `items`, which this call
+        // borrows mutably until `run` returns.
+        let part = unsafe { std::slice::from_raw_parts_mut(ptr.get().add(start), count) };
+        f(start, part);
     });
 }
 
@@ -838,15 +821,15 @@ impl Batch {
         check_time_step(dt)?;
         let terrain: &Terrain = &self.terrain;
         let models = &self.models[..];
+        let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
-            let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
-            each!(&mut self.rows, rows => step_rows_parallel(
-                pool, models, terrain, rows, controls, model_of, dt, n
-            ));
+            each!(&mut self.rows, rows => for_each_chunk(pool, rows, |start, s| {
+                let r = start..start + s.len();
+                step_rows(models, terrain, s, &controls[r.clone()], &model_of[r], dt, n);
+            }));
             return Ok(());
         }
-        let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
         each!(&mut self.rows, rows => step_rows(models, terrain, rows, controls, model_of, dt, n));
         Ok(())
     }
@@ -872,17 +855,8 @@ impl Batch {
         let (models, model_of) = (&self.models[..], &self.model_of[..]);
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
-            let chunk = len
-                .div_ceil(CHUNKS_PER_THREAD * pool.threads())
-                .max(MIN_ROWS_PER_CHUNK);
-            let ptr = RowsPtr(user.as_mut_ptr());
-            each!(&self.rows, rows => pool.run(len.div_ceil(chunk), &|i| {
-                let start = i * chunk;
-                let r = start..start + chunk.min(len - start);
-                // SAFETY: `run` hands out each chunk index once, so the ranges are
-                // disjoint and inside `user`, which this call borrows mutably until
-                // `run` returns.
-                let u = unsafe { std::slice::from_raw_parts_mut(ptr.get().add(start), r.len()) };
+            each!(&self.rows, rows => for_each_chunk(pool, user, |start, u| {
+                let r = start..start + u.len();
                 visit_rows(models, start, &rows[r.clone()], &model_of[r], u, &f);
             }));
             return Ok(());
