@@ -41,8 +41,8 @@ pub(crate) struct CompactWheel {
     pub(crate) spin_rate: f64,
 }
 
-/// Every number of a [`VehicleState`] but the per-wheel world vectors: what a batch
-/// keeps per row in any case.
+/// Every number of a [`VehicleState`] but the per-wheel world vectors: the row of a
+/// batch that does not keep them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct CompactState {
     /// Centre of mass (m, world).
