@@ -650,7 +650,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
         let is_live = live.contains(&handle);
 
         let before = if is_live { Some(hash(handle)) } else { None };
-        let op = rng.below(18);
+        let op = rng.below(20);
         // SAFETY: every non-null pointer is valid for the size or length passed with it
         // (or for more); only the values and the sizes claimed are hostile.
         let status = unsafe {
@@ -799,6 +799,21 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
                     }
                     rc_vehicle_restore(handle, index, bytes.as_ptr(), bytes.len())
                 }
+                18 => {
+                    // A model from the world's own parameters with one number made hostile
+                    // (a world at the model limit refuses it, too).
+                    let mut p = RcParams::default();
+                    rc_world_get_params(handle, &mut p, size_of::<RcParams>());
+                    match rng.below(3) {
+                        0 => p.mass = rng.f64(),
+                        1 => p.wheel_radius = rng.f64(),
+                        _ => {}
+                    }
+                    let size = size_of_or(&mut rng, size_of::<RcParams>());
+                    let mut m = 0;
+                    rc_world_add_model(handle, &p, size, &mut m)
+                }
+                19 => rc_vehicle_set_model(handle, index, rng.pick(&[0, 1, 2, 300, u32::MAX])),
                 _ => {
                     let mut h = 0;
                     // Past the end only: running a canonical run takes milliseconds.

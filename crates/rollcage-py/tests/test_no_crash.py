@@ -28,6 +28,9 @@ def calls(b):
         lambda g: b.restore(g), lambda g: b.add_from_bytes(g), lambda g: b.vehicle_to_bytes(g),
         lambda g: Terrain.from_bytes(g), lambda g: Batch.from_vehicle_bytes(Terrain.flat(), g),
         lambda g: rollcage.Vehicle.from_bytes(g), lambda g: b.__setstate__(g),
+        lambda g: b.set_models(g), lambda g: b.set_models(0, rows=g),
+        lambda g: b.set_model_params(g, VehicleParams()), lambda g: b.set_model_params(0, g),
+        lambda g: setattr(b, "wheel_vectors", g), lambda g: b.read_fields(g),
     ]
 
 
