@@ -130,11 +130,17 @@ const playerMat = new THREE.MeshLambertMaterial({ color: 0xd23a2a });
 const wheelMat = new THREE.MeshLambertMaterial({ color: 0x202020 });
 const fleetMat = new THREE.MeshLambertMaterial({ color: 0x3a6fd2 });
 let player: CarMeshes | null = null;
-let fleetBodies: THREE.InstancedMesh | null = null;
-let fleetWheels: THREE.InstancedMesh | null = null;
+/** The other cars, one pair of instanced meshes per model they are on. */
+let fleets: { bodies: THREE.InstancedMesh; wheels: THREE.InstancedMesh }[] = [];
+/** Per car c >= 1: its fleet and instance. */
+let fleetSlot: { f: number; k: number }[] = [];
+/** Per car: the model it is on (0, the panel's, unless a scenario file says otherwise). */
+let carModel: number[] = [];
+/** Per model > 0: the parameters it was added with (drawn from them). */
+let modelParams: Params[] = [];
 
 function buildCars(p: Params, count: number): void {
-  for (const o of [player?.group, fleetBodies, fleetWheels]) if (o) simRoot.remove(o);
+  for (const o of [player?.group, ...fleets.flatMap((f) => [f.bodies, f.wheels])]) if (o) simRoot.remove(o);
   const { body, wheel } = carGeometry(p);
   const group = new THREE.Group();
   const b = new THREE.Mesh(body, playerMat);
@@ -150,12 +156,22 @@ function buildCars(p: Params, count: number): void {
   });
   player = { body: b, wheels, group };
   simRoot.add(group);
-  fleetBodies = fleetWheels = null;
-  if (count > 1) {
-    fleetBodies = new THREE.InstancedMesh(body, fleetMat, count - 1);
-    fleetWheels = new THREE.InstancedMesh(wheel, wheelMat, 4 * (count - 1));
-    fleetBodies.frustumCulled = fleetWheels.frustumCulled = false;
-    simRoot.add(fleetBodies, fleetWheels);
+  fleets = [];
+  fleetSlot = [];
+  const byModel = new Map<number, number[]>();
+  for (let c = 1; c < count; c++) {
+    const m = carModel[c] ?? 0;
+    if (!byModel.has(m)) byModel.set(m, []);
+    byModel.get(m)!.push(c);
+  }
+  for (const [m, cars] of byModel) {
+    const g = m === 0 ? { body, wheel } : carGeometry(modelParams[m]);
+    const bodies = new THREE.InstancedMesh(g.body, fleetMat, cars.length);
+    const wheels = new THREE.InstancedMesh(g.wheel, wheelMat, 4 * cars.length);
+    bodies.frustumCulled = wheels.frustumCulled = false;
+    simRoot.add(bodies, wheels);
+    cars.forEach((c, k) => { fleetSlot[c] = { f: fleets.length, k }; });
+    fleets.push({ bodies, wheels });
   }
 }
 
@@ -169,20 +185,23 @@ function applyPoses(poses: Float64Array, count: number): void {
     set(player.body, 0);
     player.wheels.forEach((w, i) => set(w, 7 * (i + 1)));
   }
-  if (fleetBodies && fleetWheels) {
-    for (let c = 1; c < count; c++) {
-      const k = c * POSE_DOUBLES;
-      for (let s = 0; s < 5; s++) {
-        const o = k + 7 * s;
-        tmpP.set(poses[o], poses[o + 1], poses[o + 2]);
-        tmpQ.set(poses[o + 3], poses[o + 4], poses[o + 5], poses[o + 6]);
-        tmpM.compose(tmpP, tmpQ, one);
-        if (s === 0) fleetBodies.setMatrixAt(c - 1, tmpM);
-        else fleetWheels.setMatrixAt(4 * (c - 1) + s - 1, tmpM);
-      }
+  for (let c = 1; c < count; c++) {
+    const slot = fleetSlot[c];
+    if (!slot) continue;
+    const f = fleets[slot.f];
+    const k = c * POSE_DOUBLES;
+    for (let s = 0; s < 5; s++) {
+      const o = k + 7 * s;
+      tmpP.set(poses[o], poses[o + 1], poses[o + 2]);
+      tmpQ.set(poses[o + 3], poses[o + 4], poses[o + 5], poses[o + 6]);
+      tmpM.compose(tmpP, tmpQ, one);
+      if (s === 0) f.bodies.setMatrixAt(slot.k, tmpM);
+      else f.wheels.setMatrixAt(4 * slot.k + s - 1, tmpM);
     }
-    fleetBodies.instanceMatrix.needsUpdate = true;
-    fleetWheels.instanceMatrix.needsUpdate = true;
+  }
+  for (const f of fleets) {
+    f.bodies.instanceMatrix.needsUpdate = true;
+    f.wheels.instanceMatrix.needsUpdate = true;
   }
 }
 
@@ -353,15 +372,28 @@ function loadScene(name: string): void {
   terrain = world.terrain();
   terrainGroup = buildTerrain(terrain);
   simRoot.add(terrainGroup);
+  carModel = [];
+  modelParams = [];
   if (sc) {
-    // The file's cars where it starts them, at rest (the viewer has no initial speed);
-    // one model for all of them: the first car's parameters.
+    // The file's cars where it starts them, at rest (the viewer has no initial speed),
+    // each on a model of its own parameters (cars with equal ones share it). The first
+    // car's is the default model, the one the panel edits.
     world.setVehicleCount(sc.vehicles.length);
-    sc.vehicles.forEach((v, i) => world.place(i, v.start[0], v.start[1], v.start[2], v.start[3]));
     const v0 = sc.vehicles[0];
-    if (sc.vehicles.some((v) => v.params_f64.some((x, k) => x !== v0.params_f64[k]))) {
-      console.warn(`scenario ${sc.name}: cars differ in parameters; the viewer drives all with ${v0.name}'s`);
-    }
+    const key = (v: typeof v0) => `${v.params_f64.join(',')}|${v.params_u32.join(',')}`;
+    const models = new Map([[key(v0), 0]]);
+    sc.vehicles.forEach((v, i) => {
+      let m = models.get(key(v));
+      if (m === undefined) {
+        const p = sim.paramsFromWords(v.params_f64, v.params_u32);
+        m = world.addModel(p);
+        modelParams[m] = p;
+        models.set(key(v), m);
+      }
+      if (m !== 0) world.setVehicleModel(i, m);
+      carModel[i] = m;
+      world.place(i, v.start[0], v.start[1], v.start[2], v.start[3]);
+    });
     useParams(sim.paramsFromWords(v0.params_f64, v0.params_u32));
   } else {
     world.setVehicleCount(1);
@@ -498,8 +530,10 @@ async function start(): Promise<void> {
     },
     car: (i: number) => {
       const s = world.state(i);
+      const load = [0, 1, 2, 3].reduce((a, w) => a + s[STATE.wheels + w * WHEEL.size + WHEEL.load], 0);
       return { x: s[STATE.position], y: s[STATE.position + 1], z: s[STATE.position + 2],
-        forwardSpeed: s[STATE.forward_speed], pitch: s[STATE.pitch], time: s[STATE.time] };
+        forwardSpeed: s[STATE.forward_speed], pitch: s[STATE.pitch], time: s[STATE.time],
+        load, model: world.vehicleModel(i) };
     },
     vehicleCount: () => world.vehicleCount(),
     scene: () => settings.scene,

@@ -207,7 +207,7 @@ export class Sim {
   }
 }
 
-/** One world: a scene, a shared vehicle model, its vehicles. */
+/** One world: a scene, its vehicle models (0 = the default one), its vehicles. */
 export class World {
   private poseBuf = 0;
   private poseCap = 0;
@@ -266,6 +266,27 @@ export class World {
     const p = this.sim.scratchPtr;
     this.sim.writeParams(params, p);
     this.sim.check(this.ex.rc_world_set_params(this.handle, p, PARAMS_SIZE), 'set params');
+  }
+
+  /** Adds a model from `params` for a mixed fleet; returns its index (1, 2, ...). */
+  addModel(params: Params): number {
+    const p = this.sim.scratchPtr;
+    this.sim.writeParams(params, p);
+    const out = p + PARAMS_SIZE;
+    this.sim.check(this.ex.rc_world_add_model(this.handle, p, PARAMS_SIZE, out), 'add model');
+    return new Uint32Array(this.sim.buffer, out, 1)[0];
+  }
+
+  /** Puts car `i` on model `model` (0 = the default, `setParams`'s); its state is kept. */
+  setVehicleModel(i: number, model: number): void {
+    this.sim.check(this.ex.rc_vehicle_set_model(this.handle, i, model), 'set model');
+  }
+
+  /** The model car `i` is on. */
+  vehicleModel(i: number): number {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_vehicle_model(this.handle, i, p), 'vehicle model');
+    return new Uint32Array(this.sim.buffer, p, 1)[0];
   }
 
   setFixedStep(dt: number): void {

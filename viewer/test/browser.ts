@@ -1,10 +1,11 @@
 // The viewer in real Chromium (Debian's /usr/bin/chromium, driven by playwright-core):
 // loads with no console errors, the car settles, W drives it forward a plausible
 // distance, A turns it left, a screenshot is saved and is not blank, and 200 cars run
-// (median frame time reported), and a scenario file from `rollcage view` loads and
-// behaves on its slope. Run by `make browser-test` after `make viewer`.
+// (median frame time reported), a scenario file from `rollcage view` loads and behaves
+// on its slope, and a mixed fleet from one has each car on its own model. Run by
+// `make browser-test` after `make viewer`.
 import { chromium, type Page } from 'playwright-core';
-import { mkdtempSync, mkdirSync, rmSync } from 'node:fs';
+import { mkdtempSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -168,6 +169,22 @@ try {
   await page.screenshot({ path: join(results, 'scenario.png') });
   const moved = Math.hypot(b1.x - b0.x, b1.y - b0.y);
   check('the car across the slope stays put', moved < 0.01, `moved ${(moved * 1000).toFixed(2)} mm in ${(b1.time - b0.time).toFixed(2)} s`);
+
+  // 7. A mixed fleet (viewer/test/mixed_fleet.toml: sedan, SUV, sedan, buggy parked on
+  // flat ground): each car is on a model of its own parameters, the two sedans on one,
+  // and at rest its four wheel loads carry its own weight m g (1 % for what is left of
+  // the settling after 3 s).
+  const mixed = JSON.parse(readFileSync(join(root, 'test-mixed.json'), 'utf8')) as { vehicles: { name: string; params_f64: number[] }[] };
+  await page.goto(`${url}?scenario=test-mixed.json`);
+  await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+  await waitSimTime(page, 3.0);
+  const cars = await Promise.all(mixed.vehicles.map((_, i) => page.evaluate((i) => (window as any).rollcage.car(i), i))) as { load: number; model: number }[];
+  await page.screenshot({ path: join(results, 'mixed.png') });
+  const models = cars.map((c) => c.model).join(',');
+  check('a mixed fleet puts each car on a model of its own parameters', models === '0,1,0,2', `models ${models} (0,1,0,2 expected)`);
+  const loads = mixed.vehicles.map((v, i) => cars[i].load / (v.params_f64[0] * 9.80665));
+  check('each car of the mixed fleet rests on wheels that carry its own weight', loads.every((r) => Math.abs(r - 1) < 0.01),
+    mixed.vehicles.map((v, i) => `${v.name} ${v.params_f64[0]} kg: ${loads[i].toFixed(4)} m g`).join(', '));
 
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
