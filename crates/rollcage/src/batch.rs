@@ -638,8 +638,9 @@ impl Batch {
         &self.row_ids
     }
 
-    /// The states in row order, each assembled from the batch's compact rows (see
-    /// [`Batch::set_keep_wheel_vectors`] for what the wheels' vectors read as).
+    /// The states in row order, by value: a copy of each row, or a state assembled from
+    /// it when the batch keeps compact rows (see [`Batch::set_keep_wheel_vectors`] for
+    /// what the wheels' vectors read as then).
     pub fn states(&self) -> impl ExactSizeIterator<Item = VehicleState> + '_ {
         (0..self.len()).map(|r| self.state_at(r))
     }
