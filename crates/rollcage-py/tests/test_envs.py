@@ -186,3 +186,49 @@ def test_vector_env_copy_false_returns_its_buffers_and_copy_true_new_arrays():
     assert p1 is not p2 and q1 is not q2 and not np.array_equal(p1, p2)  # the cars moved
     np.testing.assert_array_equal(p2, o2)  # same seeds and actions, same values
     np.testing.assert_array_equal(q2, r2)
+
+
+def test_randomized_parameters_are_drawn_per_copy_and_reset_and_leave_the_episodes_alone():
+    ranges = {"mass": (1000.0, 2000.0), "tyre_grip": (0.8, 1.1)}
+    env = DriveVectorEnv(6, threads=1, randomize=ranges)
+    plain = DriveVectorEnv(6, threads=1)
+    env.reset(seed=5)
+    plain.reset(seed=5)
+    task, base = env.task, plain.task
+    drawn = task.randomized.copy()
+    assert drawn.shape == (6, 2)
+    assert (drawn[:, 0] >= 1000).all() and (drawn[:, 0] <= 2000).all()
+    assert (drawn[:, 1] >= 0.8).all() and (drawn[:, 1] <= 1.1).all()
+    assert len(set(drawn[:, 0])) == 6, "each copy draws its own"
+    # Each copy steps under its draw: its row is on a model of those parameters, the
+    # inertia scaled with the mass (the same body, denser or lighter).
+    assert task.batch.models_of().tolist() == list(range(6))
+    for r in range(6):
+        p = task.batch.model_params(r)
+        assert (p.mass, p.tyre_grip) == tuple(drawn[r])
+        k = drawn[r, 0] / task.params.mass
+        np.testing.assert_allclose(p.inertia_b, np.array(task.params.inertia_b) * k, rtol=1e-12)
+    # The draws come after the episode's: the same seed gives the same waypoints.
+    np.testing.assert_array_equal(task.waypoints, base.waypoints)
+    # Deterministic per seed, and new draws on the next reset.
+    again = DriveVectorEnv(6, threads=1, randomize=ranges)
+    again.reset(seed=5)
+    np.testing.assert_array_equal(again.task.randomized, drawn)
+    env.reset()
+    assert not np.array_equal(task.randomized, drawn)
+    # Each copy carries its own drawn weight: braked for 2 s on the gentle hills (slopes
+    # of a few degrees, cos > 0.99), its four normal loads add up to m g within 2 %.
+    env.reset(seed=5)
+    for _ in range(120):
+        env.step(np.tile([0.0, 1.0, 0.0], (6, 1)).astype(np.float32))
+    loads = env.task.batch.wheel_loads().sum(axis=1)
+    np.testing.assert_allclose(loads, env.task.randomized[:, 0] * 9.80665, rtol=0.02)
+
+
+def test_bad_randomization_ranges_are_refused_naming_the_field():
+    with pytest.raises(ValueError, match="'colour' is not a number field"):
+        DriveVectorEnv(2, randomize={"colour": (0.0, 1.0)})
+    with pytest.raises(ValueError, match="'mass' range"):
+        DriveVectorEnv(2, randomize={"mass": (2000.0, 1000.0)})
+    with pytest.raises(ValueError, match="low ends give invalid parameters"):
+        DriveVectorEnv(2, randomize={"mass": (-5.0, 1000.0)})

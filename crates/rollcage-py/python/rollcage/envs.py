@@ -52,6 +52,30 @@ def drive_terrain() -> Terrain:
     return _TERRAIN
 
 
+def _check_randomize(
+    params: VehicleParams, randomize: dict[str, tuple[float, float]] | None
+) -> dict[str, tuple[float, float]]:
+    """``randomize`` checked: float fields of :class:`VehicleParams` with finite ranges
+    ``low <= high`` whose ends give valid parameters."""
+    out: dict[str, tuple[float, float]] = {}
+    for name, rng in (randomize or {}).items():
+        if not isinstance(getattr(params, name, None), float):
+            raise ValueError(f"`randomize`: {name!r} is not a number field of VehicleParams")
+        lo, hi = (float(x) for x in rng)
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+            raise ValueError(f"`randomize`: {name!r} range ({lo}, {hi}) must be finite with low <= high")
+        out[name] = (lo, hi)
+    for end in (0, 1):
+        p = params.copy()
+        for name, r in out.items():
+            setattr(p, name, r[end])
+        try:
+            p.validate()
+        except ValueError as e:
+            raise ValueError(f"`randomize`: the {'low' if end == 0 else 'high'} ends give invalid parameters: {e}") from None
+    return out
+
+
 def sample_episode(rng: np.random.Generator, n_waypoints: int) -> tuple[np.ndarray, np.ndarray]:
     """Start pose [x m, y m, yaw rad, lift m] (4,) and waypoints (n_waypoints, 2) (m)."""
     x, y = rng.uniform(-40.0, 40.0, size=2)
@@ -94,6 +118,11 @@ class DriveTask:
     the outputs of :meth:`step` and :meth:`observe`, which the next call overwrites (copy
     what you keep). The body-frame quantities come from the core already rotated; a step
     allocates no numpy array unless a waypoint is reached or a row is reset.
+
+    ``randomize`` maps number fields of :class:`VehicleParams` to uniform ranges
+    ``(low, high)``: each row then has a model of its own, redrawn at every reset of the
+    row (``randomized``, (N, fields), holds the current values; a mass scales the
+    inertia with it).
     """
 
     def __init__(
@@ -109,6 +138,7 @@ class DriveTask:
         waypoint_bonus: float = 5.0,
         rollover_penalty: float = 20.0,
         threads: int = 1,
+        randomize: dict[str, tuple[float, float]] | None = None,
     ) -> None:
         if num_envs < 1 or substeps < 1 or max_steps < 1 or n_waypoints < 1:
             raise ValueError("num_envs, substeps, max_steps and n_waypoints must be >= 1")
@@ -121,8 +151,16 @@ class DriveTask:
         self.rollover_penalty = float(rollover_penalty)
         self.batch = Batch(drive_terrain(), threads=threads, dt=frame_time / substeps)
         self.batch.wheel_vectors = False  # observations read fields only: 476 B per car
-        self.batch.add_model(params if params is not None else VehicleParams.sedan())
+        self.params = (params if params is not None else VehicleParams.sedan()).copy()
+        self.batch.add_model(self.params)
         self.batch.add_many(0, np.zeros((n, 4)))
+        self.randomize = _check_randomize(self.params, randomize)
+        # Per row, the values of the randomised fields this episode (columns in the order
+        # of ``randomize``); each row on a model of its own when any field is randomised.
+        self.randomized = np.tile([getattr(self.params, f) for f in self.randomize], (n, 1))
+        if self.randomize:
+            for r in range(1, n):
+                self.batch.set_models(self.batch.add_model(self.params), rows=[r])
         self.waypoints = np.zeros((n, n_waypoints, 2))
         self.target_xy = np.zeros((n, 2))  # current waypoint of each row (m)
         self.target = np.zeros(n, dtype=np.int64)
@@ -167,12 +205,28 @@ class DriveTask:
         poses = np.empty((len(rows), 4))
         for i, (r, rng) in enumerate(zip(rows, rngs)):
             poses[i], self.waypoints[r] = sample_episode(rng, self.n_waypoints)
+            if self.randomize:
+                # Drawn after the episode, so a seed gives the same episodes either way.
+                lo, hi = zip(*self.randomize.values())
+                self.randomized[r] = rng.uniform(lo, hi)
+                self.batch.set_model_params(r, self._params_with(self.randomized[r]))
         self.batch.reset(rows, poses)
         self.target[rows] = 0
         self.steps[rows] = 0
         self._update_targets()
         self.read()
         self.prev_dist[rows] = self._distance()[rows]
+
+    def _params_with(self, values: np.ndarray) -> VehicleParams:
+        """The task's parameters with the randomised fields set to ``values``; a mass
+        scales the inertia with it (the same body, denser or lighter)."""
+        p = self.params.copy()
+        for f, v in zip(self.randomize, values):
+            if f == "mass":
+                k = float(v) / self.params.mass
+                p.inertia_b = tuple(tuple(k * x for x in row) for row in self.params.inertia_b)  # type: ignore[assignment]
+            setattr(p, f, float(v))
+        return p
 
     def _update_targets(self) -> None:
         idx = np.minimum(self.target, self.n_waypoints - 1)
