@@ -17,6 +17,13 @@ pub fn sin(x: f64) -> f64 {
 pub fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
+/// Sine and cosine of one angle (radians) with one argument reduction: the same bits as
+/// [`sin`] and [`cos`] (libm's `sincos` shares their kernels; the test below compares
+/// them over a million angles).
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
 /// Tangent (radians), bit-identical on every platform.
 #[inline]
 pub fn tan(x: f64) -> f64 {
@@ -235,7 +242,7 @@ impl Quat {
     /// Rotation of `angle` radians about the unit `axis` (right-hand rule).
     pub fn from_axis_angle(axis: Vec3, angle: f64) -> Quat {
         let a = axis.normalize_or_zero();
-        let (s, c) = (sin(angle * 0.5), cos(angle * 0.5));
+        let (s, c) = sin_cos(angle * 0.5);
         Quat {
             x: a.x * s,
             y: a.y * s,
@@ -486,6 +493,27 @@ impl Mat3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_cos_is_the_same_bits_as_sin_and_cos() {
+        // A million angles over [-8, 8] rad (several argument reductions) plus the edges.
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut angles = vec![0.0, -0.0, 1e-300, core::f64::consts::PI, -1e6];
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            angles.push(((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 16.0);
+        }
+        for a in angles {
+            let (s, c) = sin_cos(a);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (sin(a).to_bits(), cos(a).to_bits()),
+                "{a}"
+            );
+        }
+    }
 
     #[test]
     fn quaternion_rotation_matches_its_matrix() {

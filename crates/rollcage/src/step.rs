@@ -145,7 +145,8 @@ impl Steering {
             if a == 0.0 {
                 (1.0, 0.0)
             } else {
-                (crate::math::cos(a), crate::math::sin(a))
+                let (s, c) = crate::math::sin_cos(a);
+                (c, s)
             }
         });
         Steering { angles, cos_sin }

@@ -6,7 +6,7 @@
 //! ([`TyreFrame`]); the step applies `f_long * rolling + f_lat * side` at the contact
 //! point, so each term's torque is `a x F` (eq. (6), (8), (10)).
 
-use crate::math::{atan, atan2, cos, sin, tan, Vec3};
+use crate::math::{atan, atan2, sin_cos, tan, Vec3};
 
 /// The tyre's axes in the ground plane under it (world frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,7 +27,8 @@ impl TyreFrame {
         let dir = if steer == 0.0 {
             forward_w
         } else {
-            forward_w * cos(steer) + left_w * sin(steer)
+            let (s, c) = sin_cos(steer);
+            forward_w * c + left_w * s
         };
         TyreFrame::from_heading(dir, normal)
     }
