@@ -336,6 +336,35 @@ export class World {
     return this.stateView;
   }
 
+  /** Vehicle `i` as a vehicle snapshot (rc_vehicle_save: its model's parameters, state,
+   * held controls and the world's clock), a copy the caller keeps. */
+  save(i: number): Uint8Array {
+    const s = this.sim, ex = this.ex, len = s.scratchPtr;
+    s.check(ex.rc_vehicle_save(this.handle, i, 0, 0, len), 'save size');
+    const n = new Uint32Array(s.buffer, len, 1)[0]; // usize is 32-bit in wasm32
+    const buf = ex.rc_alloc(n);
+    try {
+      s.check(ex.rc_vehicle_save(this.handle, i, buf, n, len), 'save');
+      return new Uint8Array(s.buffer, buf, n).slice();
+    } finally {
+      ex.rc_free(buf, n);
+    }
+  }
+
+  /** Restores vehicle `i` (and the world's clock) from `bytes` of [[save]] (or of the
+   * core's `Vehicle::to_bytes`): throws, changing nothing, when the bytes are cut,
+   * changed or foreign, or their parameters are none of this world's models. */
+  restore(i: number, bytes: Uint8Array): void {
+    const s = this.sim, ex = this.ex;
+    const buf = ex.rc_alloc(bytes.length);
+    try {
+      new Uint8Array(s.buffer, buf, bytes.length).set(bytes);
+      s.check(ex.rc_vehicle_restore(this.handle, i, buf, bytes.length), 'restore');
+    } finally {
+      ex.rc_free(buf, bytes.length);
+    }
+  }
+
   hash(): string {
     const p = this.sim.scratchPtr;
     this.sim.check(this.ex.rc_world_state_hash(this.handle, p), 'hash');

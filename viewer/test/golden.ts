@@ -52,5 +52,33 @@ if (past === 8) passed++; else { console.log(`FAIL run ${n} past the end gave st
   }
   w.destroy();
 }
+// World.save / restore in wasm: 2 s of driving, a save, 1 s more, a restore, the same
+// 1 s again: the same bits. A changed byte is refused and changes nothing.
+{
+  const w = sim.createWorld('hills');
+  w.setVehicleCount(2);
+  w.place(1, 12, 0, 0.5);
+  for (const i of [0, 1]) w.setControls(i, { throttle: 0.6, brake: 0, steer: i ? 0.3 : -0.2, handbrake: 0, reverse: false });
+  w.step(1 / 240, 480);
+  const saved = [w.save(0), w.save(1)];
+  w.step(1 / 240, 240);
+  const straight = w.hash();
+  saved.forEach((b, i) => w.restore(i, b));
+  w.step(1 / 240, 240);
+  const again = w.hash();
+  const bad = saved[0].slice();
+  bad[bad.length >> 1] ^= 1;
+  let refused = '';
+  try { w.restore(0, bad); } catch (e) { refused = String(e); }
+  const unchanged = w.hash() === again;
+  if (again === straight && saved[0].length === 1206 && refused.includes('INVALID_SNAPSHOT') && unchanged) {
+    console.log(`ok   save/restore in wasm continues bit for bit (${straight}); a changed byte is refused: ${refused.slice(0, 60)}...`);
+    passed++;
+  } else {
+    console.log(`FAIL save/restore in wasm: ${straight} vs ${again}, ${saved[0].length} bytes, refused "${refused}", unchanged ${unchanged}`);
+    failed++;
+  }
+  w.destroy();
+}
 console.log(`${passed} passed, ${failed} failed`);
 if (failed) process.exit(1);
