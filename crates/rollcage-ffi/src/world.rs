@@ -82,11 +82,18 @@ impl World {
         &self.batch.models()[self.model_id.index()]
     }
 
+    /// The model index of vehicle `i` (an index already checked).
+    fn model_index_at(&self, i: usize) -> usize {
+        let id = self.batch.ids()[i];
+        self.batch
+            .model_of(id)
+            .expect("a checked row has a model")
+            .index()
+    }
+
     /// The model of vehicle `i` (an index already checked).
     fn model_at(&self, i: usize) -> &VehicleModel {
-        let id = self.batch.ids()[i];
-        let m = self.batch.model_of(id).expect("a checked row has a model");
-        &self.batch.models()[m.index()]
+        &self.batch.models()[self.model_index_at(i)]
     }
 
     /// Number of models (1 + those added).
@@ -110,8 +117,7 @@ impl World {
 
     /// The model index of vehicle `index`.
     pub fn vehicle_model(&self, index: u32) -> Result<u32> {
-        let id = self.batch.ids()[self.check(index)?];
-        Ok(self.batch.model_of(id).map_err(internal)?.index() as u32)
+        Ok(self.model_index_at(self.check(index)?) as u32)
     }
 
     /// Puts vehicle `index` on model `model`, keeping its state.
@@ -329,12 +335,12 @@ impl World {
         self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
     }
 
-    /// Remembers every state in `previous` and, for the cars on autopilot, works out
-    /// and sets their controls (and resets) for the coming step; every other car keeps
+    /// Readies the coming step: remembers every state in `previous` and, for the cars on
+    /// autopilot, works out and sets their controls (and resets); every other car keeps
     /// its controls. The per-car work runs on the batch's threads
     /// ([`Batch::for_each_row`]); the controls and resets are set on this one, in row
     /// order, so the bits are those of one thread.
-    fn drive_autopilots(&mut self, dt: f64) -> Result<()> {
+    fn prepare_step(&mut self, dt: f64) -> Result<()> {
         self.batch
             .for_each_row(&mut self.rows, |_, model, state, row| {
                 row.previous = *state;
@@ -381,11 +387,11 @@ impl World {
             if n > 1 {
                 step(&mut self.batch, n - 1)?;
             }
-            self.drive_autopilots(dt)?; // no autopilot: remembers the states only
+            self.prepare_step(dt)?; // no autopilot: remembers the states only
             return step(&mut self.batch, 1);
         }
         for _ in 0..n {
-            self.drive_autopilots(dt)?;
+            self.prepare_step(dt)?;
             step(&mut self.batch, 1)?;
         }
         Ok(())

@@ -158,6 +158,8 @@ class DriveTask:
         # Per row, the values of the randomised fields this episode (columns in the order
         # of ``randomize``); each row on a model of its own when any field is randomised.
         self.randomized = np.tile([getattr(self.params, f) for f in self.randomize], (n, 1))
+        self._draw_low = np.array([lo for lo, _ in self.randomize.values()])
+        self._draw_high = np.array([hi for _, hi in self.randomize.values()])
         if self.randomize:
             for r in range(1, n):
                 self.batch.set_models(self.batch.add_model(self.params), rows=[r])
@@ -207,8 +209,7 @@ class DriveTask:
             poses[i], self.waypoints[r] = sample_episode(rng, self.n_waypoints)
             if self.randomize:
                 # Drawn after the episode, so a seed gives the same episodes either way.
-                lo, hi = zip(*self.randomize.values())
-                self.randomized[r] = rng.uniform(lo, hi)
+                self.randomized[r] = rng.uniform(self._draw_low, self._draw_high)
                 self.batch.set_model_params(r, self._params_with(self.randomized[r]))
         self.batch.reset(rows, poses)
         self.target[rows] = 0
