@@ -38,6 +38,7 @@ use crate::state::VehicleState;
 use crate::step::{check_time_step, StepError};
 use crate::terrain::Terrain;
 use crate::vehicle::spawn_state;
+use crate::vehicle_contact::VehicleContacts;
 
 /// Handle of a vehicle in a [`Batch`]: slot index plus generation. An id outlives its
 /// vehicle harmlessly: once the vehicle is removed, every call with the id returns
@@ -370,6 +371,8 @@ pub struct Batch {
     pool: Option<crate::workers::Workers>,
     /// [`snapshot::terrain_fingerprint`] of `terrain`, computed on first use.
     terrain_fingerprint: std::sync::OnceLock<u64>,
+    /// Contact between the vehicles' chassis boxes: `None` when off (the default).
+    vehicle_contact: Option<Box<VehicleContacts>>,
 }
 
 /// Most threads [`Batch::set_threads`] accepts: far past any useful count, low enough
@@ -433,6 +436,26 @@ fn step_rows<R: Row>(
     }
 }
 
+/// Advances `rows[r]` by one step each, in row order, with the contact force of the
+/// other vehicles (`wrenches[r]`, when `points[r] > 0`) added: [`Row::step_with_external`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn step_rows_in_contact<R: Row>(
+    models: &[VehicleModel],
+    terrain: &Terrain,
+    rows: &mut [R],
+    controls: &[Controls],
+    model_of: &[u32],
+    wrenches: &[crate::rigid_body::Wrench],
+    points: &[u32],
+    dt: f64,
+) {
+    for (k, ((row, c), &m)) in rows.iter_mut().zip(controls).zip(model_of).enumerate() {
+        let external = (points[k] > 0).then(|| &wrenches[k]);
+        row.step_with_external(&models[m as usize], terrain, c, dt, external);
+    }
+}
+
 /// Calls `f(row, model, state, &mut user[row])` for rows `first..first + rows.len()`
 /// (`rows` and `user` are those rows).
 #[inline]
@@ -490,6 +513,7 @@ impl Batch {
             #[cfg(feature = "parallel")]
             pool: None,
             terrain_fingerprint: std::sync::OnceLock::new(),
+            vehicle_contact: None,
         }
     }
 
@@ -544,6 +568,9 @@ impl Batch {
         self.model_of.reserve(additional);
         self.row_ids.reserve(additional);
         self.slots.reserve(additional);
+        if let Some(vc) = &mut self.vehicle_contact {
+            vc.reserve_rows(self.row_ids.len() + additional);
+        }
     }
 
     /// Adds a vehicle of `model` in `state` with released controls; returns its id.
@@ -576,6 +603,11 @@ impl Batch {
         self.controls.push(Controls::default());
         self.model_of.push(model.0);
         self.row_ids.push(id);
+        if let Some(vc) = &mut self.vehicle_contact {
+            vc.reserve_rows(self.row_ids.len());
+            vc.points.push(0);
+            vc.wrenches.push(Default::default());
+        }
         Ok(id)
     }
 
@@ -606,6 +638,10 @@ impl Batch {
         self.controls.swap_remove(row);
         self.model_of.swap_remove(row);
         self.row_ids.swap_remove(row);
+        if let Some(vc) = &mut self.vehicle_contact {
+            vc.points.swap_remove(row);
+            vc.wrenches.swap_remove(row);
+        }
         if let Some(moved) = self.row_ids.get(row) {
             self.slots[moved.index as usize].row = row as u32;
         }
@@ -820,6 +856,12 @@ impl Batch {
     /// nothing.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
         check_time_step(dt)?;
+        if self.vehicle_contact.is_some() {
+            for _ in 0..n {
+                self.step_with_vehicle_contact(dt);
+            }
+            return Ok(());
+        }
         let terrain: &Terrain = &self.terrain;
         let models = &self.models[..];
         let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
@@ -832,6 +874,88 @@ impl Batch {
             return Ok(());
         }
         each!(&mut self.rows, rows => step_rows(models, terrain, rows, controls, model_of, dt, n));
+        Ok(())
+    }
+
+    /// One step of every row with the contact between vehicles: the contact forces from
+    /// every state first (one thread), then each row's step with its share of them.
+    fn step_with_vehicle_contact(&mut self, dt: f64) {
+        let Some(vc) = self.vehicle_contact.as_deref_mut() else {
+            return;
+        };
+        let terrain: &Terrain = &self.terrain;
+        let models = &self.models[..];
+        let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
+        each!(&self.rows, rows => vc.compute(models, model_of, rows.iter().map(|r| {
+            let (p, q, v, w) = r.body();
+            (p, q.to_mat3(), v, w)
+        }), dt));
+        let (wrenches, points) = (&vc.wrenches[..], &vc.points[..]);
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            each!(&mut self.rows, rows => for_each_chunk(pool, rows, |start, s| {
+                let r = start..start + s.len();
+                step_rows_in_contact(
+                    models,
+                    terrain,
+                    s,
+                    &controls[r.clone()],
+                    &model_of[r.clone()],
+                    &wrenches[r.clone()],
+                    &points[r],
+                    dt,
+                );
+            }));
+            return;
+        }
+        each!(&mut self.rows, rows => step_rows_in_contact(
+            models, terrain, rows, controls, model_of, wrenches, points, dt
+        ));
+    }
+
+    /// Whether the vehicles' chassis boxes collide with each other (off by default).
+    pub fn vehicle_contact(&self) -> bool {
+        self.vehicle_contact.is_some()
+    }
+
+    /// Turns the contact between the vehicles' chassis boxes on or off. With it on,
+    /// each car's box meets every other car's through the chassis contact's damped
+    /// spring and friction (the two cars' springs in series; see ARCHITECTURE.md,
+    /// "Vehicle contact"), worked out from the states at the start of each step, so
+    /// results stay the same whatever the thread count. Cars that never come near each
+    /// other step the same bits as with it off. [`Batch::step`] then takes its `n`
+    /// steps one at a time for all cars (the contact needs every car's state of the
+    /// step), which costs the per-call saving of `n > 1`.
+    pub fn set_vehicle_contact(&mut self, on: bool) {
+        match (on, self.vehicle_contact.is_some()) {
+            (true, false) => {
+                let mut vc = Box::<VehicleContacts>::default();
+                vc.reserve_rows(self.rows.len());
+                vc.points.resize(self.rows.len(), 0);
+                vc.wrenches.resize(self.rows.len(), Default::default());
+                self.vehicle_contact = Some(vc);
+            }
+            (false, true) => self.vehicle_contact = None,
+            _ => {}
+        }
+    }
+
+    /// Per row: how many contact points the vehicle shared with other vehicles in the
+    /// last step (0 = touching none; all 0 before the first step, for rows added since,
+    /// and when vehicle contact is off). A point is a chassis corner or edge midpoint
+    /// of one car inside the other's box, counted for both cars.
+    pub fn vehicle_contact_points(&self, out: &mut [u32]) -> Result<(), BatchError> {
+        let len = self.rows.len();
+        if out.len() != len {
+            return Err(BatchError::WrongLength {
+                expected: len,
+                got: out.len(),
+            });
+        }
+        match &self.vehicle_contact {
+            Some(vc) => out.copy_from_slice(&vc.points),
+            None => out.fill(0),
+        }
         Ok(())
     }
 
@@ -1184,6 +1308,12 @@ impl Batch {
         self.rows.clear();
         for state in &s.states {
             self.rows.push(state);
+        }
+        if let Some(vc) = &mut self.vehicle_contact {
+            **vc = VehicleContacts::default();
+            vc.reserve_rows(self.row_ids.len());
+            vc.points.resize(self.row_ids.len(), 0);
+            vc.wrenches.resize(self.row_ids.len(), Default::default());
         }
         Ok(())
     }

@@ -14,8 +14,9 @@ use crate::controls::Controls;
 use crate::math::{Quat, Vec3};
 use crate::model::VehicleModel;
 use crate::params::WHEEL_COUNT;
+use crate::rigid_body::Wrench;
 use crate::state::{VehicleState, WheelState};
-use crate::step::step_n_unchecked;
+use crate::step::{step_n_unchecked, step_with_external_unchecked};
 use crate::terrain::Terrain;
 
 /// The scalars of one wheel's [`WheelState`] (same names, units and signs).
@@ -76,6 +77,16 @@ pub(crate) trait Row: Copy + Send + Sync {
     fn expand(&self) -> VehicleState;
     /// `n` steps, as [`step_n_unchecked`] (the same bits).
     fn step_n(&mut self, model: &VehicleModel, terrain: &Terrain, c: &Controls, dt: f64, n: u32);
+    /// One step with `external` added to its forces, as
+    /// [`step_with_external_unchecked`].
+    fn step_with_external(
+        &mut self,
+        model: &VehicleModel,
+        terrain: &Terrain,
+        c: &Controls,
+        dt: f64,
+        external: Option<&Wrench>,
+    );
     /// `g` of the row as a full state (the row itself when it is one).
     fn with_state<U>(&self, g: impl FnOnce(&VehicleState) -> U) -> U;
     /// Position (m, world), orientation, velocity (m/s, world), angular velocity (rad/s,
@@ -118,6 +129,17 @@ impl Row for VehicleState {
     #[inline]
     fn step_n(&mut self, model: &VehicleModel, terrain: &Terrain, c: &Controls, dt: f64, n: u32) {
         step_n_unchecked(model, terrain, self, c, dt, n);
+    }
+    #[inline]
+    fn step_with_external(
+        &mut self,
+        model: &VehicleModel,
+        terrain: &Terrain,
+        c: &Controls,
+        dt: f64,
+        external: Option<&Wrench>,
+    ) {
+        step_with_external_unchecked(model, terrain, self, c, dt, external);
     }
     #[inline]
     fn with_state<U>(&self, g: impl FnOnce(&VehicleState) -> U) -> U {
@@ -203,6 +225,19 @@ impl Row for CompactState {
     fn step_n(&mut self, model: &VehicleModel, terrain: &Terrain, c: &Controls, dt: f64, n: u32) {
         let mut s = self.expand();
         step_n_unchecked(model, terrain, &mut s, c, dt, n);
+        *self = CompactState::pack(&s);
+    }
+    #[inline]
+    fn step_with_external(
+        &mut self,
+        model: &VehicleModel,
+        terrain: &Terrain,
+        c: &Controls,
+        dt: f64,
+        external: Option<&Wrench>,
+    ) {
+        let mut s = self.expand();
+        step_with_external_unchecked(model, terrain, &mut s, c, dt, external);
         *self = CompactState::pack(&s);
     }
     #[inline]

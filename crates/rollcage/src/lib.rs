@@ -51,6 +51,7 @@ pub mod suspension;
 pub mod terrain;
 pub mod tyre;
 pub mod vehicle;
+mod vehicle_contact;
 #[cfg(feature = "parallel")]
 mod workers;
 

@@ -166,11 +166,29 @@ pub(crate) fn step_n_unchecked(
 ) {
     let steering = Steering::new(model, controls);
     for _ in 0..n {
-        step_unchecked(model, terrain, state, controls, &steering, dt);
+        step_unchecked(model, terrain, state, controls, &steering, dt, None);
     }
 }
 
-/// One step without input checks, with the steering taken from the same controls.
+/// One step without input checks, with `external` (force and torque about the centre
+/// of mass, world) added to the step's own forces after the chassis contact: the
+/// contact with other vehicles of a batch (`crate::vehicle_contact`). `None` is the
+/// step of [`step_n_unchecked`], bit for bit.
+#[inline]
+pub(crate) fn step_with_external_unchecked(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    state: &mut VehicleState,
+    controls: &Controls,
+    dt: f64,
+    external: Option<&Wrench>,
+) {
+    let steering = Steering::new(model, controls);
+    step_unchecked(model, terrain, state, controls, &steering, dt, external);
+}
+
+/// One step without input checks, with the steering taken from the same controls and
+/// `external` (if any) added after the chassis contact.
 fn step_unchecked(
     model: &VehicleModel,
     terrain: &Terrain,
@@ -178,6 +196,7 @@ fn step_unchecked(
     controls: &Controls,
     steering: &Steering,
     dt: f64,
+    external: Option<&Wrench>,
 ) {
     let p = model.params();
     let rotation = state.rotation_wb.to_mat3();
@@ -353,6 +372,12 @@ fn step_unchecked(
 
     // Stage 5: chassis contact (R8).
     state.chassis_contacts = add_chassis_contact(model, terrain, &body, dt, &mut wrench);
+    // Stage 5b: other vehicles' chassis (`crate::vehicle_contact`), in a batch that
+    // has vehicle contact on.
+    if let Some(x) = external {
+        wrench.force += x.force;
+        wrench.torque += x.torque;
+    }
 
     // Stage 6: integrate.
     integrate(

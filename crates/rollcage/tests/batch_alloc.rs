@@ -24,7 +24,7 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn steps_allocate(threads: usize, keep_wheel_vectors: bool) -> usize {
+fn steps_allocate(threads: usize, keep_wheel_vectors: bool, vehicle_contact: bool) -> usize {
     let terrain = Arc::new(scenes::bench_hills());
     let mut b = Batch::new(terrain);
     b.set_threads(threads).unwrap();
@@ -33,11 +33,17 @@ fn steps_allocate(threads: usize, keep_wheel_vectors: bool) -> usize {
         .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
         .unwrap();
     for i in 0..256 {
-        let (x, y, yaw) = scenes::bench_fleet_spawn(i, 256);
+        let (x, y, yaw) = if vehicle_contact {
+            // Packed 5 m by 2.5 m, so neighbours touch and the pair code runs.
+            ((i % 16) as f64 * 5.0, (i / 16) as f64 * 2.5, 0.0)
+        } else {
+            scenes::bench_fleet_spawn(i, 256)
+        };
         let id = b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
         b.set_controls(id, scenes::bench_fleet_controls(i, 0.0))
             .unwrap();
     }
+    b.set_vehicle_contact(vehicle_contact);
     // Warm-up: the pool's threads start and settle.
     for _ in 0..10 {
         b.step(1.0 / 240.0, 4).unwrap();
@@ -53,17 +59,34 @@ fn steps_allocate(threads: usize, keep_wheel_vectors: bool) -> usize {
 #[test]
 fn stepping_a_batch_allocates_nothing_on_one_or_two_threads() {
     // The step itself: not one allocation in 50 batch steps.
-    assert_eq!(steps_allocate(1, true), 0, "one thread (inline)");
+    assert_eq!(steps_allocate(1, true, false), 0, "one thread (inline)");
     // Compact rows are expanded on the stack, not the heap.
-    assert_eq!(steps_allocate(1, false), 0, "one thread, compact rows");
+    assert_eq!(
+        steps_allocate(1, false, false),
+        0,
+        "one thread, compact rows"
+    );
     // On two threads: the batch's own workers (src/workers.rs) take chunks from an
     // atomic counter and park on a condvar; neither allocates.
     #[cfg(feature = "parallel")]
     assert_eq!(
-        steps_allocate(2, true),
+        steps_allocate(2, true, false),
         0,
         "two threads (the batch's workers)"
     );
     #[cfg(feature = "parallel")]
-    assert_eq!(steps_allocate(2, false), 0, "two threads, compact rows");
+    assert_eq!(
+        steps_allocate(2, false, false),
+        0,
+        "two threads, compact rows"
+    );
+    // Vehicle contact: its sort, sweep and per-row forces use buffers the batch grew
+    // when the cars were added.
+    assert_eq!(steps_allocate(1, true, true), 0, "vehicle contact");
+    #[cfg(feature = "parallel")]
+    assert_eq!(
+        steps_allocate(2, false, true),
+        0,
+        "vehicle contact, two threads"
+    );
 }

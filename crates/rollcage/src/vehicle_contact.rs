@@ -1,0 +1,526 @@
+//! Contact between the vehicles of a batch (beyond the paper, which has one car): each
+//! car's chassis box meets another's through the chassis contact's damped spring (R8,
+//! `crate::chassis_contact`), the two bodies' springs in series, with the same
+//! inelastic stop of the approach and Coulomb friction bounded so it never reverses the
+//! sliding it opposes (R5).
+//!
+//! Every force is worked out from the states at the start of the step, before any car
+//! moves (so the order the cars are stepped in, and the thread count, cannot matter),
+//! and each pair's force acts on both cars, equal and opposite, at the same point: the
+//! pair's momentum is conserved. The contact points are the chassis points of each car
+//! (8 corners and 12 edge midpoints) inside the other's box; two boxes that cross edge
+//! to edge with no such point inside the other do not touch. Wheels do not collide.
+//!
+//! Broad phase: sort and sweep along world x over the boxes' world bounding boxes. The
+//! sort is by (lower x, row), one order for given states, so pairs are visited, and
+//! their forces summed, in one order whatever came before: a restored snapshot steps
+//! the same bits.
+
+use crate::math::{Mat3, Vec3};
+use crate::model::VehicleModel;
+use crate::params::CHASSIS_SPRING_DEPTH;
+use crate::rigid_body::{BodyFrame, Wrench};
+
+/// One car's chassis box at the start of a step.
+#[derive(Clone, Copy, Debug)]
+struct Pose {
+    /// Centre of mass (m, world).
+    position: Vec3,
+    /// `rot_wb`.
+    rotation: Mat3,
+    /// Velocity (m/s, world).
+    velocity: Vec3,
+    /// Angular velocity (rad/s, world).
+    angular_velocity: Vec3,
+    /// Centre of the chassis box (m, world).
+    centre: Vec3,
+    /// Lower and upper corners of the box's world bounding box (m, world).
+    lo: Vec3,
+    hi: Vec3,
+    /// Model index of the car.
+    model: u32,
+}
+
+/// The broad phase's buffers and the last step's results, kept by the batch so a step
+/// allocates nothing (`reserve` grows them as cars are added).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct VehicleContacts {
+    poses: Vec<Pose>,
+    /// Rows sorted by (lower x, row).
+    order: Vec<u32>,
+    /// Per row: the force and torque the other cars put on it (world, about its centre
+    /// of mass).
+    pub wrenches: Vec<Wrench>,
+    /// Per row: how many contact points it shares with other cars (0 = none).
+    pub points: Vec<u32>,
+}
+
+impl VehicleContacts {
+    /// Room for `len` rows without reallocating.
+    pub fn reserve_rows(&mut self, len: usize) {
+        let more = len.saturating_sub(self.poses.len());
+        self.poses.reserve(more);
+        self.order.reserve(len.saturating_sub(self.order.len()));
+        self.wrenches
+            .reserve(len.saturating_sub(self.wrenches.len()));
+        self.points.reserve(len.saturating_sub(self.points.len()));
+    }
+
+    /// Works out the contact wrench on every row from `bodies(row)` = (position,
+    /// rotation, velocity, angular velocity) and `model_of[row]`, for a step of `dt`.
+    pub fn compute(
+        &mut self,
+        models: &[VehicleModel],
+        model_of: &[u32],
+        bodies: impl Iterator<Item = (Vec3, Mat3, Vec3, Vec3)>,
+        dt: f64,
+    ) {
+        self.poses.clear();
+        for ((position, rotation, velocity, angular_velocity), &m) in bodies.zip(model_of) {
+            let model = &models[m as usize];
+            let centre = position + rotation.mul_vec(model.chassis_center_b);
+            let h = model.chassis_half_b;
+            let reach =
+                |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z;
+            let r = &rotation.rows;
+            let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+            self.poses.push(Pose {
+                position,
+                rotation,
+                velocity,
+                angular_velocity,
+                centre,
+                lo: centre - reach,
+                hi: centre + reach,
+                model: m,
+            });
+        }
+        let len = self.poses.len();
+        self.wrenches.clear();
+        self.wrenches.resize(len, Wrench::default());
+        self.points.clear();
+        self.points.resize(len, 0);
+        self.order.clear();
+        self.order.extend(0..len as u32);
+        let poses = &self.poses;
+        // `sort_unstable_by` does not allocate; the row breaks ties, so the order is
+        // a function of the states alone.
+        self.order.sort_unstable_by(|&a, &b| {
+            poses[a as usize]
+                .lo
+                .x
+                .total_cmp(&poses[b as usize].lo.x)
+                .then(a.cmp(&b))
+        });
+        for (k, &a) in self.order.iter().enumerate() {
+            let pa = &poses[a as usize];
+            for &b in &self.order[k + 1..] {
+                let pb = &poses[b as usize];
+                if pb.lo.x > pa.hi.x {
+                    break;
+                }
+                if pb.lo.y > pa.hi.y || pa.lo.y > pb.hi.y || pb.lo.z > pa.hi.z || pa.lo.z > pb.hi.z
+                {
+                    continue;
+                }
+                let (ma, mb) = (&models[pa.model as usize], &models[pb.model as usize]);
+                let mut pair = [Wrench::default(); 2];
+                let count = add_pair_contact(ma, pa, mb, pb, dt, &mut pair);
+                if count > 0 {
+                    let (a, b) = (a as usize, b as usize);
+                    self.wrenches[a].force += pair[0].force;
+                    self.wrenches[a].torque += pair[0].torque;
+                    self.wrenches[b].force += pair[1].force;
+                    self.wrenches[b].torque += pair[1].torque;
+                    self.points[a] += count;
+                    self.points[b] += count;
+                }
+            }
+        }
+    }
+}
+
+/// The rigid body of a pose, with its world inverse inertia.
+fn body_of(model: &VehicleModel, p: &Pose) -> BodyFrame {
+    BodyFrame {
+        position: p.position,
+        rotation: p.rotation,
+        velocity: p.velocity,
+        angular_velocity: p.angular_velocity,
+        inv_mass: model.inv_mass,
+        inv_inertia: model.inv_inertia_w(&p.rotation),
+    }
+}
+
+/// A chassis box in the world: centre, unit axes and half extents.
+#[derive(Clone, Copy, Debug)]
+struct Obb {
+    /// Centre (m, world).
+    centre: Vec3,
+    /// The body's x, y and z axes (world, unit).
+    axes: [Vec3; 3],
+    /// Half extents along them (m).
+    half: [f64; 3],
+}
+
+impl Obb {
+    fn of(model: &VehicleModel, pose: &Pose) -> Obb {
+        let r = &pose.rotation.rows;
+        let h = model.chassis_half_b;
+        Obb {
+            centre: pose.centre,
+            axes: core::array::from_fn(|k| Vec3::new(r[0][k], r[1][k], r[2][k])),
+            half: [h.x, h.y, h.z],
+        }
+    }
+
+    /// Half the box's extent along unit `l`.
+    fn reach(&self, l: Vec3) -> f64 {
+        (0..3)
+            .map(|k| self.half[k] * self.axes[k].dot(l).abs())
+            .sum()
+    }
+}
+
+/// Most contact points of one pair: a face clipped against a face has at most 8.
+const MAX_PAIR_POINTS: usize = 8;
+
+/// Where two boxes overlap: the contact points, each with how deep it is (m), and one
+/// unit normal along which the force on A acts (world; B gets the opposite).
+#[derive(Clone, Copy, Debug)]
+struct Manifold {
+    normal: Vec3,
+    points: [(Vec3, f64); MAX_PAIR_POINTS],
+    count: usize,
+}
+
+/// The separating-axis test of boxes `a` and `b` and, when they overlap, their contact
+/// points (the method of ODE's `dBoxBox`): the axis of least overlap among the 15
+/// candidates (3 face normals of each box, 9 edge-edge cross products) gives the
+/// normal. For a face axis the other box's most opposed face is clipped to the
+/// reference face's sides, and each clipped vertex below the reference face is a
+/// point, halfway between the vertex and the face. For an edge-edge axis the one point
+/// is midway between the two edges' closest points. Edge axes win only when clearly
+/// shallower (5 %, 1 mm), so faces resting on faces keep a steady set of points.
+fn box_box(a: &Obb, b: &Obb) -> Option<Manifold> {
+    let d = a.centre - b.centre;
+    // (overlap, axis, kind): kind 0..3 a face of A, 3..6 a face of B, 6.. edge pair.
+    let mut best: Option<(f64, Vec3, usize)> = None;
+    let mut consider = |l: Vec3, kind: usize| -> bool {
+        let overlap = a.reach(l) + b.reach(l) - d.dot(l).abs();
+        if !(overlap > 0.0) {
+            return false;
+        }
+        let better = match best {
+            None => true,
+            Some((o, _, _)) if kind < 6 => overlap < o,
+            Some((o, _, _)) => overlap * 1.05 + 1e-3 < o,
+        };
+        if better {
+            best = Some((overlap, l, kind));
+        }
+        true
+    };
+    for k in 0..3 {
+        if !consider(a.axes[k], k) || !consider(b.axes[k], 3 + k) {
+            return None;
+        }
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            let l = a.axes[i].cross(b.axes[j]);
+            let len = l.length();
+            if len > 1e-6 && !consider(l * (1.0 / len), 6 + 3 * i + j) {
+                return None;
+            }
+        }
+    }
+    let (depth, l, kind) = best?;
+    // From B towards A.
+    let normal = if d.dot(l) < 0.0 { -l } else { l };
+    let mut m = Manifold {
+        normal,
+        points: [(Vec3::ZERO, 0.0); MAX_PAIR_POINTS],
+        count: 0,
+    };
+    if kind < 3 {
+        // A's face is the reference: its outward normal points at B, -normal.
+        face_points(a, kind, -normal, b, &mut m);
+    } else if kind < 6 {
+        face_points(b, kind - 3, normal, a, &mut m);
+    } else {
+        let (i, j) = ((kind - 6) / 3, (kind - 6) % 3);
+        // A's edge along axis i nearest B, B's edge along axis j nearest A.
+        let edge = |o: &Obb, axis: usize, towards: Vec3| {
+            let mut p = o.centre;
+            for k in (0..3).filter(|&k| k != axis) {
+                let s = if o.axes[k].dot(towards) < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                p += o.axes[k] * (s * o.half[k]);
+            }
+            p
+        };
+        let (pa, ua) = (edge(a, i, -normal), a.axes[i]);
+        let (pb, ub) = (edge(b, j, normal), b.axes[j]);
+        // Closest points of the two lines, clamped to the edges.
+        let r = pa - pb;
+        let c = ua.dot(ub);
+        let denom = 1.0 - c * c;
+        let (e, f) = (ua.dot(r), ub.dot(r));
+        let (mut s, mut t) = if denom > 1e-12 {
+            ((c * f - e) / denom, (f - c * e) / denom)
+        } else {
+            (0.0, f)
+        };
+        s = s.clamp(-a.half[i], a.half[i]);
+        t = t.clamp(-b.half[j], b.half[j]);
+        let point = (pa + ua * s + pb + ub * t) * 0.5;
+        m.points[0] = (point, depth);
+        m.count = 1;
+    }
+    (m.count > 0).then_some(m)
+}
+
+/// Clips the face of box `inc` most opposed to `n` (the outward normal of face `axis`
+/// of box `rf`, pointing at `inc`) to that face's four sides, and adds each clipped
+/// vertex below the reference face to `m`.
+fn face_points(rf: &Obb, axis: usize, n: Vec3, inc: &Obb, m: &mut Manifold) {
+    // The incident face: inc's face whose outward normal is most against n.
+    let k = (0..3)
+        .max_by(|&x, &y| {
+            inc.axes[x]
+                .dot(n)
+                .abs()
+                .total_cmp(&inc.axes[y].dot(n).abs())
+        })
+        .unwrap_or(0);
+    let s = if inc.axes[k].dot(n) > 0.0 { -1.0 } else { 1.0 };
+    let face = inc.centre + inc.axes[k] * (s * inc.half[k]);
+    let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
+    let (e1, e2) = (inc.axes[k1] * inc.half[k1], inc.axes[k2] * inc.half[k2]);
+    let mut poly = [Vec3::ZERO; MAX_PAIR_POINTS];
+    poly[..4].copy_from_slice(&[
+        face + e1 + e2,
+        face - e1 + e2,
+        face - e1 - e2,
+        face + e1 - e2,
+    ]);
+    let mut len = 4;
+    // Sutherland-Hodgman against the side planes |(p - c) . u_t| <= h_t.
+    for t in [(axis + 1) % 3, (axis + 2) % 3] {
+        for sign in [1.0, -1.0] {
+            let u = rf.axes[t] * sign;
+            let limit = rf.half[t] + u.dot(rf.centre);
+            let mut out = [Vec3::ZERO; MAX_PAIR_POINTS];
+            let mut out_len = 0;
+            for v in 0..len {
+                let (p, q) = (poly[v], poly[(v + 1) % len]);
+                let (dp, dq) = (u.dot(p) - limit, u.dot(q) - limit);
+                if dp <= 0.0 && out_len < MAX_PAIR_POINTS {
+                    out[out_len] = p;
+                    out_len += 1;
+                }
+                if (dp < 0.0) != (dq < 0.0) && dp != dq && out_len < MAX_PAIR_POINTS {
+                    out[out_len] = p + (q - p) * (dp / (dp - dq));
+                    out_len += 1;
+                }
+            }
+            poly = out;
+            len = out_len;
+            if len == 0 {
+                return;
+            }
+        }
+    }
+    // Depth below the reference face: the face is at h along n from the centre.
+    let plane = rf.half[axis] + n.dot(rf.centre);
+    for (v, &p) in poly[..len].iter().enumerate() {
+        let depth = plane - n.dot(p);
+        // A vertex on a side plane can come back as itself and as a crossing a
+        // rounding error away: one point, not two.
+        let repeat = poly[..v].iter().any(|&q| (q - p).length_squared() < 1e-12);
+        if depth > 0.0 && !repeat {
+            m.points[m.count] = (p + n * (0.5 * depth), depth);
+            m.count += 1;
+        }
+    }
+}
+
+/// Adds the contact of cars A and B (models and poses) to `out[0]` (on A) and `out[1]`
+/// (on B); returns the number of contact points.
+fn add_pair_contact(
+    ma: &VehicleModel,
+    pa: &Pose,
+    mb: &VehicleModel,
+    pb: &Pose,
+    dt: f64,
+    out: &mut [Wrench; 2],
+) -> u32 {
+    let Some(m) = box_box(&Obb::of(ma, pa), &Obb::of(mb, pb)) else {
+        return 0;
+    };
+    let count = m.count;
+    let n = m.normal;
+    let (a, b) = (body_of(ma, pa), body_of(mb, pb));
+    // Springs and dampers in series; friction coefficients mixed by geometric mean (as
+    // Box2D's `b2MixFriction` does).
+    let series = |x: f64, y: f64| if x + y > 0.0 { x * y / (x + y) } else { 0.0 };
+    let spring = series(ma.chassis_spring, mb.chassis_spring);
+    let damper = series(ma.chassis_damper, mb.chassis_damper);
+    let friction = (ma.params().chassis_friction * mb.params().chassis_friction).sqrt();
+    // The mass of the pair at a point along a direction: the impulse that changes the
+    // two points' relative velocity along it by 1 m/s.
+    let pair_mass = |p: Vec3, u: Vec3| {
+        let (ea, eb) = (a.effective_mass(p, u), b.effective_mass(p, u));
+        ea * eb / (ea + eb)
+    };
+    let share = dt * count as f64;
+    for &(point, depth) in &m.points[..count] {
+        let v = a.point_velocity(point) - b.point_velocity(point);
+        let vn = v.dot(n);
+        // As the chassis contact: the spring up to its depth, the damper bounded by the
+        // stop of the approach within the step, and never less than that stop.
+        let stop = if vn < 0.0 {
+            pair_mass(point, n) * -vn / share
+        } else {
+            0.0
+        };
+        let fn_ = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * vn).min(stop))
+            .max(stop)
+            .max(0.0);
+        // Friction: what stops the sliding between the two within the step, at most
+        // friction * normal force.
+        let v_t = v.reject_from(n);
+        let slide = v_t.length();
+        let mut tangential = Vec3::ZERO;
+        if slide > 0.0 {
+            let dir = v_t * (1.0 / slide);
+            let stop_t = pair_mass(point, dir) * slide / share;
+            tangential = dir * -stop_t.min(friction * fn_);
+        }
+        let f = n * fn_ + tangential;
+        out[0].add_at(f, point, a.position);
+        out[1].add_at(-f, point, b.position);
+    }
+    count as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Quat;
+    use crate::params::VehicleParams;
+
+    fn pose(model: &VehicleModel, position: Vec3, yaw: f64, velocity: Vec3) -> Pose {
+        let mut c = VehicleContacts::default();
+        let rotation = Quat::from_yaw_pitch_roll(yaw, 0.0, 0.0).to_mat3();
+        c.compute(
+            std::slice::from_ref(model),
+            &[0],
+            std::iter::once((position, rotation, velocity, Vec3::ZERO)),
+            1.0 / 240.0,
+        );
+        c.poses[0]
+    }
+
+    #[test]
+    fn boxes_overlapping_face_to_face_touch_at_the_four_corners_of_the_overlap() {
+        // Two aligned sedans, B 5 cm into A's front and 0.5 m to its left: the manifold
+        // is the overlap rectangle's 4 corners, each 5 cm deep, pushing A back (-x).
+        let m = VehicleModel::new(VehicleParams::sedan()).unwrap();
+        let len = 2.0 * m.chassis_half_b.x;
+        let a = Obb::of(&m, &pose(&m, Vec3::ZERO, 0.0, Vec3::ZERO));
+        let b = Obb::of(
+            &m,
+            &pose(&m, Vec3::new(len - 0.05, 0.5, 0.0), 0.0, Vec3::ZERO),
+        );
+        let c = box_box(&a, &b).unwrap();
+        assert!(
+            (c.normal + Vec3::X).length() < 1e-12,
+            "normal {:?}",
+            c.normal
+        );
+        assert_eq!(c.count, 4);
+        for &(p, depth) in &c.points[..4] {
+            assert!((depth - 0.05).abs() < 1e-9, "depth {depth}");
+            // On the overlap's y range [0.5 - hy, hy] at its corners.
+            let y = p.y - a.centre.y;
+            let hy = m.chassis_half_b.y;
+            assert!(
+                (y - hy).abs() < 1e-9 || (y - (0.5 - hy)).abs() < 1e-9,
+                "y {y}"
+            );
+        }
+        // Apart by 1 cm: nothing.
+        let far = Obb::of(
+            &m,
+            &pose(&m, Vec3::new(len + 0.01, 0.5, 0.0), 0.0, Vec3::ZERO),
+        );
+        assert!(box_box(&a, &far).is_none());
+    }
+
+    #[test]
+    fn crossed_boxes_touch_edge_to_edge_at_one_point() {
+        // B above A, turned 90 degrees and rolled 45 degrees, so its lowest edge lies
+        // across A's roof 2 cm deep: the least overlap is along A's z, and the points
+        // are the ends of that edge inside A's roof (1 or 2), each 2 cm deep.
+        let m = VehicleModel::new(VehicleParams::sedan()).unwrap();
+        let h = m.chassis_half_b;
+        let a = Obb::of(&m, &pose(&m, Vec3::ZERO, 0.0, Vec3::ZERO));
+        let mut pb = pose(&m, Vec3::ZERO, 0.0, Vec3::ZERO);
+        pb.rotation = Quat::from_yaw_pitch_roll(
+            core::f64::consts::FRAC_PI_2,
+            0.0,
+            core::f64::consts::FRAC_PI_4,
+        )
+        .to_mat3();
+        let lowest = (h.y + h.z) * core::f64::consts::FRAC_1_SQRT_2;
+        pb.centre = a.centre + Vec3::new(0.0, 0.0, h.z + lowest - 0.02);
+        let b = Obb::of(&m, &pb);
+        let c = box_box(&a, &b).unwrap();
+        assert!(
+            (c.normal + Vec3::Z).length() < 1e-9,
+            "A pushed down: {:?}",
+            c.normal
+        );
+        assert!((1..=2).contains(&c.count), "{} points", c.count);
+        for &(_, depth) in &c.points[..c.count] {
+            assert!((depth - 0.02).abs() < 1e-9, "depth {depth}");
+        }
+    }
+
+    #[test]
+    fn a_pair_force_is_equal_and_opposite() {
+        // Two sedans nose to tail, 5 cm overlapped, closing at 2 m/s: the forces on
+        // the two sum to zero (rounding only), and so do the torques about one point.
+        let m = VehicleModel::new(VehicleParams::sedan()).unwrap();
+        let len = 2.0 * m.chassis_half_b.x;
+        let pa = pose(&m, Vec3::ZERO, 0.0, Vec3::new(1.0, 0.0, 0.0));
+        let pb = pose(
+            &m,
+            Vec3::new(len - 0.05, 0.3, 0.0),
+            0.1,
+            Vec3::new(-1.0, 0.0, 0.0),
+        );
+        let mut out = [Wrench::default(); 2];
+        let count = add_pair_contact(&m, &pa, &m, &pb, 1.0 / 240.0, &mut out);
+        assert!(count > 0);
+        let f = out[0].force + out[1].force;
+        assert!(f.length() < 1e-9 * out[0].force.length(), "net force {f:?}");
+        // Torque about the world origin: each torque about its own centre of mass plus
+        // r x F for the force moved there.
+        let t = out[0].torque
+            + pa.position.cross(out[0].force)
+            + out[1].torque
+            + pb.position.cross(out[1].force);
+        assert!(
+            t.length() < 1e-9 * out[0].force.length() * len,
+            "net torque {t:?}"
+        );
+        // A is pushed back (-x), B forward.
+        assert!(out[0].force.x < 0.0 && out[1].force.x > 0.0);
+    }
+}

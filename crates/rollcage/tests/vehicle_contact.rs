@@ -1,0 +1,287 @@
+//! Contact between the vehicles of a batch: pair forces are equal and opposite (momentum
+//! is kept), an impact is between perfectly inelastic and elastic, cars do not pass
+//! through each other, a car rests on another's roof with its weight on the lower car's
+//! wheels, and results do not depend on the thread count, on a restore, or (for cars
+//! that never meet) on whether contact is on at all.
+
+use std::sync::Arc;
+
+use rollcage::batch::Batch;
+use rollcage::{scenes, Controls, Terrain, Vec3, VehicleModel, VehicleParams, VehicleState};
+
+const DT: f64 = 1.0 / 240.0;
+
+fn bits(s: &VehicleState) -> String {
+    format!("{s:?}")
+}
+
+/// A sedan without air drag, so in the air only gravity and the other car act on it.
+fn sedan_in_vacuum() -> VehicleModel {
+    VehicleModel::new(VehicleParams {
+        drag_constant: 0.0,
+        ..VehicleParams::sedan()
+    })
+    .unwrap()
+}
+
+/// Length, width and height of the sedan's chassis box (m).
+fn box_size(m: &VehicleModel) -> Vec3 {
+    m.params().chassis.half_extents * 2.0
+}
+
+#[test]
+fn a_head_on_impact_in_the_air_keeps_momentum_and_is_between_inelastic_and_elastic() {
+    // Two equal cars 100 m above flat ground, A at 3 m/s into B at rest, boxes in line.
+    // Gravity acts on both alike, so along x only the pair's own forces act: momentum
+    // m (vA + vB) stays 3m to rounding. For equal masses a restitution e in [0, 1]
+    // leaves vA' = 1.5 (1 - e) in [0, 1.5] and vB' = 1.5 (1 + e) in [1.5, 3].
+    let terrain = Arc::new(Terrain::flat());
+    let mut b = Batch::new(terrain);
+    let model = b.add_model(sedan_in_vacuum()).unwrap();
+    let len = box_size(&b.models()[0]).x;
+    let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 100.0).unwrap();
+    let c = b.add_on_ground(model, len + 0.05, 0.0, 0.0, 100.0).unwrap();
+    let mut sa = b.state(a).unwrap();
+    sa.velocity_w = Vec3::new(3.0, 0.0, 0.0);
+    b.set_state(a, sa).unwrap();
+    b.set_vehicle_contact(true);
+    let mut touched = false;
+    let mut points = [0u32; 2];
+    for _ in 0..(0.5 / DT) as usize {
+        b.step(DT, 1).unwrap();
+        b.vehicle_contact_points(&mut points).unwrap();
+        touched |= points[0] > 0;
+        assert_eq!(
+            points[0], points[1],
+            "a contact point is counted for both cars"
+        );
+    }
+    assert!(touched, "the cars never touched");
+    let (va, vb) = (
+        b.state(a).unwrap().velocity_w,
+        b.state(c).unwrap().velocity_w,
+    );
+    // Rounding of a few hundred steps of forces of some 1e5 N on 1e3 kg.
+    assert!(
+        (va.x + vb.x - 3.0).abs() < 1e-9,
+        "momentum / m went from 3 to {}",
+        va.x + vb.x
+    );
+    // Sideways and vertically too (the pitch the impact gives them slides the faces
+    // against each other, and friction acts on both alike): gravity alone changes the
+    // sum, by 2 g t.
+    let g = b.models()[0].params().gravity_w.z;
+    let t = b.state(a).unwrap().time;
+    assert!((va.y + vb.y).abs() < 1e-9, "sideways {va:?} {vb:?}");
+    assert!(
+        (va.z + vb.z - 2.0 * g * t).abs() < 1e-9,
+        "vertical {va:?} {vb:?}"
+    );
+    assert_eq!(points, [0, 0], "still touching after 0.5 s: {va:?} {vb:?}");
+    // 1e-6 m/s: the bounds are exact, the velocities carry rounding.
+    assert!(
+        (-1e-6..=1.5 + 1e-6).contains(&va.x) && (1.5 - 1e-6..=3.0 + 1e-6).contains(&vb.x),
+        "vA' = {} and vB' = {} outside restitution in [0, 1]",
+        va.x,
+        vb.x
+    );
+}
+
+#[test]
+fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
+    // A at full throttle from 3 m behind B, which stands with its handbrake on, for
+    // 6 s. Their boxes, in line on flat ground, must never overlap by more than the
+    // contact spring's working depth (0.1 m) plus what the stop allows in a step.
+    let terrain = Arc::new(Terrain::flat());
+    let mut b = Batch::new(terrain);
+    let model = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let len = box_size(&b.models()[0]).x;
+    let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let c = b.add_on_ground(model, len + 3.0, 0.0, 0.0, 0.0).unwrap();
+    b.set_controls(a, Controls::throttle(1.0)).unwrap();
+    b.set_controls(
+        c,
+        Controls {
+            handbrake: 1.0,
+            ..Controls::default()
+        },
+    )
+    .unwrap();
+    b.set_vehicle_contact(true);
+    let mut closest = f64::INFINITY;
+    for _ in 0..(6.0 / DT) as usize {
+        b.step(DT, 1).unwrap();
+        let (pa, pc) = (
+            b.state(a).unwrap().position_w,
+            b.state(c).unwrap().position_w,
+        );
+        closest = closest.min(pc.x - pa.x);
+    }
+    let (sa, sc) = (b.state(a).unwrap(), b.state(c).unwrap());
+    assert!(
+        closest > len - 0.15,
+        "centres came within {closest} m of each other; the boxes are {len} m long"
+    );
+    // A pushes B: its drive force exceeds B's locked rear wheels' sliding friction.
+    assert!(
+        sc.position_w.x > len + 3.0 + 0.5,
+        "B was not pushed: {:?}",
+        sc.position_w
+    );
+    for s in [&sa, &sc] {
+        assert!(s.is_finite() && s.up_w().z > 0.95, "not upright: {s:?}");
+    }
+}
+
+#[test]
+fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
+    // B dropped 0.3 m onto A's roof, aligned. After 3 s B rests on A: its box bottom
+    // sits on A's box top, down by the sag of the 4 contact points (the roof's
+    // corners), each two chassis springs of m omega^2 / 4 in series: 4 (m omega^2 / 8)
+    // x = m g, x = 2 g / omega^2 (2 cm at 5 Hz). A's wheels carry both cars: 2 m g.
+    let terrain = Arc::new(Terrain::flat());
+    let mut b = Batch::new(terrain);
+    let model = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let m = b.models()[0].clone();
+    let h = box_size(&m).z;
+    let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let z0 = b.state(a).unwrap().position_w.z;
+    let top = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let mut s = b.state(a).unwrap();
+    s.position_w.z = z0 + h + 0.3;
+    b.set_state(top, s).unwrap();
+    b.set_vehicle_contact(true);
+    for _ in 0..(3.0 / DT) as usize {
+        b.step(DT, 1).unwrap();
+    }
+    let (sa, st) = (b.state(a).unwrap(), b.state(top).unwrap());
+    let gap = st.position_w.z - sa.position_w.z;
+    let omega = 2.0 * std::f64::consts::PI * m.params().chassis_contact_frequency_hz;
+    let sag = 2.0 * m.params().gravity_w.length() / (omega * omega);
+    // 2 mm: the spring force is exact at rest; the cars' pitch on their suspensions
+    // moves the roof corners by a little.
+    assert!(
+        (gap - (h - sag)).abs() < 0.002,
+        "B rests {gap} m above A; expected the box height {h} m less the sag {sag} m"
+    );
+    let weight = m.params().mass * m.params().gravity_w.length();
+    let loads: f64 = sa.wheels.iter().map(|w| w.load).sum();
+    // 1 %: both cars at rest, the suspension's damping settled.
+    assert!(
+        (loads / (2.0 * weight) - 1.0).abs() < 0.01,
+        "A's wheels carry {loads} N; two cars weigh {}",
+        2.0 * weight
+    );
+    assert!(
+        st.velocity_w.length() < 0.01,
+        "B still moving: {:?}",
+        st.velocity_w
+    );
+}
+
+/// 24 cars packed 1 m apart in a grid on the hills, driving and steering into each
+/// other.
+fn crowd(threads: usize) -> Batch {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = Batch::new(terrain);
+    let models = [
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    ]
+    .map(|p| b.add_model(VehicleModel::new(p).unwrap()).unwrap());
+    for i in 0..24 {
+        let (x, y) = ((i % 6) as f64 * 6.0, (i / 6) as f64 * 3.0);
+        let yaw = if i % 2 == 0 { 0.0 } else { 3.1 };
+        let id = b.add_on_ground(models[i % 3], x, y, yaw, 0.0).unwrap();
+        b.set_controls(
+            id,
+            Controls {
+                throttle: 1.0,
+                steer: ((i * 7) % 5) as f64 / 2.0 - 1.0,
+                ..Controls::default()
+            },
+        )
+        .unwrap();
+    }
+    b.set_threads(threads).unwrap();
+    b.set_vehicle_contact(true);
+    b
+}
+
+#[test]
+fn results_with_vehicle_contact_are_the_same_bits_on_any_thread_count_and_after_a_restore() {
+    let (mut one, mut two) = (crowd(1), crowd(2));
+    let mut any = 0;
+    let mut points = vec![0u32; one.len()];
+    for _ in 0..120 {
+        one.step(DT, 2).unwrap();
+        two.step(DT, 2).unwrap();
+        one.vehicle_contact_points(&mut points).unwrap();
+        any += points.iter().filter(|&&p| p > 0).count();
+    }
+    assert!(any > 0, "no car touched another: the test checks nothing");
+    for (s1, s2) in one.states().zip(two.states()) {
+        assert_eq!(bits(&s1), bits(&s2));
+    }
+    // A restore, then removing and re-adding nothing: the same order of pair forces.
+    let snap = one.snapshot();
+    let mut back = crowd(2);
+    back.restore(&snap).unwrap();
+    for _ in 0..60 {
+        one.step(DT, 1).unwrap();
+        back.step(DT, 1).unwrap();
+    }
+    for (s1, s2) in one.states().zip(back.states()) {
+        assert_eq!(bits(&s1), bits(&s2));
+    }
+    for s in one.states() {
+        assert!(s.is_finite() && s.velocity_w.length() < 40.0, "{s:?}");
+    }
+}
+
+#[test]
+fn cars_that_never_meet_step_the_same_bits_with_vehicle_contact_on_or_off() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let make = |contact: bool| {
+        let mut b = Batch::new(terrain.clone());
+        let m = b
+            .add_model(VehicleModel::new(VehicleParams::suv()).unwrap())
+            .unwrap();
+        for i in 0..8 {
+            let id = b
+                .add_on_ground(m, i as f64 * 30.0 - 100.0, 0.0, 1.57, 0.0)
+                .unwrap();
+            b.set_controls(id, scenes::bench_fleet_controls(i, 0.0))
+                .unwrap();
+        }
+        b.set_vehicle_contact(contact);
+        b
+    };
+    let (mut on, mut off) = (make(true), make(false));
+    for _ in 0..100 {
+        on.step(DT, 4).unwrap();
+        off.step(DT, 4).unwrap();
+    }
+    let mut points = vec![0u32; 8];
+    on.vehicle_contact_points(&mut points).unwrap();
+    assert_eq!(points, vec![0; 8]);
+    for (a, b) in on.states().zip(off.states()) {
+        assert_eq!(bits(&a), bits(&b));
+    }
+}
+
+#[test]
+fn vehicle_contact_points_need_one_slot_per_row() {
+    let mut b = crowd(1);
+    let mut short = vec![0u32; 3];
+    assert!(b.vehicle_contact_points(&mut short).is_err());
+    b.set_vehicle_contact(false);
+    let mut points = vec![7u32; b.len()];
+    b.vehicle_contact_points(&mut points).unwrap();
+    assert_eq!(points, vec![0; b.len()], "off: no contact points");
+}
