@@ -421,6 +421,20 @@ RcStatus rc_world_set_threads(RcWorld world, uint32_t threads);
 // Writes the number of threads the world steps on to `out`.
 RcStatus rc_world_threads(RcWorld world, uint32_t *out);
 
+// Turns contact between the world's vehicles on (`on` != 0) or off (0, the default).
+// With it on, cars' chassis boxes collide: each pair meets through the chassis
+// contact's spring and damper, worked out from every car's state before each step, so
+// results stay the same bits for any thread count. Wheels do not collide.
+RcStatus rc_world_set_vehicle_contact(RcWorld world, int32_t on);
+
+// Writes 1 to `out` when the world's vehicles collide with each other, else 0.
+RcStatus rc_world_vehicle_contact(RcWorld world, int32_t *out);
+
+// Writes to `out` how many contact points vehicle `index` shared with other vehicles
+// in the last step: 0 when it touched none (and always 0 with vehicle contact off).
+// A point is a corner of the overlap of two chassis boxes, counted for both cars.
+RcStatus rc_vehicle_contact_points(RcWorld world, uint32_t index, uint32_t *out);
+
 // Writes the number of vehicles to `out`.
 RcStatus rc_world_vehicle_count(RcWorld world, uint32_t *out);
 

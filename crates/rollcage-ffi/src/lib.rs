@@ -1179,6 +1179,46 @@ pub unsafe extern "C" fn rc_world_threads(world: RcWorld, out: *mut u32) -> RcSt
     })
 }
 
+/// Turns contact between the world's vehicles on (`on` != 0) or off (0, the default).
+/// With it on, cars' chassis boxes collide: each pair meets through the chassis
+/// contact's spring and damper, worked out from every car's state before each step, so
+/// results stay the same bits for any thread count. Wheels do not collide.
+#[no_mangle]
+pub extern "C" fn rc_world_set_vehicle_contact(world: RcWorld, on: i32) -> RcStatus {
+    guard(|| {
+        registry::with(world, |w| {
+            w.set_vehicle_contact(on != 0);
+            Ok(())
+        })
+    })
+}
+
+/// Writes 1 to `out` when the world's vehicles collide with each other, else 0.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_vehicle_contact(world: RcWorld, out: *mut i32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        *out = registry::with(world, |w| Ok(i32::from(w.vehicle_contact())))?;
+        Ok(())
+    })
+}
+
+/// Writes to `out` how many contact points vehicle `index` shared with other vehicles
+/// in the last step: 0 when it touched none (and always 0 with vehicle contact off).
+/// A point is a corner of the overlap of two chassis boxes, counted for both cars.
+#[no_mangle]
+pub unsafe extern "C" fn rc_vehicle_contact_points(
+    world: RcWorld,
+    index: u32,
+    out: *mut u32,
+) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        *out = registry::with(world, |w| w.vehicle_contact_points(index))?;
+        Ok(())
+    })
+}
+
 /// Writes the number of vehicles to `out`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_vehicle_count(world: RcWorld, out: *mut u32) -> RcStatus {

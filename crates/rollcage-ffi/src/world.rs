@@ -172,6 +172,24 @@ impl World {
         self.batch.threads()
     }
 
+    /// Turns the contact between the vehicles' chassis boxes on or off
+    /// ([`Batch::set_vehicle_contact`]).
+    pub fn set_vehicle_contact(&mut self, on: bool) {
+        self.batch.set_vehicle_contact(on);
+    }
+
+    /// Whether the vehicles collide with each other.
+    pub fn vehicle_contact(&self) -> bool {
+        self.batch.vehicle_contact()
+    }
+
+    /// How many contact points vehicle `index` shared with other vehicles in the last
+    /// step ([`Batch::vehicle_contact_points`]).
+    pub fn vehicle_contact_points(&self, index: u32) -> Result<u32> {
+        let id = self.batch.ids()[self.check(index)?];
+        self.batch.vehicle_contact_points_of(id).map_err(internal)
+    }
+
     /// Number of vehicles.
     pub fn vehicle_count(&self) -> usize {
         self.batch.len()

@@ -80,6 +80,14 @@ fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
             expect(rc_world_model_count(handle, &mut n), bad, "model count");
             expect(rc_vehicle_set_model(handle, 0, 0), bad, "set model");
             expect(rc_vehicle_model(handle, 0, &mut n), bad, "vehicle model");
+            expect(rc_world_set_vehicle_contact(handle, 1), bad, "set contact");
+            let mut on = 0;
+            expect(rc_world_vehicle_contact(handle, &mut on), bad, "contact");
+            expect(
+                rc_vehicle_contact_points(handle, 0, &mut n),
+                bad,
+                "contact points",
+            );
             expect(rc_world_advance(handle, 0.1, &mut n), bad, "advance");
             expect(rc_world_interpolation_alpha(handle, &mut a), bad, "alpha");
             expect(rc_world_set_fixed_step(handle, DT), bad, "fixed step");
@@ -167,6 +175,16 @@ fn null_pointers_and_wrong_sizes_are_refused_with_their_codes() {
         );
         expect(rc_world_vehicle_count(w, std::ptr::null_mut()), np, "count");
         expect(rc_world_state_hash(w, std::ptr::null_mut()), np, "hash");
+        expect(
+            rc_world_vehicle_contact(w, std::ptr::null_mut()),
+            np,
+            "contact",
+        );
+        expect(
+            rc_vehicle_contact_points(w, 0, std::ptr::null_mut()),
+            np,
+            "contact points",
+        );
         expect(
             rc_world_interpolation_alpha(w, std::ptr::null_mut()),
             np,
@@ -650,7 +668,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
         let is_live = live.contains(&handle);
 
         let before = if is_live { Some(hash(handle)) } else { None };
-        let op = rng.below(20);
+        let op = rng.below(22);
         // SAFETY: every non-null pointer is valid for the size or length passed with it
         // (or for more); only the values and the sizes claimed are hostile.
         let status = unsafe {
@@ -814,6 +832,16 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
                     rc_world_add_model(handle, &p, size, &mut m)
                 }
                 19 => rc_vehicle_set_model(handle, index, rng.pick(&[0, 1, 2, 300, u32::MAX])),
+                20 => rc_world_set_vehicle_contact(handle, rng.pick(&[0, 1, -1, i32::MIN])),
+                21 => {
+                    let mut points = 0;
+                    let out = if rng.below(4) == 0 {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut points
+                    };
+                    rc_vehicle_contact_points(handle, index, out)
+                }
                 _ => {
                     let mut h = 0;
                     // Past the end only: running a canonical run takes milliseconds.

@@ -228,3 +228,56 @@ fn bad_model_indices_and_parameters_are_refused_and_change_nothing() {
     }
     ok(rc_world_destroy(w), "destroy");
 }
+
+#[test]
+fn cars_of_a_world_with_vehicle_contact_on_collide_and_report_their_contact_points() {
+    let _serial = serial();
+    let w = create("flat");
+    // SAFETY: `w` is a live world; out pointers are valid.
+    unsafe {
+        ok(rc_world_set_vehicle_count(w, 2), "count");
+        let mut on = 7;
+        ok(rc_world_vehicle_contact(w, &mut on), "contact");
+        assert_eq!(on, 0, "off by default");
+        // Car 1 stands 8 m ahead of car 0 (3 m between the boxes), which drives into it at full throttle.
+        ok(rc_vehicle_place(w, 1, 8.0, 0.0, 0.0, 0.0), "place");
+        let c = RcControls {
+            throttle: 1.0,
+            ..RcControls::default()
+        };
+        ok(
+            rc_vehicle_set_controls(w, 0, &c, size_of::<RcControls>()),
+            "controls",
+        );
+        ok(rc_world_set_vehicle_contact(w, 1), "contact on");
+        ok(rc_world_vehicle_contact(w, &mut on), "contact");
+        assert_eq!(on, 1);
+        let mut touched = [false; 2];
+        for _ in 0..(3.0 / DT) as usize {
+            ok(rc_world_step(w, DT, 1), "step");
+            for i in 0..2 {
+                let mut points = 0;
+                ok(rc_vehicle_contact_points(w, i, &mut points), "points");
+                touched[i as usize] |= points > 0;
+            }
+        }
+        assert_eq!(touched, [true, true]);
+        // Car 1 was pushed, and car 0 is still behind it by about the boxes' length
+        // (4.885 m for the sedan; 0.15 m for the contact springs' give).
+        let (s0, s1) = (state(w, 0), state(w, 1));
+        assert!(s1.position[0] > 8.5, "car 1 at {:?}", s1.position);
+        assert!(
+            s1.position[0] - s0.position[0] > 4.885 - 0.15,
+            "car 0 at {:?}, car 1 at {:?}",
+            s0.position,
+            s1.position
+        );
+        let mut points = 0;
+        expect(
+            rc_vehicle_contact_points(w, 2, &mut points),
+            RcStatus::IndexOutOfRange,
+            "past the count",
+        );
+        ok(rc_world_destroy(w), "destroy");
+    }
+}

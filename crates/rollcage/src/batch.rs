@@ -959,6 +959,13 @@ impl Batch {
         Ok(())
     }
 
+    /// How many contact points vehicle `id` shared with other vehicles in the last step
+    /// (as [`Batch::vehicle_contact_points`], for one vehicle).
+    pub fn vehicle_contact_points_of(&self, id: VehicleId) -> Result<u32, BatchError> {
+        let row = self.row(id)?;
+        Ok(self.vehicle_contact.as_ref().map_or(0, |vc| vc.points[row]))
+    }
+
     /// Calls `f(row, model, state, &mut user[row])` for every row (`user.len() ==
     /// len()`), spread over the batch's threads as [`Batch::step`] spreads its rows:
     /// per-vehicle work that reads the states, such as a controller that works out each
