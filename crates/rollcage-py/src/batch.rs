@@ -908,6 +908,44 @@ impl PyBatch {
         self.inner.set_keep_wheel_vectors(keep);
     }
 
+    /// Whether the cars' chassis boxes collide with each other (off for a new batch).
+    /// On, each pair meets through the chassis contact's spring and damper in series,
+    /// worked out from every car's state before each step (so any thread count gives
+    /// the same bits); `step(n)` then takes its n steps one at a time for all cars.
+    /// Wheels do not collide. Cars that never meet step the same bits either way.
+    #[getter]
+    fn vehicle_contact(&self) -> bool {
+        self.inner.vehicle_contact()
+    }
+
+    #[setter]
+    fn set_vehicle_contact(&mut self, on: bool) {
+        self.inner.set_vehicle_contact(on);
+    }
+
+    /// Per car, how many contact points it shared with other cars in the last step
+    /// (0 = touching none; all 0 with `vehicle_contact` off), float64 (N,) like the
+    /// other fields. `out=`: a float64 (N,) array to fill and return.
+    #[pyo3(signature = (out = None))]
+    fn vehicle_contact_points(
+        &self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let n = self.inner.len();
+        with_out(py, out, n, 1, true, |o| {
+            let mut points = vec![0u32; n];
+            self.inner
+                .vehicle_contact_points(&mut points)
+                .map_err(|e| batch_err(e, "out"))?;
+            for (o, &p) in o.iter_mut().zip(&points) {
+                *o = f64::from(p);
+            }
+            Ok(())
+        })
+        .map(Bound::unbind)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Batch(vehicles={}, models={}, threads={}, dt={})",

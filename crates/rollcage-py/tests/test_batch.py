@@ -311,3 +311,29 @@ def test_rows_moved_onto_a_heavier_model_rest_on_wheels_that_carry_its_weight():
     with pytest.raises(IndexError, match="row 6"):
         b.set_models(0, rows=[0, 6])
     assert b.models_of().tolist() == [0, 1, 0, 1, 0, 1], "a refused call moves no row"
+
+
+def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
+    # Two sedans 50 m up over flat ground without air drag, car 0 at 3 m/s into car 1
+    # at rest 5 cm beyond its nose: only their own forces act along x, so the sum of
+    # their x velocities stays 3 m/s (equal masses); they touch, and part.
+    params = VehicleParams.sedan()
+    params.drag_constant = 0.0
+    b = Batch(Terrain.flat())
+    b.add_model(params)
+    length = 2.0 * params.chassis_half_extents[0]
+    b.add_many(0, np.array([[0.0, 0.0, 0.0, 50.0], [length + 0.05, 0.0, 0.0, 50.0]]))
+    b.set_velocities(np.array([[3.0, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    assert not b.vehicle_contact
+    b.vehicle_contact = True
+    touched = np.zeros(2)
+    points = np.zeros(2)
+    for _ in range(120):
+        b.step(1)
+        touched += b.vehicle_contact_points(out=points)
+    assert (touched > 0).all()
+    v = b.velocities()
+    assert abs(v[:, 0].sum() - 3.0) < 1e-9  # rounding of 120 steps
+    assert v[0, 0] < v[1, 0]  # car 0 did not pass through car 1
+    b.vehicle_contact = False
+    assert (b.vehicle_contact_points() == 0).all()

@@ -31,6 +31,7 @@ def calls(b):
         lambda g: b.set_models(g), lambda g: b.set_models(0, rows=g),
         lambda g: b.set_model_params(g, VehicleParams()), lambda g: b.set_model_params(0, g),
         lambda g: setattr(b, "wheel_vectors", g), lambda g: b.read_fields(g),
+        lambda g: setattr(b, "vehicle_contact", g), lambda g: b.vehicle_contact_points(g),
     ]
 
 

@@ -264,6 +264,9 @@ class Batch:
     """Default step of ``step`` (s), (0, MAX_TIME_STEP]."""
     threads: int
     """Threads ``step`` uses (set 0 for one per core)."""
+    vehicle_contact: bool
+    """Cars' chassis boxes collide with each other (off for a new batch); any thread
+    count gives the same bits, and ``step(n)`` then steps all cars one step at a time."""
     wheel_vectors: bool
     """Keep each wheel's world vectors of the last step (contact point, normal, tyre
     force; default True). Off saves 320 B per vehicle and changes no field or trajectory;
@@ -346,6 +349,8 @@ class Batch:
         row r holding vehicle r's ``names[0]``, then ``names[1]``, ..."""
     def state_hash(self, row: int) -> int:
         """Bit-exact hash of the row's whole state (golden tests)."""
+    def vehicle_contact_points(self, out: _F64 | None = None) -> _F64:
+        """(N,) contact points each car shared with other cars in the last step (0 = none)."""
     def bytes_per_vehicle(self) -> int:
         """Bytes stored per vehicle: 796, or 476 with ``wheel_vectors`` off."""
     def snapshot(self) -> bytes:
