@@ -316,7 +316,7 @@ let base: Params; // the preset as loaded
 let staticLoad = 3700;
 const plot = new Plot(document.getElementById('plot') as HTMLCanvasElement, 10);
 const settings = {
-  scene: 'demo', preset: 'sedan', cars: 1,
+  scene: 'demo', preset: 'sedan', cars: 1, collide: false,
   suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35, cornering_constant: 0.4,
   tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
   paper_literal: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
@@ -368,6 +368,7 @@ function loadScene(name: string): void {
   const sc = scenarioFile && name === scenarioLabel() ? scenarioFile : null;
   world = sc ? sim.createScenarioWorld(sc) : sim.createWorld(name);
   world.setFixedStep(DT);
+  world.setVehicleContact(settings.collide);
   simRoot.remove(terrainGroup);
   terrain = world.terrain();
   terrainGroup = buildTerrain(terrain);
@@ -425,6 +426,7 @@ function buildGui(): void {
   gui.add(settings, 'scene', scenes).onChange((v: string) => loadScene(v));
   gui.add(settings, 'preset', sim.presetNames()).onChange((v: string) => loadPreset(v));
   gui.add(settings, 'cars', { '1 car': 1, [`${FLEET} cars`]: FLEET }).name('cars').onChange((v: number) => setCars(v));
+  gui.add(settings, 'collide').name('cars collide').onChange((v: boolean) => world.setVehicleContact(v));
   const m = gui.addFolder('model (applied live)');
   m.add(settings, 'suspension_frequency_hz', 0.5, 4, 0.05).name('suspension f (Hz)').onChange(applyParams);
   m.add(settings, 'suspension_damping_ratio', 0, 1.5, 0.01).name('damping ratio').onChange(applyParams);

@@ -289,6 +289,25 @@ export class World {
     return new Uint32Array(this.sim.buffer, p, 1)[0];
   }
 
+  /** Turns contact between the cars' chassis boxes on or off (off for a new world). */
+  setVehicleContact(on: boolean): void {
+    this.sim.check(this.ex.rc_world_set_vehicle_contact(this.handle, on ? 1 : 0), 'vehicle contact');
+  }
+
+  /** Whether the cars collide with each other. */
+  vehicleContact(): boolean {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_vehicle_contact(this.handle, p), 'vehicle contact');
+    return new Int32Array(this.sim.buffer, p, 1)[0] !== 0;
+  }
+
+  /** Contact points car `i` shared with other cars in the last step (0 = touching none). */
+  contactPoints(i: number): number {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_vehicle_contact_points(this.handle, i, p), 'contact points');
+    return new Uint32Array(this.sim.buffer, p, 1)[0];
+  }
+
   setFixedStep(dt: number): void {
     this.sim.check(this.ex.rc_world_set_fixed_step(this.handle, dt), 'fixed step');
   }

@@ -4,7 +4,7 @@
 // crates/rollcage/tests/golden.json pins for the native debug and release builds.
 // argv: the .wasm, then golden.json.
 import { readFileSync } from 'node:fs';
-import { Sim } from '../src/rollcage';
+import { Sim, STATE } from '../src/rollcage';
 
 const [wasmPath, goldenPath] = process.argv.slice(2);
 const golden = JSON.parse(readFileSync(goldenPath, 'utf8')) as { runs: { name: string; hash: string; why: string }[] };
@@ -76,6 +76,31 @@ if (past === 8) passed++; else { console.log(`FAIL run ${n} past the end gave st
     passed++;
   } else {
     console.log(`FAIL save/restore in wasm: ${straight} vs ${again}, ${saved[0].length} bytes, refused "${refused}", unchanged ${unchanged}`);
+    failed++;
+  }
+  w.destroy();
+}
+// Vehicle contact in wasm: car 0 drives into car 1, standing 8 m ahead (3 m between the
+// boxes); both report contact points, car 1 is pushed, and car 0 stays behind it by
+// about the boxes' length (4.885 m for the sedan, less 0.15 m of spring give).
+{
+  const w = sim.createWorld('flat');
+  w.setVehicleCount(2);
+  w.place(1, 8, 0, 0);
+  const off = w.vehicleContact();
+  w.setVehicleContact(true);
+  w.setControls(0, { throttle: 1, brake: 0, steer: 0, handbrake: 0, reverse: false });
+  const touched = [false, false];
+  for (let k = 0; k < 720; k++) {
+    w.step(1 / 240, 1);
+    for (const i of [0, 1]) touched[i] ||= w.contactPoints(i) > 0;
+  }
+  const [x0, x1] = [w.state(0)[STATE.position], w.state(1)[STATE.position]];
+  if (!off && w.vehicleContact() && touched[0] && touched[1] && x1 > 8.5 && x1 - x0 > 4.885 - 0.15) {
+    console.log(`ok   vehicle contact in wasm: car 1 pushed to x = ${x1.toFixed(2)} m, car 0 ${(x1 - x0).toFixed(3)} m behind`);
+    passed++;
+  } else {
+    console.log(`FAIL vehicle contact in wasm: off at first ${!off}, touched ${touched}, x0 ${x0}, x1 ${x1}`);
     failed++;
   }
   w.destroy();
