@@ -368,6 +368,9 @@ function loadScene(name: string): void {
   const sc = scenarioFile && name === scenarioLabel() ? scenarioFile : null;
   world = sc ? sim.createScenarioWorld(sc) : sim.createWorld(name);
   world.setFixedStep(DT);
+  // A scenario file says whether its cars collide; the checkbox follows it.
+  if (sc) settings.collide = sc.vehicle_contact ?? false;
+  gui.controllersRecursive().forEach((c) => c.updateDisplay());
   world.setVehicleContact(settings.collide);
   simRoot.remove(terrainGroup);
   terrain = world.terrain();

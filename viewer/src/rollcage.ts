@@ -77,6 +77,8 @@ export interface ScenarioFile {
     primitives: { kind: number; position: number[]; rotation: number[]; size: number[]; friction: number }[];
   };
   vehicles: { name: string; start: [number, number, number, number]; speed: number; params_f64: number[]; params_u32: number[] }[];
+  /** Whether the cars collide (the scenario's `vehicle_contact`); absent in older files. */
+  vehicle_contact?: boolean;
 }
 export const SCENARIO_FORMAT = 'rollcage-viewer-scenario';
 export const SCENARIO_VERSION = 1;

@@ -105,5 +105,6 @@ pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
             "primitives": primitives,
         },
         "vehicles": vehicles,
+        "vehicle_contact": p.scenario.vehicle_contact,
     }))
 }

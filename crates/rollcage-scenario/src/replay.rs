@@ -11,12 +11,16 @@
 use rollcage::snapshot::{self, Reader, SnapshotError, Writer};
 use rollcage::{Terrain, Vehicle, VehicleParams, VehicleState};
 
-use crate::run::{RunError, RunResult, Steps};
+use crate::run::{LockstepCar, RunError, RunResult, Steps};
 
 /// First 8 bytes of a replay file.
 pub const REPLAY_MAGIC: [u8; 8] = *b"RCREPLAY";
 /// Version of the replay format this build reads and writes.
-pub const REPLAY_VERSION: u32 = 1;
+pub const REPLAY_VERSION: u32 = 2;
+
+/// The replay version without the vehicle-contact flag: still written for runs with
+/// vehicle contact off (the same bytes as before the flag) and read.
+pub const REPLAY_VERSION_WITHOUT_CONTACT: u32 = 1;
 
 /// A recorded run.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,6 +37,8 @@ pub struct Replay {
     pub terrain: Terrain,
     /// The vehicles, in the scenario's order.
     pub vehicles: Vec<ReplayVehicle>,
+    /// Whether the vehicles collided with each other (stepped together).
+    pub vehicle_contact: bool,
 }
 
 /// One recorded vehicle.
@@ -77,6 +83,9 @@ impl Replay {
         w.f64(self.dt);
         w.u64(self.steps);
         w.u64(self.record_every);
+        if self.vehicle_contact {
+            w.u32(1);
+        }
         w.bytes(&snapshot::terrain_bytes(&self.terrain));
         w.len(self.vehicles.len());
         for v in &self.vehicles {
@@ -89,13 +98,35 @@ impl Replay {
                 snapshot::write_controls(&mut w, c);
             }
         }
-        snapshot::frame(&REPLAY_MAGIC, REPLAY_VERSION, &w.into_bytes())
+        let version = if self.vehicle_contact {
+            REPLAY_VERSION
+        } else {
+            REPLAY_VERSION_WITHOUT_CONTACT
+        };
+        snapshot::frame(&REPLAY_MAGIC, version, &w.into_bytes())
     }
 
     /// Reads [`Replay::to_bytes`], checking the frame, then that the content is usable:
     /// a valid step, valid parameters, finite states, one control per step.
     pub fn from_bytes(bytes: &[u8]) -> Result<Replay, ReplayError> {
-        let body = snapshot::unframe(bytes, &REPLAY_MAGIC, REPLAY_VERSION, "rollcage replay")?;
+        let what = "rollcage replay";
+        let (body, flagged) =
+            match snapshot::unframe(bytes, &REPLAY_MAGIC, REPLAY_VERSION_WITHOUT_CONTACT, what) {
+                Ok(body) => (body, false),
+                Err(SnapshotError::UnsupportedVersion { found, .. }) if found == REPLAY_VERSION => {
+                    (
+                        snapshot::unframe(bytes, &REPLAY_MAGIC, REPLAY_VERSION, what)?,
+                        true,
+                    )
+                }
+                Err(SnapshotError::UnsupportedVersion { found, .. }) => {
+                    return Err(ReplayError(SnapshotError::UnsupportedVersion {
+                        found,
+                        supported: REPLAY_VERSION,
+                    }))
+                }
+                Err(e) => return Err(e.into()),
+            };
         let bad = |m: String| ReplayError(SnapshotError::Invalid(m));
         let mut r = Reader::new(body);
         let scenario = r.str()?.to_string();
@@ -106,6 +137,14 @@ impl Replay {
         if record_every == 0 {
             return Err(bad("record_every is 0".into()));
         }
+        let vehicle_contact = if flagged {
+            match r.u32()? {
+                1 => true,
+                v => return Err(bad(format!("vehicle contact flag is {v}, not 1"))),
+            }
+        } else {
+            false
+        };
         let terrain_bytes = r.bytes()?;
         let mut tr = Reader::new(terrain_bytes);
         let terrain = snapshot::read_terrain(&mut tr)?;
@@ -146,6 +185,7 @@ impl Replay {
             record_every,
             terrain,
             vehicles,
+            vehicle_contact,
         })
     }
 }
@@ -184,6 +224,53 @@ impl Played {
 pub fn play(replay: &Replay, progress: &mut dyn FnMut(u64, u64)) -> Result<Played, RunError> {
     let total = replay.steps * replay.vehicles.len() as u64;
     let mut done = 0;
+    if replay.vehicle_contact {
+        let cars: Vec<LockstepCar<'_>> = replay
+            .vehicles
+            .iter()
+            .map(|v| LockstepCar {
+                name: &v.name,
+                params: &v.params,
+                initial: v.initial,
+            })
+            .collect();
+        let steps = Steps {
+            name: "",
+            terrain: &replay.terrain,
+            dt: replay.dt,
+            steps: replay.steps,
+            record_every: replay.record_every,
+        };
+        let (vehicles, finals) = steps.lockstep(
+            &cars,
+            &mut |i, k, _, _| {
+                let v = &replay.vehicles[i];
+                v.controls.get(k as usize).copied().ok_or_else(|| {
+                    RunError(format!("vehicle {}: the control log ends early", v.name))
+                })
+            },
+            &mut |_, _| {},
+            &mut |n| {
+                done += n;
+                progress(done, total);
+            },
+        )?;
+        let hashes = replay
+            .vehicles
+            .iter()
+            .zip(&finals)
+            .map(|(v, s)| Mismatch {
+                name: v.name.clone(),
+                recorded: v.final_hash,
+                replayed: s.bit_hash(),
+            })
+            .collect();
+        progress(total, total);
+        return Ok(Played {
+            result: RunResult { vehicles },
+            hashes,
+        });
+    }
     let mut vehicles = Vec::new();
     let mut hashes = Vec::new();
     for v in &replay.vehicles {

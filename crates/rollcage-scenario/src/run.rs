@@ -3,7 +3,11 @@
 
 use std::io::Write;
 
-use rollcage::{Controls, Vehicle, VehicleState, WHEEL_COUNT};
+use std::sync::Arc;
+
+use rollcage::{
+    Batch, Controls, Terrain, Vehicle, VehicleModel, VehicleParams, VehicleState, WHEEL_COUNT,
+};
 use serde::Serialize;
 
 use crate::driver::Driver;
@@ -116,8 +120,99 @@ pub fn run_recorded(
         record_every: p.record_every,
         terrain: p.terrain.clone(),
         vehicles: rec,
+        vehicle_contact: p.scenario.vehicle_contact,
     };
     Ok((result, replay))
+}
+
+/// Vehicle `pv` placed where the scenario starts it, at its initial speed.
+fn initial_state(
+    pv: &crate::assemble::PreparedVehicle,
+    terrain: &Terrain,
+) -> Result<Vehicle, RunError> {
+    let mut car = Vehicle::new(pv.params.clone())
+        .map_err(|e| RunError(format!("vehicle {}: {e}", pv.name)))?;
+    let [x, y, yaw, lift] = pv.start;
+    // The core tilts the spawn to the ground normal and sets the ride height.
+    car.place_on_ground(terrain, x, y, yaw, lift);
+    car.state.velocity_w = car.state.heading_w() * pv.speed;
+    for w in &mut car.state.wheels {
+        w.spin_rate = pv.speed / pv.params.wheel_radius;
+    }
+    Ok(car)
+}
+
+/// The run of a scenario with vehicle contact on: every vehicle steps together.
+fn run_lockstep(
+    p: &Prepared,
+    progress: &mut dyn FnMut(u64, u64),
+    record: Option<&mut Vec<crate::replay::ReplayVehicle>>,
+) -> Result<RunResult, RunError> {
+    let total = p.steps * p.vehicles.len() as u64;
+    let mut cars = Vec::new();
+    let mut drivers = Vec::new();
+    for pv in &p.vehicles {
+        let car = initial_state(pv, &p.terrain)?;
+        cars.push(LockstepCar {
+            name: &pv.name,
+            params: &pv.params,
+            initial: car.state,
+        });
+        drivers.push(Driver::new(
+            pv.driver.clone(),
+            pv.start[0],
+            pv.start[1],
+            pv.start[2],
+        ));
+    }
+    let mut logs = vec![Vec::new(); cars.len()];
+    let logging = record.is_some();
+    let steps = Steps {
+        name: "",
+        terrain: &p.terrain,
+        dt: p.scenario.dt,
+        steps: p.steps,
+        record_every: p.record_every,
+    };
+    let mut done = 0;
+    let (vehicles, finals) = steps.lockstep(
+        &cars,
+        &mut |i, _, t, s| Ok(drivers[i].controls(t, &p.vehicles[i].params, s)),
+        &mut |i, c| {
+            if logging {
+                logs[i].push(*c)
+            }
+        },
+        &mut |n| {
+            done += n;
+            progress(done, total);
+        },
+    )?;
+    if let Some(rec) = record {
+        for ((car, controls), last) in cars.iter().zip(logs).zip(&finals) {
+            rec.push(crate::replay::ReplayVehicle {
+                name: car.name.to_string(),
+                params: car.params.clone(),
+                initial: car.initial,
+                controls,
+                final_hash: last.bit_hash(),
+            });
+        }
+    }
+    progress(total, total);
+    Ok(RunResult { vehicles })
+}
+
+/// The controls of car `i` at step `k` (time `t`, s) from its state, for
+/// [`Steps::lockstep`].
+pub(crate) type LockstepControls<'a> =
+    dyn FnMut(usize, u64, f64, &VehicleState) -> Result<Controls, RunError> + 'a;
+
+/// One vehicle of [`Steps::lockstep`].
+pub(crate) struct LockstepCar<'a> {
+    pub name: &'a str,
+    pub params: &'a VehicleParams,
+    pub initial: VehicleState,
 }
 
 fn run_inner(
@@ -125,20 +220,16 @@ fn run_inner(
     progress: &mut dyn FnMut(u64, u64),
     mut record: Option<&mut Vec<crate::replay::ReplayVehicle>>,
 ) -> Result<RunResult, RunError> {
+    if p.scenario.vehicle_contact {
+        return run_lockstep(p, progress, record);
+    }
     let dt = p.scenario.dt;
     let total = p.steps * p.vehicles.len() as u64;
     let mut done = 0;
     let mut vehicles = Vec::new();
     for pv in &p.vehicles {
-        let mut car = Vehicle::new(pv.params.clone())
-            .map_err(|e| RunError(format!("vehicle {}: {e}", pv.name)))?;
-        let [x, y, yaw, lift] = pv.start;
-        // The core tilts the spawn to the ground normal and sets the ride height.
-        car.place_on_ground(&p.terrain, x, y, yaw, lift);
-        car.state.velocity_w = car.state.heading_w() * pv.speed;
-        for w in &mut car.state.wheels {
-            w.spin_rate = pv.speed / pv.params.wheel_radius;
-        }
+        let mut car = initial_state(pv, &p.terrain)?;
+        let [x, y, yaw, _] = pv.start;
         let initial = car.state;
         let mut driver = Driver::new(pv.driver.clone(), x, y, yaw);
         let mut log = Vec::new();
@@ -245,6 +336,102 @@ impl Steps<'_> {
             samples,
             summary,
         })
+    }
+}
+
+impl Steps<'_> {
+    /// Steps `cars` together, `self.steps` times, in one batch with vehicle contact on,
+    /// each under `controls(i, k, t, state)` at step `k` (time `t`); calls `applied(i, c)` with each car's
+    /// validated controls of each step and `progress` with car-steps done now and then.
+    /// Returns each car's run and final state.
+    pub fn lockstep(
+        &self,
+        cars: &[LockstepCar<'_>],
+        controls: &mut LockstepControls<'_>,
+        applied: &mut dyn FnMut(usize, &Controls),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(Vec<VehicleRun>, Vec<VehicleState>), RunError> {
+        let dt = self.dt;
+        let internal = |e: rollcage::BatchError| RunError(format!("batch: {e}"));
+        let mut batch = Batch::new(Arc::new(self.terrain.clone()));
+        let mut ids = Vec::with_capacity(cars.len());
+        for car in cars {
+            let model = VehicleModel::new(car.params.clone())
+                .map_err(|e| RunError(format!("vehicle {}: {e}", car.name)))?;
+            let m = batch.add_model(model).map_err(internal)?;
+            ids.push(batch.add(m, car.initial).map_err(internal)?);
+        }
+        batch.set_vehicle_contact(true);
+        let mut samples: Vec<Vec<Sample>> = cars
+            .iter()
+            .map(|c| {
+                vec![Sample {
+                    t: 0.0,
+                    state: c.initial,
+                    controls: Controls::default(),
+                }]
+            })
+            .collect();
+        let mut accs: Vec<Accumulator> =
+            cars.iter().map(|c| Accumulator::new(&c.initial)).collect();
+        let mut now = vec![Controls::default(); cars.len()];
+        let half = self.steps / 2;
+        let record_every = self.record_every.max(1);
+        let mut pending = 0;
+        for k in 0..self.steps {
+            let t = k as f64 * dt;
+            for (i, &id) in ids.iter().enumerate() {
+                let s = batch.state(id).map_err(internal)?;
+                let c = controls(i, k, t, &s)?
+                    .validated()
+                    .map_err(|e| RunError(format!("vehicle {}: driver gave {e}", cars[i].name)))?;
+                batch.set_controls(id, c).map_err(internal)?;
+                applied(i, &c);
+                now[i] = c;
+            }
+            batch
+                .step(dt, 1)
+                .map_err(|e| RunError(format!("vehicles: {e}")))?;
+            for (i, &id) in ids.iter().enumerate() {
+                let s = batch.state(id).map_err(internal)?;
+                if !s.is_finite() {
+                    return Err(RunError(format!(
+                        "vehicle {}: the state stopped being finite at t = {:.3} s",
+                        cars[i].name,
+                        t + dt
+                    )));
+                }
+                accs[i].add(&s, &now[i], dt);
+                if k + 1 == half {
+                    accs[i].half_position = s.position_w;
+                }
+                if (k + 1) % record_every == 0 {
+                    samples[i].push(Sample {
+                        t: (k + 1) as f64 * dt,
+                        state: s,
+                        controls: now[i],
+                    });
+                }
+            }
+            pending += cars.len() as u64;
+            if pending >= 2048 {
+                progress(pending);
+                pending = 0;
+            }
+        }
+        progress(pending);
+        let mut runs = Vec::with_capacity(cars.len());
+        let mut finals = Vec::with_capacity(cars.len());
+        for ((car, acc), samples) in cars.iter().zip(accs).zip(samples) {
+            let state = batch.state(ids[runs.len()]).map_err(internal)?;
+            runs.push(VehicleRun {
+                name: car.name.to_string(),
+                samples,
+                summary: acc.finish(car.name, &state, self.steps as f64 * dt),
+            });
+            finals.push(state);
+        }
+        Ok((runs, finals))
     }
 }
 

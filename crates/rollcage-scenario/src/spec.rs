@@ -29,9 +29,14 @@ pub struct Scenario {
     pub record_hz: f64,
     /// The ground.
     pub terrain: TerrainSpec,
-    /// One or more vehicles. Each is simulated on the same terrain, independently of the
-    /// others (vehicles do not collide with each other).
+    /// One or more vehicles, all on the same terrain. Unless `vehicle_contact` is on,
+    /// each is simulated independently of the others and they pass through each other.
     pub vehicles: Vec<VehicleEntry>,
+    /// Whether the vehicles' chassis boxes collide with each other (the core's
+    /// `Batch::set_vehicle_contact`): every vehicle then steps together with the
+    /// others, and replays record the setting. Default false.
+    #[serde(default)]
+    pub vehicle_contact: bool,
 }
 
 fn default_dt() -> f64 {

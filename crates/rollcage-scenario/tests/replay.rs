@@ -90,7 +90,8 @@ fn a_newer_version_is_refused_with_both_numbers() {
     bytes[8..12].copy_from_slice(&(REPLAY_VERSION + 1).to_le_bytes());
     let e = Replay::from_bytes(&bytes).unwrap_err().to_string();
     assert!(
-        e.contains("version 2") && e.contains("reads version 1"),
+        e.contains(&format!("version {}", REPLAY_VERSION + 1))
+            && e.contains(&format!("reads version {REPLAY_VERSION}")),
         "{e}"
     );
     let e = Replay::from_bytes(b"name = \"a scenario, not a replay\"").unwrap_err();
@@ -138,4 +139,61 @@ fn a_replay_and_a_vehicle_snapshot_are_refused_by_name_as_each_other() {
             .contains("rollcage vehicle snapshot, not a rollcage replay"),
         "{e}"
     );
+}
+
+/// Car "a" at 6 m/s from x = 0 towards car "b", standing free 15 m ahead, for 4 s.
+fn convoy(vehicle_contact: bool) -> String {
+    format!(
+        r#"
+name = "convoy"
+duration = 4.0
+vehicle_contact = {vehicle_contact}
+[terrain.ground.flat]
+[[vehicles]]
+name = "a"
+[vehicles.driver.constant_speed]
+speed = 6.0
+[[vehicles]]
+name = "b"
+[vehicles.start]
+x = 15.0
+speed = 0.0
+[vehicles.driver.coast_down]
+"#
+    )
+}
+
+#[test]
+fn cars_of_a_scenario_with_vehicle_contact_collide_and_replay_to_the_same_bits() {
+    let last_x =
+        |r: &run::RunResult, i: usize| r.vehicles[i].samples.last().unwrap().state.position_w.x;
+    // Off: car a drives through car b, which never moves.
+    let (through, rec_off) = recorded(&convoy(false));
+    assert!(
+        last_x(&through, 0) > last_x(&through, 1),
+        "a did not pass b"
+    );
+    assert!((last_x(&through, 1) - 15.0).abs() < 0.01);
+    assert_eq!(
+        rec_off.to_bytes()[8..12],
+        1u32.to_le_bytes(),
+        "off: version 1 bytes"
+    );
+    // On: car a meets car b after about (15 - 4.885) / 6 = 1.7 s and pushes it on; a
+    // stays behind b by the boxes' length (4.885 m, less 0.15 m of spring give).
+    let (result, rec) = recorded(&convoy(true));
+    let (xa, xb) = (last_x(&result, 0), last_x(&result, 1));
+    assert!(xb > 15.5, "b was not pushed: {xb}");
+    assert!(xb - xa > 4.885 - 0.15, "a at {xa}, b at {xb}");
+    // The replay says so, and steps the two together again to the same bits.
+    let bytes = rec.to_bytes();
+    assert_eq!(bytes[8..12], REPLAY_VERSION.to_le_bytes());
+    let back = Replay::from_bytes(&bytes).unwrap();
+    assert!(back.vehicle_contact);
+    assert_eq!(back, rec);
+    let played = replay::play(&back, &mut |_, _| {}).unwrap();
+    assert!(played.mismatches().is_empty(), "{:?}", played.hashes);
+    for (a, b) in played.result.vehicles.iter().zip(&result.vehicles) {
+        assert_eq!(a.summary, b.summary);
+    }
 }
