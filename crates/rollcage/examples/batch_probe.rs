@@ -1,9 +1,11 @@
 //! Times a batch on the benchmark hills on one thread, for instruction counts under
 //! callgrind (run it with `CALLS` and with 0, and subtract the set-up):
-//! `batch_probe N STEPS_PER_CALL CALLS [compact|whole] [THREADS]` steps N cars `CALLS`
+//! `batch_probe N STEPS_PER_CALL CALLS [compact|whole] [THREADS] [contact]` steps N cars `CALLS`
 //! times by `STEPS_PER_CALL` steps of 1/240 s after one second of warm-up, with the
 //! controls set once; `compact` drops the wheels' world vectors
-//! (`Batch::set_keep_wheel_vectors(false)`); `THREADS` (default 1) is `Batch::set_threads`.
+//! (`Batch::set_keep_wheel_vectors(false)`); `THREADS` (default 1) is `Batch::set_threads`;
+//! `contact` turns vehicle contact on after the warm-up (the benchmark's cars are spread
+//! over the hills, so this counts the broad phase, not collisions).
 use std::sync::Arc;
 
 use rollcage::{scenes, Batch, VehicleModel, VehicleParams};
@@ -27,10 +29,12 @@ fn main() {
             .unwrap();
     }
     b.step(1.0 / 240.0, 240).unwrap();
+    let contact = args.get(6).is_some_and(|s| s == "contact");
+    b.set_vehicle_contact(contact);
     let t0 = std::time::Instant::now();
     for _ in 0..calls {
         b.step(1.0 / 240.0, per_call).unwrap();
     }
     let ns = t0.elapsed().as_secs_f64() * 1e9 / (n as f64 * f64::from(per_call * calls));
-    println!("{ns:.1} ns per vehicle-step ({n} cars, {per_call} steps x {calls} calls, compact {compact}, {threads} threads)");
+    println!("{ns:.1} ns per vehicle-step ({n} cars, {per_call} steps x {calls} calls, compact {compact}, {threads} threads, contact {contact})");
 }
