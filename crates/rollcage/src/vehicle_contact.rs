@@ -7,9 +7,11 @@
 //! Every force is worked out from the states at the start of the step, before any car
 //! moves (so the order the cars are stepped in, and the thread count, cannot matter),
 //! and each pair's force acts on both cars, equal and opposite, at the same point: the
-//! pair's momentum is conserved. The contact points are the chassis points of each car
-//! (8 corners and 12 edge midpoints) inside the other's box; two boxes that cross edge
-//! to edge with no such point inside the other do not touch. Wheels do not collide.
+//! pair's momentum is conserved. The contact points come from the separating-axis test
+//! of the two boxes ([`box_box`]): the corners of the overlap of a face with the other
+//! box's face, or one point where two edges cross. (The chassis contact's 20 sampled
+//! points would miss two aligned boxes meeting face to face, whose points all lie on
+//! the other box's surface.) Wheels do not collide.
 //!
 //! Broad phase: sort and sweep along world x over the boxes' world bounding boxes. The
 //! sort is by (lower x, row), one order for given states, so pairs are visited, and
