@@ -292,14 +292,7 @@ impl Steps<'_> {
         progress: &mut dyn FnMut(u64),
     ) -> Result<VehicleRun, RunError> {
         let (name, dt) = (self.name, self.dt);
-        let mut samples = vec![Sample {
-            t: 0.0,
-            state: car.state,
-            controls: Controls::default(),
-        }];
-        let mut acc = Accumulator::new(&car.state);
-        let half = self.steps / 2;
-        let record_every = self.record_every.max(1);
+        let mut track = Track::new(&car.state);
         for k in 0..self.steps {
             let t = k as f64 * dt;
             let c = controls(t, &car.state)?;
@@ -308,38 +301,15 @@ impl Steps<'_> {
             applied(&car.controls());
             car.step(self.terrain, dt)
                 .map_err(|e| RunError(format!("vehicle {name}: {e}")))?;
-            if !car.state.is_finite() {
-                return Err(RunError(format!(
-                    "vehicle {name}: the state stopped being finite at t = {:.3} s",
-                    t + dt
-                )));
-            }
-            acc.add(&car.state, &car.controls(), dt);
-            if k + 1 == half {
-                acc.half_position = car.state.position_w;
-            }
-            if (k + 1) % record_every == 0 {
-                samples.push(Sample {
-                    t: (k + 1) as f64 * dt,
-                    state: car.state,
-                    controls: car.controls(),
-                });
-            }
+            track.after_step(self, name, k, &car.state, &car.controls())?;
             if (k + 1) % 2048 == 0 {
                 progress(2048);
             }
         }
         progress(self.steps % 2048);
-        let summary = acc.finish(name, &car.state, self.steps as f64 * dt);
-        Ok(VehicleRun {
-            name: name.to_string(),
-            samples,
-            summary,
-        })
+        Ok(track.finish(self, name, &car.state))
     }
-}
 
-impl Steps<'_> {
     /// Steps `cars` together, `self.steps` times, in one batch with vehicle contact on,
     /// each under `controls(i, k, t, state)` at step `k` (time `t`); calls `applied(i, c)` with each car's
     /// validated controls of each step and `progress` with car-steps done now and then.
@@ -362,21 +332,8 @@ impl Steps<'_> {
             ids.push(batch.add(m, car.initial).map_err(internal)?);
         }
         batch.set_vehicle_contact(true);
-        let mut samples: Vec<Vec<Sample>> = cars
-            .iter()
-            .map(|c| {
-                vec![Sample {
-                    t: 0.0,
-                    state: c.initial,
-                    controls: Controls::default(),
-                }]
-            })
-            .collect();
-        let mut accs: Vec<Accumulator> =
-            cars.iter().map(|c| Accumulator::new(&c.initial)).collect();
+        let mut tracks: Vec<Track> = cars.iter().map(|c| Track::new(&c.initial)).collect();
         let mut now = vec![Controls::default(); cars.len()];
-        let half = self.steps / 2;
-        let record_every = self.record_every.max(1);
         let mut pending = 0;
         for k in 0..self.steps {
             let t = k as f64 * dt;
@@ -394,24 +351,7 @@ impl Steps<'_> {
                 .map_err(|e| RunError(format!("vehicles: {e}")))?;
             for (i, &id) in ids.iter().enumerate() {
                 let s = batch.state(id).map_err(internal)?;
-                if !s.is_finite() {
-                    return Err(RunError(format!(
-                        "vehicle {}: the state stopped being finite at t = {:.3} s",
-                        cars[i].name,
-                        t + dt
-                    )));
-                }
-                accs[i].add(&s, &now[i], dt);
-                if k + 1 == half {
-                    accs[i].half_position = s.position_w;
-                }
-                if (k + 1) % record_every == 0 {
-                    samples[i].push(Sample {
-                        t: (k + 1) as f64 * dt,
-                        state: s,
-                        controls: now[i],
-                    });
-                }
+                tracks[i].after_step(self, cars[i].name, k, &s, &now[i])?;
             }
             pending += cars.len() as u64;
             if pending >= 2048 {
@@ -422,16 +362,73 @@ impl Steps<'_> {
         progress(pending);
         let mut runs = Vec::with_capacity(cars.len());
         let mut finals = Vec::with_capacity(cars.len());
-        for ((car, acc), samples) in cars.iter().zip(accs).zip(samples) {
-            let state = batch.state(ids[runs.len()]).map_err(internal)?;
-            runs.push(VehicleRun {
-                name: car.name.to_string(),
-                samples,
-                summary: acc.finish(car.name, &state, self.steps as f64 * dt),
-            });
+        for ((car, track), &id) in cars.iter().zip(tracks).zip(&ids) {
+            let state = batch.state(id).map_err(internal)?;
+            runs.push(track.finish(self, car.name, &state));
             finals.push(state);
         }
         Ok((runs, finals))
+    }
+}
+
+/// One vehicle's telemetry rows and running summary while [`Steps`] steps it.
+struct Track {
+    samples: Vec<Sample>,
+    acc: Accumulator,
+}
+
+impl Track {
+    /// The row at t = 0 of a vehicle starting in `initial`.
+    fn new(initial: &VehicleState) -> Track {
+        Track {
+            samples: vec![Sample {
+                t: 0.0,
+                state: *initial,
+                controls: Controls::default(),
+            }],
+            acc: Accumulator::new(initial),
+        }
+    }
+
+    /// Takes in state `s` after step `k` (from 0) under controls `c`: the summary, the
+    /// half-time position and, every `record_every` steps, a row. A state that is not
+    /// finite stops the run.
+    fn after_step(
+        &mut self,
+        steps: &Steps<'_>,
+        name: &str,
+        k: u64,
+        s: &VehicleState,
+        c: &Controls,
+    ) -> Result<(), RunError> {
+        let dt = steps.dt;
+        if !s.is_finite() {
+            return Err(RunError(format!(
+                "vehicle {name}: the state stopped being finite at t = {:.3} s",
+                k as f64 * dt + dt
+            )));
+        }
+        self.acc.add(s, c, dt);
+        if k + 1 == steps.steps / 2 {
+            self.acc.half_position = s.position_w;
+        }
+        if (k + 1) % steps.record_every.max(1) == 0 {
+            self.samples.push(Sample {
+                t: (k + 1) as f64 * dt,
+                state: *s,
+                controls: *c,
+            });
+        }
+        Ok(())
+    }
+
+    /// The run of vehicle `name`, which ended in `last`.
+    fn finish(self, steps: &Steps<'_>, name: &str, last: &VehicleState) -> VehicleRun {
+        VehicleRun {
+            name: name.to_string(),
+            samples: self.samples,
+            summary: self.acc.finish(name, last, steps.steps as f64 * steps.dt),
+        }
     }
 }
 
