@@ -604,9 +604,7 @@ impl Batch {
         self.model_of.push(model.0);
         self.row_ids.push(id);
         if let Some(vc) = &mut self.vehicle_contact {
-            vc.reserve_rows(self.row_ids.len());
-            vc.points.push(0);
-            vc.wrenches.push(Default::default());
+            vc.push_row();
         }
         Ok(id)
     }
@@ -639,8 +637,7 @@ impl Batch {
         self.model_of.swap_remove(row);
         self.row_ids.swap_remove(row);
         if let Some(vc) = &mut self.vehicle_contact {
-            vc.points.swap_remove(row);
-            vc.wrenches.swap_remove(row);
+            vc.swap_remove_row(row);
         }
         if let Some(moved) = self.row_ids.get(row) {
             self.slots[moved.index as usize].row = row as u32;
@@ -929,11 +926,7 @@ impl Batch {
     pub fn set_vehicle_contact(&mut self, on: bool) {
         match (on, self.vehicle_contact.is_some()) {
             (true, false) => {
-                let mut vc = Box::<VehicleContacts>::default();
-                vc.reserve_rows(self.rows.len());
-                vc.points.resize(self.rows.len(), 0);
-                vc.wrenches.resize(self.rows.len(), Default::default());
-                self.vehicle_contact = Some(vc);
+                self.vehicle_contact = Some(Box::new(VehicleContacts::for_rows(self.rows.len())));
             }
             (false, true) => self.vehicle_contact = None,
             _ => {}
@@ -1317,10 +1310,7 @@ impl Batch {
             self.rows.push(state);
         }
         if let Some(vc) = &mut self.vehicle_contact {
-            **vc = VehicleContacts::default();
-            vc.reserve_rows(self.row_ids.len());
-            vc.points.resize(self.row_ids.len(), 0);
-            vc.wrenches.resize(self.row_ids.len(), Default::default());
+            **vc = VehicleContacts::for_rows(self.row_ids.len());
         }
         Ok(())
     }

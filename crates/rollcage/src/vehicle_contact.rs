@@ -58,14 +58,35 @@ pub(crate) struct VehicleContacts {
 }
 
 impl VehicleContacts {
+    /// Buffers for a batch of `len` rows, no contact yet.
+    pub fn for_rows(len: usize) -> VehicleContacts {
+        let mut vc = VehicleContacts::default();
+        vc.reserve_rows(len);
+        vc.points.resize(len, 0);
+        vc.wrenches.resize(len, Wrench::default());
+        vc
+    }
+
     /// Room for `len` rows without reallocating.
     pub fn reserve_rows(&mut self, len: usize) {
-        let more = len.saturating_sub(self.poses.len());
-        self.poses.reserve(more);
+        self.poses.reserve(len.saturating_sub(self.poses.len()));
         self.order.reserve(len.saturating_sub(self.order.len()));
         self.wrenches
             .reserve(len.saturating_sub(self.wrenches.len()));
         self.points.reserve(len.saturating_sub(self.points.len()));
+    }
+
+    /// A row added at the end (no contact yet), with room for the step's buffers.
+    pub fn push_row(&mut self) {
+        self.points.push(0);
+        self.wrenches.push(Wrench::default());
+        self.reserve_rows(self.points.len());
+    }
+
+    /// Row `row` removed by moving the last into its place, as the batch's rows.
+    pub fn swap_remove_row(&mut self, row: usize) {
+        self.points.swap_remove(row);
+        self.wrenches.swap_remove(row);
     }
 
     /// Works out the contact wrench on every row from `bodies(row)` = (position,
