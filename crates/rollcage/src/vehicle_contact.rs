@@ -16,7 +16,10 @@
 //! Broad phase: sort and sweep along world x over the boxes' world bounding boxes. The
 //! sort is by (lower x, row), one order for given states, so pairs are visited, and
 //! their forces summed, in one order whatever came before: a restored snapshot steps
-//! the same bits.
+//! the same bits. Cars move little in a step, so the sort starts from the last step's
+//! order and inserts each row where it now belongs (about one comparison per car),
+//! falling back to a full sort when that would move too much; the key is a strict
+//! order, so either way gives the one sorted order.
 
 use crate::math::{Mat3, Vec3};
 use crate::model::VehicleModel;
@@ -48,7 +51,8 @@ struct Pose {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct VehicleContacts {
     poses: Vec<Pose>,
-    /// Rows sorted by (lower x, row).
+    /// Rows sorted by (lower x, row) at the last step; between steps, a permutation of
+    /// the rows that the next sort starts from.
     order: Vec<u32>,
     /// Per row: the force and torque the other cars put on it (world, about its centre
     /// of mass).
@@ -64,6 +68,7 @@ impl VehicleContacts {
         vc.reserve_rows(len);
         vc.points.resize(len, 0);
         vc.wrenches.resize(len, Wrench::default());
+        vc.order.extend(0..len as u32);
         vc
     }
 
@@ -78,6 +83,7 @@ impl VehicleContacts {
 
     /// A row added at the end (no contact yet), with room for the step's buffers.
     pub fn push_row(&mut self) {
+        self.order.push(self.points.len() as u32);
         self.points.push(0);
         self.wrenches.push(Wrench::default());
         self.reserve_rows(self.points.len());
@@ -85,6 +91,13 @@ impl VehicleContacts {
 
     /// Row `row` removed by moving the last into its place, as the batch's rows.
     pub fn swap_remove_row(&mut self, row: usize) {
+        let last = (self.points.len() - 1) as u32;
+        self.order.retain(|&r| r as usize != row);
+        for r in &mut self.order {
+            if *r == last {
+                *r = row as u32;
+            }
+        }
         self.points.swap_remove(row);
         self.wrenches.swap_remove(row);
     }
@@ -123,18 +136,33 @@ impl VehicleContacts {
         self.wrenches.resize(len, Wrench::default());
         self.points.clear();
         self.points.resize(len, 0);
-        self.order.clear();
-        self.order.extend(0..len as u32);
+        if self.order.len() != len {
+            // Not kept in step with the rows (cannot happen through the batch): start
+            // from the rows' own order.
+            self.order.clear();
+            self.order.extend(0..len as u32);
+        }
         let poses = &self.poses;
-        // `sort_unstable_by` does not allocate; the row breaks ties, so the order is
-        // a function of the states alone.
-        self.order.sort_unstable_by(|&a, &b| {
+        // The row breaks ties, so the order is a function of the states alone.
+        let before = |a: u32, b: u32| {
             poses[a as usize]
                 .lo
                 .x
                 .total_cmp(&poses[b as usize].lo.x)
                 .then(a.cmp(&b))
-        });
+                == core::cmp::Ordering::Less
+        };
+        if !insertion_sort(&mut self.order, 4 * len + 64, before) {
+            // Too far from the last order (cars reset or teleported): `sort_unstable_by`
+            // does not allocate.
+            self.order.sort_unstable_by(|&a, &b| {
+                poses[a as usize]
+                    .lo
+                    .x
+                    .total_cmp(&poses[b as usize].lo.x)
+                    .then(a.cmp(&b))
+            });
+        }
         for (k, &a) in self.order.iter().enumerate() {
             let pa = &poses[a as usize];
             for &b in &self.order[k + 1..] {
@@ -161,6 +189,27 @@ impl VehicleContacts {
             }
         }
     }
+}
+
+/// Sorts `v` by `before` (a strict order) by insertion, moving at most `budget` entries
+/// in all; returns false, with `v` a permutation of what it was, once the budget is
+/// spent (the caller then sorts it another way).
+fn insertion_sort(v: &mut [u32], budget: usize, before: impl Fn(u32, u32) -> bool) -> bool {
+    let mut moved = 0usize;
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && before(x, v[j - 1]) {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+        moved += i - j;
+        if moved > budget {
+            return false;
+        }
+    }
+    true
 }
 
 /// The rigid body of a pose, with its world inverse inertia.
@@ -436,6 +485,40 @@ mod tests {
     use super::*;
     use crate::math::Quat;
     use crate::params::VehicleParams;
+
+    #[test]
+    fn the_insertion_sort_gives_the_full_sorts_order_or_hands_over() {
+        // Keys with ties, broken by the value itself as the batch breaks them by row.
+        let key = |r: u32| (r * 7919 % 13) as f64;
+        let before = |a: u32, b: u32| key(a).total_cmp(&key(b)).then(a.cmp(&b)).is_lt();
+        let mut want: Vec<u32> = (0..200).collect();
+        want.sort_unstable_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        // From a nearly sorted order (two neighbours swapped every 10): sorted exactly.
+        let mut near = want.clone();
+        for k in (0..190).step_by(10) {
+            near.swap(k, k + 1);
+        }
+        assert!(insertion_sort(&mut near, 4 * 200, before));
+        assert_eq!(near, want);
+        // From the reverse order the budget runs out, leaving a permutation.
+        let mut far: Vec<u32> = want.iter().rev().copied().collect();
+        assert!(!insertion_sort(&mut far, 4 * 200, before));
+        far.sort_unstable();
+        assert_eq!(far, (0..200).collect::<Vec<u32>>());
+    }
+
+    #[test]
+    fn removing_rows_keeps_the_order_a_permutation_of_the_rows() {
+        let mut vc = VehicleContacts::for_rows(6);
+        vc.order = vec![3, 0, 5, 1, 4, 2];
+        vc.swap_remove_row(1); // row 5 moves into row 1
+        assert_eq!(vc.order, vec![3, 0, 1, 4, 2]);
+        vc.swap_remove_row(4); // the last row itself
+        assert_eq!(vc.order, vec![3, 0, 1, 2]);
+        vc.push_row();
+        assert_eq!(vc.order, vec![3, 0, 1, 2, 4]);
+        assert_eq!((vc.points.len(), vc.wrenches.len()), (5, 5));
+    }
 
     fn pose(model: &VehicleModel, position: Vec3, yaw: f64, velocity: Vec3) -> Pose {
         let mut c = VehicleContacts::default();
