@@ -1,11 +1,12 @@
 //! Times a batch on the benchmark hills on one thread, for instruction counts under
 //! callgrind (run it with `CALLS` and with 0, and subtract the set-up):
-//! `batch_probe N STEPS_PER_CALL CALLS [compact|whole] [THREADS] [contact]` steps N cars `CALLS`
+//! `batch_probe N STEPS_PER_CALL CALLS [compact|whole] [THREADS] [contact|alone] [mesh]` steps N cars `CALLS`
 //! times by `STEPS_PER_CALL` steps of 1/240 s after one second of warm-up, with the
 //! controls set once; `compact` drops the wheels' world vectors
 //! (`Batch::set_keep_wheel_vectors(false)`); `THREADS` (default 1) is `Batch::set_threads`;
 //! `contact` turns vehicle contact on after the warm-up (the benchmark's cars are spread
-//! over the hills, so this counts the broad phase, not collisions).
+//! over the hills, so this counts the broad phase, not collisions); `mesh` drives on the
+//! same hills as a triangle mesh (`TriangleMesh::from_heightfield`).
 use std::sync::Arc;
 
 use rollcage::{scenes, Batch, VehicleModel, VehicleParams};
@@ -16,7 +17,14 @@ fn main() {
     let (n, per_call, calls) = (arg(1, 256) as usize, arg(2, 1), arg(3, 240));
     let compact = args.get(4).is_some_and(|s| s == "compact");
     let threads = args.get(5).map_or(1, |s| s.parse().unwrap());
-    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    let hills = scenes::bench_hills();
+    let terrain = match (args.get(7).map(String::as_str), hills.ground()) {
+        (Some("mesh"), rollcage::Ground::Heightfield(hf)) => {
+            rollcage::Terrain::mesh(rollcage::TriangleMesh::from_heightfield(hf))
+        }
+        _ => hills,
+    };
+    let mut b = Batch::new(Arc::new(terrain));
     b.set_threads(threads).unwrap();
     b.set_keep_wheel_vectors(!compact);
     let m = b
@@ -36,5 +44,5 @@ fn main() {
         b.step(1.0 / 240.0, per_call).unwrap();
     }
     let ns = t0.elapsed().as_secs_f64() * 1e9 / (n as f64 * f64::from(per_call * calls));
-    println!("{ns:.1} ns per vehicle-step ({n} cars, {per_call} steps x {calls} calls, compact {compact}, {threads} threads, contact {contact})");
+    println!("{ns:.1} ns per vehicle-step ({n} cars, {per_call} steps x {calls} calls, compact {compact}, {threads} threads, contact {contact}, terrain {:?})", args.get(7));
 }

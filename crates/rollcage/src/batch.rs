@@ -2,7 +2,7 @@
 //!
 //! Users who train policies or run Monte-Carlo sweeps step thousands of cars at once.
 //! The batch owns them as rows of plain arrays and advances every row through
-//! [`crate::step::step_n_unchecked`], the very function a single [`crate::Vehicle`] runs,
+//! `crate::step::step_n_unchecked`, the very function a single [`crate::Vehicle`] runs,
 //! so a batch of N is bit-for-bit N single-vehicle runs, whatever the thread count.
 //!
 //! Layout (argued in ARCHITECTURE.md, "The batch"):
@@ -733,6 +733,26 @@ impl Batch {
         Ok(())
     }
 
+    /// [`Batch::reset_on_ground`] on the first ground below height `z` (m, world)
+    /// ([`crate::Terrain::sample_below`]): under a bridge rather than on its deck.
+    pub fn reset_on_ground_below(
+        &mut self,
+        id: VehicleId,
+        x: f64,
+        y: f64,
+        z: f64,
+        yaw: f64,
+        lift: f64,
+    ) -> Result<(), BatchError> {
+        let row = self.row(id)?;
+        let model = &self.models[self.model_of[row] as usize];
+        let state = crate::vehicle::spawn_state_below(model, &self.terrain, x, y, z, yaw, lift);
+        check_state(&state)?;
+        self.rows.set(row, &state);
+        self.controls[row] = Controls::default();
+        Ok(())
+    }
+
     /// The model of vehicle `id`.
     pub fn model_of(&self, id: VehicleId) -> Result<ModelId, BatchError> {
         Ok(ModelId(self.model_of[self.row(id)?]))
@@ -848,7 +868,7 @@ impl Batch {
     }
 
     /// Advances every vehicle by `n` steps of `dt` seconds under its controls. Each
-    /// vehicle takes its `n` steps through [`crate::step::step_n_unchecked`], the step of a
+    /// vehicle takes its `n` steps through `crate::step::step_n_unchecked`, the step of a
     /// single [`crate::Vehicle`]. No allocation. A bad `dt` is an error and changes
     /// nothing.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {

@@ -69,10 +69,12 @@ pub use spec::VehicleSpec;
 pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP};
-pub use terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Surface, Terrain};
+pub use terrain::{
+    FrictionMap, Ground, Heightfield, MeshError, Plane, Primitive, Surface, Terrain, TriangleMesh,
+};
 pub use vehicle::{
-    spawn_state, wheel_pose, Vehicle, VehicleSnapshot, WheelPose, VEHICLE_SNAPSHOT_MAGIC,
-    VEHICLE_SNAPSHOT_VERSION,
+    spawn_state, spawn_state_below, wheel_pose, Vehicle, VehicleSnapshot, WheelPose,
+    VEHICLE_SNAPSHOT_MAGIC, VEHICLE_SNAPSHOT_VERSION,
 };
 
 /// The README's example, compiled and run as a doctest so it cannot drift.

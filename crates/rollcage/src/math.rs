@@ -93,6 +93,11 @@ impl Vec3 {
     pub const fn new(x: f64, y: f64, z: f64) -> Vec3 {
         Vec3 { x, y, z }
     }
+    /// `(v, v, v)`.
+    #[inline]
+    pub const fn splat(v: f64) -> Vec3 {
+        Vec3 { x: v, y: v, z: v }
+    }
     /// Dot product.
     #[inline]
     pub fn dot(self, o: Vec3) -> f64 {

@@ -2,7 +2,7 @@
 //! so every face of rollcage drives on the same ground.
 
 use crate::math::{cos, sin, Quat, Vec3};
-use crate::terrain::{FrictionMap, Heightfield, Plane, Primitive, Surface, Terrain};
+use crate::terrain::{FrictionMap, Heightfield, Plane, Primitive, Surface, Terrain, TriangleMesh};
 
 /// Palette index of each standard surface in [`FrictionMap::standard`].
 pub mod surface_index {
@@ -123,8 +123,81 @@ pub fn demo() -> Terrain {
         .with_primitive(kerb)
 }
 
+/// The overpass scene, a triangle mesh ([`TriangleMesh`]): flat ground 260 m square
+/// centred on the origin (10 m squares), and a road bridge along +x, 8 m wide (y in [-4, 4]): a ramp
+/// rising from x = 15 to a height of 4.5 m at x = 40, a deck from x = 40 to 60 (a slab
+/// from 4.0 m to 4.5 m, its underside 4 m above the ground, so a car crossing along y
+/// drives under it at x in (40, 60)), and a ramp down to the ground at x = 85. The ramps
+/// and the deck are closed solids (their sides and ends face outwards); the ramps'
+/// bottoms lie on the ground and are left open.
+///
+/// The start point is the origin, facing +x, 15 m before the ramp.
+pub fn overpass() -> Terrain {
+    // The ground: 26 x 26 squares of 10 m, two triangles each (drawn with a checker).
+    let (cells, cell) = (26u32, 10.0);
+    let half = 0.5 * cells as f64 * cell;
+    let mut v = Vec::new();
+    for j in 0..=cells {
+        for i in 0..=cells {
+            v.push(Vec3::new(
+                i as f64 * cell - half,
+                j as f64 * cell - half,
+                0.0,
+            ));
+        }
+    }
+    let mut t: Vec<[u32; 3]> = Vec::new();
+    for j in 0..cells {
+        for i in 0..cells {
+            let a = j * (cells + 1) + i;
+            let (b, c, d) = (a + 1, a + cells + 2, a + cells + 1);
+            t.push([a, b, c]);
+            t.push([a, c, d]);
+        }
+    }
+    let (w, top, under) = (4.0, 4.5, 4.0);
+    // A wedge from its low edge at x = x0 to its high end at x = x1 (x1 < x0 for the
+    // ramp down): slope, two sides, the vertical end.
+    let mut wedge = |x0: f64, x1: f64| {
+        let b = v.len() as u32;
+        v.extend([
+            Vec3::new(x0, -w, 0.0),
+            Vec3::new(x1, -w, 0.0),
+            Vec3::new(x1, -w, top),
+            Vec3::new(x0, w, 0.0),
+            Vec3::new(x1, w, 0.0),
+            Vec3::new(x1, w, top),
+        ]);
+        let mut faces = vec![
+            [b, b + 2, b + 5],
+            [b, b + 5, b + 3],     // slope
+            [b, b + 1, b + 2],     // side y = -w
+            [b + 3, b + 5, b + 4], // side y = +w
+            [b + 1, b + 4, b + 5],
+            [b + 1, b + 5, b + 2], // vertical end
+        ];
+        if x1 < x0 {
+            // Mirrored along x: every face turns inside out, so flip each.
+            for f in &mut faces {
+                f.swap(1, 2);
+            }
+        }
+        t.extend(faces);
+    };
+    wedge(15.0, 40.0);
+    wedge(85.0, 60.0);
+    // The deck: a box x in [40, 60], y in [-w, w], z in [under, top], faces outwards.
+    crate::terrain::append_box(
+        &mut v,
+        &mut t,
+        Vec3::new(40.0, -w, under),
+        Vec3::new(60.0, w, top),
+    );
+    Terrain::mesh(TriangleMesh::new(v, t).expect("overpass: a valid mesh"))
+}
+
 /// Names of the scenes [`by_name`] builds.
-pub const NAMES: [&str; 5] = ["flat", "hills", "slope15", "ramp_jump", "demo"];
+pub const NAMES: [&str; 6] = ["flat", "hills", "slope15", "ramp_jump", "demo", "overpass"];
 
 /// A scene by name (see [`NAMES`]).
 pub fn by_name(name: &str) -> Option<Terrain> {
@@ -134,6 +207,7 @@ pub fn by_name(name: &str) -> Option<Terrain> {
         "slope15" => Some(slope(15f64.to_radians())),
         "ramp_jump" => Some(ramp_jump(10.0, 1.5)),
         "demo" => Some(demo()),
+        "overpass" => Some(overpass()),
         _ => None,
     }
 }
@@ -199,8 +273,17 @@ fn tour(k: u32) -> crate::Controls {
     }
 }
 
+fn cross_overpass(k: u32) -> crate::Controls {
+    let t = k as f64 / 240.0;
+    crate::Controls {
+        throttle: 0.7,
+        steer: 0.004 * sin(1.5 * t),
+        ..crate::Controls::default()
+    }
+}
+
 /// The canonical runs shared by every face's determinism tests.
-pub const CANONICAL_RUNS: [CanonicalRun; 5] = [
+pub const CANONICAL_RUNS: [CanonicalRun; 6] = [
     CanonicalRun {
         name: "hills_weave",
         scene: "hills",
@@ -250,6 +333,16 @@ pub const CANONICAL_RUNS: [CanonicalRun; 5] = [
         dt: 1.0 / 60.0,
         steps: 1200,
         controls: tour,
+    },
+    CanonicalRun {
+        name: "overpass_crossing",
+        scene: "overpass",
+        preset: "sedan",
+        spawn: [0.0, 0.0, 0.0, 0.0],
+        initial_speed: 0.0,
+        dt: 1.0 / 240.0,
+        steps: 2400,
+        controls: cross_overpass,
     },
 ];
 

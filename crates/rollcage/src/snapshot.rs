@@ -16,7 +16,9 @@ use crate::params::{
     VehicleParams, WHEEL_COUNT,
 };
 use crate::state::{VehicleState, WheelState};
-use crate::terrain::{FrictionMap, Ground, Heightfield, Plane, Primitive, Shape, Surface, Terrain};
+use crate::terrain::{
+    FrictionMap, Ground, Heightfield, Plane, Primitive, Shape, Surface, Terrain, TriangleMesh,
+};
 
 /// Why bytes could not be read back.
 #[derive(Clone, Debug, PartialEq)]
@@ -627,6 +629,31 @@ pub fn write_terrain(w: &mut Writer, t: &Terrain) {
                 w.f64(z);
             }
         }
+        Ground::Mesh(m) => {
+            w.u8(3);
+            w.f64(m.thickness());
+            w.len(m.vertices().len());
+            for &v in m.vertices() {
+                w.vec3(v);
+            }
+            w.len(m.triangles().len());
+            for t in m.triangles() {
+                for &i in t {
+                    w.u32(i);
+                }
+            }
+            match m.surfaces() {
+                None => w.u8(0),
+                Some((palette, of)) => {
+                    w.u8(1);
+                    w.len(palette.len());
+                    for s in palette {
+                        write_surface(w, s);
+                    }
+                    w.bytes(of);
+                }
+            }
+        }
     }
     let m = t.friction_map();
     w.f64(m.origin[0]);
@@ -698,7 +725,35 @@ pub fn read_terrain(r: &mut Reader) -> Result<Terrain, SnapshotError> {
                 .map_err(|e| invalid(format!("heightfield: {e}")))?;
             Ground::Heightfield(hf)
         }
-        v => return Err(invalid(format!("ground kind {v} is not 0, 1 or 2"))),
+        3 => {
+            // The hierarchy is not stored: it is rebuilt, and the build is deterministic.
+            let thickness = r.f64()?;
+            let nv = r.count(24)?;
+            let mut vertices = Vec::with_capacity(nv);
+            for _ in 0..nv {
+                vertices.push(r.vec3()?);
+            }
+            let nt = r.count(12)?;
+            let mut triangles = Vec::with_capacity(nt);
+            for _ in 0..nt {
+                triangles.push([r.u32()?, r.u32()?, r.u32()?]);
+            }
+            let mut mesh = TriangleMesh::with_thickness(vertices, triangles, thickness)
+                .map_err(|e| invalid(format!("{e}")))?;
+            if r.bool()? {
+                let n = r.count(9)?;
+                let mut palette = Vec::with_capacity(n);
+                for _ in 0..n {
+                    palette.push(read_surface(r)?);
+                }
+                let of = r.bytes()?.to_vec();
+                mesh = mesh
+                    .with_surfaces(palette, of)
+                    .map_err(|e| invalid(format!("{e}")))?;
+            }
+            Ground::Mesh(mesh)
+        }
+        v => return Err(invalid(format!("ground kind {v} is not 0, 1, 2 or 3"))),
     };
     if let Ground::Plane(p) = &ground {
         if !(p.normal.is_finite() && p.offset.is_finite() && p.normal.length() > 0.0) {
@@ -802,6 +857,33 @@ mod tests {
             r.finish().unwrap();
             assert_eq!(back, t, "{name}");
             assert_eq!(terrain_fingerprint(&back), terrain_fingerprint(&t));
+        }
+    }
+
+    #[test]
+    fn a_mesh_terrain_comes_back_equal_with_the_same_casts() {
+        let Ground::Heightfield(hf) = crate::scenes::hills(9, 16.0, 1.0).ground().clone() else {
+            unreachable!("hills is a heightfield")
+        };
+        let m = TriangleMesh::from_heightfield(&hf);
+        // Every third triangle gravel, the rest snow: the surfaces travel too.
+        let of = (0..m.triangles().len())
+            .map(|k| u8::from(k % 3 == 0))
+            .collect();
+        let mesh = TriangleMesh::with_thickness(m.vertices().to_vec(), m.triangles().to_vec(), 0.4)
+            .unwrap()
+            .with_surfaces(vec![Surface::SNOW, Surface::GRAVEL], of)
+            .unwrap();
+        let t = Terrain::mesh(mesh);
+        let bytes = terrain_to_bytes(&t);
+        let back = terrain_from_bytes(&bytes).unwrap();
+        assert_eq!(back, t);
+        // The hierarchy is rebuilt, not stored: the same casts, bit for bit.
+        let o = Vec3::new(1.3, -2.7, 3.0);
+        assert_eq!(back.raycast(o, -Vec3::Z, 9.0), t.raycast(o, -Vec3::Z, 9.0));
+        assert!(t.raycast(o, -Vec3::Z, 9.0).is_some());
+        for n in (0..bytes.len()).step_by(131) {
+            assert!(terrain_from_bytes(&bytes[..n]).is_err(), "cut {n}");
         }
     }
 

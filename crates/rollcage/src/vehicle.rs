@@ -76,6 +76,21 @@ impl Vehicle {
         self.state = spawn_state(&self.model, terrain, x, y, yaw, lift);
     }
 
+    /// [`Vehicle::place_on_ground`] on the first ground below height `z` (m, world): on
+    /// the road under a bridge rather than on its deck, or on one level of a parking
+    /// garage's mesh.
+    pub fn place_on_ground_below(
+        &mut self,
+        terrain: &Terrain,
+        x: f64,
+        y: f64,
+        z: f64,
+        yaw: f64,
+        lift: f64,
+    ) {
+        self.state = spawn_state_below(&self.model, terrain, x, y, z, yaw, lift);
+    }
+
     /// One fixed step of `dt` seconds.
     pub fn step(&mut self, terrain: &Terrain, dt: f64) -> Result<(), StepError> {
         check_time_step(dt)?;
@@ -294,10 +309,34 @@ pub fn spawn_state(
     yaw: f64,
     lift: f64,
 ) -> VehicleState {
+    spawn_on(model, terrain.sample(x, y), x, y, yaw, lift)
+}
+
+/// [`spawn_state`] on the first ground below world (x, y, z)
+/// ([`Terrain::sample_below`]): under a bridge, or on a lower deck of a mesh.
+pub fn spawn_state_below(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    x: f64,
+    y: f64,
+    z: f64,
+    yaw: f64,
+    lift: f64,
+) -> VehicleState {
+    spawn_on(model, terrain.sample_below(x, y, z), x, y, yaw, lift)
+}
+
+/// The state of [`spawn_state`] on `ground` (flat at z = 0 where there is none).
+fn spawn_on(
+    model: &VehicleModel,
+    ground: Option<crate::terrain::TerrainSample>,
+    x: f64,
+    y: f64,
+    yaw: f64,
+    lift: f64,
+) -> VehicleState {
     let p = model.params();
-    let (ground, normal) = terrain
-        .sample(x, y)
-        .map_or((0.0, Vec3::Z), |s| (s.height, s.normal));
+    let (ground, normal) = ground.map_or((0.0, Vec3::Z), |s| (s.height, s.normal));
     // Static compression on flat ground: load / Ks at the front-left corner.
     let masses = p.corner_masses();
     let (ks, _) = model.suspension_constants()[0];

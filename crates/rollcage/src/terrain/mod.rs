@@ -1,15 +1,18 @@
-//! The ground a vehicle drives on: a plane or a heightfield, solid primitives on top,
-//! and a friction map. Everything the forces need from the world comes through the
+//! The ground a vehicle drives on: a plane, a heightfield or a triangle mesh, solid
+//! primitives on top, and a friction map. Everything the forces need from the world comes through the
 //! three queries here: [`Terrain::raycast`] (suspension, exact on slopes),
 //! [`Terrain::penetration`] (chassis points) and [`Terrain::sample`] (height, normal and
 //! friction under a point).
 
 mod heightfield;
+mod mesh;
+mod mesh_grid;
 mod plane;
 mod primitive;
 mod surface;
 
 pub use heightfield::{GroundSample, Heightfield, HeightfieldError};
+pub use mesh::{append_box, MeshError, TriangleMesh, DEFAULT_MESH_THICKNESS};
 pub use plane::Plane;
 pub use primitive::{Primitive, PrimitiveError, Shape};
 pub use surface::{FrictionMap, FrictionMapError, Surface};
@@ -25,6 +28,9 @@ pub enum Ground {
     Plane(Plane),
     /// A heightfield; outside its grid there is no ground.
     Heightfield(Heightfield),
+    /// A triangle mesh (bridges, overhangs, walls); away from its triangles there is
+    /// no ground.
+    Mesh(TriangleMesh),
 }
 
 /// A ray meeting the terrain.
@@ -108,6 +114,30 @@ impl Terrain {
         Terrain::new(Ground::Heightfield(hf))
     }
 
+    /// A triangle mesh. Its triangles' own surfaces give the friction where it has them
+    /// ([`TriangleMesh::with_surfaces`]; the friction map then takes the mesh's palette,
+    /// all its first surface); otherwise the friction map applies by world (x, y), so a
+    /// bridge has the friction of the ground under it.
+    pub fn mesh(mesh: TriangleMesh) -> Terrain {
+        let palette = mesh.surfaces().map(|(p, _)| p.to_vec());
+        let mut t = Terrain::new(Ground::Mesh(mesh));
+        if let Some(palette) = palette {
+            t.friction = FrictionMap {
+                palette,
+                ..FrictionMap::uniform(Surface::ASPHALT)
+            };
+        }
+        t
+    }
+
+    /// Kf of the ground at a point of triangle `triangle` of a mesh: its own surface, or
+    /// the friction map's at (x, y).
+    #[inline]
+    fn mesh_friction_at(&self, m: &TriangleMesh, triangle: u32, x: f64, y: f64) -> f64 {
+        m.surface_of(triangle)
+            .map_or_else(|| self.ground_friction_at(x, y), |s| s.friction)
+    }
+
     /// Replaces the friction map (after validating it).
     pub fn with_friction_map(mut self, map: FrictionMap) -> Result<Terrain, FrictionMapError> {
         map.validate()?;
@@ -142,6 +172,7 @@ impl Terrain {
             }
             Ground::Plane(_) => f64::INFINITY,
             Ground::Heightfield(h) => h.max_height(),
+            Ground::Mesh(m) => m.top(),
         };
         self.top = self
             .primitives
@@ -173,6 +204,7 @@ impl Terrain {
     pub fn max_height_in(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> f64 {
         let ground = match &self.ground {
             Ground::Heightfield(h) => h.max_height_in(xmin, ymin, xmax, ymax),
+            Ground::Mesh(m) => m.max_height_in(xmin, ymin, xmax, ymax).min(m.top()),
             Ground::None => f64::NEG_INFINITY,
             Ground::Plane(_) => return self.top,
         };
@@ -198,8 +230,14 @@ impl Terrain {
         if origin.z.min(end_z) > self.top {
             return None;
         }
-        if let (Ground::Heightfield(h), true) = (&self.ground, self.primitives.is_empty()) {
-            return self.raycast_heightfield(h, origin, dir, max_dist);
+        if self.primitives.is_empty() {
+            match &self.ground {
+                Ground::Heightfield(h) => {
+                    return self.raycast_heightfield(h, origin, dir, max_dist)
+                }
+                Ground::Mesh(m) => return self.raycast_mesh(m, origin, dir, max_dist),
+                _ => {}
+            }
         }
         if let Some(p) = self.penetration(origin) {
             return Some(TerrainHit {
@@ -209,16 +247,26 @@ impl Terrain {
                 friction: p.friction,
             });
         }
-        let mut best: Option<(f64, Vec3, f64)> = None;
-        let ground = match &self.ground {
+        let at = |t: f64| origin + dir * t;
+        let mut best: Option<(f64, Vec3, f64)> = match &self.ground {
             Ground::None => None,
-            Ground::Plane(pl) => pl.raycast(origin, dir, max_dist).map(|t| (t, pl.normal)),
-            Ground::Heightfield(h) => h.raycast(origin, dir, max_dist),
+            Ground::Plane(pl) => pl.raycast(origin, dir, max_dist).map(|t| {
+                let p = at(t);
+                (t, pl.normal, self.ground_friction_at(p.x, p.y))
+            }),
+            Ground::Heightfield(h) => h.raycast(origin, dir, max_dist).map(|(t, n)| {
+                let p = at(t);
+                (t, n, self.ground_friction_at(p.x, p.y))
+            }),
+            Ground::Mesh(m) => m.cast_from(origin, dir, max_dist, false).map(|h| {
+                let p = at(h.distance);
+                (
+                    h.distance,
+                    h.normal,
+                    self.mesh_friction_at(m, h.triangle, p.x, p.y),
+                )
+            }),
         };
-        if let Some((t, n)) = ground {
-            let p = origin + dir * t;
-            best = Some((t, n, self.ground_friction_at(p.x, p.y)));
-        }
         for prim in &self.primitives {
             let limit = best.map_or(max_dist, |b| b.0);
             if let Some((t, n)) = prim.raycast(origin, dir, limit) {
@@ -248,16 +296,32 @@ impl Terrain {
         // What `penetration(origin)` finds on a bare heightfield, then the cast, from one
         // lookup of the origin's cell.
         let hit = h.cast_from(origin, dir, max_dist, !(origin.z > self.top))?;
-        let point = if hit.at_origin {
-            origin
-        } else {
-            origin + dir * hit.distance
-        };
+        let point = hit_point(origin, dir, hit.distance, hit.at_origin);
         Some(TerrainHit {
             distance: hit.distance,
             point,
             normal: hit.normal,
             friction: self.ground_friction_at(point.x, point.y),
+        })
+    }
+
+    /// [`Terrain::raycast`] on a bare mesh (no primitives): the origin's penetration and
+    /// the cast in one pass over the mesh's cells.
+    #[inline]
+    fn raycast_mesh(
+        &self,
+        m: &TriangleMesh,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+    ) -> Option<TerrainHit> {
+        let hit = m.cast_from(origin, dir, max_dist, !(origin.z > self.top))?;
+        let point = hit_point(origin, dir, hit.distance, hit.at_origin);
+        Some(TerrainHit {
+            distance: hit.distance,
+            point,
+            normal: hit.normal,
+            friction: self.mesh_friction_at(m, hit.triangle, point.x, point.y),
         })
     }
 
@@ -287,6 +351,13 @@ impl Terrain {
                     friction: self.ground_friction_at(p.x, p.y),
                 }
             }),
+            Ground::Mesh(m) => m
+                .penetration_hit(p)
+                .map(|(depth, normal, k)| TerrainPenetration {
+                    depth,
+                    normal,
+                    friction: self.mesh_friction_at(m, k, p.x, p.y),
+                }),
         };
         for prim in &self.primitives {
             if let Some((depth, normal)) = prim.penetration(p) {
@@ -305,6 +376,18 @@ impl Terrain {
     /// Height, normal and friction of the topmost surface under world (x, y), found by a
     /// vertical cast from above the terrain; `None` where nothing is below.
     pub fn sample(&self, x: f64, y: f64) -> Option<TerrainSample> {
+        let (start_z, bottom) = self.sample_start(x, y)?;
+        self.raycast(Vec3::new(x, y, start_z), -Vec3::Z, start_z - bottom)
+            .map(|h| TerrainSample {
+                height: h.point.z,
+                normal: h.normal,
+                friction: h.friction,
+            })
+    }
+
+    /// Where a vertical cast at (x, y) starts (above every solid) and the height it need
+    /// not go below; `None` when nothing can be below.
+    fn sample_start(&self, x: f64, y: f64) -> Option<(f64, f64)> {
         let start_z = match &self.ground {
             Ground::Plane(pl) if self.top.is_infinite() => pl.height_at(x, y)? + 1.0,
             _ => self.top + 1.0,
@@ -314,22 +397,34 @@ impl Terrain {
             .iter()
             .map(|p| p.bounds().1.z + 1.0)
             .fold(start_z, f64::max);
-        let origin = Vec3::new(x, y, start_z);
-        let depth = start_z
-            - match &self.ground {
-                Ground::None => self
-                    .primitives
-                    .iter()
-                    .map(|p| p.bounds().0.z)
-                    .fold(f64::INFINITY, f64::min),
-                Ground::Plane(pl) => pl.height_at(x, y).unwrap_or(f64::NEG_INFINITY),
-                Ground::Heightfield(h) => h.min_height(),
-            }
-            + 1.0;
-        if !depth.is_finite() {
+        let bottom = match &self.ground {
+            Ground::None => self
+                .primitives
+                .iter()
+                .map(|p| p.bounds().0.z)
+                .fold(f64::INFINITY, f64::min),
+            Ground::Plane(pl) => pl.height_at(x, y).unwrap_or(f64::NEG_INFINITY),
+            Ground::Heightfield(h) => h.min_height(),
+            Ground::Mesh(m) => m.bottom(),
+        } - 1.0;
+        (start_z - bottom).is_finite().then_some((start_z, bottom))
+    }
+
+    /// Height, normal and friction of the first surface below world (x, y, z), found by
+    /// a vertical cast down from `z`: under a bridge or on the lower deck of a mesh, where
+    /// [`Terrain::sample`] finds the top. `None` where nothing is below (or `z` is not
+    /// finite). A point inside the ground samples itself.
+    pub fn sample_below(&self, x: f64, y: f64, z: f64) -> Option<TerrainSample> {
+        let top = self.sample_start(x, y)?;
+        if !z.is_finite() {
             return None;
         }
-        self.raycast(origin, -Vec3::Z, depth)
+        let start = z.min(top.0);
+        let depth = start - top.1;
+        if !(depth >= 0.0) {
+            return None;
+        }
+        self.raycast(Vec3::new(x, y, start), -Vec3::Z, depth)
             .map(|h| TerrainSample {
                 height: h.point.z,
                 normal: h.normal,
@@ -340,6 +435,17 @@ impl Terrain {
     /// Height of the topmost surface under world (x, y) (m).
     pub fn height_at(&self, x: f64, y: f64) -> Option<f64> {
         self.sample(x, y).map(|s| s.height)
+    }
+}
+
+/// Where a cast that met the ground at `distance` did: the origin itself when it started
+/// inside (so the point carries no rounding of `dir * 0`).
+#[inline]
+fn hit_point(origin: Vec3, dir: Vec3, distance: f64, at_origin: bool) -> Vec3 {
+    if at_origin {
+        origin
+    } else {
+        origin + dir * distance
     }
 }
 
