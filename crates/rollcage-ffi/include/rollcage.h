@@ -60,6 +60,11 @@
 // `RcTerrainGrid::kind`: a heightfield; the grid is its own.
 #define RC_GROUND_HEIGHTFIELD 2
 
+// `RcTerrainGrid::kind`: a triangle mesh; the grid samples its topmost surface over the
+// mesh's extent (a bridge drawn from it is a hump), and [`rc_world_terrain_mesh`]
+// gives the triangles themselves.
+#define RC_GROUND_MESH 3
+
 // `RcPrimitive::kind`: a box.
 #define RC_PRIMITIVE_BOX 0
 
@@ -376,6 +381,44 @@ RcStatus rc_world_create_heightfield(const RcTerrainGrid *grid,
                                      size_t primitive_size,
                                      RcWorld *out);
 
+// Creates a world on a triangle mesh of your own (bridges, overhangs, walls: ground a
+// heightfield cannot hold), with the sedan preset and no vehicles; writes its handle to
+// `out`.
+//
+// - `vertices`: `vertices_len` doubles, x, y, z of each vertex (m, world, Z up), all
+//   finite; `vertices_len` a multiple of 3.
+// - `indices`: `indices_len` vertex indices, three per triangle, counter-clockwise seen
+//   from the side the ground faces (the triangle's outward normal follows the
+//   right-hand rule); `indices_len` a multiple of 3. Triangles of zero area are kept
+//   but have no surface; at least one must have an area.
+// - `thickness`: how far behind each triangle the solid reaches (m, finite, > 0;
+//   `RC_DEFAULT_MESH_THICKNESS` is 1 m). Leave more clearance than that under a
+//   single-sided sheet, or close it with a bottom face (docs/ffi.md).
+// - `triangle_surfaces`: null for one surface everywhere (the palette's first), or
+//   `indices_len / 3` palette indices, one per triangle: an ice patch on a bridge, a
+//   gravel ramp.
+// - `palette`: null for the standard palette (0 asphalt .. 5 ice), or `palette_count`
+//   (1-256) surfaces of `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in
+//   [0, 1], as for [`rc_world_create_heightfield`].
+// - `primitives`: `primitive_count` boxes and ramps (null when 0), each of
+//   `primitive_size` bytes, as for [`rc_world_create_heightfield`].
+//
+// Bad input gives `RC_STATUS_INVALID_ARGUMENT` or `RC_STATUS_WRONG_SIZE` and a message
+// naming it (the vertex or triangle); nothing is created.
+RcStatus rc_world_create_mesh(const double *vertices,
+                              size_t vertices_len,
+                              const uint32_t *indices,
+                              size_t indices_len,
+                              double thickness,
+                              const uint8_t *triangle_surfaces,
+                              const RcSurface *palette,
+                              size_t palette_count,
+                              size_t palette_size,
+                              const RcPrimitive *primitives,
+                              size_t primitive_count,
+                              size_t primitive_size,
+                              RcWorld *out);
+
 // Destroys a world; its handle becomes invalid (a second destroy is an error).
 RcStatus rc_world_destroy(RcWorld world);
 
@@ -387,6 +430,18 @@ RcStatus rc_world_get_params(RcWorld world, RcParams *out, size_t size);
 // vehicle on it: all of them unless models were added (validated first; on error
 // nothing changes). Vehicle states are kept as they are.
 RcStatus rc_world_set_params(RcWorld world, const RcParams *params, size_t size);
+
+// Writes the parameters of model `model` (0 .. [`rc_world_model_count`]) to `out`.
+RcStatus rc_world_get_model_params(RcWorld world, uint32_t model, RcParams *out, size_t size);
+
+// Replaces the parameters of model `model` (0 is the default model, as
+// [`rc_world_set_params`]), and so of every vehicle on it (validated first; on error
+// nothing changes). Vehicle states are kept as they are: a mixed fleet tuned one kind
+// of car at a time.
+RcStatus rc_world_set_model_params(RcWorld world,
+                                   uint32_t model,
+                                   const RcParams *params,
+                                   size_t size);
 
 // Adds a vehicle model built from `params` (validated first; on error nothing
 // changes) and writes its index to `*out_model` (1, 2, ...; model 0 is the world's
@@ -446,6 +501,16 @@ RcStatus rc_vehicle_place(RcWorld world,
                           double y,
                           double yaw,
                           double lift);
+
+// [`rc_vehicle_place`] on the first ground below height `z` (m, world) at (x, y): the
+// road under a bridge rather than its deck, or one level of a mesh with several.
+RcStatus rc_vehicle_place_below(RcWorld world,
+                                uint32_t index,
+                                double x,
+                                double y,
+                                double z,
+                                double yaw,
+                                double lift);
 
 // Sets the controls vehicle `index` holds for the following steps (clamped to range;
 // NaN is an error and keeps the previous controls). Takes the vehicle off autopilot.
@@ -527,6 +592,28 @@ RcStatus rc_world_terrain_surfaces(RcWorld world, uint8_t *out, size_t len);
 
 // Writes palette entry `index` (below `RcTerrainGrid::surface_count`) to `out`.
 RcStatus rc_world_surface(RcWorld world, uint32_t index, RcSurface *out, size_t size);
+
+// Writes the vertex and triangle counts of the world's mesh ground (kind
+// `RC_GROUND_MESH`) to `vertex_count` and `triangle_count`; a world on other ground
+// gives `RC_STATUS_INVALID_ARGUMENT`.
+RcStatus rc_world_terrain_mesh_size(RcWorld world,
+                                    uint32_t *vertex_count,
+                                    uint32_t *triangle_count);
+
+// Writes the world's mesh ground: `3 * vertex_count` doubles (x, y, z of each vertex,
+// m, world) to `vertices` and `3 * triangle_count` indices to `indices`, as given to
+// [`rc_world_create_mesh`] (counts from [`rc_world_terrain_mesh_size`]).
+RcStatus rc_world_terrain_mesh(RcWorld world,
+                               double *vertices,
+                               size_t vertices_len,
+                               uint32_t *indices,
+                               size_t indices_len);
+
+// Writes each triangle's palette index (`RcTerrainGrid::surface_count` entries, read
+// with [`rc_world_surface`]) of the world's mesh ground to `out` (`triangle_count`
+// bytes, as [`rc_world_terrain_mesh_size`] gives): its own surface, or 0 for every
+// triangle of a mesh with one surface. Other ground gives `RC_STATUS_INVALID_ARGUMENT`.
+RcStatus rc_world_terrain_mesh_surfaces(RcWorld world, uint8_t *out, size_t len);
 
 // Writes the number of primitives (ramps, boxes) to `out`.
 RcStatus rc_world_primitive_count(RcWorld world, uint32_t *out);

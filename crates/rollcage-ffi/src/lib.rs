@@ -30,7 +30,7 @@ use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use rollcage::math::Mat3;
-use rollcage::terrain::{FrictionMap, Heightfield, Primitive, Surface, Terrain};
+use rollcage::terrain::{FrictionMap, Heightfield, Primitive, Surface, Terrain, TriangleMesh};
 use rollcage::{
     scenes, ChassisBox, Controls, DampingVelocityReading, DriveLayout, GroundPlaneReading,
     ModelReadings, Quat, SpringMode, Vec3, VehicleParams, VehicleSnapshot, VehicleState,
@@ -74,6 +74,13 @@ pub const RC_GROUND_NONE: u32 = 0;
 pub const RC_GROUND_PLANE: u32 = 1;
 /// `RcTerrainGrid::kind`: a heightfield; the grid is its own.
 pub const RC_GROUND_HEIGHTFIELD: u32 = 2;
+/// `RcTerrainGrid::kind`: a triangle mesh; the grid samples its topmost surface over the
+/// mesh's extent (a bridge drawn from it is a hump), and [`rc_world_terrain_mesh`]
+/// gives the triangles themselves.
+pub const RC_GROUND_MESH: u32 = 3;
+/// The solid thickness behind each triangle of a mesh (m) that
+/// [`rc_world_create_mesh`] documents as the usual choice.
+pub const RC_DEFAULT_MESH_THICKNESS: f64 = rollcage::terrain::DEFAULT_MESH_THICKNESS;
 
 /// `RcPrimitive::kind`: a box.
 pub const RC_PRIMITIVE_BOX: u32 = 0;
@@ -758,7 +765,14 @@ pub extern "C" fn rc_last_error_message() -> *const c_char {
     LAST_ERROR.with(|e| e.borrow().as_ptr())
 }
 
-static SCENE_NAMES: [&std::ffi::CStr; 5] = [c"flat", c"hills", c"slope15", c"ramp_jump", c"demo"];
+static SCENE_NAMES: [&std::ffi::CStr; 6] = [
+    c"flat",
+    c"hills",
+    c"slope15",
+    c"ramp_jump",
+    c"demo",
+    c"overpass",
+];
 static PRESET_NAMES: [&std::ffi::CStr; 3] = [c"sedan", c"suv", c"buggy"];
 
 /// Number of built-in scenes.
@@ -970,36 +984,147 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
                 ny,
             );
             map.cells.copy_from_slice(cells);
-            if !palette.is_null() {
-                check_size::<RcSurface>(palette_size, "palette")?;
-                if !(1..=256).contains(&palette_count) {
-                    return Err(invalid(format!(
-                        "palette: {palette_count} surfaces given, 1 to 256 allowed"
-                    )));
-                }
-                map.palette = in_slice(palette, palette_count, "palette")?
-                    .iter()
-                    .map(surface_from_c)
-                    .collect();
-            }
+            map.palette = palette_from_c(palette, palette_count, palette_size)?;
             terrain = terrain
                 .with_friction_map(map)
                 .map_err(|e| invalid(format!("surfaces: {e}")))?;
         }
-        if primitive_count > 0 {
-            check_size::<RcPrimitive>(primitive_size, "primitives")?;
-            if primitive_count > 4096 {
+        add_primitives(&mut terrain, primitives, primitive_count, primitive_size)?;
+        *out = registry::insert(World::new(terrain))?;
+        Ok(())
+    })
+}
+
+/// The palette a terrain call was given: the standard one for null, else `count` (1-256)
+/// surfaces of `size` bytes each (their Kf is checked where they are used).
+unsafe fn palette_from_c(
+    palette: *const RcSurface,
+    count: usize,
+    size: usize,
+) -> Result<Vec<Surface>> {
+    if palette.is_null() {
+        return Ok(Surface::STANDARD.to_vec());
+    }
+    check_size::<RcSurface>(size, "palette")?;
+    if !(1..=256).contains(&count) {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("palette: {count} surfaces given, 1 to 256 allowed"),
+        ));
+    }
+    Ok(in_slice(palette, count, "palette")?
+        .iter()
+        .map(surface_from_c)
+        .collect())
+}
+
+/// Adds `count` primitives of `size` bytes each (null when 0) to `terrain`, checked as
+/// [`rc_world_create_heightfield`] documents.
+unsafe fn add_primitives(
+    terrain: &mut Terrain,
+    primitives: *const RcPrimitive,
+    count: usize,
+    size: usize,
+) -> Result<()> {
+    if count == 0 {
+        return Ok(());
+    }
+    let invalid = |m: String| Error::new(RcStatus::InvalidArgument, m);
+    check_size::<RcPrimitive>(size, "primitives")?;
+    if count > 4096 {
+        return Err(invalid(format!("primitives: {count} given, at most 4096")));
+    }
+    let prims = in_slice(primitives, count, "primitives")?;
+    for (k, p) in prims.iter().enumerate() {
+        let prim = primitive_from_c(p).map_err(|m| invalid(format!("primitive {k}: {m}")))?;
+        terrain.add_primitive(prim);
+    }
+    Ok(())
+}
+
+/// Creates a world on a triangle mesh of your own (bridges, overhangs, walls: ground a
+/// heightfield cannot hold), with the sedan preset and no vehicles; writes its handle to
+/// `out`.
+///
+/// - `vertices`: `vertices_len` doubles, x, y, z of each vertex (m, world, Z up), all
+///   finite; `vertices_len` a multiple of 3.
+/// - `indices`: `indices_len` vertex indices, three per triangle, counter-clockwise seen
+///   from the side the ground faces (the triangle's outward normal follows the
+///   right-hand rule); `indices_len` a multiple of 3. Triangles of zero area are kept
+///   but have no surface; at least one must have an area.
+/// - `thickness`: how far behind each triangle the solid reaches (m, finite, > 0;
+///   `RC_DEFAULT_MESH_THICKNESS` is 1 m). Leave more clearance than that under a
+///   single-sided sheet, or close it with a bottom face (docs/ffi.md).
+/// - `triangle_surfaces`: null for one surface everywhere (the palette's first), or
+///   `indices_len / 3` palette indices, one per triangle: an ice patch on a bridge, a
+///   gravel ramp.
+/// - `palette`: null for the standard palette (0 asphalt .. 5 ice), or `palette_count`
+///   (1-256) surfaces of `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in
+///   [0, 1], as for [`rc_world_create_heightfield`].
+/// - `primitives`: `primitive_count` boxes and ramps (null when 0), each of
+///   `primitive_size` bytes, as for [`rc_world_create_heightfield`].
+///
+/// Bad input gives `RC_STATUS_INVALID_ARGUMENT` or `RC_STATUS_WRONG_SIZE` and a message
+/// naming it (the vertex or triangle); nothing is created.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)] // one flat C call, like rc_world_create_heightfield
+pub unsafe extern "C" fn rc_world_create_mesh(
+    vertices: *const f64,
+    vertices_len: usize,
+    indices: *const u32,
+    indices_len: usize,
+    thickness: f64,
+    triangle_surfaces: *const u8,
+    palette: *const RcSurface,
+    palette_count: usize,
+    palette_size: usize,
+    primitives: *const RcPrimitive,
+    primitive_count: usize,
+    primitive_size: usize,
+    out: *mut RcWorld,
+) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        let invalid = |m: String| Error::new(RcStatus::InvalidArgument, m);
+        for (len, what) in [(vertices_len, "vertices"), (indices_len, "indices")] {
+            if len % 3 != 0 || len > 3 << 26 {
                 return Err(invalid(format!(
-                    "primitives: {primitive_count} given, at most 4096"
+                    "{what}: {len} given, a multiple of 3 up to 3 * 2^26 needed"
                 )));
             }
-            let prims = in_slice(primitives, primitive_count, "primitives")?;
-            for (k, p) in prims.iter().enumerate() {
-                let prim =
-                    primitive_from_c(p).map_err(|m| invalid(format!("primitive {k}: {m}")))?;
-                terrain.add_primitive(prim);
-            }
         }
+        let v = in_slice(vertices, vertices_len, "vertices")?;
+        let vertices = v
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
+        let t = in_slice(indices, indices_len, "indices")?;
+        let triangles = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let mut mesh = TriangleMesh::with_thickness(vertices, triangles, thickness)
+            .map_err(|e| invalid(e.to_string()))?;
+        let palette = palette_from_c(palette, palette_count, palette_size)?;
+        if let Some((k, s)) = palette
+            .iter()
+            .enumerate()
+            .find(|(_, s)| !(0.0..=1.0).contains(&s.friction))
+        {
+            return Err(invalid(format!(
+                "palette: surface {k} has Kf {}, outside [0, 1]",
+                s.friction
+            )));
+        }
+        let first = palette[0];
+        if !triangle_surfaces.is_null() {
+            let of = in_slice(triangle_surfaces, indices_len / 3, "triangle_surfaces")?.to_vec();
+            mesh = mesh
+                .with_surfaces(palette, of)
+                .map_err(|e| invalid(format!("triangle_surfaces: {e}")))?;
+        }
+        let mut terrain = Terrain::mesh(mesh);
+        if triangle_surfaces.is_null() {
+            terrain = terrain.with_surface(first);
+        }
+        add_primitives(&mut terrain, primitives, primitive_count, primitive_size)?;
         *out = registry::insert(World::new(terrain))?;
         Ok(())
     })
@@ -1072,13 +1197,7 @@ pub unsafe extern "C" fn rc_world_get_params(
     out: *mut RcParams,
     size: usize,
 ) -> RcStatus {
-    guard(|| {
-        let out = out_struct(out, size, "out")?;
-        registry::with(world, |w| {
-            *out = RcParams::from_params(w.model().params());
-            Ok(())
-        })
-    })
+    rc_world_get_model_params(world, 0, out, size)
 }
 
 /// Replaces the parameters of the world's default model (model 0), and so of every
@@ -1090,9 +1209,40 @@ pub unsafe extern "C" fn rc_world_set_params(
     params: *const RcParams,
     size: usize,
 ) -> RcStatus {
+    rc_world_set_model_params(world, 0, params, size)
+}
+
+/// Writes the parameters of model `model` (0 .. [`rc_world_model_count`]) to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_get_model_params(
+    world: RcWorld,
+    model: u32,
+    out: *mut RcParams,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let out = out_struct(out, size, "out")?;
+        registry::with(world, |w| {
+            *out = RcParams::from_params(&w.model_params(model)?);
+            Ok(())
+        })
+    })
+}
+
+/// Replaces the parameters of model `model` (0 is the default model, as
+/// [`rc_world_set_params`]), and so of every vehicle on it (validated first; on error
+/// nothing changes). Vehicle states are kept as they are: a mixed fleet tuned one kind
+/// of car at a time.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_set_model_params(
+    world: RcWorld,
+    model: u32,
+    params: *const RcParams,
+    size: usize,
+) -> RcStatus {
     guard(|| {
         let p = in_struct(params, size, "params")?.to_params()?;
-        registry::with(world, |w| w.set_params(p))
+        registry::with(world, |w| w.set_model_params(model, p))
     })
 }
 
@@ -1246,6 +1396,25 @@ pub extern "C" fn rc_vehicle_place(
         let (x, y) = (finite(x, "x")?, finite(y, "y")?);
         let (yaw, lift) = (finite(yaw, "yaw")?, finite(lift, "lift")?);
         registry::with(world, |w| w.place(index, x, y, yaw, lift))
+    })
+}
+
+/// [`rc_vehicle_place`] on the first ground below height `z` (m, world) at (x, y): the
+/// road under a bridge rather than its deck, or one level of a mesh with several.
+#[no_mangle]
+pub extern "C" fn rc_vehicle_place_below(
+    world: RcWorld,
+    index: u32,
+    x: f64,
+    y: f64,
+    z: f64,
+    yaw: f64,
+    lift: f64,
+) -> RcStatus {
+    guard(|| {
+        let p = [finite(x, "x")?, finite(y, "y")?, finite(z, "z")?];
+        let (yaw, lift) = (finite(yaw, "yaw")?, finite(lift, "lift")?);
+        registry::with(world, |w| w.place_below(index, p, yaw, lift))
     })
 }
 
@@ -1577,6 +1746,77 @@ pub unsafe extern "C" fn rc_world_surface(
     })
 }
 
+/// Writes the vertex and triangle counts of the world's mesh ground (kind
+/// `RC_GROUND_MESH`) to `vertex_count` and `triangle_count`; a world on other ground
+/// gives `RC_STATUS_INVALID_ARGUMENT`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_terrain_mesh_size(
+    world: RcWorld,
+    vertex_count: *mut u32,
+    triangle_count: *mut u32,
+) -> RcStatus {
+    guard(|| {
+        let vc = out_value(vertex_count, "vertex_count")?;
+        let tc = out_value(triangle_count, "triangle_count")?;
+        registry::with(world, |w| {
+            let m = w.mesh()?;
+            *vc = m.vertices().len() as u32;
+            *tc = m.triangles().len() as u32;
+            Ok(())
+        })
+    })
+}
+
+/// Writes the world's mesh ground: `3 * vertex_count` doubles (x, y, z of each vertex,
+/// m, world) to `vertices` and `3 * triangle_count` indices to `indices`, as given to
+/// [`rc_world_create_mesh`] (counts from [`rc_world_terrain_mesh_size`]).
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_terrain_mesh(
+    world: RcWorld,
+    vertices: *mut f64,
+    vertices_len: usize,
+    indices: *mut u32,
+    indices_len: usize,
+) -> RcStatus {
+    guard(|| {
+        registry::with(world, |w| {
+            let m = w.mesh()?;
+            let vs = out_slice(vertices, vertices_len, 3 * m.vertices().len(), "vertices")?;
+            for (o, v) in vs.chunks_exact_mut(3).zip(m.vertices()) {
+                o.copy_from_slice(&v.to_array());
+            }
+            let is = out_slice(indices, indices_len, 3 * m.triangles().len(), "indices")?;
+            for (o, t) in is.chunks_exact_mut(3).zip(m.triangles()) {
+                o.copy_from_slice(t);
+            }
+            Ok(())
+        })
+    })
+}
+
+/// Writes each triangle's palette index (`RcTerrainGrid::surface_count` entries, read
+/// with [`rc_world_surface`]) of the world's mesh ground to `out` (`triangle_count`
+/// bytes, as [`rc_world_terrain_mesh_size`] gives): its own surface, or 0 for every
+/// triangle of a mesh with one surface. Other ground gives `RC_STATUS_INVALID_ARGUMENT`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_terrain_mesh_surfaces(
+    world: RcWorld,
+    out: *mut u8,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        registry::with(world, |w| {
+            let m = w.mesh()?;
+            let buf = out_slice(out, len, m.triangles().len(), "out")?;
+            match m.surfaces() {
+                Some((_, of)) => buf.copy_from_slice(of),
+                None => buf.fill(0),
+            }
+            Ok(())
+        })
+    })
+}
+
 /// Writes the number of primitives (ramps, boxes) to `out`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_primitive_count(world: RcWorld, out: *mut u32) -> RcStatus {
@@ -1609,12 +1849,13 @@ pub unsafe extern "C" fn rc_world_primitive(
 // ---------------------------------------------------------------------------------
 // Exports: reliability (canonical runs, stability check).
 
-static CANONICAL_NAMES: [&std::ffi::CStr; 5] = [
+static CANONICAL_NAMES: [&std::ffi::CStr; 6] = [
     c"hills_weave",
     c"ramp_jump",
     c"suv_rollover",
     c"park_on_slope",
     c"demo_tour",
+    c"overpass_crossing",
 ];
 
 /// Number of canonical runs (the core's `scenes::CANONICAL_RUNS`).

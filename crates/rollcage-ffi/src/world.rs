@@ -9,14 +9,14 @@ use std::sync::Arc;
 use rollcage::batch::{Batch, BatchError, ModelId};
 use rollcage::snapshot::{write_params, Writer};
 use rollcage::{
-    spawn_state, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain, Vec3, VehicleModel,
-    VehicleParams, VehicleSnapshot, VehicleState,
+    spawn_state, spawn_state_below, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain,
+    TriangleMesh, Vec3, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
 };
 
 use crate::autopilot::Autopilot;
 use crate::{
     nlerp, Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
-    RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES,
+    RC_GROUND_MESH, RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES,
 };
 
 /// Most models one world holds: far more than a scene has kinds of car, few enough that
@@ -153,11 +153,32 @@ impl World {
             .collect()
     }
 
-    /// Rebuilds the default model (model 0) from `params`, keeping every state.
-    pub fn set_params(&mut self, params: VehicleParams) -> Result<()> {
-        let model = VehicleModel::new(params)
+    /// The id of model `model`, or `RC_STATUS_INDEX_OUT_OF_RANGE`.
+    fn model_id_of(&self, model: u32) -> Result<ModelId> {
+        self.batch.model_id(model as usize).ok_or_else(|| {
+            Error::new(
+                RcStatus::IndexOutOfRange,
+                format!(
+                    "model {model} (the world has {} models)",
+                    self.model_count()
+                ),
+            )
+        })
+    }
+
+    /// The parameters of model `model`.
+    pub fn model_params(&self, model: u32) -> Result<VehicleParams> {
+        let id = self.model_id_of(model)?;
+        Ok(self.batch.models()[id.index()].params().clone())
+    }
+
+    /// Replaces the parameters of model `model` (validated first); its vehicles keep
+    /// their states and step under them from the next step.
+    pub fn set_model_params(&mut self, model: u32, params: VehicleParams) -> Result<()> {
+        let id = self.model_id_of(model)?;
+        let built = VehicleModel::new(params)
             .map_err(|e| Error::new(RcStatus::InvalidParams, e.to_string()))?;
-        self.batch.set_model(self.model_id, model).map_err(internal)
+        self.batch.set_model(id, built).map_err(internal)
     }
 
     /// Threads `step` uses (1 = the calling thread; 0 = one per core).
@@ -249,6 +270,21 @@ impl World {
     pub fn place(&mut self, index: u32, x: f64, y: f64, yaw: f64, lift: f64) -> Result<()> {
         let i = self.check(index)?;
         let state = spawn_state(self.model_at(i), self.terrain(), x, y, yaw, lift);
+        self.set_state(i, state)?;
+        self.rows[i].previous = state;
+        Ok(())
+    }
+
+    /// [`World::place`] on the first ground below height `z`.
+    pub fn place_below(
+        &mut self,
+        index: u32,
+        [x, y, z]: [f64; 3],
+        yaw: f64,
+        lift: f64,
+    ) -> Result<()> {
+        let i = self.check(index)?;
+        let state = spawn_state_below(self.model_at(i), self.terrain(), x, y, z, yaw, lift);
         self.set_state(i, state)?;
         self.rows[i].previous = state;
         Ok(())
@@ -502,6 +538,38 @@ impl World {
                 kind: RC_GROUND_HEIGHTFIELD,
                 surface_count,
             },
+            Ground::Mesh(m) => {
+                // The mesh's extent, sampled at about 1 m (at most 241 x 241 vertices).
+                let (lo, hi) = m.vertices().iter().fold(
+                    ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+                    |(lo, hi), v| {
+                        (
+                            [lo[0].min(v.x), lo[1].min(v.y)],
+                            [hi[0].max(v.x), hi[1].max(v.y)],
+                        )
+                    },
+                );
+                let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-3);
+                let cell = (span / 240.0).max(1.0);
+                let n = |k: usize| (((hi[k] - lo[k]) / cell).ceil() as u32 + 1).clamp(2, 241);
+                let mut g = RcTerrainGrid {
+                    origin: lo,
+                    cell_size: cell,
+                    min_height: 0.0,
+                    max_height: 0.0,
+                    nx: n(0),
+                    ny: n(1),
+                    kind: RC_GROUND_MESH,
+                    surface_count,
+                };
+                let (mut zmin, mut zmax) = (f64::INFINITY, f64::NEG_INFINITY);
+                for v in m.vertices() {
+                    zmin = zmin.min(v.z);
+                    zmax = zmax.max(v.z);
+                }
+                (g.min_height, g.max_height) = (zmin, zmax);
+                g
+            }
             ground => {
                 let (n, cell) = PLANE_GRID;
                 let half = 0.5 * (n - 1) as f64 * cell;
@@ -551,7 +619,29 @@ impl World {
                     *o = p.height_at(x, y).unwrap_or(0.0);
                 }
             }
+            Ground::Mesh(m) => {
+                // The topmost surface, or the mesh's lowest vertex where none is below.
+                let floor = m
+                    .vertices()
+                    .iter()
+                    .map(|v| v.z)
+                    .fold(f64::INFINITY, f64::min);
+                for (o, (x, y)) in out.iter_mut().zip(self.vertices()) {
+                    *o = self.terrain().height_at(x, y).unwrap_or(floor);
+                }
+            }
             Ground::None => out.fill(0.0),
+        }
+    }
+
+    /// The mesh of a world on mesh ground.
+    pub fn mesh(&self) -> Result<&TriangleMesh> {
+        match self.terrain().ground() {
+            Ground::Mesh(m) => Ok(m),
+            _ => Err(Error::new(
+                RcStatus::InvalidArgument,
+                "the world's ground is not a mesh (RcTerrainGrid::kind is not RC_GROUND_MESH)",
+            )),
         }
     }
 

@@ -88,6 +88,38 @@ fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
                 bad,
                 "contact points",
             );
+            let (mut nv, mut nt) = (0, 0);
+            expect(
+                rc_world_terrain_mesh_size(handle, &mut nv, &mut nt),
+                bad,
+                "mesh size",
+            );
+            expect(
+                rc_world_terrain_mesh(handle, std::ptr::null_mut(), 0, std::ptr::null_mut(), 0),
+                bad,
+                "mesh",
+            );
+            expect(
+                rc_world_terrain_mesh_surfaces(handle, std::ptr::null_mut(), 0),
+                bad,
+                "mesh surfaces",
+            );
+            expect(
+                rc_vehicle_place_below(handle, 0, 0.0, 0.0, 1.0, 0.0, 0.0),
+                bad,
+                "place below",
+            );
+            let mut mp = RcParams::default();
+            expect(
+                rc_world_get_model_params(handle, 0, &mut mp, size_of::<RcParams>()),
+                bad,
+                "get model params",
+            );
+            expect(
+                rc_world_set_model_params(handle, 0, &mp, size_of::<RcParams>()),
+                bad,
+                "set model params",
+            );
             expect(rc_world_advance(handle, 0.1, &mut n), bad, "advance");
             expect(rc_world_interpolation_alpha(handle, &mut a), bad, "alpha");
             expect(rc_world_set_fixed_step(handle, DT), bad, "fixed step");
@@ -184,6 +216,12 @@ fn null_pointers_and_wrong_sizes_are_refused_with_their_codes() {
             rc_vehicle_contact_points(w, 0, std::ptr::null_mut()),
             np,
             "contact points",
+        );
+        let mut n = 0;
+        expect(
+            rc_world_terrain_mesh_size(w, std::ptr::null_mut(), &mut n),
+            np,
+            "mesh size",
         );
         expect(
             rc_world_interpolation_alpha(w, std::ptr::null_mut()),

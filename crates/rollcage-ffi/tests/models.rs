@@ -281,3 +281,57 @@ fn cars_of_a_world_with_vehicle_contact_on_collide_and_report_their_contact_poin
         ok(rc_world_destroy(w), "destroy");
     }
 }
+
+#[test]
+fn one_model_of_a_mixed_fleet_is_retuned_and_only_its_cars_feel_it() {
+    let _g = serial();
+    let w = create("flat");
+    let sedan = params(w);
+    let m = add_model(w, &sedan);
+    ok(rc_world_set_vehicle_count(w, 2), "count");
+    ok(rc_vehicle_set_model(w, 1, m), "set model");
+    ok(rc_vehicle_place(w, 1, 0.0, 10.0, 0.0, 0.0), "place");
+    // Model 1 becomes a 2000 kg car (inertia scaled with it); model 0 stays the sedan.
+    let mut heavy = sedan;
+    let k = 2000.0 / heavy.mass;
+    heavy.mass = 2000.0;
+    for v in &mut heavy.inertia {
+        *v *= k;
+    }
+    // SAFETY: valid pointers of the right sizes.
+    unsafe {
+        ok(
+            rc_world_set_model_params(w, m, &heavy, size_of::<RcParams>()),
+            "set model params",
+        );
+        let mut back = RcParams::default();
+        ok(
+            rc_world_get_model_params(w, m, &mut back, size_of::<RcParams>()),
+            "get model params",
+        );
+        assert_eq!(back.mass, 2000.0);
+        expect(
+            rc_world_get_model_params(w, 7, &mut back, size_of::<RcParams>()),
+            RcStatus::IndexOutOfRange,
+            "model 7",
+        );
+        let mut bad = heavy;
+        bad.mass = -1.0;
+        expect(
+            rc_world_set_model_params(w, m, &bad, size_of::<RcParams>()),
+            RcStatus::InvalidParams,
+            "negative mass",
+        );
+    }
+    ok(rc_world_step(w, DT, 240 * 4), "settle");
+    // At rest the four loads carry each car's own weight m g (0.5 % for the settle).
+    let g = 9.80665;
+    for (i, mass) in [(0, sedan.mass), (1, 2000.0)] {
+        let load: f64 = state(w, i).wheels.iter().map(|x| x.load).sum();
+        assert!(
+            (load - mass * g).abs() < 5e-3 * mass * g,
+            "car {i}: {load} N for {mass} kg"
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}

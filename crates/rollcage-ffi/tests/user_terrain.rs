@@ -482,46 +482,11 @@ fn bad_terrain_data_is_refused_with_its_code_and_a_message() {
     }
 }
 
-/// A small fixed-seed generator (xorshift64*), so a failure reproduces.
-struct Rng(u64, bool);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Values in [-a, a]; while `self.1` (a hostile case) sometimes NaN, infinite, huge
-    /// or zero.
-    fn value(&mut self, a: f64) -> f64 {
-        if !self.1 {
-            return (2.0 * self.unit() - 1.0) * a;
-        }
-        match self.below(12) {
-            0 => f64::NAN,
-            1 => f64::INFINITY,
-            2 => -1e300,
-            3 => 0.0,
-            _ => (2.0 * self.unit() - 1.0) * a,
-        }
-    }
-}
-
 #[test]
 fn random_terrain_data_is_refused_or_driven_on_never_crashed() {
     let _g = serial();
     let mut rng = Rng(0x7e44_a1d5_0b1c_9e37, false);
-    let cases = std::env::var("ROLLCAGE_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse::<usize>().ok())
-        .map_or(300, |n| (n / 50).max(300));
+    let cases = fuzz_cases();
     let (mut made, mut refused) = (0, 0);
     for case in 0..cases {
         // Half the cases hostile throughout, half with only their shape and sizes random.
@@ -570,43 +535,9 @@ fn random_terrain_data_is_refused_or_driven_on_never_crashed() {
         match s {
             RcStatus::Ok => {
                 made += 1;
-                // Drive a car on whatever was accepted: placing may refuse (no ground
-                // there), stepping never fails and the state stays finite.
-                ok(rc_world_set_vehicle_count(w, 1), "count");
+                // Drive a car on whatever was accepted.
                 let (x, y) = (e.grid.origin[0] + 1.0, e.grid.origin[1] + 1.0);
-                let placed = rc_vehicle_place(w, 0, x, y, 0.2, 0.0);
-                assert!(
-                    matches!(placed, RcStatus::Ok | RcStatus::InvalidArgument),
-                    "case {case}: place gave {placed:?}: {}",
-                    message()
-                );
-                let c = RcControls {
-                    throttle: 1.0,
-                    steer: 0.5,
-                    ..Default::default()
-                };
-                // SAFETY: valid struct and size.
-                ok(
-                    unsafe { rc_vehicle_set_controls(w, 0, &c, std::mem::size_of::<RcControls>()) },
-                    "controls",
-                );
-                ok(rc_world_step(w, 1.0 / 240.0, 240), "step");
-                let mut st = RcVehicleState::default();
-                // SAFETY: valid struct and size.
-                ok(
-                    unsafe {
-                        rc_vehicle_get_state(w, 0, &mut st, std::mem::size_of::<RcVehicleState>())
-                    },
-                    "state",
-                );
-                assert!(
-                    st.position
-                        .iter()
-                        .chain(&st.velocity)
-                        .all(|v| v.is_finite()),
-                    "case {case}: state {st:?}"
-                );
-                ok(rc_world_destroy(w), "destroy");
+                drive_on_and_destroy(w, x, y, 0.5, &format!("case {case}"));
             }
             RcStatus::InvalidArgument | RcStatus::WrongSize => {
                 refused += 1;

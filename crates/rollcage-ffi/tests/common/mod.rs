@@ -44,3 +44,82 @@ pub fn create(scene: &str) -> RcWorld {
     ok(s, "create");
     w
 }
+
+/// A small fixed-seed generator (xorshift64*), so a failure reproduces.
+pub struct Rng(pub u64, pub bool);
+
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    pub fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Values in [-a, a]; while `self.1` (a hostile case) sometimes NaN, infinite, huge
+    /// or zero.
+    pub fn value(&mut self, a: f64) -> f64 {
+        if !self.1 {
+            return (2.0 * self.unit() - 1.0) * a;
+        }
+        match self.below(12) {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => -1e300,
+            3 => 0.0,
+            _ => (2.0 * self.unit() - 1.0) * a,
+        }
+    }
+}
+
+/// Drives one car for 1 s at full throttle and some steer from (x, y) on `world`, a
+/// terrain a fuzz case made: placing may be refused (no ground there), stepping never
+/// fails, and the state stays finite. Destroys the world.
+pub fn drive_on_and_destroy(world: RcWorld, x: f64, y: f64, steer: f64, case: &str) {
+    ok(rc_world_set_vehicle_count(world, 1), "count");
+    let placed = rc_vehicle_place(world, 0, x, y, 0.2, 0.0);
+    assert!(
+        matches!(placed, RcStatus::Ok | RcStatus::InvalidArgument),
+        "{case}: place gave {placed:?}: {}",
+        message()
+    );
+    let c = RcControls {
+        throttle: 1.0,
+        steer,
+        ..Default::default()
+    };
+    // SAFETY: valid struct and size.
+    ok(
+        unsafe { rc_vehicle_set_controls(world, 0, &c, std::mem::size_of::<RcControls>()) },
+        "controls",
+    );
+    ok(rc_world_step(world, 1.0 / 240.0, 240), "step");
+    let mut st = RcVehicleState::default();
+    // SAFETY: valid struct and size.
+    ok(
+        unsafe { rc_vehicle_get_state(world, 0, &mut st, std::mem::size_of::<RcVehicleState>()) },
+        "state",
+    );
+    assert!(
+        st.position
+            .iter()
+            .chain(&st.velocity)
+            .all(|v| v.is_finite()),
+        "{case}: state {st:?}"
+    );
+    ok(rc_world_destroy(world), "destroy");
+}
+
+/// Cases of a C ABI fuzz test: 300, or `ROLLCAGE_FUZZ_CASES / 50` when that is more
+/// (`make fuzz` sets it).
+pub fn fuzz_cases() -> usize {
+    std::env::var("ROLLCAGE_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .map_or(300, |n| (n / 50).max(300))
+}
