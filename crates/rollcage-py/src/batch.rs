@@ -351,13 +351,16 @@ impl PyBatch {
 
     /// Resets rows `rows` ((K,) ints) to rest on the ground at `poses` (K, 4) [x m, y m,
     /// yaw rad, lift m], moving at `speeds` (K,) m/s along the heading (default 0), with
-    /// released controls. All rows are checked before any changes.
-    #[pyo3(signature = (rows, poses, speeds = None))]
+    /// released controls. With `below` (K,) heights (m), each rests on the first ground
+    /// below its height instead of the topmost (under a bridge of a mesh terrain). All
+    /// rows are checked before any changes.
+    #[pyo3(signature = (rows, poses, speeds = None, below = None))]
     fn reset(
         &mut self,
         rows: &Bound<'_, PyAny>,
         poses: &Bound<'_, PyAny>,
         speeds: Option<&Bound<'_, PyAny>>,
+        below: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let rows = self.rows_of(Some(rows))?;
         let k = rows.len();
@@ -368,11 +371,44 @@ impl PyBatch {
             None => vec![0.0; k],
             Some(s) => with_rows(s, "speeds", k, 0, true, "(m/s)", |v| Ok(v.to_vec()))?,
         };
+        let below = match below {
+            None => None,
+            Some(b) => Some(with_rows(
+                b,
+                "below",
+                k,
+                0,
+                true,
+                "(m)",
+                |v| Ok(v.to_vec()),
+            )?),
+        };
         let mut planned = Vec::with_capacity(k);
-        for ((&r, p), &v) in rows.iter().zip(pose.chunks_exact(4)).zip(&speed) {
+        for (j, ((&r, p), &v)) in rows
+            .iter()
+            .zip(pose.chunks_exact(4))
+            .zip(&speed)
+            .enumerate()
+        {
             let id = self.inner.ids()[r];
             let m = self.inner.model_of(id).map_err(|e| batch_err(e, ""))?;
-            let s = start_state(&self.inner.models()[m.index()], &self.terrain.inner, p, v);
+            let model = &self.inner.models()[m.index()];
+            let s = match &below {
+                None => start_state(model, &self.terrain.inner, p, v),
+                Some(z) => {
+                    let mut s = rollcage::spawn_state_below(
+                        model,
+                        &self.terrain.inner,
+                        p[0],
+                        p[1],
+                        z[j],
+                        p[2],
+                        p[3],
+                    );
+                    s.velocity_w = s.heading_w() * v;
+                    s
+                }
+            };
             if !s.is_finite() {
                 return Err(PyValueError::new_err(format!(
                     "`poses`/`speeds`: row {r} is not finite"

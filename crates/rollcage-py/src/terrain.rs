@@ -9,7 +9,7 @@ use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBytes, PyTuple};
 use rollcage::{
     scenes, snapshot, FrictionMap, Ground, Heightfield, Plane, Primitive, Quat, Surface, Terrain,
-    Vec3,
+    TriangleMesh, Vec3,
 };
 
 use crate::arrays::{grid_f64, grid_i64, with_out, with_rows};
@@ -266,6 +266,89 @@ impl PyTerrain {
         Ok(Self::wrap(apply_friction(t, friction)?))
     }
 
+    /// A triangle mesh (bridges, overhangs, walls): `vertices` shaped (V, 3) (x, y, z in
+    /// m, world, Z up) and `triangles` shaped (T, 3) of vertex indices, counter-clockwise
+    /// seen from the side the ground faces. Each triangle is solid behind it to
+    /// `thickness` (m, > 0): leave more clearance than that under a single-sided sheet,
+    /// or close it with a bottom face. `friction`: a `FrictionMap`, a surface name or a
+    /// Kf (by world x, y); default asphalt. Or each triangle its own surface:
+    /// `surfaces` (T,) indices into `palette` (a list of surface names or Kf values).
+    #[staticmethod]
+    #[pyo3(
+        signature = (vertices, triangles, thickness = rollcage::terrain::DEFAULT_MESH_THICKNESS, friction = None, surfaces = None, palette = None),
+        text_signature = "(vertices, triangles, thickness=1.0, friction=None, surfaces=None, palette=None)"
+    )]
+    fn mesh(
+        vertices: &Bound<'_, PyAny>,
+        triangles: &Bound<'_, PyAny>,
+        thickness: f64,
+        friction: Option<&Bound<'_, PyAny>>,
+        surfaces: Option<&Bound<'_, PyAny>>,
+        palette: Option<Vec<Bound<'_, PyAny>>>,
+    ) -> PyResult<Self> {
+        let (v, nv, cv) = grid_f64(vertices, "vertices")?;
+        let (t, nt, ct) = grid_i64(triangles, "triangles")?;
+        for (c, n, name) in [(cv, nv, "vertices"), (ct, nt, "triangles")] {
+            if c != 3 {
+                return Err(PyValueError::new_err(format!(
+                    "`{name}` must be shaped ({}, 3), got ({n}, {c})",
+                    if name == "vertices" { "V" } else { "T" }
+                )));
+            }
+        }
+        let vertices = v
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
+        let mut tris = Vec::with_capacity(nt);
+        for (k, c) in t.chunks_exact(3).enumerate() {
+            let mut tri = [0u32; 3];
+            for (o, &i) in tri.iter_mut().zip(c) {
+                *o = u32::try_from(i).map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "`triangles`: triangle {k} names vertex {i}, but there are {nv} vertices"
+                    ))
+                })?;
+            }
+            tris.push(tri);
+        }
+        let mut mesh =
+            guard(|| TriangleMesh::with_thickness(vertices, tris, thickness).map_err(value_err))?;
+        match (surfaces, palette) {
+            (None, None) => {}
+            (Some(of), Some(palette)) => {
+                if friction.is_some() {
+                    return Err(PyValueError::new_err(
+                        "give `friction` or `surfaces` with `palette`, not both",
+                    ));
+                }
+                let palette = palette
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| parse_surface(p, &format!("palette[{k}]")))
+                    .collect::<PyResult<Vec<_>>>()?;
+                let of = crate::arrays::indices(of, "surfaces")?
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, i)| {
+                        u8::try_from(i).map_err(|_| {
+                            PyValueError::new_err(format!(
+                                "`surfaces`: triangle {k} names surface {i}, not in 0..=255"
+                            ))
+                        })
+                    })
+                    .collect::<PyResult<Vec<_>>>()?;
+                mesh = mesh.with_surfaces(palette, of).map_err(value_err)?;
+            }
+            _ => {
+                return Err(PyValueError::new_err(
+                    "`surfaces` and `palette` go together",
+                ))
+            }
+        }
+        Ok(Self::wrap(apply_friction(Terrain::mesh(mesh), friction)?))
+    }
+
     /// Gentle sine hills (the core's `scenes::hills`): `samples` x `samples` heights over
     /// a square of side `size` (m) centred on the origin, about +-`amplitude` (m).
     #[staticmethod]
@@ -284,7 +367,7 @@ impl PyTerrain {
     }
 
     /// A canonical scene by name (`Terrain.SCENES`: flat, hills, slope15, ramp_jump,
-    /// demo), shared with the Rust tests, the CLI and the viewer.
+    /// demo, overpass), shared with the Rust tests, the CLI and the viewer.
     #[staticmethod]
     fn scene(name: &str) -> PyResult<Self> {
         guard(|| {
@@ -299,7 +382,7 @@ impl PyTerrain {
 
     /// Names accepted by `Terrain.scene`.
     #[classattr]
-    const SCENES: [&'static str; 5] = scenes::NAMES;
+    const SCENES: [&'static str; 6] = scenes::NAMES;
 
     /// This terrain plus a ramp: low edge centred on `start` (m), climbing towards
     /// `heading` (rad) `height` (m) over `length` (m), `width` (m) across.
@@ -407,17 +490,19 @@ impl PyTerrain {
         })
     }
 
-    /// "plane", "heightfield" or "none".
+    /// "plane", "heightfield", "mesh" or "none".
     #[getter]
     fn kind(&self) -> &'static str {
         match self.inner.ground() {
             Ground::None => "none",
             Ground::Plane(_) => "plane",
             Ground::Heightfield(_) => "heightfield",
+            Ground::Mesh(_) => "mesh",
         }
     }
 
-    /// World (x_min, y_min, x_max, y_max) (m) of a heightfield's grid; None for a plane.
+    /// World (x_min, y_min, x_max, y_max) (m) of a heightfield's grid or a mesh's
+    /// vertices; None for a plane.
     #[getter]
     fn extent(&self) -> Option<(f64, f64, f64, f64)> {
         match self.inner.ground() {
@@ -426,6 +511,10 @@ impl PyTerrain {
                 let e = h.extent();
                 Some((o[0], o[1], o[0] + e[0], o[1] + e[1]))
             }
+            Ground::Mesh(m) => Some(m.vertices().iter().fold(
+                (f64::MAX, f64::MAX, f64::MIN, f64::MIN),
+                |(a, b, c, d), v| (a.min(v.x), b.min(v.y), c.max(v.x), d.max(v.y)),
+            )),
             _ => None,
         }
     }

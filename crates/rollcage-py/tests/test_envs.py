@@ -20,6 +20,19 @@ def test_drive_v0_passes_gymnasiums_env_checker():
     env.close()
 
 
+def _steer_at_waypoints(env, obs, steps):
+    """Up to `steps` env steps at 0.7 throttle, steering at the target in proportion to
+    its bearing (obs 13:15); returns the last observation, the summed reward and info."""
+    total, info = 0.0, {}
+    for _ in range(steps):
+        steer = float(np.clip(2.0 * np.arctan2(obs[14], obs[13]), -1, 1))
+        obs, r, term, trunc, info = env.step(np.array([0.7, 0.0, steer], dtype=np.float32))
+        total += r
+        if term or trunc:
+            break
+    return obs, total, info
+
+
 def test_drive_v0_observation_is_body_frame_and_rewards_progress():
     env = gym.make("rollcage/Drive-v0")
     obs, info = env.reset(seed=4)
@@ -27,13 +40,7 @@ def test_drive_v0_observation_is_body_frame_and_rewards_progress():
     assert np.linalg.norm(obs[6:9]) == pytest.approx(1.0, abs=1e-5) and obs[8] < -0.9  # gravity down
     assert obs[15] == pytest.approx(info["distance"])
     # Drive straight at the target with a proportional steer: progress is rewarded.
-    total = 0.0
-    for _ in range(240):
-        steer = float(np.clip(2.0 * np.arctan2(obs[14], obs[13]), -1, 1))
-        obs, r, term, trunc, info = env.step(np.array([0.7, 0.0, steer], dtype=np.float32))
-        total += r
-        if term or trunc:
-            break
+    obs, total, info = _steer_at_waypoints(env, obs, 240)
     assert total > 10.0 and obs[0] > 3.0  # metres of progress, moving forward in body x
     assert info["waypoints_reached"] >= 1
 
@@ -232,3 +239,18 @@ def test_bad_randomization_ranges_are_refused_naming_the_field():
         DriveVectorEnv(2, randomize={"mass": (2000.0, 1000.0)})
     with pytest.raises(ValueError, match="low ends give invalid parameters"):
         DriveVectorEnv(2, randomize={"mass": (-5.0, 1000.0)})
+
+
+def test_drive_v0_drives_on_a_terrain_given_to_it_a_mesh_included():
+    # The overpass scene is a triangle mesh 260 m square, over the task's 256 m.
+    overpass = rollcage.Terrain.scene("overpass")
+    env = gym.make("rollcage/Drive-v0", terrain=overpass, render_mode="rgb_array")
+    assert env.unwrapped.task.terrain.kind == "mesh"
+    obs, info = env.reset(seed=3)
+    # On its wheels on the ground: gravity straight down in the body frame (flat road).
+    assert obs[8] == pytest.approx(-1.0, abs=1e-3)
+    obs, total, info = _steer_at_waypoints(env, obs, 240)
+    # The same proportional steer makes progress on the mesh as on the hills.
+    assert total > 10.0 and np.isfinite(obs).all()
+    assert env.render().shape == (256, 256, 3)
+    env.close()

@@ -31,6 +31,82 @@ def test_a_car_settles_on_a_numpy_heightfield_at_its_height():
     assert 3.3 < z < 3.9 and (b.wheel_contacts() == 1).all()
 
 
+def _deck_over_ground() -> tuple[np.ndarray, np.ndarray]:
+    """Ground 120 m square at z = 0 and a closed deck with its top at 3 m, 0.3 m thick."""
+    v = [[-60, -60, 0], [60, -60, 0], [60, 60, 0], [-60, 60, 0]]
+    t = [[0, 1, 2], [0, 2, 3]]
+    lo, hi = (-10.0, -3.0, 2.7), (10.0, 3.0, 3.0)
+    v += [[hi[a] if k >> a & 1 else lo[a] for a in range(3)] for k in range(8)]
+    for a, b, c, d in [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]:
+        t += [[4 + a, 4 + b, 4 + c], [4 + a, 4 + c, 4 + d]]
+    return np.array(v, dtype=float), np.array(t)
+
+
+def test_a_car_parked_on_a_mesh_bridge_rests_on_the_deck_and_one_beside_it_on_the_ground():
+    v, t = _deck_over_ground()
+    mesh = Terrain.mesh(v, t)
+    assert mesh.kind == "mesh" and mesh.extent == (-60.0, -60.0, 60.0, 60.0)
+    # The topmost surface: the deck over it, the ground beside it.
+    assert mesh.height_at(0.0, 0.0) == pytest.approx(3.0, abs=1e-12)
+    assert mesh.height_at(0.0, 20.0) == pytest.approx(0.0, abs=1e-12)
+    b = Batch(mesh)
+    b.add_model(VehicleParams.sedan())
+    b.add(0, 0.0, 0.0)
+    b.add(0, 0.0, 20.0)
+    b.step(240 * 4)
+    z = b.positions()[:, 2]
+    # The same springs on both: the deck car rests 3 m above the other (1 mm settle).
+    assert z[0] - z[1] == pytest.approx(3.0, abs=1e-3)
+    assert (b.wheel_contacts() == 1).all()
+
+
+def test_a_car_reset_below_the_deck_rests_on_the_ground_under_it():
+    v, t = _deck_over_ground()
+    b = Batch(Terrain.mesh(v, t))
+    b.add_model(VehicleParams.sedan())
+    b.add(0, 0.0, 0.0)
+    b.add(0, 0.0, 0.0)
+    # Car 0 on the topmost ground (the deck, 3 m), car 1 below 2.5 m (the ground under
+    # the deck's 2.7 m underside): 3 m apart once settled, to 1 mm.
+    b.reset(np.array([1]), np.array([[0.0, 0.0, 0.0, 0.0]]), below=np.array([2.5]))
+    b.step(240 * 3)
+    z = b.positions()[:, 2]
+    assert z[0] - z[1] == pytest.approx(3.0, abs=1e-3)
+    with pytest.raises(ValueError, match="below"):
+        b.reset(np.array([1]), np.array([[0.0, 0.0, 0.0, 0.0]]), below=np.array([1.0, 2.0]))
+
+
+def test_each_triangle_of_a_mesh_can_bring_its_own_surface():
+    v, t = _deck_over_ground()
+    # The deck's top (triangles 4 and 5: the box's second face, after the 2 ground ones
+    # and its bottom) is ice; the rest asphalt.
+    of = np.zeros(len(t), dtype=np.int64)
+    of[4:6] = 1
+    mesh = Terrain.mesh(v, t, surfaces=of, palette=["asphalt", "ice"])
+    assert mesh.sample(0.0, 0.0)[2] == pytest.approx(0.1)  # on the deck
+    assert mesh.sample(0.0, 20.0)[2] == pytest.approx(0.9)  # on the ground beside it
+    with pytest.raises(ValueError, match="triangle 4 names surface 2"):
+        Terrain.mesh(v, t, surfaces=np.where(of == 1, 2, 0), palette=["asphalt", "ice"])
+    with pytest.raises(ValueError, match="go together"):
+        Terrain.mesh(v, t, surfaces=of)
+
+
+def test_a_bad_mesh_is_refused_with_the_reason():
+    v, t = _deck_over_ground()
+    with pytest.raises(ValueError, match="vertex 99"):
+        Terrain.mesh(v, np.array([[0, 1, 99]]))
+    with pytest.raises(ValueError, match=r"vertex -1"):
+        Terrain.mesh(v, np.array([[0, 1, -1]]))
+    with pytest.raises(ValueError, match=r"\(V, 3\)"):
+        Terrain.mesh(v[:, :2], t)
+    with pytest.raises(ValueError, match="thickness"):
+        Terrain.mesh(v, t, thickness=0.0)
+    bad = v.copy()
+    bad[3, 2] = np.nan
+    with pytest.raises(ValueError, match="vertex 3"):
+        Terrain.mesh(bad, t)
+
+
 def test_friction_map_sets_the_friction_under_each_cell():
     cells = np.zeros((2, 2), dtype=np.uint8)
     cells[1, 1] = 5  # ice in the standard palette
@@ -60,8 +136,9 @@ def test_planes_slopes_and_scenes():
     assert s.height_at(10.0, 0.0) == pytest.approx(10.0 * np.tan(np.radians(15.0)))
     p = Terrain.plane([0.0, 0.0, 1.0], point=[0.0, 0.0, 2.0], surface=0.5)
     assert p.sample(1.0, 1.0)[0] == pytest.approx(2.0) and p.sample(1.0, 1.0)[2] == 0.5
-    for name in Terrain.SCENES:
-        assert Terrain.scene(name).kind in ("plane", "heightfield")
+    kinds = {name: Terrain.scene(name).kind for name in Terrain.SCENES}
+    assert kinds["overpass"] == "mesh"
+    assert all(k in ("plane", "heightfield") for n, k in kinds.items() if n != "overpass")
     assert Terrain.hills(33, 64.0, 1.0).extent == (-32.0, -32.0, 32.0, 32.0)
 
 

@@ -191,7 +191,7 @@ class Terrain:
     map. Immutable; ``with_*`` return a new terrain; batches share it."""
 
     SCENES: list[str]
-    """Canonical scene names: flat, hills, slope15, ramp_jump, demo."""
+    """Canonical scene names: flat, hills, slope15, ramp_jump, demo, overpass."""
 
     @staticmethod
     def flat(height: float = 0.0, surface: _SurfaceLike | None = None) -> Terrain:
@@ -211,6 +211,19 @@ class Terrain:
     ) -> Terrain:
         """``heights`` (ny, nx) m, at least 2 x 2: sample [j, i] at world
         (origin[0] + i cell_size, origin[1] + j cell_size); no ground outside."""
+    @staticmethod
+    def mesh(
+        vertices: _ArrayLike,
+        triangles: _ArrayLike,
+        thickness: float = 1.0,
+        friction: FrictionMap | _SurfaceLike | None = None,
+        surfaces: _ArrayLike | None = None,
+        palette: list[_SurfaceLike] | None = None,
+    ) -> Terrain:
+        """A triangle mesh: ``vertices`` (V, 3) m, ``triangles`` (T, 3) vertex indices,
+        counter-clockwise seen from the side the ground faces; solid ``thickness`` m
+        behind each triangle. ``surfaces`` (T,) indices into ``palette`` give each
+        triangle its own surface."""
     @staticmethod
     def hills(samples: int = 256, size: float = 512.0, amplitude: float = 2.0) -> Terrain:
         """Sine hills, ``samples``^2 over a square of side ``size`` (m) centred on the
@@ -239,10 +252,10 @@ class Terrain:
     def heights_at(self, xy: _ArrayLike, out: _F64 | None = None) -> _F64:
         """``xy`` (M, 2) m -> heights (M,) m, NaN where there is no ground."""
     @property
-    def kind(self) -> Literal["plane", "heightfield", "none"]: ...
+    def kind(self) -> Literal["plane", "heightfield", "mesh", "none"]: ...
     @property
     def extent(self) -> tuple[float, float, float, float] | None:
-        """(x_min, y_min, x_max, y_max) m of a heightfield; None for a plane."""
+        """(x_min, y_min, x_max, y_max) m of a heightfield or a mesh; None for a plane."""
     @property
     def primitive_count(self) -> int: ...
     def to_bytes(self) -> bytes:
@@ -303,9 +316,16 @@ class Batch:
         """(N,) ids in row order."""
     def models_of(self) -> npt.NDArray[np.int64]:
         """(N,) model index per row."""
-    def reset(self, rows: _ArrayLike, poses: _ArrayLike, speeds: _ArrayLike | None = None) -> None:
+    def reset(
+        self,
+        rows: _ArrayLike,
+        poses: _ArrayLike,
+        speeds: _ArrayLike | None = None,
+        below: _ArrayLike | None = None,
+    ) -> None:
         """Rows (K,) back to rest on the ground at ``poses`` (K, 4) [x, y, yaw, lift],
-        moving ``speeds`` (K,) m/s; controls released."""
+        moving ``speeds`` (K,) m/s; controls released. ``below`` (K,) m: on the first
+        ground below each height instead of the topmost."""
     def set_poses(self, positions: _ArrayLike, quaternions: _ArrayLike, rows: _ArrayLike | None = None) -> None:
         """``positions`` (K, 3) m, ``quaternions`` (K, 4) [x, y, z, w] (normalised)."""
     def set_velocities(self, velocities: _ArrayLike, angular_velocities: _ArrayLike | None = None,

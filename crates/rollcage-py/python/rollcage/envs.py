@@ -123,6 +123,11 @@ class DriveTask:
     ``(low, high)``: each row then has a model of its own, redrawn at every reset of the
     row (``randomized``, (N, fields), holds the current values; a mass scales the
     inertia with it).
+
+    ``terrain`` is the ground to drive on (default :func:`drive_terrain`, the hills): any
+    :class:`Terrain`, a mesh included. Starts are drawn within 40 m of the origin and
+    waypoints within 100 m, and leaving the 256 m square around the origin ends an
+    episode, so it needs ground over that square.
     """
 
     def __init__(
@@ -139,6 +144,7 @@ class DriveTask:
         rollover_penalty: float = 20.0,
         threads: int = 1,
         randomize: dict[str, tuple[float, float]] | None = None,
+        terrain: Terrain | None = None,
     ) -> None:
         if num_envs < 1 or substeps < 1 or max_steps < 1 or n_waypoints < 1:
             raise ValueError("num_envs, substeps, max_steps and n_waypoints must be >= 1")
@@ -149,7 +155,8 @@ class DriveTask:
         self.reach_radius = float(reach_radius)
         self.waypoint_bonus = float(waypoint_bonus)
         self.rollover_penalty = float(rollover_penalty)
-        self.batch = Batch(drive_terrain(), threads=threads, dt=frame_time / substeps)
+        self.terrain = terrain if terrain is not None else drive_terrain()
+        self.batch = Batch(self.terrain, threads=threads, dt=frame_time / substeps)
         self.batch.wheel_vectors = False  # observations read fields only: 476 B per car
         self.params = (params if params is not None else VehicleParams.sedan()).copy()
         self.batch.add_model(self.params)
@@ -303,10 +310,9 @@ class DriveTask:
 
 
 # -- drawing (numpy only) ---------------------------------------------------------------
-def _background(size: int) -> np.ndarray:
-    """Hill-shaded top-down image of the Drive terrain, (size, size, 3) uint8, row 0 at
+def _background(size: int, t: Terrain) -> np.ndarray:
+    """Hill-shaded top-down image of the task's terrain, (size, size, 3) uint8, row 0 at
     the north edge (y = +MAP_SIZE/2)."""
-    t = drive_terrain()
     c = (np.arange(size) + 0.5) / size * MAP_SIZE - 0.5 * MAP_SIZE
     gx, gy = np.meshgrid(c, c[::-1])
     h = t.heights_at(np.stack([gx.ravel(), gy.ravel()], axis=1)).reshape(size, size)
@@ -410,7 +416,7 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
             return None
         size = self._render_size
         if self._background is None:
-            self._background = _background(size)
+            self._background = _background(size, self.task.terrain)
         img = self._background.copy()
         s = size / MAP_SIZE
         for k, wp in enumerate(self.task.waypoints[0]):
