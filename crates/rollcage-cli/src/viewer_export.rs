@@ -1,6 +1,6 @@
 //! `rollcage view`: a scenario as the 3D viewer loads it (`?scenario=FILE.json`): the
 //! terrain as a heightfield (a plane is sampled on a grid, which reproduces it exactly,
-//! being linear), per-vertex surfaces with the terrain's palette, the primitives, and each
+//! being linear) or as a triangle mesh with one surface (`rc_world_create_mesh`), per-vertex surfaces with the terrain's palette, the primitives, and each
 //! vehicle's start and parameters as the C ABI's `RcParams` memory image. The viewer
 //! builds the world through `rc_world_create_heightfield`, so what it drives is the
 //! scenario's terrain, not a look-alike.
@@ -62,6 +62,7 @@ pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
         Ground::None => {
             return Err("the scenario has no ground: the viewer draws a heightfield".into())
         }
+        Ground::Mesh(m) => return mesh_json(p, m),
     };
     // Per-vertex indices into the terrain's own palette, which travels with them.
     let map = t.friction_map();
@@ -77,24 +78,6 @@ pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
         .iter()
         .map(|s| json!({"name": s.name, "friction": s.friction}))
         .collect();
-    let primitives: Vec<_> = t
-        .primitives()
-        .iter()
-        .map(|q| {
-            let c = RcPrimitive::from_primitive(q);
-            json!({"kind": c.kind, "position": c.position, "rotation": c.rotation,
-                   "size": c.size, "friction": c.friction})
-        })
-        .collect();
-    let vehicles: Vec<_> = p
-        .vehicles
-        .iter()
-        .map(|v| {
-            let (f64s, u32s) = RcParams::from_params(&v.params).to_words();
-            json!({"name": v.name, "start": v.start, "speed": v.speed,
-                   "params_f64": f64s.to_vec(), "params_u32": u32s.to_vec()})
-        })
-        .collect();
     Ok(json!({
         "format": FORMAT,
         "version": VERSION,
@@ -102,9 +85,77 @@ pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
         "terrain": {
             "origin": origin, "cell_size": cell, "nx": nx, "ny": ny,
             "heights": heights, "surfaces": surfaces, "palette": palette,
-            "primitives": primitives,
+            "primitives": primitives_json(p),
         },
-        "vehicles": vehicles,
+        "vehicles": vehicles_json(p),
         "vehicle_contact": p.scenario.vehicle_contact,
     }))
+}
+
+/// A scenario on a triangle mesh: the terrain carries `mesh` (flat vertex coordinates,
+/// three indices per triangle, the thickness and, when the triangles have their own,
+/// each one's palette index) for `rc_world_create_mesh`, the palette (or the one
+/// surface), and an empty grid.
+fn mesh_json(p: &Prepared, m: &rollcage::TriangleMesh) -> Result<serde_json::Value, String> {
+    let map = p.terrain.friction_map();
+    let first = map.cells.first().copied().unwrap_or(map.outside);
+    if map.cells.iter().any(|&c| c != first) || map.outside != first {
+        return Err(
+            "the viewer gives a mesh ground one surface; this scenario has friction patches".into(),
+        );
+    }
+    // The triangles' own surfaces with their palette, or the one surface.
+    let (palette, surfaces): (Vec<_>, Option<&[u8]>) = match m.surfaces() {
+        Some((palette, of)) => (palette.to_vec(), Some(of)),
+        None => (vec![map.palette[first as usize]], None),
+    };
+    let palette: Vec<_> = palette
+        .iter()
+        .map(|s| json!({"name": s.name, "friction": s.friction}))
+        .collect();
+    let vertices: Vec<f64> = m.vertices().iter().flat_map(|v| v.to_array()).collect();
+    let indices: Vec<u32> = m.triangles().iter().flatten().copied().collect();
+    let mut mesh = json!({"vertices": vertices, "indices": indices, "thickness": m.thickness()});
+    if let Some(of) = surfaces {
+        mesh["surfaces"] = json!(of);
+    }
+    Ok(json!({
+        "format": FORMAT,
+        "version": VERSION,
+        "name": p.scenario.name,
+        "terrain": {
+            "origin": [0.0, 0.0], "cell_size": 1.0, "nx": 0, "ny": 0,
+            "heights": [], "surfaces": [],
+            "palette": palette,
+            "primitives": primitives_json(p),
+            "mesh": mesh,
+        },
+        "vehicles": vehicles_json(p),
+        "vehicle_contact": p.scenario.vehicle_contact,
+    }))
+}
+
+/// The terrain's primitives in the C ABI's `RcPrimitive` layout.
+fn primitives_json(p: &Prepared) -> Vec<serde_json::Value> {
+    p.terrain
+        .primitives()
+        .iter()
+        .map(|q| {
+            let c = RcPrimitive::from_primitive(q);
+            json!({"kind": c.kind, "position": c.position, "rotation": c.rotation,
+                   "size": c.size, "friction": c.friction})
+        })
+        .collect()
+}
+
+/// Each vehicle's name, start, speed and parameters as the `RcParams` memory image.
+fn vehicles_json(p: &Prepared) -> Vec<serde_json::Value> {
+    p.vehicles
+        .iter()
+        .map(|v| {
+            let (f64s, u32s) = RcParams::from_params(&v.params).to_words();
+            json!({"name": v.name, "start": v.start, "speed": v.speed,
+                   "params_f64": f64s.to_vec(), "params_u32": u32s.to_vec()})
+        })
+        .collect()
 }

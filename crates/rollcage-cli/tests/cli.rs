@@ -407,7 +407,9 @@ fn view_writes_the_scenario_terrain_and_cars_for_the_viewer() {
             let want = match p.terrain.ground() {
                 rollcage::terrain::Ground::Plane(pl) => pl.height_at(x, y).unwrap(),
                 rollcage::terrain::Ground::Heightfield(hf) => hf.heights()[k],
-                rollcage::terrain::Ground::None => unreachable!(),
+                rollcage::terrain::Ground::None | rollcage::terrain::Ground::Mesh(_) => {
+                    unreachable!("scenario files have no such ground")
+                }
             };
             assert_eq!(h, want, "{file}: vertex {k}");
         }
@@ -587,4 +589,71 @@ fn check_and_run_warn_when_the_step_is_too_long_for_the_springs() {
     // The default step and springs say nothing.
     let out = check_file("calm.toml", GOOD);
     assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+}
+
+#[test]
+fn the_bridge_from_an_obj_file_is_driven_over_and_under() {
+    let csv = tmp("bridge.csv");
+    let out = rollcage(&["run", "bridge", "-q", "--out", csv.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (v, x, y, z) = (col("vehicle"), col("x_m"), col("y_m"), col("z_m"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let num = |r: &[&str], k: usize| r[k].parse::<f64>().unwrap();
+    // The ride height on flat ground is the first row's (at rest on z = 0).
+    let ride = num(&rows[0], z);
+    let on = |name: &'static str| rows.iter().filter(move |r| r[v] == name);
+    // The deck (x in [45, 65], top 4.2 m; the OBJ is y up, so this also checks the
+    // axis change): the car on it rides 4.2 m above its ride height on the ground,
+    // within 5 cm of bounce from the ramp's crest.
+    let deck: Vec<f64> = on("over")
+        .filter(|r| (48.0..62.0).contains(&num(r, x)))
+        .map(|r| num(r, z))
+        .collect();
+    assert!(deck.len() > 10, "the car crossed the deck");
+    assert!(
+        deck.iter().all(|&h| (h - (4.2 + ride)).abs() < 0.05),
+        "deck heights {deck:?}"
+    );
+    // Under the deck the other car stays on the ground (the deck's underside is 3.8 m
+    // up): within a millimetre of its ride height all the way.
+    let under: Vec<(f64, f64)> = on("under").map(|r| (num(r, y), num(r, z))).collect();
+    assert!(under.iter().any(|p| p.0.abs() < 1.0), "it passed under");
+    assert!(
+        under.iter().all(|p| (p.1 - ride).abs() < 1e-3),
+        "under the deck: {under:?}"
+    );
+}
+
+#[test]
+fn a_bad_mesh_file_is_named_in_one_located_message() {
+    let dir = tmp("meshes");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("broken.obj"), "v 0 0 0\nv 1 0 0\nf 1 2 7\n").unwrap();
+    let scenario = |file: &str| {
+        format!(
+            "name = \"m\"\nduration = 1.0\n[terrain.ground.mesh]\nfile = \"{file}\"\n[[vehicles]]\n[vehicles.driver.coast_down]\n"
+        )
+    };
+    for (file, says) in [
+        ("broken.obj", "line 3: face corner 7 names no vertex"),
+        ("missing.obj", "cannot read"),
+    ] {
+        let path = dir.join("m.toml");
+        std::fs::write(&path, scenario(file)).unwrap();
+        let out = rollcage(&["check", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("terrain.ground.mesh.file") && err.contains(says),
+            "{err}"
+        );
+    }
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use rollcage::{
     DriveLayout, FrictionMap, Heightfield, ModelReadings, Plane, Primitive, Quat, SpringMode,
-    Surface, Terrain, Vec3, VehicleParams, VehicleSpec,
+    Surface, Terrain, TriangleMesh, Vec3, VehicleParams, VehicleSpec,
 };
 
 use crate::heightmap::{self, Raster};
@@ -240,6 +240,76 @@ fn procedural(p: &ProceduralSpec) -> Result<Heightfield, Invalid> {
     .map_err(|e| bad(base, e.to_string()))
 }
 
+/// The triangle mesh of `[terrain.ground.mesh]`: the OBJ file's vertices turned to
+/// z up, scaled and offset, and its materials' surfaces (palette: `base`, then the
+/// standard surfaces) where any face's material names one.
+fn obj_mesh(m: &MeshSpec, base_dir: &Path, surface_base: Surface) -> Result<TriangleMesh, Invalid> {
+    let base = "terrain.ground.mesh";
+    let path = base_dir.join(&m.file);
+    let scale = positive(&format!("{base}.scale"), m.scale, 1e6)?;
+    finite_vec(&format!("{base}.offset"), &m.offset)?;
+    let thickness = positive(&format!("{base}.thickness"), m.thickness, 1e3)?;
+    let obj = crate::obj::read_obj(&path)
+        .map_err(|e| bad(format!("{base}.file"), format!("{}: {e}", path.display())))?;
+    let [ox, oy, oz] = m.offset;
+    let vertices = obj
+        .vertices
+        .iter()
+        .map(|v| {
+            let w = match m.up {
+                UpAxis::Z => *v,
+                UpAxis::Y => Vec3::new(v.x, -v.z, v.y),
+            };
+            Vec3::new(w.x * scale + ox, w.y * scale + oy, w.z * scale + oz)
+        })
+        .collect();
+    for key in m.materials.keys() {
+        if !obj.materials.contains(key) {
+            return Err(bad(
+                format!("{base}.materials.{key}"),
+                format!(
+                    "{:?} is not a material of {} (it has: {})",
+                    key,
+                    m.file,
+                    obj.materials.join(", ")
+                ),
+            ));
+        }
+    }
+    // Palette index per file material: 0 (the base) or 1 + a standard surface's index.
+    let mut index_of = Vec::with_capacity(obj.materials.len());
+    for name in &obj.materials {
+        let surface_name = m.materials.get(name).unwrap_or(name);
+        let k = Surface::STANDARD
+            .iter()
+            .position(|s| s.name == surface_name);
+        if k.is_none() && m.materials.contains_key(name) {
+            return Err(bad(
+                format!("{base}.materials.{name}"),
+                format!(
+                    "unknown surface {surface_name:?}; surfaces: {}",
+                    Surface::STANDARD.map(|s| s.name).join(", ")
+                ),
+            ));
+        }
+        index_of.push(k.map_or(0u8, |k| k as u8 + 1));
+    }
+    let of: Vec<u8> = obj
+        .triangle_materials
+        .iter()
+        .map(|t| t.map_or(0, |k| index_of[k as usize]))
+        .collect();
+    let mesh = TriangleMesh::with_thickness(vertices, obj.triangles, thickness)
+        .map_err(|e| bad(format!("{base}.file"), format!("{}: {e}", path.display())))?;
+    if of.iter().all(|&k| k == 0) {
+        return Ok(mesh);
+    }
+    let mut palette = vec![surface_base];
+    palette.extend(Surface::STANDARD);
+    mesh.with_surfaces(palette, of)
+        .map_err(|e| bad(format!("{base}.materials"), e.to_string()))
+}
+
 fn raster_heightfield(h: &HeightfieldSpec, base_dir: &Path) -> Result<Heightfield, Invalid> {
     let base = "terrain.ground.heightfield";
     let path = base_dir.join(&h.file);
@@ -383,13 +453,29 @@ fn build_terrain(t: &TerrainSpec, base_dir: &Path) -> Result<(Terrain, Option<[f
         })?,
         GroundSpec::Heightfield(h) => Terrain::heightfield(raster_heightfield(h, base_dir)?),
         GroundSpec::Procedural(p) => Terrain::heightfield(procedural(p)?),
+        GroundSpec::Mesh(m) => Terrain::mesh(obj_mesh(m, base_dir, base)?),
     };
+    if let rollcage::Ground::Mesh(m) = terrain.ground() {
+        let (lo, hi) = m.vertices().iter().fold(
+            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+            |(lo, hi), v| {
+                (
+                    [lo[0].min(v.x), lo[1].min(v.y)],
+                    [hi[0].max(v.x), hi[1].max(v.y)],
+                )
+            },
+        );
+        grow(&mut extent, [lo[0], lo[1], hi[0], hi[1]]);
+    }
     if let rollcage::Ground::Heightfield(hf) = terrain.ground() {
         let o = hf.origin();
         let e = hf.extent();
         grow(&mut extent, [o[0], o[1], o[0] + e[0], o[1] + e[1]]);
     }
-    if !is_scene {
+    // A mesh whose materials give surfaces carries its own palette (the base first).
+    let own_surfaces =
+        matches!(terrain.ground(), rollcage::Ground::Mesh(m) if m.surfaces().is_some());
+    if !is_scene && !own_surfaces {
         terrain = terrain.with_surface(base);
     }
     for (k, p) in t.primitives.iter().enumerate() {

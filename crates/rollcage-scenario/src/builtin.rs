@@ -1,5 +1,5 @@
 //! The built-in scenarios of `scenarios/`, compiled in so `rollcage list` works from
-//! anywhere. Files they reference (heightmaps) are read from [`SCENARIO_DIR`].
+//! anywhere. Files they reference (heightmaps, meshes) are read from [`SCENARIO_DIR`].
 
 use std::path::PathBuf;
 
@@ -43,6 +43,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "procedural_hills",
         include_str!("../../../scenarios/procedural_hills.toml"),
     ),
+    ("bridge", include_str!("../../../scenarios/bridge.toml")),
 ];
 
 /// The path of built-in scenario `name`'s file.

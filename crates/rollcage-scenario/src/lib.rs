@@ -37,6 +37,7 @@ mod assemble;
 pub mod builtin;
 pub mod driver;
 pub mod heightmap;
+pub mod obj;
 pub mod replay;
 pub mod run;
 pub mod spec;

@@ -52,7 +52,7 @@ fn default_record_hz() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct TerrainSpec {
     /// The ground's shape: exactly one of `flat`, `plane`, `scene`, `heightfield`,
-    /// `procedural`.
+    /// `procedural`, `mesh`.
     pub ground: GroundSpec,
     /// Base surface everywhere no patch says otherwise: a built-in surface name
     /// (`asphalt`, `wet_asphalt`, `gravel`, `grass`, `snow`, `ice`). Default `asphalt`.
@@ -101,7 +101,7 @@ pub enum GroundSpec {
         height: f64,
     },
     /// One of the core's canonical scenes (`flat`, `hills`, `slope15`, `ramp_jump`,
-    /// `demo`; see `rollcage::scenes`), with its own surfaces.
+    /// `demo`, `overpass`; see `rollcage::scenes`), with its own surfaces.
     Scene {
         /// The scene's name.
         name: String,
@@ -110,6 +110,54 @@ pub enum GroundSpec {
     Heightfield(HeightfieldSpec),
     /// A seeded random landscape (fractal value noise).
     Procedural(ProceduralSpec),
+    /// A triangle mesh from a Wavefront OBJ file (bridges, overhangs, walls: ground a
+    /// heightfield cannot hold).
+    Mesh(MeshSpec),
+}
+
+/// The axis a mesh file calls up.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum UpAxis {
+    /// z is up, as in the world: coordinates are taken as they are.
+    #[default]
+    Z,
+    /// y is up (most game engines and Blender's default OBJ export): file (x, y, z)
+    /// becomes world (x, -z, y), a quarter turn about x, so windings are kept.
+    Y,
+}
+
+/// `[terrain.ground.mesh]`.
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Path of the `.obj` file, relative to the scenario file's folder. Faces are
+    /// counter-clockwise seen from the side the ground faces (the usual outward
+    /// winding); faces of more than three corners are split into triangles.
+    pub file: String,
+    /// Which file axis is up. Default `z`.
+    #[serde(default)]
+    pub up: UpAxis,
+    /// Multiplier from file units to metres, > 0. Default 1.
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Added to every vertex (m, world), after the axis change and the scale.
+    /// Default [0, 0, 0].
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// How far behind each triangle the solid reaches (m), > 0: leave more clearance
+    /// than this under a single-sided sheet, or close it with a bottom face. Default 1.
+    #[serde(default = "default_mesh_thickness")]
+    pub thickness: f64,
+    /// The surface of each of the file's materials (`usemtl` names) by name, e.g.
+    /// `{ RoadIce = "ice" }`. A material named like a surface (`gravel`) is that surface
+    /// unless mapped; any other face has the terrain's base `surface`.
+    #[serde(default)]
+    pub materials: std::collections::BTreeMap<String, String>,
+}
+
+fn default_mesh_thickness() -> f64 {
+    rollcage::terrain::DEFAULT_MESH_THICKNESS
 }
 
 /// Raster file formats for heightfields.
