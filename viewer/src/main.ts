@@ -58,8 +58,34 @@ window.addEventListener('resize', () => {
 
 // --- terrain ----------------------------------------------------------------------
 let terrainGroup = new THREE.Group();
-function buildTerrain(t: TerrainData): THREE.Group {
-  const g = new THREE.Group();
+/** A mesh ground as drawn: flat-shaded triangles in the colour of each one's surface
+ * (concrete where an asphalt triangle rises off the ground), with the same faint 10 m
+ * checker as the grid. */
+function buildMeshTerrain(t: TerrainData, m: NonNullable<TerrainData['mesh']>): THREE.Mesh {
+  const n = m.indices.length;
+  const pos = new Float32Array(3 * n), col = new Float32Array(3 * n);
+  const c = new THREE.Color();
+  for (let k = 0; k < n; k++) {
+    const v = m.indices[k];
+    const [x, y, z] = [m.vertices[3 * v], m.vertices[3 * v + 1], m.vertices[3 * v + 2]];
+    pos.set([x, y, z], 3 * k);
+    // Colour and checker by the triangle's first corner, so each has one shade.
+    const f = m.indices[k - (k % 3)];
+    const name = t.palette[m.surfaces[(k / 3) | 0]]?.name ?? 'asphalt';
+    c.setHex(name === 'asphalt' && m.vertices[3 * f + 2] > 0.05 ? 0xb8b6ad : SURFACE_COLOURS[name] ?? 0x777777);
+    const checker = ((Math.floor(m.vertices[3 * f] / 10) + Math.floor(m.vertices[3 * f + 1] / 10)) & 1) ? 0.93 : 1.0;
+    c.multiplyScalar(checker);
+    col.set([c.r, c.g, c.b], 3 * k);
+  }
+  const geo = new THREE.BufferGeometry();
+  geo.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  geo.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  geo.computeVertexNormals();
+  return new THREE.Mesh(geo, new THREE.MeshLambertMaterial({ vertexColors: true }));
+}
+
+/** A heightfield (or a plane sampled on a grid) as drawn. */
+function buildGridTerrain(t: TerrainData): THREE.Mesh {
   const { nx, ny, cellSize, origin, heights, surfaces, palette } = t;
   const pos = new Float32Array(nx * ny * 3);
   const col = new Float32Array(nx * ny * 3);
@@ -92,7 +118,13 @@ function buildTerrain(t: TerrainData): THREE.Group {
   geo.setAttribute('color', new THREE.BufferAttribute(col, 3));
   geo.setIndex(new THREE.BufferAttribute(idx, 1));
   geo.computeVertexNormals();
-  g.add(new THREE.Mesh(geo, new THREE.MeshLambertMaterial({ vertexColors: true })));
+  return new THREE.Mesh(geo, new THREE.MeshLambertMaterial({ vertexColors: true }));
+}
+
+function buildTerrain(t: TerrainData): THREE.Group {
+  const g = new THREE.Group();
+  if (t.mesh) g.add(buildMeshTerrain(t, t.mesh));
+  else g.add(buildGridTerrain(t));
   for (const p of t.primitives) {
     const mat = new THREE.MeshLambertMaterial({ color: p.kind === 'ramp' ? 0xc07a3a : 0xd8d8d8 });
     let mesh: THREE.Mesh;
@@ -136,8 +168,14 @@ let fleets: { bodies: THREE.InstancedMesh; wheels: THREE.InstancedMesh }[] = [];
 let fleetSlot: { f: number; k: number }[] = [];
 /** Per car: the model it is on (0, the panel's, unless a scenario file says otherwise). */
 let carModel: number[] = [];
-/** Per model > 0: the parameters it was added with (drawn from them). */
+/** Per model: its parameters as last applied (its cars are drawn from them). */
 let modelParams: Params[] = [];
+/** Per model: the parameters the panel's edits of it start from (a preset or a file's). */
+let modelBases: Params[] = [];
+/** Per model: the panel's slider values for it, while another model is edited. */
+let modelPanels: (typeof settings)[] = [];
+/** Per model: its label in the panel (the first car on it). */
+let modelLabels: string[] = ['0'];
 
 function buildCars(p: Params, count: number): void {
   for (const o of [player?.group, ...fleets.flatMap((f) => [f.bodies, f.wheels])]) if (o) simRoot.remove(o);
@@ -316,7 +354,7 @@ let base: Params; // the preset as loaded
 let staticLoad = 3700;
 const plot = new Plot(document.getElementById('plot') as HTMLCanvasElement, 10);
 const settings = {
-  scene: 'demo', preset: 'sedan', cars: 1, collide: false,
+  scene: 'demo', preset: 'sedan', cars: 1, collide: false, model: 0,
   suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35, cornering_constant: 0.4,
   tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
   paper_literal: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
@@ -339,13 +377,42 @@ function paramsFromPanel(): Params {
   return sim.withReadings(p, settings.paper_literal);
 }
 
+/** Applies the panel to the model it edits: rebuilds that model, keeps every state. */
 function applyParams(): void {
   try {
     const p = paramsFromPanel();
-    world.setParams(p); // rebuilds the model, keeps the state
-    staticLoad = (p.get('mass') * 9.80665) / 4;
-    buildCars(p, world.vehicleCount());
+    const m = settings.model;
+    if (m === 0) {
+      world.setParams(p);
+      staticLoad = (p.get('mass') * 9.80665) / 4;
+    } else {
+      world.setModelParams(m, p);
+    }
+    modelParams[m] = p;
+    modelBases[m] = base;
+    buildCars(modelParams[0], world.vehicleCount());
   } catch (e) { showError(e); }
+}
+
+/** Points the panel at model `m`: its sliders show that model's values, and edits and
+ * presets apply to it. */
+function selectModel(m: number): void {
+  modelPanels[settings.model] = { ...settings };
+  settings.model = m;
+  base = modelBases[m];
+  const saved = modelPanels[m];
+  for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass', 'com_height_shift', 'paper_literal'] as const) {
+    (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? false : base.get(f);
+  }
+  gui.controllersRecursive().forEach((c) => c.updateDisplay());
+}
+
+/** The panel's model picker, rebuilt when the world's models change. */
+let modelPicker: ReturnType<GUI['add']> | null = null;
+function refreshModelPicker(): void {
+  const options = Object.fromEntries(modelLabels.map((l, m) => [l, m]));
+  modelPicker = modelPicker!.options(options).name('edits model').onChange((m: number) => selectModel(m));
+  modelPicker.updateDisplay();
 }
 
 function loadPreset(name: string): void {
@@ -378,10 +445,14 @@ function loadScene(name: string): void {
   simRoot.add(terrainGroup);
   carModel = [];
   modelParams = [];
+  modelBases = [];
+  modelPanels = [];
+  modelLabels = ['0: all cars'];
+  settings.model = 0;
   if (sc) {
     // The file's cars where it starts them, at rest (the viewer has no initial speed),
     // each on a model of its own parameters (cars with equal ones share it). The first
-    // car's is the default model, the one the panel edits.
+    // car's is the default model, the one the panel edits first (its picker chooses).
     world.setVehicleCount(sc.vehicles.length);
     const v0 = sc.vehicles[0];
     const key = (v: typeof v0) => `${v.params_f64.join(',')}|${v.params_u32.join(',')}`;
@@ -392,14 +463,19 @@ function loadScene(name: string): void {
         const p = sim.paramsFromWords(v.params_f64, v.params_u32);
         m = world.addModel(p);
         modelParams[m] = p;
+        modelBases[m] = p;
+        modelLabels[m] = `${m}: ${v.name}`;
         models.set(key(v), m);
       }
       if (m !== 0) world.setVehicleModel(i, m);
       carModel[i] = m;
       world.place(i, v.start[0], v.start[1], v.start[2], v.start[3]);
     });
+    modelLabels[0] = `0: ${v0.name}`;
+    refreshModelPicker();
     useParams(sim.paramsFromWords(v0.params_f64, v0.params_u32));
   } else {
+    refreshModelPicker();
     world.setVehicleCount(1);
     world.place(0, 0, 0, 0, 0);
     setCars(settings.cars);
@@ -415,7 +491,7 @@ function scenarioLabel(): string {
 
 function setCars(n: number): void {
   if (n > 1) spawnFleet(world, n); else world.setVehicleCount(1);
-  buildCars(paramsFromPanel(), world.vehicleCount());
+  buildCars(modelParams[0] ?? paramsFromPanel(), world.vehicleCount());
 }
 
 function resetCar(): void {
@@ -431,6 +507,7 @@ function buildGui(): void {
   gui.add(settings, 'cars', { '1 car': 1, [`${FLEET} cars`]: FLEET }).name('cars').onChange((v: number) => setCars(v));
   gui.add(settings, 'collide').name('cars collide').onChange((v: boolean) => world.setVehicleContact(v));
   const m = gui.addFolder('model (applied live)');
+  modelPicker = m.add(settings, 'model', { '0: all cars': 0 }).name('edits model');
   m.add(settings, 'suspension_frequency_hz', 0.5, 4, 0.05).name('suspension f (Hz)').onChange(applyParams);
   m.add(settings, 'suspension_damping_ratio', 0, 1.5, 0.01).name('damping ratio').onChange(applyParams);
   m.add(settings, 'cornering_constant', 0.05, 3, 0.01).name('Ka cornering (1/m)').onChange(applyParams);
@@ -541,9 +618,17 @@ async function start(): Promise<void> {
         load, model: world.vehicleModel(i) };
     },
     vehicleCount: () => world.vehicleCount(),
+    terrainTriangles: () => (terrain.mesh ? terrain.mesh.indices.length / 3 : 0),
     scene: () => settings.scene,
     rollingResistance: () => base.get('rolling_resistance'),
     setCars: (n: number) => { settings.cars = n; setCars(n); },
+    /** The panel's model picker and one edit through it, as a user makes them. */
+    modelChoices: () => [...modelLabels],
+    editModel: (m: number, field: 'mass' | 'tyre_grip' | 'drive_force', value: number) => {
+      selectModel(m);
+      settings[field] = value;
+      applyParams();
+    },
     frameWork: () => [...frameWork],
     frames: () => frames,
   };

@@ -66,7 +66,12 @@ export interface TerrainData {
   heights: Float64Array; surfaces: Uint8Array;
   palette: { name: string; friction: number }[];
   primitives: { kind: 'box' | 'ramp'; position: number[]; rotation: number[]; size: number[]; friction: number }[];
+  /** A mesh world's triangles (kind RC_GROUND_MESH): x, y, z per vertex, 3 indices each. */
+  mesh?: { vertices: Float64Array; indices: Uint32Array; surfaces: Uint8Array };
 }
+
+/** `RcTerrainGrid::kind` of a triangle-mesh ground. */
+export const GROUND_MESH = 3;
 
 /** What `rollcage view FILE` writes (crates/rollcage-cli/src/viewer_export.rs). */
 export interface ScenarioFile {
@@ -75,6 +80,8 @@ export interface ScenarioFile {
     origin: [number, number]; cell_size: number; nx: number; ny: number;
     heights: number[]; surfaces: number[]; palette: { name: string; friction: number }[];
     primitives: { kind: number; position: number[]; rotation: number[]; size: number[]; friction: number }[];
+    /** A triangle-mesh ground (then the grid is empty and the palette its one surface). */
+    mesh?: { vertices: number[]; indices: number[]; thickness: number; surfaces?: number[] };
   };
   vehicles: { name: string; start: [number, number, number, number]; speed: number; params_f64: number[]; params_u32: number[] }[];
   /** Whether the cars collide (the scenario's `vehicle_contact`); absent in older files. */
@@ -171,11 +178,45 @@ export class Sim {
     return new Params(Float64Array.from(f64), Uint32Array.from(u32));
   }
 
+  /** Writes a scenario terrain's palette as RcSurfaces at `pa` and its primitives as
+   * RcPrimitives at `pr` (each allocated to fit). */
+  private writeSurfacesAndPrimitives(t: ScenarioFile['terrain'], pa: number, pr: number): void {
+    t.palette.forEach((s, i) => {
+      const at = pa + i * SURFACE_SIZE;
+      new Float64Array(this.buffer, at, 1)[0] = s.friction;
+      new Uint8Array(this.buffer, at + 8, 32).set(new TextEncoder().encode(s.name).subarray(0, 31));
+    });
+    t.primitives.forEach((q, i) => {
+      new Float64Array(this.buffer, pr + i * PRIMITIVE_SIZE, 12).set([q.kind, ...q.position, ...q.rotation, ...q.size, q.friction]);
+    });
+  }
+
+  /** A world on a scenario file's triangle mesh (rc_world_create_mesh), no vehicles yet. */
+  private createMeshWorld(file: ScenarioFile): World {
+    const t = file.terrain, m = t.mesh!, ex = this.ex;
+    const nq = t.primitives.length;
+    const np = t.palette.length, nt = m.indices.length / 3, own = m.surfaces !== undefined;
+    const bytes = [m.vertices.length * 8, m.indices.length * 4, own ? nt : 0, np * SURFACE_SIZE, nq * PRIMITIVE_SIZE];
+    const [vp, ip, tp, pa, pr] = bytes.map((b) => (b > 0 ? ex.rc_alloc(b) : 0));
+    try {
+      new Float64Array(this.buffer, vp, m.vertices.length).set(m.vertices);
+      new Uint32Array(this.buffer, ip, m.indices.length).set(m.indices);
+      if (own) new Uint8Array(this.buffer, tp, nt).set(m.surfaces!);
+      this.writeSurfacesAndPrimitives(t, pa, pr);
+      const out = this.scratch;
+      this.check(ex.rc_world_create_mesh(vp, m.vertices.length, ip, m.indices.length, m.thickness, tp, pa, np, SURFACE_SIZE, pr, nq, PRIMITIVE_SIZE, out), `scenario ${file.name}`);
+      return new World(this, new Uint32Array(this.buffer, out, 1)[0]);
+    } finally {
+      [vp, ip, tp, pa, pr].forEach((p, i) => { if (p) ex.rc_free(p, bytes[i]); });
+    }
+  }
+
   /** A world on a scenario file's terrain (rc_world_create_heightfield), no vehicles yet. */
   createScenarioWorld(file: ScenarioFile): World {
     if (file.format !== SCENARIO_FORMAT || file.version !== SCENARIO_VERSION) {
       throw new Error(`not a viewer scenario of version ${SCENARIO_VERSION} (format ${file.format}, version ${file.version})`);
     }
+    if (file.terrain.mesh) return this.createMeshWorld(file);
     const t = file.terrain, ex = this.ex, n = t.nx * t.ny;
     const np = t.palette.length, nq = t.primitives.length;
     const bytes = [GRID_SIZE, n * 8, n, np * SURFACE_SIZE, nq * PRIMITIVE_SIZE];
@@ -185,14 +226,7 @@ export class Sim {
       new Uint32Array(this.buffer, g + 40, 4).set([t.nx, t.ny, 0, 0]);
       new Float64Array(this.buffer, h, n).set(t.heights);
       new Uint8Array(this.buffer, su, n).set(t.surfaces);
-      t.palette.forEach((s, i) => {
-        const at = pa + i * SURFACE_SIZE;
-        new Float64Array(this.buffer, at, 1)[0] = s.friction;
-        new Uint8Array(this.buffer, at + 8, 32).set(new TextEncoder().encode(s.name).subarray(0, 31));
-      });
-      t.primitives.forEach((q, i) => {
-        new Float64Array(this.buffer, pr + i * PRIMITIVE_SIZE, 12).set([q.kind, ...q.position, ...q.rotation, ...q.size, q.friction]);
-      });
+      this.writeSurfacesAndPrimitives(t, pa, pr);
       const out = this.scratch;
       this.check(ex.rc_world_create_heightfield(g, GRID_SIZE, h, n, su, pa, np, SURFACE_SIZE, pr, nq, PRIMITIVE_SIZE, out), `scenario ${file.name}`);
       return new World(this, new Uint32Array(this.buffer, out, 1)[0]);
@@ -268,6 +302,14 @@ export class World {
     const p = this.sim.scratchPtr;
     this.sim.writeParams(params, p);
     this.sim.check(this.ex.rc_world_set_params(this.handle, p, PARAMS_SIZE), 'set params');
+  }
+
+  /** Rebuilds model `model` (0 is `setParams`'s); its cars keep their states. Throws
+   * (and changes nothing) if invalid. */
+  setModelParams(model: number, params: Params): void {
+    const p = this.sim.scratchPtr;
+    this.sim.writeParams(params, p);
+    this.sim.check(this.ex.rc_world_set_model_params(this.handle, model, p, PARAMS_SIZE), 'set model params');
   }
 
   /** Adds a model from `params` for a mixed fleet; returns its index (1, 2, ...). */
@@ -422,9 +464,27 @@ export class World {
         rotation: [...d.subarray(4, 8)], size: [...d.subarray(8, 11)], friction: d[11],
       });
     }
+    let mesh: TerrainData['mesh'];
+    if (kind === GROUND_MESH) {
+      s.check(ex.rc_world_terrain_mesh_size(h, p, p + 4), 'mesh size');
+      const [nv, nt] = new Uint32Array(s.buffer, p, 2).slice();
+      const vp = ex.rc_alloc(nv * 24), ip = ex.rc_alloc(nt * 12), tp = ex.rc_alloc(nt);
+      try {
+        s.check(ex.rc_world_terrain_mesh(h, vp, 3 * nv, ip, 3 * nt), 'mesh');
+        s.check(ex.rc_world_terrain_mesh_surfaces(h, tp, nt), 'mesh surfaces');
+        mesh = {
+          vertices: new Float64Array(s.buffer, vp, 3 * nv).slice(), indices: new Uint32Array(s.buffer, ip, 3 * nt).slice(),
+          surfaces: new Uint8Array(s.buffer, tp, nt).slice(),
+        };
+      } finally {
+        ex.rc_free(vp, nv * 24);
+        ex.rc_free(ip, nt * 12);
+        ex.rc_free(tp, nt);
+      }
+    }
     return {
       kind, nx, ny, cellSize: gf[2], origin: [gf[0], gf[1]], minHeight: gf[3], maxHeight: gf[4],
-      heights, surfaces, palette, primitives,
+      heights, surfaces, palette, primitives, mesh,
     };
   }
 }

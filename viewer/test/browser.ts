@@ -2,7 +2,8 @@
 // loads with no console errors, the car settles, W drives it forward a plausible
 // distance, A turns it left, a screenshot is saved and is not blank, and 200 cars run
 // (median frame time reported), a scenario file from `rollcage view` loads and behaves
-// on its slope, and a mixed fleet from one has each car on its own model. Run by
+// on its slope, a mixed fleet from one has each car on its own model, and on the mesh
+// overpass a car drives up onto the deck. Run by
 // `make browser-test` after `make viewer`.
 import { chromium, type Page } from 'playwright-core';
 import { mkdtempSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
@@ -185,6 +186,46 @@ try {
   const loads = mixed.vehicles.map((v, i) => cars[i].load / (v.params_f64[0] * 9.80665));
   check('each car of the mixed fleet rests on wheels that carry its own weight', loads.every((r) => Math.abs(r - 1) < 0.01),
     mixed.vehicles.map((v, i) => `${v.name} ${v.params_f64[0]} kg: ${loads[i].toFixed(4)} m g`).join(', '));
+
+  // 7b. The panel edits one model of the mixed fleet at a time: its picker lists the
+  // three models by their first car, and a heavier SUV (model 1: 2500 kg instead of
+  // 2000) settles on wheels that carry the new m g, while the sedans and the buggy keep
+  // theirs (1 % for the settle after 3 s).
+  const choices = await page.evaluate(() => (window as any).rollcage.modelChoices()) as string[];
+  const t7 = (await car(0)).time;
+  await page.evaluate(() => (window as any).rollcage.editModel(1, 'mass', 2500));
+  await waitSimTime(page, t7 + 3.0);
+  const after = await Promise.all(mixed.vehicles.map((_, i) => page.evaluate((i) => (window as any).rollcage.car(i), i))) as { load: number }[];
+  const masses = mixed.vehicles.map((v, i) => (i === 1 ? 2500 : v.params_f64[0]));
+  const ratios = after.map((c, i) => c.load / (masses[i] * 9.80665));
+  check('the panel retunes one model of a mixed fleet and only its cars', choices.length === 3 && ratios.every((r) => Math.abs(r - 1) < 0.01),
+    `models ${choices.join(' / ')}; loads / (m g): ${ratios.map((r) => r.toFixed(4)).join(', ')} (SUV now 2500 kg)`);
+
+  // 8. The overpass scene, a triangle-mesh ground: it is drawn from its triangles, and a
+  // car driven from the start up the ramp rides on the deck, 4.5 m above the ground,
+  // at its ride height there (the 0.3-0.9 m of check 1 plus the deck's 4.5 m).
+  await page.goto(`${url}?scene=overpass`);
+  await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+  const tris = await page.evaluate(() => (window as any).rollcage.terrainTriangles());
+  await waitSimTime(page, 1.0);
+  await page.keyboard.down('KeyW');
+  await page.waitForFunction(() => (window as any).rollcage.state().x > 48, null, { timeout: 30_000 });
+  const deck = await state(page);
+  await page.keyboard.up('KeyW');
+  await page.screenshot({ path: join(results, 'overpass.png') });
+  check('on the mesh overpass a car drives up onto the deck', tris === 1376 && deck.z > 4.5 + 0.3 && deck.z < 4.5 + 0.9 && Math.abs(deck.y) < 4,
+    `${tris} triangles drawn (1376 expected); at x = ${deck.x.toFixed(1)} m the car is at z = ${deck.z.toFixed(3)} m, y = ${deck.y.toFixed(2)} m (deck top 4.5 m, y in [-4, 4])`);
+
+  // 9. A scenario on a mesh from an OBJ file (`rollcage view scenarios/bridge.toml`): the
+  // world is built from the file's triangles (rc_world_create_mesh), all 224 drawn, and
+  // both cars rest on the ground where the file starts them (the ride height of check 1).
+  await page.goto(`${url}?scenario=test-bridge.json`);
+  await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+  await waitSimTime(page, 2.0);
+  const bridgeTris = await page.evaluate(() => (window as any).rollcage.terrainTriangles());
+  const [c0, c1] = [await car(0), await car(1)];
+  check('a mesh scenario file loads with its triangles and cars', bridgeTris === 224 && Math.abs(c0.x + 40) < 0.01 && Math.abs(c1.y + 70) < 0.01 && [c0, c1].every((c) => c.z > 0.3 && c.z < 0.9),
+    `${bridgeTris} triangles (224 expected); cars at (${c0.x.toFixed(2)}, ${c0.y.toFixed(2)}, ${c0.z.toFixed(3)}) and (${c1.x.toFixed(2)}, ${c1.y.toFixed(2)}, ${c1.z.toFixed(3)})`);
 
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
