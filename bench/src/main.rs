@@ -32,6 +32,9 @@ pub enum Engine {
     /// Rollcage with compact rows: without the wheels' world vectors
     /// (`Batch::set_keep_wheel_vectors(false)`; the same trajectories).
     RollcageCompact,
+    /// Rollcage on the same hills as a triangle mesh (`TriangleMesh::from_heightfield`:
+    /// the same triangles, found through the mesh's grid instead of the heightfield's).
+    RollcageMesh,
     /// Rapier, chassis as a rigid body with mass properties but no collider.
     RapierNoCollider,
     /// Rapier, chassis with a cuboid collider that collides with the ground only.
@@ -40,12 +43,16 @@ pub enum Engine {
 
 impl Engine {
     pub fn is_rollcage(self) -> bool {
-        matches!(self, Engine::Rollcage | Engine::RollcageCompact)
+        matches!(
+            self,
+            Engine::Rollcage | Engine::RollcageCompact | Engine::RollcageMesh
+        )
     }
     pub fn name(self) -> &'static str {
         match self {
             Engine::Rollcage => "rollcage",
             Engine::RollcageCompact => "rollcage (compact rows)",
+            Engine::RollcageMesh => "rollcage (hills as a mesh)",
             Engine::RapierNoCollider => "rapier (no chassis collider)",
             Engine::RapierCuboid => "rapier (cuboid chassis)",
         }
@@ -54,6 +61,7 @@ impl Engine {
         match self {
             Engine::Rollcage => "rollcage",
             Engine::RollcageCompact => "rollcage_compact",
+            Engine::RollcageMesh => "rollcage_mesh",
             Engine::RapierNoCollider => "rapier_nocollider",
             Engine::RapierCuboid => "rapier_cuboid",
         }
@@ -177,9 +185,10 @@ fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
     RunResult { seconds, sane }
 }
 
-fn run(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
+fn run(terrain: &Arc<Terrain>, mesh: &Arc<Terrain>, c: &Config) -> RunResult {
     match c.engine {
         Engine::Rollcage | Engine::RollcageCompact => run_rollcage(terrain, c),
+        Engine::RollcageMesh => run_rollcage(mesh, c),
         Engine::RapierNoCollider | Engine::RapierCuboid => rapier_scene::run(terrain, c),
     }
 }
@@ -217,7 +226,7 @@ fn memory_child(engine: &str, n: usize) {
     };
     let (_, before) = rss();
     let (peak, after) = match engine {
-        Engine::Rollcage | Engine::RollcageCompact => {
+        Engine::Rollcage | Engine::RollcageCompact | Engine::RollcageMesh => {
             let mut b = Batch::new(terrain.clone());
             b.set_keep_wheel_vectors(engine == Engine::Rollcage);
             fill_rollcage_fleet(&mut b, n);
@@ -274,6 +283,12 @@ fn main() {
         .unwrap_or_else(|| "results".into());
     let all_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let terrain = Arc::new(scenes::bench_hills());
+    let mesh = match terrain.ground() {
+        rollcage::Ground::Heightfield(hf) => Arc::new(Terrain::mesh(
+            rollcage::TriangleMesh::from_heightfield(hf),
+        )),
+        _ => unreachable!("the bench hills are a heightfield"),
+    };
 
     // Vehicle-steps per timed run, per engine (rapier is ~100x slower); frames are
     // capped at 3600 (60 s simulated) so the fleet stays on the grid.
@@ -297,6 +312,7 @@ fn main() {
             for engine in [
                 Engine::Rollcage,
                 Engine::RollcageCompact,
+                Engine::RollcageMesh,
                 Engine::RapierNoCollider,
                 Engine::RapierCuboid,
             ] {
@@ -306,6 +322,9 @@ fn main() {
                     }
                     if engine == Engine::RollcageCompact && n < 1024 {
                         continue; // compact rows are for big fleets
+                    }
+                    if engine == Engine::RollcageMesh && (n != 1024 || threads > 1) {
+                        continue; // the mesh's cost per step, measured once per dt
                     }
                     let budget = if engine.is_rollcage() {
                         rc_budget
@@ -344,7 +363,7 @@ fn main() {
             );
         }
         for (c, out) in configs.iter().zip(results.iter_mut()) {
-            let res = run(&terrain, c);
+            let res = run(&terrain, &mesh, c);
             eprintln!(
                 "run {r} {:<30} N={:<5} dt=1/{:<3} threads={} {:>8.3} M steps/s{}",
                 c.engine.name(),

@@ -339,6 +339,34 @@ pub fn write(
             }
         }
     }
+    // The same hills as a triangle mesh.
+    let _ = writeln!(
+        m,
+        "\n## The hills as a triangle mesh (rollcage, median)\n\n\
+         The same fleet, controls and triangles through `Terrain::mesh` \
+         (`TriangleMesh::from_heightfield`), the ground found through the mesh's grid \
+         instead of the heightfield's cells.\n\n\
+         | dt | N | threads | heightfield | mesh | mesh / heightfield | mesh / rapier (cuboid) |\n|---|---|---|---|---|---|---|"
+    );
+    for substeps in [1u32, 4] {
+        for &n in &ns {
+            if let (Some(a), Some(b), Some(r)) = (
+                find(Engine::Rollcage, n, substeps, 1),
+                find(Engine::RollcageMesh, n, substeps, 1),
+                find(Engine::RapierCuboid, n, substeps, 1),
+            ) {
+                let _ = writeln!(
+                    m,
+                    "| 1/{} | {n} | 1 | {} | {} | {:.2}x | {:.1}x |",
+                    60 * substeps,
+                    fmt(rates[a]),
+                    fmt(rates[b]),
+                    rates[b].median / rates[a].median,
+                    rates[b].median / rates[r].median
+                );
+            }
+        }
+    }
     // Latency.
     if let Some(a) = find(Engine::Rollcage, 1, 4, 1) {
         let _ = writeln!(
