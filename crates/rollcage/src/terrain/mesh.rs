@@ -43,6 +43,10 @@ const BOX_PAD: f64 = 1e-6;
 /// The most grid cells a query reads before it walks the hierarchy instead.
 const GRID_CELLS: usize = 16;
 
+/// The most grid cells [`TriangleMesh::max_height_in`] reads (one number each) before
+/// it walks the hierarchy instead: a car's footprint is up to about 30.
+const BOUND_CELLS: usize = 64;
+
 /// Errors building a triangle mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshError {
@@ -199,6 +203,25 @@ impl Node {
     }
 }
 
+/// The footprint over x and y of a triangle's prism (padded by [`BOX_PAD`]), rounded
+/// outwards to `f32` (m, world).
+#[derive(Clone, Copy, Debug)]
+struct Footprint {
+    lo: [f32; 2],
+    hi: [f32; 2],
+}
+
+impl Footprint {
+    /// Whether it overlaps `[xmin, xmax] x [ymin, ymax]`.
+    #[inline]
+    fn overlaps(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> bool {
+        (self.lo[0] as f64) <= xmax
+            && (self.hi[0] as f64) >= xmin
+            && (self.lo[1] as f64) <= ymax
+            && (self.hi[1] as f64) >= ymin
+    }
+}
+
 /// The largest `f32` at or below `x` (finite `x`).
 fn f32_down(x: f64) -> f32 {
     let f = x as f32;
@@ -240,6 +263,10 @@ pub struct TriangleMesh {
     tops: Vec<f64>,
     /// Per triangle (in `tris` order): the top of the solid behind it (m, world z).
     solid_tops: Vec<f64>,
+    /// Per triangle (in `tris` order): its prism's footprint, as the grid lists it,
+    /// rounded outwards to `f32` (m, world): a 16-byte test that rejects most of a
+    /// cell's triangles before their 128 bytes are read.
+    feet: Vec<Footprint>,
     /// The triangles (indices into `tris`) by cell over x and y.
     grid: Grid,
     /// Per triangle in `tris` order: its index in [`TriangleMesh::triangles`].
@@ -349,7 +376,14 @@ impl TriangleMesh {
                 ((lo - pad, hi + pad), top + BOX_PAD)
             })
             .unzip();
-        let grid = Grid::build(&bounds);
+        let grid = Grid::build(&bounds, &solid_tops);
+        let feet = bounds
+            .iter()
+            .map(|(lo, hi)| Footprint {
+                lo: [f32_down(lo.x), f32_down(lo.y)],
+                hi: [f32_up(hi.x), f32_up(hi.y)],
+            })
+            .collect();
         Ok(TriangleMesh {
             vertices,
             triangles,
@@ -358,6 +392,7 @@ impl TriangleMesh {
             nodes,
             tops,
             solid_tops,
+            feet,
             grid,
             source,
             surfaces: None,
@@ -469,8 +504,13 @@ impl TriangleMesh {
     }
 
     /// An upper bound of the solid's height over the world rectangle
-    /// `[xmin, xmax] x [ymin, ymax]` (m): the highest top of the solid behind every
-    /// triangle whose prism's box overlaps it; `-inf` when none does. A NaN bound gives [`TriangleMesh::top`].
+    /// `[xmin, xmax] x [ymin, ymax]` (m): never below the top of the solid behind any
+    /// triangle whose prism overlaps it. A rectangle of up to 64 grid cells gets the
+    /// highest top each of those cells keeps of the triangles it lists (one number per
+    /// cell, no triangle read: looser by up to a cell's width, which costs a car's
+    /// chassis a few more point queries but saves more); a larger one gets the highest
+    /// top of the triangles whose prism's footprint overlaps it, from the hierarchy.
+    /// `-inf` where no triangle is near; a NaN bound gives [`TriangleMesh::top`].
     pub fn max_height_in(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> f64 {
         if xmin.is_nan() || ymin.is_nan() || xmax.is_nan() || ymax.is_nan() {
             return self.top();
@@ -479,15 +519,10 @@ impl TriangleMesh {
         if self.grid.misses(xmin, ymin, xmax, ymax) {
             return best;
         }
-        if let Some([i0, i1, j0, j1]) = self.grid.cells(xmin, ymin, xmax, ymax, GRID_CELLS) {
+        if let Some([i0, i1, j0, j1]) = self.grid.cells(xmin, ymin, xmax, ymax, BOUND_CELLS) {
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    for &k in self.grid.refs(i, j) {
-                        let top = self.solid_tops[k as usize];
-                        if top > best && self.overlaps(k as usize, xmin, ymin, xmax, ymax) {
-                            best = top;
-                        }
-                    }
+                    best = best.max(self.grid.top(i, j));
                 }
             }
             return best;
@@ -495,7 +530,9 @@ impl TriangleMesh {
         self.max_height_in_tree(xmin, ymin, xmax, ymax)
     }
 
-    /// [`TriangleMesh::max_height_in`] by a walk of the hierarchy (the same answer).
+    /// The highest top of the solid behind every triangle whose prism's footprint (as
+    /// the grid lists it: padded by a micrometre, rounded outwards to `f32`) overlaps
+    /// the rectangle, by a walk of the hierarchy.
     fn max_height_in_tree(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> f64 {
         let mut best = f64::NEG_INFINITY;
         let mut stack = [0u32; STACK_DEPTH];
@@ -516,7 +553,7 @@ impl TriangleMesh {
                 // box spans its triangles' prisms, wider than most footprints.
                 for t in n.start as usize..(n.start + n.count) as usize {
                     let top = self.solid_tops[t];
-                    if top > best && self.overlaps(t, xmin, ymin, xmax, ymax) {
+                    if top > best && self.feet[t].overlaps(xmin, ymin, xmax, ymax) {
                         best = top;
                     }
                 }
@@ -570,6 +607,12 @@ impl TriangleMesh {
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     for &k in self.grid.refs(i, j) {
+                        // The segment's box holds the origin and every point it can
+                        // hit, so a triangle whose prism's footprint misses it can
+                        // neither hold the origin nor be hit.
+                        if !self.feet[k as usize].overlaps(xmin, ymin, xmax, ymax) {
+                            continue;
+                        }
                         self.cast_tri(
                             k,
                             origin,
@@ -708,18 +751,12 @@ impl TriangleMesh {
         }
     }
 
-    /// Whether triangle `k`'s prism bounds overlap the rectangle.
-    #[inline]
-    fn overlaps(&self, k: usize, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> bool {
-        let (lo, hi, _) = prism_bounds(&self.tris[k], self.thickness);
-        lo.x <= xmax && hi.x >= xmin && lo.y <= ymax && hi.y >= ymin
-    }
-
     /// The memory the mesh takes beyond its vertices and triangles as given (bytes).
     pub fn derived_bytes(&self) -> usize {
-        self.tris.len() * (core::mem::size_of::<Tri>() + 8)
+        self.tris.len() * (core::mem::size_of::<Tri>() + 8 + core::mem::size_of::<Footprint>())
             + self.nodes.len() * (core::mem::size_of::<Node>() + 8)
             + self.grid.ref_count() * 4
+            + self.grid.cell_count() * 8
             + self.source.len() * 4
     }
 }
@@ -761,7 +798,9 @@ impl TriangleMesh {
         // Nearest triangle so far: |signed distance| and the signed distance, index.
         let mut best: Option<(f64, f64, u32)> = None;
         for &k in self.grid.refs(i, j) {
-            self.near_tri(k, p, &mut best);
+            if self.feet[k as usize].overlaps(p.x, p.y, p.x, p.y) {
+                self.near_tri(k, p, &mut best);
+            }
         }
         best.filter(|b| b.1 < 0.0)
             .map(|(d, _, k)| (d, self.tris[k as usize].normal, self.source[k as usize]))
@@ -1029,16 +1068,36 @@ mod tests {
                     None => assert_eq!(fused.map(|h| h.distance), fast.map(|h| h.0)),
                 }
             }
-            // The bound over a rectangle around the ray: the grid's, the hierarchy's and
-            // every overlapping triangle's own are one number.
+            // The bound over a rectangle around the ray: the hierarchy's is every
+            // overlapping triangle's highest top, and none whose prism (unpadded, in
+            // f64) overlaps is above it; the grid's is no lower, and is the highest top
+            // its cells list.
             let (x0, y0) = (o.x.min(e.x), o.y.min(e.y));
             let (x1, y1) = (o.x.max(e.x), o.y.max(e.y));
-            let brute_top = (0..mesh.tris.len())
-                .filter(|&t| mesh.overlaps(t, x0, y0, x1, y1))
-                .map(|t| mesh.solid_tops[t])
-                .fold(f64::NEG_INFINITY, f64::max);
-            assert_eq!(mesh.max_height_in(x0, y0, x1, y1), brute_top);
+            let top_of = |keep: &dyn Fn(usize) -> bool| {
+                (0..mesh.tris.len())
+                    .filter(|&t| keep(t))
+                    .map(|t| mesh.solid_tops[t])
+                    .fold(f64::NEG_INFINITY, f64::max)
+            };
+            let brute_top = top_of(&|t| mesh.feet[t].overlaps(x0, y0, x1, y1));
             assert_eq!(mesh.max_height_in_tree(x0, y0, x1, y1), brute_top);
+            let bound = mesh.max_height_in(x0, y0, x1, y1);
+            assert!(bound >= brute_top, "{bound} under {brute_top}");
+            let cells = mesh.grid.cells(x0, y0, x1, y1, BOUND_CELLS);
+            if let (false, Some([i0, i1, j0, j1])) = (mesh.grid.misses(x0, y0, x1, y1), cells) {
+                let listed = (j0..=j1)
+                    .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
+                    .flat_map(|(i, j)| mesh.grid.refs(i, j))
+                    .map(|&t| mesh.solid_tops[t as usize])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(bound, listed);
+            }
+            let exact_top = top_of(&|t| {
+                let (lo, hi, _) = prism_bounds(&mesh.tris[t], mesh.thickness);
+                lo.x <= x1 && hi.x >= x0 && lo.y <= y1 && hi.y >= y0
+            });
+            assert!(brute_top >= exact_top);
         }
         assert!(hits > 200, "the rays must test something: {hits} hits");
         assert!(

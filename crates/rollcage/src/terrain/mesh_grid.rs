@@ -26,11 +26,15 @@ pub(super) struct Grid {
     start: Vec<u32>,
     /// Triangle indices, ascending within each cell.
     refs: Vec<u32>,
+    /// Per cell: the highest solid top of the triangles it lists (m, world z; `-inf`
+    /// for an empty cell), so a bound over a rectangle reads one number per cell.
+    tops: Vec<f64>,
 }
 
 impl Grid {
-    /// The grid over triangles with the given prism bounds (world `lo`, `hi`).
-    pub(super) fn build(bounds: &[(Vec3, Vec3)]) -> Grid {
+    /// The grid over triangles with the given prism bounds (world `lo`, `hi`) and
+    /// solid tops (m, world z).
+    pub(super) fn build(bounds: &[(Vec3, Vec3)], solid_tops: &[f64]) -> Grid {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for (l, h) in bounds {
             lo = [lo[0].min(l.x), lo[1].min(l.y)];
@@ -52,7 +56,7 @@ impl Grid {
                 .sum();
             if refs <= MAX_REFS_PER_TRIANGLE * bounds.len() as u64 + (grid.n[0] * grid.n[1]) as u64
             {
-                return grid.filled(bounds);
+                return grid.filled(bounds, solid_tops);
             }
             cell *= 2.0;
         }
@@ -66,12 +70,13 @@ impl Grid {
             n: [n(extent[0]), n(extent[1])],
             start: Vec::new(),
             refs: Vec::new(),
+            tops: Vec::new(),
         }
     }
 
     /// Lists every triangle in the cells its bounds overlap (counting, then filling, so
     /// each cell's list is ascending).
-    fn filled(mut self, bounds: &[(Vec3, Vec3)]) -> Grid {
+    fn filled(mut self, bounds: &[(Vec3, Vec3)], solid_tops: &[f64]) -> Grid {
         let cells = self.n[0] * self.n[1];
         let mut count = vec![0u32; cells + 1];
         let spans: Vec<[usize; 4]> = bounds
@@ -99,6 +104,13 @@ impl Grid {
                 }
             }
         }
+        self.tops = (0..cells)
+            .map(|k| {
+                self.refs[count[k] as usize..count[k + 1] as usize]
+                    .iter()
+                    .fold(f64::NEG_INFINITY, |m, &t| m.max(solid_tops[t as usize]))
+            })
+            .collect();
         self.start = count;
         self
     }
@@ -157,6 +169,17 @@ impl Grid {
     pub(super) fn refs(&self, i: usize, j: usize) -> &[u32] {
         let k = j * self.n[0] + i;
         &self.refs[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+
+    /// The highest solid top of the triangles cell (i, j) lists (m, world z).
+    #[inline]
+    pub(super) fn top(&self, i: usize, j: usize) -> f64 {
+        self.tops[j * self.n[0] + i]
+    }
+
+    /// Cells in the grid.
+    pub(super) fn cell_count(&self) -> usize {
+        self.tops.len()
     }
 
     /// References stored (for the memory a mesh takes).

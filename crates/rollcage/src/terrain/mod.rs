@@ -20,6 +20,9 @@ pub use surface::{FrictionMap, FrictionMapError, Surface};
 use crate::math::Vec3;
 
 /// The base ground shape.
+// A terrain holds one `Ground`, never an array of them, so the mesh variant's size
+// costs nothing; boxing it would add a pointer chase to every wheel's cast.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ground {
     /// No ground: only primitives are solid (and a car falls forever beside them).
