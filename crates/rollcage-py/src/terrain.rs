@@ -349,6 +349,62 @@ impl PyTerrain {
         Ok(Self::wrap(apply_friction(Terrain::mesh(mesh), friction)?))
     }
 
+    /// A triangle-mesh ground from a Wavefront OBJ file, read as a scenario's
+    /// `[terrain.ground.mesh]` reads it: `up` the file's up axis (`"z"` or `"y"`, the
+    /// latter for most game engines' and Blender's exports), then `scale` (> 0) and
+    /// `offset` (m, world). `materials` maps the file's `usemtl` names to surface names
+    /// (a material already named like a surface is that surface); every other face is
+    /// on `surface` (name or Kf, default asphalt). Each triangle is solid behind it to
+    /// `thickness` (m, > 0).
+    #[staticmethod]
+    #[pyo3(
+        signature = (path, up = "z", scale = 1.0, offset = (0.0, 0.0, 0.0), thickness = rollcage::terrain::DEFAULT_MESH_THICKNESS, materials = None, surface = None),
+        text_signature = "(path, up='z', scale=1.0, offset=(0.0, 0.0, 0.0), thickness=1.0, materials=None, surface=None)"
+    )]
+    #[allow(clippy::too_many_arguments)] // the Python signature's keywords
+    fn from_obj(
+        path: std::path::PathBuf,
+        up: &str,
+        scale: f64,
+        offset: (f64, f64, f64),
+        thickness: f64,
+        materials: Option<std::collections::BTreeMap<String, String>>,
+        surface: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let up = match up {
+            "z" => rollcage_scenario::spec::UpAxis::Z,
+            "y" => rollcage_scenario::spec::UpAxis::Y,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "`up` must be \"z\" or \"y\", got {other:?}"
+                )))
+            }
+        };
+        if !path.is_file() {
+            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                "no OBJ file at {}",
+                path.display()
+            )));
+        }
+        let surface = match surface {
+            Some(s) => parse_surface(s, "surface")?,
+            None => Surface::ASPHALT,
+        };
+        let spec = rollcage_scenario::spec::MeshSpec {
+            file: path.to_string_lossy().into_owned(),
+            up,
+            scale,
+            offset: [offset.0, offset.1, offset.2],
+            thickness,
+            materials: materials.unwrap_or_default(),
+        };
+        let terrain = guard(|| {
+            rollcage_scenario::terrain_from_obj(&spec, std::path::Path::new(""), surface)
+                .map_err(value_err)
+        })?;
+        Ok(Self::wrap(terrain))
+    }
+
     /// Gentle sine hills (the core's `scenes::hills`): `samples` x `samples` heights over
     /// a square of side `size` (m) centred on the origin, about +-`amplitude` (m).
     #[staticmethod]

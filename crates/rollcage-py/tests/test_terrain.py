@@ -107,6 +107,51 @@ def test_a_bad_mesh_is_refused_with_the_reason():
         Terrain.mesh(bad, t)
 
 
+_Y_UP_SQUARE = """# a 100 m square, y up: file (x, y, z) is world (x, -z, y)
+v -50 0 50
+v 50 0 50
+v 50 0 -50
+v -50 0 -50
+usemtl Slick
+f 1 2 3 4
+"""
+
+
+def test_an_obj_file_loads_turned_to_z_up_scaled_offset_and_with_its_materials(tmp_path):
+    path = tmp_path / "square.obj"
+    path.write_text(_Y_UP_SQUARE)
+    t = Terrain.from_obj(path, up="y", scale=2.0, offset=(0.0, 0.0, 1.5), materials={"Slick": "ice"})
+    assert t.kind == "mesh" and t.extent == (-100.0, -100.0, 100.0, 100.0)
+    assert t.height_at(30.0, -70.0) == pytest.approx(1.5, abs=1e-12)
+    assert t.sample(30.0, -70.0)[2] == pytest.approx(0.1)  # the ice Kf
+    # Unmapped, the material is no surface's name: the faces are on `surface`.
+    plain = Terrain.from_obj(str(path), up="y", surface="gravel")
+    assert plain.sample(0.0, 0.0)[2] == pytest.approx(Terrain.flat(surface="gravel").sample(0.0, 0.0)[2])
+    b = Batch(t)
+    b.add_model(VehicleParams.sedan())
+    b.add(0, 0.0, 0.0)
+    b.step(480)
+    assert (b.wheel_contacts() == 1).all() and 1.5 < b.positions()[0, 2] < 2.5
+
+
+def test_a_bad_obj_import_is_refused_with_the_reason(tmp_path):
+    path = tmp_path / "square.obj"
+    path.write_text(_Y_UP_SQUARE)
+    with pytest.raises(FileNotFoundError, match="no OBJ file"):
+        Terrain.from_obj(tmp_path / "missing.obj")
+    with pytest.raises(ValueError, match="`up`"):
+        Terrain.from_obj(path, up="x")
+    with pytest.raises(ValueError, match="scale"):
+        Terrain.from_obj(path, scale=0.0)
+    with pytest.raises(ValueError, match="materials.Nope"):
+        Terrain.from_obj(path, materials={"Nope": "ice"})
+    with pytest.raises(ValueError, match="unknown surface"):
+        Terrain.from_obj(path, materials={"Slick": "lava"})
+    (tmp_path / "broken.obj").write_text("v 0 0\n")
+    with pytest.raises(ValueError, match="line 1"):
+        Terrain.from_obj(tmp_path / "broken.obj")
+
+
 def test_friction_map_sets_the_friction_under_each_cell():
     cells = np.zeros((2, 2), dtype=np.uint8)
     cells[1, 1] = 5  # ice in the standard palette

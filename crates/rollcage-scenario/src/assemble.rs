@@ -240,6 +240,32 @@ fn procedural(p: &ProceduralSpec) -> Result<Heightfield, Invalid> {
     .map_err(|e| bad(base, e.to_string()))
 }
 
+/// The terrain of an OBJ file read as `[terrain.ground.mesh]` reads it (the file's path
+/// relative to `base_dir`), without a scenario file around it: faces whose material
+/// names no surface, and the whole mesh when none does, are on `surface`. For the
+/// faces that load meshes themselves (Python's `Terrain.from_obj`). The error names the
+/// field as `MeshSpec` calls it (`scale`, `materials.RoadIce`, `file`) and what is wrong.
+pub fn terrain_from_obj(
+    m: &MeshSpec,
+    base_dir: &Path,
+    surface: Surface,
+) -> Result<Terrain, String> {
+    let mesh = obj_mesh(m, base_dir, surface).map_err(|e| {
+        let field = e
+            .path
+            .strip_prefix("terrain.ground.mesh.")
+            .unwrap_or(&e.path);
+        format!("{field}: {}", e.message)
+    })?;
+    let own_surfaces = mesh.surfaces().is_some();
+    let terrain = Terrain::mesh(mesh);
+    Ok(if own_surfaces {
+        terrain
+    } else {
+        terrain.with_surface(surface)
+    })
+}
+
 /// The triangle mesh of `[terrain.ground.mesh]`: the OBJ file's vertices turned to
 /// z up, scaled and offset, and its materials' surfaces (palette: `base`, then the
 /// standard surfaces) where any face's material names one.

@@ -44,7 +44,7 @@ pub mod spec;
 
 use std::path::{Path, PathBuf};
 
-pub use assemble::{Prepared, PreparedVehicle};
+pub use assemble::{terrain_from_obj, Prepared, PreparedVehicle};
 
 /// A scenario that cannot be used, with where and why.
 #[derive(Clone, Debug, PartialEq)]

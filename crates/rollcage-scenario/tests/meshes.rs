@@ -1,7 +1,7 @@
 //! Mesh import from Wavefront OBJ: the committed bridge lands in world axes with its
 //! iced deck, a y-up file turns to z up, scale and offset apply, and a material mapped
 //! to a surface that does not exist (or a mapping for a material the file lacks) is
-//! refused with its field.
+//! refused with its field; `terrain_from_obj` reads a file as a scenario would.
 
 use std::path::PathBuf;
 
@@ -97,4 +97,39 @@ fn a_bad_material_mapping_is_refused_with_its_field() {
     );
     let e = load("up = \"y\"\nscale = 0.0").unwrap_err();
     assert!(e.contains("terrain.ground.mesh.scale"), "{e}");
+}
+
+#[test]
+fn an_obj_file_without_a_scenario_gives_the_same_terrain_and_names_its_fields() {
+    // The scenario's terrain and `terrain_from_obj` on the same file and keys sample
+    // alike: height, normal and the mapped ice (Kf 0.1) on the Slick triangle.
+    let keys = "up = \"y\"\nscale = 2.0\nmaterials = { Slick = \"ice\" }";
+    let scenario = load(keys).unwrap().terrain;
+    let d = dir().join("direct");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("square.obj"), SQUARE_Y_UP).unwrap();
+    let mut spec = rollcage_scenario::spec::MeshSpec {
+        file: "square.obj".into(),
+        up: rollcage_scenario::spec::UpAxis::Y,
+        scale: 2.0,
+        offset: [0.0; 3],
+        thickness: 1.0,
+        materials: [("Slick".to_string(), "ice".to_string())].into(),
+    };
+    let direct = rollcage_scenario::terrain_from_obj(&spec, &d, Surface::ASPHALT).unwrap();
+    for (x, y) in [(15.0, 2.0), (2.0, 15.0), (10.0, 10.0)] {
+        assert_eq!(direct.sample(x, y), scenario.sample(x, y), "at ({x}, {y})");
+    }
+    assert_eq!(
+        direct.sample(15.0, 2.0).unwrap().friction,
+        Surface::ICE.friction
+    );
+    // Errors name the field as MeshSpec does, without the scenario's table path.
+    spec.scale = 0.0;
+    let e = rollcage_scenario::terrain_from_obj(&spec, &d, Surface::ASPHALT).unwrap_err();
+    assert!(e.starts_with("scale: "), "{e}");
+    spec.scale = 1.0;
+    spec.materials = [("Nope".to_string(), "ice".to_string())].into();
+    let e = rollcage_scenario::terrain_from_obj(&spec, &d, Surface::ASPHALT).unwrap_err();
+    assert!(e.starts_with("materials.Nope: "), "{e}");
 }

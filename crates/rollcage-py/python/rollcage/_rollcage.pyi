@@ -9,6 +9,7 @@ Errors: wrong shape -> ValueError, wrong type/dtype -> TypeError (both name the
 argument and the expected shape); NaN controls and invalid parameters -> ValueError.
 """
 
+import os
 from typing import Literal, Sequence, final
 
 import numpy as np
@@ -224,6 +225,20 @@ class Terrain:
         counter-clockwise seen from the side the ground faces; solid ``thickness`` m
         behind each triangle. ``surfaces`` (T,) indices into ``palette`` give each
         triangle its own surface."""
+    @staticmethod
+    def from_obj(
+        path: str | os.PathLike[str],
+        up: Literal["z", "y"] = "z",
+        scale: float = 1.0,
+        offset: _Vec3 = (0.0, 0.0, 0.0),
+        thickness: float = 1.0,
+        materials: dict[str, str] | None = None,
+        surface: _SurfaceLike | None = None,
+    ) -> Terrain:
+        """A triangle-mesh ground from a Wavefront OBJ file, as a scenario's
+        ``[terrain.ground.mesh]`` reads it: ``up`` axis of the file, then ``scale`` and
+        ``offset`` (m); ``materials`` maps ``usemtl`` names to surface names, other faces
+        are on ``surface``. FileNotFoundError without the file, ValueError for the rest."""
     @staticmethod
     def hills(samples: int = 256, size: float = 512.0, amplitude: float = 2.0) -> Terrain:
         """Sine hills, ``samples``^2 over a square of side ``size`` (m) centred on the
