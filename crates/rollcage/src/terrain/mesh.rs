@@ -756,8 +756,13 @@ impl TriangleMesh {
         self.tris.len() * (core::mem::size_of::<Tri>() + 8 + core::mem::size_of::<Footprint>())
             + self.nodes.len() * (core::mem::size_of::<Node>() + 8)
             + self.grid.ref_count() * 4
-            + self.grid.cell_count() * 8
+            // Per cell: its highest top, and where its list starts (one more at the end).
+            + self.grid.cell_count() * (8 + 4)
+            + 4
             + self.source.len() * 4
+            + self.surfaces.as_ref().map_or(0, |s| {
+                s.of.len() + s.palette.len() * core::mem::size_of::<Surface>()
+            })
     }
 }
 
