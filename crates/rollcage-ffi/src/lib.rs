@@ -1100,7 +1100,7 @@ pub unsafe extern "C" fn rc_world_create_mesh(
             .collect();
         let t = in_slice(indices, indices_len, "indices")?;
         let triangles = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let mut mesh = TriangleMesh::with_thickness(vertices, triangles, thickness)
+        let mesh = TriangleMesh::with_thickness(vertices, triangles, thickness)
             .map_err(|e| invalid(e.to_string()))?;
         let palette = palette_from_c(palette, palette_count, palette_size)?;
         if let Some((k, s)) = palette
@@ -1113,17 +1113,15 @@ pub unsafe extern "C" fn rc_world_create_mesh(
                 s.friction
             )));
         }
-        let first = palette[0];
-        if !triangle_surfaces.is_null() {
+        let mut terrain = if triangle_surfaces.is_null() {
+            Terrain::mesh(mesh).with_surface(palette[0])
+        } else {
             let of = in_slice(triangle_surfaces, indices_len / 3, "triangle_surfaces")?.to_vec();
-            mesh = mesh
-                .with_surfaces(palette, of)
-                .map_err(|e| invalid(format!("triangle_surfaces: {e}")))?;
-        }
-        let mut terrain = Terrain::mesh(mesh);
-        if triangle_surfaces.is_null() {
-            terrain = terrain.with_surface(first);
-        }
+            Terrain::mesh(
+                mesh.with_surfaces(palette, of)
+                    .map_err(|e| invalid(format!("triangle_surfaces: {e}")))?,
+            )
+        };
         add_primitives(&mut terrain, primitives, primitive_count, primitive_size)?;
         *out = registry::insert(World::new(terrain))?;
         Ok(())

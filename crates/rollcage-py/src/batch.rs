@@ -371,18 +371,9 @@ impl PyBatch {
             None => vec![0.0; k],
             Some(s) => with_rows(s, "speeds", k, 0, true, "(m/s)", |v| Ok(v.to_vec()))?,
         };
-        let below = match below {
-            None => None,
-            Some(b) => Some(with_rows(
-                b,
-                "below",
-                k,
-                0,
-                true,
-                "(m)",
-                |v| Ok(v.to_vec()),
-            )?),
-        };
+        let below = below
+            .map(|b| with_rows(b, "below", k, 0, true, "(m)", |v| Ok(v.to_vec())))
+            .transpose()?;
         let mut planned = Vec::with_capacity(k);
         for (j, ((&r, p), &v)) in rows
             .iter()

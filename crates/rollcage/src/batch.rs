@@ -724,13 +724,9 @@ impl Batch {
         yaw: f64,
         lift: f64,
     ) -> Result<(), BatchError> {
-        let row = self.row(id)?;
-        let model = &self.models[self.model_of[row] as usize];
-        let state = spawn_state(model, &self.terrain, x, y, yaw, lift);
-        check_state(&state)?;
-        self.rows.set(row, &state);
-        self.controls[row] = Controls::default();
-        Ok(())
+        self.respawn(id, |model, terrain| {
+            spawn_state(model, terrain, x, y, yaw, lift)
+        })
     }
 
     /// [`Batch::reset_on_ground`] on the first ground below height `z` (m, world)
@@ -744,9 +740,20 @@ impl Batch {
         yaw: f64,
         lift: f64,
     ) -> Result<(), BatchError> {
+        self.respawn(id, |model, terrain| {
+            crate::vehicle::spawn_state_below(model, terrain, x, y, z, yaw, lift)
+        })
+    }
+
+    /// Vehicle `id` in the state `spawn` gives for its model on the terrain, with
+    /// released controls; a non-finite state is an error and changes nothing.
+    fn respawn(
+        &mut self,
+        id: VehicleId,
+        spawn: impl FnOnce(&VehicleModel, &Terrain) -> VehicleState,
+    ) -> Result<(), BatchError> {
         let row = self.row(id)?;
-        let model = &self.models[self.model_of[row] as usize];
-        let state = crate::vehicle::spawn_state_below(model, &self.terrain, x, y, z, yaw, lift);
+        let state = spawn(&self.models[self.model_of[row] as usize], &self.terrain);
         check_state(&state)?;
         self.rows.set(row, &state);
         self.controls[row] = Controls::default();
