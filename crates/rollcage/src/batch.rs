@@ -876,8 +876,10 @@ impl Batch {
 
     /// Advances every vehicle by `n` steps of `dt` seconds under its controls. Each
     /// vehicle takes its `n` steps through `crate::step::step_n_unchecked`, the step of a
-    /// single [`crate::Vehicle`]. No allocation. A bad `dt` is an error and changes
-    /// nothing.
+    /// single [`crate::Vehicle`]. No allocation, except with vehicle contact on when
+    /// more pairs of cars' bounding boxes overlap than the room kept for them (two
+    /// per car, and whatever an earlier step needed). A bad `dt` is an error and
+    /// changes nothing.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
         check_time_step(dt)?;
         if self.vehicle_contact.is_some() {
@@ -902,7 +904,9 @@ impl Batch {
     }
 
     /// One step of every row with the contact between vehicles: the contact forces from
-    /// every state first (one thread), then each row's step with its share of them.
+    /// every state first (the broad phase on the calling thread, the pairs' narrow
+    /// phase shared out like the rows, their sum in one order), then each row's step
+    /// with its share of them.
     fn step_with_vehicle_contact(&mut self, dt: f64) {
         let Some(vc) = self.vehicle_contact.as_deref_mut() else {
             return;
@@ -910,10 +914,19 @@ impl Batch {
         let terrain: &Terrain = &self.terrain;
         let models = &self.models[..];
         let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
-        each!(&self.rows, rows => vc.compute(models, model_of, rows.iter().map(|r| {
+        each!(&self.rows, rows => vc.find_pairs(models, model_of, rows.iter().map(|r| {
             let (p, q, v, w) = r.body();
             (p, q.to_mat3(), v, w)
-        }), dt));
+        })));
+        let (narrow, pairs) = vc.narrow_phase(models, dt);
+        #[cfg(feature = "parallel")]
+        match &mut self.pool {
+            Some(pool) => for_each_chunk(pool, pairs, |_, part| narrow.run(part)),
+            None => narrow.run(pairs),
+        }
+        #[cfg(not(feature = "parallel"))]
+        narrow.run(pairs);
+        vc.sum_pairs();
         let (wrenches, points) = (&vc.wrenches[..], &vc.points[..]);
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {

@@ -13,13 +13,18 @@
 //! points would miss two aligned boxes meeting face to face, whose points all lie on
 //! the other box's surface.) Wheels do not collide.
 //!
-//! Broad phase: sort and sweep along world x over the boxes' world bounding boxes. The
-//! sort is by (lower x, row), one order for given states, so pairs are visited, and
-//! their forces summed, in one order whatever came before: a restored snapshot steps
-//! the same bits. Cars move little in a step, so the sort starts from the last step's
-//! order and inserts each row where it now belongs (about one comparison per car),
-//! falling back to a full sort when that would move too much; the key is a strict
-//! order, so either way gives the one sorted order.
+//! Broad phase: the world is cut into strips along y, each at least as wide as any
+//! car's world bounding box can be (its box's diagonal, whatever the car's attitude),
+//! so two cars whose boxes overlap lie in one strip or in two neighbouring ones. The
+//! rows are sorted by (strip, lower x, row) and each strip is swept along x against
+//! itself and against the next strip. A single sweep along x over the whole world
+//! meets every car whose x range overlaps (about 160 per car for 16384 cars on 512 m);
+//! a strip meets only its own (about 5). The key is a function of the states alone, so
+//! pairs are visited, and their forces summed, in one order whatever came before: a
+//! restored snapshot steps the same bits. Cars move little in a step, so the sort
+//! starts from the last step's order and inserts each row where it now belongs (about
+//! one comparison per car), falling back to a full sort when that would move too much;
+//! the key is a strict order, so either way gives the one sorted order.
 
 use crate::math::{Mat3, Vec3};
 use crate::model::VehicleModel;
@@ -42,8 +47,35 @@ struct Pose {
     /// Lower and upper corners of the box's world bounding box (m, world).
     lo: Vec3,
     hi: Vec3,
+    /// The strip of the broad phase that `lo.y` falls in.
+    strip: i64,
     /// Model index of the car.
     model: u32,
+}
+
+/// One car's world bounding box, in the broad phase's sorted order.
+#[derive(Clone, Copy, Debug)]
+struct SweepBox {
+    /// Lower and upper corners (m, world), as the car's [`Pose`].
+    lo: Vec3,
+    hi: Vec3,
+    /// Its strip.
+    strip: i64,
+    /// Its row.
+    row: u32,
+}
+
+/// Width of the broad phase's strips (m) for cars of `models`: the longest chassis
+/// box diagonal, which bounds the y extent of every car's world bounding box at any
+/// attitude (each row of the rotation is a unit vector), plus 0.1 % and 1 mm so that
+/// rounding in `lo.y / width` can never put two overlapping boxes two strips apart
+/// (for |y| below about 1e9 m).
+fn strip_width(models: &[VehicleModel]) -> f64 {
+    let diagonal = models
+        .iter()
+        .map(|m| 2.0 * m.chassis_half_b.length())
+        .fold(0.0, f64::max);
+    diagonal * 1.001 + 1e-3
 }
 
 /// The broad phase's buffers and the last step's results, kept by the batch so a step
@@ -51,9 +83,14 @@ struct Pose {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct VehicleContacts {
     poses: Vec<Pose>,
-    /// Rows sorted by (lower x, row) at the last step; between steps, a permutation of
-    /// the rows that the next sort starts from.
+    /// Rows sorted by (strip, lower x, row) at the last step; between steps, a
+    /// permutation of the rows that the next sort starts from.
     order: Vec<u32>,
+    /// The rows' bounding boxes in `order`, for the sweep to read in sequence.
+    boxes: Vec<SweepBox>,
+    /// The pairs whose bounding boxes overlap, in the sweep's order, with what the
+    /// narrow phase found for each.
+    pairs: Vec<Pair>,
     /// Per row: the force and torque the other cars put on it (world, about its centre
     /// of mass).
     pub wrenches: Vec<Wrench>,
@@ -76,6 +113,9 @@ impl VehicleContacts {
     pub fn reserve_rows(&mut self, len: usize) {
         self.poses.reserve(len.saturating_sub(self.poses.len()));
         self.order.reserve(len.saturating_sub(self.order.len()));
+        self.boxes.reserve(len.saturating_sub(self.boxes.len()));
+        let pairs = PAIRS_RESERVED_PER_ROW * len;
+        self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
         self.wrenches
             .reserve(len.saturating_sub(self.wrenches.len()));
         self.points.reserve(len.saturating_sub(self.points.len()));
@@ -103,7 +143,11 @@ impl VehicleContacts {
     }
 
     /// Works out the contact wrench on every row from `bodies(row)` = (position,
-    /// rotation, velocity, angular velocity) and `model_of[row]`, for a step of `dt`.
+    /// rotation, velocity, angular velocity) and `model_of[row]`, for a step of `dt`,
+    /// on the calling thread: [`VehicleContacts::find_pairs`], the narrow phase of
+    /// every pair, and [`VehicleContacts::sum_pairs`], which a batch on several threads
+    /// calls with the narrow phase shared out between them.
+    #[cfg(test)]
     pub fn compute(
         &mut self,
         models: &[VehicleModel],
@@ -111,7 +155,23 @@ impl VehicleContacts {
         bodies: impl Iterator<Item = (Vec3, Mat3, Vec3, Vec3)>,
         dt: f64,
     ) {
+        self.find_pairs(models, model_of, bodies);
+        let (narrow, pairs) = self.narrow_phase(models, dt);
+        narrow.run(pairs);
+        self.sum_pairs();
+    }
+
+    /// The broad phase: the poses of every row from `bodies(row)` = (position,
+    /// rotation, velocity, angular velocity) and `model_of[row]`, and the pairs of rows
+    /// whose world bounding boxes overlap, in the sweep's order.
+    pub fn find_pairs(
+        &mut self,
+        models: &[VehicleModel],
+        model_of: &[u32],
+        bodies: impl Iterator<Item = (Vec3, Mat3, Vec3, Vec3)>,
+    ) {
         self.poses.clear();
+        let width = strip_width(models);
         for ((position, rotation, velocity, angular_velocity), &m) in bodies.zip(model_of) {
             let model = &models[m as usize];
             let centre = position + rotation.mul_vec(model.chassis_center_b);
@@ -120,22 +180,21 @@ impl VehicleContacts {
                 |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z;
             let r = &rotation.rows;
             let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+            let lo = centre - reach;
             self.poses.push(Pose {
                 position,
                 rotation,
                 velocity,
                 angular_velocity,
                 centre,
-                lo: centre - reach,
+                lo,
                 hi: centre + reach,
+                // Saturating; a NaN state lands in strip 0 and overlaps nothing.
+                strip: (lo.y / width).floor() as i64,
                 model: m,
             });
         }
         let len = self.poses.len();
-        self.wrenches.clear();
-        self.wrenches.resize(len, Wrench::default());
-        self.points.clear();
-        self.points.resize(len, 0);
         if self.order.len() != len {
             // Not kept in step with the rows (cannot happen through the batch): start
             // from the rows' own order.
@@ -144,49 +203,169 @@ impl VehicleContacts {
         }
         let poses = &self.poses;
         // The row breaks ties, so the order is a function of the states alone.
-        let before = |a: u32, b: u32| {
-            poses[a as usize]
-                .lo
-                .x
-                .total_cmp(&poses[b as usize].lo.x)
+        let key = |a: u32, b: u32| {
+            let (pa, pb) = (&poses[a as usize], &poses[b as usize]);
+            pa.strip
+                .cmp(&pb.strip)
+                .then(pa.lo.x.total_cmp(&pb.lo.x))
                 .then(a.cmp(&b))
-                == core::cmp::Ordering::Less
         };
-        if !insertion_sort(&mut self.order, 4 * len + 64, before) {
+        if !insertion_sort(&mut self.order, 4 * len + 64, |a, b| key(a, b).is_lt()) {
             // Too far from the last order (cars reset or teleported): `sort_unstable_by`
             // does not allocate.
-            self.order.sort_unstable_by(|&a, &b| {
-                poses[a as usize]
-                    .lo
-                    .x
-                    .total_cmp(&poses[b as usize].lo.x)
-                    .then(a.cmp(&b))
-            });
+            self.order.sort_unstable_by(|&a, &b| key(a, b));
         }
-        for (k, &a) in self.order.iter().enumerate() {
-            let pa = &poses[a as usize];
-            for &b in &self.order[k + 1..] {
-                let pb = &poses[b as usize];
-                if pb.lo.x > pa.hi.x {
-                    break;
-                }
-                if pb.lo.y > pa.hi.y || pa.lo.y > pb.hi.y || pb.lo.z > pa.hi.z || pa.lo.z > pb.hi.z
-                {
-                    continue;
-                }
-                let (ma, mb) = (&models[pa.model as usize], &models[pb.model as usize]);
-                let mut pair = [Wrench::default(); 2];
-                let count = add_pair_contact(ma, pa, mb, pb, dt, &mut pair);
-                if count > 0 {
-                    let (a, b) = (a as usize, b as usize);
-                    self.wrenches[a].force += pair[0].force;
-                    self.wrenches[a].torque += pair[0].torque;
-                    self.wrenches[b].force += pair[1].force;
-                    self.wrenches[b].torque += pair[1].torque;
-                    self.points[a] += count;
-                    self.points[b] += count;
+        self.boxes.clear();
+        self.boxes.extend(self.order.iter().map(|&row| {
+            let p = &poses[row as usize];
+            SweepBox {
+                lo: p.lo,
+                hi: p.hi,
+                strip: p.strip,
+                row,
+            }
+        }));
+        self.pairs.clear();
+        let boxes = &self.boxes[..];
+        let pairs = &mut self.pairs;
+        let mut s = 0;
+        while s < boxes.len() {
+            let strip = boxes[s].strip;
+            let e = s + boxes[s..].iter().take_while(|b| b.strip == strip).count();
+            let run = &boxes[s..e];
+            for (k, a) in run.iter().enumerate() {
+                for b in &run[k + 1..] {
+                    if b.lo.x > a.hi.x {
+                        break;
+                    }
+                    push_if_overlapping(pairs, a, b);
                 }
             }
+            // Boxes two strips apart cannot overlap (see `strip_width`).
+            if e < boxes.len() && boxes[e].strip == strip.wrapping_add(1) {
+                let next = boxes[e].strip;
+                let f = e + boxes[e..].iter().take_while(|b| b.strip == next).count();
+                sweep_across(pairs, run, &boxes[e..f]);
+            }
+            s = e;
+        }
+    }
+
+    /// The narrow phase of this step's pairs, and the pairs for it to fill in: any
+    /// split of them between threads gives the same results.
+    pub fn narrow_phase<'a>(
+        &'a mut self,
+        models: &'a [VehicleModel],
+        dt: f64,
+    ) -> (NarrowPhase<'a>, &'a mut [Pair]) {
+        (
+            NarrowPhase {
+                models,
+                poses: &self.poses,
+                dt,
+            },
+            &mut self.pairs,
+        )
+    }
+
+    /// Adds every pair's forces to its two rows' wrenches and contact points, in the
+    /// sweep's order (one order for given states, whatever the thread count).
+    pub fn sum_pairs(&mut self) {
+        let len = self.poses.len();
+        self.wrenches.clear();
+        self.wrenches.resize(len, Wrench::default());
+        self.points.clear();
+        self.points.resize(len, 0);
+        for p in &self.pairs {
+            if p.count == 0 {
+                continue;
+            }
+            let (a, b) = (p.a as usize, p.b as usize);
+            self.wrenches[a].force += p.wrenches[0].force;
+            self.wrenches[a].torque += p.wrenches[0].torque;
+            self.wrenches[b].force += p.wrenches[1].force;
+            self.wrenches[b].torque += p.wrenches[1].torque;
+            self.points[a] += p.count;
+            self.points[b] += p.count;
+        }
+    }
+}
+
+/// Room for pairs kept per row: a car among others parked side by side and nose to
+/// tail overlaps about four neighbours' bounding boxes, two pairs per car. A step that
+/// finds more pairs than this grows the buffer, once, to what it needs.
+const PAIRS_RESERVED_PER_ROW: usize = 2;
+
+/// Two rows whose bounding boxes overlap, and what the narrow phase found for them.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Pair {
+    /// The rows, A first in the sweep's order.
+    a: u32,
+    b: u32,
+    /// Contact points of the two chassis boxes (0 = they do not touch).
+    count: u32,
+    /// The force and torque on A, then on B (world, each about its own centre of mass).
+    wrenches: [Wrench; 2],
+}
+
+/// Two boxes that overlap along x: a pair if they overlap along y and z too.
+#[inline]
+fn push_if_overlapping(pairs: &mut Vec<Pair>, a: &SweepBox, b: &SweepBox) {
+    if b.lo.y > a.hi.y || a.lo.y > b.hi.y || b.lo.z > a.hi.z || a.lo.z > b.hi.z {
+        return;
+    }
+    pairs.push(Pair {
+        a: a.row,
+        b: b.row,
+        count: 0,
+        wrenches: [Wrench::default(); 2],
+    });
+}
+
+/// Every pair of one box of `a` and one of `b` (each sorted by lower x) that overlaps,
+/// each once: a merge by lower x, where the box that comes first meets the other run's
+/// boxes that start before it ends.
+fn sweep_across(pairs: &mut Vec<Pair>, a: &[SweepBox], b: &[SweepBox]) {
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        if a[i].lo.x <= b[j].lo.x {
+            for bb in &b[j..] {
+                if bb.lo.x > a[i].hi.x {
+                    break;
+                }
+                push_if_overlapping(pairs, &a[i], bb);
+            }
+            i += 1;
+        } else {
+            for aa in &a[i..] {
+                if aa.lo.x > b[j].hi.x {
+                    break;
+                }
+                push_if_overlapping(pairs, aa, &b[j]);
+            }
+            j += 1;
+        }
+    }
+}
+
+/// The narrow phase: the contact of each pair's chassis boxes, from the step's poses.
+pub(crate) struct NarrowPhase<'a> {
+    models: &'a [VehicleModel],
+    poses: &'a [Pose],
+    dt: f64,
+}
+
+impl NarrowPhase<'_> {
+    /// Fills in `pairs` (any part of the step's pairs).
+    pub fn run(&self, pairs: &mut [Pair]) {
+        for p in pairs {
+            let (pa, pb) = (&self.poses[p.a as usize], &self.poses[p.b as usize]);
+            let (ma, mb) = (
+                &self.models[pa.model as usize],
+                &self.models[pb.model as usize],
+            );
+            p.wrenches = [Wrench::default(); 2];
+            p.count = add_pair_contact(ma, pa, mb, pb, self.dt, &mut p.wrenches);
         }
     }
 }
@@ -505,6 +684,77 @@ mod tests {
         assert!(!insertion_sort(&mut far, 4 * 200, before));
         far.sort_unstable();
         assert_eq!(far, (0..200).collect::<Vec<u32>>());
+    }
+
+    #[test]
+    fn the_strip_sweep_finds_every_touching_pair_once() {
+        // 300 cars of three sizes dropped at random positions and attitudes in a
+        // 40 m x 40 m x 3 m box, so that many touch, some across strip boundaries: the
+        // contact points per row equal those of testing every pair (a pair missed or met
+        // twice would change a count), and the forces agree to rounding (they are
+        // summed in another order).
+        let models: Vec<VehicleModel> = [
+            VehicleParams::sedan(),
+            VehicleParams::suv(),
+            VehicleParams::buggy(),
+        ]
+        .map(|p| VehicleModel::new(p).unwrap())
+        .to_vec();
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 300;
+        let model_of: Vec<u32> = (0..n).map(|i| (i % 3) as u32).collect();
+        let bodies: Vec<(Vec3, Mat3, Vec3, Vec3)> = (0..n)
+            .map(|_| {
+                let p = Vec3::new(40.0 * rnd() - 20.0, 40.0 * rnd() - 20.0, 3.0 * rnd());
+                let q = Quat::from_yaw_pitch_roll(6.3 * rnd(), rnd() - 0.5, rnd() - 0.5);
+                let v = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+                (p, q.to_mat3(), v, Vec3::ZERO)
+            })
+            .collect();
+        let mut vc = VehicleContacts::for_rows(n);
+        vc.compute(&models, &model_of, bodies.iter().copied(), 1.0 / 240.0);
+        let width = strip_width(&models);
+        let strips: std::collections::BTreeSet<i64> = vc.poses.iter().map(|p| p.strip).collect();
+        assert!(strips.len() >= 6, "{} strips of {width} m", strips.len());
+
+        let mut points = vec![0u32; n];
+        let mut wrenches = vec![Wrench::default(); n];
+        for a in 0..n {
+            for b in a + 1..n {
+                let (pa, pb) = (&vc.poses[a], &vc.poses[b]);
+                let mut pair = [Wrench::default(); 2];
+                let count = add_pair_contact(
+                    &models[model_of[a] as usize],
+                    pa,
+                    &models[model_of[b] as usize],
+                    pb,
+                    1.0 / 240.0,
+                    &mut pair,
+                );
+                points[a] += count;
+                points[b] += count;
+                wrenches[a].force += pair[0].force;
+                wrenches[b].force += pair[1].force;
+            }
+        }
+        assert!(
+            points.iter().filter(|&&c| c > 0).count() > n / 3,
+            "too few cars touch for the test to mean much"
+        );
+        assert_eq!(vc.points, points);
+        for (got, want) in vc.wrenches.iter().zip(&wrenches) {
+            let err = (got.force - want.force).length();
+            assert!(
+                err <= 1e-9 * (1.0 + want.force.length()),
+                "{got:?} {want:?}"
+            );
+        }
     }
 
     #[test]
