@@ -391,6 +391,13 @@ const MIN_ROWS_PER_CHUNK: usize = 4;
 #[cfg(feature = "parallel")]
 const CHUNKS_PER_THREAD: usize = 64;
 
+/// Fewest overlapping pairs of cars whose narrow phase the batch shares out between its
+/// threads: a pair's box-box test and contact forces take about 1-3 thousand
+/// instructions (about a microsecond), waking the workers some microseconds, so a
+/// handful of pairs is done sooner on the calling thread alone.
+#[cfg(feature = "parallel")]
+const MIN_PAIRS_TO_SHARE: usize = 32;
+
 /// `*mut T` that may cross threads: each parallel chunk turns it into a slice of rows no
 /// other chunk touches.
 #[cfg(feature = "parallel")]
@@ -921,8 +928,10 @@ impl Batch {
         let (narrow, pairs) = vc.narrow_phase(models, dt);
         #[cfg(feature = "parallel")]
         match &mut self.pool {
-            Some(pool) => for_each_chunk(pool, pairs, |_, part| narrow.run(part)),
-            None => narrow.run(pairs),
+            Some(pool) if pairs.len() >= MIN_PAIRS_TO_SHARE => {
+                for_each_chunk(pool, pairs, |_, part| narrow.run(part))
+            }
+            _ => narrow.run(pairs),
         }
         #[cfg(not(feature = "parallel"))]
         narrow.run(pairs);

@@ -1,7 +1,8 @@
 //! Contact between the vehicles of a batch: pair forces are equal and opposite (momentum
 //! is kept), an impact is between perfectly inelastic and elastic, cars do not pass
 //! through each other, a car rests on another's roof with its weight on the lower car's
-//! wheels, and results do not depend on the thread count, on a restore, or (for cars
+//! wheels, and results do not depend on the thread count (also with the pairs shared between
+//! threads), on a restore, or (for cars
 //! that never meet) on whether contact is on at all.
 
 use std::sync::Arc;
@@ -241,6 +242,54 @@ fn results_with_vehicle_contact_are_the_same_bits_on_any_thread_count_and_after_
     }
     for s in one.states() {
         assert!(s.is_finite() && s.velocity_w.length() < 40.0, "{s:?}");
+    }
+}
+
+/// 128 sedans parked 4.8 m by 2.1 m apart (their boxes a few cm apart), driving and
+/// steering into their neighbours.
+fn pile_up(threads: usize) -> Batch {
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..128 {
+        let (x, y) = ((i % 16) as f64 * 4.8, (i / 16) as f64 * 2.1);
+        let id = b.add_on_ground(m, x, y, 0.0, 0.0).unwrap();
+        b.set_controls(
+            id,
+            Controls {
+                throttle: if i % 3 == 0 { 0.0 } else { 1.0 },
+                steer: ((i * 7) % 5) as f64 / 2.0 - 1.0,
+                ..Controls::default()
+            },
+        )
+        .unwrap();
+    }
+    b.set_threads(threads).unwrap();
+    b.set_vehicle_contact(true);
+    b
+}
+
+#[test]
+fn a_pile_up_shared_between_threads_steps_the_same_bits_as_on_one() {
+    // Enough cars touch at once that the batch shares the pairs' narrow phase between
+    // its threads: at least 64 cars touching means at least 32 touching pairs (each
+    // pair touches two cars), the least the batch shares out.
+    let (mut one, mut two) = (pile_up(1), pile_up(2));
+    let mut points = vec![0u32; one.len()];
+    let mut most = 0;
+    for _ in 0..90 {
+        one.step(DT, 1).unwrap();
+        two.step(DT, 1).unwrap();
+        one.vehicle_contact_points(&mut points).unwrap();
+        most = most.max(points.iter().filter(|&&p| p > 0).count());
+    }
+    assert!(most >= 64, "at most {most} cars touched at once");
+    for (s1, s2) in one.states().zip(two.states()) {
+        assert_eq!(bits(&s1), bits(&s2));
+    }
+    for s in one.states() {
+        assert!(s.is_finite() && s.velocity_w.length() < 20.0, "{s:?}");
     }
 }
 
