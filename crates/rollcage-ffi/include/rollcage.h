@@ -485,6 +485,19 @@ RcStatus rc_world_set_vehicle_contact(RcWorld world, int32_t on);
 // Writes 1 to `out` when the world's vehicles collide with each other, else 0.
 RcStatus rc_world_vehicle_contact(RcWorld world, int32_t *out);
 
+// Keeps each wheel's world vectors (contact point, contact normal, tyre force) in the
+// world's rows (`keep` != 0, the default) or drops them (0): compact rows of 476 B per
+// vehicle instead of 796 B, for large fleets. The vehicles step the same bits either
+// way; only what is read back changes. With them dropped, `rc_vehicle_get_state`
+// reports NaN in those three vectors of every wheel, and `rc_world_state_hash` and
+// `rc_vehicle_save` see the NaN. Kept again, the tyre forces come back with the next
+// step, a wheel's contact point and normal the next time it touches the ground.
+RcStatus rc_world_set_wheel_vectors(RcWorld world, int32_t keep);
+
+// Writes 1 to `out` when the world's rows keep the wheels' world vectors (the
+// default), 0 when they are compact.
+RcStatus rc_world_wheel_vectors(RcWorld world, int32_t *out);
+
 // Writes to `out` how many contact points vehicle `index` shared with other vehicles
 // in the last step: 0 when it touched none (and always 0 with vehicle contact off).
 // A point is a corner of the overlap of two chassis boxes, counted for both cars.

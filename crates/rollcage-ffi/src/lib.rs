@@ -1351,6 +1351,34 @@ pub unsafe extern "C" fn rc_world_vehicle_contact(world: RcWorld, out: *mut i32)
     })
 }
 
+/// Keeps each wheel's world vectors (contact point, contact normal, tyre force) in the
+/// world's rows (`keep` != 0, the default) or drops them (0): compact rows of 476 B per
+/// vehicle instead of 796 B, for large fleets. The vehicles step the same bits either
+/// way; only what is read back changes. With them dropped, `rc_vehicle_get_state`
+/// reports NaN in those three vectors of every wheel, and `rc_world_state_hash` and
+/// `rc_vehicle_save` see the NaN. Kept again, the tyre forces come back with the next
+/// step, a wheel's contact point and normal the next time it touches the ground.
+#[no_mangle]
+pub extern "C" fn rc_world_set_wheel_vectors(world: RcWorld, keep: i32) -> RcStatus {
+    guard(|| {
+        registry::with(world, |w| {
+            w.set_wheel_vectors(keep != 0);
+            Ok(())
+        })
+    })
+}
+
+/// Writes 1 to `out` when the world's rows keep the wheels' world vectors (the
+/// default), 0 when they are compact.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_wheel_vectors(world: RcWorld, out: *mut i32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        *out = registry::with(world, |w| Ok(i32::from(w.wheel_vectors())))?;
+        Ok(())
+    })
+}
+
 /// Writes to `out` how many contact points vehicle `index` shared with other vehicles
 /// in the last step: 0 when it touched none (and always 0 with vehicle contact off).
 /// A point is a corner of the overlap of two chassis boxes, counted for both cars.

@@ -204,6 +204,17 @@ impl World {
         self.batch.vehicle_contact()
     }
 
+    /// Keeps every wheel's world vectors in the rows (`true`, the default) or drops
+    /// them for compact rows ([`Batch::set_keep_wheel_vectors`]).
+    pub fn set_wheel_vectors(&mut self, keep: bool) {
+        self.batch.set_keep_wheel_vectors(keep);
+    }
+
+    /// Whether the rows keep the wheels' world vectors.
+    pub fn wheel_vectors(&self) -> bool {
+        self.batch.keeps_wheel_vectors()
+    }
+
     /// How many contact points vehicle `index` shared with other vehicles in the last
     /// step ([`Batch::vehicle_contact_points`]).
     pub fn vehicle_contact_points(&self, index: u32) -> Result<u32> {
