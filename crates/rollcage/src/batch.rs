@@ -35,7 +35,7 @@ use crate::params::WHEEL_COUNT;
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::stability::StabilityWarning;
 use crate::state::VehicleState;
-use crate::step::{check_time_step, StepError};
+use crate::step::{check_time_step, Steering, StepError};
 use crate::terrain::Terrain;
 use crate::vehicle::spawn_state;
 use crate::vehicle_contact::VehicleContacts;
@@ -455,11 +455,14 @@ fn step_rows_in_contact<R: Row>(
     model_of: &[u32],
     wrenches: &[crate::rigid_body::Wrench],
     points: &[u32],
+    steering: Option<&[Steering]>,
     dt: f64,
 ) {
     for (k, ((row, c), &m)) in rows.iter_mut().zip(controls).zip(model_of).enumerate() {
         let external = (points[k] > 0).then(|| &wrenches[k]);
-        row.step_with_external(&models[m as usize], terrain, c, dt, external);
+        let model = &models[m as usize];
+        let steering = steering.map_or_else(|| Steering::new(model, c), |s| s[k]);
+        row.step_with_external(model, terrain, c, &steering, dt, external);
     }
 }
 
@@ -890,8 +893,10 @@ impl Batch {
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
         check_time_step(dt)?;
         if self.vehicle_contact.is_some() {
+            // With several steps under the same controls, each row's steering once.
+            let cached = n > 1 && self.work_out_steering();
             for _ in 0..n {
-                self.step_with_vehicle_contact(dt);
+                self.step_with_vehicle_contact(dt, cached);
             }
             return Ok(());
         }
@@ -914,7 +919,7 @@ impl Batch {
     /// every state first (the broad phase on the calling thread, the pairs' narrow
     /// phase shared out like the rows, their sum in one order), then each row's step
     /// with its share of them.
-    fn step_with_vehicle_contact(&mut self, dt: f64) {
+    fn step_with_vehicle_contact(&mut self, dt: f64, cached_steering: bool) {
         let Some(vc) = self.vehicle_contact.as_deref_mut() else {
             return;
         };
@@ -937,6 +942,7 @@ impl Batch {
         narrow.run(pairs);
         vc.sum_pairs();
         let (wrenches, points) = (&vc.wrenches[..], &vc.points[..]);
+        let steering = cached_steering.then_some(&vc.steering[..]);
         #[cfg(feature = "parallel")]
         if let Some(pool) = &mut self.pool {
             each!(&mut self.rows, rows => for_each_chunk(pool, rows, |start, s| {
@@ -948,15 +954,42 @@ impl Batch {
                     &controls[r.clone()],
                     &model_of[r.clone()],
                     &wrenches[r.clone()],
-                    &points[r],
+                    &points[r.clone()],
+                    steering.map(|s| &s[r]),
                     dt,
                 );
             }));
             return;
         }
         each!(&mut self.rows, rows => step_rows_in_contact(
-            models, terrain, rows, controls, model_of, wrenches, points, dt
+            models, terrain, rows, controls, model_of, wrenches, points, steering, dt
         ));
+    }
+
+    /// Works out every row's steering from its controls into the vehicle contact's
+    /// buffer (on the batch's threads), for the `n` steps of one [`Batch::step`] call;
+    /// false (nothing done) when vehicle contact is off.
+    fn work_out_steering(&mut self) -> bool {
+        let Some(vc) = self.vehicle_contact.as_deref_mut() else {
+            return false;
+        };
+        let models = &self.models[..];
+        let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
+        vc.steering.clear();
+        vc.steering.resize(controls.len(), Steering::default());
+        let fill = |start: usize, out: &mut [Steering]| {
+            for (k, s) in out.iter_mut().enumerate() {
+                let row = start + k;
+                *s = Steering::new(&models[model_of[row] as usize], &controls[row]);
+            }
+        };
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            for_each_chunk(pool, &mut vc.steering, fill);
+            return true;
+        }
+        fill(0, &mut vc.steering);
+        true
     }
 
     /// Whether the vehicles' chassis boxes collide with each other (off by default).
@@ -971,7 +1004,8 @@ impl Batch {
     /// results stay the same whatever the thread count. Cars that never come near each
     /// other step the same bits as with it off. [`Batch::step`] then takes its `n`
     /// steps one at a time for all cars (the contact needs every car's state of the
-    /// step), which costs the per-call saving of `n > 1`.
+    /// step), so of the per-call saving of `n > 1` only the steering, worked out once
+    /// per call, is kept.
     pub fn set_vehicle_contact(&mut self, on: bool) {
         match (on, self.vehicle_contact.is_some()) {
             (true, false) => {

@@ -16,7 +16,7 @@ use crate::model::VehicleModel;
 use crate::params::WHEEL_COUNT;
 use crate::rigid_body::Wrench;
 use crate::state::{VehicleState, WheelState};
-use crate::step::{step_n_unchecked, step_with_external_unchecked};
+use crate::step::{step_n_unchecked, step_with_external_unchecked, Steering};
 use crate::terrain::Terrain;
 
 /// The scalars of one wheel's [`WheelState`] (same names, units and signs).
@@ -84,6 +84,7 @@ pub(crate) trait Row: Copy + Send + Sync {
         model: &VehicleModel,
         terrain: &Terrain,
         c: &Controls,
+        steering: &Steering,
         dt: f64,
         external: Option<&Wrench>,
     );
@@ -136,10 +137,11 @@ impl Row for VehicleState {
         model: &VehicleModel,
         terrain: &Terrain,
         c: &Controls,
+        steering: &Steering,
         dt: f64,
         external: Option<&Wrench>,
     ) {
-        step_with_external_unchecked(model, terrain, self, c, dt, external);
+        step_with_external_unchecked(model, terrain, self, c, steering, dt, external);
     }
     #[inline]
     fn with_state<U>(&self, g: impl FnOnce(&VehicleState) -> U) -> U {
@@ -233,11 +235,12 @@ impl Row for CompactState {
         model: &VehicleModel,
         terrain: &Terrain,
         c: &Controls,
+        steering: &Steering,
         dt: f64,
         external: Option<&Wrench>,
     ) {
         let mut s = self.expand();
-        step_with_external_unchecked(model, terrain, &mut s, c, dt, external);
+        step_with_external_unchecked(model, terrain, &mut s, c, steering, dt, external);
         *self = CompactState::pack(&s);
     }
     #[inline]

@@ -123,8 +123,8 @@ fn ground_under_wheels(
 /// The road-wheel angles of the front wheels for one set of controls, and the cosine
 /// and sine of each: fixed while the controls are, so taken once for the `n` steps of
 /// [`step_n_unchecked`] instead of once per step (the same values either way).
-#[derive(Clone, Copy, Debug)]
-struct Steering {
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Steering {
     /// Road-wheel angle of FL and FR (rad, positive = left).
     angles: [f64; 2],
     /// `(cos, sin)` of each angle; unused when the angle is 0.
@@ -132,7 +132,7 @@ struct Steering {
 }
 
 impl Steering {
-    fn new(model: &VehicleModel, controls: &Controls) -> Steering {
+    pub(crate) fn new(model: &VehicleModel, controls: &Controls) -> Steering {
         let p = model.params();
         let angles = road_wheel_angles(
             controls.steer * p.max_steer_angle,
@@ -172,19 +172,20 @@ pub(crate) fn step_n_unchecked(
 
 /// One step without input checks, with `external` (force and torque about the centre
 /// of mass, world) added to the step's own forces after the chassis contact: the
-/// contact with other vehicles of a batch (`crate::vehicle_contact`). `None` is the
-/// step of [`step_n_unchecked`], bit for bit.
+/// contact with other vehicles of a batch (`crate::vehicle_contact`). `steering` must be
+/// `Steering::new(model, controls)`, which a batch taking several steps with the same
+/// controls works out once. `None` is the step of [`step_n_unchecked`], bit for bit.
 #[inline]
 pub(crate) fn step_with_external_unchecked(
     model: &VehicleModel,
     terrain: &Terrain,
     state: &mut VehicleState,
     controls: &Controls,
+    steering: &Steering,
     dt: f64,
     external: Option<&Wrench>,
 ) {
-    let steering = Steering::new(model, controls);
-    step_unchecked(model, terrain, state, controls, &steering, dt, external);
+    step_unchecked(model, terrain, state, controls, steering, dt, external);
 }
 
 /// One step without input checks, with the steering taken from the same controls and

@@ -30,6 +30,7 @@ use crate::math::{Mat3, Vec3};
 use crate::model::VehicleModel;
 use crate::params::CHASSIS_SPRING_DEPTH;
 use crate::rigid_body::{BodyFrame, Wrench};
+use crate::step::Steering;
 
 /// One car's chassis box at the start of a step.
 #[derive(Clone, Copy, Debug)]
@@ -96,6 +97,9 @@ pub(crate) struct VehicleContacts {
     pub wrenches: Vec<Wrench>,
     /// Per row: how many contact points it shares with other cars (0 = none).
     pub points: Vec<u32>,
+    /// Per row: the steering of its controls, worked out once for the `n` steps of a
+    /// batch step (the controls hold for all of them).
+    pub steering: Vec<Steering>,
 }
 
 impl VehicleContacts {
@@ -119,6 +123,8 @@ impl VehicleContacts {
         self.wrenches
             .reserve(len.saturating_sub(self.wrenches.len()));
         self.points.reserve(len.saturating_sub(self.points.len()));
+        self.steering
+            .reserve(len.saturating_sub(self.steering.len()));
     }
 
     /// A row added at the end (no contact yet), with room for the step's buffers.
