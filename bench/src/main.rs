@@ -12,8 +12,10 @@
 //! 4 F steps per vehicle. Every run starts from a fresh spawn and simulates at most
 //! 60 s (the fleet stays on the grid that long).
 //!
-//! Usage: `rollcage-bench [--quick] [--out DIR]` (writes DIR/latest.json and
-//! DIR/latest.md), `rollcage-bench --memory ENGINE N` (child process used for RSS).
+//! Usage: `rollcage-bench [--quick] [--only KEY] [--out DIR]` (writes DIR/latest.json
+//! and DIR/latest.md; `--only rollcage_contact`, say, runs that engine's configurations
+//! and the ones it is compared with), `rollcage-bench --memory ENGINE N` (child
+//! process used for RSS).
 
 mod rapier_scene;
 mod report;
@@ -32,6 +34,12 @@ pub enum Engine {
     /// Rollcage with compact rows: without the wheels' world vectors
     /// (`Batch::set_keep_wheel_vectors(false)`; the same trajectories).
     RollcageCompact,
+    /// Rollcage with the contact between the cars' chassis boxes on
+    /// (`Batch::set_vehicle_contact(true)`): beyond the scene, to track its
+    /// cost. At N = 1024 the cars spawn 11 m apart and meet more and more as their
+    /// circles cross; at N = 16384 they spawn 2.8 m apart, closer than a car's length,
+    /// and all touch.
+    RollcageContact,
     /// Rollcage on the same hills as a triangle mesh (`TriangleMesh::from_heightfield`:
     /// the same triangles, found through the mesh's grid instead of the heightfield's).
     RollcageMesh,
@@ -45,13 +53,17 @@ impl Engine {
     pub fn is_rollcage(self) -> bool {
         matches!(
             self,
-            Engine::Rollcage | Engine::RollcageCompact | Engine::RollcageMesh
+            Engine::Rollcage
+                | Engine::RollcageCompact
+                | Engine::RollcageContact
+                | Engine::RollcageMesh
         )
     }
     pub fn name(self) -> &'static str {
         match self {
             Engine::Rollcage => "rollcage",
             Engine::RollcageCompact => "rollcage (compact rows)",
+            Engine::RollcageContact => "rollcage (vehicle contact on)",
             Engine::RollcageMesh => "rollcage (hills as a mesh)",
             Engine::RapierNoCollider => "rapier (no chassis collider)",
             Engine::RapierCuboid => "rapier (cuboid chassis)",
@@ -61,6 +73,7 @@ impl Engine {
         match self {
             Engine::Rollcage => "rollcage",
             Engine::RollcageCompact => "rollcage_compact",
+            Engine::RollcageContact => "rollcage_contact",
             Engine::RollcageMesh => "rollcage_mesh",
             Engine::RapierNoCollider => "rapier_nocollider",
             Engine::RapierCuboid => "rapier_cuboid",
@@ -167,6 +180,7 @@ const WARMUP_FRAMES: usize = 2;
 fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
     let mut b = rollcage_fleet(terrain, c.n, c.threads);
     b.set_keep_wheel_vectors(c.engine == Engine::Rollcage);
+    b.set_vehicle_contact(c.engine == Engine::RollcageContact);
     let mut rows = vec![0.0; c.n * 4];
     for f in 0..WARMUP_FRAMES {
         rollcage_controls(&mut b, f, &mut rows);
@@ -187,7 +201,9 @@ fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
 
 fn run(terrain: &Arc<Terrain>, mesh: &Arc<Terrain>, c: &Config) -> RunResult {
     match c.engine {
-        Engine::Rollcage | Engine::RollcageCompact => run_rollcage(terrain, c),
+        Engine::Rollcage | Engine::RollcageCompact | Engine::RollcageContact => {
+            run_rollcage(terrain, c)
+        }
         Engine::RollcageMesh => run_rollcage(mesh, c),
         Engine::RapierNoCollider | Engine::RapierCuboid => rapier_scene::run(terrain, c),
     }
@@ -226,7 +242,10 @@ fn memory_child(engine: &str, n: usize) {
     };
     let (_, before) = rss();
     let (peak, after) = match engine {
-        Engine::Rollcage | Engine::RollcageCompact | Engine::RollcageMesh => {
+        Engine::Rollcage
+        | Engine::RollcageCompact
+        | Engine::RollcageContact
+        | Engine::RollcageMesh => {
             let mut b = Batch::new(terrain.clone());
             b.set_keep_wheel_vectors(engine == Engine::Rollcage);
             fill_rollcage_fleet(&mut b, n);
@@ -281,12 +300,16 @@ fn main() {
         .position(|a| a == "--out")
         .and_then(|i| args.get(i + 1).cloned())
         .unwrap_or_else(|| "results".into());
+    let only = args
+        .iter()
+        .position(|a| a == "--only")
+        .and_then(|i| args.get(i + 1).cloned());
     let all_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let terrain = Arc::new(scenes::bench_hills());
     let mesh = match terrain.ground() {
-        rollcage::Ground::Heightfield(hf) => Arc::new(Terrain::mesh(
-            rollcage::TriangleMesh::from_heightfield(hf),
-        )),
+        rollcage::Ground::Heightfield(hf) => {
+            Arc::new(Terrain::mesh(rollcage::TriangleMesh::from_heightfield(hf)))
+        }
         _ => unreachable!("the bench hills are a heightfield"),
     };
 
@@ -312,6 +335,7 @@ fn main() {
             for engine in [
                 Engine::Rollcage,
                 Engine::RollcageCompact,
+                Engine::RollcageContact,
                 Engine::RollcageMesh,
                 Engine::RapierNoCollider,
                 Engine::RapierCuboid,
@@ -320,11 +344,19 @@ fn main() {
                     if threads > 1 && n < 64 {
                         continue; // one car cannot be split across threads
                     }
-                    if engine == Engine::RollcageCompact && n < 1024 {
-                        continue; // compact rows are for big fleets
+                    if matches!(engine, Engine::RollcageCompact | Engine::RollcageContact)
+                        && n < 1024
+                    {
+                        continue; // compact rows are for big fleets; contact needs a crowd
                     }
                     if engine == Engine::RollcageMesh && (n != 1024 || threads > 1) {
                         continue; // the mesh's cost per step, measured once per dt
+                    }
+                    if only
+                        .as_ref()
+                        .is_some_and(|k| k != engine.key() && engine != Engine::Rollcage)
+                    {
+                        continue; // `--only`: that engine and the plain rollcage rows
                     }
                     let budget = if engine.is_rollcage() {
                         rc_budget

@@ -339,6 +339,37 @@ pub fn write(
             }
         }
     }
+    // Vehicle contact.
+    let _ = writeln!(
+        m,
+        "\n## Vehicle contact (rollcage, median)\n\n\
+         The same fleet and controls with `Batch::set_vehicle_contact(true)`, beyond the \
+         issue's scene. At N = 1024 the cars spawn 11 m apart: none touch for the first \
+         4 s, which is all of a full run at dt = 1/240 (146 frames), then more and more \
+         as their circles cross (about 17 % of them per step over a full run at \
+         dt = 1/60, 585 frames, and over 40 % by its end). At N = 16384 they spawn 2.8 m \
+         apart, closer than a car's length, and all of them touch from the start.\n\n\
+         | dt | N | threads | contact off | contact on | on / off |\n|---|---|---|---|---|---|"
+    );
+    for substeps in [1u32, 4] {
+        for &n in &ns {
+            for &t in &threads {
+                if let (Some(a), Some(b)) = (
+                    find(Engine::Rollcage, n, substeps, t),
+                    find(Engine::RollcageContact, n, substeps, t),
+                ) {
+                    let _ = writeln!(
+                        m,
+                        "| 1/{} | {n} | {t} | {} | {} | {:.2}x |",
+                        60 * substeps,
+                        fmt(rates[a]),
+                        fmt(rates[b]),
+                        rates[b].median / rates[a].median
+                    );
+                }
+            }
+        }
+    }
     // The same hills as a triangle mesh.
     let _ = writeln!(
         m,
