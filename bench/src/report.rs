@@ -312,6 +312,29 @@ pub fn write(
             c.median, c.min, c.max
         );
     }
+    // Rows of `other` beside plain rollcage in the same runs, for every dt, N and
+    // thread count both have.
+    let beside = |m: &mut String, other: Engine| {
+        for substeps in [1u32, 4] {
+            for &n in &ns {
+                for &t in &threads {
+                    if let (Some(a), Some(b)) = (
+                        find(Engine::Rollcage, n, substeps, t),
+                        find(other, n, substeps, t),
+                    ) {
+                        let _ = writeln!(
+                            m,
+                            "| 1/{} | {n} | {t} | {} | {} | {:.2}x |",
+                            60 * substeps,
+                            fmt(rates[a]),
+                            fmt(rates[b]),
+                            rates[b].median / rates[a].median
+                        );
+                    }
+                }
+            }
+        }
+    };
     // Compact rows.
     let _ = writeln!(
         m,
@@ -320,25 +343,7 @@ pub fn write(
          trajectories, 476 B per vehicle instead of 796.\n\n\
          | dt | N | threads | whole states | compact rows | compact / whole |\n|---|---|---|---|---|---|"
     );
-    for substeps in [1u32, 4] {
-        for &n in &ns {
-            for &t in &threads {
-                if let (Some(a), Some(b)) = (
-                    find(Engine::Rollcage, n, substeps, t),
-                    find(Engine::RollcageCompact, n, substeps, t),
-                ) {
-                    let _ = writeln!(
-                        m,
-                        "| 1/{} | {n} | {t} | {} | {} | {:.2}x |",
-                        60 * substeps,
-                        fmt(rates[a]),
-                        fmt(rates[b]),
-                        rates[b].median / rates[a].median
-                    );
-                }
-            }
-        }
-    }
+    beside(&mut m, Engine::RollcageCompact);
     // Vehicle contact.
     let _ = writeln!(
         m,
@@ -351,25 +356,7 @@ pub fn write(
          apart, closer than a car's length, and all of them touch from the start.\n\n\
          | dt | N | threads | contact off | contact on | on / off |\n|---|---|---|---|---|---|"
     );
-    for substeps in [1u32, 4] {
-        for &n in &ns {
-            for &t in &threads {
-                if let (Some(a), Some(b)) = (
-                    find(Engine::Rollcage, n, substeps, t),
-                    find(Engine::RollcageContact, n, substeps, t),
-                ) {
-                    let _ = writeln!(
-                        m,
-                        "| 1/{} | {n} | {t} | {} | {} | {:.2}x |",
-                        60 * substeps,
-                        fmt(rates[a]),
-                        fmt(rates[b]),
-                        rates[b].median / rates[a].median
-                    );
-                }
-            }
-        }
-    }
+    beside(&mut m, Engine::RollcageContact);
     // The same hills as a triangle mesh.
     let _ = writeln!(
         m,

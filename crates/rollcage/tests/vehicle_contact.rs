@@ -184,34 +184,52 @@ fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
     );
 }
 
-/// 24 cars packed 1 m apart in a grid on the hills, driving and steering into each
-/// other.
-fn crowd(threads: usize) -> Batch {
-    let terrain = Arc::new(scenes::bench_hills());
-    let mut b = Batch::new(terrain);
-    let models = [
-        VehicleParams::sedan(),
-        VehicleParams::suv(),
-        VehicleParams::buggy(),
-    ]
-    .map(|p| b.add_model(VehicleModel::new(p).unwrap()).unwrap());
-    for i in 0..24 {
-        let (x, y) = ((i % 6) as f64 * 6.0, (i / 6) as f64 * 3.0);
-        let yaw = if i % 2 == 0 { 0.0 } else { 3.1 };
-        let id = b.add_on_ground(models[i % 3], x, y, yaw, 0.0).unwrap();
-        b.set_controls(
-            id,
-            Controls {
-                throttle: 1.0,
-                steer: ((i * 7) % 5) as f64 / 2.0 - 1.0,
-                ..Controls::default()
-            },
-        )
-        .unwrap();
+/// A batch on the hills with vehicle contact on and `cars` cars of `models`: car `i`
+/// is `place(i)` = (model index, x (m), y (m), yaw (rad), controls), on the ground.
+fn contact_batch(
+    threads: usize,
+    models: &[VehicleParams],
+    cars: usize,
+    place: impl Fn(usize) -> (usize, f64, f64, f64, Controls),
+) -> Batch {
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    let ids: Vec<_> = models
+        .iter()
+        .map(|p| b.add_model(VehicleModel::new(p.clone()).unwrap()).unwrap())
+        .collect();
+    for i in 0..cars {
+        let (m, x, y, yaw, c) = place(i);
+        let id = b.add_on_ground(ids[m % ids.len()], x, y, yaw, 0.0).unwrap();
+        b.set_controls(id, c).unwrap();
     }
     b.set_threads(threads).unwrap();
     b.set_vehicle_contact(true);
     b
+}
+
+/// Full throttle, or none for every `idle`-th car, and a steer of -1, -0.5, 0, 0.5 or
+/// 1 depending on `i`.
+fn crowd_controls(i: usize, idle: usize) -> Controls {
+    Controls {
+        throttle: if idle > 0 && i % idle == 0 { 0.0 } else { 1.0 },
+        steer: ((i * 7) % 5) as f64 / 2.0 - 1.0,
+        ..Controls::default()
+    }
+}
+
+/// 24 cars of three models packed 1 m apart in a grid on the hills, driving and
+/// steering into each other.
+fn crowd(threads: usize) -> Batch {
+    let models = [
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    ];
+    contact_batch(threads, &models, 24, |i| {
+        let (x, y) = ((i % 6) as f64 * 6.0, (i / 6) as f64 * 3.0);
+        let yaw = if i % 2 == 0 { 0.0 } else { 3.1 };
+        (i % 3, x, y, yaw, crowd_controls(i, 0))
+    })
 }
 
 #[test]
@@ -248,26 +266,10 @@ fn results_with_vehicle_contact_are_the_same_bits_on_any_thread_count_and_after_
 /// 128 sedans parked 4.8 m by 2.1 m apart (their boxes a few cm apart), driving and
 /// steering into their neighbours.
 fn pile_up(threads: usize) -> Batch {
-    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
-    let m = b
-        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
-        .unwrap();
-    for i in 0..128 {
+    contact_batch(threads, &[VehicleParams::sedan()], 128, |i| {
         let (x, y) = ((i % 16) as f64 * 4.8, (i / 16) as f64 * 2.1);
-        let id = b.add_on_ground(m, x, y, 0.0, 0.0).unwrap();
-        b.set_controls(
-            id,
-            Controls {
-                throttle: if i % 3 == 0 { 0.0 } else { 1.0 },
-                steer: ((i * 7) % 5) as f64 / 2.0 - 1.0,
-                ..Controls::default()
-            },
-        )
-        .unwrap();
-    }
-    b.set_threads(threads).unwrap();
-    b.set_vehicle_contact(true);
-    b
+        (0, x, y, 0.0, crowd_controls(i, 3))
+    })
 }
 
 #[test]
