@@ -1,9 +1,9 @@
 //! Contact between the vehicles of a batch: pair forces are equal and opposite (momentum
 //! is kept), an impact is between perfectly inelastic and elastic, cars do not pass
 //! through each other, a car rests on another's roof with its weight on the lower car's
-//! wheels, and results do not depend on the thread count (also with the pairs shared between
-//! threads), on a restore, or (for cars
-//! that never meet) on whether contact is on at all.
+//! wheels, and results do not depend on the thread count (also with the pairs shared
+//! between threads, and with cars added, removed, reset or teleported between steps),
+//! on a restore, or (for cars that never meet) on whether contact is on at all.
 
 use std::sync::Arc;
 
@@ -292,6 +292,67 @@ fn a_pile_up_shared_between_threads_steps_the_same_bits_as_on_one() {
     }
     for s in one.states() {
         assert!(s.is_finite() && s.velocity_w.length() < 20.0, "{s:?}");
+    }
+}
+
+#[test]
+fn adding_removing_resetting_and_teleporting_cars_in_a_crowd_keeps_any_thread_count_on_the_same_bits(
+) {
+    // Two batches, one and two threads, given the same random edits between steps:
+    // cars added into the crowd, removed, reset elsewhere, the whole crowd teleported
+    // (so the sort falls back to a full sort), compact rows toggled, and steps of 1-3.
+    // After every step both hold the same bits, with enough cars touching at times
+    // that the two-thread batch shares the narrow phase.
+    let (mut one, mut two) = (pile_up(1), pile_up(2));
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut rnd = move |n: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % n
+    };
+    let mut points = vec![];
+    let mut most = 0;
+    for round in 0..60 {
+        let pick = rnd(one.len() as u64) as usize;
+        let (x, y) = (rnd(80) as f64, rnd(20) as f64);
+        for b in [&mut one, &mut two] {
+            let id = b.ids()[pick];
+            match round % 6 {
+                0 => {
+                    let m = b.model_of(id).unwrap();
+                    let new = b.add_on_ground(m, x, y, 0.3, 0.0).unwrap();
+                    b.set_controls(new, crowd_controls(pick, 0)).unwrap();
+                }
+                1 => {
+                    b.remove(id).unwrap();
+                }
+                2 => b.reset_on_ground(id, x, y, 1.0, 0.5).unwrap(),
+                3 => {
+                    // The whole crowd mirrored across y = 15 m: every car moves a long
+                    // way through the sorted order, past the insertion sort's budget.
+                    for id in b.ids().to_vec() {
+                        let mut s = b.state(id).unwrap();
+                        s.position_w.y = 30.0 - s.position_w.y;
+                        b.set_state(id, s).unwrap();
+                    }
+                }
+                4 => b.set_keep_wheel_vectors(round % 12 != 4),
+                _ => {}
+            }
+            b.step(DT, 1 + (round % 3) as u32).unwrap();
+        }
+        assert_eq!(one.len(), two.len());
+        points.resize(one.len(), 0);
+        one.vehicle_contact_points(&mut points).unwrap();
+        most = most.max(points.iter().filter(|&&p| p > 0).count());
+        for (s1, s2) in one.states().zip(two.states()) {
+            assert_eq!(bits(&s1), bits(&s2), "round {round}");
+        }
+    }
+    assert!(most >= 64, "at most {most} cars touched at once");
+    for s in one.states() {
+        assert!(s.is_finite(), "{s:?}");
     }
 }
 
