@@ -295,15 +295,14 @@ fn main() {
         return;
     }
     let quick = args.iter().any(|a| a == "--quick");
-    let out_dir = args
-        .iter()
-        .position(|a| a == "--out")
-        .and_then(|i| args.get(i + 1).cloned())
-        .unwrap_or_else(|| "results".into());
-    let only = args
-        .iter()
-        .position(|a| a == "--only")
-        .and_then(|i| args.get(i + 1).cloned());
+    // The argument after `flag`, if any.
+    let value_of = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let out_dir = value_of("--out").unwrap_or_else(|| "results".into());
+    let only = value_of("--only");
     let all_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let terrain = Arc::new(scenes::bench_hills());
     let mesh = match terrain.ground() {

@@ -196,11 +196,21 @@ impl Node {
     /// Whether the box's footprint overlaps `[xmin, xmax] x [ymin, ymax]`.
     #[inline]
     fn overlaps_xy(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> bool {
-        (self.lo[0] as f64) <= xmax
-            && (self.hi[0] as f64) >= xmin
-            && (self.lo[1] as f64) <= ymax
-            && (self.hi[1] as f64) >= ymin
+        f32_rect_overlaps(
+            [self.lo[0], self.lo[1]],
+            [self.hi[0], self.hi[1]],
+            [xmin, ymin, xmax, ymax],
+        )
     }
+}
+
+/// Whether the `f32` rectangle `lo`..`hi` (x, y) overlaps `[xmin, ymin, xmax, ymax]`.
+#[inline]
+fn f32_rect_overlaps(lo: [f32; 2], hi: [f32; 2], [xmin, ymin, xmax, ymax]: [f64; 4]) -> bool {
+    (lo[0] as f64) <= xmax
+        && (hi[0] as f64) >= xmin
+        && (lo[1] as f64) <= ymax
+        && (hi[1] as f64) >= ymin
 }
 
 /// The footprint over x and y of a triangle's prism (padded by [`BOX_PAD`]), rounded
@@ -215,10 +225,7 @@ impl Footprint {
     /// Whether it overlaps `[xmin, xmax] x [ymin, ymax]`.
     #[inline]
     fn overlaps(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> bool {
-        (self.lo[0] as f64) <= xmax
-            && (self.hi[0] as f64) >= xmin
-            && (self.lo[1] as f64) <= ymax
-            && (self.hi[1] as f64) >= ymin
+        f32_rect_overlaps(self.lo, self.hi, [xmin, ymin, xmax, ymax])
     }
 }
 
