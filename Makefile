@@ -122,10 +122,12 @@ python-typecheck: python-setup
 wheel: python-setup
 	.venv/bin/maturin build --release --strip -m crates/rollcage-py/Cargo.toml -o target/wheels
 
-## bench-python: vector env (1024 copies) vs a loop over single envs vs the Rust batch
+## bench-python: vector env (1024 copies) vs a loop over single envs vs the Rust batch,
+## then one env's microseconds per step (bench_single_env.py; --before REV compares)
 bench-python: python-setup
 	$(CARGO) run --release -q -p rollcage-py --example bench_batch
 	.venv/bin/python crates/rollcage-py/bench/bench_envs.py
+	.venv/bin/python crates/rollcage-py/bench/bench_single_env.py
 
 ## fuzz: the property tests and the C ABI bad-input test with many more random cases
 ## (ROLLCAGE_FUZZ_CASES, default 5000 property cases and 500000 C ABI calls)

@@ -3,8 +3,10 @@
 //! Marshalling only: every class here wraps a core type (`VehicleParams`, `Terrain`,
 //! `FrictionMap`, `Batch`) or a scenario-crate type, converts numpy arrays to and from
 //! the core's row-major `(N, width)` slices and core errors to Python exceptions. The
-//! physics lives in `crates/rollcage`; the gymnasium environments are pure Python
-//! (`python/rollcage/envs.py`) over [`batch::PyBatch`].
+//! physics lives in `crates/rollcage`; the gymnasium environments are Python
+//! (`python/rollcage/envs.py`) over [`batch::PyBatch`], with the Drive task's per-step
+//! arithmetic (reward, flags, observation) native in [`drive_task`], where numpy's
+//! per-call cost made one env 20 times slower than its physics.
 //!
 //! Errors: wrong shapes -> `ValueError`, wrong types/dtypes -> `TypeError`, both naming
 //! the argument and the expected shape; NaN controls and invalid parameters ->
@@ -17,6 +19,7 @@ use pyo3::prelude::*;
 mod arrays;
 mod batch;
 mod canonical;
+mod drive_task;
 mod errors;
 mod params;
 mod scenario;
@@ -38,6 +41,8 @@ fn _rollcage(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(canonical::canonical_controls, m)?)?;
     m.add_function(wrap_pyfunction!(canonical::run_canonical, m)?)?;
     m.add_function(wrap_pyfunction!(canonical::native_canonical_hash, m)?)?;
+    m.add_function(wrap_pyfunction!(drive_task::drive_task_step, m)?)?;
+    m.add_function(wrap_pyfunction!(drive_task::drive_task_observe, m)?)?;
     m.add("MAX_TIME_STEP", rollcage::MAX_TIME_STEP)?;
     m.add("WHEEL_NAMES", rollcage::WHEEL_NAMES.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

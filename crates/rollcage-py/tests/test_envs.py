@@ -254,3 +254,120 @@ def test_drive_v0_drives_on_a_terrain_given_to_it_a_mesh_included():
     assert total > 10.0 and np.isfinite(obs).all()
     assert env.render().shape == (256, 256, 3)
     env.close()
+
+
+# -- the native step arithmetic against the numpy code it replaced ---------------------
+_R = 16  # first rotation-matrix column of DriveTask.state
+
+
+def _numpy_step(task, actions):
+    """DriveTask.step as it was written in numpy (before drive_task_step), kept as the
+    reference the native arithmetic must reproduce bit for bit."""
+    n = task.n
+    task.batch.set_controls(actions)
+    task.batch.step(task.substeps)
+    task.read()
+    task.steps += 1
+    reward = np.zeros(n)
+    dist = task._distance().copy()
+    np.subtract(task.prev_dist, dist, out=reward)
+    reached = np.less(dist, task.reach_radius)
+    if reached.any():
+        np.add(reward, task.waypoint_bonus, out=reward, where=reached)
+        task.target += reached
+        task._update_targets()
+        dist = task._distance().copy()
+    np.copyto(task.prev_dist, dist)
+    st = task.state
+    lost = np.less(st[:, _R + 8], np.cos(np.radians(70.0)))
+    half = 0.5 * 256.0 - 2.0
+    lost |= np.greater(np.abs(st[:, 0]), half)
+    lost |= np.greater(np.abs(st[:, 1]), half)
+    lost |= np.logical_not(np.isfinite(np.sum(st[:, 0:3], axis=1)))
+    np.subtract(reward, task.rollover_penalty, out=reward, where=lost)
+    terminated = np.greater_equal(task.target, task.n_waypoints) | lost
+    truncated = np.greater_equal(task.steps, task.max_steps) & ~terminated
+    task.reward[:], task.terminated[:], task.truncated[:] = reward, terminated, truncated
+    return task.reward, task.terminated, task.truncated, reached, lost
+
+
+def _numpy_observe(task):
+    """DriveTask.observe as it was written in numpy (the reference)."""
+    o, s = np.zeros((task.n, OBS_SIZE), dtype=np.float32), task.state
+    np.copyto(o[:, 0:13], s[:, 3:16], casting="same_kind")
+    dist = task._distance()
+    dx, dy = task._offset[:, 0], task._offset[:, 1]
+    bx = np.multiply(dx, s[:, _R + 0])
+    bx += np.multiply(dy, s[:, _R + 3])
+    by = np.multiply(dx, s[:, _R + 1])
+    by += np.multiply(dy, s[:, _R + 4])
+    norm = np.maximum(np.hypot(bx, by), 1e-9)
+    np.divide(bx, norm, out=o[:, 13], casting="same_kind")
+    np.divide(by, norm, out=o[:, 14], casting="same_kind")
+    np.copyto(o[:, 15], dist, casting="same_kind")
+    return o
+
+
+def test_native_step_and_observation_are_the_numpy_codes_bits_through_waypoints_rollovers_and_timeouts():
+    # Two identical tasks, one stepped by the env's native arithmetic, one by the numpy
+    # code it replaced, given the same actions and the same edits: every few steps some
+    # cars are put on their waypoint (reached; the last one terminates), turned upside
+    # down or put off the map (lost), and short episodes time out the rest. After each
+    # step both must hold the same bits.
+    kw = dict(max_steps=60, n_waypoints=2)
+    native, numpy_ = DriveVectorEnv(32, threads=1, **kw), DriveVectorEnv(32, threads=1, **kw)
+    native.reset(seed=5)
+    numpy_.reset(seed=5)
+    t1, t2 = native.task, numpy_.task
+    rng = np.random.default_rng(2)
+    seen = {"reached": 0, "lost": 0, "terminated": 0, "truncated": 0}
+    upside_down = [1.0, 0.0, 0.0, 0.0]  # half a turn about x
+    for k in range(300):
+        a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(32, 3))
+        if k % 7 == 3:
+            rows = rng.choice(32, size=6, replace=False)
+            pos = t1.pos[rows].copy()
+            quat = t1.batch.quaternions()[rows]
+            pos[0:2, 0:2] = t1.target_xy[rows[0:2]] + 0.5  # on the waypoint
+            quat[2:4] = upside_down
+            pos[4:6, 0] = 150.0  # off the 256 m map
+            for t in (t1, t2):
+                t.batch.set_poses(pos, quat, rows=rows)
+        r1, term1, trunc1 = t1.step(a)
+        r2, term2, trunc2, reached, lost = _numpy_step(t2, a)
+        for name, x, y in [("reward", r1, r2), ("terminated", term1, term2), ("truncated", trunc1, trunc2),
+                           ("target", t1.target, t2.target), ("prev_dist", t1.prev_dist, t2.prev_dist),
+                           ("target_xy", t1.target_xy, t2.target_xy), ("steps", t1.steps, t2.steps)]:
+            assert np.array_equal(x.view(np.uint8), y.view(np.uint8)), name
+        o1 = t1.observe()
+        assert np.array_equal(o1.view(np.uint32), _numpy_observe(t2).view(np.uint32))
+        seen["reached"] += int(reached.sum())
+        seen["lost"] += int(lost.sum())
+        seen["terminated"] += int(term1.sum())
+        seen["truncated"] += int(trunc1.sum())
+        done = np.flatnonzero(term1 | trunc1)
+        if len(done):  # new episodes for the finished rows, the same in both
+            for t in (t1, t2):
+                t.reset_rows(done, [np.random.default_rng(1000 * k + int(r)) for r in done])
+    assert min(seen.values()) >= 10, seen  # every branch was taken, many times
+
+
+def test_the_native_step_refuses_buffers_of_the_wrong_shape_or_dtype():
+    from rollcage import _rollcage
+
+    t = DriveVectorEnv(2, threads=1).task
+    args = [t.state, t.waypoints, t.target, t.target_xy, t.steps, t.prev_dist, t.reward,
+            t.terminated, t.truncated, 4.0, 5.0, 20.0, 100, 126.0, 0.34]
+    _rollcage.drive_task_step(*args)  # the task's own buffers are accepted
+    bad = list(args)
+    bad[5] = np.zeros(3)  # prev_dist of 3 rows for 2
+    with pytest.raises(ValueError, match="prev_dist"):
+        _rollcage.drive_task_step(*bad)
+    bad = list(args)
+    bad[2] = np.zeros(2)  # float target indices
+    with pytest.raises(TypeError):
+        _rollcage.drive_task_step(*bad)
+    with pytest.raises(ValueError, match="obs"):
+        _rollcage.drive_task_observe(t.state, t.target_xy, np.zeros((2, 15), dtype=np.float32))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        _rollcage.drive_task_observe(t.state, np.zeros((2, 4))[:, ::2], t.obs)

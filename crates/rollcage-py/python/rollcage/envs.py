@@ -34,7 +34,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._rollcage import Batch, Terrain, VehicleParams
+from ._rollcage import Batch, Terrain, VehicleParams, drive_task_observe, drive_task_step
 
 __all__ = ["DriveEnv", "DriveVectorEnv", "DriveTask", "drive_terrain", "OBS_SIZE"]
 
@@ -117,7 +117,10 @@ class DriveTask:
     columns as listed at ``_STATE_FIELDS``; ``pos`` and ``contacts`` are views of it), and
     the outputs of :meth:`step` and :meth:`observe`, which the next call overwrites (copy
     what you keep). The body-frame quantities come from the core already rotated; a step
-    allocates no numpy array unless a waypoint is reached or a row is reset.
+    allocates no numpy array unless a row is reset. The per-row arithmetic of a step
+    and an observation is native (``drive_task_step``, ``drive_task_observe``: the
+    numpy code it replaced, operation for operation), so one row costs what the
+    physics does, not some 25 numpy calls.
 
     ``randomize`` maps number fields of :class:`VehicleParams` to uniform ranges
     ``(low, high)``: each row then has a model of its own, redrawn at every reset of the
@@ -179,23 +182,14 @@ class DriveTask:
         self.state = np.zeros((n, _STATE_WIDTH))
         self.pos = self.state[:, 0:3]
         self.contacts = self.state[:, 12:16]
-        # Work arrays (N,) and (N, 2).
-        self._offset = np.zeros((n, 2))  # horizontal offset to the target (m), world
-        self._bx = np.zeros(n)
-        self._by = np.zeros(n)
-        self._tmp = np.zeros(n)
-        self._norm = np.zeros(n)
+        # Work arrays of resets: horizontal offset to the target (m, world) and distance.
+        self._offset = np.zeros((n, 2))
         self._dist = np.zeros(n)
-        self._scalar = np.zeros(n)
-        self._dist_fresh = False  # whether _dist / _offset match state and target_xy
         # Outputs.
         self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
         self.reward = np.zeros(n)
         self.terminated = np.zeros(n, dtype=bool)
         self.truncated = np.zeros(n, dtype=bool)
-        self._reached = np.zeros(n, dtype=bool)
-        self._lost = np.zeros(n, dtype=bool)
-        self._flag = np.zeros(n, dtype=bool)
         self._rows = np.arange(n)
 
     @property
@@ -207,7 +201,6 @@ class DriveTask:
     def read(self) -> None:
         """Reads the batch state into ``state`` in one native call (no allocation)."""
         self.batch.read_fields(_STATE_FIELDS, out=self.state)
-        self._dist_fresh = False
 
     def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
         """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
@@ -239,71 +232,40 @@ class DriveTask:
     def _update_targets(self) -> None:
         idx = np.minimum(self.target, self.n_waypoints - 1)
         self.target_xy[:] = self.waypoints[self._rows, idx]
-        self._dist_fresh = False
 
     def _distance(self) -> np.ndarray:
         """Horizontal distance (m) to the current waypoint, (N,), in a buffer; the world
         offset goes to ``_offset``."""
         d = np.subtract(self.target_xy, self.state[:, 0:2], out=self._offset)
         np.hypot(d[:, 0], d[:, 1], out=self._dist)
-        self._dist_fresh = True
         return self._dist
 
     def observe(self) -> np.ndarray:
         """Observations (N, 16) float32 from the state last read (see module doc), in a
         buffer that the next call overwrites."""
-        o, s = self.obs, self.state
-        np.copyto(o[:, 0:13], s[:, 3:16], casting="same_kind")
-        # `step` and `reset_rows` leave the distance of the current state and targets.
-        dist = self._dist if self._dist_fresh else self._distance()
-        dx, dy = self._offset[:, 0], self._offset[:, 1]
-        # Body x and y components of the world offset (dx, dy, 0): R^T applied, i.e.
-        # R[0][k] dx + R[1][k] dy for k = 0, 1.
-        bx, by, tmp = self._bx, self._by, self._tmp
-        np.multiply(dx, s[:, _R + 0], out=bx)
-        bx += np.multiply(dy, s[:, _R + 3], out=tmp)
-        np.multiply(dx, s[:, _R + 1], out=by)
-        by += np.multiply(dy, s[:, _R + 4], out=tmp)
-        norm = np.hypot(bx, by, out=self._norm)
-        np.maximum(norm, 1e-9, out=norm)
-        np.divide(bx, norm, out=o[:, 13], casting="same_kind")
-        np.divide(by, norm, out=o[:, 14], casting="same_kind")
-        np.copyto(o[:, 15], dist, casting="same_kind")
+        drive_task_observe(self.state, self.target_xy, self.obs)
         return self.obs
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Applies ``actions`` (N, 3), steps one frame, returns (reward (N,) float64,
         terminated (N,) bool, truncated (N,) bool), in buffers that the next call
-        overwrites."""
+        overwrites.
+
+        Per row: progress towards the current waypoint (m), plus ``waypoint_bonus`` when
+        within ``reach_radius`` of it (the next one becomes the target), minus
+        ``rollover_penalty`` when lost (tilted past 70 degrees: body z . world z =
+        R[2][2]; off the map; or a non-finite position). Terminated: lost or every
+        waypoint reached; truncated: ``max_steps`` steps and not terminated."""
         self.batch.set_controls(actions)
         self.batch.step(self.substeps)
         self.read()
-        self.steps += 1
-        reward, terminated, truncated = self.reward, self.terminated, self.truncated
-        lost, flag = self._lost, self._flag
-        dist = self._distance()
-        np.subtract(self.prev_dist, dist, out=reward)
-        reached = np.less(dist, self.reach_radius, out=self._reached)
-        if reached.any():
-            np.add(reward, self.waypoint_bonus, out=reward, where=reached)
-            self.target += reached
-            self._update_targets()
-            dist = self._distance()
-        np.copyto(self.prev_dist, dist)
-        # Lost: tilted past the limit (body z . world z = R[2][2]), off the map or NaN.
-        st = self.state
-        np.less(st[:, _R + 8], _TILT_LIMIT_COS, out=lost)
-        half = 0.5 * MAP_SIZE - 2.0
-        lost |= np.greater(np.abs(st[:, 0], out=self._scalar), half, out=flag)
-        lost |= np.greater(np.abs(st[:, 1], out=self._scalar), half, out=flag)
-        np.sum(st[:, 0:3], axis=1, out=self._scalar)
-        lost |= np.logical_not(np.isfinite(self._scalar, out=flag), out=flag)
-        np.subtract(reward, self.rollover_penalty, out=reward, where=lost)
-        np.greater_equal(self.target, self.n_waypoints, out=terminated)  # all reached
-        terminated |= lost
-        np.greater_equal(self.steps, self.max_steps, out=truncated)
-        truncated &= np.logical_not(terminated, out=flag)
-        return reward, terminated, truncated
+        drive_task_step(
+            self.state, self.waypoints, self.target, self.target_xy, self.steps,
+            self.prev_dist, self.reward, self.terminated, self.truncated,
+            self.reach_radius, self.waypoint_bonus, self.rollover_penalty,
+            self.max_steps, 0.5 * MAP_SIZE - 2.0, _TILT_LIMIT_COS,
+        )
+        return self.reward, self.terminated, self.truncated
 
     def info_row(self, r: int) -> dict[str, Any]:
         return {"waypoints_reached": int(self.target[r]), "distance": float(self.prev_dist[r])}
