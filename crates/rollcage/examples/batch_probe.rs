@@ -6,7 +6,8 @@
 //! (`Batch::set_keep_wheel_vectors(false)`); `THREADS` (default 1) is `Batch::set_threads`;
 //! `contact` turns vehicle contact on after the warm-up (the benchmark's cars are spread
 //! over the hills, so this counts the broad phase, not collisions); `mesh` drives on the
-//! same hills as a triangle mesh (`TriangleMesh::from_heightfield`).
+//! same hills as a triangle mesh (`TriangleMesh::from_heightfield`). It ends by printing
+//! a hash of every car's final state, so a change can be checked bit for bit.
 use std::sync::Arc;
 
 use rollcage::{scenes, Batch, VehicleModel, VehicleParams};
@@ -44,5 +45,10 @@ fn main() {
         b.step(1.0 / 240.0, per_call).unwrap();
     }
     let ns = t0.elapsed().as_secs_f64() * 1e9 / (n as f64 * f64::from(per_call * calls));
+    let mut hash = rollcage::state::StateHasher::default();
+    for row in 0..b.len() {
+        hash.u64(b.state_at(row).bit_hash());
+    }
+    println!("final states' hash {:016x}", hash.finish());
     println!("{ns:.1} ns per vehicle-step ({n} cars, {per_call} steps x {calls} calls, compact {compact}, {threads} threads, contact {contact}, terrain {:?})", args.get(7));
 }

@@ -926,20 +926,28 @@ impl Batch {
         let terrain: &Terrain = &self.terrain;
         let models = &self.models[..];
         let (controls, model_of) = (&self.controls[..], &self.model_of[..]);
-        each!(&self.rows, rows => vc.find_pairs(models, model_of, rows.iter().map(|r| {
-            let (p, q, v, w) = r.body();
-            (p, q.to_mat3(), v, w)
-        })));
-        let (narrow, pairs) = vc.narrow_phase(models, dt);
         #[cfg(feature = "parallel")]
-        match &mut self.pool {
-            Some(pool) if pairs.len() >= MIN_PAIRS_TO_SHARE => {
-                for_each_chunk(pool, pairs, |_, part| narrow.run(part))
+        let pool = &mut self.pool;
+        each!(&self.rows, rows => {
+            vc.find_pairs(models, model_of, rows.iter().map(|r| {
+                let (p, q, _, _) = r.body();
+                (p, q.to_mat3())
+            }));
+            let body_of = |row: usize| {
+                let (p, q, v, w) = rows[row].body();
+                (p, q.to_mat3(), v, w)
+            };
+            let (narrow, pairs) = vc.narrow_phase(models, model_of, &body_of, dt);
+            #[cfg(feature = "parallel")]
+            match pool {
+                Some(pool) if pairs.len() >= MIN_PAIRS_TO_SHARE => {
+                    for_each_chunk(pool, pairs, |_, part| narrow.run(part))
+                }
+                _ => narrow.run(pairs),
             }
-            _ => narrow.run(pairs),
-        }
-        #[cfg(not(feature = "parallel"))]
-        narrow.run(pairs);
+            #[cfg(not(feature = "parallel"))]
+            narrow.run(pairs);
+        });
         vc.sum_pairs();
         let (wrenches, points) = (&vc.wrenches[..], &vc.points[..]);
         let steering = cached_steering.then_some(&vc.steering[..]);

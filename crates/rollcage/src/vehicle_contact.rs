@@ -32,7 +32,12 @@ use crate::params::CHASSIS_SPRING_DEPTH;
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::step::Steering;
 
-/// One car's chassis box at the start of a step.
+/// A car's position (m, world), `rot_wb`, velocity (m/s, world) and angular velocity
+/// (rad/s, world) at the start of a step: what the narrow phase reads of a row.
+pub(crate) type Body = (Vec3, Mat3, Vec3, Vec3);
+
+/// One car's chassis box at the start of a step, for the narrow phase (worked out for
+/// the cars of each pair, from their rows).
 #[derive(Clone, Copy, Debug)]
 struct Pose {
     /// Centre of mass (m, world).
@@ -45,22 +50,39 @@ struct Pose {
     angular_velocity: Vec3,
     /// Centre of the chassis box (m, world).
     centre: Vec3,
-    /// Lower and upper corners of the box's world bounding box (m, world).
+}
+
+impl Pose {
+    fn of(model: &VehicleModel, (position, rotation, velocity, angular_velocity): Body) -> Pose {
+        Pose {
+            position,
+            rotation,
+            velocity,
+            angular_velocity,
+            centre: position + rotation.mul_vec(model.chassis_center_b),
+        }
+    }
+}
+
+/// One car's world bounding box, by row for the broad phase's sort, and in its sorted
+/// order (with the row) for the sweep. The broad phase keeps only these per car, 56
+/// and 64 bytes, so that with 1024 cars its buffers and the rows stay within a 1 MB L2
+/// (docs/performance.md).
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    /// Lower and upper corners (m, world).
     lo: Vec3,
     hi: Vec3,
     /// The strip of the broad phase that `lo.y` falls in.
     strip: i64,
-    /// Model index of the car.
-    model: u32,
 }
 
-/// One car's world bounding box, in the broad phase's sorted order.
+/// [`Bounds`] with its row, in the sweep's order.
 #[derive(Clone, Copy, Debug)]
 struct SweepBox {
-    /// Lower and upper corners (m, world), as the car's [`Pose`].
+    /// Lower and upper corners (m, world), and strip, as the row's [`Bounds`].
     lo: Vec3,
     hi: Vec3,
-    /// Its strip.
     strip: i64,
     /// Its row.
     row: u32,
@@ -83,7 +105,8 @@ fn strip_width(models: &[VehicleModel]) -> f64 {
 /// allocates nothing (`reserve` grows them as cars are added).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct VehicleContacts {
-    poses: Vec<Pose>,
+    /// Per row, its car's bounding box this step.
+    bounds: Vec<Bounds>,
     /// Rows sorted by (strip, lower x, row) at the last step; between steps, a
     /// permutation of the rows that the next sort starts from.
     order: Vec<u32>,
@@ -115,7 +138,7 @@ impl VehicleContacts {
 
     /// Room for `len` rows without reallocating.
     pub fn reserve_rows(&mut self, len: usize) {
-        self.poses.reserve(len.saturating_sub(self.poses.len()));
+        self.bounds.reserve(len.saturating_sub(self.bounds.len()));
         self.order.reserve(len.saturating_sub(self.order.len()));
         self.boxes.reserve(len.saturating_sub(self.boxes.len()));
         let pairs = PAIRS_RESERVED_PER_ROW * len;
@@ -148,37 +171,44 @@ impl VehicleContacts {
         self.wrenches.swap_remove(row);
     }
 
-    /// Works out the contact wrench on every row from `bodies(row)` = (position,
-    /// rotation, velocity, angular velocity) and `model_of[row]`, for a step of `dt`,
-    /// on the calling thread: [`VehicleContacts::find_pairs`], the narrow phase of
-    /// every pair, and [`VehicleContacts::sum_pairs`], which a batch on several threads
-    /// calls with the narrow phase shared out between them.
+    /// Works out the contact wrench on every row from `body_of(row)` and
+    /// `model_of[row]`, for a step of `dt`, on the calling thread:
+    /// [`VehicleContacts::find_pairs`], the narrow phase of every pair, and
+    /// [`VehicleContacts::sum_pairs`], which a batch on several threads calls with the
+    /// narrow phase shared out between them.
     #[cfg(test)]
     pub fn compute(
         &mut self,
         models: &[VehicleModel],
         model_of: &[u32],
-        bodies: impl Iterator<Item = (Vec3, Mat3, Vec3, Vec3)>,
+        body_of: &(impl Fn(usize) -> Body + Sync),
         dt: f64,
     ) {
-        self.find_pairs(models, model_of, bodies);
-        let (narrow, pairs) = self.narrow_phase(models, dt);
+        self.find_pairs(
+            models,
+            model_of,
+            (0..model_of.len()).map(|row| {
+                let (p, r, _, _) = body_of(row);
+                (p, r)
+            }),
+        );
+        let (narrow, pairs) = self.narrow_phase(models, model_of, body_of, dt);
         narrow.run(pairs);
         self.sum_pairs();
     }
 
-    /// The broad phase: the poses of every row from `bodies(row)` = (position,
-    /// rotation, velocity, angular velocity) and `model_of[row]`, and the pairs of rows
-    /// whose world bounding boxes overlap, in the sweep's order.
+    /// The broad phase: the bounding box of every row's chassis from its position
+    /// (m, world) and `rot_wb` in `poses`, and `model_of[row]`, and the pairs of rows
+    /// whose boxes overlap, in the sweep's order.
     pub fn find_pairs(
         &mut self,
         models: &[VehicleModel],
         model_of: &[u32],
-        bodies: impl Iterator<Item = (Vec3, Mat3, Vec3, Vec3)>,
+        poses: impl Iterator<Item = (Vec3, Mat3)>,
     ) {
-        self.poses.clear();
+        self.bounds.clear();
         let width = strip_width(models);
-        for ((position, rotation, velocity, angular_velocity), &m) in bodies.zip(model_of) {
+        for ((position, rotation), &m) in poses.zip(model_of) {
             let model = &models[m as usize];
             let centre = position + rotation.mul_vec(model.chassis_center_b);
             let h = model.chassis_half_b;
@@ -187,30 +217,24 @@ impl VehicleContacts {
             let r = &rotation.rows;
             let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
             let lo = centre - reach;
-            self.poses.push(Pose {
-                position,
-                rotation,
-                velocity,
-                angular_velocity,
-                centre,
+            self.bounds.push(Bounds {
                 lo,
                 hi: centre + reach,
                 // Saturating; a NaN state lands in strip 0 and overlaps nothing.
                 strip: (lo.y / width).floor() as i64,
-                model: m,
             });
         }
-        let len = self.poses.len();
+        let len = self.bounds.len();
         if self.order.len() != len {
             // Not kept in step with the rows (cannot happen through the batch): start
             // from the rows' own order.
             self.order.clear();
             self.order.extend(0..len as u32);
         }
-        let poses = &self.poses;
+        let bounds = &self.bounds;
         // The row breaks ties, so the order is a function of the states alone.
         let key = |a: u32, b: u32| {
-            let (pa, pb) = (&poses[a as usize], &poses[b as usize]);
+            let (pa, pb) = (&bounds[a as usize], &bounds[b as usize]);
             pa.strip
                 .cmp(&pb.strip)
                 .then(pa.lo.x.total_cmp(&pb.lo.x))
@@ -223,7 +247,7 @@ impl VehicleContacts {
         }
         self.boxes.clear();
         self.boxes.extend(self.order.iter().map(|&row| {
-            let p = &poses[row as usize];
+            let p = &bounds[row as usize];
             SweepBox {
                 lo: p.lo,
                 hi: p.hi,
@@ -257,17 +281,22 @@ impl VehicleContacts {
         }
     }
 
-    /// The narrow phase of this step's pairs, and the pairs for it to fill in: any
-    /// split of them between threads gives the same results.
-    pub fn narrow_phase<'a>(
+    /// The narrow phase of this step's pairs, reading the two cars of a pair through
+    /// `body_of(row)` and `model_of[row]` (the states of [`VehicleContacts::find_pairs`]),
+    /// and the pairs for it to fill in: any split of them between threads gives the
+    /// same results.
+    pub fn narrow_phase<'a, B: Fn(usize) -> Body + Sync>(
         &'a mut self,
         models: &'a [VehicleModel],
+        model_of: &'a [u32],
+        body_of: &'a B,
         dt: f64,
-    ) -> (NarrowPhase<'a>, &'a mut [Pair]) {
+    ) -> (NarrowPhase<'a, B>, &'a mut [Pair]) {
         (
             NarrowPhase {
                 models,
-                poses: &self.poses,
+                model_of,
+                body_of,
                 dt,
             },
             &mut self.pairs,
@@ -277,7 +306,7 @@ impl VehicleContacts {
     /// Adds every pair's forces to its two rows' wrenches and contact points, in the
     /// sweep's order (one order for given states, whatever the thread count).
     pub fn sum_pairs(&mut self) {
-        let len = self.poses.len();
+        let len = self.bounds.len();
         self.wrenches.clear();
         self.wrenches.resize(len, Wrench::default());
         self.points.clear();
@@ -354,24 +383,28 @@ fn sweep_across(pairs: &mut Vec<Pair>, a: &[SweepBox], b: &[SweepBox]) {
     }
 }
 
-/// The narrow phase: the contact of each pair's chassis boxes, from the step's poses.
-pub(crate) struct NarrowPhase<'a> {
+/// The narrow phase: the contact of each pair's chassis boxes, from the two cars'
+/// states at the start of the step.
+pub(crate) struct NarrowPhase<'a, B> {
     models: &'a [VehicleModel],
-    poses: &'a [Pose],
+    model_of: &'a [u32],
+    body_of: &'a B,
     dt: f64,
 }
 
-impl NarrowPhase<'_> {
+impl<B: Fn(usize) -> Body + Sync> NarrowPhase<'_, B> {
     /// Fills in `pairs` (any part of the step's pairs).
     pub fn run(&self, pairs: &mut [Pair]) {
         for p in pairs {
-            let (pa, pb) = (&self.poses[p.a as usize], &self.poses[p.b as usize]);
-            let (ma, mb) = (
-                &self.models[pa.model as usize],
-                &self.models[pb.model as usize],
+            let (a, b) = (p.a as usize, p.b as usize);
+            let ma = &self.models[self.model_of[a] as usize];
+            let mb = &self.models[self.model_of[b] as usize];
+            let (pa, pb) = (
+                Pose::of(ma, (self.body_of)(a)),
+                Pose::of(mb, (self.body_of)(b)),
             );
             p.wrenches = [Wrench::default(); 2];
-            p.count = add_pair_contact(ma, pa, mb, pb, self.dt, &mut p.wrenches);
+            p.count = add_pair_contact(ma, &pa, mb, &pb, self.dt, &mut p.wrenches);
         }
     }
 }
@@ -724,22 +757,22 @@ mod tests {
             })
             .collect();
         let mut vc = VehicleContacts::for_rows(n);
-        vc.compute(&models, &model_of, bodies.iter().copied(), 1.0 / 240.0);
+        vc.compute(&models, &model_of, &|row| bodies[row], 1.0 / 240.0);
         let width = strip_width(&models);
-        let strips: std::collections::BTreeSet<i64> = vc.poses.iter().map(|p| p.strip).collect();
+        let strips: std::collections::BTreeSet<i64> = vc.bounds.iter().map(|p| p.strip).collect();
         assert!(strips.len() >= 6, "{} strips of {width} m", strips.len());
 
         let mut points = vec![0u32; n];
         let mut wrenches = vec![Wrench::default(); n];
         for a in 0..n {
             for b in a + 1..n {
-                let (pa, pb) = (&vc.poses[a], &vc.poses[b]);
+                let (ma, mb) = (&models[model_of[a] as usize], &models[model_of[b] as usize]);
                 let mut pair = [Wrench::default(); 2];
                 let count = add_pair_contact(
-                    &models[model_of[a] as usize],
-                    pa,
-                    &models[model_of[b] as usize],
-                    pb,
+                    ma,
+                    &Pose::of(ma, bodies[a]),
+                    mb,
+                    &Pose::of(mb, bodies[b]),
                     1.0 / 240.0,
                     &mut pair,
                 );
@@ -777,15 +810,8 @@ mod tests {
     }
 
     fn pose(model: &VehicleModel, position: Vec3, yaw: f64, velocity: Vec3) -> Pose {
-        let mut c = VehicleContacts::default();
         let rotation = Quat::from_yaw_pitch_roll(yaw, 0.0, 0.0).to_mat3();
-        c.compute(
-            std::slice::from_ref(model),
-            &[0],
-            std::iter::once((position, rotation, velocity, Vec3::ZERO)),
-            1.0 / 240.0,
-        );
-        c.poses[0]
+        Pose::of(model, (position, rotation, velocity, Vec3::ZERO))
     }
 
     #[test]
