@@ -116,7 +116,7 @@ pub(crate) struct VehicleContacts {
     /// narrow phase found for each.
     pairs: Vec<Pair>,
     /// Per row: the force and torque the other cars put on it (world, about its centre
-    /// of mass).
+    /// of mass); left over from an earlier step where `points` is 0.
     pub wrenches: Vec<Wrench>,
     /// Per row: how many contact points it shares with other cars (0 = none).
     pub points: Vec<u32>,
@@ -304,24 +304,31 @@ impl VehicleContacts {
     }
 
     /// Adds every pair's forces to its two rows' wrenches and contact points, in the
-    /// sweep's order (one order for given states, whatever the thread count).
+    /// sweep's order (one order for given states, whatever the thread count). A row's
+    /// wrench is only meaningful when its points are not 0 (as the step reads it), so
+    /// only the wrenches of touching rows are written: a row's first pair starts it
+    /// from zero, which is the same arithmetic as adding every pair to a cleared
+    /// buffer, without rewriting every row's 48 bytes each step.
     pub fn sum_pairs(&mut self) {
         let len = self.bounds.len();
-        self.wrenches.clear();
         self.wrenches.resize(len, Wrench::default());
         self.points.clear();
         self.points.resize(len, 0);
+        let (wrenches, points) = (&mut self.wrenches, &mut self.points);
+        let mut add = |row: usize, w: &Wrench, count: u32| {
+            if points[row] == 0 {
+                wrenches[row] = Wrench::default();
+            }
+            wrenches[row].force += w.force;
+            wrenches[row].torque += w.torque;
+            points[row] += count;
+        };
         for p in &self.pairs {
             if p.count == 0 {
                 continue;
             }
-            let (a, b) = (p.a as usize, p.b as usize);
-            self.wrenches[a].force += p.wrenches[0].force;
-            self.wrenches[a].torque += p.wrenches[0].torque;
-            self.wrenches[b].force += p.wrenches[1].force;
-            self.wrenches[b].torque += p.wrenches[1].torque;
-            self.points[a] += p.count;
-            self.points[b] += p.count;
+            add(p.a as usize, &p.wrenches[0], p.count);
+            add(p.b as usize, &p.wrenches[1], p.count);
         }
     }
 }
