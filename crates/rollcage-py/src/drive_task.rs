@@ -9,7 +9,8 @@
 //! the same bits (`tests/test_envs.py` checks it against that code).
 //!
 //! Errors: a buffer of the wrong dtype raises `TypeError` (pyo3's conversion), of the
-//! wrong shape or not contiguous `ValueError`; nothing here panics.
+//! wrong shape or not contiguous `ValueError`; counters saturate instead of
+//! overflowing, and both calls run under [`guard`] like the rest of the module.
 
 use numpy::{
     PyReadonlyArray2, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
@@ -18,6 +19,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::arrays::shape_str;
+use crate::guard;
 
 /// Columns of the task's state rows (`envs._STATE_FIELDS`, 25 wide): position_w 0:3,
 /// velocity_b 3:6, angular_velocity_b 6:9, world_down_b 9:12, wheel_in_contact 12:16,
@@ -78,59 +80,61 @@ pub(crate) fn drive_task_step(
     half_map: f64,
     tilt_limit_cos: f64,
 ) -> PyResult<()> {
-    let n = state.shape()[0];
-    let wshape = waypoints.shape().to_vec();
-    let count = wshape.get(1).copied().unwrap_or(0);
-    if count == 0 {
-        return Err(PyValueError::new_err(
-            "`waypoints` must hold at least one waypoint per row",
-        ));
-    }
-    let st = slice_of(state.as_slice(), state.shape(), &[n, STATE_WIDTH], "state")?;
-    let wps = slice_of(waypoints.as_slice(), &wshape, &[n, count, 2], "waypoints")?;
-    let shape = target.shape().to_vec();
-    let target = slice_of(target.as_slice_mut(), &shape, &[n], "target")?;
-    let shape = target_xy.shape().to_vec();
-    let target_xy = slice_of(target_xy.as_slice_mut(), &shape, &[n, 2], "target_xy")?;
-    let shape = steps.shape().to_vec();
-    let steps = slice_of(steps.as_slice_mut(), &shape, &[n], "steps")?;
-    let shape = prev_dist.shape().to_vec();
-    let prev_dist = slice_of(prev_dist.as_slice_mut(), &shape, &[n], "prev_dist")?;
-    let shape = reward.shape().to_vec();
-    let reward = slice_of(reward.as_slice_mut(), &shape, &[n], "reward")?;
-    let shape = terminated.shape().to_vec();
-    let terminated = slice_of(terminated.as_slice_mut(), &shape, &[n], "terminated")?;
-    let shape = truncated.shape().to_vec();
-    let truncated = slice_of(truncated.as_slice_mut(), &shape, &[n], "truncated")?;
-    let last = count as i64 - 1;
-    for r in 0..n {
-        let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
-        let txy = &mut target_xy[2 * r..2 * r + 2];
-        steps[r] += 1;
-        let (_, _, mut dist) = offset_to(s, txy);
-        let mut rew = prev_dist[r] - dist;
-        if dist < reach_radius {
-            rew += waypoint_bonus;
-            target[r] += 1;
-            let k = target[r].clamp(0, last) as usize;
-            let w = &wps[(r * count + k) * 2..(r * count + k) * 2 + 2];
-            txy.copy_from_slice(w);
-            dist = offset_to(s, txy).2;
+    guard(|| {
+        let n = state.shape()[0];
+        let wshape = waypoints.shape().to_vec();
+        let count = wshape.get(1).copied().unwrap_or(0);
+        if count == 0 {
+            return Err(PyValueError::new_err(
+                "`waypoints` must hold at least one waypoint per row",
+            ));
         }
-        prev_dist[r] = dist;
-        // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
-        let lost = s[ROTATION + 8] < tilt_limit_cos
-            || s[0].abs() > half_map
-            || s[1].abs() > half_map
-            || !(s[0] + s[1] + s[2]).is_finite();
-        if lost {
-            rew -= rollover_penalty;
+        let st = slice_of(state.as_slice(), state.shape(), &[n, STATE_WIDTH], "state")?;
+        let wps = slice_of(waypoints.as_slice(), &wshape, &[n, count, 2], "waypoints")?;
+        let shape = target.shape().to_vec();
+        let target = slice_of(target.as_slice_mut(), &shape, &[n], "target")?;
+        let shape = target_xy.shape().to_vec();
+        let target_xy = slice_of(target_xy.as_slice_mut(), &shape, &[n, 2], "target_xy")?;
+        let shape = steps.shape().to_vec();
+        let steps = slice_of(steps.as_slice_mut(), &shape, &[n], "steps")?;
+        let shape = prev_dist.shape().to_vec();
+        let prev_dist = slice_of(prev_dist.as_slice_mut(), &shape, &[n], "prev_dist")?;
+        let shape = reward.shape().to_vec();
+        let reward = slice_of(reward.as_slice_mut(), &shape, &[n], "reward")?;
+        let shape = terminated.shape().to_vec();
+        let terminated = slice_of(terminated.as_slice_mut(), &shape, &[n], "terminated")?;
+        let shape = truncated.shape().to_vec();
+        let truncated = slice_of(truncated.as_slice_mut(), &shape, &[n], "truncated")?;
+        let last = count as i64 - 1;
+        for r in 0..n {
+            let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
+            let txy = &mut target_xy[2 * r..2 * r + 2];
+            steps[r] = steps[r].saturating_add(1);
+            let (_, _, mut dist) = offset_to(s, txy);
+            let mut rew = prev_dist[r] - dist;
+            if dist < reach_radius {
+                rew += waypoint_bonus;
+                target[r] = target[r].saturating_add(1);
+                let k = target[r].clamp(0, last) as usize;
+                let w = &wps[(r * count + k) * 2..(r * count + k) * 2 + 2];
+                txy.copy_from_slice(w);
+                dist = offset_to(s, txy).2;
+            }
+            prev_dist[r] = dist;
+            // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
+            let lost = s[ROTATION + 8] < tilt_limit_cos
+                || s[0].abs() > half_map
+                || s[1].abs() > half_map
+                || !(s[0] + s[1] + s[2]).is_finite();
+            if lost {
+                rew -= rollover_penalty;
+            }
+            reward[r] = rew;
+            terminated[r] = target[r] >= count as i64 || lost;
+            truncated[r] = steps[r] >= max_steps && !terminated[r];
         }
-        reward[r] = rew;
-        terminated[r] = target[r] >= count as i64 || lost;
-        truncated[r] = steps[r] >= max_steps && !terminated[r];
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
 /// Observations of every row into `obs` (N, 16) float32 (module doc of `envs`): state
@@ -142,32 +146,34 @@ pub(crate) fn drive_task_observe(
     target_xy: PyReadonlyArray2<'_, f64>,
     mut obs: PyReadwriteArray2<'_, f32>,
 ) -> PyResult<()> {
-    let n = state.shape()[0];
-    let st = slice_of(state.as_slice(), state.shape(), &[n, STATE_WIDTH], "state")?;
-    let txy = slice_of(
-        target_xy.as_slice(),
-        target_xy.shape(),
-        &[n, 2],
-        "target_xy",
-    )?;
-    let shape = obs.shape().to_vec();
-    let obs = slice_of(obs.as_slice_mut(), &shape, &[n, OBS_WIDTH], "obs")?;
-    for r in 0..n {
-        let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
-        let o = &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH];
-        for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
-            *o = v as f32;
+    guard(|| {
+        let n = state.shape()[0];
+        let st = slice_of(state.as_slice(), state.shape(), &[n, STATE_WIDTH], "state")?;
+        let txy = slice_of(
+            target_xy.as_slice(),
+            target_xy.shape(),
+            &[n, 2],
+            "target_xy",
+        )?;
+        let shape = obs.shape().to_vec();
+        let obs = slice_of(obs.as_slice_mut(), &shape, &[n, OBS_WIDTH], "obs")?;
+        for r in 0..n {
+            let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
+            let o = &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH];
+            for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
+                *o = v as f32;
+            }
+            let (dx, dy, dist) = offset_to(s, &txy[2 * r..2 * r + 2]);
+            // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
+            let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
+            let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];
+            let norm = bx.hypot(by);
+            // As numpy's `maximum`: a NaN length stays NaN.
+            let norm = if norm < 1e-9 { 1e-9 } else { norm };
+            o[13] = (bx / norm) as f32;
+            o[14] = (by / norm) as f32;
+            o[15] = dist as f32;
         }
-        let (dx, dy, dist) = offset_to(s, &txy[2 * r..2 * r + 2]);
-        // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
-        let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
-        let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];
-        let norm = bx.hypot(by);
-        // As numpy's `maximum`: a NaN length stays NaN.
-        let norm = if norm < 1e-9 { 1e-9 } else { norm };
-        o[13] = (bx / norm) as f32;
-        o[14] = (by / norm) as f32;
-        o[15] = dist as f32;
-    }
-    Ok(())
+        Ok(())
+    })
 }

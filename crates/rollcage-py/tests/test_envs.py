@@ -371,3 +371,11 @@ def test_the_native_step_refuses_buffers_of_the_wrong_shape_or_dtype():
         _rollcage.drive_task_observe(t.state, t.target_xy, np.zeros((2, 15), dtype=np.float32))
     with pytest.raises(ValueError, match="C-contiguous"):
         _rollcage.drive_task_observe(t.state, np.zeros((2, 4))[:, ::2], t.obs)
+    # Counters at their limits saturate, and a target index out of range reads the
+    # nearest waypoint: no overflow, no panic.
+    t.steps[:] = np.iinfo(np.int64).max
+    t.target[:] = [-5, 10**6]
+    t.prev_dist[:] = 1e9  # so the car is not "within reach" by accident of zeros
+    _rollcage.drive_task_step(*args)
+    assert (t.steps == np.iinfo(np.int64).max).all()
+    assert np.array_equal(t.truncated, ~t.terminated)  # past max_steps unless ended
