@@ -58,6 +58,7 @@ browser-test: viewer
 	$(CARGO) run -q -p rollcage-cli -- view scenarios/parking_slope.toml --out viewer/dist/test-scenario.json > /dev/null
 	$(CARGO) run -q -p rollcage-cli -- view viewer/test/mixed_fleet.toml --out viewer/dist/test-mixed.json > /dev/null
 	$(CARGO) run -q -p rollcage-cli -- view scenarios/bridge.toml --out viewer/dist/test-bridge.json > /dev/null
+	$(CARGO) run -q -p rollcage-cli -- view viewer/test/mesh_ice.toml --out viewer/dist/test-mesh-ice.json > /dev/null
 	node viewer/dist-test/browser.mjs
 
 ## bench-viewer: step cost per vehicle, native vs wasm, and 200-car frame time in Chromium

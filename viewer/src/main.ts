@@ -615,7 +615,9 @@ async function start(): Promise<void> {
       const load = [0, 1, 2, 3].reduce((a, w) => a + s[STATE.wheels + w * WHEEL.size + WHEEL.load], 0);
       return { x: s[STATE.position], y: s[STATE.position + 1], z: s[STATE.position + 2],
         forwardSpeed: s[STATE.forward_speed], pitch: s[STATE.pitch], time: s[STATE.time],
-        load, model: world.vehicleModel(i) };
+        load, model: world.vehicleModel(i),
+        /** Kf under each wheel, FL, FR, RL, RR. */
+        friction: [0, 1, 2, 3].map((w) => s[STATE.wheels + w * WHEEL.size + WHEEL.surface_friction]) };
     },
     vehicleCount: () => world.vehicleCount(),
     terrainTriangles: () => (terrain.mesh ? terrain.mesh.indices.length / 3 : 0),

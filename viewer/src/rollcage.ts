@@ -46,6 +46,8 @@ const PARAMS_SIZE = PARAM.doubles * 8 + PARAM_U32.count * 4;
 const CONTROLS_SIZE = 5 * 8;
 const GRID_SIZE = 5 * 8 + 4 * 4;
 const SURFACE_SIZE = 8 + 32;
+/** sizeof(RcSurfaceMap): 3 doubles and 3 u32, padded to 8. */
+const SURFACE_MAP_SIZE = 3 * 8 + 3 * 4 + 4;
 const PRIMITIVE_SIZE = 12 * 8;
 
 export interface Controls {
@@ -82,6 +84,9 @@ export interface ScenarioFile {
     primitives: { kind: number; position: number[]; rotation: number[]; size: number[]; friction: number }[];
     /** A triangle-mesh ground (then the grid is empty and the palette its one surface). */
     mesh?: { vertices: number[]; indices: number[]; thickness: number; surfaces?: number[] };
+    /** Friction patches on a mesh without surfaces of its own (rc_world_set_surface_map):
+     * cell (i, j) is `cells[j * nx + i]`, an index into `palette`; `outside` off the grid. */
+    surface_map?: { origin: [number, number]; cell_size: number; nx: number; ny: number; cells: number[]; outside: number };
   };
   vehicles: { name: string; start: [number, number, number, number]; speed: number; params_f64: number[]; params_u32: number[] }[];
   /** Whether the cars collide (the scenario's `vehicle_contact`); absent in older files. */
@@ -205,9 +210,34 @@ export class Sim {
       this.writeSurfacesAndPrimitives(t, pa, pr);
       const out = this.scratch;
       this.check(ex.rc_world_create_mesh(vp, m.vertices.length, ip, m.indices.length, m.thickness, tp, pa, np, SURFACE_SIZE, pr, nq, PRIMITIVE_SIZE, out), `scenario ${file.name}`);
-      return new World(this, new Uint32Array(this.buffer, out, 1)[0]);
+      const world = new World(this, new Uint32Array(this.buffer, out, 1)[0]);
+      if (t.surface_map) {
+        try {
+          this.setSurfaceMap(world.handle, t.surface_map, pa, np);
+        } catch (e) {
+          world.destroy();
+          throw e;
+        }
+      }
+      return world;
     } finally {
       [vp, ip, tp, pa, pr].forEach((p, i) => { if (p) ex.rc_free(p, bytes[i]); });
+    }
+  }
+
+  /** Friction patches on a new world's ground (rc_world_set_surface_map), over the
+   * `count` surfaces already written at `palette`. */
+  private setSurfaceMap(handle: number, map: NonNullable<ScenarioFile['terrain']['surface_map']>, palette: number, count: number): void {
+    const ex = this.ex, n = map.nx * map.ny;
+    const g = ex.rc_alloc(SURFACE_MAP_SIZE), cells = n > 0 ? ex.rc_alloc(n) : 0;
+    try {
+      new Float64Array(this.buffer, g, 3).set([map.origin[0], map.origin[1], map.cell_size]);
+      new Uint32Array(this.buffer, g + 24, 3).set([map.nx, map.ny, map.outside]);
+      if (n > 0) new Uint8Array(this.buffer, cells, n).set(map.cells);
+      this.check(ex.rc_world_set_surface_map(handle, g, SURFACE_MAP_SIZE, cells, n, palette, count, SURFACE_SIZE), 'surface map');
+    } finally {
+      ex.rc_free(g, SURFACE_MAP_SIZE);
+      if (cells) ex.rc_free(cells, n);
     }
   }
 

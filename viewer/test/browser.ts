@@ -227,6 +227,18 @@ try {
   check('a mesh scenario file loads with its triangles and cars', bridgeTris === 224 && Math.abs(c0.x + 40) < 0.01 && Math.abs(c1.y + 70) < 0.01 && [c0, c1].every((c) => c.z > 0.3 && c.z < 0.9),
     `${bridgeTris} triangles (224 expected); cars at (${c0.x.toFixed(2)}, ${c0.y.toFixed(2)}, ${c0.z.toFixed(3)}) and (${c1.x.toFixed(2)}, ${c1.y.toFixed(2)}, ${c1.z.toFixed(3)})`);
 
+  // 10. Friction patches on a mesh ground (`rollcage view viewer/test/mesh_ice.toml`):
+  // the world gets the scenario's friction map through rc_world_set_surface_map, so the
+  // car parked on the ice patch stands on Kf 0.1 and the one beside it on asphalt, 0.9
+  // (Surface::ICE and Surface::ASPHALT), on a mesh of two triangles.
+  await page.goto(`${url}?scenario=test-mesh-ice.json`);
+  await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+  await waitSimTime(page, 1.0);
+  const iceTris = await page.evaluate(() => (window as any).rollcage.terrainTriangles());
+  const [onIce, beside] = await Promise.all([0, 1].map((i) => page.evaluate((i) => (window as any).rollcage.car(i), i))) as { friction: number[] }[];
+  check('a friction patch on a mesh ground reaches the wheels on it', iceTris === 2 && onIce.friction.every((f) => f === 0.1) && beside.friction.every((f) => f === 0.9),
+    `${iceTris} triangles (2 expected); Kf under the wheels on the patch ${onIce.friction.join(', ')} (0.1 expected), beside it ${beside.friction.join(', ')} (0.9 expected)`);
+
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
   check('browser test ran to the end', false, String(e));

@@ -1,6 +1,7 @@
 //! `rollcage view`: a scenario as the 3D viewer loads it (`?scenario=FILE.json`): the
 //! terrain as a heightfield (a plane is sampled on a grid, which reproduces it exactly,
-//! being linear) or as a triangle mesh with one surface (`rc_world_create_mesh`), per-vertex surfaces with the terrain's palette, the primitives, and each
+//! being linear) or as a triangle mesh (`rc_world_create_mesh`, with its friction
+//! patches through `rc_world_set_surface_map`), per-vertex surfaces with the terrain's palette, the primitives, and each
 //! vehicle's start and parameters as the C ABI's `RcParams` memory image. The viewer
 //! builds the world through `rc_world_create_heightfield`, so what it drives is the
 //! scenario's terrain, not a look-alike.
@@ -95,18 +96,19 @@ pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
 /// A scenario on a triangle mesh: the terrain carries `mesh` (flat vertex coordinates,
 /// three indices per triangle, the thickness and, when the triangles have their own,
 /// each one's palette index) for `rc_world_create_mesh`, the palette (or the one
-/// surface), and an empty grid.
+/// surface), and an empty grid. Friction patches on a mesh without surfaces of its own
+/// travel as `surface_map` (the friction map's grid, cells and `outside` index, over
+/// the palette) for `rc_world_set_surface_map`; a mesh with its own surfaces has them
+/// everywhere, so patches under it change nothing and are left out.
 fn mesh_json(p: &Prepared, m: &rollcage::TriangleMesh) -> Result<serde_json::Value, String> {
     let map = p.terrain.friction_map();
     let first = map.cells.first().copied().unwrap_or(map.outside);
-    if map.cells.iter().any(|&c| c != first) || map.outside != first {
-        return Err(
-            "the viewer gives a mesh ground one surface; this scenario has friction patches".into(),
-        );
-    }
-    // The triangles' own surfaces with their palette, or the one surface.
+    let patched = map.cells.iter().any(|&c| c != first) || map.outside != first;
+    // The triangles' own surfaces with their palette, the map's palette under its
+    // cells, or the one surface.
     let (palette, surfaces): (Vec<_>, Option<&[u8]>) = match m.surfaces() {
         Some((palette, of)) => (palette.to_vec(), Some(of)),
+        None if patched => (map.palette.clone(), None),
         None => (vec![map.palette[first as usize]], None),
     };
     let palette: Vec<_> = palette
@@ -119,17 +121,24 @@ fn mesh_json(p: &Prepared, m: &rollcage::TriangleMesh) -> Result<serde_json::Val
     if let Some(of) = surfaces {
         mesh["surfaces"] = json!(of);
     }
+    let mut terrain = json!({
+        "origin": [0.0, 0.0], "cell_size": 1.0, "nx": 0, "ny": 0,
+        "heights": [], "surfaces": [],
+        "palette": palette,
+        "primitives": primitives_json(p),
+        "mesh": mesh,
+    });
+    if patched && surfaces.is_none() {
+        terrain["surface_map"] = json!({
+            "origin": map.origin, "cell_size": map.cell_size, "nx": map.nx, "ny": map.ny,
+            "cells": map.cells, "outside": map.outside,
+        });
+    }
     Ok(json!({
         "format": FORMAT,
         "version": VERSION,
         "name": p.scenario.name,
-        "terrain": {
-            "origin": [0.0, 0.0], "cell_size": 1.0, "nx": 0, "ny": 0,
-            "heights": [], "surfaces": [],
-            "palette": palette,
-            "primitives": primitives_json(p),
-            "mesh": mesh,
-        },
+        "terrain": terrain,
         "vehicles": vehicles_json(p),
         "vehicle_contact": p.scenario.vehicle_contact,
     }))

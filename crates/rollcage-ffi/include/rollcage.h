@@ -224,6 +224,22 @@ typedef struct {
   double friction;
 } RcPrimitive;
 
+// A friction map's grid, for [`rc_world_set_surface_map`]: `nx` x `ny` square cells,
+// cell (i, j) covering world x in [origin[0] + i c, origin[0] + (i + 1) c) and y
+// likewise (c = `cell_size`), index `j * nx + i`; points off the grid read `outside`.
+typedef struct {
+  // World x, y of the corner of cell (0, 0) (m).
+  double origin[2];
+  // Edge length of a cell (m), finite and > 0.
+  double cell_size;
+  // Cells along x.
+  uint32_t nx;
+  // Cells along y.
+  uint32_t ny;
+  // Palette index of the surface off the grid.
+  uint32_t outside;
+} RcSurfaceMap;
+
 // Driver inputs. Every field is a double so hosts can write it as a plain array.
 typedef struct {
   // Accelerator in [0, 1] (clamped); fraction of the propulsion force E.
@@ -418,6 +434,30 @@ RcStatus rc_world_create_mesh(const double *vertices,
                               size_t primitive_count,
                               size_t primitive_size,
                               RcWorld *out);
+
+// Gives the world's ground a friction map: patches of ice, gravel or grass by position,
+// on any ground kind but a mesh whose triangles carry their own surfaces (those would
+// win everywhere). For a world without vehicles or added models, right after it is
+// created: its default model, threads, vehicle contact, wheel-vector setting and
+// fixed step are kept.
+//
+// - `map`: the grid (`map_size` = `sizeof(RcSurfaceMap)`), with `nx * ny` at most 2^26.
+// - `cells`: `cells_len` = `nx * ny` palette indices, row-major with x fastest.
+// - `palette`: null for the standard palette (0 asphalt .. 5 ice), or `palette_count`
+//   (1-256) surfaces of `palette_size` bytes, each with Kf in [0, 1]; every cell and
+//   `outside` must index it.
+//
+// Bad input, a world that has vehicles or added models, or a mesh with surfaces of its
+// own gives `RC_STATUS_INVALID_ARGUMENT` (or `RC_STATUS_WRONG_SIZE`) with a message,
+// and changes nothing.
+RcStatus rc_world_set_surface_map(RcWorld world,
+                                  const RcSurfaceMap *map,
+                                  size_t map_size,
+                                  const uint8_t *cells,
+                                  size_t cells_len,
+                                  const RcSurface *palette,
+                                  size_t palette_count,
+                                  size_t palette_size);
 
 // Destroys a world; its handle becomes invalid (a second destroy is an error).
 RcStatus rc_world_destroy(RcWorld world);
@@ -624,8 +664,10 @@ RcStatus rc_world_terrain_mesh(RcWorld world,
 
 // Writes each triangle's palette index (`RcTerrainGrid::surface_count` entries, read
 // with [`rc_world_surface`]) of the world's mesh ground to `out` (`triangle_count`
-// bytes, as [`rc_world_terrain_mesh_size`] gives): its own surface, or 0 for every
-// triangle of a mesh with one surface. Other ground gives `RC_STATUS_INVALID_ARGUMENT`.
+// bytes, as [`rc_world_terrain_mesh_size`] gives): its own surface, or for a mesh
+// without its own the friction map's surface under the triangle's centroid (0 for every
+// triangle of a mesh with one surface; for drawing: the friction itself is looked up
+// by the exact (x, y) of each contact). Other ground gives `RC_STATUS_INVALID_ARGUMENT`.
 RcStatus rc_world_terrain_mesh_surfaces(RcWorld world, uint8_t *out, size_t len);
 
 // Writes the number of primitives (ramps, boxes) to `out`.

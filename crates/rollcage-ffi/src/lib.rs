@@ -300,6 +300,24 @@ pub struct RcTerrainGrid {
     pub surface_count: u32,
 }
 
+/// A friction map's grid, for [`rc_world_set_surface_map`]: `nx` x `ny` square cells,
+/// cell (i, j) covering world x in [origin[0] + i c, origin[0] + (i + 1) c) and y
+/// likewise (c = `cell_size`), index `j * nx + i`; points off the grid read `outside`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcSurfaceMap {
+    /// World x, y of the corner of cell (0, 0) (m).
+    pub origin: [f64; 2],
+    /// Edge length of a cell (m), finite and > 0.
+    pub cell_size: f64,
+    /// Cells along x.
+    pub nx: u32,
+    /// Cells along y.
+    pub ny: u32,
+    /// Palette index of the surface off the grid.
+    pub outside: u32,
+}
+
 /// A surface of the friction palette.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1128,6 +1146,61 @@ pub unsafe extern "C" fn rc_world_create_mesh(
     })
 }
 
+/// Gives the world's ground a friction map: patches of ice, gravel or grass by position,
+/// on any ground kind but a mesh whose triangles carry their own surfaces (those would
+/// win everywhere). For a world without vehicles or added models, right after it is
+/// created: its default model, threads, vehicle contact, wheel-vector setting and
+/// fixed step are kept.
+///
+/// - `map`: the grid (`map_size` = `sizeof(RcSurfaceMap)`), with `nx * ny` at most 2^26.
+/// - `cells`: `cells_len` = `nx * ny` palette indices, row-major with x fastest.
+/// - `palette`: null for the standard palette (0 asphalt .. 5 ice), or `palette_count`
+///   (1-256) surfaces of `palette_size` bytes, each with Kf in [0, 1]; every cell and
+///   `outside` must index it.
+///
+/// Bad input, a world that has vehicles or added models, or a mesh with surfaces of its
+/// own gives `RC_STATUS_INVALID_ARGUMENT` (or `RC_STATUS_WRONG_SIZE`) with a message,
+/// and changes nothing.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)] // one flat C call, like rc_world_create_heightfield
+pub unsafe extern "C" fn rc_world_set_surface_map(
+    world: RcWorld,
+    map: *const RcSurfaceMap,
+    map_size: usize,
+    cells: *const u8,
+    cells_len: usize,
+    palette: *const RcSurface,
+    palette_count: usize,
+    palette_size: usize,
+) -> RcStatus {
+    guard(|| {
+        let g = in_struct(map, map_size, "map")?;
+        let invalid = |m: String| Error::new(RcStatus::InvalidArgument, m);
+        let (nx, ny) = (g.nx as usize, g.ny as usize);
+        let count = nx
+            .checked_mul(ny)
+            .filter(|&c| c <= 1 << 26)
+            .ok_or_else(|| invalid(format!("map: {nx} x {ny} cells is too many (at most 2^26)")))?;
+        if cells_len != count {
+            return Err(invalid(format!(
+                "cells: {cells_len} given, nx * ny = {count} needed"
+            )));
+        }
+        let outside = u8::try_from(g.outside)
+            .map_err(|_| invalid(format!("map: outside {} is not a palette index", g.outside)))?;
+        let friction_map = FrictionMap {
+            origin: g.origin,
+            cell_size: g.cell_size,
+            nx,
+            ny,
+            cells: in_slice(cells, count, "cells")?.to_vec(),
+            palette: palette_from_c(palette, palette_count, palette_size)?,
+            outside,
+        };
+        registry::with(world, |w| w.set_friction_map(friction_map))
+    })
+}
+
 /// The core surface an [`RcSurface`] describes (its name kept when it is a standard
 /// surface's; the friction range is checked by the friction map's validation).
 fn surface_from_c(s: &RcSurface) -> Surface {
@@ -1822,8 +1895,10 @@ pub unsafe extern "C" fn rc_world_terrain_mesh(
 
 /// Writes each triangle's palette index (`RcTerrainGrid::surface_count` entries, read
 /// with [`rc_world_surface`]) of the world's mesh ground to `out` (`triangle_count`
-/// bytes, as [`rc_world_terrain_mesh_size`] gives): its own surface, or 0 for every
-/// triangle of a mesh with one surface. Other ground gives `RC_STATUS_INVALID_ARGUMENT`.
+/// bytes, as [`rc_world_terrain_mesh_size`] gives): its own surface, or for a mesh
+/// without its own the friction map's surface under the triangle's centroid (0 for every
+/// triangle of a mesh with one surface; for drawing: the friction itself is looked up
+/// by the exact (x, y) of each contact). Other ground gives `RC_STATUS_INVALID_ARGUMENT`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_terrain_mesh_surfaces(
     world: RcWorld,
@@ -1836,7 +1911,14 @@ pub unsafe extern "C" fn rc_world_terrain_mesh_surfaces(
             let buf = out_slice(out, len, m.triangles().len(), "out")?;
             match m.surfaces() {
                 Some((_, of)) => buf.copy_from_slice(of),
-                None => buf.fill(0),
+                None => {
+                    let map = w.friction_map();
+                    let v = m.vertices();
+                    for (o, t) in buf.iter_mut().zip(m.triangles()) {
+                        let c = (v[t[0] as usize] + v[t[1] as usize] + v[t[2] as usize]) / 3.0;
+                        *o = map.surface_index_at(c.x, c.y);
+                    }
+                }
             }
             Ok(())
         })

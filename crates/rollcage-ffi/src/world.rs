@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use rollcage::batch::{Batch, BatchError, ModelId};
 use rollcage::snapshot::{write_params, Writer};
+use rollcage::terrain::FrictionMap;
 use rollcage::{
     spawn_state, spawn_state_below, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain,
     TriangleMesh, Vec3, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
@@ -75,6 +76,41 @@ impl World {
 
     fn terrain(&self) -> &Terrain {
         self.batch.terrain()
+    }
+
+    /// The ground's friction map.
+    pub fn friction_map(&self) -> &FrictionMap {
+        self.terrain().friction_map()
+    }
+
+    /// The same world on its terrain with `map` as the friction map
+    /// (`rc_world_set_surface_map`): only before vehicles or models are added, so that
+    /// nothing has run on the old map; the default model and the settings are kept.
+    pub fn set_friction_map(&mut self, map: FrictionMap) -> Result<()> {
+        let invalid = |m: String| Error::new(RcStatus::InvalidArgument, m);
+        if !self.rows.is_empty() || self.batch.models().len() > 1 {
+            return Err(invalid(
+                "the surface map must be set before vehicles or models are added".into(),
+            ));
+        }
+        if matches!(self.terrain().ground(), Ground::Mesh(m) if m.surfaces().is_some()) {
+            return Err(invalid(
+                "the mesh's triangles carry their own surfaces, which a surface map would not change"
+                    .into(),
+            ));
+        }
+        let terrain = self
+            .terrain()
+            .clone()
+            .with_friction_map(map)
+            .map_err(|e| invalid(format!("map: {e}")))?;
+        let mut batch = Batch::new(Arc::new(terrain));
+        batch.set_threads(self.batch.threads()).map_err(internal)?;
+        batch.set_vehicle_contact(self.batch.vehicle_contact());
+        batch.set_keep_wheel_vectors(self.batch.keeps_wheel_vectors());
+        self.model_id = batch.add_model(self.model().clone()).map_err(internal)?;
+        self.batch = batch;
+        Ok(())
     }
 
     /// The default model (model 0): the one new vehicles get.

@@ -1,10 +1,11 @@
 //! Worlds on a triangle mesh (`rc_world_create_mesh`): a car parked on a bridge deck
-//! rests on it, the mesh reads back as it went in, bad mesh data is refused with its
+//! rests on it, the mesh reads back as it went in, a surface map puts patches on it
+//! (`rc_world_set_surface_map`), bad mesh data is refused with its
 //! code and a message naming what is wrong, and random meshes (300 cases from a fixed
 //! seed; `make fuzz` runs ROLLCAGE_FUZZ_CASES / 50) are refused that way or driven on
 //! with a finite state, never a crash.
 
-use rollcage::terrain::append_box;
+use rollcage::terrain::{append_box, Surface};
 use rollcage::Vec3;
 use rollcage_ffi::*;
 
@@ -322,4 +323,166 @@ fn a_car_placed_below_a_height_rests_under_the_deck() {
         "index",
     );
     ok(rc_world_destroy(world), "destroy");
+}
+
+/// `rc_world_set_surface_map` on `world`: cells `cells` (x fastest) over an `nx` x `ny`
+/// grid of `cell` m from `origin`, the standard palette, `outside` off the grid.
+fn set_surface_map(
+    world: RcWorld,
+    origin: [f64; 2],
+    cell: f64,
+    (nx, ny): (u32, u32),
+    cells: &[u8],
+    outside: u32,
+) -> RcStatus {
+    let map = RcSurfaceMap {
+        origin,
+        cell_size: cell,
+        nx,
+        ny,
+        outside,
+    };
+    // SAFETY: a live struct of its size and a slice of the length passed; null palette.
+    unsafe {
+        rc_world_set_surface_map(
+            world,
+            &map,
+            std::mem::size_of::<RcSurfaceMap>(),
+            cells.as_ptr(),
+            cells.len(),
+            std::ptr::null(),
+            0,
+            0,
+        )
+    }
+}
+
+#[test]
+fn a_surface_map_puts_an_ice_patch_on_a_mesh_and_is_refused_once_cars_are_on_it() {
+    let _g = serial();
+    let (v, t) = bridge();
+    let (s, world) = create_mesh(&v, &t, RC_DEFAULT_MESH_THICKNESS);
+    ok(s, "create mesh");
+    ok(rc_world_set_threads(world, 2), "threads");
+    // Two 20 m cells from x = 20: the western one ice (standard index 5), the eastern
+    // asphalt; everywhere else gravel (index 2).
+    ok(
+        set_surface_map(world, [20.0, -10.0], 20.0, (2, 1), &[5, 0], 2),
+        "surface map",
+    );
+    let mut threads = 0;
+    // SAFETY: a valid out pointer.
+    ok(unsafe { rc_world_threads(world, &mut threads) }, "threads");
+    assert_eq!(threads, 2, "the world's settings are kept");
+    ok(rc_world_set_vehicle_count(world, 3), "count");
+    for (i, x) in [30.0, 50.0, -30.0].into_iter().enumerate() {
+        ok(rc_vehicle_place(world, i as u32, x, 0.0, 0.0, 0.0), "place");
+    }
+    ok(rc_world_step(world, 1.0 / 240.0, 240), "settle");
+    for (i, want) in [
+        (0, Surface::ICE),
+        (1, Surface::ASPHALT),
+        (2, Surface::GRAVEL),
+    ] {
+        let s = state(world, i);
+        for w in &s.wheels {
+            assert!(w.in_contact == 1.0, "car {i} stands on the mesh");
+            assert_eq!(
+                w.surface_friction, want.friction,
+                "car {i} on {}",
+                want.name
+            );
+        }
+    }
+    // For drawing, each triangle reads the map's surface under its centroid: here all
+    // of them lie off the two cells, on the gravel outside.
+    let mut tris = vec![9u8; t.len() / 3];
+    // SAFETY: a buffer of the length passed.
+    ok(
+        unsafe { rc_world_terrain_mesh_surfaces(world, tris.as_mut_ptr(), tris.len()) },
+        "mesh surfaces",
+    );
+    assert!(tris.iter().all(|&k| k == 2), "{tris:?}");
+    // With cars on it the map can no longer change, and a bad map changes nothing.
+    expect(
+        set_surface_map(world, [0.0, 0.0], 1.0, (1, 1), &[0], 0),
+        RcStatus::InvalidArgument,
+        "a map under cars",
+    );
+    let (s, fresh) = create_mesh(&v, &t, RC_DEFAULT_MESH_THICKNESS);
+    ok(s, "create mesh");
+    for (origin, cell, size, cells, outside, what) in [
+        (
+            [0.0, 0.0],
+            1.0,
+            (2, 2),
+            vec![0u8; 3],
+            0,
+            "3 cells for 2 x 2",
+        ),
+        (
+            [0.0, 0.0],
+            1.0,
+            (1, 1),
+            vec![6],
+            0,
+            "index 6 past the palette",
+        ),
+        (
+            [0.0, 0.0],
+            1.0,
+            (1, 1),
+            vec![0],
+            6,
+            "outside past the palette",
+        ),
+        (
+            [0.0, 0.0],
+            1.0,
+            (1, 1),
+            vec![0],
+            300,
+            "outside beyond a byte",
+        ),
+        ([0.0, 0.0], 0.0, (1, 1), vec![0], 0, "a zero cell"),
+        ([f64::NAN, 0.0], 1.0, (1, 1), vec![0], 0, "a NaN origin"),
+    ] {
+        expect(
+            set_surface_map(fresh, origin, cell, size, &cells, outside),
+            RcStatus::InvalidArgument,
+            what,
+        );
+    }
+    ok(rc_world_set_vehicle_count(fresh, 1), "count");
+    ok(rc_vehicle_place(fresh, 0, 30.0, 0.0, 0.0, 0.0), "place");
+    ok(rc_world_step(fresh, 1.0 / 240.0, 60), "step");
+    let still = state(fresh, 0).wheels[0].surface_friction;
+    assert_eq!(still, Surface::ASPHALT.friction, "still the one surface");
+    // A mesh whose triangles carry their own surfaces keeps them: refused.
+    let own = vec![1u8; t.len() / 3];
+    let (s, painted) = create_mesh_with(&v, &t, RC_DEFAULT_MESH_THICKNESS, Some(&own));
+    ok(s, "create painted mesh");
+    expect(
+        set_surface_map(painted, [0.0, 0.0], 1.0, (1, 1), &[5], 0),
+        RcStatus::InvalidArgument,
+        "a map over a mesh's own surfaces",
+    );
+    ok(rc_world_destroy(painted), "destroy");
+    // SAFETY: a live struct of the wrong size.
+    let wrong = unsafe {
+        rc_world_set_surface_map(
+            world,
+            &RcSurfaceMap::default(),
+            4,
+            [0u8].as_ptr(),
+            1,
+            std::ptr::null(),
+            0,
+            0,
+        )
+    };
+    expect(wrong, RcStatus::WrongSize, "a struct of 4 bytes");
+    for w in [world, fresh] {
+        ok(rc_world_destroy(w), "destroy");
+    }
 }
