@@ -706,7 +706,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
         let is_live = live.contains(&handle);
 
         let before = if is_live { Some(hash(handle)) } else { None };
-        let op = rng.below(22);
+        let op = rng.below(23);
         // SAFETY: every non-null pointer is valid for the size or length passed with it
         // (or for more); only the values and the sizes claimed are hostile.
         let status = unsafe {
@@ -879,6 +879,31 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
                         &mut points
                     };
                     rc_vehicle_contact_points(handle, index, out)
+                }
+                22 => {
+                    // A friction map: accepted only on a world without vehicles or added
+                    // models, with a sane grid and cells that index the palette.
+                    let cell = rng.f64();
+                    let map = RcSurfaceMap {
+                        origin: [rng.f64(), rng.f64()],
+                        cell_size: rng.pick(&[1.0, 0.5, cell]),
+                        nx: rng.pick(&[0, 1, 3, 70_000]),
+                        ny: rng.pick(&[0, 1, 2, u32::MAX]),
+                        outside: rng.pick(&[0, 5, 6, 256]),
+                    };
+                    let n = (map.nx as usize).saturating_mul(map.ny as usize).min(9);
+                    let cells: Vec<u8> = (0..n).map(|_| rng.pick(&[0, 5, 6, 255])).collect();
+                    let size = rng.pick(&[size_of::<RcSurfaceMap>(), 8]);
+                    rc_world_set_surface_map(
+                        handle,
+                        &map,
+                        size,
+                        cells.as_ptr(),
+                        cells.len().saturating_sub(rng.below(2) as usize),
+                        std::ptr::null(),
+                        0,
+                        0,
+                    )
                 }
                 _ => {
                     let mut h = 0;
