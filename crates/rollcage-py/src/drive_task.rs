@@ -5,8 +5,9 @@
 //! loop is native. Written with numpy calls it cost about 25 calls of 1-5 us each per
 //! step whatever the number of rows, which for one env (`rollcage/Drive-v0`) was about
 //! 20 times the physics of its frame. The arithmetic is the numpy code's, operation for
-//! operation in float64 (glibc's `hypot`, as numpy's), so observations and rewards are
-//! the same bits (`tests/test_envs.py` checks it against that code).
+//! operation in float64 (the C library's `hypot`, which numpy's calls too), so
+//! observations and rewards are the same bits (`tests/test_envs.py` checks it against
+//! that code).
 //!
 //! Errors: a buffer of the wrong dtype raises `TypeError` (pyo3's conversion), of the
 //! wrong shape or not contiguous `ValueError`; counters saturate instead of
