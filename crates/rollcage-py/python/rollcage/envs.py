@@ -26,6 +26,7 @@ order, each 15-30 m from the previous.
 
 from __future__ import annotations
 
+from collections import deque
 from typing import Any
 
 import gymnasium as gym
@@ -348,20 +349,24 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
         self._render_size = int(render_size)
         self._background: np.ndarray | None = None
         self._action = np.zeros((1, 3))
-        self._trail: list[np.ndarray] = []
+        # The path drawn by render(): the last 600 positions, kept only when rendering.
+        self._trail: deque[np.ndarray] = deque(maxlen=600)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.task.reset_rows(np.array([0]), [self.np_random])
-        self._trail = [self.task.pos[0, :2].copy()]
+        self._trail.clear()
+        if self.render_mode is not None:
+            self._trail.append(self.task.pos[0, :2].copy())
         return self.task.observe()[0].copy(), self.task.info_row(0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         self._action[0] = action
         reward, terminated, truncated = self.task.step(self._action)
-        self._trail.append(self.task.pos[0, :2].copy())
+        if self.render_mode is not None:
+            self._trail.append(self.task.pos[0, :2].copy())
         return (
             self.task.observe()[0].copy(),
             float(reward[0]),
@@ -386,7 +391,7 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
             colour = (150, 150, 150) if k < t else (230, 40, 40) if k == t else (240, 220, 60)
             _disc(img, _to_px(wp, size), max(self.task.reach_radius * s, 2.0), colour)
         if len(self._trail) > 1:
-            for p in _to_px(np.array(self._trail[-600:]), size)[::3]:
+            for p in _to_px(np.array(self._trail), size)[::3]:
                 _disc(img, p, 0.8, (30, 30, 30))
         x, y = self.task.pos[0, :2]
         axes = self.task.axes[0]
