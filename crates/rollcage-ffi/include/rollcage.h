@@ -20,6 +20,10 @@
 // Most vehicles one world holds.
 #define RC_MAX_VEHICLES 100000
 
+// Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
+// vehicle of a full world, about 90 MB.
+#define RC_MAX_CONTACT_PAIRS (8 * RC_MAX_VEHICLES)
+
 // Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
 // (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
 #define RC_VEHICLE_SNAPSHOT_BYTES 1206
@@ -521,6 +525,14 @@ RcStatus rc_world_threads(RcWorld world, uint32_t *out);
 // contact's spring and damper, worked out from every car's state before each step, so
 // results stay the same bits for any thread count. Wheels do not collide.
 RcStatus rc_world_set_vehicle_contact(RcWorld world, int32_t on);
+
+// Keeps room for at least `pairs` pairs of vehicles whose bounding boxes overlap in one
+// step of vehicle contact (kept while contact is off; the world keeps two per vehicle
+// anyway), so that no step finding up to that many allocates: for a host that must
+// never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
+// pair takes 112 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
+// `RC_STATUS_INVALID_ARGUMENT`.
+RcStatus rc_world_reserve_contact_pairs(RcWorld world, uint32_t pairs);
 
 // Writes 1 to `out` when the world's vehicles collide with each other, else 0.
 RcStatus rc_world_vehicle_contact(RcWorld world, int32_t *out);

@@ -45,6 +45,9 @@ pub const RC_ABI_VERSION: u32 = 1;
 pub const RC_POSE_DOUBLES: usize = 35;
 /// Most vehicles one world holds.
 pub const RC_MAX_VEHICLES: u32 = 100_000;
+/// Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
+/// vehicle of a full world, about 90 MB.
+pub const RC_MAX_CONTACT_PAIRS: u32 = 8 * RC_MAX_VEHICLES;
 /// Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
 /// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
 pub const RC_VEHICLE_SNAPSHOT_BYTES: usize = 1206;
@@ -1409,6 +1412,28 @@ pub extern "C" fn rc_world_set_vehicle_contact(world: RcWorld, on: i32) -> RcSta
     guard(|| {
         registry::with(world, |w| {
             w.set_vehicle_contact(on != 0);
+            Ok(())
+        })
+    })
+}
+
+/// Keeps room for at least `pairs` pairs of vehicles whose bounding boxes overlap in one
+/// step of vehicle contact (kept while contact is off; the world keeps two per vehicle
+/// anyway), so that no step finding up to that many allocates: for a host that must
+/// never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
+/// pair takes 112 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
+/// `RC_STATUS_INVALID_ARGUMENT`.
+#[no_mangle]
+pub extern "C" fn rc_world_reserve_contact_pairs(world: RcWorld, pairs: u32) -> RcStatus {
+    guard(|| {
+        if pairs > RC_MAX_CONTACT_PAIRS {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("pairs {pairs} is above RC_MAX_CONTACT_PAIRS ({RC_MAX_CONTACT_PAIRS})"),
+            ));
+        }
+        registry::with(world, |w| {
+            w.reserve_contact_pairs(pairs as usize);
             Ok(())
         })
     })

@@ -229,6 +229,11 @@ impl World {
         self.batch.threads()
     }
 
+    /// [`Batch::reserve_contact_pairs`].
+    pub fn reserve_contact_pairs(&mut self, pairs: usize) {
+        self.batch.reserve_contact_pairs(pairs);
+    }
+
     /// Turns the contact between the vehicles' chassis boxes on or off
     /// ([`Batch::set_vehicle_contact`]).
     pub fn set_vehicle_contact(&mut self, on: bool) {

@@ -81,6 +81,11 @@ fn a_destroyed_or_invented_handle_is_refused_by_every_world_call() {
             expect(rc_vehicle_set_model(handle, 0, 0), bad, "set model");
             expect(rc_vehicle_model(handle, 0, &mut n), bad, "vehicle model");
             expect(rc_world_set_vehicle_contact(handle, 1), bad, "set contact");
+            expect(
+                rc_world_reserve_contact_pairs(handle, 8),
+                bad,
+                "reserve pairs",
+            );
             let mut on = 0;
             expect(rc_world_vehicle_contact(handle, &mut on), bad, "contact");
             expect(
@@ -706,7 +711,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
         let is_live = live.contains(&handle);
 
         let before = if is_live { Some(hash(handle)) } else { None };
-        let op = rng.below(23);
+        let op = rng.below(24);
         // SAFETY: every non-null pointer is valid for the size or length passed with it
         // (or for more); only the values and the sizes claimed are hostile.
         let status = unsafe {
@@ -905,6 +910,10 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
                         0,
                     )
                 }
+                23 => rc_world_reserve_contact_pairs(
+                    handle,
+                    rng.pick(&[0, 1, 1000, RC_MAX_CONTACT_PAIRS + 1, u32::MAX]),
+                ),
                 _ => {
                     let mut h = 0;
                     // Past the end only: running a canonical run takes milliseconds.

@@ -373,6 +373,9 @@ pub struct Batch {
     terrain_fingerprint: std::sync::OnceLock<u64>,
     /// Contact between the vehicles' chassis boxes: `None` when off (the default).
     vehicle_contact: Option<Box<VehicleContacts>>,
+    /// Overlapping pairs the vehicle contact keeps room for at least
+    /// ([`Batch::reserve_contact_pairs`]), kept while contact is off.
+    contact_pairs: usize,
 }
 
 /// Most threads [`Batch::set_threads`] accepts: far past any useful count, low enough
@@ -524,6 +527,7 @@ impl Batch {
             pool: None,
             terrain_fingerprint: std::sync::OnceLock::new(),
             vehicle_contact: None,
+            contact_pairs: 0,
         }
     }
 
@@ -888,8 +892,8 @@ impl Batch {
     /// vehicle takes its `n` steps through `crate::step::step_n_unchecked`, the step of a
     /// single [`crate::Vehicle`]. No allocation, except with vehicle contact on when
     /// more pairs of cars' bounding boxes overlap than the room kept for them (two
-    /// per car, and whatever an earlier step needed). A bad `dt` is an error and
-    /// changes nothing.
+    /// per car, what [`Batch::reserve_contact_pairs`] asked for, and whatever an
+    /// earlier step needed). A bad `dt` is an error and changes nothing.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
         check_time_step(dt)?;
         if self.vehicle_contact.is_some() {
@@ -1017,10 +1021,26 @@ impl Batch {
     pub fn set_vehicle_contact(&mut self, on: bool) {
         match (on, self.vehicle_contact.is_some()) {
             (true, false) => {
-                self.vehicle_contact = Some(Box::new(VehicleContacts::for_rows(self.rows.len())));
+                let mut vc = VehicleContacts::for_rows(self.rows.len());
+                vc.reserve_pairs(self.contact_pairs);
+                self.vehicle_contact = Some(Box::new(vc));
             }
             (false, true) => self.vehicle_contact = None,
             _ => {}
+        }
+    }
+
+    /// Keeps room for at least `pairs` pairs of cars whose bounding boxes overlap in one
+    /// step of vehicle contact (now if it is on, else when it is turned on; the batch
+    /// keeps two per car anyway), so that no step finding up to that many allocates: for a
+    /// host that must never allocate in a frame, with cars that may pile up (a car
+    /// among a heap touches up to a dozen others). Beyond it a step grows the list,
+    /// once. Never shrinks. The room (about 112 bytes a pair) is taken at once, as
+    /// `Vec::reserve` takes it.
+    pub fn reserve_contact_pairs(&mut self, pairs: usize) {
+        self.contact_pairs = self.contact_pairs.max(pairs);
+        if let Some(vc) = &mut self.vehicle_contact {
+            vc.reserve_pairs(self.contact_pairs);
         }
     }
 

@@ -150,6 +150,11 @@ impl VehicleContacts {
             .reserve(len.saturating_sub(self.steering.len()));
     }
 
+    /// Room for `pairs` overlapping pairs in a step without reallocating.
+    pub fn reserve_pairs(&mut self, pairs: usize) {
+        self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
+    }
+
     /// A row added at the end (no contact yet), with room for the step's buffers.
     pub fn push_row(&mut self) {
         self.order.push(self.points.len() as u32);
@@ -801,6 +806,12 @@ mod tests {
                 "{got:?} {want:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_pair_takes_the_112_bytes_reserve_contact_pairs_quotes() {
+        // Two u32 rows and a u32 count (padded to 16), two force-and-torque wrenches.
+        assert_eq!(core::mem::size_of::<Pair>(), 16 + 2 * 48);
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! A batch step allocates nothing: the counting allocator below sees every heap
-//! allocation in this test binary (all threads), and a step must add none.
+//! allocation in this test binary (all threads), and a step must add none; with
+//! vehicle contact, a pile-up beyond the room kept per car allocates unless
+//! `Batch::reserve_contact_pairs` made room for it.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -55,6 +57,25 @@ fn steps_allocate(threads: usize, keep_wheel_vectors: bool, vehicle_contact: boo
     ALLOCATIONS.load(Ordering::SeqCst) - before
 }
 
+/// Allocations in the first step of 64 sedans parked 1.5 m apart along x and 1 m along
+/// y, all boxes overlapping their neighbours' (about 10 pairs per car, far more than
+/// the 2 per car the batch keeps room for), after `reserve_contact_pairs(reserve)`.
+fn pile_up_allocates(reserve: usize) -> usize {
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..64 {
+        let (x, y) = ((i % 8) as f64 * 1.5, (i / 8) as f64);
+        b.add_on_ground(m, x, y, 0.0, 0.0).unwrap();
+    }
+    b.reserve_contact_pairs(reserve);
+    b.set_vehicle_contact(true); // the room asked for before contact is on is kept
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    b.step(1.0 / 240.0, 1).unwrap();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
 // One test function, so no other test of this binary allocates while it counts.
 #[test]
 fn stepping_a_batch_allocates_nothing_on_one_or_two_threads() {
@@ -89,4 +110,8 @@ fn stepping_a_batch_allocates_nothing_on_one_or_two_threads() {
         0,
         "vehicle contact, two threads"
     );
+    // A pile-up from the first step outgrows the room kept per car and allocates...
+    assert!(pile_up_allocates(0) > 0, "the pile-up has few pairs");
+    // ...unless the host reserved room for every pair 64 cars can make.
+    assert_eq!(pile_up_allocates(64 * 63 / 2), 0, "reserved pile-up");
 }
