@@ -950,6 +950,21 @@ impl PyBatch {
         self.inner.set_vehicle_contact(on);
     }
 
+    /// Keeps room for at least `pairs` (0-800000) pairs of cars whose bounding boxes
+    /// overlap in one step of vehicle contact (two per car are kept anyway), so that no
+    /// step finding up to that many allocates; beyond it a step grows the list once.
+    /// Never shrinks; 112 bytes a pair.
+    fn reserve_contact_pairs(&mut self, pairs: usize) -> PyResult<()> {
+        const MOST: usize = 800_000;
+        if pairs > MOST {
+            return Err(value_err(format!(
+                "`pairs`: {pairs} is above {MOST} (8 per car of 100000 cars)"
+            )));
+        }
+        self.inner.reserve_contact_pairs(pairs);
+        Ok(())
+    }
+
     /// Per car, how many contact points it shared with other cars in the last step
     /// (0 = touching none; all 0 with `vehicle_contact` off), float64 (N,) like the
     /// other fields. `out=`: a float64 (N,) array to fill and return.

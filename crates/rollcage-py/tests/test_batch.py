@@ -337,3 +337,24 @@ def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
     assert v[0, 0] < v[1, 0]  # car 0 did not pass through car 1
     b.vehicle_contact = False
     assert (b.vehicle_contact_points() == 0).all()
+
+
+def test_room_reserved_for_contact_pairs_changes_no_result_and_bad_counts_are_refused():
+    # 16 sedans parked 1.5 m x 1 m apart, every box overlapping its neighbours': with
+    # room reserved for all their pairs or not, the steps give the same bits.
+    hashes = []
+    for reserve in (None, 16 * 15 // 2):
+        b = Batch(Terrain.flat())
+        b.add_model(VehicleParams.sedan())
+        b.add_many(0, np.array([[1.5 * (i % 4), 1.0 * (i // 4), 0.0, 0.0] for i in range(16)]))
+        if reserve is not None:
+            b.reserve_contact_pairs(reserve)
+        b.vehicle_contact = True
+        b.step(20)
+        assert (b.vehicle_contact_points() > 0).all()
+        hashes.append([b.state_hash(r) for r in range(16)])
+    assert hashes[0] == hashes[1]
+    with pytest.raises(ValueError, match="pairs"):
+        b.reserve_contact_pairs(800_001)
+    with pytest.raises(OverflowError):
+        b.reserve_contact_pairs(-1)

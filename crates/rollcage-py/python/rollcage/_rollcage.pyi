@@ -386,6 +386,9 @@ class Batch:
         row r holding vehicle r's ``names[0]``, then ``names[1]``, ..."""
     def state_hash(self, row: int) -> int:
         """Bit-exact hash of the row's whole state (golden tests)."""
+    def reserve_contact_pairs(self, pairs: int) -> None:
+        """Room for at least ``pairs`` (0-800000) overlapping pairs of cars in one step
+        of vehicle contact, so no step finding up to that many allocates."""
     def vehicle_contact_points(self, out: _F64 | None = None) -> _F64:
         """(N,) contact points each car shared with other cars in the last step (0 = none)."""
     def bytes_per_vehicle(self) -> int:
