@@ -21,7 +21,7 @@
 #define RC_MAX_VEHICLES 100000
 
 // Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
-// vehicle of a full world, about 90 MB.
+// vehicle of a full world, about 90 MB (the core's `MAX_CONTACT_PAIRS`).
 #define RC_MAX_CONTACT_PAIRS (8 * RC_MAX_VEHICLES)
 
 // Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes

@@ -46,8 +46,9 @@ pub const RC_POSE_DOUBLES: usize = 35;
 /// Most vehicles one world holds.
 pub const RC_MAX_VEHICLES: u32 = 100_000;
 /// Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
-/// vehicle of a full world, about 90 MB.
+/// vehicle of a full world, about 90 MB (the core's `MAX_CONTACT_PAIRS`).
 pub const RC_MAX_CONTACT_PAIRS: u32 = 8 * RC_MAX_VEHICLES;
+const _: () = assert!(RC_MAX_CONTACT_PAIRS as usize == rollcage::batch::MAX_CONTACT_PAIRS);
 /// Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
 /// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
 pub const RC_VEHICLE_SNAPSHOT_BYTES: usize = 1206;
@@ -1425,18 +1426,7 @@ pub extern "C" fn rc_world_set_vehicle_contact(world: RcWorld, on: i32) -> RcSta
 /// `RC_STATUS_INVALID_ARGUMENT`.
 #[no_mangle]
 pub extern "C" fn rc_world_reserve_contact_pairs(world: RcWorld, pairs: u32) -> RcStatus {
-    guard(|| {
-        if pairs > RC_MAX_CONTACT_PAIRS {
-            return Err(Error::new(
-                RcStatus::InvalidArgument,
-                format!("pairs {pairs} is above RC_MAX_CONTACT_PAIRS ({RC_MAX_CONTACT_PAIRS})"),
-            ));
-        }
-        registry::with(world, |w| {
-            w.reserve_contact_pairs(pairs as usize);
-            Ok(())
-        })
-    })
+    guard(|| registry::with(world, |w| w.reserve_contact_pairs(pairs as usize)))
 }
 
 /// Writes 1 to `out` when the world's vehicles collide with each other, else 0.

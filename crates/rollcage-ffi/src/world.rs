@@ -229,9 +229,11 @@ impl World {
         self.batch.threads()
     }
 
-    /// [`Batch::reserve_contact_pairs`].
-    pub fn reserve_contact_pairs(&mut self, pairs: usize) {
-        self.batch.reserve_contact_pairs(pairs);
+    /// [`Batch::reserve_contact_pairs`]; too many is `RC_STATUS_INVALID_ARGUMENT`.
+    pub fn reserve_contact_pairs(&mut self, pairs: usize) -> Result<()> {
+        self.batch
+            .reserve_contact_pairs(pairs)
+            .map_err(|e| Error::new(RcStatus::InvalidArgument, format!("pairs: {e}")))
     }
 
     /// Turns the contact between the vehicles' chassis boxes on or off

@@ -955,14 +955,9 @@ impl PyBatch {
     /// step finding up to that many allocates; beyond it a step grows the list once.
     /// Never shrinks; 112 bytes a pair.
     fn reserve_contact_pairs(&mut self, pairs: usize) -> PyResult<()> {
-        const MOST: usize = 800_000;
-        if pairs > MOST {
-            return Err(value_err(format!(
-                "`pairs`: {pairs} is above {MOST} (8 per car of 100000 cars)"
-            )));
-        }
-        self.inner.reserve_contact_pairs(pairs);
-        Ok(())
+        self.inner
+            .reserve_contact_pairs(pairs)
+            .map_err(|e| batch_err(e, "pairs"))
     }
 
     /// Per car, how many contact points it shared with other cars in the last step

@@ -9,7 +9,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.vector.utils import batch_space
 
 import rollcage  # noqa: F401  (registers rollcage/Drive-v0)
-from rollcage.envs import OBS_SIZE, DriveEnv, DriveVectorEnv
+from rollcage.envs import _R, OBS_SIZE, DriveEnv, DriveVectorEnv  # _R: first rotation column of DriveTask.state
 
 pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space (minimum|maximum) value is")
 
@@ -257,7 +257,6 @@ def test_drive_v0_drives_on_a_terrain_given_to_it_a_mesh_included():
 
 
 # -- the native step arithmetic against the numpy code it replaced ---------------------
-_R = 16  # first rotation-matrix column of DriveTask.state
 
 
 def _numpy_step(task, actions):

@@ -103,6 +103,9 @@ pub enum BatchError {
     Threads(String),
     /// More threads asked for than [`MAX_THREADS`] (the count asked for).
     TooManyThreads(usize),
+    /// Room asked for more overlapping pairs than [`MAX_CONTACT_PAIRS`] (the count asked
+    /// for).
+    TooManyContactPairs(usize),
 }
 
 impl core::fmt::Display for BatchError {
@@ -124,6 +127,12 @@ impl core::fmt::Display for BatchError {
             BatchError::Threads(s) => write!(f, "threads: {s}"),
             BatchError::TooManyThreads(n) => {
                 write!(f, "{n} threads asked for; at most {MAX_THREADS}")
+            }
+            BatchError::TooManyContactPairs(n) => {
+                write!(
+                    f,
+                    "room for {n} contact pairs asked for; at most {MAX_CONTACT_PAIRS}"
+                )
             }
         }
     }
@@ -382,6 +391,11 @@ pub struct Batch {
 /// that a mistaken huge value is refused rather than spawning threads until the system
 /// runs out.
 pub const MAX_THREADS: usize = 256;
+
+/// Most overlapping pairs [`Batch::reserve_contact_pairs`] keeps room for: 8 per car of
+/// 100 000 cars, about 90 MB, so that a mistaken huge count is refused rather than
+/// taking all memory at once.
+pub const MAX_CONTACT_PAIRS: usize = 800_000;
 
 /// Rows per parallel chunk at least: a row is `n` steps of one to two microseconds, and
 /// taking a chunk costs one atomic add, so even small chunks amortise it.
@@ -1035,13 +1049,17 @@ impl Batch {
     /// keeps two per car anyway), so that no step finding up to that many allocates: for a
     /// host that must never allocate in a frame, with cars that may pile up (a car
     /// among a heap touches up to a dozen others). Beyond it a step grows the list,
-    /// once. Never shrinks. The room (about 112 bytes a pair) is taken at once, as
-    /// `Vec::reserve` takes it.
-    pub fn reserve_contact_pairs(&mut self, pairs: usize) {
+    /// once. Never shrinks. The room (112 bytes a pair) is taken at once; more than
+    /// [`MAX_CONTACT_PAIRS`] is refused and changes nothing.
+    pub fn reserve_contact_pairs(&mut self, pairs: usize) -> Result<(), BatchError> {
+        if pairs > MAX_CONTACT_PAIRS {
+            return Err(BatchError::TooManyContactPairs(pairs));
+        }
         self.contact_pairs = self.contact_pairs.max(pairs);
         if let Some(vc) = &mut self.vehicle_contact {
             vc.reserve_pairs(self.contact_pairs);
         }
+        Ok(())
     }
 
     /// Per row: how many contact points the vehicle shared with other vehicles in the

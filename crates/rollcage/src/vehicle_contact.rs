@@ -141,8 +141,7 @@ impl VehicleContacts {
         self.bounds.reserve(len.saturating_sub(self.bounds.len()));
         self.order.reserve(len.saturating_sub(self.order.len()));
         self.boxes.reserve(len.saturating_sub(self.boxes.len()));
-        let pairs = PAIRS_RESERVED_PER_ROW * len;
-        self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
+        self.reserve_pairs(PAIRS_RESERVED_PER_ROW * len);
         self.wrenches
             .reserve(len.saturating_sub(self.wrenches.len()));
         self.points.reserve(len.saturating_sub(self.points.len()));

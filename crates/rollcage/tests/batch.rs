@@ -335,6 +335,17 @@ fn more_threads_than_the_limit_are_refused_and_the_count_is_kept() {
 }
 
 #[test]
+fn room_for_more_contact_pairs_than_the_limit_is_refused() {
+    let mut b = Batch::new(Arc::new(Terrain::flat()));
+    let most = rollcage::batch::MAX_CONTACT_PAIRS;
+    assert_eq!(b.reserve_contact_pairs(most), Ok(()));
+    assert_eq!(
+        b.reserve_contact_pairs(most + 1),
+        Err(BatchError::TooManyContactPairs(most + 1))
+    );
+}
+
+#[test]
 fn a_replaced_model_keeps_every_state_and_steps_them_under_the_new_parameters() {
     let terrain = Arc::new(scenes::bench_hills());
     // Four sedans on three (equal) models, driven 10 frames; `twin` is the same fleet.

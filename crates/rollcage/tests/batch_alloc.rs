@@ -69,7 +69,7 @@ fn pile_up_allocates(reserve: usize) -> usize {
         let (x, y) = ((i % 8) as f64 * 1.5, (i / 8) as f64);
         b.add_on_ground(m, x, y, 0.0, 0.0).unwrap();
     }
-    b.reserve_contact_pairs(reserve);
+    b.reserve_contact_pairs(reserve).unwrap();
     b.set_vehicle_contact(true); // the room asked for before contact is on is kept
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     b.step(1.0 / 240.0, 1).unwrap();
