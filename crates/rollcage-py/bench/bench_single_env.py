@@ -2,82 +2,109 @@
 
 ``python bench_single_env.py`` times ``DriveEnv`` (what ``gym.make`` wraps, and what
 ``SyncVectorEnv`` and most trainers step one at a time) at 1 and 4 substeps.
-``--before REV`` also times the env code of git revision REV (its ``envs.py`` run over
-this build's native module) in the same process, alternating with the current code
-round by round, and prints the median of the per-round ratios: the machine is shared
-and noisy, so read that ratio rather than absolute times across runs.
-Medians over 7 rounds of 2000 steps (resets included).
+``--before REV`` also times the package as built at git revision REV (built once into
+a temporary folder: a worktree, ``maturin build``, ``pip install --target``), each
+round in a fresh process alternating with this build, and prints the median of the
+per-round ratios: the machine is shared and noisy, so read that ratio rather than
+absolute times across runs. Medians over 7 rounds of 2000 steps (resets included),
+each after 200 steps of warm-up.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
+import os
 import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
-from typing import Any
 
-import numpy as np
-
-from rollcage.envs import DriveEnv
-
-ROUNDS, STEPS = 7, 2000
+ROUNDS, STEPS, WARMUP = 7, 2000, 200
+HERE = Path(__file__).resolve()
 
 
-def old_env_class(rev: str) -> Any:
-    """``DriveEnv`` of ``envs.py`` at git revision ``rev``, importing this build's native
-    module (its gymnasium registration left out: the id is taken)."""
-    src = subprocess.run(
-        ["git", "show", f"{rev}:crates/rollcage-py/python/rollcage/envs.py"],
-        check=True, capture_output=True, text=True, cwd=Path(__file__).parent,
-    ).stdout
-    src = src.replace("from ._rollcage import", "from rollcage._rollcage import")
-    src = src[: src.index("gym.register(")]
-    path = Path(tempfile.mkdtemp()) / "envs_before.py"
-    path.write_text(src)
-    spec = importlib.util.spec_from_file_location("envs_before", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.DriveEnv
+def one_round(substeps: int) -> float:
+    """Microseconds per env step of one fresh ``DriveEnv`` (run in a child process)."""
+    import time
 
+    import numpy as np
 
-def us_per_step(env: Any) -> float:
+    from rollcage.envs import DriveEnv
+
+    env = DriveEnv(substeps=substeps)
+    env.reset(seed=0)
     a = np.array([0.8, 0.0, 0.2], dtype=np.float32)
-    t = time.perf_counter()
-    for _ in range(STEPS):
+    for k in range(WARMUP + STEPS):
+        if k == WARMUP:
+            t = time.perf_counter()
         _, _, term, trunc, _ = env.step(a)
         if term or trunc:
             env.reset()
     return (time.perf_counter() - t) / STEPS * 1e6
 
 
+def build_before(rev: str) -> Path:
+    """A folder holding the ``rollcage`` package built at ``rev`` (kept for reuse)."""
+    repo = Path(subprocess.run(["git", "rev-parse", "--show-toplevel"], check=True,
+                               capture_output=True, text=True, cwd=HERE.parent).stdout.strip())
+    sha = subprocess.run(["git", "rev-parse", "--short", rev], check=True, capture_output=True,
+                         text=True, cwd=repo).stdout.strip()
+    site = Path(tempfile.gettempdir()) / f"rollcage-bench-{sha}"
+    if (site / "rollcage").is_dir():
+        return site
+    work = Path(tempfile.mkdtemp())
+    tree = work / "tree"
+    subprocess.run(["git", "worktree", "add", "--detach", "-q", str(tree), sha], check=True, cwd=repo)
+    try:
+        maturin = Path(sys.executable).parent / "maturin"
+        env = {**os.environ, "CARGO_TARGET_DIR": str(repo / "target" / "bench-before")}
+        print(f"building {sha} (a few minutes)...", flush=True)
+        subprocess.run([str(maturin), "build", "--release", "-q", "-o", str(work / "wheels")],
+                       check=True, cwd=tree / "crates" / "rollcage-py", env=env)
+        wheel = next((work / "wheels").glob("*.whl"))
+        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
+                        str(site), str(wheel)], check=True)
+    finally:
+        subprocess.run(["git", "worktree", "remove", "--force", str(tree)], check=True, cwd=repo)
+    return site
+
+
+def child(substeps: int, site: Path | None) -> float:
+    """One round in a fresh process, importing the package from ``site`` if given."""
+    env = dict(os.environ)
+    if site is not None:
+        env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
+    out = subprocess.run([sys.executable, str(HERE), "--round", str(substeps)], check=True,
+                         capture_output=True, text=True, env=env).stdout
+    return float(out)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--before", metavar="REV", help="also time the env code of this git revision")
+    ap.add_argument("--before", metavar="REV", help="also time the package built at this git revision")
+    ap.add_argument("--round", type=int, metavar="SUBSTEPS", help=argparse.SUPPRESS)
     args = ap.parse_args()
-    classes: dict[str, Any] = {"now": DriveEnv}
+    if args.round is not None:
+        print(one_round(args.round))
+        return
+    builds: dict[str, Path | None] = {"now": None}
     if args.before:
-        classes = {f"before ({args.before})": old_env_class(args.before), **classes}
-    print(f"Python {sys.version.split()[0]}; {ROUNDS} rounds of {STEPS} env steps, medians [min-max]")
+        builds = {f"before ({args.before})": build_before(args.before), **builds}
+    print(f"Python {sys.version.split()[0]}; {ROUNDS} rounds of {STEPS} env steps, "
+          "each in a fresh process, medians [min-max]")
     for substeps in (1, 4):
-        envs = {k: c(substeps=substeps) for k, c in classes.items()}
-        for e in envs.values():
-            e.reset(seed=0)
-        times: dict[str, list[float]] = {k: [] for k in envs}
+        times: dict[str, list[float]] = {k: [] for k in builds}
         for _ in range(ROUNDS):
-            for k, e in envs.items():
-                times[k].append(us_per_step(e))
+            for k, site in builds.items():
+                times[k].append(child(substeps, site))
         for k, v in times.items():
-            print(f"  substeps {substeps}, {k:<24} {statistics.median(v):7.1f} us per env step [{min(v):.1f}-{max(v):.1f}]")
+            print(f"  substeps {substeps}, {k:<24} {statistics.median(v):7.1f} us per env step "
+                  f"[{min(v):.1f}-{max(v):.1f}]")
         if len(times) == 2:
             before, now = times.values()
             ratio = statistics.median(b / n for b, n in zip(before, now))
-            print(f"  substeps {substeps}, before / now, median of per-round ratios: {ratio:.1f}x")
+            print(f"  substeps {substeps}, before / now, median of per-round ratios: {ratio:.2f}x")
 
 
 if __name__ == "__main__":

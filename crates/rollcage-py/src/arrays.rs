@@ -89,20 +89,12 @@ pub(crate) fn with_rows<R>(
     meaning: &str,
     f: impl FnOnce(&[f64]) -> PyResult<R>,
 ) -> PyResult<R> {
-    let want: Vec<usize> = if width == 0 {
-        vec![rows]
-    } else {
-        vec![rows, width]
-    };
-    let expected = format!(
-        "{}{}{}",
-        shape_str(&want),
-        if meaning.is_empty() { "" } else { " " },
-        meaning
-    );
-    // Fast path: already a C-contiguous float64 array of the right shape.
+    let dims = [rows, width];
+    let want: &[usize] = if width == 0 { &dims[..1] } else { &dims };
+    // Fast path: already a C-contiguous float64 array of the right shape (no message
+    // formatted, nothing allocated).
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        if a.is_c_contiguous() && a.shape() == want.as_slice() {
+        if a.is_c_contiguous() && a.shape() == want {
             let ro = a
                 .try_readonly()
                 .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
@@ -111,6 +103,12 @@ pub(crate) fn with_rows<R>(
                 .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?);
         }
     }
+    let expected = format!(
+        "{}{}{}",
+        shape_str(want),
+        if meaning.is_empty() { "" } else { " " },
+        meaning
+    );
     let a = as_array(obj, name, "float64", REAL, &expected)?;
     let a = a.cast_into::<PyArrayDyn<f64>>()?;
     let shape = a.shape().to_vec();

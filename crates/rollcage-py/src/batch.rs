@@ -536,7 +536,7 @@ impl PyBatch {
     /// None). Out-of-range values are clamped; a NaN anywhere raises `ValueError` naming
     /// the row and control and changes nothing.
     #[pyo3(signature = (controls, handbrake = None, reverse = None))]
-    fn set_controls(
+    pub(crate) fn set_controls(
         &mut self,
         controls: &Bound<'_, PyAny>,
         handbrake: Option<&Bound<'_, PyAny>>,
@@ -638,7 +638,7 @@ impl PyBatch {
     /// controls, in one native call with the GIL released. A bad `dt` raises
     /// `ValueError` and changes nothing.
     #[pyo3(signature = (n = 1, dt = None))]
-    fn step(&mut self, py: Python<'_>, n: u32, dt: Option<f64>) -> PyResult<()> {
+    pub(crate) fn step(&mut self, py: Python<'_>, n: u32, dt: Option<f64>) -> PyResult<()> {
         let dt = dt.unwrap_or(self.dt);
         let batch = &mut self.inner;
         py.detach(|| guard(|| batch.step(dt, n).map_err(|e| batch_err(e, "dt"))))

@@ -1,51 +1,375 @@
-//! The Drive task's per-step arithmetic (`rollcage.envs.DriveTask`): reward, episode
-//! flags, waypoint advance and observation, row by row over the task's numpy buffers.
+//! The Drive task's native half (`rollcage.envs.DriveTask`): one call per env step
+//! sets the controls, steps the batch, reads the state and does the task's reward,
+//! episode flags and waypoint advance, row by row; a second call writes the
+//! observations. Both work over the task's numpy buffers, held by [`DriveTaskCore`].
 //!
 //! The task itself (episodes, resets, spaces, rendering) is Python; only this inner
 //! loop is native. Written with numpy calls it cost about 25 calls of 1-5 us each per
 //! step whatever the number of rows, which for one env (`rollcage/Drive-v0`) was about
-//! 20 times the physics of its frame. The arithmetic is the numpy code's, operation for
-//! operation in float64 (the C library's `hypot`, which numpy's calls too), so
-//! observations and rewards are the same bits (`tests/test_envs.py` checks it against
-//! that code).
+//! 20 times the physics of its frame; as one native function per buffer set it still
+//! spent a few microseconds taking its dozen buffers through the numpy crate's checked
+//! borrows. The core checks its buffers once, when it is made, and then reads and
+//! writes them in place. The arithmetic is the numpy code's, operation for operation in
+//! float64 (the C library's `hypot`, which numpy's calls too), so observations and
+//! rewards are the same bits (`tests/test_envs.py` checks it against that code).
 //!
 //! Errors: a buffer of the wrong dtype raises `TypeError` (pyo3's conversion), of the
-//! wrong shape or not contiguous `ValueError`; counters saturate instead of
-//! overflowing, and both calls run under [`guard`] like the rest of the module.
+//! wrong shape, not contiguous, read-only or overlapping another `ValueError`; a batch
+//! of another size `ValueError`; NaN actions `ValueError` as `Batch.set_controls`.
+//! Counters saturate instead of overflowing, and every call runs under [`guard`].
 
-use numpy::{
-    PyReadonlyArray2, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
-};
+use numpy::{Element, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use rollcage::Field;
 
 use crate::arrays::shape_str;
+use crate::batch::PyBatch;
+use crate::errors::batch_err;
 use crate::guard;
 
 /// Columns of the task's state rows (`envs._STATE_FIELDS`, 25 wide): position_w 0:3,
 /// velocity_b 3:6, angular_velocity_b 6:9, world_down_b 9:12, wheel_in_contact 12:16,
 /// rotation_matrix_wb 16:25 (row-major, `R[r][c]` at `ROTATION + 3 r + c`).
+const STATE_FIELDS: [Field; 6] = [
+    Field::Position,
+    Field::VelocityBody,
+    Field::AngularVelocityBody,
+    Field::WorldDownBody,
+    Field::WheelInContact,
+    Field::RotationMatrix,
+];
 const STATE_WIDTH: usize = 25;
 const ROTATION: usize = 16;
 /// Observation width (`envs.OBS_SIZE`); columns 0:13 are state columns 3:16.
 const OBS_WIDTH: usize = 16;
 
-/// A buffer's data (`as_slice()` or `as_slice_mut()`), if its shape is `want` and it
-/// is C-contiguous.
-fn slice_of<S>(
-    data: Result<S, numpy::AsSliceError>,
-    shape: &[usize],
-    want: &[usize],
-    name: &str,
-) -> PyResult<S> {
-    if shape != want {
-        return Err(PyValueError::new_err(format!(
-            "`{name}` must be shaped {}, got {}",
-            shape_str(want),
-            shape_str(shape)
-        )));
+/// One of the task's numpy buffers, kept by the core: its array and the shape it must
+/// keep.
+struct Buffer<T: Element> {
+    array: Py<PyArrayDyn<T>>,
+    shape: Vec<usize>,
+    name: &'static str,
+}
+
+impl<T: Element> Buffer<T> {
+    /// `array` if it has `shape`, is C-contiguous and writeable.
+    fn new(
+        array: &Bound<'_, PyArrayDyn<T>>,
+        shape: &[usize],
+        name: &'static str,
+    ) -> PyResult<Self> {
+        if array.shape() != shape {
+            return Err(PyValueError::new_err(format!(
+                "`{name}` must be shaped {}, got {}",
+                shape_str(shape),
+                shape_str(array.shape())
+            )));
+        }
+        if !array.is_c_contiguous() {
+            return Err(PyValueError::new_err(format!(
+                "`{name}` must be C-contiguous"
+            )));
+        }
+        // Writeable (and not borrowed elsewhere) now: the checked borrow says so.
+        array
+            .try_readwrite()
+            .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
+        Ok(Buffer {
+            array: array.clone().unbind(),
+            shape: shape.to_vec(),
+            name,
+        })
     }
-    data.map_err(|_| PyValueError::new_err(format!("`{name}` must be C-contiguous")))
+
+    /// Where its data lies: (first byte, bytes).
+    fn span(&self, py: Python<'_>) -> (usize, usize) {
+        let a = self.array.bind(py);
+        (a.data() as usize, a.len() * core::mem::size_of::<T>())
+    }
+
+    /// The data, for the length of one call of the core.
+    ///
+    /// # Safety
+    /// The caller holds the GIL for as long as the slice lives and runs no Python code
+    /// meanwhile (so neither Python nor another native call can touch the buffer), and
+    /// holds no other slice of it. The buffers of one core never overlap
+    /// ([`DriveTaskCore::new`] checks), so slices of different buffers may be held
+    /// together. Its shape is checked again here, since Python may reshape an array in
+    /// place; its memory cannot move while the core holds a reference to it (numpy
+    /// refuses to resize an array that is referenced).
+    #[allow(clippy::mut_from_ref)] // each buffer is sliced once per call, under the GIL
+    unsafe fn slice<'a>(&'a self, py: Python<'a>) -> PyResult<&'a mut [T]> {
+        let a = self.array.bind(py);
+        if a.shape() != self.shape.as_slice() || !a.is_c_contiguous() {
+            return Err(PyValueError::new_err(format!(
+                "`{}` was reshaped to {} (the task needs {})",
+                self.name,
+                shape_str(a.shape()),
+                shape_str(&self.shape)
+            )));
+        }
+        // SAFETY: as this function's contract; contiguity was just checked.
+        unsafe { a.as_slice_mut() }
+            .map_err(|e| PyValueError::new_err(format!("`{}`: {e}", self.name)))
+    }
+}
+
+/// The constants of the task's bookkeeping.
+#[derive(Clone, Copy, Debug)]
+struct Rules {
+    reach_radius: f64,
+    waypoint_bonus: f64,
+    rollover_penalty: f64,
+    max_steps: i64,
+    half_map: f64,
+    tilt_limit_cos: f64,
+}
+
+/// The Drive task's buffers, checked once: state (N, 25) as `envs._STATE_FIELDS`,
+/// waypoints (N, W, 2), target (N,) int64, target_xy (N, 2), steps (N,) int64,
+/// prev_dist (N,), reward (N,), terminated and truncated (N,) bool, obs (N, 16) float32;
+/// and the rules of the task. Internal to `rollcage.envs`.
+#[pyclass(module = "rollcage._rollcage", name = "DriveTaskCore")]
+pub(crate) struct DriveTaskCore {
+    n: usize,
+    state: Buffer<f64>,
+    waypoints: Buffer<f64>,
+    target: Buffer<i64>,
+    target_xy: Buffer<f64>,
+    steps: Buffer<i64>,
+    prev_dist: Buffer<f64>,
+    reward: Buffer<f64>,
+    terminated: Buffer<bool>,
+    truncated: Buffer<bool>,
+    obs: Buffer<f32>,
+    rules: Rules,
+}
+
+#[pymethods]
+impl DriveTaskCore {
+    /// The state fields read into `state`, in column order (`Batch.FIELDS` names).
+    #[classattr]
+    #[pyo3(name = "STATE_FIELDS")]
+    fn state_fields() -> Vec<&'static str> {
+        STATE_FIELDS.iter().map(|f| f.name()).collect()
+    }
+
+    #[new]
+    #[allow(clippy::too_many_arguments)] // the task's buffers, passed as they are
+    #[pyo3(signature = (state, waypoints, target, target_xy, steps, prev_dist, reward,
+        terminated, truncated, obs, reach_radius, waypoint_bonus, rollover_penalty,
+        max_steps, half_map, tilt_limit_cos))]
+    fn new(
+        py: Python<'_>,
+        state: &Bound<'_, PyArrayDyn<f64>>,
+        waypoints: &Bound<'_, PyArrayDyn<f64>>,
+        target: &Bound<'_, PyArrayDyn<i64>>,
+        target_xy: &Bound<'_, PyArrayDyn<f64>>,
+        steps: &Bound<'_, PyArrayDyn<i64>>,
+        prev_dist: &Bound<'_, PyArrayDyn<f64>>,
+        reward: &Bound<'_, PyArrayDyn<f64>>,
+        terminated: &Bound<'_, PyArrayDyn<bool>>,
+        truncated: &Bound<'_, PyArrayDyn<bool>>,
+        obs: &Bound<'_, PyArrayDyn<f32>>,
+        reach_radius: f64,
+        waypoint_bonus: f64,
+        rollover_penalty: f64,
+        max_steps: i64,
+        half_map: f64,
+        tilt_limit_cos: f64,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let n = state.shape().first().copied().unwrap_or(0);
+            let count = waypoints.shape().get(1).copied().unwrap_or(0);
+            if count == 0 {
+                return Err(PyValueError::new_err(
+                    "`waypoints` must hold at least one waypoint per row",
+                ));
+            }
+            let core = DriveTaskCore {
+                n,
+                state: Buffer::new(state, &[n, STATE_WIDTH], "state")?,
+                waypoints: Buffer::new(waypoints, &[n, count, 2], "waypoints")?,
+                target: Buffer::new(target, &[n], "target")?,
+                target_xy: Buffer::new(target_xy, &[n, 2], "target_xy")?,
+                steps: Buffer::new(steps, &[n], "steps")?,
+                prev_dist: Buffer::new(prev_dist, &[n], "prev_dist")?,
+                reward: Buffer::new(reward, &[n], "reward")?,
+                terminated: Buffer::new(terminated, &[n], "terminated")?,
+                truncated: Buffer::new(truncated, &[n], "truncated")?,
+                obs: Buffer::new(obs, &[n, OBS_WIDTH], "obs")?,
+                rules: Rules {
+                    reach_radius,
+                    waypoint_bonus,
+                    rollover_penalty,
+                    max_steps,
+                    half_map,
+                    tilt_limit_cos,
+                },
+            };
+            core.check_disjoint(py)?;
+            Ok(core)
+        })
+    }
+
+    /// Reads the batch's state into `state` (the batch must have the task's N rows).
+    fn read(&self, py: Python<'_>, batch: PyRef<'_, PyBatch>) -> PyResult<()> {
+        guard(|| {
+            self.check_rows(&batch)?;
+            // SAFETY: GIL held, no Python code runs while the slice lives, one slice.
+            let state = unsafe { self.state.slice(py)? };
+            batch
+                .inner
+                .copy_fields(&STATE_FIELDS, state)
+                .map_err(|e| batch_err(e, "state"))
+        })
+    }
+
+    /// One env step of every row: `Batch.set_controls(actions)`, `Batch.step(substeps)`
+    /// (the GIL released), the state read, then the bookkeeping
+    /// (`envs.DriveTask.step`) into reward, terminated and truncated. NaN actions raise
+    /// `ValueError` and change nothing.
+    fn step(
+        &self,
+        py: Python<'_>,
+        mut batch: PyRefMut<'_, PyBatch>,
+        actions: &Bound<'_, PyAny>,
+        substeps: u32,
+    ) -> PyResult<()> {
+        guard(|| {
+            self.check_rows(&batch)?;
+            batch.set_controls(actions, None, None)?;
+            batch.step(py, substeps, None)?;
+            // SAFETY: GIL held from here to the end of the call, no Python code runs
+            // while the slices live, one slice per buffer, and the buffers are disjoint.
+            let (state, wps, target, target_xy, steps, prev_dist, reward, terminated, truncated) = unsafe {
+                (
+                    self.state.slice(py)?,
+                    self.waypoints.slice(py)?,
+                    self.target.slice(py)?,
+                    self.target_xy.slice(py)?,
+                    self.steps.slice(py)?,
+                    self.prev_dist.slice(py)?,
+                    self.reward.slice(py)?,
+                    self.terminated.slice(py)?,
+                    self.truncated.slice(py)?,
+                )
+            };
+            batch
+                .inner
+                .copy_fields(&STATE_FIELDS, state)
+                .map_err(|e| batch_err(e, "state"))?;
+            let count = self.waypoints.shape[1];
+            let rules = &self.rules;
+            let last = count as i64 - 1;
+            for r in 0..self.n {
+                let s = &state[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
+                let txy = &mut target_xy[2 * r..2 * r + 2];
+                steps[r] = steps[r].saturating_add(1);
+                let (_, _, mut dist) = offset_to(s, txy);
+                let mut rew = prev_dist[r] - dist;
+                if dist < rules.reach_radius {
+                    rew += rules.waypoint_bonus;
+                    target[r] = target[r].saturating_add(1);
+                    let k = target[r].clamp(0, last) as usize;
+                    let w = &wps[(r * count + k) * 2..(r * count + k) * 2 + 2];
+                    txy.copy_from_slice(w);
+                    dist = offset_to(s, txy).2;
+                }
+                prev_dist[r] = dist;
+                // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
+                let lost = s[ROTATION + 8] < rules.tilt_limit_cos
+                    || s[0].abs() > rules.half_map
+                    || s[1].abs() > rules.half_map
+                    || !(s[0] + s[1] + s[2]).is_finite();
+                if lost {
+                    rew -= rules.rollover_penalty;
+                }
+                reward[r] = rew;
+                terminated[r] = target[r] >= count as i64 || lost;
+                truncated[r] = steps[r] >= rules.max_steps && !terminated[r];
+            }
+            Ok(())
+        })
+    }
+
+    /// Observations of every row into `obs` (module doc of `envs`), from the state last
+    /// read: state columns 3:16, then the horizontal unit direction to the target in the
+    /// body frame (the world offset turned by `R^T`, its length floored at 1e-9 m) and
+    /// the distance.
+    fn observe(&self, py: Python<'_>) -> PyResult<()> {
+        guard(|| {
+            // SAFETY: GIL held, no Python code runs while the slices live, one slice per
+            // buffer, and the buffers are disjoint.
+            let (st, txy, obs) = unsafe {
+                (
+                    self.state.slice(py)?,
+                    self.target_xy.slice(py)?,
+                    self.obs.slice(py)?,
+                )
+            };
+            for r in 0..self.n {
+                let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
+                let o = &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH];
+                for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
+                    *o = v as f32;
+                }
+                let (dx, dy, dist) = offset_to(s, &txy[2 * r..2 * r + 2]);
+                // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
+                let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
+                let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];
+                let norm = bx.hypot(by);
+                // As numpy's `maximum`: a NaN length stays NaN.
+                let norm = if norm < 1e-9 { 1e-9 } else { norm };
+                o[13] = (bx / norm) as f32;
+                o[14] = (by / norm) as f32;
+                o[15] = dist as f32;
+            }
+            Ok(())
+        })
+    }
+}
+
+impl DriveTaskCore {
+    /// `ValueError` unless `batch` has the task's N rows.
+    fn check_rows(&self, batch: &PyBatch) -> PyResult<()> {
+        let len = batch.inner.len();
+        if len == self.n {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!(
+                "the batch has {len} vehicles, the task {} rows",
+                self.n
+            )))
+        }
+    }
+
+    /// `ValueError` if two of the buffers share memory (views of one array, say).
+    fn check_disjoint(&self, py: Python<'_>) -> PyResult<()> {
+        let spans = [
+            (self.state.name, self.state.span(py)),
+            (self.waypoints.name, self.waypoints.span(py)),
+            (self.target.name, self.target.span(py)),
+            (self.target_xy.name, self.target_xy.span(py)),
+            (self.steps.name, self.steps.span(py)),
+            (self.prev_dist.name, self.prev_dist.span(py)),
+            (self.reward.name, self.reward.span(py)),
+            (self.terminated.name, self.terminated.span(py)),
+            (self.truncated.name, self.truncated.span(py)),
+            (self.obs.name, self.obs.span(py)),
+        ];
+        for (k, (a, (sa, la))) in spans.iter().enumerate() {
+            for (b, (sb, lb)) in &spans[k + 1..] {
+                if *la > 0 && *lb > 0 && sa < &(sb + lb) && sb < &(sa + la) {
+                    return Err(PyValueError::new_err(format!(
+                        "`{a}` and `{b}` share memory; the task needs separate buffers"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Horizontal offset (m, world) from a row's position to its target, and its length.
@@ -53,128 +377,4 @@ fn slice_of<S>(
 fn offset_to(state: &[f64], target: &[f64]) -> (f64, f64, f64) {
     let (dx, dy) = (target[0] - state[0], target[1] - state[1]);
     (dx, dy, dx.hypot(dy))
-}
-
-/// One step's bookkeeping of every row, after the physics and the state read:
-/// `steps += 1`; reward = progress towards the target (`prev_dist - dist`), plus
-/// `waypoint_bonus` when it comes within `reach_radius` (the target then moves to the
-/// next waypoint, clamped to the last), minus `rollover_penalty` when lost (tilted
-/// below `tilt_limit_cos`, beyond `half_map` of the origin in x or y, or a non-finite
-/// position); `prev_dist` becomes the distance to the (new) target; terminated = lost
-/// or every waypoint reached; truncated = `steps >= max_steps` and not terminated.
-#[pyfunction]
-#[allow(clippy::too_many_arguments)] // the task's buffers, passed as they are
-pub(crate) fn drive_task_step(
-    state: PyReadonlyArray2<'_, f64>,
-    waypoints: PyReadonlyArray3<'_, f64>,
-    mut target: PyReadwriteArray1<'_, i64>,
-    mut target_xy: PyReadwriteArray2<'_, f64>,
-    mut steps: PyReadwriteArray1<'_, i64>,
-    mut prev_dist: PyReadwriteArray1<'_, f64>,
-    mut reward: PyReadwriteArray1<'_, f64>,
-    mut terminated: PyReadwriteArray1<'_, bool>,
-    mut truncated: PyReadwriteArray1<'_, bool>,
-    reach_radius: f64,
-    waypoint_bonus: f64,
-    rollover_penalty: f64,
-    max_steps: i64,
-    half_map: f64,
-    tilt_limit_cos: f64,
-) -> PyResult<()> {
-    guard(|| {
-        let n = state.shape()[0];
-        let wshape = waypoints.shape().to_vec();
-        let count = wshape.get(1).copied().unwrap_or(0);
-        if count == 0 {
-            return Err(PyValueError::new_err(
-                "`waypoints` must hold at least one waypoint per row",
-            ));
-        }
-        let st = slice_of(state.as_slice(), state.shape(), &[n, STATE_WIDTH], "state")?;
-        let wps = slice_of(waypoints.as_slice(), &wshape, &[n, count, 2], "waypoints")?;
-        let shape = target.shape().to_vec();
-        let target = slice_of(target.as_slice_mut(), &shape, &[n], "target")?;
-        let shape = target_xy.shape().to_vec();
-        let target_xy = slice_of(target_xy.as_slice_mut(), &shape, &[n, 2], "target_xy")?;
-        let shape = steps.shape().to_vec();
-        let steps = slice_of(steps.as_slice_mut(), &shape, &[n], "steps")?;
-        let shape = prev_dist.shape().to_vec();
-        let prev_dist = slice_of(prev_dist.as_slice_mut(), &shape, &[n], "prev_dist")?;
-        let shape = reward.shape().to_vec();
-        let reward = slice_of(reward.as_slice_mut(), &shape, &[n], "reward")?;
-        let shape = terminated.shape().to_vec();
-        let terminated = slice_of(terminated.as_slice_mut(), &shape, &[n], "terminated")?;
-        let shape = truncated.shape().to_vec();
-        let truncated = slice_of(truncated.as_slice_mut(), &shape, &[n], "truncated")?;
-        let last = count as i64 - 1;
-        for r in 0..n {
-            let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
-            let txy = &mut target_xy[2 * r..2 * r + 2];
-            steps[r] = steps[r].saturating_add(1);
-            let (_, _, mut dist) = offset_to(s, txy);
-            let mut rew = prev_dist[r] - dist;
-            if dist < reach_radius {
-                rew += waypoint_bonus;
-                target[r] = target[r].saturating_add(1);
-                let k = target[r].clamp(0, last) as usize;
-                let w = &wps[(r * count + k) * 2..(r * count + k) * 2 + 2];
-                txy.copy_from_slice(w);
-                dist = offset_to(s, txy).2;
-            }
-            prev_dist[r] = dist;
-            // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
-            let lost = s[ROTATION + 8] < tilt_limit_cos
-                || s[0].abs() > half_map
-                || s[1].abs() > half_map
-                || !(s[0] + s[1] + s[2]).is_finite();
-            if lost {
-                rew -= rollover_penalty;
-            }
-            reward[r] = rew;
-            terminated[r] = target[r] >= count as i64 || lost;
-            truncated[r] = steps[r] >= max_steps && !terminated[r];
-        }
-        Ok(())
-    })
-}
-
-/// Observations of every row into `obs` (N, 16) float32 (module doc of `envs`): state
-/// columns 3:16, then the horizontal unit direction to the target in the body frame
-/// (the world offset turned by `R^T`, its length floored at 1e-9 m) and the distance.
-#[pyfunction]
-pub(crate) fn drive_task_observe(
-    state: PyReadonlyArray2<'_, f64>,
-    target_xy: PyReadonlyArray2<'_, f64>,
-    mut obs: PyReadwriteArray2<'_, f32>,
-) -> PyResult<()> {
-    guard(|| {
-        let n = state.shape()[0];
-        let st = slice_of(state.as_slice(), state.shape(), &[n, STATE_WIDTH], "state")?;
-        let txy = slice_of(
-            target_xy.as_slice(),
-            target_xy.shape(),
-            &[n, 2],
-            "target_xy",
-        )?;
-        let shape = obs.shape().to_vec();
-        let obs = slice_of(obs.as_slice_mut(), &shape, &[n, OBS_WIDTH], "obs")?;
-        for r in 0..n {
-            let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
-            let o = &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH];
-            for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
-                *o = v as f32;
-            }
-            let (dx, dy, dist) = offset_to(s, &txy[2 * r..2 * r + 2]);
-            // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
-            let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
-            let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];
-            let norm = bx.hypot(by);
-            // As numpy's `maximum`: a NaN length stays NaN.
-            let norm = if norm < 1e-9 { 1e-9 } else { norm };
-            o[13] = (bx / norm) as f32;
-            o[14] = (by / norm) as f32;
-            o[15] = dist as f32;
-        }
-        Ok(())
-    })
 }

@@ -5,8 +5,9 @@
 //! the core's row-major `(N, width)` slices and core errors to Python exceptions. The
 //! physics lives in `crates/rollcage`; the gymnasium environments are Python
 //! (`python/rollcage/envs.py`) over [`batch::PyBatch`], with the Drive task's per-step
-//! arithmetic (reward, flags, observation) native in [`drive_task`], where numpy's
-//! per-call cost made one env 20 times slower than its physics.
+//! work (controls, step, state read, reward, flags, observation) native in
+//! [`drive_task`], where numpy's per-call cost made one env 20 times slower than its
+//! physics.
 //!
 //! Errors: wrong shapes -> `ValueError`, wrong types/dtypes -> `TypeError`, both naming
 //! the argument and the expected shape; NaN controls and invalid parameters ->
@@ -41,8 +42,7 @@ fn _rollcage(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(canonical::canonical_controls, m)?)?;
     m.add_function(wrap_pyfunction!(canonical::run_canonical, m)?)?;
     m.add_function(wrap_pyfunction!(canonical::native_canonical_hash, m)?)?;
-    m.add_function(wrap_pyfunction!(drive_task::drive_task_step, m)?)?;
-    m.add_function(wrap_pyfunction!(drive_task::drive_task_observe, m)?)?;
+    m.add_class::<drive_task::DriveTaskCore>()?;
     m.add("MAX_TIME_STEP", rollcage::MAX_TIME_STEP)?;
     m.add("WHEEL_NAMES", rollcage::WHEEL_NAMES.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

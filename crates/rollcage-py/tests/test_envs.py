@@ -260,7 +260,7 @@ def test_drive_v0_drives_on_a_terrain_given_to_it_a_mesh_included():
 
 
 def _numpy_step(task, actions):
-    """DriveTask.step as it was written in numpy (before drive_task_step), kept as the
+    """DriveTask.step as it was written in numpy (before it was native), kept as the
     reference the native arithmetic must reproduce bit for bit."""
     n = task.n
     task.batch.set_controls(actions)
@@ -351,30 +351,60 @@ def test_native_step_and_observation_are_the_numpy_codes_bits_through_waypoints_
     assert min(seen.values()) >= 10, seen  # every branch was taken, many times
 
 
-def test_the_native_step_refuses_buffers_of_the_wrong_shape_or_dtype():
-    from rollcage import _rollcage
+def test_the_native_core_refuses_buffers_of_the_wrong_shape_dtype_or_memory():
+    from rollcage._rollcage import DriveTaskCore
 
     t = DriveVectorEnv(2, threads=1).task
     args = [t.state, t.waypoints, t.target, t.target_xy, t.steps, t.prev_dist, t.reward,
-            t.terminated, t.truncated, 4.0, 5.0, 20.0, 100, 126.0, 0.34]
-    _rollcage.drive_task_step(*args)  # the task's own buffers are accepted
+            t.terminated, t.truncated, t.obs, 4.0, 5.0, 20.0, 100, 126.0, 0.34]
+    DriveTaskCore(*args)  # the task's own buffers are accepted
     bad = list(args)
     bad[5] = np.zeros(3)  # prev_dist of 3 rows for 2
     with pytest.raises(ValueError, match="prev_dist"):
-        _rollcage.drive_task_step(*bad)
+        DriveTaskCore(*bad)
     bad = list(args)
     bad[2] = np.zeros(2)  # float target indices
     with pytest.raises(TypeError):
-        _rollcage.drive_task_step(*bad)
+        DriveTaskCore(*bad)
+    bad = list(args)
+    bad[9] = np.zeros((2, 15), dtype=np.float32)
     with pytest.raises(ValueError, match="obs"):
-        _rollcage.drive_task_observe(t.state, t.target_xy, np.zeros((2, 15), dtype=np.float32))
+        DriveTaskCore(*bad)
+    bad = list(args)
+    bad[3] = np.zeros((2, 4))[:, ::2]
     with pytest.raises(ValueError, match="C-contiguous"):
-        _rollcage.drive_task_observe(t.state, np.zeros((2, 4))[:, ::2], t.obs)
+        DriveTaskCore(*bad)
+    bad = list(args)
+    bad[6] = t.prev_dist  # reward written over prev_dist
+    with pytest.raises(ValueError, match="share memory"):
+        DriveTaskCore(*bad)
+    bad = list(args)
+    bad[6] = np.zeros(4)[1:3]  # a view overlapping nothing of the task's is fine ...
+    DriveTaskCore(*bad)
+    bad[5] = np.zeros(4)  # ... but two views of one array that overlap are not
+    bad[5], bad[6] = bad[5][0:2], bad[5][1:3]
+    with pytest.raises(ValueError, match="share memory"):
+        DriveTaskCore(*bad)
+    frozen = np.zeros(2)
+    frozen.flags.writeable = False
+    bad = list(args)
+    bad[6] = frozen
+    with pytest.raises(ValueError, match="reward"):
+        DriveTaskCore(*bad)
+    # A batch of another size, and a buffer reshaped in place after the check.
+    other = DriveVectorEnv(3, threads=1).task.batch
+    with pytest.raises(ValueError, match="3 vehicles"):
+        t._core.step(other, np.zeros((3, 3)), 1)
+    t.state.shape = (25, 2)
+    with pytest.raises(ValueError, match="reshaped"):
+        t._core.observe()
+    t.state.shape = (2, 25)
+    t._core.observe()
     # Counters at their limits saturate, and a target index out of range reads the
     # nearest waypoint: no overflow, no panic.
     t.steps[:] = np.iinfo(np.int64).max
     t.target[:] = [-5, 10**6]
     t.prev_dist[:] = 1e9  # so the car is not "within reach" by accident of zeros
-    _rollcage.drive_task_step(*args)
+    t.step(np.zeros((2, 3)))
     assert (t.steps == np.iinfo(np.int64).max).all()
     assert np.array_equal(t.truncated, ~t.terminated)  # past max_steps unless ended

@@ -10,7 +10,7 @@ argument and the expected shape); NaN controls and invalid parameters -> ValueEr
 """
 
 import os
-from typing import Literal, Sequence, final
+from typing import ClassVar, Literal, Sequence, final
 
 import numpy as np
 import numpy.typing as npt
@@ -28,8 +28,7 @@ __all__ = [
     "canonical_controls",
     "run_canonical",
     "native_canonical_hash",
-    "drive_task_step",
-    "drive_task_observe",
+    "DriveTaskCore",
     "MAX_TIME_STEP",
     "WHEEL_NAMES",
     "__version__",
@@ -449,27 +448,38 @@ def run_canonical(name: str, threads: int = 1) -> int:
     """The canonical run through a Batch; the final state's bit hash."""
 def native_canonical_hash(name: str) -> int:
     """The canonical run by the core alone; the final state's bit hash."""
-def drive_task_step(
-    state: _F64,
-    waypoints: _F64,
-    target: npt.NDArray[np.int64],
-    target_xy: _F64,
-    steps: npt.NDArray[np.int64],
-    prev_dist: _F64,
-    reward: _F64,
-    terminated: npt.NDArray[np.bool_],
-    truncated: npt.NDArray[np.bool_],
-    reach_radius: float,
-    waypoint_bonus: float,
-    rollover_penalty: float,
-    max_steps: int,
-    half_map: float,
-    tilt_limit_cos: float,
-) -> None:
-    """The Drive task's per-step bookkeeping over its buffers (``envs.DriveTask.step``):
-    state (N, 25), waypoints (N, W, 2), target (N,) int64, target_xy (N, 2), steps (N,)
-    int64, prev_dist (N,), outputs reward (N,), terminated and truncated (N,) bool, all
-    C-contiguous. Internal to ``rollcage.envs``."""
-def drive_task_observe(state: _F64, target_xy: _F64, obs: npt.NDArray[np.float32]) -> None:
-    """The Drive task's observations into ``obs`` (N, 16) float32
-    (``envs.DriveTask.observe``). Internal to ``rollcage.envs``."""
+@final
+class DriveTaskCore:
+    """The Drive task's buffers (``envs.DriveTask``), checked once and then read and
+    written in place: state (N, 25), waypoints (N, W, 2), target (N,) int64, target_xy
+    (N, 2), steps (N,) int64, prev_dist (N,), reward (N,), terminated and truncated
+    (N,) bool, obs (N, 16) float32, all C-contiguous, writeable and disjoint (else
+    ValueError; a wrong dtype TypeError). Internal to ``rollcage.envs``."""
+
+    STATE_FIELDS: ClassVar[list[str]]
+    def __new__(
+        cls,
+        state: _F64,
+        waypoints: _F64,
+        target: npt.NDArray[np.int64],
+        target_xy: _F64,
+        steps: npt.NDArray[np.int64],
+        prev_dist: _F64,
+        reward: _F64,
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        obs: npt.NDArray[np.float32],
+        reach_radius: float,
+        waypoint_bonus: float,
+        rollover_penalty: float,
+        max_steps: int,
+        half_map: float,
+        tilt_limit_cos: float,
+    ) -> DriveTaskCore: ...
+    def read(self, batch: Batch) -> None:
+        """The batch's state into ``state``."""
+    def step(self, batch: Batch, actions: _ArrayLike, substeps: int) -> None:
+        """Controls, ``substeps`` physics steps, the state read, reward and flags
+        (``envs.DriveTask.step``)."""
+    def observe(self) -> None:
+        """Observations into ``obs`` from the state last read (``envs.DriveTask.observe``)."""

@@ -35,7 +35,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._rollcage import Batch, Terrain, VehicleParams, drive_task_observe, drive_task_step
+from ._rollcage import Batch, DriveTaskCore, Terrain, VehicleParams
 
 __all__ = ["DriveEnv", "DriveVectorEnv", "DriveTask", "drive_terrain", "OBS_SIZE"]
 
@@ -94,18 +94,11 @@ def sample_episode(rng: np.random.Generator, n_waypoints: int) -> tuple[np.ndarr
     return np.array([x, y, yaw, 0.0]), wps
 
 
-# What the task reads from the batch each step, in one call (``Batch.read_fields``), as
-# the columns of ``DriveTask.state`` (N, 25): position_w 0:3 | velocity_b 3:6 |
+# What the task reads from the batch each step (``DriveTaskCore.STATE_FIELDS``), as the
+# columns of ``DriveTask.state`` (N, 25): position_w 0:3 | velocity_b 3:6 |
 # angular_velocity_b 6:9 | world_down_b 9:12 | wheel_in_contact 12:16 |
 # rotation_matrix_wb 16:25 (row-major). Columns 3:16 are observation 0:13 as they are.
-_STATE_FIELDS = (
-    "position_w",
-    "velocity_b",
-    "angular_velocity_b",
-    "world_down_b",
-    "wheel_in_contact",
-    "rotation_matrix_wb",
-)
+_STATE_FIELDS = tuple(DriveTaskCore.STATE_FIELDS)
 _STATE_WIDTH = sum(w for name, w, _ in Batch.FIELDS if name in _STATE_FIELDS)  # 25
 _R = 16  # first column of the rotation matrix: R[r][c] is column _R + 3 r + c
 
@@ -114,14 +107,15 @@ class DriveTask:
     """The Drive task vectorised over the N rows of one :class:`Batch`.
 
     Holds the batch, the per-row episode data (waypoints, target index, step count) and
-    preallocated arrays: the state read in one native call per step (``state``, (N, 25),
-    columns as listed at ``_STATE_FIELDS``; ``pos`` and ``contacts`` are views of it), and
-    the outputs of :meth:`step` and :meth:`observe`, which the next call overwrites (copy
-    what you keep). The body-frame quantities come from the core already rotated; a step
-    allocates no numpy array unless a row is reset. The per-row arithmetic of a step
-    and an observation is native (``drive_task_step``, ``drive_task_observe``: the
-    numpy code it replaced, operation for operation), so one row costs what the
-    physics does, not some 25 numpy calls.
+    preallocated arrays: the state read each step (``state``, (N, 25), columns as listed
+    at ``_STATE_FIELDS``; ``pos`` and ``contacts`` are views of it), and the outputs of
+    :meth:`step` and :meth:`observe`, which the next call overwrites (copy what you
+    keep). The body-frame quantities come from the core already rotated; a step
+    allocates no numpy array unless a row is reset. A step is one native call
+    (``DriveTaskCore.step``: controls, physics with the GIL released, state read, and
+    the per-row reward and flags, the numpy code it replaced operation for operation)
+    and an observation another, over these buffers, which the core checked once and
+    updates in place (they are never rebound), so one row costs what the physics does.
 
     ``randomize`` maps number fields of :class:`VehicleParams` to uniform ranges
     ``(low, high)``: each row then has a model of its own, redrawn at every reset of the
@@ -192,6 +186,14 @@ class DriveTask:
         self.terminated = np.zeros(n, dtype=bool)
         self.truncated = np.zeros(n, dtype=bool)
         self._rows = np.arange(n)
+        # The native half of step, observe and read, over these buffers (checked once;
+        # they are updated in place and never rebound).
+        self._core = DriveTaskCore(
+            self.state, self.waypoints, self.target, self.target_xy, self.steps,
+            self.prev_dist, self.reward, self.terminated, self.truncated, self.obs,
+            self.reach_radius, self.waypoint_bonus, self.rollover_penalty, self.max_steps,
+            0.5 * MAP_SIZE - 2.0, _TILT_LIMIT_COS,
+        )
 
     @property
     def axes(self) -> np.ndarray:
@@ -201,7 +203,7 @@ class DriveTask:
     # -- state ------------------------------------------------------------------------
     def read(self) -> None:
         """Reads the batch state into ``state`` in one native call (no allocation)."""
-        self.batch.read_fields(_STATE_FIELDS, out=self.state)
+        self._core.read(self.batch)
 
     def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
         """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
@@ -244,7 +246,7 @@ class DriveTask:
     def observe(self) -> np.ndarray:
         """Observations (N, 16) float32 from the state last read (see module doc), in a
         buffer that the next call overwrites."""
-        drive_task_observe(self.state, self.target_xy, self.obs)
+        self._core.observe()
         return self.obs
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -257,15 +259,7 @@ class DriveTask:
         ``rollover_penalty`` when lost (tilted past 70 degrees: body z . world z =
         R[2][2]; off the map; or a non-finite position). Terminated: lost or every
         waypoint reached; truncated: ``max_steps`` steps and not terminated."""
-        self.batch.set_controls(actions)
-        self.batch.step(self.substeps)
-        self.read()
-        drive_task_step(
-            self.state, self.waypoints, self.target, self.target_xy, self.steps,
-            self.prev_dist, self.reward, self.terminated, self.truncated,
-            self.reach_radius, self.waypoint_bonus, self.rollover_penalty,
-            self.max_steps, 0.5 * MAP_SIZE - 2.0, _TILT_LIMIT_COS,
-        )
+        self._core.step(self.batch, actions, self.substeps)
         return self.reward, self.terminated, self.truncated
 
     def info_row(self, r: int) -> dict[str, Any]:
