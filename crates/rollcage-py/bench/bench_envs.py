@@ -50,26 +50,15 @@ def summary(label: str, rates: list[float]) -> str:
     return f"  {label:<58} {statistics.median(rates) / 1e6:7.3f} M env-steps/s  [min {min(rates) / 1e6:.3f}, max {max(rates) / 1e6:.3f}]"
 
 
-class _NoPhysics:
-    """A Batch whose ``step`` does nothing (everything else passes through)."""
-
-    def __init__(self, batch):
-        self._batch = batch
-
-    def step(self, *args, **kwargs):
-        pass
-
-    def __getattr__(self, name):
-        return getattr(self._batch, name)
-
-
 class _Vector:
     """DriveVectorEnv(N): ``prepare`` resets it to the same seeded spawns (not timed)."""
 
     def __init__(self, substeps: int, frames: int, copy: bool = True, physics: bool = True) -> None:
         self.env = DriveVectorEnv(N, threads=0, substeps=substeps, copy=copy)
         if not physics:
-            self.env.task.batch = _NoPhysics(self.env.task.batch)
+            # Every step of the env as it is, with zero physics steps in its one native
+            # call.
+            self.env.task.substeps = 0
         # Without physics all the work is on this thread: its CPU time is steadier than
         # wall time on a shared machine.
         self.clock = time.perf_counter if physics else time.process_time

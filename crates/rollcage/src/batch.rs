@@ -907,9 +907,14 @@ impl Batch {
     /// single [`crate::Vehicle`]. No allocation, except with vehicle contact on when
     /// more pairs of cars' bounding boxes overlap than the room kept for them (two
     /// per car, what [`Batch::reserve_contact_pairs`] asked for, and whatever an
-    /// earlier step needed). A bad `dt` is an error and changes nothing.
+    /// earlier step needed). A bad `dt` is an error and changes nothing; `n = 0` checks
+    /// `dt` and returns without waking the threads.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
         check_time_step(dt)?;
+        if n == 0 || self.is_empty() {
+            // Nothing to step: the threads are not woken.
+            return Ok(());
+        }
         if self.vehicle_contact.is_some() {
             // With several steps under the same controls, each row's steering once.
             let cached = n > 1 && self.work_out_steering();

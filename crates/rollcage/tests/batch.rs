@@ -88,6 +88,24 @@ fn a_batch_of_n_equals_n_single_vehicle_runs_bit_for_bit() {
 }
 
 #[test]
+fn zero_steps_change_no_state_with_or_without_threads_and_contact_but_a_bad_dt_is_refused() {
+    // `step(dt, 0)` returns before any work (the threads are not woken); no state may
+    // change, with vehicle contact on or off, and `dt` is still checked.
+    let terrain = Arc::new(scenes::bench_hills());
+    for (threads, contact) in [(1, false), (2, false), (2, true)] {
+        let mut b = fleet(&terrain, 12);
+        b.set_threads(threads).unwrap();
+        b.set_vehicle_contact(contact);
+        drive(&mut b, 5);
+        let before: Vec<String> = (0..b.len()).map(|r| bits(&b.state_at(r))).collect();
+        b.step(DT, 0).unwrap();
+        let after: Vec<String> = (0..b.len()).map(|r| bits(&b.state_at(r))).collect();
+        assert_eq!(before, after, "threads {threads}, contact {contact}");
+        assert!(matches!(b.step(f64::NAN, 0), Err(BatchError::Step(_))));
+    }
+}
+
+#[test]
 fn results_are_bit_identical_for_one_two_and_three_threads() {
     let terrain = Arc::new(scenes::bench_hills());
     let n = 100; // not a multiple of the chunk size, so chunk edges are exercised
