@@ -183,7 +183,7 @@ impl PyBatch {
 impl PyBatch {
     /// An empty batch on `terrain`. `threads`: 1 steps on the calling thread, more uses
     /// an owned pool of that many, 0 one per core (results are identical for any
-    /// count). `dt`: the default step (s, (0, MAX_TIME_STEP]) of `step`.
+    /// count). `dt`: the default step (s, [MIN_TIME_STEP, MAX_TIME_STEP]) of `step`.
     #[new]
     #[pyo3(signature = (terrain, threads = 1, dt = 1.0 / 240.0))]
     fn new(terrain: PyRef<'_, PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {

@@ -44,6 +44,9 @@ fn _rollcage(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(canonical::native_canonical_hash, m)?)?;
     m.add_class::<drive_task::DriveTaskCore>()?;
     m.add("MAX_TIME_STEP", rollcage::MAX_TIME_STEP)?;
+    m.add("MIN_TIME_STEP", rollcage::MIN_TIME_STEP)?;
+    m.add("MAX_LINEAR_SPEED", rollcage::MAX_LINEAR_SPEED)?;
+    m.add("MAX_ANGULAR_SPEED", rollcage::MAX_ANGULAR_SPEED)?;
     m.add("WHEEL_NAMES", rollcage::WHEEL_NAMES.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

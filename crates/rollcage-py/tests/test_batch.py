@@ -155,12 +155,15 @@ def test_wrong_control_shapes_and_dtypes_name_the_argument():
 
 def test_step_time_is_validated():
     b = make_batch(2)
-    for dt in (0.0, -1.0, float("nan"), 1.0):
+    for dt in (0.0, -1.0, float("nan"), 1.0, 2.2e-308, 0.5 * rollcage.MIN_TIME_STEP):
         with pytest.raises(ValueError, match="dt|time step"):
             b.step(1, dt)
     with pytest.raises(ValueError):
         Batch(Terrain.flat(), dt=0.0)
     assert b.field("time")[0] == 0.0
+    b.step(1, rollcage.MIN_TIME_STEP)  # the bounds themselves are accepted
+    b.step(1, rollcage.MAX_TIME_STEP)
+    assert b.field("time")[0] == rollcage.MIN_TIME_STEP + rollcage.MAX_TIME_STEP
 
 
 def test_thread_count_does_not_change_a_bit():

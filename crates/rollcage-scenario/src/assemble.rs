@@ -866,6 +866,12 @@ const MAX_STEPS: u64 = 100_000_000;
 pub(crate) fn prepare(scenario: Scenario, base_dir: &Path) -> Result<Prepared, Invalid> {
     let duration = positive("duration", scenario.duration, 3600.0)?;
     let dt = positive("dt", scenario.dt, rollcage::MAX_TIME_STEP)?;
+    if dt < rollcage::MIN_TIME_STEP {
+        return Err(bad(
+            "dt",
+            format!("{dt} must be >= {} s", rollcage::MIN_TIME_STEP),
+        ));
+    }
     let record_hz = positive("record_hz", scenario.record_hz, 1.0 / dt + 1e-9)?;
     let steps = (duration / dt).round().max(1.0) as u64;
     if steps > MAX_STEPS {

@@ -20,7 +20,7 @@ pub struct Scenario {
     pub description: String,
     /// Simulated time (s), in (0, 3600].
     pub duration: f64,
-    /// Fixed time step (s), in (0, 0.05]. Default 1/240 s.
+    /// Fixed time step (s), in [1e-6, 0.05]. Default 1/240 s.
     #[serde(default = "default_dt")]
     pub dt: f64,
     /// Telemetry rows per second of simulated time (Hz), in (0, 1/dt]; rows fall on the

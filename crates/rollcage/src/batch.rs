@@ -29,6 +29,7 @@ use std::sync::Arc;
 
 use crate::batch_rows::{each, CompactState, Row, Rows};
 use crate::controls::{ControlError, Controls};
+use crate::integrator::{MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
 use crate::math::Vec3;
 use crate::model::VehicleModel;
 use crate::params::WHEEL_COUNT;
@@ -96,6 +97,14 @@ pub enum BatchError {
     },
     /// A state with a NaN or infinite pose or velocity.
     NonFiniteState,
+    /// A state faster than [`crate::MAX_LINEAR_SPEED`] or spinning faster than
+    /// [`crate::MAX_ANGULAR_SPEED`] (its speed, m/s, and angular speed, rad/s).
+    TooFast {
+        /// Speed given (m/s).
+        speed: f64,
+        /// Angular speed given (rad/s).
+        angular_speed: f64,
+    },
     /// More than `u32::MAX - 1` vehicles or models.
     Full,
     /// The thread pool could not be built, or more than one thread was asked for
@@ -123,6 +132,14 @@ impl core::fmt::Display for BatchError {
                 write!(f, "slice length {got}, expected {expected}")
             }
             BatchError::NonFiniteState => write!(f, "state is not finite"),
+            BatchError::TooFast {
+                speed,
+                angular_speed,
+            } => write!(
+                f,
+                "state moves at {speed} m/s and turns at {angular_speed} rad/s; at most \
+                 {MAX_LINEAR_SPEED} m/s and {MAX_ANGULAR_SPEED} rad/s"
+            ),
             BatchError::Full => write!(f, "batch is full"),
             BatchError::Threads(s) => write!(f, "threads: {s}"),
             BatchError::TooManyThreads(n) => {
@@ -1210,7 +1227,14 @@ fn check_state(s: &VehicleState) -> Result<(), BatchError> {
         && s.velocity_w.is_finite()
         && s.angular_velocity_w.is_finite()
     {
-        Ok(())
+        if s.speeds_within_bounds() {
+            Ok(())
+        } else {
+            Err(BatchError::TooFast {
+                speed: s.velocity_w.length(),
+                angular_speed: s.angular_velocity_w.length(),
+            })
+        }
     } else {
         Err(BatchError::NonFiniteState)
     }

@@ -10,6 +10,13 @@ use crate::step::{check_time_step, StepError};
 /// tumbling car; it keeps the explicit gyroscopic term bounded at large steps.
 pub const MAX_ANGULAR_SPEED: f64 = 200.0;
 
+/// Speeds above this are clamped (m/s), like [`MAX_ANGULAR_SPEED`]: five times a falling
+/// car's terminal speed with the default drag (about 200 m/s), so no drive reaches it,
+/// and it keeps air drag (v^2) and the contact stops finite. The batch and the faces
+/// refuse states faster than either bound (a state set to 1e308 m/s turned to NaN in
+/// its first step).
+pub const MAX_LINEAR_SPEED: f64 = 1000.0;
+
 /// Advances velocities by the accumulated wrench, then the pose by the new velocities
 /// (semi-implicit Euler), and renormalises the quaternion.
 pub(crate) fn integrate(
@@ -20,7 +27,11 @@ pub(crate) fn integrate(
     wrench: &Wrench,
     dt: f64,
 ) {
-    let v = body.velocity + wrench.force * (body.inv_mass * dt);
+    let mut v = body.velocity + wrench.force * (body.inv_mass * dt);
+    let speed_sq = v.length_squared();
+    if speed_sq > MAX_LINEAR_SPEED * MAX_LINEAR_SPEED {
+        v *= MAX_LINEAR_SPEED / speed_sq.sqrt();
+    }
     // Angular velocity in the body frame, where the inertia is constant.
     let rot_t = body.rotation.transpose();
     let w0 = rot_t.mul_vec(body.angular_velocity);
@@ -155,7 +166,8 @@ impl FixedStepClock {
 /// Why [`FixedStepClock::resume`] refused a clock.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ClockError {
-    /// The step is not finite, not positive, or above [`crate::MAX_TIME_STEP`].
+    /// The step is not finite or outside [[`crate::MIN_TIME_STEP`],
+    /// [`crate::MAX_TIME_STEP`]].
     BadTimeStep(f64),
     /// The accumulated time is not finite or not in `[0, dt)`.
     BadAccumulated {

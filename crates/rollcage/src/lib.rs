@@ -57,7 +57,7 @@ mod workers;
 
 pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleId};
 pub use controls::{ControlError, Controls};
-pub use integrator::{ClockError, FixedStepClock, MAX_ANGULAR_SPEED};
+pub use integrator::{ClockError, FixedStepClock, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
 pub use math::{Quat, Vec3};
 pub use model::{VehicleModel, CHASSIS_POINT_COUNT};
 pub use params::{
@@ -68,7 +68,7 @@ pub use snapshot::SnapshotError;
 pub use spec::VehicleSpec;
 pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
-pub use step::{StepError, MAX_TIME_STEP};
+pub use step::{StepError, MAX_TIME_STEP, MIN_TIME_STEP};
 pub use terrain::{
     FrictionMap, Ground, Heightfield, MeshError, Plane, Primitive, Surface, Terrain, TriangleMesh,
 };

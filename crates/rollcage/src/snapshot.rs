@@ -586,6 +586,11 @@ pub fn read_state(r: &mut Reader) -> Result<VehicleState, SnapshotError> {
     if !s.is_finite() {
         return Err(invalid("a vehicle state is not finite"));
     }
+    if !s.speeds_within_bounds() {
+        return Err(invalid(
+            "a vehicle state moves faster than MAX_LINEAR_SPEED or MAX_ANGULAR_SPEED",
+        ));
+    }
     Ok(s)
 }
 

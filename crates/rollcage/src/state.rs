@@ -1,5 +1,6 @@
 //! Time-varying state of a vehicle, and the per-wheel outputs renderers and users read.
 
+use crate::integrator::{MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
 use crate::math::{Quat, Vec3};
 use crate::params::WHEEL_COUNT;
 
@@ -164,6 +165,16 @@ impl VehicleState {
     /// Whether neither a wheel nor the body touched the ground in the last step.
     pub fn airborne(&self) -> bool {
         self.chassis_contacts == 0 && !self.wheels.iter().any(|w| w.in_contact)
+    }
+
+    /// Whether the speed is at most [`MAX_LINEAR_SPEED`] and the angular speed at most
+    /// [`MAX_ANGULAR_SPEED`] (each with 1 % to spare): what the step keeps them to, and
+    /// what the batch, the snapshots and the faces accept.
+    pub fn speeds_within_bounds(&self) -> bool {
+        // 1 % above the bounds: the step's clamps land on them up to rounding.
+        let (v, w) = (1.01 * MAX_LINEAR_SPEED, 1.01 * MAX_ANGULAR_SPEED);
+        self.velocity_w.length_squared() <= v * v
+            && self.angular_velocity_w.length_squared() <= w * w
     }
 
     /// Whether every number in the state is finite.

@@ -25,10 +25,15 @@ use crate::tyre::{
 /// (docs/tuning.md); steps up to this bound run but may be inaccurate.
 pub const MAX_TIME_STEP: f64 = 0.05;
 
+/// Smallest accepted step (s): one microsecond. The step's no-reversal bounds (R5) and
+/// contact stops divide momenta by `dt`; with steps far below this (the random C ABI
+/// test found 2.2e-308 s) they overflow to infinity and the state turns to NaN.
+pub const MIN_TIME_STEP: f64 = 1e-6;
+
 /// Why a step was refused. The state is left unchanged.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {
-    /// `dt` is not finite, not positive, or above [`MAX_TIME_STEP`].
+    /// `dt` is not finite, or outside [[`MIN_TIME_STEP`], [`MAX_TIME_STEP`]].
     BadTimeStep(f64),
     /// A control is NaN.
     Control(ControlError),
@@ -39,7 +44,7 @@ impl core::fmt::Display for StepError {
         match self {
             StepError::BadTimeStep(dt) => write!(
                 f,
-                "time step {dt} s must be finite, > 0 and <= {MAX_TIME_STEP} s"
+                "time step {dt} s must be finite, >= {MIN_TIME_STEP} s and <= {MAX_TIME_STEP} s"
             ),
             StepError::Control(e) => e.fmt(f),
         }
@@ -56,7 +61,7 @@ impl From<ControlError> for StepError {
 
 /// Checks a time step.
 pub fn check_time_step(dt: f64) -> Result<(), StepError> {
-    if dt.is_finite() && dt > 0.0 && dt <= MAX_TIME_STEP {
+    if (MIN_TIME_STEP..=MAX_TIME_STEP).contains(&dt) {
         Ok(())
     } else {
         Err(StepError::BadTimeStep(dt))

@@ -106,6 +106,44 @@ fn zero_steps_change_no_state_with_or_without_threads_and_contact_but_a_bad_dt_i
 }
 
 #[test]
+fn steps_below_a_microsecond_are_refused_and_one_microsecond_keeps_piled_up_cars_finite() {
+    // The random C ABI test stepped five cars in one pose, in the air and moving, vehicle
+    // contact on, by 2.2e-308 s: the contact's stop of the approach (momentum over dt
+    // times the points) overflowed and every state turned to NaN. Steps below
+    // MIN_TIME_STEP are now refused, leaving the states as they were; at the smallest
+    // accepted step the same pile-up steps to finite states, the stop changing each
+    // velocity by at most the approach (a few m/s here).
+    let mut b = Batch::new(Arc::new(Terrain::flat()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let first = b.add_on_ground(m, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let mut s = b.state(first).unwrap();
+    s.position_w.z = 0.857;
+    s.velocity_w = rollcage::Vec3::new(-0.58, 0.13, 2.157);
+    b.set_state(first, s).unwrap();
+    for _ in 0..4 {
+        b.add(m, s).unwrap();
+    }
+    b.set_vehicle_contact(true);
+    let before: Vec<String> = (0..b.len()).map(|r| bits(&b.state_at(r))).collect();
+    for dt in [f64::MIN_POSITIVE, 1e-300, 0.99 * rollcage::MIN_TIME_STEP] {
+        assert!(matches!(b.step(dt, 1), Err(BatchError::Step(_))), "{dt}");
+    }
+    let after: Vec<String> = (0..b.len()).map(|r| bits(&b.state_at(r))).collect();
+    assert_eq!(before, after);
+    b.step(rollcage::MIN_TIME_STEP, 50).unwrap();
+    for r in 0..b.len() {
+        let s = b.state_at(r);
+        assert!(
+            s.position_w.is_finite() && s.velocity_w.is_finite(),
+            "row {r}: {s:?}"
+        );
+        assert!(s.velocity_w.length() < 10.0, "row {r}: {:?}", s.velocity_w);
+    }
+}
+
+#[test]
 fn results_are_bit_identical_for_one_two_and_three_threads() {
     let terrain = Arc::new(scenes::bench_hills());
     let n = 100; // not a multiple of the chunk size, so chunk edges are exercised
@@ -188,7 +226,41 @@ fn bad_time_steps_nan_controls_and_bad_shapes_are_errors_that_change_nothing() {
     let mut s = b.state(id).unwrap();
     s.velocity_w.x = f64::NAN;
     assert_eq!(b.set_state(id, s), Err(BatchError::NonFiniteState));
+    // Finite but faster than the bounds (1e308 m/s turned to NaN in one step).
+    let mut s = b.state(id).unwrap();
+    s.velocity_w.z = -1e308;
+    assert!(matches!(
+        b.set_state(id, s),
+        Err(BatchError::TooFast { .. })
+    ));
+    let mut s = b.state(id).unwrap();
+    s.angular_velocity_w.x = 1.02 * rollcage::MAX_ANGULAR_SPEED;
+    assert!(matches!(
+        b.set_state(id, s),
+        Err(BatchError::TooFast { .. })
+    ));
     assert_eq!(b.states().map(|s| bits(&s)).collect::<Vec<_>>(), before);
+}
+
+#[test]
+fn the_step_clamps_speed_to_max_linear_speed_and_keeps_the_direction() {
+    // A state written straight into a vehicle (the batch would refuse it) at 5 km/s,
+    // 100 m over flat ground: after one step it moves at the bound (to 1e-9 m/s: the
+    // rescale's rounding), in the same direction to 1e-5 (drag acts along the velocity;
+    // gravity's g dt over 5 km/s turns it by 8.2e-6 rad).
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    let flat = Terrain::flat();
+    car.place_on_ground(&flat, 0.0, 0.0, 0.0, 100.0);
+    let v0 = rollcage::Vec3::new(3000.0, -4000.0, 0.0);
+    car.state.velocity_w = v0;
+    car.step(&flat, DT).unwrap();
+    let v = car.state.velocity_w;
+    let speed = v.length();
+    assert!((speed - rollcage::MAX_LINEAR_SPEED).abs() < 1e-9, "{speed}");
+    let dir = v * (1.0 / speed);
+    let want = v0 * (1.0 / v0.length());
+    assert!((dir - want).length() < 1e-5, "{dir:?} vs {want:?}");
+    assert!(car.state.is_finite() && car.state.speeds_within_bounds());
 }
 
 #[test]

@@ -24,7 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from ._rollcage import (
+    MAX_ANGULAR_SPEED,
+    MAX_LINEAR_SPEED,
     MAX_TIME_STEP,
+    MIN_TIME_STEP,
     WHEEL_NAMES,
     Batch,
     FrictionMap,
@@ -41,7 +44,10 @@ from ._rollcage import (
 )
 
 __all__ = [
+    "MAX_ANGULAR_SPEED",
+    "MAX_LINEAR_SPEED",
     "MAX_TIME_STEP",
+    "MIN_TIME_STEP",
     "WHEEL_NAMES",
     "Batch",
     "FrictionMap",

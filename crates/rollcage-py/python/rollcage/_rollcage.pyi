@@ -29,7 +29,10 @@ __all__ = [
     "run_canonical",
     "native_canonical_hash",
     "DriveTaskCore",
+    "MAX_ANGULAR_SPEED",
+    "MAX_LINEAR_SPEED",
     "MAX_TIME_STEP",
+    "MIN_TIME_STEP",
     "WHEEL_NAMES",
     "__version__",
 ]
@@ -41,7 +44,10 @@ _F64: TypeAlias = npt.NDArray[np.float64]
 _SurfaceLike: TypeAlias = str | float
 """A surface name (asphalt, wet_asphalt, gravel, grass, snow, ice) or a Kf in [0, 1]."""
 
+MAX_ANGULAR_SPEED: float
+MAX_LINEAR_SPEED: float
 MAX_TIME_STEP: float
+MIN_TIME_STEP: float
 """Largest accepted step (s)."""
 WHEEL_NAMES: list[str]
 """['front_left', 'front_right', 'rear_left', 'rear_right']."""
@@ -290,7 +296,7 @@ class Batch:
     FIELDS: list[tuple[str, int, str]]
     """(name, width, unit) of every field ``field()`` reads."""
     dt: float
-    """Default step of ``step`` (s), (0, MAX_TIME_STEP]."""
+    """Default step of ``step`` (s), [MIN_TIME_STEP, MAX_TIME_STEP]."""
     threads: int
     """Threads ``step`` uses (set 0 for one per core)."""
     vehicle_contact: bool
