@@ -131,8 +131,9 @@ bench-python: python-setup
 	.venv/bin/python crates/rollcage-py/bench/bench_single_env.py
 
 ## fuzz: the property tests, the C ABI bad-input test and the Python random call
-## sequences with many more random cases (ROLLCAGE_FUZZ_CASES, default 5000 property
-## cases, 500000 C ABI calls and 4 x 20000 Python calls)
+## sequences and terrains with many more random cases (ROLLCAGE_FUZZ_CASES, default 5000
+## property cases, 500000 C ABI calls, 10000 C ABI terrains and meshes, 4 x 20000 Python
+## calls and 5000 Python terrains)
 FUZZ_CASES ?= 5000
 FFI_FUZZ_CASES ?= 500000
 PY_FUZZ_CASES ?= 20000
@@ -140,6 +141,7 @@ fuzz: setup-rust python-setup
 	ROLLCAGE_FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test --release -p rollcage --test property
 	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test bad_inputs -- --nocapture
 	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test user_terrain -- --nocapture
+	ROLLCAGE_FUZZ_CASES=$(FFI_FUZZ_CASES) $(CARGO) test --release -p rollcage-ffi --test mesh_terrain -- --nocapture
 	ROLLCAGE_FUZZ_CASES=$(PY_FUZZ_CASES) .venv/bin/python -m pytest -q crates/rollcage-py/tests/test_no_crash.py -k random
 
 ## miri: the batch's thread pool (src/workers.rs) and its row slicing under Miri, which

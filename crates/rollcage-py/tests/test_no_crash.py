@@ -164,3 +164,75 @@ def test_random_call_sequences_refuse_cleanly_and_keep_every_state_finite():
     count = int(os.environ.get("ROLLCAGE_FUZZ_CASES", "400"))
     for seed in range(4):
         _random_calls(seed, count)
+
+
+def _random_terrain(rng: np.random.Generator):
+    """A terrain from random, often hostile, arguments, or the refusal it raised."""
+    nasty = [np.nan, np.inf, -np.inf, 1e308, -1e308, 0.0, 1e-320, -5.0]
+    hostile = rng.integers(2) == 0  # half the cases; the others only random in shape
+
+    def poison(a: np.ndarray) -> np.ndarray:
+        if hostile and a.size and rng.integers(3) == 0:
+            a.flat[rng.integers(a.size)] = rng.choice(nasty)
+        return a
+
+    def number(lo: float, hi: float) -> float:
+        if hostile and rng.integers(4) == 0:
+            return float(rng.choice(nasty))
+        return float(rng.uniform(lo, hi))
+
+    kind = int(rng.integers(6))
+    if kind == 0:
+        ny, nx = (int(x) for x in rng.integers(0, 7, size=2))
+        t = Terrain.heightfield(poison(rng.uniform(-3, 3, size=(ny, nx))), number(0.1, 20.0),
+                                (number(-20, 0), number(-20, 0)))
+    elif kind == 1:
+        v = poison(rng.uniform(-15, 15, size=(int(rng.integers(0, 12)), 3)))
+        tri = rng.integers(-1, len(v) + 1, size=(int(rng.integers(0, 10)), 3))
+        t = Terrain.mesh(v, tri, thickness=number(0.01, 3.0))
+    elif kind == 2:
+        t = Terrain.plane((number(-1, 1), number(-1, 1), number(-0.2, 1)), (0.0, 0.0, number(-2, 2)))
+    elif kind == 3:
+        t = Terrain.slope(number(-0.2, 1.7), number(-4, 4))
+    elif kind == 4:
+        t = Terrain.flat(number(-5, 5))
+    else:
+        cells = rng.integers(-1, 8, size=(int(rng.integers(0, 4)), int(rng.integers(0, 4))))
+        t = Terrain.flat().with_friction_map(FrictionMap(cells, number(0.1, 10.0), outside=int(rng.integers(-1, 7))))
+    for _ in range(int(rng.integers(0, 3))):
+        if rng.integers(2):
+            t = t.with_box((number(-5, 5), number(-5, 5), number(-1, 1)),
+                           (number(0, 3), number(0, 3), number(0, 1)), yaw=number(-3, 3))
+        else:
+            t = t.with_ramp((number(-5, 5), number(-5, 5), 0.0), number(-3, 3),
+                            number(0, 10), number(0, 5), number(0, 3))
+    return t
+
+
+def test_random_terrains_are_refused_or_driven_on_with_finite_states():
+    # Terrains built from random arguments (NaN, infinities, 1e308, empty and tiny grids,
+    # bad triangle indices, boxes and ramps of zero or negative size, bad palette
+    # indices): each constructor raises one of REFUSALS or gives a terrain that a car
+    # placed anywhere near the origin drives on for 0.25 s with finite states.
+    count = int(os.environ.get("ROLLCAGE_FUZZ_CASES", "400")) // 4
+    rng = np.random.default_rng(11)
+    made = refused = 0
+    for _ in range(count):
+        try:
+            t = _random_terrain(rng)
+        except REFUSALS:
+            refused += 1
+            continue
+        made += 1
+        b = Batch(t, threads=1)
+        b.add_model(VehicleParams.buggy() if rng.integers(2) else VehicleParams())
+        try:
+            b.add_many(0, np.column_stack([rng.uniform(-12, 12, size=(3, 2)), rng.uniform(-3, 3, size=3),
+                                           rng.uniform(0, 2, size=3)]))
+        except REFUSALS:
+            continue  # no ground to place a car on
+        b.set_controls(rng.uniform([0, 0, -1], [1, 0.3, 1], size=(3, 3)))
+        b.step(60)
+        for read in (b.positions, b.quaternions, b.velocities, b.angular_velocities):
+            assert np.isfinite(read()).all(), read.__name__
+    assert made >= count // 4 and refused >= count // 4, (made, refused)
