@@ -408,3 +408,29 @@ def test_the_native_core_refuses_buffers_of_the_wrong_shape_dtype_or_memory():
     t.step(np.zeros((2, 3)))
     assert (t.steps == np.iinfo(np.int64).max).all()
     assert np.array_equal(t.truncated, ~t.terminated)  # past max_steps unless ended
+
+
+def test_hostile_actions_are_refused_or_clamped_and_observations_stay_finite():
+    # Random actions with infinities, 1e308 and out-of-range values (clamped to the
+    # controls' ranges) and, in one step of five, a NaN (ValueError, nothing stepped):
+    # over 600 steps of 8 copies with autoresets, every observation and reward is finite.
+    env = DriveVectorEnv(8, threads=2, max_steps=90)
+    obs, _ = env.reset(seed=3)
+    rng = np.random.default_rng(4)
+    nasty = np.array([np.inf, -np.inf, 1e308, -1e308, 5.0, -5.0])
+    refused = 0
+    for k in range(600):
+        a = rng.uniform([0, 0, -1], [1, 0.3, 1], size=(8, 3))  # float64: 1e308 stays finite
+        mask = rng.random((8, 3)) < 0.2
+        a[mask] = rng.choice(nasty, size=mask.sum())
+        if k % 5 == 4:
+            a[rng.integers(8), rng.integers(3)] = np.nan
+            before = env.task.state.copy()
+            with pytest.raises(ValueError, match="NaN"):
+                env.step(a)
+            assert np.array_equal(before, env.task.state)  # nothing moved
+            refused += 1
+            continue
+        obs, reward, term, trunc, _ = env.step(a)
+        assert np.isfinite(obs).all() and np.isfinite(reward).all(), k
+    assert refused == 120
