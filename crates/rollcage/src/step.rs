@@ -169,9 +169,29 @@ pub(crate) fn step_n_unchecked(
     dt: f64,
     n: u32,
 ) {
+    if !state.speeds_within_bounds() {
+        clamp_speeds(state);
+    }
     let steering = Steering::new(model, controls);
     for _ in 0..n {
         step_unchecked(model, terrain, state, controls, &steering, dt, None);
+    }
+}
+
+/// Brings a state that moves or turns faster than the bounds (written into a
+/// [`crate::Vehicle`]'s public state by hand: the batch, the snapshots and the faces
+/// refuse one) down to [`crate::MAX_LINEAR_SPEED`] and [`crate::MAX_ANGULAR_SPEED`], as
+/// the integrator clamps what it integrates, so the first step's drag and stops stay
+/// finite. States the step itself produces are within the bounds and never come here.
+#[cold]
+fn clamp_speeds(state: &mut VehicleState) {
+    use crate::integrator::{MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
+    let (v, w) = (state.velocity_w.length(), state.angular_velocity_w.length());
+    if v > MAX_LINEAR_SPEED {
+        state.velocity_w *= MAX_LINEAR_SPEED / v;
+    }
+    if w > MAX_ANGULAR_SPEED {
+        state.angular_velocity_w *= MAX_ANGULAR_SPEED / w;
     }
 }
 

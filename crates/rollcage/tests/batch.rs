@@ -244,23 +244,46 @@ fn bad_time_steps_nan_controls_and_bad_shapes_are_errors_that_change_nothing() {
 
 #[test]
 fn the_step_clamps_speed_to_max_linear_speed_and_keeps_the_direction() {
-    // A state written straight into a vehicle (the batch would refuse it) at 5 km/s,
-    // 100 m over flat ground: after one step it moves at the bound (to 1e-9 m/s: the
-    // rescale's rounding), in the same direction to 1e-5 (drag acts along the velocity;
-    // gravity's g dt over 5 km/s turns it by 8.2e-6 rad).
-    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    // A drag-free car falling at 999.99 m/s, 500 m over flat ground: gravity adds
+    // g dt = 0.041 m/s in a 1/240 s step, and the integrator holds the speed at the
+    // bound (to 1e-9 m/s, the rescale's rounding), still straight down.
+    let params = VehicleParams {
+        drag_constant: 0.0,
+        ..VehicleParams::sedan()
+    };
     let flat = Terrain::flat();
+    let mut car = Vehicle::new(params).unwrap();
+    car.place_on_ground(&flat, 0.0, 0.0, 0.0, 500.0);
+    car.state.velocity_w = rollcage::Vec3::new(0.0, 0.0, -999.99);
+    car.step(&flat, DT).unwrap();
+    let v = car.state.velocity_w;
+    assert!(
+        (v.length() - rollcage::MAX_LINEAR_SPEED).abs() < 1e-9,
+        "{v:?}"
+    );
+    assert!(v.x.abs() < 1e-9 && v.y.abs() < 1e-9, "{v:?}");
+    // A state written in by hand beyond the bounds (the batch would refuse it) is
+    // brought to them before the step, in its own direction (to 5e-5: gravity's g dt
+    // turns a horizontal 1000 m/s by 4.1e-5 rad; drag acts along the velocity).
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
     car.place_on_ground(&flat, 0.0, 0.0, 0.0, 100.0);
     let v0 = rollcage::Vec3::new(3000.0, -4000.0, 0.0);
     car.state.velocity_w = v0;
     car.step(&flat, DT).unwrap();
     let v = car.state.velocity_w;
-    let speed = v.length();
-    assert!((speed - rollcage::MAX_LINEAR_SPEED).abs() < 1e-9, "{speed}");
-    let dir = v * (1.0 / speed);
-    let want = v0 * (1.0 / v0.length());
-    assert!((dir - want).length() < 1e-5, "{dir:?} vs {want:?}");
-    assert!(car.state.is_finite() && car.state.speeds_within_bounds());
+    assert!(v.length() <= rollcage::MAX_LINEAR_SPEED, "{v:?}");
+    let (dir, want) = (v * (1.0 / v.length()), v0 * (1.0 / v0.length()));
+    assert!((dir - want).length() < 5e-5, "{dir:?} vs {want:?}");
+    // Even 1e308 m/s and 1e300 rad/s (whose drag and gyroscopic terms would overflow)
+    // step to finite states within the bounds.
+    car.state.velocity_w = rollcage::Vec3::new(0.0, 1e308, 0.0);
+    car.state.angular_velocity_w = rollcage::Vec3::new(1e300, 0.0, 0.0);
+    car.step_n(&flat, DT, 10).unwrap();
+    assert!(
+        car.state.is_finite() && car.state.speeds_within_bounds(),
+        "{:?}",
+        car.state
+    );
 }
 
 #[test]
