@@ -115,14 +115,22 @@ impl<T: Element> Buffer<T> {
     }
 }
 
-/// The constants of the task's bookkeeping.
+/// The constants of the task's bookkeeping (`envs.DriveTask`'s arguments).
 #[derive(Clone, Copy, Debug)]
 struct Rules {
+    /// Horizontal distance (m) within which a waypoint counts as reached.
     reach_radius: f64,
+    /// Reward added when a waypoint is reached.
     waypoint_bonus: f64,
+    /// Reward taken away when the car is lost (tilted, off the map, not finite).
     rollover_penalty: f64,
+    /// Steps after which an episode is truncated.
     max_steps: i64,
+    /// Half the side of the square (m, world x and y about the origin) beyond which
+    /// the car is off the map.
     half_map: f64,
+    /// Cosine of the tilt limit: the car is lost when its body z . world z (R[2][2])
+    /// falls below it.
     tilt_limit_cos: f64,
 }
 
