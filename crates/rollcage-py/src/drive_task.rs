@@ -47,8 +47,11 @@ const OBS_WIDTH: usize = 16;
 /// One of the task's numpy buffers, kept by the core: its array and the shape it must
 /// keep.
 struct Buffer<T: Element> {
+    /// The numpy array (a reference: numpy will not resize it while the core lives).
     array: Py<PyArrayDyn<T>>,
+    /// The shape it was checked at.
     shape: Vec<usize>,
+    /// Its argument name, for errors.
     name: &'static str,
 }
 
@@ -140,17 +143,29 @@ struct Rules {
 /// and the rules of the task. Internal to `rollcage.envs`.
 #[pyclass(module = "rollcage._rollcage", name = "DriveTaskCore")]
 pub(crate) struct DriveTaskCore {
+    /// Rows (cars) of the task.
     n: usize,
+    /// (N, 25) state read after each step (m, m/s, rad/s; columns at `STATE_FIELDS`).
     state: Buffer<f64>,
+    /// (N, W, 2) waypoints per row (m, world x, y).
     waypoints: Buffer<f64>,
+    /// (N,) index of each row's current waypoint.
     target: Buffer<i64>,
+    /// (N, 2) each row's current waypoint (m, world x, y).
     target_xy: Buffer<f64>,
+    /// (N,) steps of each row's episode.
     steps: Buffer<i64>,
+    /// (N,) horizontal distance to the current waypoint after the last step (m).
     prev_dist: Buffer<f64>,
+    /// (N,) reward of the last step.
     reward: Buffer<f64>,
+    /// (N,) whether the last step ended the episode (lost or every waypoint reached).
     terminated: Buffer<bool>,
+    /// (N,) whether the last step ran out of steps (and did not terminate).
     truncated: Buffer<bool>,
+    /// (N, 16) observations (module doc of `envs`).
     obs: Buffer<f32>,
+    /// The task's constants.
     rules: Rules,
 }
 
