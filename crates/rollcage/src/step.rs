@@ -186,12 +186,24 @@ pub(crate) fn step_n_unchecked(
 #[cold]
 fn clamp_speeds(state: &mut VehicleState) {
     use crate::integrator::{MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
-    let (v, w) = (state.velocity_w.length(), state.angular_velocity_w.length());
-    if v > MAX_LINEAR_SPEED {
-        state.velocity_w *= MAX_LINEAR_SPEED / v;
+    state.velocity_w = at_most(state.velocity_w, MAX_LINEAR_SPEED);
+    state.angular_velocity_w = at_most(state.angular_velocity_w, MAX_ANGULAR_SPEED);
+}
+
+/// `v` shortened to length `max` if it is longer, in its own direction even where its
+/// squared length overflows (it is scaled by its largest component first). A vector
+/// with a NaN or infinite component is returned as it is.
+fn at_most(v: Vec3, max: f64) -> Vec3 {
+    let m = v.x.abs().max(v.y.abs()).max(v.z.abs());
+    if !(m.is_finite() && m > 0.0) {
+        return v;
     }
-    if w > MAX_ANGULAR_SPEED {
-        state.angular_velocity_w *= MAX_ANGULAR_SPEED / w;
+    let u = v * (1.0 / m);
+    let length = u.length();
+    if m * length > max {
+        u * (max / length)
+    } else {
+        v
     }
 }
 

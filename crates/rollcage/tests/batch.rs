@@ -274,16 +274,19 @@ fn the_step_clamps_speed_to_max_linear_speed_and_keeps_the_direction() {
     assert!(v.length() <= rollcage::MAX_LINEAR_SPEED, "{v:?}");
     let (dir, want) = (v * (1.0 / v.length()), v0 * (1.0 / v0.length()));
     assert!((dir - want).length() < 5e-5, "{dir:?} vs {want:?}");
-    // Even 1e308 m/s and 1e300 rad/s (whose drag and gyroscopic terms would overflow)
-    // step to finite states within the bounds.
+    // Even 1e308 m/s and 1e300 rad/s (whose drag and gyroscopic terms, and squared
+    // lengths, would overflow) step to finite states within the bounds, the velocity
+    // still along +y (to 1e-3 across and 0.1 m/s down: gravity's 0.04 m/s in a step).
     car.state.velocity_w = rollcage::Vec3::new(0.0, 1e308, 0.0);
     car.state.angular_velocity_w = rollcage::Vec3::new(1e300, 0.0, 0.0);
-    car.step_n(&flat, DT, 10).unwrap();
+    car.step(&flat, DT).unwrap();
     assert!(
         car.state.is_finite() && car.state.speeds_within_bounds(),
         "{:?}",
         car.state
     );
+    let v = car.state.velocity_w;
+    assert!(v.y > 990.0 && v.x.abs() < 1e-3 && v.z.abs() < 0.1, "{v:?}");
 }
 
 #[test]
