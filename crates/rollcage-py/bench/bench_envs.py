@@ -4,8 +4,8 @@ One env-step = 1/60 s of simulated time (``substeps`` physics steps). Compared:
 1. ``DriveVectorEnv`` with 1024 copies: one native call per step for all copies
    (threads = all cores), plus the vectorised numpy observation/reward code; with
    ``copy=True`` (the default: new arrays returned) and ``copy=False`` (its buffers);
-   and the same with the physics call replaced by a no-op, which times the Python and
-   binding side alone (reads, observation, reward, flags, infos; CPU time of the process);
+   and the same with no physics step in its native call, which times the Python and
+   binding side alone (reads, observation, reward, flags, infos; wall time);
 2. the same 1024 copies as 1024 ``DriveEnv`` stepped in a Python loop (what
    ``SyncVectorEnv`` does), to show the per-call overhead;
 3. the binding floor: ``Batch.set_controls`` + ``Batch.step`` + the one state read
@@ -59,9 +59,9 @@ class _Vector:
             # Every step of the env as it is, with zero physics steps in its one native
             # call.
             self.env.task.substeps = 0
-        # Without physics all the work is on this thread: its CPU time is steadier than
-        # wall time on a shared machine.
-        self.clock = time.perf_counter if physics else time.process_time
+        # Wall time either way: the state read, the bookkeeping and the observation run
+        # on the batch's threads, whose idle polling a CPU-time clock would count.
+        self.clock = time.perf_counter
         rng = np.random.default_rng(0)
         self.actions = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(frames, N, 3)).astype(np.float32)
 
@@ -106,7 +106,7 @@ def bench_interleaved(substeps: int, frames: int = 300) -> dict[str, list[float]
         "Batch.set_controls + step (the physics, two native calls)": _Floor(substeps, frames, physics_only=True),
     }
     if substeps == 1:
-        configs["DriveVectorEnv(1024) Python side alone (no physics; CPU time)"] = _Vector(
+        configs["DriveVectorEnv(1024) Python side alone (no physics; wall time)"] = _Vector(
             1, frames, physics=False
         )
     rates: dict[str, list[float]] = {k: [] for k in configs}

@@ -265,8 +265,21 @@ impl DriveTaskCore {
             batch.set_controls(actions, None, None)?;
             batch.step(py, substeps, None)?;
             // SAFETY: GIL held from here to the end of the call, no Python code runs
-            // while the slices live, one slice per buffer, and the buffers are disjoint.
-            let (state, wps, target, target_xy, steps, prev_dist, reward, terminated, truncated) = unsafe {
+            // while the slices live (the batch's worker threads below run Rust only, and
+            // this thread waits for them), one slice per buffer, and the buffers are
+            // disjoint.
+            let (
+                state,
+                wps,
+                target,
+                target_xy,
+                steps,
+                prev_dist,
+                reward,
+                terminated,
+                truncated,
+                obs,
+            ) = unsafe {
                 (
                     self.state.slice(py)?,
                     self.waypoints.slice(py)?,
@@ -277,41 +290,56 @@ impl DriveTaskCore {
                     self.reward.slice(py)?,
                     self.terminated.slice(py)?,
                     self.truncated.slice(py)?,
+                    self.obs.slice(py)?,
                 )
             };
+            let rows = TaskRows::new(
+                self.n, target, target_xy, steps, prev_dist, terminated, truncated, obs,
+            );
+            let count = self.waypoints.shape[1];
+            let (rules, wps) = (&self.rules, &*wps);
+            // The state read, the bookkeeping and the observation of each row in one
+            // pass over the batch's threads, each row by the thread that read it.
             batch
                 .inner
-                .copy_fields(&STATE_FIELDS, state)
-                .map_err(|e| batch_err(e, "state"))?;
-            let count = self.waypoints.shape[1];
-            let rules = &self.rules;
-            let last = count as i64 - 1;
-            for r in 0..self.n {
-                let s = &state[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
-                let txy = &mut target_xy[2 * r..2 * r + 2];
-                steps[r] = steps[r].saturating_add(1);
-                let (_, _, mut dist) = offset_to(s, txy);
-                let mut rew = prev_dist[r] - dist;
-                if dist < rules.reach_radius {
-                    rew += rules.waypoint_bonus;
-                    target[r] = target[r].saturating_add(1);
-                    let k = target[r].clamp(0, last) as usize;
-                    let w = &wps[(r * count + k) * 2..(r * count + k) * 2 + 2];
-                    txy.copy_from_slice(w);
-                    dist = offset_to(s, txy).2;
-                }
-                prev_dist[r] = dist;
-                // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
-                let lost = s[ROTATION + 8] < rules.tilt_limit_cos
-                    || s[0].abs() > rules.half_map
-                    || s[1].abs() > rules.half_map
-                    || !(s[0] + s[1] + s[2]).is_finite();
-                if lost {
-                    rew -= rules.rollover_penalty;
-                }
-                reward[r] = rew;
-                terminated[r] = target[r] >= count as i64 || lost;
-                truncated[r] = steps[r] >= rules.max_steps && !terminated[r];
+                .copy_fields_and_visit(&STATE_FIELDS, state, reward, |r, s, reward| {
+                    // SAFETY: the pass gives each row `r < n` to one call, once.
+                    let mut row = unsafe { rows.row(r) };
+                    *reward =
+                        book_row(rules, &wps[r * count * 2..(r + 1) * count * 2], s, &mut row);
+                    observe_row(s, row.target_xy, row.obs);
+                })
+                .map_err(|e| batch_err(e, "state"))
+        })
+    }
+
+    /// Reads the state of `rows` (indices of the batch's rows) into their rows of
+    /// `state` and writes their observations, after a reset of those rows: every other
+    /// row is left as it is. A row out of range raises `IndexError` and changes nothing.
+    fn read_rows(&self, py: Python<'_>, batch: PyRef<'_, PyBatch>, rows: Vec<i64>) -> PyResult<()> {
+        guard(|| {
+            self.check_rows(&batch)?;
+            let rows = row_indices(&rows, self.n)?;
+            // SAFETY: GIL held, no Python code runs while the slices live, one slice per
+            // buffer, and the buffers are disjoint.
+            let (st, txy, obs) = unsafe {
+                (
+                    self.state.slice(py)?,
+                    self.target_xy.slice(py)?,
+                    self.obs.slice(py)?,
+                )
+            };
+            for &r in &rows {
+                let s = &mut st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
+                batch
+                    .inner
+                    .copy_fields_of_rows(&STATE_FIELDS, &[r], s)
+                    .map_err(|e| batch_err(e, "rows"))?;
+                observe_row(
+                    s,
+                    &txy[2 * r..2 * r + 2],
+                    &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH],
+                );
             }
             Ok(())
         })
@@ -333,21 +361,11 @@ impl DriveTaskCore {
                 )
             };
             for r in 0..self.n {
-                let s = &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH];
-                let o = &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH];
-                for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
-                    *o = v as f32;
-                }
-                let (dx, dy, dist) = offset_to(s, &txy[2 * r..2 * r + 2]);
-                // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
-                let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
-                let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];
-                let norm = bx.hypot(by);
-                // As numpy's `maximum`: a NaN length stays NaN.
-                let norm = if norm < 1e-9 { 1e-9 } else { norm };
-                o[13] = (bx / norm) as f32;
-                o[14] = (by / norm) as f32;
-                o[15] = dist as f32;
+                observe_row(
+                    &st[r * STATE_WIDTH..(r + 1) * STATE_WIDTH],
+                    &txy[2 * r..2 * r + 2],
+                    &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH],
+                );
             }
             Ok(())
         })
@@ -400,4 +418,166 @@ impl DriveTaskCore {
 fn offset_to(state: &[f64], target: &[f64]) -> (f64, f64, f64) {
     let (dx, dy) = (target[0] - state[0], target[1] - state[1]);
     (dx, dy, dx.hypot(dy))
+}
+
+/// Row indices from Python: `IndexError` for one outside `0..n`.
+fn row_indices(rows: &[i64], n: usize) -> PyResult<Vec<usize>> {
+    rows.iter()
+        .map(|&r| {
+            usize::try_from(r).ok().filter(|&r| r < n).ok_or_else(|| {
+                pyo3::exceptions::PyIndexError::new_err(format!(
+                    "row {r} out of range for {n} rows"
+                ))
+            })
+        })
+        .collect()
+}
+
+/// One row's bookkeeping after a step (`envs.DriveTask.step`), from its state row `s`
+/// and its waypoints `wps` (W x 2): counts the step, advances the target when it is
+/// within reach, updates the distance and the episode flags, and returns the reward.
+#[inline]
+fn book_row(rules: &Rules, wps: &[f64], s: &[f64], row: &mut TaskRow<'_>) -> f64 {
+    let count = wps.len() / 2;
+    let last = count as i64 - 1;
+    *row.steps = row.steps.saturating_add(1);
+    let (_, _, mut dist) = offset_to(s, row.target_xy);
+    let mut reward = *row.prev_dist - dist;
+    if dist < rules.reach_radius {
+        reward += rules.waypoint_bonus;
+        *row.target = row.target.saturating_add(1);
+        let k = (*row.target).clamp(0, last) as usize;
+        row.target_xy.copy_from_slice(&wps[2 * k..2 * k + 2]);
+        dist = offset_to(s, row.target_xy).2;
+    }
+    *row.prev_dist = dist;
+    // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
+    let lost = s[ROTATION + 8] < rules.tilt_limit_cos
+        || s[0].abs() > rules.half_map
+        || s[1].abs() > rules.half_map
+        || !(s[0] + s[1] + s[2]).is_finite();
+    if lost {
+        reward -= rules.rollover_penalty;
+    }
+    *row.terminated = *row.target >= count as i64 || lost;
+    *row.truncated = *row.steps >= rules.max_steps && !*row.terminated;
+    reward
+}
+
+/// One row's observation (module doc of `envs`) from its state row `s` and target
+/// `txy`: state columns 3:16, then the horizontal unit direction to the target in the
+/// body frame (the world offset turned by `R^T`, its length floored at 1e-9 m) and the
+/// distance.
+#[inline]
+fn observe_row(s: &[f64], txy: &[f64], o: &mut [f32]) {
+    for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
+        *o = v as f32;
+    }
+    let (dx, dy, dist) = offset_to(s, txy);
+    // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
+    let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
+    let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];
+    let norm = bx.hypot(by);
+    // As numpy's `maximum`: a NaN length stays NaN.
+    let norm = if norm < 1e-9 { 1e-9 } else { norm };
+    o[13] = (bx / norm) as f32;
+    o[14] = (by / norm) as f32;
+    o[15] = dist as f32;
+}
+
+/// One row of the task's per-row buffers (all but the state, the waypoints and the
+/// reward), borrowed for one call of the step's pass.
+struct TaskRow<'a> {
+    /// Index of the current waypoint.
+    target: &'a mut i64,
+    /// The current waypoint (m, world x, y).
+    target_xy: &'a mut [f64],
+    /// Steps of the episode.
+    steps: &'a mut i64,
+    /// Horizontal distance to the current waypoint after the last step (m).
+    prev_dist: &'a mut f64,
+    /// Whether the last step ended the episode.
+    terminated: &'a mut bool,
+    /// Whether the last step ran out of steps.
+    truncated: &'a mut bool,
+    /// The observation (16 values).
+    obs: &'a mut [f32],
+}
+
+/// The task's per-row buffers as raw pointers, so that the threads of one pass over
+/// the batch each write the rows they were given. Made from the buffers' slices, which
+/// it borrows for `'a`.
+struct TaskRows<'a> {
+    n: usize,
+    target: *mut i64,
+    target_xy: *mut f64,
+    steps: *mut i64,
+    prev_dist: *mut f64,
+    terminated: *mut bool,
+    truncated: *mut bool,
+    obs: *mut f32,
+    _borrow: core::marker::PhantomData<&'a mut [f64]>,
+}
+
+// SAFETY: the pointers are only turned into references by `row`, whose contract keeps
+// the rows handed to different threads apart; the data are plain numbers.
+unsafe impl Sync for TaskRows<'_> {}
+
+impl<'a> TaskRows<'a> {
+    /// The buffers of `n` rows (their lengths are the task's: checked by the shapes).
+    #[allow(clippy::too_many_arguments)] // the task's buffers, one each
+    fn new(
+        n: usize,
+        target: &'a mut [i64],
+        target_xy: &'a mut [f64],
+        steps: &'a mut [i64],
+        prev_dist: &'a mut [f64],
+        terminated: &'a mut [bool],
+        truncated: &'a mut [bool],
+        obs: &'a mut [f32],
+    ) -> Self {
+        assert!(
+            target.len() == n
+                && target_xy.len() == 2 * n
+                && steps.len() == n
+                && prev_dist.len() == n
+                && terminated.len() == n
+                && truncated.len() == n
+                && obs.len() == OBS_WIDTH * n,
+            "the task's buffers were checked to be shaped for {n} rows"
+        );
+        TaskRows {
+            n,
+            target: target.as_mut_ptr(),
+            target_xy: target_xy.as_mut_ptr(),
+            steps: steps.as_mut_ptr(),
+            prev_dist: prev_dist.as_mut_ptr(),
+            terminated: terminated.as_mut_ptr(),
+            truncated: truncated.as_mut_ptr(),
+            obs: obs.as_mut_ptr(),
+            _borrow: core::marker::PhantomData,
+        }
+    }
+
+    /// Row `r` of every buffer.
+    ///
+    /// # Safety
+    /// No other `TaskRow` of row `r` may be alive: each row is taken once per pass.
+    #[allow(clippy::mut_from_ref)] // disjoint rows, by the contract above
+    unsafe fn row(&self, r: usize) -> TaskRow<'_> {
+        assert!(r < self.n, "row {r} of {}", self.n);
+        // SAFETY: `r < n` keeps every pointer inside its buffer (`new` checked the
+        // lengths), and the caller keeps row `r` to one borrower.
+        unsafe {
+            TaskRow {
+                target: &mut *self.target.add(r),
+                target_xy: core::slice::from_raw_parts_mut(self.target_xy.add(2 * r), 2),
+                steps: &mut *self.steps.add(r),
+                prev_dist: &mut *self.prev_dist.add(r),
+                terminated: &mut *self.terminated.add(r),
+                truncated: &mut *self.truncated.add(r),
+                obs: core::slice::from_raw_parts_mut(self.obs.add(OBS_WIDTH * r), OBS_WIDTH),
+            }
+        }
+    }
 }

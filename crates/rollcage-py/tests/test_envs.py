@@ -259,6 +259,19 @@ def test_drive_v0_drives_on_a_terrain_given_to_it_a_mesh_included():
 # -- the native step arithmetic against the numpy code it replaced ---------------------
 
 
+def _update_targets(task):
+    """Every row's current waypoint into ``target_xy`` (numpy reference)."""
+    idx = np.minimum(task.target, task.n_waypoints - 1)
+    task.target_xy[:] = task.waypoints[np.arange(task.n), idx]
+
+
+def _distance(task):
+    """Horizontal distance (m) to the current waypoint, (N,), and the world offset
+    (N, 2) (numpy reference)."""
+    d = np.subtract(task.target_xy, task.state[:, 0:2])
+    return np.hypot(d[:, 0], d[:, 1]), d
+
+
 def _numpy_step(task, actions):
     """DriveTask.step as it was written in numpy (before it was native), kept as the
     reference the native arithmetic must reproduce bit for bit."""
@@ -268,14 +281,14 @@ def _numpy_step(task, actions):
     task.read()
     task.steps += 1
     reward = np.zeros(n)
-    dist = task._distance().copy()
+    dist = _distance(task)[0]
     np.subtract(task.prev_dist, dist, out=reward)
     reached = np.less(dist, task.reach_radius)
     if reached.any():
         np.add(reward, task.waypoint_bonus, out=reward, where=reached)
         task.target += reached
-        task._update_targets()
-        dist = task._distance().copy()
+        _update_targets(task)
+        dist = _distance(task)[0]
     np.copyto(task.prev_dist, dist)
     st = task.state
     lost = np.less(st[:, _R + 8], np.cos(np.radians(70.0)))
@@ -294,8 +307,8 @@ def _numpy_observe(task):
     """DriveTask.observe as it was written in numpy (the reference)."""
     o, s = np.zeros((task.n, OBS_SIZE), dtype=np.float32), task.state
     np.copyto(o[:, 0:13], s[:, 3:16], casting="same_kind")
-    dist = task._distance()
-    dx, dy = task._offset[:, 0], task._offset[:, 1]
+    dist, offset = _distance(task)
+    dx, dy = offset[:, 0], offset[:, 1]
     bx = np.multiply(dx, s[:, _R + 0])
     bx += np.multiply(dy, s[:, _R + 3])
     by = np.multiply(dx, s[:, _R + 1])
@@ -313,8 +326,10 @@ def test_native_step_and_observation_are_the_numpy_codes_bits_through_waypoints_
     # cars are put on their waypoint (reached; the last one terminates), turned upside
     # down or put off the map (lost), and short episodes time out the rest. After each
     # step both must hold the same bits.
+    # The native side runs on two threads (its read, bookkeeping and observation are
+    # one pass over the batch's threads), the reference on one.
     kw = dict(max_steps=60, n_waypoints=2)
-    native, numpy_ = DriveVectorEnv(32, threads=1, **kw), DriveVectorEnv(32, threads=1, **kw)
+    native, numpy_ = DriveVectorEnv(32, threads=2, **kw), DriveVectorEnv(32, threads=1, **kw)
     native.reset(seed=5)
     numpy_.reset(seed=5)
     t1, t2 = native.task, numpy_.task
@@ -338,8 +353,8 @@ def test_native_step_and_observation_are_the_numpy_codes_bits_through_waypoints_
                            ("target", t1.target, t2.target), ("prev_dist", t1.prev_dist, t2.prev_dist),
                            ("target_xy", t1.target_xy, t2.target_xy), ("steps", t1.steps, t2.steps)]:
             assert np.array_equal(x.view(np.uint8), y.view(np.uint8)), name
-        o1 = t1.observe()
-        assert np.array_equal(o1.view(np.uint32), _numpy_observe(t2).view(np.uint32))
+        # The observations the native step wrote, not recomputed.
+        assert np.array_equal(t1.obs.view(np.uint32), _numpy_observe(t2).view(np.uint32))
         seen["reached"] += int(reached.sum())
         seen["lost"] += int(lost.sum())
         seen["terminated"] += int(term1.sum())
@@ -348,6 +363,11 @@ def test_native_step_and_observation_are_the_numpy_codes_bits_through_waypoints_
         if len(done):  # new episodes for the finished rows, the same in both
             for t in (t1, t2):
                 t.reset_rows(done, [np.random.default_rng(1000 * k + int(r)) for r in done])
+            # The rows reset were read and observed alone; the reference reads all.
+            t2.read()
+            assert np.array_equal(t1.state.view(np.uint64), t2.state.view(np.uint64))
+            assert np.array_equal(t1.obs.view(np.uint32), _numpy_observe(t2).view(np.uint32))
+            assert np.array_equal(t1.prev_dist.view(np.uint64), _distance(t2)[0].view(np.uint64))
     assert min(seen.values()) >= 10, seen  # every branch was taken, many times
 
 
@@ -400,6 +420,15 @@ def test_the_native_core_refuses_buffers_of_the_wrong_shape_dtype_or_memory():
         t._core.observe()
     t.state.shape = (2, 25)
     t._core.observe()
+    # Rows out of range for the reset read: IndexError, and no row is read.
+    before = t.state.copy()
+    t.batch.set_poses(t.pos + 1.0, t.batch.quaternions())
+    for rows in ([0, 2], [-1]):
+        with pytest.raises(IndexError, match="out of range"):
+            t._core.read_rows(t.batch, rows)
+        assert np.array_equal(t.state, before)
+    t._core.read_rows(t.batch, [1])
+    assert np.array_equal(t.state[0], before[0]) and not np.array_equal(t.state[1], before[1])
     # Counters at their limits saturate, and a target index out of range reads the
     # nearest waypoint: no overflow, no panic.
     t.steps[:] = np.iinfo(np.int64).max

@@ -112,6 +112,13 @@ pub enum BatchError {
     Threads(String),
     /// More threads asked for than [`MAX_THREADS`] (the count asked for).
     TooManyThreads(usize),
+    /// A row index past the last row.
+    NoRow {
+        /// The row asked for.
+        row: usize,
+        /// Rows in the batch.
+        len: usize,
+    },
     /// Room asked for more overlapping pairs than [`MAX_CONTACT_PAIRS`] (the count asked
     /// for).
     TooManyContactPairs(usize),
@@ -144,6 +151,9 @@ impl core::fmt::Display for BatchError {
             BatchError::Threads(s) => write!(f, "threads: {s}"),
             BatchError::TooManyThreads(n) => {
                 write!(f, "{n} threads asked for; at most {MAX_THREADS}")
+            }
+            BatchError::NoRow { row, len } => {
+                write!(f, "row {row} asked for; the batch has {len} rows")
             }
             BatchError::TooManyContactPairs(n) => {
                 write!(
@@ -515,6 +525,37 @@ fn visit_rows<R: Row, T, F>(
 {
     for (k, ((row, &m), u)) in rows.iter().zip(model_of).zip(user).enumerate() {
         row.with_state(|s| f(first + k, &models[m as usize], s, u));
+    }
+}
+
+/// Writes `fields` of row `s` side by side into `out` (their widths summed).
+#[inline]
+fn write_fields<R: Row>(fields: &[Field], s: &R, out: &mut [f64]) {
+    let mut at = 0;
+    for f in fields {
+        f.write(s, &mut out[at..at + f.width()]);
+        at += f.width();
+    }
+}
+
+/// For rows `first..first + rows.len()`: writes each row's `fields` into its `w` values
+/// of `out`, then calls `f(row, &those values, &mut user[row])`.
+#[inline]
+fn read_and_visit<R: Row, T, F>(
+    fields: &[Field],
+    w: usize,
+    first: usize,
+    rows: &[R],
+    out: &mut [f64],
+    user: &mut [T],
+    f: &F,
+) where
+    F: Fn(usize, &[f64], &mut T),
+{
+    for (k, (s, u)) in rows.iter().zip(user).enumerate() {
+        let o = &mut out[k * w..(k + 1) * w];
+        write_fields(fields, s, o);
+        f(first + k, o, u);
     }
 }
 
@@ -1165,13 +1206,92 @@ impl Batch {
         }
         each!(&self.rows, rows => {
             for (row, s) in out.chunks_exact_mut(w).zip(rows) {
-                let mut at = 0;
-                for f in fields {
-                    f.write(s, &mut row[at..at + f.width()]);
-                    at += f.width();
-                }
+                write_fields(fields, s, row);
             }
         });
+        Ok(())
+    }
+
+    /// [`Batch::copy_fields`] for the rows listed: row `k` of `out` (shaped (K, W), K =
+    /// `rows.len()`) holds the fields of row `rows[k]`. What a host reads after
+    /// resetting a few vehicles, instead of every row. A row past the last is
+    /// [`BatchError::NoRow`] and nothing is written.
+    pub fn copy_fields_of_rows(
+        &self,
+        fields: &[Field],
+        rows: &[usize],
+        out: &mut [f64],
+    ) -> Result<(), BatchError> {
+        let w: usize = fields.iter().map(|f| f.width()).sum();
+        let expected = rows.len() * w;
+        if out.len() != expected {
+            return Err(BatchError::WrongLength {
+                expected,
+                got: out.len(),
+            });
+        }
+        let len = self.len();
+        if let Some(&row) = rows.iter().find(|&&r| r >= len) {
+            return Err(BatchError::NoRow { row, len });
+        }
+        if w == 0 {
+            return Ok(());
+        }
+        each!(&self.rows, all => {
+            for (o, &r) in out.chunks_exact_mut(w).zip(rows) {
+                write_fields(fields, &all[r], o);
+            }
+        });
+        Ok(())
+    }
+
+    /// [`Batch::copy_fields`] spread over the batch's threads, with `f(row, &out_row,
+    /// &mut user[row])` called for each row as soon as its fields are written, on the
+    /// thread that wrote them (`user.len() == len()`): per-vehicle work on what was
+    /// just read, such as an observation and a reward, in the same parallel pass as the
+    /// read. Each row is written and given to `f` once; which thread makes which call,
+    /// and in what order, is unspecified. A panic in `f` reaches the caller once every
+    /// thread is off the rows. `out` is written even where `f` panics part way.
+    pub fn copy_fields_and_visit<T: Send, F>(
+        &mut self,
+        fields: &[Field],
+        out: &mut [f64],
+        user: &mut [T],
+        f: F,
+    ) -> Result<(), BatchError>
+    where
+        F: Fn(usize, &[f64], &mut T) + Sync,
+    {
+        let len = self.rows.len();
+        let w: usize = fields.iter().map(|f| f.width()).sum();
+        if out.len() != len * w {
+            return Err(BatchError::WrongLength {
+                expected: len * w,
+                got: out.len(),
+            });
+        }
+        if user.len() != len {
+            return Err(BatchError::WrongLength {
+                expected: len,
+                got: user.len(),
+            });
+        }
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &mut self.pool {
+            let out_at = RowsPtr(out.as_mut_ptr());
+            each!(&self.rows, rows => for_each_chunk(pool, user, |start, u| {
+                // SAFETY: the chunks of `user` are disjoint ranges `start..start +
+                // u.len()` of rows, so their ranges of `out` (W values a row, whose
+                // length was checked above) are disjoint too, and `out` is borrowed
+                // mutably until the pass returns.
+                let o = unsafe {
+                    std::slice::from_raw_parts_mut(out_at.get().add(start * w), u.len() * w)
+                };
+                read_and_visit(fields, w, start, &rows[start..start + u.len()], o, u, &f);
+            }));
+            return Ok(());
+        }
+        each!(&self.rows, rows => read_and_visit(fields, w, 0, rows, out, user, &f));
         Ok(())
     }
 

@@ -637,3 +637,87 @@ fn a_controller_run_through_for_each_row_on_two_threads_drives_as_one_run_in_a_l
         })
     );
 }
+
+#[test]
+fn a_read_with_a_visit_on_two_threads_equals_the_serial_read_and_visits_each_row_once() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = fleet(&terrain, 50);
+    drive(&mut b, 60);
+    let fields = [Field::Position, Field::VelocityBody, Field::WheelInContact];
+    let (n, w) = (b.len(), 3 + 3 + 4);
+    let mut serial = vec![0.0; n * w];
+    b.copy_fields(&fields, &mut serial).unwrap();
+    for compact in [false, true] {
+        b.set_keep_wheel_vectors(!compact);
+        #[cfg(feature = "parallel")]
+        b.set_threads(2).unwrap();
+        let mut out = vec![f64::NAN; n * w];
+        // Each slot gets (its row, the forward speed it was shown, calls made).
+        let mut seen = vec![(usize::MAX, f64::NAN, 0u32); n];
+        b.copy_fields_and_visit(&fields, &mut out, &mut seen, |row, values, slot| {
+            *slot = (row, values[3], slot.2 + 1);
+        })
+        .unwrap();
+        // Compact rows keep every field read here, so the bits are the same.
+        assert_eq!(out, serial, "compact {compact}");
+        for (r, &(row, speed, calls)) in seen.iter().enumerate() {
+            assert_eq!(
+                (row, calls),
+                (r, 1),
+                "row {r} visited once, in its own slot"
+            );
+            assert_eq!(speed, serial[r * w + 3], "row {r} shown its own values");
+        }
+    }
+    // The cars were pulling away after 1 s at 40 % throttle (a read of zeros would
+    // pass the checks above too).
+    assert!((0..n).all(|r| serial[r * w + 3] > 0.2), "{serial:?}");
+    let mut short = vec![0u8; n - 1];
+    assert_eq!(
+        b.copy_fields_and_visit(&fields, &mut vec![0.0; n * w], &mut short, |_, _, _| {}),
+        Err(BatchError::WrongLength {
+            expected: n,
+            got: n - 1
+        })
+    );
+    assert!(matches!(
+        b.copy_fields_and_visit(
+            &fields,
+            &mut vec![0.0; n * w + 1],
+            &mut vec![0u8; n],
+            |_, _, _| {}
+        ),
+        Err(BatchError::WrongLength { .. })
+    ));
+}
+
+#[test]
+fn a_read_of_listed_rows_equals_those_rows_of_the_full_read_and_a_missing_row_is_refused() {
+    let terrain = Arc::new(scenes::bench_hills());
+    let mut b = fleet(&terrain, 12);
+    drive(&mut b, 30);
+    let fields = [Field::Position, Field::RotationMatrix];
+    let w = 12;
+    let mut all = vec![0.0; b.len() * w];
+    b.copy_fields(&fields, &mut all).unwrap();
+    let rows = [7, 0, 7, 11];
+    let mut some = vec![f64::NAN; rows.len() * w];
+    b.copy_fields_of_rows(&fields, &rows, &mut some).unwrap();
+    for (k, &r) in rows.iter().enumerate() {
+        assert_eq!(
+            &some[k * w..(k + 1) * w],
+            &all[r * w..(r + 1) * w],
+            "row {r}"
+        );
+    }
+    let mut untouched = vec![-1.0; 2 * w];
+    assert_eq!(
+        b.copy_fields_of_rows(&fields, &[3, 12], &mut untouched),
+        Err(BatchError::NoRow { row: 12, len: 12 })
+    );
+    assert!(untouched.iter().all(|&v| v == -1.0), "nothing written");
+    assert!(matches!(
+        b.copy_fields_of_rows(&fields, &[3], &mut vec![0.0; w + 1]),
+        Err(BatchError::WrongLength { .. })
+    ));
+}

@@ -485,7 +485,11 @@ class DriveTaskCore:
     def read(self, batch: Batch) -> None:
         """The batch's state into ``state``."""
     def step(self, batch: Batch, actions: _ArrayLike, substeps: int) -> None:
-        """Controls, ``substeps`` physics steps, the state read, reward and flags
+        """Controls, ``substeps`` physics steps, then the state read, reward, flags and
+        observations of every row in one pass over the batch's threads
         (``envs.DriveTask.step``)."""
+    def read_rows(self, batch: Batch, rows: Sequence[int] | npt.NDArray[np.int64]) -> None:
+        """The state and observation of ``rows`` only, after a reset of those rows
+        (IndexError for a row out of range, and nothing changes)."""
     def observe(self) -> None:
         """Observations into ``obs`` from the state last read (``envs.DriveTask.observe``)."""

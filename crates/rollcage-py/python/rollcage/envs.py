@@ -177,15 +177,11 @@ class DriveTask:
         self.state = np.zeros((n, _STATE_WIDTH))
         self.pos = self.state[:, 0:3]
         self.contacts = self.state[:, 12:16]
-        # Work arrays of resets: horizontal offset to the target (m, world) and distance.
-        self._offset = np.zeros((n, 2))
-        self._dist = np.zeros(n)
         # Outputs.
         self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
         self.reward = np.zeros(n)
         self.terminated = np.zeros(n, dtype=bool)
         self.truncated = np.zeros(n, dtype=bool)
-        self._rows = np.arange(n)
         # The native half of step, observe and read, over these buffers (checked once;
         # they are updated in place and never rebound).
         self._core = DriveTaskCore(
@@ -217,9 +213,12 @@ class DriveTask:
         self.batch.reset(rows, poses)
         self.target[rows] = 0
         self.steps[rows] = 0
-        self._update_targets()
-        self.read()
-        self.prev_dist[rows] = self._distance()[rows]
+        self.target_xy[rows] = self.waypoints[rows, 0]
+        # The state and observation of these rows only (every row's state is read and
+        # observed by each step).
+        self._core.read_rows(self.batch, rows)
+        offset = self.target_xy[rows] - self.state[rows, 0:2]
+        self.prev_dist[rows] = np.hypot(offset[:, 0], offset[:, 1])
 
     def _params_with(self, values: np.ndarray) -> VehicleParams:
         """The task's parameters with the randomised fields set to ``values``; a mass
@@ -232,20 +231,10 @@ class DriveTask:
             setattr(p, f, float(v))
         return p
 
-    def _update_targets(self) -> None:
-        idx = np.minimum(self.target, self.n_waypoints - 1)
-        self.target_xy[:] = self.waypoints[self._rows, idx]
-
-    def _distance(self) -> np.ndarray:
-        """Horizontal distance (m) to the current waypoint, (N,), in a buffer; the world
-        offset goes to ``_offset``."""
-        d = np.subtract(self.target_xy, self.state[:, 0:2], out=self._offset)
-        np.hypot(d[:, 0], d[:, 1], out=self._dist)
-        return self._dist
-
     def observe(self) -> np.ndarray:
         """Observations (N, 16) float32 from the state last read (see module doc), in a
-        buffer that the next call overwrites."""
+        buffer that the next call overwrites. ``step`` and ``reset_rows`` keep ``obs``
+        up to date themselves; this recomputes every row, for a state edited since."""
         self._core.observe()
         return self.obs
 
@@ -258,7 +247,9 @@ class DriveTask:
         within ``reach_radius`` of it (the next one becomes the target), minus
         ``rollover_penalty`` when lost (tilted past 70 degrees: body z . world z =
         R[2][2]; off the map; or a non-finite position). Terminated: lost or every
-        waypoint reached; truncated: ``max_steps`` steps and not terminated."""
+        waypoint reached; truncated: ``max_steps`` steps and not terminated. Also reads
+        the state and writes the observations (``obs``) of every row: after the physics,
+        all of it is one pass over the batch's threads."""
         self._core.step(self.batch, actions, self.substeps)
         return self.reward, self.terminated, self.truncated
 
@@ -354,7 +345,7 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
         self._trail.clear()
         if self.render_mode is not None:
             self._trail.append(self.task.pos[0, :2].copy())
-        return self.task.observe()[0].copy(), self.task.info_row(0)
+        return self.task.obs[0].copy(), self.task.info_row(0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         self._action[0] = action
@@ -362,7 +353,7 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode is not None:
             self._trail.append(self.task.pos[0, :2].copy())
         return (
-            self.task.observe()[0].copy(),
+            self.task.obs[0].copy(),
             float(reward[0]),
             bool(terminated[0]),
             bool(truncated[0]),
@@ -482,7 +473,7 @@ class DriveVectorEnv(VectorEnv):
         self._np_random = self._rngs[0]
         self.task.reset_rows(rows, [self._rngs[r] for r in rows])
         self._autoreset[rows] = False
-        obs = self.task.observe()
+        obs = self.task.obs
         return (obs.copy() if self.copy else obs), self._infos(rows)
 
     def _infos(self, rows: np.ndarray | None) -> dict[str, Any]:
@@ -515,7 +506,7 @@ class DriveVectorEnv(VectorEnv):
             terminated[rows] = False
             truncated[rows] = False
         np.logical_or(terminated, truncated, out=self._autoreset)
-        obs = self.task.observe()
+        obs = self.task.obs
         if self.copy:
             return obs.copy(), reward.copy(), terminated.copy(), truncated.copy(), self._infos(None)
         return obs, reward, terminated, truncated, self._infos(None)

@@ -1,13 +1,15 @@
-"""One ``rollcage/Drive-v0`` env stepped from Python: microseconds per env step.
+"""The ``rollcage/Drive-v0`` env step from Python: microseconds per env step.
 
-``python bench_single_env.py`` times ``DriveEnv`` (what ``gym.make`` wraps, and what
-``SyncVectorEnv`` and most trainers step one at a time) at 1 and 4 substeps.
+``python bench_env_step.py`` times one ``DriveEnv`` (what ``gym.make`` wraps, and what
+``SyncVectorEnv`` and most trainers step one at a time) at 1 and 4 substeps;
+``--num-envs N`` times ``DriveVectorEnv(N)`` instead (all cores, ``copy=False``, random
+actions, so cars roll over and episodes end and autoreset as in training).
 ``--before REV`` also times the package as built at git revision REV (built once into
 a temporary folder: a worktree, ``maturin build``, ``pip install --target``), each
 round in a fresh process alternating with this build, and prints the median of the
 per-round ratios: the machine is shared and noisy, so read that ratio rather than
-absolute times across runs. Medians over 7 rounds of 2000 steps (resets included),
-each after 200 steps of warm-up.
+absolute times across runs. Medians over 7 rounds of 2000 steps (200 for a vector
+env; resets included), each after 200 (20) steps of warm-up.
 """
 
 from __future__ import annotations
@@ -24,14 +26,25 @@ ROUNDS, STEPS, WARMUP = 7, 2000, 200
 HERE = Path(__file__).resolve()
 
 
-def one_round(substeps: int) -> float:
-    """Microseconds per env step of one fresh ``DriveEnv`` (run in a child process)."""
+def one_round(substeps: int, num_envs: int) -> float:
+    """Microseconds per env step of one fresh ``DriveEnv``, or of ``DriveVectorEnv(num_envs)``
+    when ``num_envs > 0`` (run in a child process)."""
     import time
 
     import numpy as np
 
-    from rollcage.envs import DriveEnv
+    from rollcage.envs import DriveEnv, DriveVectorEnv
 
+    if num_envs > 0:
+        venv = DriveVectorEnv(num_envs, threads=0, substeps=substeps, copy=False)
+        venv.reset(seed=0)
+        rng = np.random.default_rng(0)
+        actions = rng.uniform([0, 0, -1], [1, 0.3, 1], size=(WARMUP // 10 + STEPS // 10, num_envs, 3))
+        for k, act in enumerate(actions):
+            if k == WARMUP // 10:
+                t = time.perf_counter()
+            venv.step(act)
+        return (time.perf_counter() - t) / (STEPS // 10) * 1e6
     env = DriveEnv(substeps=substeps)
     env.reset(seed=0)
     a = np.array([0.8, 0.0, 0.2], dtype=np.float32)
@@ -70,34 +83,38 @@ def build_before(rev: str) -> Path:
     return site
 
 
-def child(substeps: int, site: Path | None) -> float:
+def child(substeps: int, num_envs: int, site: Path | None) -> float:
     """One round in a fresh process, importing the package from ``site`` if given."""
     env = dict(os.environ)
     if site is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
-    out = subprocess.run([sys.executable, str(HERE), "--round", str(substeps)], check=True,
-                         capture_output=True, text=True, env=env).stdout
+    out = subprocess.run([sys.executable, str(HERE), "--round", str(substeps), "--num-envs",
+                          str(num_envs)], check=True, capture_output=True, text=True, env=env).stdout
     return float(out)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", metavar="REV", help="also time the package built at this git revision")
+    ap.add_argument("--num-envs", type=int, default=0, metavar="N",
+                    help="time DriveVectorEnv(N) instead of one DriveEnv")
     ap.add_argument("--round", type=int, metavar="SUBSTEPS", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.round is not None:
-        print(one_round(args.round))
+        print(one_round(args.round, args.num_envs))
         return
     builds: dict[str, Path | None] = {"now": None}
     if args.before:
         builds = {f"before ({args.before})": build_before(args.before), **builds}
-    print(f"Python {sys.version.split()[0]}; {ROUNDS} rounds of {STEPS} env steps, "
+    what = f"DriveVectorEnv({args.num_envs})" if args.num_envs > 0 else "one DriveEnv"
+    steps = STEPS // 10 if args.num_envs > 0 else STEPS
+    print(f"Python {sys.version.split()[0]}; {what}; {ROUNDS} rounds of {steps} env steps, "
           "each in a fresh process, medians [min-max]")
     for substeps in (1, 4):
         times: dict[str, list[float]] = {k: [] for k in builds}
         for _ in range(ROUNDS):
             for k, site in builds.items():
-                times[k].append(child(substeps, site))
+                times[k].append(child(substeps, args.num_envs, site))
         for k, v in times.items():
             print(f"  substeps {substeps}, {k:<24} {statistics.median(v):7.1f} us per env step "
                   f"[{min(v):.1f}-{max(v):.1f}]")
