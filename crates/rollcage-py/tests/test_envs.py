@@ -463,3 +463,37 @@ def test_hostile_actions_are_refused_or_clamped_and_observations_stay_finite():
         obs, reward, term, trunc, _ = env.step(a)
         assert np.isfinite(obs).all() and np.isfinite(reward).all(), k
     assert refused == 120
+
+
+def test_episodes_are_drawn_per_generator_within_the_documented_ranges():
+    from rollcage.envs import sample_episodes
+
+    n = 6
+    poses, wps = sample_episodes([np.random.default_rng(s) for s in range(300)], n)
+    assert poses.shape == (300, 4) and wps.shape == (300, n, 2)
+    # Each row is its own generator's: the same row drawn alone, or among others, is
+    # the same episode (bit for bit: the same arithmetic on the same draws).
+    alone = sample_episodes([np.random.default_rng(17)], n)
+    assert np.array_equal(alone[0][0], poses[17]) and np.array_equal(alone[1][0], wps[17])
+    # The start: x, y, yaw are the generator's first three uniform draws (to one
+    # rounding of low + range * u), and the car starts on the ground (lift 0).
+    for s in (0, 17, 299):
+        g = np.random.default_rng(s)
+        want = [g.uniform(-40.0, 40.0), g.uniform(-40.0, 40.0), g.uniform(-np.pi, np.pi)]
+        assert np.allclose(poses[s, :3], want, rtol=0, atol=1e-12)
+    assert (np.abs(poses[:, :2]) <= 40.0).all() and (np.abs(poses[:, 2]) <= np.pi).all()
+    assert (poses[:, 3] == 0.0).all()
+    # Waypoints inside the +-100 m square; a step between waypoints is 15-30 m wherever
+    # neither end was clipped (1e-9 m: rounding of the sums), and turns are at most 1 rad.
+    assert (np.abs(wps) <= 100.0).all()
+    pts = np.concatenate([poses[:, None, :2], wps], axis=1)
+    steps = np.diff(pts, axis=1)
+    length = np.hypot(steps[..., 0], steps[..., 1])
+    unclipped = (np.abs(pts[:, 1:]) < 100.0).all(axis=2) & (np.abs(pts[:, :-1]) < 100.0).all(axis=2)
+    assert unclipped.mean() > 0.7  # most steps stay inside the square (81 % here)
+    assert ((length[unclipped] >= 15.0 - 1e-9) & (length[unclipped] <= 30.0 + 1e-9)).all()
+    heading = np.arctan2(steps[..., 1], steps[..., 0])
+    start = np.concatenate([poses[:, None, 2], heading[:, :-1]], axis=1)
+    turn = np.angle(np.exp(1j * (heading - start)))  # wrapped to (-pi, pi]
+    ok = unclipped & np.concatenate([np.ones((300, 1), bool), unclipped[:, :-1]], axis=1)
+    assert (np.abs(turn[ok]) <= 1.0 + 1e-9).all()

@@ -77,21 +77,36 @@ def _check_randomize(
     return out
 
 
-def sample_episode(rng: np.random.Generator, n_waypoints: int) -> tuple[np.ndarray, np.ndarray]:
-    """Start pose [x m, y m, yaw rad, lift m] (4,) and waypoints (n_waypoints, 2) (m)."""
-    x, y = rng.uniform(-40.0, 40.0, size=2)
-    yaw = rng.uniform(-np.pi, np.pi)
-    wps = np.empty((n_waypoints, 2))
-    px, py, heading = x, y, yaw
-    for k in range(n_waypoints):
-        heading = heading + rng.uniform(-1.0, 1.0)
-        d = rng.uniform(15.0, 30.0)
-        # min/max on Python floats: the same values as np.clip, without its per-call cost
-        # (a reset of 1024 copies spent most of its time here).
-        px = min(max(float(px + d * np.cos(heading)), -100.0), 100.0)
-        py = min(max(float(py + d * np.sin(heading)), -100.0), 100.0)
-        wps[k] = (px, py)
-    return np.array([x, y, yaw, 0.0]), wps
+def sample_episodes(
+    rngs: list[np.random.Generator], n_waypoints: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """New episodes, one per generator: start poses [x m, y m, yaw rad, lift m] (K, 4)
+    and waypoints (K, n_waypoints, 2) (m). Each row draws ``3 + 2 n_waypoints`` numbers
+    from its own generator, in one call: x and y uniform in [-40, 40) m, the yaw in
+    [-pi, pi), then per waypoint a turn of the heading in [-1, 1) rad and a distance in
+    [15, 30) m from the previous point, each point clipped to +-100 m. The arithmetic
+    runs over all rows at once (a reset of 1024 copies took about 70 us a row with one
+    draw call per number)."""
+    k = len(rngs)
+    u = np.empty((k, 3 + 2 * n_waypoints))
+    for row, rng in zip(u, rngs):
+        rng.random(out=row)
+    # `Generator.uniform(low, high)` is `low + (high - low) * random()`: the same values.
+    x, y = -40.0 + 80.0 * u[:, 0], -40.0 + 80.0 * u[:, 1]
+    yaw = -np.pi + (np.pi - -np.pi) * u[:, 2]
+    turns = -1.0 + 2.0 * u[:, 3::2]
+    dists = 15.0 + 15.0 * u[:, 4::2]
+    # Sequential sums along each row: heading k = yaw + turn 0 + ... + turn k.
+    headings = np.cumsum(np.concatenate((yaw[:, None], turns), axis=1), axis=1)[:, 1:]
+    dx, dy = dists * np.cos(headings), dists * np.sin(headings)
+    wps = np.empty((k, n_waypoints, 2))
+    px, py = x, y
+    for w in range(n_waypoints):
+        px = np.clip(px + dx[:, w], -100.0, 100.0)
+        py = np.clip(py + dy[:, w], -100.0, 100.0)
+        wps[:, w, 0], wps[:, w, 1] = px, py
+    poses = np.stack([x, y, yaw, np.zeros(k)], axis=1)
+    return poses, wps
 
 
 # What the task reads from the batch each step (``DriveTaskCore.STATE_FIELDS``), as the
@@ -203,10 +218,9 @@ class DriveTask:
 
     def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
         """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
-        poses = np.empty((len(rows), 4))
-        for i, (r, rng) in enumerate(zip(rows, rngs)):
-            poses[i], self.waypoints[r] = sample_episode(rng, self.n_waypoints)
-            if self.randomize:
+        poses, self.waypoints[rows] = sample_episodes(rngs, self.n_waypoints)
+        if self.randomize:
+            for r, rng in zip(rows, rngs):
                 # Drawn after the episode, so a seed gives the same episodes either way.
                 self.randomized[r] = rng.uniform(self._draw_low, self._draw_high)
                 self.batch.set_model_params(r, self._params_with(self.randomized[r]))
