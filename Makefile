@@ -124,13 +124,14 @@ wheel: python-setup
 	.venv/bin/maturin build --release --strip -m crates/rollcage-py/Cargo.toml -o target/wheels
 
 ## bench-python: vector env (1024 copies) vs a loop over single envs vs the Rust batch,
-## then one env's and a 1024-copy vector env's microseconds per step (bench_env_step.py;
-## --before REV compares)
+## then one env's and a 1024-copy vector env's microseconds per step, the latter also
+## with an autoreset per row every 50 steps (bench_env_step.py; --before REV compares)
 bench-python: python-setup
 	$(CARGO) run --release -q -p rollcage-py --example bench_batch
 	.venv/bin/python crates/rollcage-py/bench/bench_envs.py
 	.venv/bin/python crates/rollcage-py/bench/bench_env_step.py
 	.venv/bin/python crates/rollcage-py/bench/bench_env_step.py --num-envs 1024
+	.venv/bin/python crates/rollcage-py/bench/bench_env_step.py --num-envs 1024 --max-steps 50
 
 ## fuzz: the property tests, the C ABI bad-input test and the Python random call
 ## sequences and terrains with many more random cases (ROLLCAGE_FUZZ_CASES, default 5000

@@ -3,7 +3,8 @@
 ``python bench_env_step.py`` times one ``DriveEnv`` (what ``gym.make`` wraps, and what
 ``SyncVectorEnv`` and most trainers step one at a time) at 1 and 4 substeps;
 ``--num-envs N`` times ``DriveVectorEnv(N)`` instead (all cores, ``copy=False``, random
-actions, so cars roll over and episodes end and autoreset as in training).
+actions; ``--max-steps K`` ends every episode after K steps, so that autoresets, one per
+row every K steps, are part of what is timed; the task's default is 1200 = 20 s).
 ``--before REV`` also times the package as built at git revision REV (built once into
 a temporary folder: a worktree, ``maturin build``, ``pip install --target``), each
 round in a fresh process alternating with this build, and prints the median of the
@@ -26,7 +27,7 @@ ROUNDS, STEPS, WARMUP = 7, 2000, 200
 HERE = Path(__file__).resolve()
 
 
-def one_round(substeps: int, num_envs: int) -> float:
+def one_round(substeps: int, num_envs: int, max_steps: int) -> float:
     """Microseconds per env step of one fresh ``DriveEnv``, or of ``DriveVectorEnv(num_envs)``
     when ``num_envs > 0`` (run in a child process)."""
     import time
@@ -36,7 +37,7 @@ def one_round(substeps: int, num_envs: int) -> float:
     from rollcage.envs import DriveEnv, DriveVectorEnv
 
     if num_envs > 0:
-        venv = DriveVectorEnv(num_envs, threads=0, substeps=substeps, copy=False)
+        venv = DriveVectorEnv(num_envs, threads=0, substeps=substeps, copy=False, max_steps=max_steps)
         venv.reset(seed=0)
         rng = np.random.default_rng(0)
         actions = rng.uniform([0, 0, -1], [1, 0.3, 1], size=(WARMUP // 10 + STEPS // 10, num_envs, 3))
@@ -83,13 +84,13 @@ def build_before(rev: str) -> Path:
     return site
 
 
-def child(substeps: int, num_envs: int, site: Path | None) -> float:
+def child(substeps: int, num_envs: int, max_steps: int, site: Path | None) -> float:
     """One round in a fresh process, importing the package from ``site`` if given."""
     env = dict(os.environ)
     if site is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
     out = subprocess.run([sys.executable, str(HERE), "--round", str(substeps), "--num-envs",
-                          str(num_envs)], check=True, capture_output=True, text=True, env=env).stdout
+                          str(num_envs), "--max-steps", str(max_steps)], check=True, capture_output=True, text=True, env=env).stdout
     return float(out)
 
 
@@ -98,15 +99,18 @@ def main() -> None:
     ap.add_argument("--before", metavar="REV", help="also time the package built at this git revision")
     ap.add_argument("--num-envs", type=int, default=0, metavar="N",
                     help="time DriveVectorEnv(N) instead of one DriveEnv")
+    ap.add_argument("--max-steps", type=int, default=1200, metavar="K",
+                    help="episode length of the vector env (default 1200, the task's)")
     ap.add_argument("--round", type=int, metavar="SUBSTEPS", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.round is not None:
-        print(one_round(args.round, args.num_envs))
+        print(one_round(args.round, args.num_envs, args.max_steps))
         return
     builds: dict[str, Path | None] = {"now": None}
     if args.before:
         builds = {f"before ({args.before})": build_before(args.before), **builds}
-    what = f"DriveVectorEnv({args.num_envs})" if args.num_envs > 0 else "one DriveEnv"
+    what = (f"DriveVectorEnv({args.num_envs}, max_steps={args.max_steps})" if args.num_envs > 0
+            else "one DriveEnv")
     steps = STEPS // 10 if args.num_envs > 0 else STEPS
     print(f"Python {sys.version.split()[0]}; {what}; {ROUNDS} rounds of {steps} env steps, "
           "each in a fresh process, medians [min-max]")
@@ -114,7 +118,7 @@ def main() -> None:
         times: dict[str, list[float]] = {k: [] for k in builds}
         for _ in range(ROUNDS):
             for k, site in builds.items():
-                times[k].append(child(substeps, args.num_envs, site))
+                times[k].append(child(substeps, args.num_envs, args.max_steps, site))
         for k, v in times.items():
             print(f"  substeps {substeps}, {k:<24} {statistics.median(v):7.1f} us per env step "
                   f"[{min(v):.1f}-{max(v):.1f}]")
