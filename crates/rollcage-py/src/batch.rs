@@ -776,24 +776,37 @@ impl PyBatch {
     /// Several state fields by name, side by side, in one native call: (N, W) with W the
     /// sum of their widths (`Batch.FIELDS`), row r holding vehicle r's `names[0]`, then
     /// `names[1]`, ... `out=`: a C-contiguous float64 (N, W) array to fill and return.
-    /// What an observation reads per step, instead of one call per field.
-    #[pyo3(signature = (names, out = None))]
+    /// What an observation reads per step, instead of one call per field. `rows=`: only
+    /// these rows (indices, negative from the end), (K, W) in their order: what a host
+    /// reads after resetting a few cars (`IndexError` for a row out of range).
+    #[pyo3(signature = (names, out = None, rows = None))]
     fn read_fields(
         &self,
         py: Python<'_>,
         names: Vec<String>,
         out: Option<&Bound<'_, PyAny>>,
+        rows: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
         let fields = names
             .iter()
             .map(|n| field_by_name(n))
             .collect::<PyResult<Vec<Field>>>()?;
         let width = fields.iter().map(|f| f.width()).sum();
-        with_out(py, out, self.inner.len(), width, false, |o| {
-            self.inner
-                .copy_fields(&fields, o)
-                .map_err(|e| batch_err(e, "out"))
-        })
+        match rows {
+            None => with_out(py, out, self.inner.len(), width, false, |o| {
+                self.inner
+                    .copy_fields(&fields, o)
+                    .map_err(|e| batch_err(e, "out"))
+            }),
+            Some(_) => {
+                let rows = self.rows_of(rows)?;
+                with_out(py, out, rows.len(), width, false, |o| {
+                    self.inner
+                        .copy_fields_of_rows(&fields, &rows, o)
+                        .map_err(|e| batch_err(e, "out"))
+                })
+            }
+        }
         .map(Bound::unbind)
     }
 

@@ -78,6 +78,13 @@ def test_read_fields_puts_the_named_fields_side_by_side_in_one_call():
         b.read_fields(["position_w", "velocity_b"], out=np.zeros((4, 5)))
     with pytest.raises(TypeError):
         b.read_fields("position_w")  # a str is not a list of names
+    # Listed rows only, in the order given (negative from the end): those rows of the
+    # full read, bit for bit.
+    some = b.read_fields(names, rows=[3, 0, -1])
+    assert np.array_equal(some, out[[3, 0, 3]])
+    assert b.read_fields(names, rows=[]).shape == (0, out.shape[1])
+    with pytest.raises(IndexError, match="out of range"):
+        b.read_fields(names, rows=[4])
 
 
 def test_bad_out_arrays_are_refused_naming_out_and_the_shape():

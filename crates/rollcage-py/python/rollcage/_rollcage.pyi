@@ -386,9 +386,15 @@ class Batch:
         """(N, 4) rad/s."""
     def field(self, name: str, out: _F64 | None = None) -> _F64:
         """Any field of ``FIELDS``: (N, width), or (N,) for width 1."""
-    def read_fields(self, names: Sequence[str], out: _F64 | None = None) -> _F64:
+    def read_fields(
+        self,
+        names: Sequence[str],
+        out: _F64 | None = None,
+        rows: Sequence[int] | npt.NDArray[np.integer] | None = None,
+    ) -> _F64:
         """Several fields of ``FIELDS`` side by side in one call: (N, sum of widths),
-        row r holding vehicle r's ``names[0]``, then ``names[1]``, ..."""
+        row r holding vehicle r's ``names[0]``, then ``names[1]``, ... ``rows=``: only
+        those rows, (K, sum of widths) in their order (IndexError out of range)."""
     def state_hash(self, row: int) -> int:
         """Bit-exact hash of the row's whole state (golden tests)."""
     def reserve_contact_pairs(self, pairs: int) -> None:
