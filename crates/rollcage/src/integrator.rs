@@ -27,20 +27,12 @@ pub(crate) fn integrate(
     wrench: &Wrench,
     dt: f64,
 ) {
-    let mut v = body.velocity + wrench.force * (body.inv_mass * dt);
-    let speed_sq = v.length_squared();
-    if speed_sq > MAX_LINEAR_SPEED * MAX_LINEAR_SPEED {
-        v *= MAX_LINEAR_SPEED / speed_sq.sqrt();
-    }
+    let v = (body.velocity + wrench.force * (body.inv_mass * dt)).at_most_length(MAX_LINEAR_SPEED);
     // Angular velocity in the body frame, where the inertia is constant.
     let rot_t = body.rotation.transpose();
     let w0 = rot_t.mul_vec(body.angular_velocity);
     let w1 = w0 + inv_inertia_b.mul_vec(rot_t.mul_vec(wrench.torque)) * dt;
-    let mut w = gyroscopic_implicit(inertia_b, w1, dt);
-    let speed = w.length();
-    if speed > MAX_ANGULAR_SPEED {
-        w *= MAX_ANGULAR_SPEED / speed;
-    }
+    let w = gyroscopic_implicit(inertia_b, w1, dt).at_most_length(MAX_ANGULAR_SPEED);
     let w = body.rotation.mul_vec(w);
     state.velocity_w = v;
     state.angular_velocity_w = w;

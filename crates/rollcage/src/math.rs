@@ -122,6 +122,32 @@ impl Vec3 {
     pub fn length(self) -> f64 {
         sqrt(self.length_squared())
     }
+    /// `self` shortened to length `max` (> 0) if it is longer, in its own direction even
+    /// where its squared length overflows: it is scaled by its largest component before
+    /// it is measured. A vector with a NaN or infinite component comes back as it is.
+    #[inline]
+    pub fn at_most_length(self, max: f64) -> Vec3 {
+        if self.length_squared() <= max * max {
+            return self;
+        }
+        self.shortened_to(max)
+    }
+    /// The slow half of [`Vec3::at_most_length`], for a vector longer than `max` (or
+    /// overflowing, or not finite).
+    #[cold]
+    fn shortened_to(self, max: f64) -> Vec3 {
+        let m = self.x.abs().max(self.y.abs()).max(self.z.abs());
+        if !(m.is_finite() && m > 0.0) {
+            return self;
+        }
+        let u = self * (1.0 / m);
+        let length = u.length();
+        if m * length > max {
+            u * (max / length)
+        } else {
+            self
+        }
+    }
     /// Unit vector in the same direction, or zero for a (near) zero vector.
     #[inline]
     pub fn normalize_or_zero(self) -> Vec3 {
@@ -536,6 +562,26 @@ mod tests {
         let q = Quat::from_yaw_pitch_roll(core::f64::consts::FRAC_PI_2, 0.0, 0.0);
         // ISO 8855: positive yaw turns x (forward) toward y (left).
         assert!((q.rotate(Vec3::X) - Vec3::Y).length() < 1e-12);
+    }
+
+    #[test]
+    fn at_most_length_keeps_short_vectors_and_shortens_long_ones_along_themselves() {
+        let short = Vec3::new(3.0, -4.0, 12.0); // length 13
+        assert_eq!(
+            short.at_most_length(13.0),
+            short,
+            "at the bound: unchanged bits"
+        );
+        let long = short.at_most_length(6.5);
+        // Half the length, same direction, to a few ulps of the scaling.
+        assert!((long - short * 0.5).length() < 1e-14, "{long:?}");
+        // Components near f64::MAX: the squared length overflows, the direction stays.
+        let huge = Vec3::new(1e308, -1e308, 0.0).at_most_length(1000.0);
+        let want = Vec3::new(1.0, -1.0, 0.0) * (1000.0 / 2f64.sqrt());
+        assert!((huge - want).length() < 1e-9, "{huge:?}");
+        // Not finite: returned as it is (the caller refuses such states).
+        let nan = Vec3::new(f64::NAN, 0.0, 0.0).at_most_length(1.0);
+        assert!(nan.x.is_nan() && nan.y == 0.0);
     }
 
     #[test]

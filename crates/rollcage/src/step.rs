@@ -180,31 +180,14 @@ pub(crate) fn step_n_unchecked(
 
 /// Brings a state that moves or turns faster than the bounds (written into a
 /// [`crate::Vehicle`]'s public state by hand: the batch, the snapshots and the faces
-/// refuse one) down to [`crate::MAX_LINEAR_SPEED`] and [`crate::MAX_ANGULAR_SPEED`], as
-/// the integrator clamps what it integrates, so the first step's drag and stops stay
+/// refuse one) down to [`crate::MAX_LINEAR_SPEED`] and [`crate::MAX_ANGULAR_SPEED`] with
+/// the integrator's clamp ([`Vec3::at_most_length`]), so the first step's drag and stops stay
 /// finite. States the step itself produces are within the bounds and never come here.
 #[cold]
 fn clamp_speeds(state: &mut VehicleState) {
     use crate::integrator::{MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
-    state.velocity_w = at_most(state.velocity_w, MAX_LINEAR_SPEED);
-    state.angular_velocity_w = at_most(state.angular_velocity_w, MAX_ANGULAR_SPEED);
-}
-
-/// `v` shortened to length `max` if it is longer, in its own direction even where its
-/// squared length overflows (it is scaled by its largest component first). A vector
-/// with a NaN or infinite component is returned as it is.
-fn at_most(v: Vec3, max: f64) -> Vec3 {
-    let m = v.x.abs().max(v.y.abs()).max(v.z.abs());
-    if !(m.is_finite() && m > 0.0) {
-        return v;
-    }
-    let u = v * (1.0 / m);
-    let length = u.length();
-    if m * length > max {
-        u * (max / length)
-    } else {
-        v
-    }
+    state.velocity_w = state.velocity_w.at_most_length(MAX_LINEAR_SPEED);
+    state.angular_velocity_w = state.angular_velocity_w.at_most_length(MAX_ANGULAR_SPEED);
 }
 
 /// One step without input checks, with `external` (force and torque about the centre
