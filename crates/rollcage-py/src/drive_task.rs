@@ -305,9 +305,12 @@ impl DriveTaskCore {
                 .copy_fields_and_visit(&STATE_FIELDS, state, reward, |r, s, reward| {
                     // SAFETY: the pass gives each row `r < n` to one call, once.
                     let mut row = unsafe { rows.row(r) };
-                    *reward =
+                    let (reward_r, offset) =
                         book_row(rules, &wps[r * count * 2..(r + 1) * count * 2], s, &mut row);
-                    observe_row(s, row.target_xy, row.obs);
+                    *reward = reward_r;
+                    // The bookkeeping's offset to the (new) target: what `observe_row`
+                    // would work out again.
+                    observe_with(s, offset, row.obs);
                 })
                 .map_err(|e| batch_err(e, "state"))
         })
@@ -435,22 +438,28 @@ fn row_indices(rows: &[i64], n: usize) -> PyResult<Vec<usize>> {
 
 /// One row's bookkeeping after a step (`envs.DriveTask.step`), from its state row `s`
 /// and its waypoints `wps` (W x 2): counts the step, advances the target when it is
-/// within reach, updates the distance and the episode flags, and returns the reward.
+/// within reach, updates the distance and the episode flags, and returns the reward
+/// and the offset to the (new) target with its length, as [`offset_to`] gives them.
 #[inline]
-fn book_row(rules: &Rules, wps: &[f64], s: &[f64], row: &mut TaskRow<'_>) -> f64 {
+fn book_row(
+    rules: &Rules,
+    wps: &[f64],
+    s: &[f64],
+    row: &mut TaskRow<'_>,
+) -> (f64, (f64, f64, f64)) {
     let count = wps.len() / 2;
     let last = count as i64 - 1;
     *row.steps = row.steps.saturating_add(1);
-    let (_, _, mut dist) = offset_to(s, row.target_xy);
-    let mut reward = *row.prev_dist - dist;
-    if dist < rules.reach_radius {
+    let mut offset = offset_to(s, row.target_xy);
+    let mut reward = *row.prev_dist - offset.2;
+    if offset.2 < rules.reach_radius {
         reward += rules.waypoint_bonus;
         *row.target = row.target.saturating_add(1);
         let k = (*row.target).clamp(0, last) as usize;
         row.target_xy.copy_from_slice(&wps[2 * k..2 * k + 2]);
-        dist = offset_to(s, row.target_xy).2;
+        offset = offset_to(s, row.target_xy);
     }
-    *row.prev_dist = dist;
+    *row.prev_dist = offset.2;
     // Tilted past the limit (body z . world z = R[2][2]), off the map, or NaN.
     let lost = s[ROTATION + 8] < rules.tilt_limit_cos
         || s[0].abs() > rules.half_map
@@ -461,7 +470,7 @@ fn book_row(rules: &Rules, wps: &[f64], s: &[f64], row: &mut TaskRow<'_>) -> f64
     }
     *row.terminated = *row.target >= count as i64 || lost;
     *row.truncated = *row.steps >= rules.max_steps && !*row.terminated;
-    reward
+    (reward, offset)
 }
 
 /// One row's observation (module doc of `envs`) from its state row `s` and target
@@ -470,10 +479,16 @@ fn book_row(rules: &Rules, wps: &[f64], s: &[f64], row: &mut TaskRow<'_>) -> f64
 /// distance.
 #[inline]
 fn observe_row(s: &[f64], txy: &[f64], o: &mut [f32]) {
+    observe_with(s, offset_to(s, txy), o);
+}
+
+/// [`observe_row`] with the offset to the target and its length already worked out
+/// (`offset_to(s, txy)`).
+#[inline]
+fn observe_with(s: &[f64], (dx, dy, dist): (f64, f64, f64), o: &mut [f32]) {
     for (o, &v) in o[..13].iter_mut().zip(&s[3..16]) {
         *o = v as f32;
     }
-    let (dx, dy, dist) = offset_to(s, txy);
     // Body x and y of the world offset (dx, dy, 0): R[0][k] dx + R[1][k] dy.
     let bx = dx * s[ROTATION] + dy * s[ROTATION + 3];
     let by = dx * s[ROTATION + 1] + dy * s[ROTATION + 4];

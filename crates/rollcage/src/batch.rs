@@ -310,29 +310,38 @@ impl Field {
         }
     }
 
-    /// Writes this field of row `s` into `out` (`out.len() == self.width()`).
+    /// Writes this field of row `s` into `out` (`out.len() == self.width()`). Each arm
+    /// writes a fixed-size array element by element ([`put`]): `copy_from_slice` on these
+    /// short runtime-length slices was a `memmove` call each, 15 % of the gymnasium
+    /// task's per-car pass under perf.
     #[inline]
     fn write<R: Row>(self, s: &R, out: &mut [f64]) {
         let wheels = |out: &mut [f64], f: &dyn Fn(&crate::batch_rows::CompactWheel) -> f64| {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = f(&s.wheel(i));
-            }
+            put(
+                out,
+                core::array::from_fn::<f64, WHEEL_COUNT, _>(|i| f(&s.wheel(i))),
+            );
         };
         let (position_w, rotation_wb, velocity_w, angular_velocity_w) = s.body();
         let (airborne_time, time, chassis_contacts) = s.clocks();
         match self {
-            Field::Position => out.copy_from_slice(&position_w.to_array()),
+            Field::Position => put(out, position_w.to_array()),
             Field::Rotation => {
                 let q = rotation_wb;
-                out.copy_from_slice(&[q.x, q.y, q.z, q.w]);
+                put(out, [q.x, q.y, q.z, q.w]);
             }
-            Field::Velocity => out.copy_from_slice(&velocity_w.to_array()),
-            Field::AngularVelocity => out.copy_from_slice(&angular_velocity_w.to_array()),
-            Field::WheelInContact => {
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o = if s.in_contact(i) { 1.0 } else { 0.0 };
-                }
-            }
+            Field::Velocity => put(out, velocity_w.to_array()),
+            Field::AngularVelocity => put(out, angular_velocity_w.to_array()),
+            Field::WheelInContact => put(
+                out,
+                core::array::from_fn::<f64, WHEEL_COUNT, _>(|i| {
+                    if s.in_contact(i) {
+                        1.0
+                    } else {
+                        0.0
+                    }
+                }),
+            ),
             Field::WheelCompression => wheels(out, &|w| w.compression),
             Field::WheelLoad => wheels(out, &|w| w.load),
             Field::WheelSuspensionLength => wheels(out, &|w| w.suspension_length),
@@ -344,21 +353,38 @@ impl Field {
             Field::ChassisContacts => out[0] = f64::from(chassis_contacts),
             Field::AirborneTime => out[0] = airborne_time,
             Field::Time => out[0] = time,
-            Field::VelocityBody => {
-                out.copy_from_slice(&rotation_wb.inverse_rotate(velocity_w).to_array());
-            }
-            Field::AngularVelocityBody => {
-                out.copy_from_slice(&rotation_wb.inverse_rotate(angular_velocity_w).to_array())
-            }
-            Field::WorldDownBody => out.copy_from_slice(
-                &rotation_wb
+            Field::VelocityBody => put(out, rotation_wb.inverse_rotate(velocity_w).to_array()),
+            Field::AngularVelocityBody => put(
+                out,
+                rotation_wb.inverse_rotate(angular_velocity_w).to_array(),
+            ),
+            Field::WorldDownBody => put(
+                out,
+                rotation_wb
                     .inverse_rotate(Vec3::new(0.0, 0.0, -1.0))
                     .to_array(),
             ),
             Field::RotationMatrix => {
-                out.copy_from_slice(rotation_wb.to_mat3().rows.as_flattened());
+                let r = rotation_wb.to_mat3().rows;
+                put(
+                    out,
+                    [
+                        r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1],
+                        r[2][2],
+                    ],
+                );
             }
         }
+    }
+}
+
+/// Writes `values` into `out` (of the same length) one element at a time: a loop of
+/// known length, inlined, where `copy_from_slice` would call `memmove`.
+#[inline(always)]
+fn put<const N: usize>(out: &mut [f64], values: [f64; N]) {
+    debug_assert_eq!(out.len(), N);
+    for (o, v) in out.iter_mut().zip(values) {
+        *o = v;
     }
 }
 
