@@ -39,6 +39,7 @@ def calls(b):
         lambda g: b.set_models(g), lambda g: b.set_models(0, rows=g),
         lambda g: b.set_model_params(g, VehicleParams()), lambda g: b.set_model_params(0, g),
         lambda g: setattr(b, "wheel_vectors", g), lambda g: b.read_fields(g),
+        lambda g: b.read_fields(["time"], rows=g),
         lambda g: setattr(b, "vehicle_contact", g), lambda g: b.vehicle_contact_points(g),
     ]
 
@@ -136,6 +137,7 @@ def _random_calls(seed: int, count: int) -> None:
         lambda: b.restore(b.snapshot()[: int(rng.integers(0, 200))]),
         lambda: b.restore(b.snapshot()),
         lambda: b.read_fields(list(rng.choice([n for n, _, _ in Batch.FIELDS] + ["nope"], size=2))),
+        lambda: b.read_fields(["position_w", "velocity_b"], rows=rows_arg()),
         lambda: b.positions(out=rows_of(3)),
         lambda: b.vehicle_contact_points(),
         lambda: b.set_controls(garbage()),
