@@ -164,15 +164,16 @@ impl PyBatch {
     }
 
     fn read(
-        &self,
+        &mut self,
         py: Python<'_>,
         field: Field,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
         let n = self.inner.len();
+        let batch = &mut self.inner;
         with_out(py, out, n, field.width(), true, |o| {
-            self.inner
-                .copy_field(field, o)
+            batch
+                .copy_fields_on_threads(core::slice::from_ref(&field), o)
                 .map_err(|e| batch_err(e, "out"))
         })
         .map(Bound::unbind)
@@ -679,26 +680,34 @@ impl PyBatch {
     /// Centre-of-mass positions (m, world), (N, 3). `out=`: a float64 (N, 3) array to
     /// fill (no allocation) and return.
     #[pyo3(signature = (out = None))]
-    fn positions(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+    fn positions(&mut self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
         self.read(py, Field::Position, out)
     }
 
     /// Orientations `rot_wb` as unit quaternions [x, y, z, w] (scalar last), (N, 4).
     #[pyo3(signature = (out = None))]
-    fn quaternions(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+    fn quaternions(
+        &mut self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
         self.read(py, Field::Rotation, out)
     }
 
     /// Centre-of-mass velocities (m/s, world), (N, 3).
     #[pyo3(signature = (out = None))]
-    fn velocities(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+    fn velocities(
+        &mut self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
         self.read(py, Field::Velocity, out)
     }
 
     /// Angular velocities (rad/s, world), (N, 3).
     #[pyo3(signature = (out = None))]
     fn angular_velocities(
-        &self,
+        &mut self,
         py: Python<'_>,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
@@ -708,7 +717,7 @@ impl PyBatch {
     /// Wheel touched the ground in the last step (1.0 / 0.0), (N, 4) FL, FR, RL, RR.
     #[pyo3(signature = (out = None))]
     fn wheel_contacts(
-        &self,
+        &mut self,
         py: Python<'_>,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
@@ -717,14 +726,18 @@ impl PyBatch {
 
     /// Wheel normal loads (N, >= 0), (N, 4).
     #[pyo3(signature = (out = None))]
-    fn wheel_loads(&self, py: Python<'_>, out: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+    fn wheel_loads(
+        &mut self,
+        py: Python<'_>,
+        out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
         self.read(py, Field::WheelLoad, out)
     }
 
     /// Suspension travel: spring compression d (m, >= 0, 0 when airborne), (N, 4).
     #[pyo3(signature = (out = None))]
     fn wheel_compressions(
-        &self,
+        &mut self,
         py: Python<'_>,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
@@ -734,7 +747,7 @@ impl PyBatch {
     /// Suspension length, mount to wheel centre along body -z (m), (N, 4).
     #[pyo3(signature = (out = None))]
     fn wheel_suspension_lengths(
-        &self,
+        &mut self,
         py: Python<'_>,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
@@ -744,7 +757,7 @@ impl PyBatch {
     /// Wheel rotation about the axle (rad, [-pi, pi), positive rolls forward), (N, 4).
     #[pyo3(signature = (out = None))]
     fn wheel_spin_angles(
-        &self,
+        &mut self,
         py: Python<'_>,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
@@ -754,7 +767,7 @@ impl PyBatch {
     /// Wheel angular speed about the axle (rad/s, positive rolls forward), (N, 4).
     #[pyo3(signature = (out = None))]
     fn wheel_spin_rates(
-        &self,
+        &mut self,
         py: Python<'_>,
         out: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
@@ -765,7 +778,7 @@ impl PyBatch {
     /// contacts, airborne time, time) come as (N,).
     #[pyo3(signature = (name, out = None))]
     fn field(
-        &self,
+        &mut self,
         py: Python<'_>,
         name: &str,
         out: Option<&Bound<'_, PyAny>>,
@@ -781,7 +794,7 @@ impl PyBatch {
     /// reads after resetting a few cars (`IndexError` for a row out of range).
     #[pyo3(signature = (names, out = None, rows = None))]
     fn read_fields(
-        &self,
+        &mut self,
         py: Python<'_>,
         names: Vec<String>,
         out: Option<&Bound<'_, PyAny>>,
@@ -793,11 +806,15 @@ impl PyBatch {
             .collect::<PyResult<Vec<Field>>>()?;
         let width = fields.iter().map(|f| f.width()).sum();
         match rows {
-            None => with_out(py, out, self.inner.len(), width, false, |o| {
-                self.inner
-                    .copy_fields(&fields, o)
-                    .map_err(|e| batch_err(e, "out"))
-            }),
+            None => {
+                let n = self.inner.len();
+                let batch = &mut self.inner;
+                with_out(py, out, n, width, false, |o| {
+                    batch
+                        .copy_fields_on_threads(&fields, o)
+                        .map_err(|e| batch_err(e, "out"))
+                })
+            }
             Some(_) => {
                 let rows = self.rows_of(rows)?;
                 with_out(py, out, rows.len(), width, false, |o| {

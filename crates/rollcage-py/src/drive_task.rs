@@ -237,14 +237,15 @@ impl DriveTaskCore {
     }
 
     /// Reads the batch's state into `state` (the batch must have the task's N rows).
-    fn read(&self, py: Python<'_>, batch: PyRef<'_, PyBatch>) -> PyResult<()> {
+    fn read(&self, py: Python<'_>, mut batch: PyRefMut<'_, PyBatch>) -> PyResult<()> {
         guard(|| {
             self.check_rows(&batch)?;
-            // SAFETY: GIL held, no Python code runs while the slice lives, one slice.
+            // SAFETY: GIL held, no Python code runs while the slice lives (the batch's
+            // threads run Rust only, and this one waits for them), one slice.
             let state = unsafe { self.state.slice(py)? };
             batch
                 .inner
-                .copy_fields(&STATE_FIELDS, state)
+                .copy_fields_on_threads(&STATE_FIELDS, state)
                 .map_err(|e| batch_err(e, "state"))
         })
     }

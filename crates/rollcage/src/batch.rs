@@ -450,6 +450,11 @@ pub const MAX_THREADS: usize = 256;
 /// taking all memory at once.
 pub const MAX_CONTACT_PAIRS: usize = 800_000;
 
+/// Fewest rows [`Batch::copy_fields_on_threads`] shares out between the threads: a row
+/// is read in about 100-250 ns, and waking a parked worker takes some microseconds to
+/// tens of them on a virtual machine, so a few hundred rows are read sooner alone.
+pub const MIN_ROWS_TO_SHARE_A_READ: usize = 512;
+
 /// Rows per parallel chunk at least: a row is `n` steps of one to two microseconds, and
 /// taking a chunk costs one atomic add, so even small chunks amortise it.
 #[cfg(feature = "parallel")]
@@ -1236,6 +1241,22 @@ impl Batch {
             }
         });
         Ok(())
+    }
+
+    /// [`Batch::copy_fields`] spread over the batch's threads, for a batch of at least
+    /// [`MIN_ROWS_TO_SHARE_A_READ`] rows (fewer are read on the calling thread): the same
+    /// values. What a binding reads after a step, while the workers are still awake.
+    pub fn copy_fields_on_threads(
+        &mut self,
+        fields: &[Field],
+        out: &mut [f64],
+    ) -> Result<(), BatchError> {
+        if self.threads <= 1 || self.len() < MIN_ROWS_TO_SHARE_A_READ {
+            return self.copy_fields(fields, out);
+        }
+        // Zero-sized slots: no allocation.
+        let mut none = vec![(); self.len()];
+        self.copy_fields_and_visit(fields, out, &mut none, |_, _, _| {})
     }
 
     /// [`Batch::copy_fields`] for the rows listed: row `k` of `out` (shaped (K, W), K =

@@ -721,3 +721,27 @@ fn a_read_of_listed_rows_equals_those_rows_of_the_full_read_and_a_missing_row_is
         Err(BatchError::WrongLength { .. })
     ));
 }
+
+#[test]
+fn a_read_shared_between_threads_equals_the_read_on_one() {
+    use rollcage::batch::MIN_ROWS_TO_SHARE_A_READ;
+    let terrain = Arc::new(scenes::bench_hills());
+    let n = MIN_ROWS_TO_SHARE_A_READ + 7; // past the size that is shared out
+    let mut b = fleet(&terrain, n);
+    drive(&mut b, 5);
+    let fields = [Field::Position, Field::RotationMatrix, Field::WheelLoad];
+    let w = 3 + 9 + 4;
+    let mut one = vec![0.0; n * w];
+    b.copy_fields(&fields, &mut one).unwrap();
+    #[cfg(feature = "parallel")]
+    b.set_threads(2).unwrap();
+    let mut shared = vec![f64::NAN; n * w];
+    b.copy_fields_on_threads(&fields, &mut shared).unwrap();
+    assert_eq!(shared, one);
+    // The wheels carry the cars (a read of zeros would pass the comparison too).
+    assert!((0..n).all(|r| one[r * w + 12..r * w + 16].iter().sum::<f64>() > 5000.0));
+    assert!(matches!(
+        b.copy_fields_on_threads(&fields, &mut vec![0.0; n * w - 1]),
+        Err(BatchError::WrongLength { .. })
+    ));
+}
