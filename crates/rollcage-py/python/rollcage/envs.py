@@ -127,10 +127,11 @@ class DriveTask:
     :meth:`step` and :meth:`observe`, which the next call overwrites (copy what you
     keep). The body-frame quantities come from the core already rotated; a step
     allocates no numpy array unless a row is reset. A step is one native call
-    (``DriveTaskCore.step``: controls, physics with the GIL released, state read, and
-    the per-row reward and flags, the numpy code it replaced operation for operation)
-    and an observation another, over these buffers, which the core checked once and
-    updates in place (they are never rebound), so one row costs what the physics does.
+    (``DriveTaskCore.step``: controls, physics with the GIL released, then each row's
+    state read, reward, flags and observation in one pass over the batch's threads, the
+    numpy code it replaced operation for operation), over these buffers, which the core
+    checked once and updates in place (they are never rebound), so one row costs what
+    the physics does. A reset reads and observes only the rows it resets.
 
     ``randomize`` maps number fields of :class:`VehicleParams` to uniform ranges
     ``(low, high)``: each row then has a model of its own, redrawn at every reset of the
