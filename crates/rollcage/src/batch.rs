@@ -40,6 +40,8 @@ use crate::step::{check_time_step, Steering, StepError};
 use crate::terrain::Terrain;
 use crate::vehicle::spawn_state;
 use crate::vehicle_contact::VehicleContacts;
+#[cfg(feature = "parallel")]
+use crate::vehicle_contact::{strip_width, Bounds};
 
 /// Handle of a vehicle in a [`Batch`]: slot index plus generation. An id outlives its
 /// vehicle harmlessly: once the vehicle is removed, every call with the id returns
@@ -449,6 +451,12 @@ pub const MAX_THREADS: usize = 256;
 /// 100 000 cars, about 90 MB, so that a mistaken huge count is refused rather than
 /// taking all memory at once.
 pub const MAX_CONTACT_PAIRS: usize = 800_000;
+
+/// Fewest cars whose broad-phase bounding boxes (about 130 instructions each) the batch
+/// works out on its threads: below it, waking the workers for the extra pass costs more
+/// than it saves (1024 spread cars ran slower that way; docs/performance.md).
+#[cfg(feature = "parallel")]
+const MIN_ROWS_TO_SHARE_BOUNDS: usize = 4096;
 
 /// Fewest rows [`Batch::copy_fields_on_threads`] shares out between the threads: a row
 /// is read in about 100-250 ns, and waking a parked worker takes some microseconds to
@@ -1041,10 +1049,28 @@ impl Batch {
         #[cfg(feature = "parallel")]
         let pool = &mut self.pool;
         each!(&self.rows, rows => {
-            vc.find_pairs(models, model_of, rows.iter().map(|r| {
-                let (p, q, _, _) = r.body();
+            let pose = |r: &_| {
+                let (p, q, _, _) = Row::body(r);
                 (p, q.to_mat3())
-            }));
+            };
+            #[cfg(feature = "parallel")]
+            match pool {
+                Some(pool) if rows.len() >= MIN_ROWS_TO_SHARE_BOUNDS => {
+                    let width = strip_width(models);
+                    vc.find_pairs_filled(rows.len(), |bounds| {
+                        for_each_chunk(pool, bounds, |start, part| {
+                            for (k, b) in part.iter_mut().enumerate() {
+                                let (p, r) = pose(&rows[start + k]);
+                                let m = &models[model_of[start + k] as usize];
+                                *b = Bounds::of(m, p, &r, width);
+                            }
+                        })
+                    });
+                }
+                _ => vc.find_pairs(models, model_of, rows.iter().map(pose)),
+            }
+            #[cfg(not(feature = "parallel"))]
+            vc.find_pairs(models, model_of, rows.iter().map(pose));
             let body_of = |row: usize| {
                 let (p, q, v, w) = rows[row].body();
                 (p, q.to_mat3(), v, w)

@@ -69,12 +69,33 @@ impl Pose {
 /// and 64 bytes, so that with 1024 cars its buffers and the rows stay within a 1 MB L2
 /// (docs/performance.md).
 #[derive(Clone, Copy, Debug)]
-struct Bounds {
+pub(crate) struct Bounds {
     /// Lower and upper corners (m, world).
     lo: Vec3,
     hi: Vec3,
     /// The strip of the broad phase that `lo.y` falls in.
     strip: i64,
+}
+
+impl Bounds {
+    /// The world bounding box of the chassis box of a car of `model` at `position` (m,
+    /// world) and `rotation` (`rot_wb`), and its strip for strips `width` wide
+    /// ([`strip_width`]).
+    #[inline]
+    pub(crate) fn of(model: &VehicleModel, position: Vec3, rotation: &Mat3, width: f64) -> Bounds {
+        let centre = position + rotation.mul_vec(model.chassis_center_b);
+        let h = model.chassis_half_b;
+        let reach = |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z;
+        let r = &rotation.rows;
+        let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+        let lo = centre - reach;
+        Bounds {
+            lo,
+            hi: centre + reach,
+            // Saturating; a NaN state lands in strip 0 and overlaps nothing.
+            strip: (lo.y / width).floor() as i64,
+        }
+    }
 }
 
 /// [`Bounds`] with its row, in the sweep's order.
@@ -93,7 +114,7 @@ struct SweepBox {
 /// attitude (each row of the rotation is a unit vector), plus 0.1 % and 1 mm so that
 /// rounding in `lo.y / width` can never put two overlapping boxes two strips apart
 /// (for |y| below about 1e9 m).
-fn strip_width(models: &[VehicleModel]) -> f64 {
+pub(crate) fn strip_width(models: &[VehicleModel]) -> f64 {
     let diagonal = models
         .iter()
         .map(|m| 2.0 * m.chassis_half_b.length())
@@ -213,21 +234,32 @@ impl VehicleContacts {
         self.bounds.clear();
         let width = strip_width(models);
         for ((position, rotation), &m) in poses.zip(model_of) {
-            let model = &models[m as usize];
-            let centre = position + rotation.mul_vec(model.chassis_center_b);
-            let h = model.chassis_half_b;
-            let reach =
-                |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z;
-            let r = &rotation.rows;
-            let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
-            let lo = centre - reach;
-            self.bounds.push(Bounds {
-                lo,
-                hi: centre + reach,
-                // Saturating; a NaN state lands in strip 0 and overlaps nothing.
-                strip: (lo.y / width).floor() as i64,
-            });
+            self.bounds
+                .push(Bounds::of(&models[m as usize], position, &rotation, width));
         }
+        self.pair_bounds();
+    }
+
+    /// [`VehicleContacts::find_pairs`] with the bounding boxes worked out by `fill`
+    /// (given every row's slot, `len` of them, to fill with [`Bounds::of`] of each
+    /// row), which a batch of many cars runs on its threads.
+    #[cfg(feature = "parallel")]
+    pub fn find_pairs_filled(&mut self, len: usize, fill: impl FnOnce(&mut [Bounds])) {
+        self.bounds.clear();
+        self.bounds.resize(
+            len,
+            Bounds {
+                lo: Vec3::ZERO,
+                hi: Vec3::ZERO,
+                strip: 0,
+            },
+        );
+        fill(&mut self.bounds);
+        self.pair_bounds();
+    }
+
+    /// The sort and the sweep of the broad phase over `self.bounds`.
+    fn pair_bounds(&mut self) {
         let len = self.bounds.len();
         if self.order.len() != len {
             // Not kept in step with the rows (cannot happen through the batch): start

@@ -397,3 +397,32 @@ fn vehicle_contact_points_need_one_slot_per_row() {
     b.vehicle_contact_points(&mut points).unwrap();
     assert_eq!(points, vec![0; b.len()], "off: no contact points");
 }
+
+#[test]
+fn a_crowd_large_enough_for_bounds_on_the_threads_steps_the_same_bits_as_on_one() {
+    // 4160 sedans, 65 rows of 64 parked 4.8 m by 2.1 m apart around the middle of the
+    // hills (+-154 m by +-68 m, inside the 512 m grid): past the 4096 cars from which
+    // the batch works out the broad phase's bounding boxes on its threads.
+    let crowd = |threads| {
+        contact_batch(threads, &[VehicleParams::sedan()], 4160, |i| {
+            let (x, y) = ((i % 64) as f64 * 4.8 - 151.2, (i / 64) as f64 * 2.1 - 67.2);
+            (0, x, y, 0.0, crowd_controls(i, 3))
+        })
+    };
+    let (mut one, mut two) = (crowd(1), crowd(2));
+    let mut points = vec![0u32; one.len()];
+    let mut touching = 0;
+    for _ in 0..12 {
+        one.step(DT, 1).unwrap();
+        two.step(DT, 1).unwrap();
+        one.vehicle_contact_points(&mut points).unwrap();
+        touching = touching.max(points.iter().filter(|&&p| p > 0).count());
+    }
+    assert!(
+        touching > 0,
+        "no car touched another: the test checks nothing"
+    );
+    for (s1, s2) in one.states().zip(two.states()) {
+        assert_eq!(bits(&s1), bits(&s2));
+    }
+}
