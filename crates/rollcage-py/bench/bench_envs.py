@@ -2,7 +2,8 @@
 
 One env-step = 1/60 s of simulated time (``substeps`` physics steps). Compared:
 1. ``DriveVectorEnv`` with 1024 copies: one native call per step for all copies
-   (threads = all cores), plus the vectorised numpy observation/reward code; with
+   (threads = all cores, and once on one thread for the scaling), plus the vectorised
+   numpy observation/reward code; with
    ``copy=True`` (the default: new arrays returned) and ``copy=False`` (its buffers);
    and the same with no physics step in its native call, which times the Python and
    binding side alone (reads, observation, reward, flags, infos; wall time);
@@ -53,8 +54,9 @@ def summary(label: str, rates: list[float]) -> str:
 class _Vector:
     """DriveVectorEnv(N): ``prepare`` resets it to the same seeded spawns (not timed)."""
 
-    def __init__(self, substeps: int, frames: int, copy: bool = True, physics: bool = True) -> None:
-        self.env = DriveVectorEnv(N, threads=0, substeps=substeps, copy=copy)
+    def __init__(self, substeps: int, frames: int, copy: bool = True, physics: bool = True,
+                 threads: int = 0) -> None:
+        self.env = DriveVectorEnv(N, threads=threads, substeps=substeps, copy=copy)
         if not physics:
             # Every step of the env as it is, with zero physics steps in its one native
             # call.
@@ -102,6 +104,7 @@ def bench_interleaved(substeps: int, frames: int = 300) -> dict[str, list[float]
     configs: dict[str, Any] = {
         "DriveVectorEnv(1024), one native call per step": _Vector(substeps, frames),
         "DriveVectorEnv(1024, copy=False)": _Vector(substeps, frames, copy=False),
+        "DriveVectorEnv(1024, copy=False), one thread": _Vector(substeps, frames, copy=False, threads=1),
         "Batch from Python: set_controls + step + one read": _Floor(substeps, frames),
         "Batch.set_controls + step (the physics, two native calls)": _Floor(substeps, frames, physics_only=True),
     }
@@ -151,6 +154,9 @@ def main() -> None:
         env, phys = rates["DriveVectorEnv(1024, copy=False)"], rates["Batch.set_controls + step (the physics, two native calls)"]
         share = statistics.median(e / p for e, p in zip(env, phys))
         print(f"  vector env (copy=False) / physics alone, median of per-round ratios: {share:.2f}")
+        one = rates["DriveVectorEnv(1024, copy=False), one thread"]
+        scaling = statistics.median(e / o for e, o in zip(env, one))
+        print(f"  vector env (copy=False), all cores / one thread, median of per-round ratios: {scaling:.2f}")
     print("substeps 1:")
     print(summary("1024 x DriveEnv stepped in a Python loop", bench_single_loop()))
     print(f"load average at end: {os.getloadavg()}")
