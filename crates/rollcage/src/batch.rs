@@ -567,6 +567,20 @@ fn visit_rows<R: Row, T, F>(
     }
 }
 
+/// The summed width W of `fields`, after checking that `out` holds `rows` rows of it
+/// ([`BatchError::WrongLength`] if not): the one shape check of the field reads.
+fn row_width(fields: &[Field], rows: usize, out: &[f64]) -> Result<usize, BatchError> {
+    let w: usize = fields.iter().map(|f| f.width()).sum();
+    if out.len() == rows * w {
+        Ok(w)
+    } else {
+        Err(BatchError::WrongLength {
+            expected: rows * w,
+            got: out.len(),
+        })
+    }
+}
+
 /// Writes `fields` of row `s` side by side into `out` (their widths summed).
 #[inline]
 fn write_fields<R: Row>(fields: &[Field], s: &R, out: &mut [f64]) {
@@ -1250,14 +1264,7 @@ impl Batch {
     /// `fields[1]`, and so on. What an observation reads in one call instead of one per
     /// field.
     pub fn copy_fields(&self, fields: &[Field], out: &mut [f64]) -> Result<(), BatchError> {
-        let w: usize = fields.iter().map(|f| f.width()).sum();
-        let expected = self.len() * w;
-        if out.len() != expected {
-            return Err(BatchError::WrongLength {
-                expected,
-                got: out.len(),
-            });
-        }
+        let w = row_width(fields, self.len(), out)?;
         if w == 0 {
             return Ok(());
         }
@@ -1295,14 +1302,7 @@ impl Batch {
         rows: &[usize],
         out: &mut [f64],
     ) -> Result<(), BatchError> {
-        let w: usize = fields.iter().map(|f| f.width()).sum();
-        let expected = rows.len() * w;
-        if out.len() != expected {
-            return Err(BatchError::WrongLength {
-                expected,
-                got: out.len(),
-            });
-        }
+        let w = row_width(fields, rows.len(), out)?;
         let len = self.len();
         if let Some(&row) = rows.iter().find(|&&r| r >= len) {
             return Err(BatchError::NoRow { row, len });
@@ -1336,13 +1336,7 @@ impl Batch {
         F: Fn(usize, &[f64], &mut T) + Sync,
     {
         let len = self.rows.len();
-        let w: usize = fields.iter().map(|f| f.width()).sum();
-        if out.len() != len * w {
-            return Err(BatchError::WrongLength {
-                expected: len * w,
-                got: out.len(),
-            });
-        }
+        let w = row_width(fields, len, out)?;
         if user.len() != len {
             return Err(BatchError::WrongLength {
                 expected: len,
