@@ -318,7 +318,8 @@ impl DriveTaskCore {
     }
 
     /// Reads the state of `rows` (indices of the batch's rows) into their rows of
-    /// `state` and writes their observations, after a reset of those rows: every other
+    /// `state`, and writes their distance to the target into `prev_dist` and their
+    /// observations, after a reset of those rows (their `target_xy` set): every other
     /// row is left as it is. A row out of range raises `IndexError` and changes nothing.
     fn read_rows(&self, py: Python<'_>, batch: PyRef<'_, PyBatch>, rows: Vec<i64>) -> PyResult<()> {
         guard(|| {
@@ -326,10 +327,11 @@ impl DriveTaskCore {
             let rows = row_indices(&rows, self.n)?;
             // SAFETY: GIL held, no Python code runs while the slices live, one slice per
             // buffer, and the buffers are disjoint.
-            let (st, txy, obs) = unsafe {
+            let (st, txy, prev_dist, obs) = unsafe {
                 (
                     self.state.slice(py)?,
                     self.target_xy.slice(py)?,
+                    self.prev_dist.slice(py)?,
                     self.obs.slice(py)?,
                 )
             };
@@ -339,11 +341,11 @@ impl DriveTaskCore {
                     .inner
                     .copy_fields_of_rows(&STATE_FIELDS, &[r], s)
                     .map_err(|e| batch_err(e, "rows"))?;
-                observe_row(
-                    s,
-                    &txy[2 * r..2 * r + 2],
-                    &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH],
-                );
+                // The distance the first step's progress is measured from, as the step's
+                // bookkeeping keeps it.
+                let offset = offset_to(s, &txy[2 * r..2 * r + 2]);
+                prev_dist[r] = offset.2;
+                observe_with(s, offset, &mut obs[r * OBS_WIDTH..(r + 1) * OBS_WIDTH]);
             }
             Ok(())
         })

@@ -495,7 +495,8 @@ class DriveTaskCore:
         observations of every row in one pass over the batch's threads
         (``envs.DriveTask.step``)."""
     def read_rows(self, batch: Batch, rows: Sequence[int] | npt.NDArray[np.int64]) -> None:
-        """The state and observation of ``rows`` only, after a reset of those rows
-        (IndexError for a row out of range, and nothing changes)."""
+        """The state, distance to the target (``prev_dist``) and observation of
+        ``rows`` only, after a reset of those rows (IndexError for a row out of range,
+        and nothing changes)."""
     def observe(self) -> None:
         """Observations into ``obs`` from the state last read (``envs.DriveTask.observe``)."""

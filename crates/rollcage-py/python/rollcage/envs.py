@@ -229,11 +229,9 @@ class DriveTask:
         self.target[rows] = 0
         self.steps[rows] = 0
         self.target_xy[rows] = self.waypoints[rows, 0]
-        # The state and observation of these rows only (every row's state is read and
-        # observed by each step).
+        # The state, distance to the target and observation of these rows only (every
+        # row's are read and worked out by each step).
         self._core.read_rows(self.batch, rows)
-        offset = self.target_xy[rows] - self.state[rows, 0:2]
-        self.prev_dist[rows] = np.hypot(offset[:, 0], offset[:, 1])
 
     def _params_with(self, values: np.ndarray) -> VehicleParams:
         """The task's parameters with the randomised fields set to ``values``; a mass
