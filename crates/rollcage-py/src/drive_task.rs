@@ -91,18 +91,10 @@ impl<T: Element> Buffer<T> {
         (a.data() as usize, a.len() * core::mem::size_of::<T>())
     }
 
-    /// The data, for the length of one call of the core.
-    ///
-    /// # Safety
-    /// The caller holds the GIL for as long as the slice lives and runs no Python code
-    /// meanwhile (so neither Python nor another native call can touch the buffer), and
-    /// holds no other slice of it. The buffers of one core never overlap
-    /// ([`DriveTaskCore::new`] checks), so slices of different buffers may be held
-    /// together. Its shape is checked again here, since Python may reshape an array in
-    /// place; its memory cannot move while the core holds a reference to it (numpy
-    /// refuses to resize an array that is referenced).
-    #[allow(clippy::mut_from_ref)] // each buffer is sliced once per call, under the GIL
-    unsafe fn slice<'a>(&'a self, py: Python<'a>) -> PyResult<&'a mut [T]> {
+    /// Whether the array still has the shape it was checked at, is C-contiguous and
+    /// writeable: [`Buffer::slice`]'s checks, for a call to make before it changes
+    /// anything.
+    fn check(&self, py: Python<'_>) -> PyResult<()> {
         let a = self.array.bind(py);
         if a.shape() != self.shape.as_slice() || !a.is_c_contiguous() {
             return Err(PyValueError::new_err(format!(
@@ -112,7 +104,35 @@ impl<T: Element> Buffer<T> {
                 shape_str(&self.shape)
             )));
         }
-        // SAFETY: as this function's contract; contiguity was just checked.
+        // SAFETY: `as_array_ptr` is a live array object while `a` is bound; numpy's own
+        // flag checks read its fields the same way.
+        let flags = unsafe { (*numpy::npyffi::_PyArray_GET_ITEM_DATA(a.as_array_ptr())).flags };
+        if flags & numpy::npyffi::flags::NPY_ARRAY_WRITEABLE == 0 {
+            return Err(PyValueError::new_err(format!(
+                "`{}` was made read-only (the task writes into it)",
+                self.name
+            )));
+        }
+        Ok(())
+    }
+
+    /// The data, for the length of one call of the core.
+    ///
+    /// # Safety
+    /// The caller holds the GIL for as long as the slice lives and runs no Python code
+    /// meanwhile (so neither Python nor another native call can touch the buffer), and
+    /// holds no other slice of it. The buffers of one core never overlap
+    /// ([`DriveTaskCore::new`] checks), so slices of different buffers may be held
+    /// together. Its shape and writeability are checked again here, since Python may
+    /// reshape an array in place or clear its `writeable` flag; its memory cannot move
+    /// while the core holds a reference to it (numpy refuses to resize an array that is
+    /// referenced).
+    #[allow(clippy::mut_from_ref)] // each buffer is sliced once per call, under the GIL
+    unsafe fn slice<'a>(&'a self, py: Python<'a>) -> PyResult<&'a mut [T]> {
+        self.check(py)?;
+        let a = self.array.bind(py);
+        // SAFETY: as this function's contract; contiguity and writeability were just
+        // checked.
         unsafe { a.as_slice_mut() }
             .map_err(|e| PyValueError::new_err(format!("`{}`: {e}", self.name)))
     }
@@ -263,6 +283,7 @@ impl DriveTaskCore {
     ) -> PyResult<()> {
         guard(|| {
             self.check_rows(&batch)?;
+            self.check_buffers(py)?;
             batch.set_controls(actions, None, None)?;
             batch.step(py, substeps, None)?;
             // SAFETY: GIL held from here to the end of the call, no Python code runs
@@ -390,6 +411,21 @@ impl DriveTaskCore {
                 self.n
             )))
         }
+    }
+
+    /// `ValueError` unless every buffer still has its shape, C-contiguous and writeable
+    /// (checked before a call changes anything; the slices check again).
+    fn check_buffers(&self, py: Python<'_>) -> PyResult<()> {
+        self.state.check(py)?;
+        self.waypoints.check(py)?;
+        self.target.check(py)?;
+        self.target_xy.check(py)?;
+        self.steps.check(py)?;
+        self.prev_dist.check(py)?;
+        self.reward.check(py)?;
+        self.terminated.check(py)?;
+        self.truncated.check(py)?;
+        self.obs.check(py)
     }
 
     /// `ValueError` if two of the buffers share memory (views of one array, say).

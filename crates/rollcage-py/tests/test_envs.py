@@ -237,8 +237,35 @@ def test_bad_randomization_ranges_are_refused_naming_the_field():
         DriveVectorEnv(2, randomize={"colour": (0.0, 1.0)})
     with pytest.raises(ValueError, match="'mass' range"):
         DriveVectorEnv(2, randomize={"mass": (2000.0, 1000.0)})
-    with pytest.raises(ValueError, match="low ends give invalid parameters"):
+    with pytest.raises(ValueError, match=r"corner \(mass=-5\) of the ranges gives invalid"):
         DriveVectorEnv(2, randomize={"mass": (-5.0, 1000.0)})
+    # Each end valid on its own (travel <= rest length at both), but the long travel on
+    # the short rest length is not: a corner that only a check of mixed ends finds.
+    with pytest.raises(ValueError, match="suspension_travel=0.34, suspension_rest_length=0.3"):
+        DriveVectorEnv(2, randomize={"suspension_travel": (0.05, 0.34),
+                                     "suspension_rest_length": (0.3, 0.35)})
+
+
+def test_a_reset_checks_its_randomized_draws_before_it_changes_a_row():
+    # Past 12 fields only the all-low and all-high corners are checked at construction;
+    # eleven fixed ranges and the travel and rest length as above.
+    fixed = {f: (v, v) for f, v in [
+        ("tyre_grip", 1.0), ("ackermann", 0.5), ("drag_constant", 0.4),
+        ("rolling_resistance", 0.01), ("brake_front_share", 0.6), ("chassis_friction", 0.5),
+        ("max_steer_angle", 0.5), ("cornering_constant", 1.0), ("handbrake_force", 1000.0),
+        ("drive_force", 4000.0), ("brake_force", 9000.0)]}
+    ranges = {**fixed, "suspension_travel": (0.05, 0.34), "suspension_rest_length": (0.3, 0.35)}
+    env = DriveVectorEnv(8, threads=1, randomize=ranges)
+    with pytest.raises(ValueError, match="values drawn for row"):
+        for seed in range(20):  # some draw is a long travel on a short rest length
+            env.reset(seed=seed)
+    task = env.task
+    randomized, models = task.randomized.copy(), [task.batch.model_params(r) for r in range(8)]
+    state = task.state.copy()
+    with pytest.raises(ValueError, match="values drawn for row"):
+        env.reset(seed=seed)
+    assert np.array_equal(task.randomized, randomized) and np.array_equal(task.state, state)
+    assert all(task.batch.model_params(r) == models[r] for r in range(8))
 
 
 def test_drive_v0_drives_on_a_terrain_given_to_it_a_mesh_included():
@@ -420,6 +447,13 @@ def test_the_native_core_refuses_buffers_of_the_wrong_shape_dtype_or_memory():
         t._core.observe()
     t.state.shape = (2, 25)
     t._core.observe()
+    # A buffer made read-only after the check: refused before the batch steps.
+    positions = t.batch.positions()
+    t.obs.flags.writeable = False
+    with pytest.raises(ValueError, match="`obs` was made read-only"):
+        t._core.step(t.batch, np.ones((2, 3)), 1)
+    assert np.array_equal(t.batch.positions(), positions)
+    t.obs.flags.writeable = True
     # Rows out of range for the reset read: IndexError, and no row is read.
     before = t.state.copy()
     t.batch.set_poses(t.pos + 1.0, t.batch.quaternions())

@@ -53,11 +53,18 @@ def drive_terrain() -> Terrain:
     return _TERRAIN
 
 
+# Up to this many randomised fields, construction checks every corner of their ranges.
+_MAX_CORNER_FIELDS = 12
+
+
 def _check_randomize(
     params: VehicleParams, randomize: dict[str, tuple[float, float]] | None
 ) -> dict[str, tuple[float, float]]:
     """``randomize`` checked: float fields of :class:`VehicleParams` with finite ranges
-    ``low <= high`` whose ends give valid parameters."""
+    ``low <= high``, whose corners (every combination of low and high ends, up to
+    ``_MAX_CORNER_FIELDS`` fields; the two all-low and all-high ones beyond) give valid
+    parameters. Each limit of the parameters is monotone in each field, so a box whose
+    corners are valid is valid throughout."""
     out: dict[str, tuple[float, float]] = {}
     for name, rng in (randomize or {}).items():
         if not isinstance(getattr(params, name, None), float):
@@ -66,15 +73,30 @@ def _check_randomize(
         if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
             raise ValueError(f"`randomize`: {name!r} range ({lo}, {hi}) must be finite with low <= high")
         out[name] = (lo, hi)
-    for end in (0, 1):
-        p = params.copy()
-        for name, r in out.items():
-            setattr(p, name, r[end])
+    k = len(out)
+    corners = range(2**k) if k <= _MAX_CORNER_FIELDS else (0, 2**k - 1)
+    ranges = list(out.values())
+    for bits in corners:
+        ends = [(bits >> f) & 1 for f in range(k)]
+        values = np.array([r[e] for r, e in zip(ranges, ends)])
         try:
-            p.validate()
+            _randomized_params(params, list(out), values).validate()
         except ValueError as e:
-            raise ValueError(f"`randomize`: the {'low' if end == 0 else 'high'} ends give invalid parameters: {e}") from None
+            which = ", ".join(f"{n}={v:g}" for n, v in zip(out, values))
+            raise ValueError(f"`randomize`: the corner ({which}) of the ranges gives invalid parameters: {e}") from None
     return out
+
+
+def _randomized_params(params: VehicleParams, fields: list[str], values: np.ndarray) -> VehicleParams:
+    """A copy of ``params`` with ``fields`` set to ``values``; a mass scales the inertia
+    with it (the same body, denser or lighter)."""
+    p = params.copy()
+    for f, v in zip(fields, values):
+        if f == "mass":
+            k = float(v) / params.mass
+            p.inertia_b = tuple(tuple(k * x for x in row) for row in params.inertia_b)  # type: ignore[assignment]
+        setattr(p, f, float(v))
+    return p
 
 
 def sample_episodes(
@@ -219,12 +241,23 @@ class DriveTask:
 
     def reset_rows(self, rows: np.ndarray, rngs: list[np.random.Generator]) -> None:
         """New episodes for ``rows`` (K,), drawing from ``rngs[i]`` for row ``rows[i]``."""
-        poses, self.waypoints[rows] = sample_episodes(rngs, self.n_waypoints)
+        poses, waypoints = sample_episodes(rngs, self.n_waypoints)
         if self.randomize:
-            for r, rng in zip(rows, rngs):
-                # Drawn after the episode, so a seed gives the same episodes either way.
-                self.randomized[r] = rng.uniform(self._draw_low, self._draw_high)
-                self.batch.set_model_params(r, self._params_with(self.randomized[r]))
+            # Drawn after the episode, so a seed gives the same episodes either way; all
+            # checked before any row changes.
+            fields = list(self.randomize)
+            drawn = np.array([rng.uniform(self._draw_low, self._draw_high) for rng in rngs])
+            drawn = drawn.reshape(len(rngs), len(fields))
+            params = [_randomized_params(self.params, fields, v) for v in drawn]
+            for r, p in zip(rows, params):
+                try:
+                    p.validate()
+                except ValueError as e:
+                    raise ValueError(f"`randomize`: the values drawn for row {r} give invalid parameters: {e}") from None
+            for r, p in zip(rows, params):
+                self.batch.set_model_params(r, p)
+            self.randomized[rows] = drawn
+        self.waypoints[rows] = waypoints
         self.batch.reset(rows, poses)
         self.target[rows] = 0
         self.steps[rows] = 0
@@ -233,16 +266,6 @@ class DriveTask:
         # row's are read and worked out by each step).
         self._core.read_rows(self.batch, rows)
 
-    def _params_with(self, values: np.ndarray) -> VehicleParams:
-        """The task's parameters with the randomised fields set to ``values``; a mass
-        scales the inertia with it (the same body, denser or lighter)."""
-        p = self.params.copy()
-        for f, v in zip(self.randomize, values):
-            if f == "mass":
-                k = float(v) / self.params.mass
-                p.inertia_b = tuple(tuple(k * x for x in row) for row in self.params.inertia_b)  # type: ignore[assignment]
-            setattr(p, f, float(v))
-        return p
 
     def observe(self) -> np.ndarray:
         """Observations (N, 16) float32 from the state last read (see module doc), in a
