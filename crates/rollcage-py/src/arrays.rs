@@ -49,17 +49,41 @@ fn as_array<'py>(
             "`{name}` must be an array shaped {expected}, got None"
         )));
     }
-    if let Ok(a) = obj.cast::<PyUntypedArray>() {
-        let kind = a.dtype().kind();
-        if !kinds.contains(&kind) {
-            return Err(PyTypeError::new_err(format!(
-                "`{name}` must be a numeric array shaped {expected} (dtype {dtype}), got dtype {}",
-                a.dtype()
+    let np = numpy(obj.py())?;
+    // Lists and scalars are read by numpy as they are first, so that their own kind is
+    // checked (`[0.9, 2.2]` is not a list of indices), then converted.
+    let source = match obj.cast::<PyUntypedArray>() {
+        Ok(a) => a.clone(),
+        Err(_) => np
+            .call_method1("asarray", (obj,))
+            .and_then(|a| Ok(a.cast_into::<PyUntypedArray>()?))
+            .map_err(|e| {
+                PyTypeError::new_err(format!(
+                    "`{name}` must be an array of numbers shaped {expected}: {e}"
+                ))
+            })?,
+    };
+    let kind = source.dtype().kind();
+    // An empty list is float64 to numpy, and holds no value of the wrong kind.
+    let empty_list = source.len() == 0 && !obj.is_instance_of::<PyUntypedArray>();
+    if !kinds.contains(&kind) && !empty_list {
+        return Err(PyTypeError::new_err(format!(
+            "`{name}` must be a numeric array shaped {expected} (dtype {dtype}), got dtype {}",
+            source.dtype()
+        )));
+    }
+    // An unsigned value above the int64 range would wrap to a negative index.
+    if dtype == "int64" && kind == b'u' && source.len() > 0 {
+        let max = source.call_method0("max")?;
+        if max.gt(i64::MAX)? {
+            return Err(PyValueError::new_err(format!(
+                "`{name}`: {max} is out of range (at most {})",
+                i64::MAX
             )));
         }
     }
-    let converted = numpy(obj.py())?
-        .call_method1("ascontiguousarray", (obj, dtype))
+    let converted = np
+        .call_method1("ascontiguousarray", (source, dtype))
         .map_err(|e| {
             PyTypeError::new_err(format!(
                 "`{name}` must be an array of numbers shaped {expected}: {e}"
@@ -121,7 +145,8 @@ pub(crate) fn with_rows<R>(
     if shape == want {
         return f(data);
     }
-    let single: &[usize] = if width == 0 { &[] } else { &[width] };
+    // numpy gives a scalar the shape (1,) here (`ascontiguousarray` is at least 1-D).
+    let single: &[usize] = if width == 0 { &[1] } else { &[width] };
     if broadcast && shape == single && rows > 0 {
         let mut v = Vec::with_capacity(rows * width.max(1));
         for _ in 0..rows {
@@ -132,7 +157,11 @@ pub(crate) fn with_rows<R>(
     Err(PyValueError::new_err(format!(
         "`{name}` must have shape {expected}{}, got {}",
         if broadcast {
-            format!(" or {}", shape_str(single).replace("()", "a scalar"))
+            if width == 0 {
+                " or a scalar".to_string()
+            } else {
+                format!(" or {}", shape_str(single))
+            }
         } else {
             String::new()
         },
@@ -140,7 +169,8 @@ pub(crate) fn with_rows<R>(
     )))
 }
 
-/// 1-D bool array of `rows` (or a scalar when `broadcast`), as a Vec.
+/// 1-D bool array of `rows` (or a scalar when `broadcast`), as a Vec. Numbers are taken
+/// when they are 0 or 1; any other value (NaN, 0.5, 2) is a `ValueError` naming its row.
 pub(crate) fn bools(
     obj: &Bound<'_, PyAny>,
     name: &str,
@@ -148,22 +178,36 @@ pub(crate) fn bools(
     broadcast: bool,
 ) -> PyResult<Vec<bool>> {
     let expected = shape_str(&[rows]);
-    let a = as_array(obj, name, "bool", b"biuf", &expected)?;
-    let a = a.cast_into::<PyArrayDyn<bool>>()?;
+    let a = as_array(obj, name, "float64", b"biuf", &expected)?;
+    let a = a.cast_into::<PyArrayDyn<f64>>()?;
     let ro = a
         .try_readonly()
         .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
     let data = ro
         .as_slice()
         .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
-    match ro.shape() {
-        [n] if *n == rows => Ok(data.to_vec()),
-        [] if broadcast => Ok(vec![data[0]; rows]),
-        s => Err(PyValueError::new_err(format!(
-            "`{name}` must have shape {expected}, got {}",
-            shape_str(s)
-        ))),
-    }
+    let values = match ro.shape() {
+        [n] if *n == rows => data.to_vec(),
+        [1] if broadcast && rows > 0 => vec![data[0]; rows],
+        s => {
+            return Err(PyValueError::new_err(format!(
+                "`{name}` must have shape {expected}{}, got {}",
+                if broadcast { " or a scalar" } else { "" },
+                shape_str(s)
+            )))
+        }
+    };
+    values
+        .iter()
+        .enumerate()
+        .map(|(row, &v)| match v {
+            0.0 => Ok(false),
+            1.0 => Ok(true),
+            _ => Err(PyValueError::new_err(format!(
+                "`{name}`: row {row} is {v}, not a bool (True/False or 0/1)"
+            ))),
+        })
+        .collect()
 }
 
 /// 1-D integer array (any length), as i64.

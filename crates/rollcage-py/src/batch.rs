@@ -1,7 +1,7 @@
 //! `Batch`: N vehicles on one shared terrain (the core's `Batch`), set and read through
 //! numpy arrays shaped (N, width) in row order.
 
-use pyo3::exceptions::{PyIndexError, PyKeyError, PyValueError};
+use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBytes, PyTuple};
@@ -88,8 +88,11 @@ impl PyBatch {
         self.models.push(m);
     }
 
-    fn model_id(&self, model: usize) -> PyResult<ModelId> {
-        self.models.get(model).copied().ok_or_else(|| {
+    fn model_id(&self, model: i64) -> PyResult<ModelId> {
+        let found = usize::try_from(model)
+            .ok()
+            .and_then(|m| self.models.get(m).copied());
+        found.ok_or_else(|| {
             PyIndexError::new_err(format!(
                 "no model {model} (the batch has {}): add one first with Batch.add_model(params)",
                 self.models.len()
@@ -97,15 +100,19 @@ impl PyBatch {
         })
     }
 
-    fn id_of(&self, id: u64) -> PyResult<VehicleId> {
-        self.inner
-            .ids()
-            .iter()
-            .copied()
-            .find(|v| id_to_int(*v) == id)
-            .ok_or_else(|| {
-                PyKeyError::new_err(format!("vehicle id {id} is stale (removed) or unknown"))
-            })
+    /// The vehicle of the Python int `id` (i128 so that a negative or too large int is
+    /// a `KeyError` like any other unknown id, not an `OverflowError`).
+    fn id_of(&self, id: i128) -> PyResult<VehicleId> {
+        let found = u64::try_from(id).ok().and_then(|id| {
+            self.inner
+                .ids()
+                .iter()
+                .copied()
+                .find(|v| id_to_int(*v) == id)
+        });
+        found.ok_or_else(|| {
+            PyKeyError::new_err(format!("vehicle id {id} is stale (removed) or unknown"))
+        })
     }
 
     fn rows_of(&self, rows: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<usize>> {
@@ -114,17 +121,22 @@ impl PyBatch {
             None => Ok((0..n).collect()),
             Some(r) => indices(r, "rows")?
                 .into_iter()
-                .map(|i| {
-                    let j = if i < 0 { i + n as i64 } else { i };
-                    if (0..n as i64).contains(&j) {
-                        Ok(j as usize)
-                    } else {
-                        Err(PyIndexError::new_err(format!(
-                            "`rows`: row {i} is out of range for a batch of {n}"
-                        )))
-                    }
-                })
+                .map(|i| self.row_index(i, "`rows`: "))
                 .collect(),
+        }
+    }
+
+    /// Row `i` of the batch, counted from the end when negative (as Python indexes);
+    /// `IndexError` outside, its message starting with `what`.
+    fn row_index(&self, i: i64, what: &str) -> PyResult<usize> {
+        let n = self.inner.len();
+        let j = if i < 0 { i + n as i64 } else { i };
+        if (0..n as i64).contains(&j) {
+            Ok(j as usize)
+        } else {
+            Err(PyIndexError::new_err(format!(
+                "{what}row {i} is out of range for a batch of {n}"
+            )))
         }
     }
 
@@ -208,7 +220,7 @@ impl PyBatch {
     }
 
     /// The parameters of model `model`.
-    fn model_params(&self, model: usize) -> PyResult<PyVehicleParams> {
+    fn model_params(&self, model: i64) -> PyResult<PyVehicleParams> {
         let id = self.model_id(model)?;
         Ok(PyVehicleParams {
             inner: self.inner.models()[id.index()].params().clone(),
@@ -222,7 +234,7 @@ impl PyBatch {
     #[pyo3(signature = (model = 0, x = 0.0, y = 0.0, yaw = 0.0, lift = 0.0, speed = 0.0))]
     fn add(
         &mut self,
-        model: usize,
+        model: i64,
         x: f64,
         y: f64,
         yaw: f64,
@@ -249,7 +261,7 @@ impl PyBatch {
     fn add_many<'py>(
         &mut self,
         py: Python<'py>,
-        model: usize,
+        model: i64,
         poses: &Bound<'py, PyAny>,
         speeds: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
@@ -268,8 +280,9 @@ impl PyBatch {
             .zip(&speed)
             .map(|(p, &v)| start_state(model_ref, &self.terrain.inner, p, v))
             .collect();
-        if states.iter().any(|s| !s.is_finite()) {
-            return Err(PyValueError::new_err("`poses`/`speeds` must be finite"));
+        for (j, s) in states.iter().enumerate() {
+            Batch::check_state(s)
+                .map_err(|e| value_err(format!("`poses`/`speeds`: row {j}: {e}")))?;
         }
         self.inner.reserve(states.len());
         let mut ids = Vec::with_capacity(states.len());
@@ -282,7 +295,7 @@ impl PyBatch {
 
     /// Removes the vehicle `id`; the last row moves into its row. Raises `KeyError` for a
     /// stale id.
-    fn remove(&mut self, id: u64) -> PyResult<()> {
+    fn remove(&mut self, id: i128) -> PyResult<()> {
         let vid = self.id_of(id)?;
         self.inner
             .remove(vid)
@@ -291,12 +304,12 @@ impl PyBatch {
     }
 
     /// Whether `id` names a vehicle of this batch.
-    fn contains(&self, id: u64) -> bool {
+    fn contains(&self, id: i128) -> bool {
         self.id_of(id).is_ok()
     }
 
     /// Row of vehicle `id` in the arrays (changes when vehicles are removed).
-    fn row(&self, id: u64) -> PyResult<usize> {
+    fn row(&self, id: i128) -> PyResult<usize> {
         let vid = self.id_of(id)?;
         self.inner.row(vid).map_err(|e| batch_err(e, "id"))
     }
@@ -325,7 +338,7 @@ impl PyBatch {
     /// and steps under that model from the next step (for domain randomisation: add a
     /// model per variant, then move rows onto them). All rows are checked first.
     #[pyo3(signature = (model, rows = None))]
-    fn set_models(&mut self, model: usize, rows: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_models(&mut self, model: i64, rows: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let m = self.model_id(model)?;
         let rows = self.rows_of(rows)?;
         for r in rows {
@@ -340,7 +353,7 @@ impl PyBatch {
     /// Replaces the parameters of model `model` (validated first; `ValueError` naming the
     /// field, nothing changed): every vehicle on it keeps its state and steps under the
     /// new parameters from the next step.
-    fn set_model_params(&mut self, model: usize, params: &PyVehicleParams) -> PyResult<()> {
+    fn set_model_params(&mut self, model: i64, params: &PyVehicleParams) -> PyResult<()> {
         let m = self.model_id(model)?;
         let built = VehicleModel::new(params.inner.clone()).map_err(value_err)?;
         self.inner.set_model(m, built).map_err(|e| batch_err(e, ""))
@@ -401,11 +414,8 @@ impl PyBatch {
                     s
                 }
             };
-            if !s.is_finite() {
-                return Err(PyValueError::new_err(format!(
-                    "`poses`/`speeds`: row {r} is not finite"
-                )));
-            }
+            Batch::check_state(&s)
+                .map_err(|e| value_err(format!("`poses`/`speeds`: row {r}: {e}")))?;
             planned.push((id, s));
         }
         for (id, s) in planned {
@@ -461,11 +471,7 @@ impl PyBatch {
             }
             s.position_w = Vec3::new(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
             s.rotation_wb = q.normalize();
-            if !s.position_w.is_finite() {
-                return Err(PyValueError::new_err(format!(
-                    "`positions`: row {i} is not finite"
-                )));
-            }
+            Batch::check_state(&s).map_err(|e| value_err(format!("`positions`: row {i}: {e}")))?;
             planned.push((id, s));
         }
         for (id, s) in planned {
@@ -517,6 +523,7 @@ impl PyBatch {
                 "`velocities`/`angular_velocities` must be finite",
             ));
         }
+        let mut planned = Vec::with_capacity(k);
         for (i, &r) in rows.iter().enumerate() {
             let id = self.inner.ids()[r];
             let mut s = self.inner.state(id).map_err(|e| batch_err(e, ""))?;
@@ -524,6 +531,10 @@ impl PyBatch {
             if let Some(a) = &ang {
                 s.angular_velocity_w = Vec3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
             }
+            Batch::check_state(&s).map_err(|e| value_err(format!("`velocities`: row {i}: {e}")))?;
+            planned.push((id, s));
+        }
+        for (id, s) in planned {
             self.inner
                 .set_state(id, s)
                 .map_err(|e| batch_err(e, "velocities"))?;
@@ -791,15 +802,22 @@ impl PyBatch {
     /// `names[1]`, ... `out=`: a C-contiguous float64 (N, W) array to fill and return.
     /// What an observation reads per step, instead of one call per field. `rows=`: only
     /// these rows (indices, negative from the end), (K, W) in their order: what a host
-    /// reads after resetting a few cars (`IndexError` for a row out of range).
+    /// reads after resetting a few cars (`IndexError` for a row out of range). One name
+    /// given as a bare string reads as a list of it.
     #[pyo3(signature = (names, out = None, rows = None))]
     fn read_fields(
         &mut self,
         py: Python<'_>,
-        names: Vec<String>,
+        names: &Bound<'_, PyAny>,
         out: Option<&Bound<'_, PyAny>>,
         rows: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
+        let names: Vec<String> = match names.extract::<String>() {
+            Ok(one) => vec![one],
+            Err(_) => names.extract().map_err(|_| {
+                PyTypeError::new_err("`names` must be a field name or a sequence of them")
+            })?,
+        };
         let fields = names
             .iter()
             .map(|n| field_by_name(n))
@@ -839,15 +857,9 @@ impl PyBatch {
 
     /// Bit-exact hash of row `row`'s whole state (the core's `VehicleState::bit_hash`,
     /// FNV-1a over every number), as the golden tests pin it.
-    fn state_hash(&self, row: usize) -> PyResult<u64> {
-        if row < self.inner.len() {
-            Ok(self.inner.state_at(row).bit_hash())
-        } else {
-            Err(PyIndexError::new_err(format!(
-                "row {row} is out of range for a batch of {}",
-                self.inner.len()
-            )))
-        }
+    fn state_hash(&self, row: i64) -> PyResult<u64> {
+        let row = self.row_index(row, "")?;
+        Ok(self.inner.state_at(row).bit_hash())
     }
 
     /// The whole batch as bytes (the core's `BatchSnapshot::to_bytes`: models, ids,
@@ -878,12 +890,10 @@ impl PyBatch {
     /// state, controls and a fixed-step clock of this batch's `dt` with nothing
     /// accumulated), readable by `Vehicle.from_bytes`, `add_from_bytes`, the core and the
     /// C ABI's `rc_vehicle_restore`.
-    fn vehicle_to_bytes<'py>(&self, py: Python<'py>, row: usize) -> PyResult<Bound<'py, PyBytes>> {
+    fn vehicle_to_bytes<'py>(&self, py: Python<'py>, row: i64) -> PyResult<Bound<'py, PyBytes>> {
         guard(|| {
-            let n = self.inner.len();
-            let id = *self.inner.ids().get(row).ok_or_else(|| {
-                PyIndexError::new_err(format!("row {row} is out of range for a batch of {n}"))
-            })?;
+            let row = self.row_index(row, "")?;
+            let id = self.inner.ids()[row];
             let m = self.inner.model_of(id).map_err(|e| batch_err(e, ""))?;
             let snap = VehicleSnapshot {
                 model: self.inner.models()[m.index()].clone(),
@@ -927,7 +937,7 @@ impl PyBatch {
     }
 
     /// Pickle support: a batch is rebuilt on its terrain (pickled with it) with its
-    /// thread count and `dt`, then restored from `snapshot`.
+    /// thread count and `dt`, then given the state of `__getstate__`.
     fn __getnewargs__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let terrain = Bound::new(py, self.terrain.clone())?.into_any();
         let threads = self.inner.threads().into_pyobject(py)?.into_any();
@@ -935,12 +945,36 @@ impl PyBatch {
         PyTuple::new(py, [terrain, threads, dt])
     }
 
-    fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        self.snapshot(py)
+    /// `(snapshot(), vehicle_contact, wheel_vectors)`: the core's snapshot and the two
+    /// settings that change what a step does or what it keeps.
+    fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let snap = self.snapshot(py)?.into_any();
+        let contact = self
+            .inner
+            .vehicle_contact()
+            .into_pyobject(py)?
+            .to_owned()
+            .into_any();
+        let keep = self
+            .inner
+            .keeps_wheel_vectors()
+            .into_pyobject(py)?
+            .to_owned()
+            .into_any();
+        PyTuple::new(py, [snap, contact, keep])
     }
 
-    fn __setstate__(&mut self, state: PyBackedBytes) -> PyResult<()> {
-        self.restore(state)
+    /// Reads `__getstate__`'s tuple, or the bare snapshot bytes that pickles made
+    /// before the settings were stored (those keep a new batch's settings).
+    fn __setstate__(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        if let Ok(data) = state.extract::<PyBackedBytes>() {
+            return self.restore(data);
+        }
+        let (data, contact, keep): (PyBackedBytes, bool, bool) = state.extract()?;
+        self.restore(data)?;
+        self.inner.set_vehicle_contact(contact);
+        self.inner.set_keep_wheel_vectors(keep);
+        Ok(())
     }
 
     /// Bytes this batch stores per vehicle (state, the wheels' vectors when kept,

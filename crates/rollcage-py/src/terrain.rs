@@ -123,13 +123,16 @@ impl PyFrictionMap {
 
     /// Sets every cell whose centre lies in world [x0, x1] x [y0, y1] (m) to palette
     /// index `index`.
-    fn paint_rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, index: u8) -> PyResult<()> {
-        if index as usize >= self.inner.palette.len() {
+    fn paint_rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, index: i64) -> PyResult<()> {
+        let Some(index) = u8::try_from(index)
+            .ok()
+            .filter(|&i| (i as usize) < self.inner.palette.len())
+        else {
             return Err(PyValueError::new_err(format!(
                 "`index` {index} is not in the palette (size {})",
                 self.inner.palette.len()
             )));
-        }
+        };
         self.inner.paint_rect(x0, y0, x1, y1, index);
         Ok(())
     }

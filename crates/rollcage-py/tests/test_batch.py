@@ -76,8 +76,8 @@ def test_read_fields_puts_the_named_fields_side_by_side_in_one_call():
         b.read_fields(["position_w", "no_such_field"])
     with pytest.raises(ValueError, match=r"\(4, 6\)"):
         b.read_fields(["position_w", "velocity_b"], out=np.zeros((4, 5)))
-    with pytest.raises(TypeError):
-        b.read_fields("position_w")  # a str is not a list of names
+    with pytest.raises(TypeError, match="`names`"):
+        b.read_fields(5)  # type: ignore[arg-type]
     # Listed rows only, in the order given (negative from the end): those rows of the
     # full read, bit for bit.
     some = b.read_fields(names, rows=[3, 0, -1])
@@ -200,6 +200,65 @@ def test_reset_poses_and_velocities_set_what_they_say():
         b.set_velocities(np.full((3, 3), np.inf))
     with pytest.raises(IndexError, match="row 7"):
         b.reset([7], [[0.0, 0.0, 0.0, 0.0]])
+
+
+def test_bulk_writes_check_every_row_before_they_change_any():
+    b = make_batch(3, terrain=Terrain.flat())
+    before = b.positions().copy(), b.velocities().copy()
+    # Row 1 is faster than the core takes (MAX_LINEAR_SPEED, 1000 m/s); row 0 is fine.
+    with pytest.raises(ValueError, match="row 1: state moves at 1000000 m/s"):
+        b.reset([0, 1], [[10.0, 10.0, 0.0, 0.0], [20.0, 20.0, 0.0, 0.0]], speeds=[1.0, 1e6])
+    with pytest.raises(ValueError, match="row 1"):
+        b.set_velocities([[1.0, 0.0, 0.0], [1e9, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="row 1"):
+        b.add_many(0, np.zeros((2, 4)), speeds=[1.0, 1e6])
+    assert len(b) == 3
+    assert np.array_equal(b.positions(), before[0]) and np.array_equal(b.velocities(), before[1])
+
+
+def test_a_scalar_is_given_to_every_row():
+    b = make_batch(3, terrain=Terrain.flat())
+    b.reset([0, 1, 2], np.zeros((3, 4)), speeds=5.0)
+    # yaw 0: each car moves 5 m/s along world +x (exact: the speed times cos 0 = 1).
+    assert np.array_equal(b.velocities(), np.tile([5.0, 0.0, 0.0], (3, 1)))
+    ids = b.add_many(0, np.zeros((2, 4)), speeds=2.0)
+    assert len(ids) == 2 and np.array_equal(b.velocities()[3:, 0], [2.0, 2.0])
+    b.set_controls(np.zeros(3), handbrake=0.5, reverse=True)
+    assert b.reverse_gears().all()
+
+
+def test_reverse_takes_bools_or_zero_and_one_and_refuses_other_numbers():
+    b = make_batch(3, terrain=Terrain.flat())
+    b.set_controls(np.zeros(3), reverse=np.array([0, 1, 0]))
+    assert b.reverse_gears().tolist() == [False, True, False]
+    for bad in (np.full(3, np.nan), np.full(3, 0.5), np.array([0, 2, 0])):
+        with pytest.raises(ValueError, match="row 0 is NaN|row 0 is 0.5|row 1 is 2"):
+            b.set_controls(np.zeros(3), reverse=bad)
+        assert b.reverse_gears().tolist() == [False, True, False]
+
+
+def test_index_arguments_are_integers_in_range_whatever_their_python_type():
+    b = make_batch(3)
+    # Numbers that are not integers are refused, as lists the same as as arrays.
+    with pytest.raises(TypeError, match="`rows`"):
+        b.reset([0.9, 2.2], np.zeros((2, 4)))
+    with pytest.raises(TypeError, match="`rows`"):
+        b.read_fields(["position_w"], rows=[1.7])
+    # An unsigned index past int64 does not wrap to a negative one.
+    with pytest.raises(ValueError, match="out of range"):
+        b.read_fields(["position_w"], rows=np.array([2**64 - 1], np.uint64))
+    # Negative ids, models and rows: the error of any unknown one, not OverflowError.
+    with pytest.raises(KeyError):
+        b.remove(-1)
+    with pytest.raises(IndexError, match="no model -1"):
+        b.model_params(-1)
+    # A negative row counts from the end, as in `rows=`.
+    assert b.state_hash(-1) == b.state_hash(2)
+    assert b.vehicle_to_bytes(-3) == b.vehicle_to_bytes(0)
+    with pytest.raises(IndexError, match="row -4"):
+        b.state_hash(-4)
+    # One field name as a bare string.
+    assert np.array_equal(b.read_fields("position_w"), b.read_fields(["position_w"]))
 
 
 def test_removed_vehicle_ids_go_stale():

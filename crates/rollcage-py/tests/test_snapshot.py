@@ -117,6 +117,29 @@ def test_a_pickled_batch_steps_on_exactly_like_the_original():
     assert len(restored) == len(straight) + 1
 
 
+def test_a_pickled_batch_keeps_vehicle_contact_and_compact_rows():
+    b = Batch(Terrain.flat(), dt=1 / 240)
+    b.add_model(VehicleParams.sedan())
+    # Two cars 8 m apart driving at each other at 5 m/s: with contact they meet.
+    b.add_many(0, np.array([[0.0, 0.0, 0.0, 0.0], [8.0, 0.0, np.pi, 0.0]]), speeds=[5.0, 5.0])
+    b.vehicle_contact = True
+    b.wheel_vectors = False
+    copy = pickle.loads(pickle.dumps(b))
+    assert copy.vehicle_contact and not copy.wheel_vectors
+    b.step(480)
+    copy.step(480)
+    assert [copy.state_hash(r) for r in range(2)] == [b.state_hash(r) for r in range(2)]
+    # They collided (without contact each would be about 10 m past its start).
+    x = copy.positions()[:, 0]
+    assert x[0] < x[1]
+    # A pickle's state made before the settings were stored (the bare snapshot) is read
+    # too, keeping a new batch's settings.
+    old = Batch(Terrain.flat(), 1, 1 / 240)
+    old.__setstate__(b.snapshot())
+    assert [old.state_hash(r) for r in range(2)] == [b.state_hash(r) for r in range(2)]
+    assert not old.vehicle_contact and old.wheel_vectors
+
+
 def test_batch_snapshot_restore_and_bad_bytes():
     b = busy_batch()
     b.step(20)

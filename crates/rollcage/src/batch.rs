@@ -827,7 +827,17 @@ impl Batch {
         Ok(self.state_at(self.row(id)?))
     }
 
-    /// Replaces the state of vehicle `id` (teleport, reset); it must be finite.
+    /// Whether [`Batch::add`], [`Batch::set_state`] and the resets would accept `state`:
+    /// `NonFiniteState` for a NaN or infinite position, rotation or velocity, `TooFast`
+    /// beyond [`crate::MAX_LINEAR_SPEED`] or [`crate::MAX_ANGULAR_SPEED`]. For a face
+    /// that changes many rows in one call, so that it can check them all before it
+    /// changes any.
+    pub fn check_state(state: &VehicleState) -> Result<(), BatchError> {
+        check_state(state)
+    }
+
+    /// Replaces the state of vehicle `id` (teleport, reset); it must pass
+    /// [`Batch::check_state`].
     pub fn set_state(&mut self, id: VehicleId, state: VehicleState) -> Result<(), BatchError> {
         let row = self.row(id)?;
         check_state(&state)?;
@@ -1408,6 +1418,7 @@ impl Batch {
     }
 }
 
+/// [`Batch::check_state`]'s test, shared by every method that takes a state.
 fn check_state(s: &VehicleState) -> Result<(), BatchError> {
     if s.position_w.is_finite()
         && s.rotation_wb.is_finite()

@@ -388,13 +388,14 @@ class Batch:
         """Any field of ``FIELDS``: (N, width), or (N,) for width 1."""
     def read_fields(
         self,
-        names: Sequence[str],
+        names: str | Sequence[str],
         out: _F64 | None = None,
         rows: Sequence[int] | npt.NDArray[np.integer] | None = None,
     ) -> _F64:
         """Several fields of ``FIELDS`` side by side in one call: (N, sum of widths),
         row r holding vehicle r's ``names[0]``, then ``names[1]``, ... ``rows=``: only
-        those rows, (K, sum of widths) in their order (IndexError out of range)."""
+        those rows, (K, sum of widths) in their order (IndexError out of range). A bare
+        string reads as one name."""
     def state_hash(self, row: int) -> int:
         """Bit-exact hash of the row's whole state (golden tests)."""
     def reserve_contact_pairs(self, pairs: int) -> None:
