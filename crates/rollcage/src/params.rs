@@ -92,10 +92,11 @@ pub struct ModelReadings {
     /// R5, the physical half: when true (default), no tyre force exceeds `mu * load`,
     /// braking holds the car (it supplies up to its capacity the force that stops the
     /// rolling within the step) and a handbraked wheel can lock. When false (the paper),
-    /// tyre forces are the closed forms of eq. (5), (7), (9) and a constant brake force
-    /// against the travel, not capped by grip. R5's numerical half, that friction never
-    /// reverses the slip it opposes within one step, applies either way: without it the
-    /// explicit v^2 law of eq. (5) diverges.
+    /// tyre forces are the closed forms of eq. (5), (7), (9) and a brake force of `mu`
+    /// times the brake's capacity against the travel, not capped by grip. R5's numerical
+    /// half, that friction never reverses the slip it opposes within one step, applies
+    /// either way (to the brake too): without it the explicit v^2 law of eq. (5)
+    /// diverges.
     pub friction_limit: bool,
     /// Low-speed floor of the speed in eq. (5) (m/s, >= 0). The paper's `v^2` vanishes
     /// at rest, which would leave a stopped car free to slide sideways (after a landing,

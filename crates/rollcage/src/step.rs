@@ -290,6 +290,20 @@ fn step_unchecked(
             forward * c + left * s
         }
     });
+    // Each wheel's brake capacity (N), and the load on the wheels whose brakes are on:
+    // on a slope static friction at the braked wheels holds the whole car, the
+    // free-rolling ones none, so a braked wheel's share of the car's weight along the
+    // ground is its load over that sum (with all four braked, its share of all).
+    let capacities: [f64; WHEEL_COUNT] = core::array::from_fn(|i| {
+        controls.brake * model.brake_per_wheel[i]
+            + controls.handbrake * model.handbrake_per_wheel[i]
+    });
+    let mut braked_load = 0.0;
+    for (c, &capacity) in contacts.iter().zip(&capacities) {
+        if let (Some(c), true) = (c, capacity > 0.0) {
+            braked_load += c.load;
+        }
+    }
     let mut tyre_force = [Vec3::ZERO; WHEEL_COUNT];
     let mut friction_used = [0.0; WHEEL_COUNT];
     let mut slip = [0.0; WHEEL_COUNT];
@@ -335,16 +349,22 @@ fn step_unchecked(
         // to the paper-literal readings too; only the physical half (mu * load) is off.
         let stop_long = m_long * v_long.abs() / dt;
         let rolling = rolling_resistance(p.rolling_resistance, c.load, v_long, stop_long);
-        let capacity = controls.brake * model.brake_per_wheel[i]
-            + controls.handbrake * model.handbrake_per_wheel[i];
-        let gravity_long = mass_share * p.gravity_w.dot(frame.rolling);
-        let hold = -(m_long * v_long / dt) - gravity_long - drive - rolling;
+        let capacity = capacities[i];
+        // The force that would stop this braked wheel's rolling within the step (R5),
+        // its share of the car's weight included; 0 for a wheel whose brakes are off.
+        let hold = if capacity > 0.0 {
+            let held_mass = p.mass * (c.load / braked_load);
+            let gravity_long = held_mass * p.gravity_w.dot(frame.rolling);
+            -(m_long * v_long / dt) - gravity_long - drive - rolling
+        } else {
+            0.0
+        };
         let braking = if capacity <= 0.0 {
             0.0
         } else if friction_limit {
             brake_force(capacity, hold)
         } else {
-            brake_force_literal(capacity, v_long)
+            brake_force_literal(mu, capacity, v_long, stop_long)
         };
 
         // Lateral: cornering (eq. (5)) and slope friction (eq. (9)).

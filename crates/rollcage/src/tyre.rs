@@ -6,7 +6,7 @@
 //! ([`TyreFrame`]); the step applies `f_long * rolling + f_lat * side` at the contact
 //! point, so each term's torque is `a x F` (eq. (6), (8), (10)).
 
-use crate::math::{atan, atan2, sin_cos, tan, Vec3};
+use crate::math::{atan2, sin_cos, tan, Vec3};
 
 /// The tyre's axes in the ground plane under it (world frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,8 +54,11 @@ impl TyreFrame {
 /// Road-wheel angles of the front wheels (rad, + = left) for a steering angle `steer`
 /// of the virtual centre wheel (rad). With full Ackermann (`ackermann = 1`) each wheel
 /// at lateral offset `y` (m, body frame, + = left) points at the turn centre
-/// `R = wheelbase / tan(steer)` to the side of the rear axle: `tan(delta) = L / (R - y)`;
-/// `ackermann = 0` gives both wheels `steer`.
+/// `R = wheelbase / tan(steer)` to the side of the rear axle: `tan(delta) = L / (R - y)`,
+/// with `delta` on the side of `steer`. When the centre lies between the inner wheel
+/// and the car's middle (`|R| < |y|`: a short wheelbase at a large steer) the inner
+/// wheel turns past a quarter turn, still pointing at the centre, rather than flipping
+/// to the other side. `ackermann = 0` gives both wheels `steer`.
 #[inline]
 pub fn road_wheel_angles(
     steer: f64,
@@ -68,8 +71,11 @@ pub fn road_wheel_angles(
         return [steer, steer];
     }
     let radius = wheelbase / tan(steer);
+    // For |R| > |y| this is atan(L / (R - y)) bit for bit (libm's atan2 of a positive x
+    // is the arc tangent of y / x, and atan is odd); past it the angle goes on growing.
+    let side = if steer > 0.0 { 1.0 } else { -1.0 };
     let angle = |y: f64| {
-        let exact = atan(wheelbase / (radius - y));
+        let exact = side * atan2(wheelbase, side * (radius - y));
         steer + ackermann * (exact - steer)
     };
     [angle(y_left), angle(y_right)]
@@ -153,14 +159,20 @@ pub fn brake_force(capacity: f64, hold_force: f64) -> f64 {
     hold_force.clamp(-capacity, capacity)
 }
 
-/// The paper-literal brake: the full `capacity` against the rolling velocity, unbounded
-/// by the friction limit and blind to reversal. Returns the force along `rolling` (N).
+/// The paper-literal brake (MODEL.md section 7: against the travel, proportional to the
+/// car's weight and to the ground friction): `mu * capacity` against the rolling
+/// velocity `v_long` (m/s), `capacity` (N) being the brake's share of the weight-scaled
+/// brake force, not capped by the tyre's grip. Like rolling resistance it is limited to
+/// `stop_force`, the force that would stop the rolling within this step (R5's numerical
+/// half, which the paper-literal readings keep): it never reverses the motion. Returns
+/// the force along `rolling` (N).
 #[inline]
-pub fn brake_force_literal(capacity: f64, v_long: f64) -> f64 {
+pub fn brake_force_literal(mu: f64, capacity: f64, v_long: f64, stop_force: f64) -> f64 {
+    let f = (mu * capacity).min(stop_force);
     if v_long > 0.0 {
-        -capacity
+        -f
     } else if v_long < 0.0 {
-        capacity
+        f
     } else {
         0.0
     }
@@ -209,6 +221,37 @@ mod tests {
     }
 
     #[test]
+    fn a_front_wheel_inside_the_turn_centre_turns_past_a_quarter_turn_instead_of_flipping() {
+        // Wheelbase 2 m, front wheels 0.85 m either side, steer 1.2 rad: the turn centre
+        // R = 2 / tan(1.2) = 0.78 m lies inside the left wheel (0.85 m).
+        let (l, y) = (2.0, 0.85);
+        let r = l / 1.2f64.tan();
+        assert!(r < y);
+        let [left, right] = road_wheel_angles(1.2, l, y, -y, 1.0);
+        assert!(left > core::f64::consts::FRAC_PI_2 && right > 0.0 && right < 1.2);
+        // Each wheel's axle (normal to its heading) passes through the centre (0, R),
+        // seen from the wheel at (L, y): -L cos(delta) + (R - y) sin(delta) = 0, up to
+        // the rounding of terms of about 2 m.
+        for (delta, y) in [(left, y), (right, -y)] {
+            assert!((-l * delta.cos() + (r - y) * delta.sin()).abs() < 1e-12);
+        }
+        // The angles grow with the steer through the quarter turn (no jump), and the
+        // right turn is the mirror image.
+        let mut last = 0.0;
+        for k in 1..=120 {
+            let [a, _] = road_wheel_angles(0.01 * k as f64, l, y, -y, 1.0);
+            assert!(
+                a > last && a - last < 0.05,
+                "steer {}: {last} -> {a}",
+                0.01 * k as f64
+            );
+            last = a;
+        }
+        let [l2, r2] = road_wheel_angles(-1.2, l, y, -y, 1.0);
+        assert!((l2 + right).abs() < 1e-15 && (r2 + left).abs() < 1e-15);
+    }
+
+    #[test]
     fn cornering_force_matches_the_hand_computed_value() {
         // Ka 0.4, mu 0.9, load 3678.75 N (375 kg * 9.81), v = 20 m/s, slip 0.05 rad:
         // F = -0.4 * 0.9 * 375 * 400 * 0.05 = -2700 N.
@@ -245,6 +288,16 @@ mod tests {
         assert!(((a * a + b * b).sqrt() - 2500.0).abs() < 1e-9);
         assert!((a / b - 0.75).abs() < 1e-12);
         assert_eq!(friction_circle(30.0, 40.0, 2500.0), (30.0, 40.0));
+    }
+
+    #[test]
+    fn the_literal_brake_scales_with_the_ground_friction_and_never_reverses() {
+        // mu 0.5 of a 10 kN capacity: 5 kN against the travel, either way.
+        assert_eq!(brake_force_literal(0.5, 10_000.0, 3.0, 1e9), -5000.0);
+        assert_eq!(brake_force_literal(0.5, 10_000.0, -3.0, 1e9), 5000.0);
+        // Nearly stopped: only the force that stops it within the step.
+        assert_eq!(brake_force_literal(0.5, 10_000.0, 0.01, 40.0), -40.0);
+        assert_eq!(brake_force_literal(0.5, 10_000.0, 0.0, 40.0), 0.0);
     }
 
     #[test]

@@ -99,10 +99,41 @@ fn without_the_friction_cap_braking_exceeds_mu_g() {
         literal / g
     );
     // R5 caps every tyre at mu * load: at most 0.5 g plus drag and rolling resistance
-    // (2 %). The literal brake applies its full 1.5 g of brake force regardless.
+    // (2 %). The literal brake (section 7: proportional to the weight and the ground
+    // friction) applies mu = 0.5 times its 1.5 g of brake force, 0.75 g, past the cap;
+    // 5 % covers drag and rolling resistance.
     assert!(
         capped < 0.5 * g * 1.06 && capped > 0.5 * g * 0.95,
         "capped {capped}"
     );
-    assert!(literal > 1.2 * g, "literal {literal}");
+    assert!(
+        (literal - 0.75 * g).abs() < 0.05 * 0.75 * g,
+        "literal {literal}"
+    );
+}
+
+#[test]
+fn the_literal_brake_stops_a_rolling_car_without_reversing_it() {
+    // R5's numerical half applies to the paper's brake too: braked from 0.05 m/s on
+    // the flat, the car comes to rest. A brake blind to the reversal flipped the
+    // wheels' rolling between +0.05 and -0.012 m/s every step, so the car crawled on
+    // at about 0.02 m/s for ever.
+    let terrain = flat_with_friction(0.9);
+    let mut params = VehicleParams::sedan();
+    params.readings = ModelReadings::paper();
+    let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 2.0);
+    car.state.velocity_w = Vec3::new(0.05, 0.0, 0.0);
+    car.set_controls(Controls {
+        brake: 1.0,
+        ..Controls::default()
+    })
+    .unwrap();
+    car.step_n(&terrain, DT, 240).unwrap();
+    let after_1s = car.state.position_w;
+    car.step_n(&terrain, DT, 2 * 240).unwrap();
+    let moved = (car.state.position_w - after_1s).length();
+    eprintln!("literal brake from 0.05 m/s: moved {moved:e} m from 1 s to 3 s");
+    // The paper's R2 leaves pitch undamped, so the body may still sway on its springs
+    // (millimetres at the centre of mass); a crawl of 0.02 m/s would cover 40 mm.
+    assert!(moved < 5e-3, "moved {moved} m after stopping");
 }

@@ -86,3 +86,79 @@ fn without_the_brake_a_car_rolls_down_a_lengthwise_slope() {
         dv.length()
     );
 }
+
+/// How far a sedan with `params` moved over 30 s on a `deg` degree plane rising
+/// straight ahead (nose uphill), under `controls`, stepped at `dt`, after 5 s to settle.
+fn drift_nose_uphill(params: VehicleParams, deg: f64, controls: Controls, dt: f64) -> f64 {
+    let terrain = Terrain::plane(Plane::slope(deg.to_radians(), 0.0));
+    let mut car = rollcage::Vehicle::new(params).unwrap();
+    car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
+    car.set_controls(controls).unwrap();
+    car.step_n(&terrain, dt, (5.0 / dt).round() as u32).unwrap();
+    let start = car.state.position_w;
+    car.step_n(&terrain, dt, (30.0 / dt).round() as u32)
+        .unwrap();
+    (car.state.position_w - start).length()
+}
+
+#[test]
+fn the_handbrake_or_one_axles_brakes_alone_hold_a_car_on_a_15_degree_slope() {
+    // Static friction at the two braked wheels holds the whole car: it needs
+    // m g sin 15 = 0.26 m g along the slope, and the rear (or front) tyres give up to
+    // mu = 0.9 times their load, about 0.4-0.5 m g. The free-rolling wheels hold
+    // nothing, so a brake that held only its own wheels' share of the weight let the
+    // car creep at a speed proportional to dt (0.5 m in 30 s at 1/240 s).
+    let handbrake = Controls {
+        handbrake: 1.0,
+        ..Controls::default()
+    };
+    let brake = Controls {
+        brake: 1.0,
+        ..Controls::default()
+    };
+    let mut front_only = VehicleParams::sedan();
+    front_only.brake_front_share = 1.0;
+    let mut rear_only = VehicleParams::sedan();
+    rear_only.brake_front_share = 0.0;
+    for dt in [1.0 / 240.0, 1.0 / 60.0] {
+        for (what, params, controls) in [
+            ("handbrake", VehicleParams::sedan(), handbrake),
+            ("front brakes", front_only.clone(), brake),
+            ("rear brakes", rear_only.clone(), brake),
+        ] {
+            let moved = drift_nose_uphill(params, SLOPE_DEG, controls, dt);
+            eprintln!("{what}, dt {dt}: moved {moved:e} m in 30 s");
+            // 1 mm in 30 s is "no creep", as for the four-wheel brake above.
+            assert!(moved < 1e-3, "{what} at dt {dt}: moved {moved:e} m");
+        }
+    }
+}
+
+#[test]
+fn on_a_35_degree_slope_the_handbrake_slides_where_four_braked_wheels_hold() {
+    // tan 35 = 0.70: four braked wheels give up to mu = 0.9 of the whole normal load
+    // and hold; the rear wheels alone carry at most about 60 % of it nose uphill, so
+    // at most 0.9 * 0.6 = 0.54 < 0.70, and the handbraked car slides down.
+    let four = drift_nose_uphill(
+        VehicleParams::sedan(),
+        35.0,
+        Controls {
+            brake: 1.0,
+            ..Controls::default()
+        },
+        1.0 / 240.0,
+    );
+    let rear = drift_nose_uphill(
+        VehicleParams::sedan(),
+        35.0,
+        Controls {
+            handbrake: 1.0,
+            ..Controls::default()
+        },
+        1.0 / 240.0,
+    );
+    eprintln!("35 degrees: four brakes moved {four:e} m, handbrake {rear:e} m in 30 s");
+    assert!(four < 1e-3, "four braked wheels moved {four:e} m");
+    // Sliding for 30 s at (0.70 - 0.54) g cos 35 or more covers well over 100 m.
+    assert!(rear > 100.0, "the handbraked car moved only {rear} m");
+}
