@@ -238,6 +238,51 @@ fn check_file(name: &str, text: &str) -> Output {
 const GOOD: &str = "name = \"x\"\nduration = 1.0\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.coast_down]\n";
 
 #[test]
+fn a_long_step_without_record_hz_records_every_step_and_an_explicit_rate_above_1_over_dt_is_refused(
+) {
+    // dt = 0.025 s is allowed ([1e-6, 0.05]); the default rate (50 Hz) is faster than
+    // one row per step, so it becomes 1/dt = 40 Hz instead of an error about a key the
+    // file never wrote.
+    let text = "name = \"slow\"\nduration = 0.5\ndt = 0.025\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.coast_down]\n";
+    let path = tmp("slow_dt.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = rollcage(&["check", path.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = tmp("slow_dt.csv");
+    let out = rollcage(&[
+        "run",
+        path.to_str().unwrap(),
+        "-q",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // 0.5 s of 0.025 s steps: the t = 0 row and one per step.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 1 + 1 + 20);
+    // A rate the file does set keeps its error, naming it.
+    let out = check_file(
+        "fast_record.toml",
+        "name = \"x\"\nduration = 1.0\ndt = 0.025\nrecord_hz = 50\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.coast_down]\n",
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("fast_record.toml:4:1:"), "{err}");
+    assert!(
+        err.contains("`record_hz`: 50 must be > 0 and <= 40"),
+        "{err}"
+    );
+}
+
+#[test]
 fn malformed_scenarios_get_one_located_message_and_exit_code_2() {
     // (file text, line:col expected, words the message must contain)
     let cases: &[(&str, &str, &str)] = &[

@@ -860,6 +860,10 @@ fn check_driver(d: &DriverSpec, base: &str) -> Result<(), Invalid> {
     Ok(())
 }
 
+/// Telemetry rows per second when the file sets no `record_hz` (fewer when `dt` is
+/// longer than its period: one row per step).
+const DEFAULT_RECORD_HZ: f64 = 50.0;
+
 /// The most steps one run may take (1e8: about 7 minutes of a 240 Hz car per 1e5 s).
 const MAX_STEPS: u64 = 100_000_000;
 
@@ -872,7 +876,12 @@ pub(crate) fn prepare(scenario: Scenario, base_dir: &Path) -> Result<Prepared, I
             format!("{dt} must be >= {} s", rollcage::MIN_TIME_STEP),
         ));
     }
-    let record_hz = positive("record_hz", scenario.record_hz, 1.0 / dt + 1e-9)?;
+    // Unset, the rate is 50 Hz, or one row per step when the step is longer than that:
+    // a default must never be refused for a `dt` the file is allowed to have.
+    let record_hz = match scenario.record_hz {
+        Some(hz) => positive("record_hz", hz, 1.0 / dt + 1e-9)?,
+        None => DEFAULT_RECORD_HZ.min(1.0 / dt),
+    };
     let steps = (duration / dt).round().max(1.0) as u64;
     if steps > MAX_STEPS {
         return Err(bad(

@@ -24,9 +24,10 @@ pub struct Scenario {
     #[serde(default = "default_dt")]
     pub dt: f64,
     /// Telemetry rows per second of simulated time (Hz), in (0, 1/dt]; rows fall on the
-    /// nearest whole number of steps. Default 50 Hz.
-    #[serde(default = "default_record_hz")]
-    pub record_hz: f64,
+    /// nearest whole number of steps. Default 50 Hz, or 1/dt (a row every step) when the
+    /// step is longer than 1/50 s.
+    #[serde(default)]
+    pub record_hz: Option<f64>,
     /// The ground.
     pub terrain: TerrainSpec,
     /// One or more vehicles, all on the same terrain. Unless `vehicle_contact` is on,
@@ -41,9 +42,6 @@ pub struct Scenario {
 
 fn default_dt() -> f64 {
     1.0 / 240.0
-}
-fn default_record_hz() -> f64 {
-    50.0
 }
 
 /// The `[terrain]` table: a ground shape, its base surface, solids on it and friction
