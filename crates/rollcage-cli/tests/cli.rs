@@ -283,6 +283,32 @@ fn a_long_step_without_record_hz_records_every_step_and_an_explicit_rate_above_1
 }
 
 #[test]
+fn a_npy_heightmap_with_a_huge_item_size_exits_2_with_one_line() {
+    // Header of the review's repro: an item size whose product with the sample count
+    // overflowed, then panicked slicing the data.
+    let mut header =
+        "{'descr': '<f4611686018427387904', 'fortran_order': False, 'shape': (2, 2), }".to_string();
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    bytes.extend_from_slice(header.as_bytes());
+    bytes.extend_from_slice(&[0u8; 64]);
+    std::fs::write(tmp("huge_item.npy"), bytes).unwrap();
+    let out = check_file(
+        "huge_item.toml",
+        "name = \"x\"\nduration = 1.0\n[terrain.ground.heightfield]\nfile = \"huge_item.npy\"\ncell_size = 1.0\n[[vehicles]]\n[vehicles.driver.coast_down]\n",
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.contains("is not supported"), "{err}");
+}
+
+#[test]
 fn malformed_scenarios_get_one_located_message_and_exit_code_2() {
     // (file text, line:col expected, words the message must contain)
     let cases: &[(&str, &str, &str)] = &[

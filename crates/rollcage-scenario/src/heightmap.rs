@@ -160,10 +160,24 @@ pub fn parse_npy(bytes: &[u8]) -> Result<Raster, String> {
             .map_err(|_| format!("bad .npy descr {descr:?}"))?;
         (order, kind, size)
     };
+    // Only the item sizes read below: anything else (a made-up `<f4611686018427387904`
+    // included) is refused before the size is multiplied by anything.
+    let supported = matches!(
+        (kind, size),
+        ('f', 4 | 8) | ('i' | 'u', 1 | 2 | 4 | 8) | ('b', 1)
+    );
+    if !supported {
+        return Err(format!(
+            ".npy dtype {descr:?} is not supported (float32/64 or an integer type)"
+        ));
+    }
     let big = order == '>';
-    let n = width * height;
+    // check_size bounds width * height, and size is at most 8: neither product
+    // overflows; checked anyway so that no header can make this panic.
+    let n = width.checked_mul(height).ok_or(".npy shape is too large")?;
+    let needed = n.checked_mul(size).ok_or(".npy shape is too large")?;
     let data = &bytes[start + hlen..];
-    if data.len() < n * size {
+    if data.len() < needed {
         return Err(format!(
             ".npy data is truncated: {} bytes for {n} samples of {size} bytes",
             data.len()

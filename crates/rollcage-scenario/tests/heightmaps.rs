@@ -127,6 +127,26 @@ fn truncated_or_odd_npy_files_are_errors_not_panics() {
 }
 
 #[test]
+fn npy_item_sizes_that_overflow_or_are_not_read_are_refused_with_a_message_not_a_panic() {
+    // `n * size` wrapped to 0 for this one and then indexed past the data (review repro).
+    for descr in [
+        "<f4611686018427387904",
+        "<f18446744073709551615",
+        "<i3",
+        "<f16",
+        "<u0",
+        "|b2",
+    ] {
+        let bytes = npy_bytes(descr, "(2, 2)", &[0u8; 64], false);
+        let err = rollcage_scenario::heightmap::parse_npy(&bytes)
+            .expect_err(descr)
+            .to_string();
+        assert!(err.contains("is not supported"), "{descr}: {err}");
+        assert!(err.contains(descr), "{descr}: {err}");
+    }
+}
+
+#[test]
 fn a_geotiff_takes_its_cell_size_and_origin_from_its_tags() {
     use tiff::encoder::{colortype, TiffEncoder};
     use tiff::tags::Tag;
