@@ -101,7 +101,8 @@ typedef enum {
   RC_STATUS_BUFFER_TOO_SMALL = 7,
   // A vehicle index is past the world's vehicle count.
   RC_STATUS_INDEX_OUT_OF_RANGE = 8,
-  // Too many worlds are alive at once.
+  // All 65535 world slots are in use: worlds alive, and slots retired after 65535
+  // worlds each (a handle's generation never wraps; docs/ffi.md "Handles").
   RC_STATUS_TOO_MANY_WORLDS = 9,
   // A bug inside the library: a panic was caught at the boundary.
   RC_STATUS_INTERNAL = 10,

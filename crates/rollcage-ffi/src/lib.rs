@@ -113,7 +113,8 @@ pub enum RcStatus {
     BufferTooSmall = 7,
     /// A vehicle index is past the world's vehicle count.
     IndexOutOfRange = 8,
-    /// Too many worlds are alive at once.
+    /// All 65535 world slots are in use: worlds alive, and slots retired after 65535
+    /// worlds each (a handle's generation never wraps; docs/ffi.md "Handles").
     TooManyWorlds = 9,
     /// A bug inside the library: a panic was caught at the boundary.
     Internal = 10,

@@ -9,9 +9,16 @@ use crate::{Error, RcStatus, RcWorld, Result, World};
 const INDEX_BITS: u32 = 16;
 const MAX_WORLDS: usize = (1 << INDEX_BITS) - 1;
 
+/// A slot's generations run 1 ..= `LAST_GENERATION`; destroying the world of its last
+/// generation retires the slot for good, because the next generation would wrap to one
+/// an old handle still carries and bring that handle back to life.
+const LAST_GENERATION: u16 = u16::MAX;
+
 struct Slot {
     generation: u16,
     world: Option<Box<World>>,
+    /// Never used again (see [`LAST_GENERATION`]).
+    retired: bool,
 }
 
 static SLOTS: Mutex<Vec<Slot>> = Mutex::new(Vec::new());
@@ -39,20 +46,25 @@ pub(crate) fn insert(world: World) -> Result<RcWorld> {
     if let Some((i, slot)) = slots
         .iter_mut()
         .enumerate()
-        .find(|(_, s)| s.world.is_none())
+        .find(|(_, s)| s.world.is_none() && !s.retired)
     {
         slot.world = Some(Box::new(world));
         return Ok(handle(i, slot.generation));
     }
     if slots.len() >= MAX_WORLDS {
+        let retired = slots.iter().filter(|s| s.retired).count();
         return Err(Error::new(
             RcStatus::TooManyWorlds,
-            format!("{MAX_WORLDS} worlds are alive: destroy some first"),
+            format!(
+                "{} worlds are alive and {retired} slots are retired (each after {LAST_GENERATION} worlds): destroy some first",
+                MAX_WORLDS - retired
+            ),
         ));
     }
     slots.push(Slot {
         generation: 1,
         world: Some(Box::new(world)),
+        retired: false,
     });
     Ok(handle(slots.len() - 1, 1))
 }
@@ -74,8 +86,14 @@ pub(crate) fn remove(h: RcWorld) -> Result<()> {
     let world = {
         let mut slots = lock();
         let slot = find(&mut slots, h)?;
-        // Generation 0 is skipped so a handle is never 0 in its high half either.
-        slot.generation = slot.generation.wrapping_add(1).max(1);
+        // Generations start at 1 and never wrap: a handle of a destroyed world must stay
+        // invalid for the life of the process, so a slot that has used its last
+        // generation is retired instead of reused.
+        if slot.generation == LAST_GENERATION {
+            slot.retired = true;
+        } else {
+            slot.generation += 1;
+        }
         slot.world.take()
     };
     drop(world);
