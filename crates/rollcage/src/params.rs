@@ -651,23 +651,6 @@ impl VehicleParams {
                 )?;
             }
         }
-        // The static sag must fit inside the suspension, or the car rests on its bump
-        // stops (and a spawn at ride height would start far inside the ground).
-        let g = self.gravity_w.length();
-        let masses = self.corner_masses();
-        for (i, (ks, _)) in self.suspension_constants().iter().enumerate() {
-            let sag = masses[i] * g / ks;
-            if !(sag <= self.suspension_rest_length) {
-                let field = match self.spring_mode {
-                    SpringMode::FrequencyAndDamping => "suspension_frequency_hz",
-                    SpringMode::StiffnessAndDamping => "suspension_stiffness",
-                };
-                return Err(err(
-                    field,
-                    format!("too soft: wheel {i} sags {sag:.3} m at rest, more than the rest length {:.3} m", self.suspension_rest_length),
-                ));
-            }
-        }
         check_range("max_steer_angle", self.max_steer_angle, 0.0, 1.2, false)?;
         // Documented as [0, 1] but was never checked: NaN steered every front wheel NaN.
         check_range("ackermann", self.ackermann, 0.0, 1.0, false)?;
@@ -787,6 +770,25 @@ impl VehicleParams {
                 "the centre of mass must lie between the left and right wheels",
             ));
         }
+        // The static sag must fit inside the suspension, or the car rests on its bump
+        // stops (and a spawn at ride height would start far inside the ground). Last,
+        // because it uses the mass, gravity, the mounts (corner masses) and the springs:
+        // a bad one of those is named as itself, not as a NaN sag.
+        let g = self.gravity_w.length();
+        let masses = self.corner_masses();
+        for (i, (ks, _)) in self.suspension_constants().iter().enumerate() {
+            let sag = masses[i] * g / ks;
+            if !(sag <= self.suspension_rest_length) {
+                let field = match self.spring_mode {
+                    SpringMode::FrequencyAndDamping => "suspension_frequency_hz",
+                    SpringMode::StiffnessAndDamping => "suspension_stiffness",
+                };
+                return Err(err(
+                    field,
+                    format!("too soft: wheel {i} sags {sag:.3} m at rest, more than the rest length {:.3} m", self.suspension_rest_length),
+                ));
+            }
+        }
         Ok(())
     }
 }
@@ -816,6 +818,52 @@ mod tests {
         let mut p = VehicleParams::sedan();
         p.inertia_b.rows[0][1] = 5.0;
         assert_eq!(p.validate().unwrap_err().field, "inertia_b");
+    }
+
+    #[test]
+    fn non_finite_gravity_is_named_as_gravity_not_as_a_nan_sag() {
+        for g in [f64::NAN, f64::INFINITY, 0.0] {
+            for mode in [
+                SpringMode::FrequencyAndDamping,
+                SpringMode::StiffnessAndDamping,
+            ] {
+                let mut p = VehicleParams::sedan();
+                p.spring_mode = mode;
+                p.gravity_w = Vec3::new(0.0, 0.0, g);
+                let e = p.validate().unwrap_err();
+                assert_eq!(e.field, "gravity_w", "gravity {g}, {mode:?}: {e}");
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_wheel_mounts_are_named_as_mounts_not_as_a_nan_sag() {
+        // All four mounts on one point: the lever rule of the corner masses is 0 / 0.
+        let mut p = VehicleParams::sedan();
+        p.wheel_mounts_b = [Vec3::ZERO; WHEEL_COUNT];
+        let e = p.validate().unwrap_err();
+        assert!(e.field.starts_with("wheel_mounts_b"), "{e}");
+        // A NaN mount.
+        let mut p = VehicleParams::sedan();
+        p.wheel_mounts_b[2].x = f64::NAN;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "wheel_mounts_b[2]", "{e}");
+        // Both axles at one x (the front "ahead" of the rear by nothing).
+        let mut p = VehicleParams::sedan();
+        for m in &mut p.wheel_mounts_b {
+            m.x = 0.0;
+        }
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "wheel_mounts_b", "{e}");
+    }
+
+    #[test]
+    fn a_too_soft_spring_is_still_named_after_the_other_checks() {
+        let mut p = VehicleParams::sedan();
+        p.suspension_frequency_hz = 0.05;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.field, "suspension_frequency_hz", "{e}");
+        assert!(e.reason.contains("too soft"), "{e}");
     }
 
     #[test]
