@@ -13,15 +13,46 @@ use serde::Serialize;
 use crate::driver::Driver;
 use crate::Prepared;
 
-/// One telemetry row: the state after a step and the controls that drove it.
+/// One telemetry row: the state after a step and the controls that drove it. The row at
+/// t = 0 is the spawn state with the wheel outputs and controls of the first step, which
+/// the step works out on that state.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
     /// Simulated time (s).
     pub t: f64,
     /// The vehicle's state.
     pub state: VehicleState,
-    /// Controls applied during the step that ended here (zero in the row at t = 0).
+    /// Controls applied during the step that ended here; in the row at t = 0, those of
+    /// the first step, whose wheel outputs that row shows.
     pub controls: Controls,
+}
+
+impl Sample {
+    /// Completes the row at t = 0 (the spawn state) with what the first step, `first`
+    /// under controls `c`, worked out on that state. A step computes its wheel outputs
+    /// (contact, load, compression, suspension length, slip, tyre force, friction use,
+    /// steering angle) and chassis contacts from the state it starts from, so these are
+    /// the spawn pose's own; before, the row showed the spawn state's empty outputs: a car
+    /// resting on its wheels read as airborne, with no load. Pose, velocities, wheel spin
+    /// and time stay the spawn state's, so nothing about the trajectory changes.
+    fn take_first_step_outputs(&mut self, first: &VehicleState, c: &Controls) {
+        let s = &mut self.state;
+        for (w, f) in s.wheels.iter_mut().zip(&first.wheels) {
+            w.in_contact = f.in_contact;
+            w.compression = f.compression;
+            w.suspension_length = f.suspension_length;
+            w.load = f.load;
+            w.contact_point_w = f.contact_point_w;
+            w.contact_normal_w = f.contact_normal_w;
+            w.surface_friction = f.surface_friction;
+            w.tyre_force_w = f.tyre_force_w;
+            w.friction_used = f.friction_used;
+            w.slip_angle = f.slip_angle;
+            w.steer_angle = f.steer_angle;
+        }
+        s.chassis_contacts = first.chassis_contacts;
+        self.controls = *c;
+    }
 }
 
 /// What one vehicle did over the run. Angles in degrees, distances in metres, speeds
@@ -407,6 +438,9 @@ impl Track {
                 "vehicle {name}: the state stopped being finite at t = {:.3} s",
                 k as f64 * dt + dt
             )));
+        }
+        if k == 0 {
+            self.samples[0].take_first_step_outputs(s, c);
         }
         self.acc.add(s, c, dt);
         if k + 1 == steps.steps / 2 {
