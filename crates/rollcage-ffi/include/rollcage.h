@@ -255,7 +255,8 @@ typedef struct {
   double steer;
   // Handbrake in [0, 1] (clamped).
   double handbrake;
-  // Reverse gear: 0 = forward, any other value = reverse.
+  // Reverse gear: 0 = forward, any other value = reverse; NaN is an error like a NaN
+  // in any other field.
   double reverse;
 } RcControls;
 

@@ -138,7 +138,8 @@ pub struct RcControls {
     pub steer: f64,
     /// Handbrake in [0, 1] (clamped).
     pub handbrake: f64,
-    /// Reverse gear: 0 = forward, any other value = reverse.
+    /// Reverse gear: 0 = forward, any other value = reverse; NaN is an error like a NaN
+    /// in any other field.
     pub reverse: f64,
 }
 
@@ -709,16 +710,25 @@ impl RcParams {
 }
 
 impl RcControls {
+    /// The core controls, clamped, or `RC_STATUS_INVALID_ARGUMENT` naming the first NaN
+    /// field (`reverse` included: NaN is neither 0 nor "any other value").
     pub(crate) fn to_controls(self) -> Result<Controls> {
-        Controls {
+        let c = Controls {
             throttle: self.throttle,
             brake: self.brake,
             steer: self.steer,
             handbrake: self.handbrake,
-            reverse: self.reverse != 0.0 && !self.reverse.is_nan(),
+            reverse: self.reverse != 0.0,
         }
         .validated()
-        .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
+        .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
+        if self.reverse.is_nan() {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                "control `reverse` is NaN".to_string(),
+            ));
+        }
+        Ok(c)
     }
 }
 

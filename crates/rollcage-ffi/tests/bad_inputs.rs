@@ -334,6 +334,56 @@ fn the_stability_check_is_reachable_through_the_c_abi() {
 }
 
 #[test]
+fn a_nan_reverse_is_an_invalid_argument_and_keeps_the_previous_controls() {
+    let _serial = serial();
+    let w = create("flat");
+    // SAFETY: valid world and struct pointers.
+    unsafe {
+        ok(rc_world_set_vehicle_count(w, 1), "count");
+        ok(rc_vehicle_place(w, 0, 0.0, 0.0, 0.0, 0.0), "place");
+        let backwards = RcControls {
+            throttle: 1.0,
+            reverse: 1.0,
+            ..RcControls::default()
+        };
+        ok(
+            rc_vehicle_set_controls(w, 0, &backwards, size_of::<RcControls>()),
+            "reverse",
+        );
+        for reverse in [f64::NAN, -f64::NAN] {
+            let nan = RcControls {
+                reverse,
+                ..backwards
+            };
+            expect(
+                rc_vehicle_set_controls(w, 0, &nan, size_of::<RcControls>()),
+                RcStatus::InvalidArgument,
+                "NaN reverse",
+            );
+            assert!(message().contains("reverse"), "{}", message());
+        }
+        // The reverse gear held before is still held: the car backs away.
+        ok(rc_world_step(w, 1.0 / 240.0, 240), "step");
+        let mut st = RcVehicleState::default();
+        ok(
+            rc_vehicle_get_state(w, 0, &mut st, size_of::<RcVehicleState>()),
+            "state",
+        );
+        assert!(st.forward_speed < -0.5, "{}", st.forward_speed);
+        // Infinite values are not NaN: any non-zero value is reverse.
+        let inf = RcControls {
+            reverse: f64::INFINITY,
+            ..backwards
+        };
+        ok(
+            rc_vehicle_set_controls(w, 0, &inf, size_of::<RcControls>()),
+            "infinite reverse",
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
 fn the_c_abi_computes_the_golden_hash_of_every_canonical_run() {
     let doc: serde_json::Value =
         serde_json::from_str(include_str!("../../rollcage/tests/golden.json")).unwrap();
