@@ -615,8 +615,9 @@ RcStatus rc_vehicle_restore(RcWorld world, uint32_t index, const uint8_t *data, 
 RcStatus rc_vehicle_snapshot_params(const uint8_t *data, size_t len, RcParams *out, size_t size);
 
 // Puts vehicles `first .. first + count` on autopilot: each follows the closed path
-// of `n_points` points (`path_xy`: x0, y0, x1, y1, ... in m, world) at
-// `target_speed` (m/s), starting from the path point nearest to it.
+// of `n_points` points (`path_xy`: x0, y0, x1, y1, ... in m, world; not null, aligned
+// to 8) at `target_speed` (m/s), starting from the path point nearest to it. A null
+// `path_xy` is `RC_STATUS_NULL_POINTER`, a misaligned one `RC_STATUS_INVALID_ARGUMENT`.
 RcStatus rc_world_set_autopilot(RcWorld world,
                                 uint32_t first,
                                 uint32_t count,

@@ -1662,8 +1662,9 @@ unsafe fn in_snapshot(data: *const u8, len: usize) -> Result<VehicleSnapshot> {
 }
 
 /// Puts vehicles `first .. first + count` on autopilot: each follows the closed path
-/// of `n_points` points (`path_xy`: x0, y0, x1, y1, ... in m, world) at
-/// `target_speed` (m/s), starting from the path point nearest to it.
+/// of `n_points` points (`path_xy`: x0, y0, x1, y1, ... in m, world; not null, aligned
+/// to 8) at `target_speed` (m/s), starting from the path point nearest to it. A null
+/// `path_xy` is `RC_STATUS_NULL_POINTER`, a misaligned one `RC_STATUS_INVALID_ARGUMENT`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_set_autopilot(
     world: RcWorld,
@@ -1674,9 +1675,7 @@ pub unsafe extern "C" fn rc_world_set_autopilot(
     target_speed: f64,
 ) -> RcStatus {
     guard(|| {
-        if path_xy.is_null() {
-            return Err(null("path_xy"));
-        }
+        check_ptr(path_xy, "path_xy")?;
         if !(2..=1_000_000).contains(&n_points) {
             return Err(Error::new(
                 RcStatus::InvalidArgument,
@@ -1690,7 +1689,7 @@ pub unsafe extern "C" fn rc_world_set_autopilot(
                 format!("target_speed = {speed} m/s is outside [0, 150]"),
             ));
         }
-        let raw = std::slice::from_raw_parts(path_xy, 2 * n_points as usize);
+        let raw = in_slice(path_xy, 2 * n_points as usize, "path_xy")?;
         let mut path = Vec::with_capacity(n_points as usize);
         for (k, xy) in raw.chunks_exact(2).enumerate() {
             let coord = |v: f64, i: usize| {

@@ -384,6 +384,36 @@ fn a_nan_reverse_is_an_invalid_argument_and_keeps_the_previous_controls() {
 }
 
 #[test]
+fn a_misaligned_autopilot_path_is_an_invalid_argument() {
+    let _serial = serial();
+    let w = create("flat");
+    let path = [0.0f64, 0.0, 50.0, 0.0, 50.0, 50.0, 0.0, 50.0, 0.0];
+    // SAFETY: valid world; the misaligned pointer addresses 8 * 8 readable bytes of
+    // `path` (the call must refuse it before reading).
+    unsafe {
+        ok(rc_world_set_vehicle_count(w, 1), "count");
+        let odd = path.as_ptr().cast::<u8>().add(1).cast::<f64>();
+        expect(
+            rc_world_set_autopilot(w, 0, 1, odd, 4, 10.0),
+            RcStatus::InvalidArgument,
+            "misaligned path_xy",
+        );
+        assert!(message().contains("path_xy"), "{}", message());
+        assert!(message().contains("aligned"), "{}", message());
+        expect(
+            rc_world_set_autopilot(w, 0, 1, std::ptr::null(), 4, 10.0),
+            RcStatus::NullPointer,
+            "null path_xy",
+        );
+        ok(
+            rc_world_set_autopilot(w, 0, 1, path.as_ptr(), 4, 10.0),
+            "aligned path_xy",
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
 fn the_c_abi_computes_the_golden_hash_of_every_canonical_run() {
     let doc: serde_json::Value =
         serde_json::from_str(include_str!("../../rollcage/tests/golden.json")).unwrap();
