@@ -69,6 +69,10 @@
 // gives the triangles themselves.
 #define RC_GROUND_MESH 3
 
+// The solid thickness behind each triangle of a mesh (m) that
+// [`rc_world_create_mesh`] documents as the usual choice.
+#define RC_DEFAULT_MESH_THICKNESS 1.0
+
 // `RcPrimitive::kind`: a box.
 #define RC_PRIMITIVE_BOX 0
 

@@ -84,7 +84,9 @@ pub const RC_GROUND_HEIGHTFIELD: u32 = 2;
 pub const RC_GROUND_MESH: u32 = 3;
 /// The solid thickness behind each triangle of a mesh (m) that
 /// [`rc_world_create_mesh`] documents as the usual choice.
-pub const RC_DEFAULT_MESH_THICKNESS: f64 = rollcage::terrain::DEFAULT_MESH_THICKNESS;
+// A literal, so that cbindgen writes it into the header; the core's value is checked below.
+pub const RC_DEFAULT_MESH_THICKNESS: f64 = 1.0;
+const _: () = assert!(RC_DEFAULT_MESH_THICKNESS == rollcage::terrain::DEFAULT_MESH_THICKNESS);
 
 /// `RcPrimitive::kind`: a box.
 pub const RC_PRIMITIVE_BOX: u32 = 0;

@@ -26,3 +26,55 @@ fn committed_header_matches_the_source() {
         "include/rollcage.h is stale: run `RC_UPDATE_HEADER=1 cargo test -p rollcage-ffi --test header`"
     );
 }
+
+/// The header compiles as C99 (warnings as errors) and defines the constants the ABI
+/// documents, `RC_DEFAULT_MESH_THICKNESS` among them, with the library's values. Needs a
+/// C compiler (`cc`, or `$CC`); without one the test says so and passes.
+#[test]
+fn the_header_compiles_as_c_and_defines_the_documented_constants() {
+    use std::process::Command;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    if Command::new(&cc).arg("--version").output().is_err() {
+        eprintln!("no C compiler `{cc}`: the header's C compile check is skipped");
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("rollcage-header-{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let src = out.join("constants.c");
+    let c = format!(
+        "#include \"rollcage.h\"\n\
+         _Static_assert(RC_DEFAULT_MESH_THICKNESS == {:?}, \"RC_DEFAULT_MESH_THICKNESS\");\n\
+         _Static_assert(RC_POSE_DOUBLES == {}, \"RC_POSE_DOUBLES\");\n\
+         _Static_assert(RC_ABI_VERSION == {}, \"RC_ABI_VERSION\");\n\
+         _Static_assert(sizeof(RcControls) == {}, \"RcControls\");\n\
+         _Static_assert(sizeof(RcParams) == {}, \"RcParams\");\n\
+         double thickness(void) {{ return RC_DEFAULT_MESH_THICKNESS; }}\n",
+        rollcage_ffi::RC_DEFAULT_MESH_THICKNESS,
+        rollcage_ffi::RC_POSE_DOUBLES,
+        rollcage_ffi::RC_ABI_VERSION,
+        std::mem::size_of::<rollcage_ffi::RcControls>(),
+        std::mem::size_of::<rollcage_ffi::RcParams>(),
+    );
+    std::fs::write(&src, c).unwrap();
+    // C11 for _Static_assert; the example (make ffi-test) builds as C99 with the same
+    // header.
+    let result = Command::new(&cc)
+        .args([
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-fsyntax-only",
+            "-I",
+        ])
+        .arg(dir.join("include"))
+        .arg(&src)
+        .output()
+        .expect("the C compiler runs");
+    assert!(
+        result.status.success(),
+        "the header does not compile with the documented constants:\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+}
