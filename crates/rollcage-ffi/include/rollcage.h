@@ -361,9 +361,14 @@ void rc_free(uint8_t *ptr, size_t size);
 // into `out`; `size` must be `sizeof(RcParams)`.
 RcStatus rc_params_preset(const char *name, size_t name_len, RcParams *out, size_t size);
 
-// Sets the three readings of `params` to the paper-literal ones (three-contact plane,
-// linear damping velocity, no friction limit) when `paper` is non-zero, else to the
-// project's.
+// Sets the model readings of `params` to the paper-literal ones when `paper` is
+// non-zero, else to the project's: the core's `ModelReadings::paper()` or
+// `ModelReadings::default()`, which is four fields. The three readings `ground_plane`
+// (R1: `RC_GROUND_THREE_CONTACT` / `RC_GROUND_PER_WHEEL`), `damping_velocity` (R2:
+// `RC_DAMPING_BODY_LINEAR` / `RC_DAMPING_CONTACT_POINT`) and `friction_limit` (R5: 0 / 1),
+// and `cornering_speed_floor` (m/s: 0, the paper's bare `v^2` of eq. (5) / 5, the
+// project's low-speed floor), which is part of the same reading set. Every other field
+// is left as it was.
 RcStatus rc_params_set_paper_readings(RcParams *params, size_t size, uint32_t paper);
 
 // Checks `params` as the simulation would: `RC_STATUS_INVALID_PARAMS` and a message

@@ -335,3 +335,52 @@ fn one_model_of_a_mixed_fleet_is_retuned_and_only_its_cars_feel_it() {
     }
     ok(rc_world_destroy(w), "destroy");
 }
+
+#[test]
+fn set_paper_readings_sets_the_three_readings_and_the_cornering_speed_floor_and_nothing_else() {
+    let mut p = RcParams::default();
+    // SAFETY: valid string and struct pointers of the right size.
+    unsafe {
+        ok(
+            rc_params_preset("suv".as_ptr().cast(), 3, &mut p, size_of::<RcParams>()),
+            "preset",
+        );
+        p.cornering_speed_floor = 7.5;
+        p.mass = 2345.0;
+        let before = p;
+        ok(
+            rc_params_set_paper_readings(&mut p, size_of::<RcParams>(), 1),
+            "paper",
+        );
+        assert_eq!(p.ground_plane, RC_GROUND_THREE_CONTACT);
+        assert_eq!(p.damping_velocity, RC_DAMPING_BODY_LINEAR);
+        assert_eq!(p.friction_limit, 0);
+        assert_eq!(p.cornering_speed_floor, 0.0);
+        let only_readings = |q: &RcParams| RcParams {
+            ground_plane: before.ground_plane,
+            damping_velocity: before.damping_velocity,
+            friction_limit: before.friction_limit,
+            cornering_speed_floor: before.cornering_speed_floor,
+            ..*q
+        };
+        assert_eq!(
+            only_readings(&p),
+            before,
+            "a field other than the readings changed"
+        );
+        p.cornering_speed_floor = 7.5;
+        ok(
+            rc_params_set_paper_readings(&mut p, size_of::<RcParams>(), 0),
+            "project",
+        );
+        assert_eq!(p.ground_plane, RC_GROUND_PER_WHEEL);
+        assert_eq!(p.damping_velocity, RC_DAMPING_CONTACT_POINT);
+        assert_eq!(p.friction_limit, 1);
+        assert_eq!(p.cornering_speed_floor, 5.0);
+        assert_eq!(
+            only_readings(&p),
+            before,
+            "a field other than the readings changed"
+        );
+    }
+}

@@ -119,7 +119,7 @@ impl Default for ModelReadings {
 
 impl ModelReadings {
     /// The paper read literally: three-contact plane, linear damping velocity, no
-    /// friction cap.
+    /// friction cap, and no low-speed cornering floor (the bare `v^2` of eq. (5)).
     pub fn paper() -> ModelReadings {
         ModelReadings {
             ground_plane: GroundPlaneReading::ThreeContactPlane,
