@@ -392,7 +392,9 @@ RcStatus rc_world_create(const char *scene, size_t scene_len, RcWorld *out);
 // - `palette`: null for the standard palette (`rc_world_surface` of a built-in scene
 //   lists it: 0 asphalt .. 5 ice), or `palette_count` (1-256) surfaces of
 //   `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in [0, 1]; a name that is a
-//   standard surface's keeps it, any other reads back as "custom".
+//   standard surface's keeps it, any other reads back as "custom". A palette given is
+//   checked even when `surfaces` is null (the ground is then asphalt and the palette
+//   unused).
 // - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
 //   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
 //
@@ -460,7 +462,7 @@ RcStatus rc_world_create_mesh(const double *vertices,
 // - `cells`: `cells_len` = `nx * ny` palette indices, row-major with x fastest.
 // - `palette`: null for the standard palette (0 asphalt .. 5 ice), or `palette_count`
 //   (1-256) surfaces of `palette_size` bytes, each with Kf in [0, 1]; every cell and
-//   `outside` must index it.
+//   `outside` must index it (a bad `outside` is named as such in the message).
 //
 // Bad input, a world that has vehicles or added models, or a mesh with surfaces of its
 // own gives `RC_STATUS_INVALID_ARGUMENT` (or `RC_STATUS_WRONG_SIZE`) with a message,

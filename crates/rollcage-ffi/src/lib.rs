@@ -969,7 +969,9 @@ pub unsafe extern "C" fn rc_world_create(
 /// - `palette`: null for the standard palette (`rc_world_surface` of a built-in scene
 ///   lists it: 0 asphalt .. 5 ice), or `palette_count` (1-256) surfaces of
 ///   `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in [0, 1]; a name that is a
-///   standard surface's keeps it, any other reads back as "custom".
+///   standard surface's keeps it, any other reads back as "custom". A palette given is
+///   checked even when `surfaces` is null (the ground is then asphalt and the palette
+///   unused).
 /// - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
 ///   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
 ///
@@ -1014,6 +1016,9 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
         let hf = Heightfield::new(nx, ny, g.cell_size, g.origin, heights)
             .map_err(|e| invalid(e.to_string()))?;
         let mut terrain = Terrain::heightfield(hf);
+        // Checked even when `surfaces` is null (and the palette then unused), so a bad
+        // palette is never accepted silently.
+        let palette = checked_palette(palette, palette_count, palette_size)?;
         if !surfaces.is_null() {
             let cells = in_slice(surfaces, count, "surfaces")?;
             let half = 0.5 * g.cell_size;
@@ -1024,7 +1029,7 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
                 ny,
             );
             map.cells.copy_from_slice(cells);
-            map.palette = palette_from_c(palette, palette_count, palette_size)?;
+            map.palette = palette;
             terrain = terrain
                 .with_friction_map(map)
                 .map_err(|e| invalid(format!("surfaces: {e}")))?;
@@ -1036,7 +1041,7 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
 }
 
 /// The palette a terrain call was given: the standard one for null, else `count` (1-256)
-/// surfaces of `size` bytes each (their Kf is checked where they are used).
+/// surfaces of `size` bytes each (Kf unchecked: [`checked_palette`] checks it).
 unsafe fn palette_from_c(
     palette: *const RcSurface,
     count: usize,
@@ -1056,6 +1061,27 @@ unsafe fn palette_from_c(
         .iter()
         .map(surface_from_c)
         .collect())
+}
+
+/// [`palette_from_c`] with every surface's Kf checked to lie in [0, 1]: the palette of
+/// any terrain call, whether or not anything indexes it.
+unsafe fn checked_palette(
+    palette: *const RcSurface,
+    count: usize,
+    size: usize,
+) -> Result<Vec<Surface>> {
+    let palette = palette_from_c(palette, count, size)?;
+    if let Some((k, s)) = palette
+        .iter()
+        .enumerate()
+        .find(|(_, s)| !(0.0..=1.0).contains(&s.friction))
+    {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!("palette: surface {k} has Kf {}, outside [0, 1]", s.friction),
+        ));
+    }
+    Ok(palette)
 }
 
 /// Adds `count` primitives of `size` bytes each (null when 0) to `terrain`, checked as
@@ -1142,17 +1168,7 @@ pub unsafe extern "C" fn rc_world_create_mesh(
         let triangles = t.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
         let mesh = TriangleMesh::with_thickness(vertices, triangles, thickness)
             .map_err(|e| invalid(e.to_string()))?;
-        let palette = palette_from_c(palette, palette_count, palette_size)?;
-        if let Some((k, s)) = palette
-            .iter()
-            .enumerate()
-            .find(|(_, s)| !(0.0..=1.0).contains(&s.friction))
-        {
-            return Err(invalid(format!(
-                "palette: surface {k} has Kf {}, outside [0, 1]",
-                s.friction
-            )));
-        }
+        let palette = checked_palette(palette, palette_count, palette_size)?;
         let mut terrain = if triangle_surfaces.is_null() {
             Terrain::mesh(mesh).with_surface(palette[0])
         } else {
@@ -1178,7 +1194,7 @@ pub unsafe extern "C" fn rc_world_create_mesh(
 /// - `cells`: `cells_len` = `nx * ny` palette indices, row-major with x fastest.
 /// - `palette`: null for the standard palette (0 asphalt .. 5 ice), or `palette_count`
 ///   (1-256) surfaces of `palette_size` bytes, each with Kf in [0, 1]; every cell and
-///   `outside` must index it.
+///   `outside` must index it (a bad `outside` is named as such in the message).
 ///
 /// Bad input, a world that has vehicles or added models, or a mesh with surfaces of its
 /// own gives `RC_STATUS_INVALID_ARGUMENT` (or `RC_STATUS_WRONG_SIZE`) with a message,
@@ -1208,15 +1224,19 @@ pub unsafe extern "C" fn rc_world_set_surface_map(
                 "cells: {cells_len} given, nx * ny = {count} needed"
             )));
         }
-        let outside = u8::try_from(g.outside)
-            .map_err(|_| invalid(format!("map: outside {} is not a palette index", g.outside)))?;
+        let outside = u8::try_from(g.outside).map_err(|_| {
+            invalid(format!(
+                "map: `outside` {} is not a palette index (at most 255)",
+                g.outside
+            ))
+        })?;
         let friction_map = FrictionMap {
             origin: g.origin,
             cell_size: g.cell_size,
             nx,
             ny,
             cells: in_slice(cells, count, "cells")?.to_vec(),
-            palette: palette_from_c(palette, palette_count, palette_size)?,
+            palette: checked_palette(palette, palette_count, palette_size)?,
             outside,
         };
         registry::with(world, |w| w.set_friction_map(friction_map))

@@ -247,6 +247,81 @@ fn a_custom_palette_reads_back_with_its_friction_and_a_standard_name_kept() {
 }
 
 #[test]
+fn a_palette_given_without_surfaces_is_still_checked_and_a_bad_outside_is_named() {
+    let _g = serial();
+    let mut name = [0u8; 32];
+    name[..4].copy_from_slice(b"glue");
+    let e = Exported {
+        grid: RcTerrainGrid {
+            origin: [0.0, 0.0],
+            cell_size: 2.0,
+            nx: 3,
+            ny: 2,
+            ..Default::default()
+        },
+        heights: vec![0.0; 6],
+        surfaces: vec![0; 6],
+        palette: vec![RcSurface {
+            friction: 1.5,
+            name,
+        }],
+        primitives: Vec::new(),
+    };
+    for with_surfaces in [false, true] {
+        let (s, _) = import(&e, with_surfaces);
+        expect(s, RcStatus::InvalidArgument, "Kf 1.5");
+        assert!(
+            message().contains("palette: surface 0 has Kf 1.5"),
+            "surfaces {with_surfaces}: {}",
+            message()
+        );
+    }
+    // A good palette without surfaces is accepted (and the ground is asphalt).
+    let good = Exported {
+        palette: vec![RcSurface {
+            friction: 0.5,
+            name,
+        }],
+        ..e
+    };
+    let (s, w) = import(&good, false);
+    ok(s, "a good palette, no surfaces");
+    // `outside` past the palette: the message names `outside`, not a made-up cell.
+    let map = RcSurfaceMap {
+        origin: [0.0, 0.0],
+        cell_size: 1.0,
+        nx: 1,
+        ny: 1,
+        outside: 6,
+    };
+    // SAFETY: a live struct of its size and one cell; null palette (the standard one).
+    let s = unsafe {
+        rc_world_set_surface_map(
+            w,
+            &map,
+            std::mem::size_of::<RcSurfaceMap>(),
+            [0u8].as_ptr(),
+            1,
+            std::ptr::null(),
+            0,
+            0,
+        )
+    };
+    expect(s, RcStatus::InvalidArgument, "outside 6");
+    assert!(
+        message().contains("`outside` names surface 6"),
+        "{}",
+        message()
+    );
+    assert!(
+        !message().contains("cell 18446744073709551615"),
+        "{}",
+        message()
+    );
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
 fn a_car_parks_on_a_raised_flat_heightfield_as_high_above_it_as_on_flat_ground() {
     let _g = serial();
     let lift = 1.5;

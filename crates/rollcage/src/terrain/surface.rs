@@ -79,6 +79,13 @@ pub enum FrictionMapError {
         /// The palette index it holds.
         index: u8,
     },
+    /// The `outside` index names a palette entry that does not exist.
+    BadOutsideIndex {
+        /// The palette index `outside` holds.
+        index: u8,
+        /// How many surfaces the palette has.
+        palette_len: usize,
+    },
     /// The palette is empty or holds more than 256 surfaces.
     BadPalette,
     /// A palette surface has a friction outside [0, 1] or not finite.
@@ -103,6 +110,13 @@ impl core::fmt::Display for FrictionMapError {
                 write!(
                     f,
                     "friction map: cell {cell} names surface {index}, which is not in the palette"
+                )
+            }
+            FrictionMapError::BadOutsideIndex { index, palette_len } => {
+                write!(
+                    f,
+                    "friction map: `outside` names surface {index}, which is not in the palette (indices 0 to {})",
+                    palette_len.saturating_sub(1)
                 )
             }
             FrictionMapError::BadPalette => {
@@ -201,9 +215,9 @@ impl FrictionMap {
             });
         }
         if self.outside as usize >= self.palette.len() {
-            return Err(FrictionMapError::BadSurfaceIndex {
-                cell: usize::MAX,
+            return Err(FrictionMapError::BadOutsideIndex {
                 index: self.outside,
+                palette_len: self.palette.len(),
             });
         }
         if let Some((cell, &index)) = self
@@ -254,5 +268,32 @@ impl FrictionMap {
     #[inline]
     pub fn surface_at(&self, x: f64, y: f64) -> Surface {
         self.palette[self.surface_index_at(x, y) as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_outside_index_past_the_palette_is_named_as_outside_not_as_a_cell() {
+        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 2, 2);
+        map.outside = 6;
+        let e = map.validate().unwrap_err();
+        assert_eq!(
+            e,
+            FrictionMapError::BadOutsideIndex {
+                index: 6,
+                palette_len: 6
+            }
+        );
+        let text = e.to_string();
+        assert!(text.contains("`outside` names surface 6"), "{text}");
+        assert!(!text.contains("cell"), "{text}");
+        // A bad cell is still named by its index.
+        map.outside = 0;
+        map.cells[3] = 9;
+        let text = map.validate().unwrap_err().to_string();
+        assert!(text.contains("cell 3 names surface 9"), "{text}");
     }
 }
