@@ -1170,7 +1170,9 @@ pub unsafe extern "C" fn rc_world_create_mesh(
             .map_err(|e| invalid(e.to_string()))?;
         let palette = checked_palette(palette, palette_count, palette_size)?;
         let mut terrain = if triangle_surfaces.is_null() {
-            Terrain::mesh(mesh).with_surface(palette[0])
+            Terrain::mesh(mesh)
+                .with_surface(palette[0])
+                .map_err(|e| invalid(format!("palette: {e}")))?
         } else {
             let of = in_slice(triangle_surfaces, indices_len / 3, "triangle_surfaces")?.to_vec();
             Terrain::mesh(

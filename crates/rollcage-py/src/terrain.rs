@@ -200,7 +200,9 @@ impl PyTerrain {
         }
         let mut t = Terrain::plane(Plane::horizontal(height));
         if let Some(s) = surface {
-            t = t.with_surface(parse_surface(s, "surface")?);
+            t = t
+                .with_surface(parse_surface(s, "surface")?)
+                .map_err(value_err)?;
         }
         Ok(Self::wrap(t))
     }
@@ -226,7 +228,9 @@ impl PyTerrain {
         }
         let mut t = Terrain::plane(Plane::from_point_normal(p, n));
         if let Some(s) = surface {
-            t = t.with_surface(parse_surface(s, "surface")?);
+            t = t
+                .with_surface(parse_surface(s, "surface")?)
+                .map_err(value_err)?;
         }
         Ok(Self::wrap(t))
     }
@@ -243,7 +247,9 @@ impl PyTerrain {
         }
         let mut t = Terrain::plane(Plane::slope(angle, heading));
         if let Some(s) = surface {
-            t = t.with_surface(parse_surface(s, "surface")?);
+            t = t
+                .with_surface(parse_surface(s, "surface")?)
+                .map_err(value_err)?;
         }
         Ok(Self::wrap(t))
     }
@@ -498,7 +504,9 @@ impl PyTerrain {
     /// This terrain with one surface (name or Kf) everywhere on the ground.
     fn with_surface(&self, surface: &Bound<'_, PyAny>) -> PyResult<Self> {
         let s = parse_surface(surface, "surface")?;
-        Ok(Self::wrap((*self.inner).clone().with_surface(s)))
+        Ok(Self::wrap(
+            (*self.inner).clone().with_surface(s).map_err(value_err)?,
+        ))
     }
 
     /// This terrain with `friction_map`.
@@ -604,7 +612,8 @@ fn apply_friction(t: Terrain, friction: Option<&Bound<'_, PyAny>>) -> PyResult<T
             if let Ok(map) = f.extract::<PyRef<'_, PyFrictionMap>>() {
                 t.with_friction_map(map.inner.clone()).map_err(value_err)
             } else {
-                Ok(t.with_surface(parse_surface(f, "friction")?))
+                t.with_surface(parse_surface(f, "friction")?)
+                    .map_err(value_err)
             }
         }
     }

@@ -259,11 +259,13 @@ pub fn terrain_from_obj(
     })?;
     let own_surfaces = mesh.surfaces().is_some();
     let terrain = Terrain::mesh(mesh);
-    Ok(if own_surfaces {
-        terrain
+    if own_surfaces {
+        Ok(terrain)
     } else {
-        terrain.with_surface(surface)
-    })
+        terrain
+            .with_surface(surface)
+            .map_err(|e| format!("surface: {e}"))
+    }
 }
 
 /// The triangle mesh of `[terrain.ground.mesh]`: the OBJ file's vertices turned to
@@ -502,7 +504,9 @@ fn build_terrain(t: &TerrainSpec, base_dir: &Path) -> Result<(Terrain, Option<[f
     let own_surfaces =
         matches!(terrain.ground(), rollcage::Ground::Mesh(m) if m.surfaces().is_some());
     if !is_scene && !own_surfaces {
-        terrain = terrain.with_surface(base);
+        terrain = terrain
+            .with_surface(base)
+            .map_err(|e| bad("terrain.friction", e.to_string()))?;
     }
     for (k, p) in t.primitives.iter().enumerate() {
         let path = format!("terrain.primitives[{k}]");

@@ -344,7 +344,7 @@ fn braking(v: Variant, out: &mut Outcome) {
         Surface::SNOW,
         Surface::ICE,
     ] {
-        let terrain = Terrain::flat().with_surface(s);
+        let terrain = Terrain::flat().with_surface(s).expect("a standard surface");
         let mut car = settled(p.clone(), &terrain, 3.0);
         car.state.velocity_w = Vec3::new(v0, 0.0, 0.0);
         set(
@@ -480,7 +480,7 @@ fn skidpad(v: Variant, out: &mut Outcome) {
         let g = p.gravity_w.length();
         let mu = s.friction * p.tyre_grip;
         let v_lim = (mu * g * radius).sqrt();
-        let terrain = Terrain::flat().with_surface(s);
+        let terrain = Terrain::flat().with_surface(s).expect("a standard surface");
         let mut car = settled(p.clone(), &terrain, 2.0);
         let v_start = 0.5 * v_lim;
         car.state.velocity_w = Vec3::new(v_start, 0.0, 0.0);
@@ -636,7 +636,9 @@ fn top_speed(v: Variant, out: &mut Outcome) {
     let g = p.gravity_w.length();
     let mu = p.tyre_grip * Surface::ASPHALT.friction;
     let v_top = ((mu * p.drive_force - p.rolling_resistance * p.mass * g) / p.drag_constant).sqrt();
-    let terrain = Terrain::flat().with_surface(Surface::ASPHALT);
+    let terrain = Terrain::flat()
+        .with_surface(Surface::ASPHALT)
+        .expect("asphalt");
     let mut car = settled(p, &terrain, 2.0);
     set(&mut car, Controls::throttle(1.0));
     let mut series = Series::new(format!("top_speed.{}", v.name()), &["t_s", "speed_mps"]);
@@ -688,8 +690,11 @@ fn steepest(lo: f64, hi: f64, holds: impl Fn(f64) -> bool) -> f64 {
 fn slopes(v: Variant, out: &mut Outcome) {
     let mu = Surface::GRAVEL.friction;
     let limit = mu.atan();
-    let terrain_at =
-        |theta: f64| Terrain::plane(Plane::slope(theta, 0.0)).with_surface(Surface::GRAVEL);
+    let terrain_at = |theta: f64| {
+        Terrain::plane(Plane::slope(theta, 0.0))
+            .with_surface(Surface::GRAVEL)
+            .expect("gravel")
+    };
     let braked_holds = |theta: f64| {
         let terrain = terrain_at(theta);
         let mut car = Vehicle::new(sedan(v)).expect("valid parameters");

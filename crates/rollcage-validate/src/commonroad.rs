@@ -235,10 +235,12 @@ pub const COLUMNS: [&str; 10] = [
 pub fn run(map: &Mapping, variant: Variant, name: &str, m: &Manoeuvre) -> Series {
     let mut p = map.params.clone();
     p.readings = variant.readings();
-    let terrain = Terrain::flat().with_surface(Surface {
-        name: "commonroad",
-        friction: map.surface_friction,
-    });
+    let terrain = Terrain::flat()
+        .with_surface(Surface {
+            name: "commonroad",
+            friction: map.surface_friction,
+        })
+        .expect("the mapping's Kf is in [0, 1]");
     let g = p.gravity_w.length();
     let (v0, duration) = match *m {
         Manoeuvre::SteerRamp { v0, duration, .. }

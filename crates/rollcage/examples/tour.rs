@@ -139,10 +139,12 @@ fn main() {
     report("hills", "15 m/s, weaving for 30 s", &s);
 
     // 6. The SUV rolls in a sharp turn on high friction; the sedan slides instead.
-    let grippy = Terrain::flat().with_surface(rollcage::Surface {
-        name: "dry_concrete",
-        friction: 1.0,
-    });
+    let grippy = Terrain::flat()
+        .with_surface(rollcage::Surface {
+            name: "dry_concrete",
+            friction: 1.0,
+        })
+        .expect("Kf 1 is in range");
     for (name, params) in [
         ("suv rollover", VehicleParams::suv()),
         ("sedan, same turn", sedan),

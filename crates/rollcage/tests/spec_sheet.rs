@@ -20,7 +20,7 @@ fn spec() -> VehicleSpec {
 #[test]
 fn a_car_from_a_spec_sheet_reaches_100_kmh_in_the_stated_time() {
     let params = VehicleParams::from_spec(&spec()).unwrap();
-    let terrain = Terrain::flat().with_surface(Surface::ASPHALT);
+    let terrain = Terrain::flat().with_surface(Surface::ASPHALT).unwrap();
     let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 2.0);
     car.set_controls(Controls::throttle(1.0)).unwrap();
     let t0 = car.state.time;
@@ -37,7 +37,7 @@ fn a_car_from_a_spec_sheet_reaches_100_kmh_in_the_stated_time() {
 #[test]
 fn a_car_from_a_spec_sheet_holds_its_top_speed_at_full_throttle() {
     let params = VehicleParams::from_spec(&spec()).unwrap();
-    let terrain = Terrain::flat().with_surface(Surface::ASPHALT);
+    let terrain = Terrain::flat().with_surface(Surface::ASPHALT).unwrap();
     let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 1.0);
     let v_top = 190.0 / 3.6;
     car.state.velocity_w = Vec3::new(v_top, 0.0, 0.0);
@@ -53,7 +53,7 @@ fn a_car_from_a_spec_sheet_holds_its_top_speed_at_full_throttle() {
 fn a_car_from_a_spec_sheet_grips_up_to_its_stated_lateral_g() {
     let params = VehicleParams::from_spec(&spec()).unwrap();
     let g = params.gravity_w.length();
-    let terrain = Terrain::flat().with_surface(Surface::ASPHALT);
+    let terrain = Terrain::flat().with_surface(Surface::ASPHALT).unwrap();
     let mut car: Vehicle = settled(params, &terrain, 0.0, 0.0, 0.0, 1.0);
     car.state.velocity_w = Vec3::new(25.0, 0.0, 0.0);
     car.set_controls(Controls {

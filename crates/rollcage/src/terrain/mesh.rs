@@ -416,9 +416,7 @@ impl TriangleMesh {
     ) -> Result<TriangleMesh, MeshError> {
         if palette.is_empty()
             || palette.len() > 256
-            || palette
-                .iter()
-                .any(|s| !(s.friction >= 0.0 && s.friction <= 1.0))
+            || palette.iter().any(|s| !s.has_valid_friction())
         {
             return Err(MeshError::BadPalette);
         }

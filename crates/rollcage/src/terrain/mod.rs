@@ -148,10 +148,11 @@ impl Terrain {
         Ok(self)
     }
 
-    /// Sets one surface everywhere on the ground.
-    pub fn with_surface(mut self, surface: Surface) -> Terrain {
-        self.friction = FrictionMap::uniform(surface);
-        self
+    /// Sets one surface everywhere on the ground. Refused, like a friction map's
+    /// palette ([`FrictionMap::validate`]), when its Kf is not a number in [0, 1]
+    /// ([`FrictionMapError::BadFriction`]): a NaN Kf would step the car to NaN.
+    pub fn with_surface(self, surface: Surface) -> Result<Terrain, FrictionMapError> {
+        self.with_friction_map(FrictionMap::uniform(surface))
     }
 
     /// Adds a box or ramp.
@@ -486,6 +487,83 @@ mod tests {
         let p = t.penetration(Vec3::new(1.95, 0.0, 0.3)).unwrap();
         assert!((p.depth - 0.05).abs() < 1e-12 && p.normal == Vec3::X);
         assert!(t.penetration(Vec3::new(0.0, 0.0, 1.01)).is_none());
+    }
+
+    /// Kf values every surface constructor must refuse: NaN, infinities, below 0 and
+    /// above 1.
+    const BAD_KF: [f64; 6] = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        -0.1,
+        1.0001,
+        2.0,
+    ];
+
+    fn surface_with(friction: f64) -> Surface {
+        Surface {
+            name: "custom",
+            friction,
+        }
+    }
+
+    #[test]
+    fn with_surface_refuses_a_kf_that_is_nan_negative_or_above_one() {
+        for kf in BAD_KF {
+            assert_eq!(
+                Terrain::flat().with_surface(surface_with(kf)),
+                Err(FrictionMapError::BadFriction { index: 0 }),
+                "Kf {kf}"
+            );
+        }
+        for kf in [0.0, 0.5, 1.0] {
+            let t = Terrain::flat().with_surface(surface_with(kf)).unwrap();
+            assert_eq!(t.sample(0.0, 0.0).unwrap().friction, kf);
+        }
+    }
+
+    #[test]
+    fn primitive_constructors_refuse_a_kf_that_is_nan_negative_or_above_one() {
+        for kf in BAD_KF {
+            let s = surface_with(kf);
+            let want = |r: Result<Primitive, PrimitiveError>| match r {
+                Err(PrimitiveError::BadFriction(got)) => assert!(got.total_cmp(&kf).is_eq()),
+                other => panic!("Kf {kf}: {other:?}"),
+            };
+            want(Primitive::ramp(Vec3::ZERO, 0.0, 10.0, 4.0, 2.0, s));
+            want(Primitive::cuboid(
+                Vec3::ZERO,
+                Vec3::splat(1.0),
+                crate::math::Quat::IDENTITY,
+                s,
+            ));
+            want(Primitive::new(
+                Shape::Ramp {
+                    start: Vec3::ZERO,
+                    heading: 0.0,
+                    length: 1.0,
+                    width: 1.0,
+                    height: 1.0,
+                },
+                s,
+            ));
+        }
+        for kf in [0.0, 1.0] {
+            assert!(Primitive::ramp(Vec3::ZERO, 0.0, 10.0, 4.0, 2.0, surface_with(kf)).is_ok());
+        }
+    }
+
+    #[test]
+    fn every_surface_the_constructors_accept_survives_a_round_trip_through_bytes() {
+        use crate::snapshot::{terrain_from_bytes, terrain_to_bytes};
+        for kf in [0.0, 0.37, 1.0] {
+            let s = surface_with(kf);
+            let t = Terrain::flat()
+                .with_surface(s)
+                .unwrap()
+                .with_primitive(Primitive::ramp(Vec3::ZERO, 0.0, 10.0, 4.0, 2.0, s).unwrap());
+            assert_eq!(terrain_from_bytes(&terrain_to_bytes(&t)), Ok(t));
+        }
     }
 
     #[test]

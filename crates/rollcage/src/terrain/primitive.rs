@@ -44,6 +44,8 @@ pub enum Shape {
 pub enum PrimitiveError {
     /// A dimension is not finite and positive, or a position is not finite.
     BadDimension(&'static str),
+    /// The surface's Kf is not a number in [0, 1] (it holds the value given).
+    BadFriction(f64),
 }
 
 impl core::fmt::Display for PrimitiveError {
@@ -51,6 +53,12 @@ impl core::fmt::Display for PrimitiveError {
         match self {
             PrimitiveError::BadDimension(what) => {
                 write!(f, "primitive: {what} must be finite (and > 0 for a size)")
+            }
+            PrimitiveError::BadFriction(kf) => {
+                write!(
+                    f,
+                    "primitive: surface friction Kf = {kf} must be a number in [0, 1]"
+                )
             }
         }
     }
@@ -70,7 +78,8 @@ pub struct Primitive {
 }
 
 impl Primitive {
-    /// A box with the given centre, half extents and rotation, made of `surface`.
+    /// A box with the given centre, half extents and rotation, made of `surface`
+    /// (Kf in [0, 1]; see [`Primitive::new`] for what is refused).
     pub fn cuboid(
         center: Vec3,
         half_extents: Vec3,
@@ -87,7 +96,8 @@ impl Primitive {
         )
     }
 
-    /// A ramp (see [`Shape::Ramp`]) made of `surface`.
+    /// A ramp (see [`Shape::Ramp`]) made of `surface` (Kf in [0, 1]; see
+    /// [`Primitive::new`] for what is refused).
     pub fn ramp(
         start: Vec3,
         heading: f64,
@@ -108,8 +118,15 @@ impl Primitive {
         )
     }
 
-    /// Builds the face planes and bounds of `shape`.
+    /// Builds the face planes and bounds of `shape`, made of `surface`. Refused: a
+    /// size that is not finite and > 0 or a position, heading or rotation that is not
+    /// finite ([`PrimitiveError::BadDimension`]), and a surface whose Kf is not a number
+    /// in [0, 1] ([`PrimitiveError::BadFriction`], the check
+    /// [`FrictionMap::validate`](super::FrictionMap::validate) makes of its palette).
     pub fn new(shape: Shape, surface: Surface) -> Result<Primitive, PrimitiveError> {
+        if !surface.has_valid_friction() {
+            return Err(PrimitiveError::BadFriction(surface.friction));
+        }
         let pos = |x: f64| x > 0.0 && x.is_finite();
         let mut planes = [Plane::horizontal(0.0); 6];
         let corners: Vec<Vec3>;

@@ -60,6 +60,13 @@ impl Surface {
     pub fn by_name(name: &str) -> Option<Surface> {
         Surface::STANDARD.iter().copied().find(|s| s.name == name)
     }
+
+    /// Whether Kf is a number in [0, 1], the range every constructor that takes a
+    /// surface accepts (NaN and infinities fail).
+    #[inline]
+    pub fn has_valid_friction(&self) -> bool {
+        self.friction >= 0.0 && self.friction <= 1.0
+    }
 }
 
 /// Errors building a friction map.

@@ -43,10 +43,12 @@ pub fn settled(
 
 /// Flat ground of one friction coefficient.
 pub fn flat_with_friction(friction: f64) -> Terrain {
-    Terrain::flat().with_surface(Surface {
-        name: "test",
-        friction,
-    })
+    Terrain::flat()
+        .with_surface(Surface {
+            name: "test",
+            friction,
+        })
+        .expect("Kf in [0, 1]")
 }
 
 /// Runs `seconds` of simulation with fixed controls.
