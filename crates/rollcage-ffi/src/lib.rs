@@ -1027,7 +1027,8 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
                 g.cell_size,
                 nx,
                 ny,
-            );
+            )
+            .map_err(|e| invalid(format!("surfaces: {e}")))?;
             map.cells.copy_from_slice(cells);
             map.palette = palette;
             terrain = terrain

@@ -116,8 +116,8 @@ impl PyFrictionMap {
         if nx.checked_mul(ny).is_none_or(|n| n > 1 << 28) {
             return Err(PyValueError::new_err("friction map: nx * ny is too large"));
         }
-        let inner = FrictionMap::standard([origin.0, origin.1], cell_size, nx, ny);
-        inner.validate().map_err(value_err)?;
+        let inner =
+            FrictionMap::standard([origin.0, origin.1], cell_size, nx, ny).map_err(value_err)?;
         Ok(PyFrictionMap { inner })
     }
 

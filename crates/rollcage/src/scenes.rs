@@ -96,7 +96,8 @@ pub fn demo() -> Terrain {
         h
     })
     .expect("demo: valid grid");
-    let mut map = FrictionMap::standard(origin, cell, samples - 1, samples - 1);
+    let mut map = FrictionMap::standard(origin, cell, samples - 1, samples - 1)
+        .expect("demo: valid friction grid");
     map.paint_rect(-60.0, -60.0, -20.0, -20.0, surface_index::ICE);
     map.paint_rect(-60.0, -80.0, -20.0, -60.0, surface_index::GRAVEL);
     map.paint_rect(20.0, 20.0, 120.0, 120.0, surface_index::GRASS);

@@ -100,7 +100,7 @@ fn random_terrain(rng: &mut Rng) -> Terrain {
         }
         _ => Terrain::flat(),
     };
-    let mut map = FrictionMap::standard([-30.0, -30.0], 2.0, 30, 30);
+    let mut map = FrictionMap::standard([-30.0, -30.0], 2.0, 30, 30).unwrap();
     for _ in 0..5 {
         let (x, y) = (rng.range(-30.0, 30.0), rng.range(-30.0, 30.0));
         map.paint_rect(x, y, x + 8.0, y + 8.0, (rng.next_f64() * 6.0) as u8);

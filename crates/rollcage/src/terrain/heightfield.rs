@@ -26,6 +26,14 @@ pub enum HeightfieldError {
     },
     /// Cell size not finite and positive, or origin not finite.
     BadGrid,
+    /// `nx * ny` samples do not fit in memory's address range (`nx * ny` overflows
+    /// `usize`, or their storage would pass `isize::MAX` bytes).
+    TooLarge {
+        /// Samples along x.
+        nx: usize,
+        /// Samples along y.
+        ny: usize,
+    },
 }
 
 impl core::fmt::Display for HeightfieldError {
@@ -45,6 +53,12 @@ impl core::fmt::Display for HeightfieldError {
                 write!(
                     f,
                     "heightfield: cell size must be finite and > 0, origin finite"
+                )
+            }
+            HeightfieldError::TooLarge { nx, ny } => {
+                write!(
+                    f,
+                    "heightfield: {nx} x {ny} samples are more than memory can address"
                 )
             }
         }
@@ -134,7 +148,10 @@ pub struct GroundSample {
 impl Heightfield {
     /// Builds a heightfield from `nx * ny` samples in metres, row-major with x fastest:
     /// sample `heights[j * nx + i]` sits at world
-    /// `(origin[0] + i * cell_size, origin[1] + j * cell_size)`.
+    /// `(origin[0] + i * cell_size, origin[1] + j * cell_size)`. Refused: fewer than 2
+    /// samples along an axis, a cell size that is not finite and > 0 or an origin that
+    /// is not finite, `nx * ny` overflowing `usize` ([`HeightfieldError::TooLarge`]),
+    /// a sample count other than `nx * ny`, and a sample that is not finite.
     pub fn new(
         nx: usize,
         ny: usize,
@@ -151,7 +168,9 @@ impl Heightfield {
         {
             return Err(HeightfieldError::BadGrid);
         }
-        let expected = nx * ny;
+        let expected = nx
+            .checked_mul(ny)
+            .ok_or(HeightfieldError::TooLarge { nx, ny })?;
         if heights.len() != expected {
             return Err(HeightfieldError::WrongSampleCount {
                 expected,
@@ -182,6 +201,9 @@ impl Heightfield {
     }
 
     /// Builds a heightfield by sampling `f(x, y)` (world metres) at every grid point.
+    /// Refused as [`Heightfield::new`] refuses; a grid whose samples cannot be
+    /// allocated is [`HeightfieldError::TooLarge`], and a grid too small is refused
+    /// before `f` is called.
     pub fn from_fn(
         nx: usize,
         ny: usize,
@@ -189,7 +211,13 @@ impl Heightfield {
         origin: [f64; 2],
         f: impl Fn(f64, f64) -> f64,
     ) -> Result<Heightfield, HeightfieldError> {
-        let mut heights = Vec::with_capacity(nx * ny);
+        if nx < 2 || ny < 2 {
+            return Err(HeightfieldError::TooSmall);
+        }
+        let too_large = HeightfieldError::TooLarge { nx, ny };
+        let n = nx.checked_mul(ny).ok_or(too_large.clone())?;
+        let mut heights = Vec::new();
+        heights.try_reserve_exact(n).map_err(|_| too_large)?;
         for j in 0..ny {
             for i in 0..nx {
                 heights.push(f(
@@ -636,5 +664,33 @@ mod tests {
         let t_plane = plane.raycast(origin, dir, 10.0).unwrap();
         assert!((t - t_plane).abs() < 1e-12);
         assert!((n - plane.normal).length() < 1e-12);
+    }
+
+    #[test]
+    fn a_grid_whose_sample_count_overflows_is_too_large_not_a_panic_or_a_wrap() {
+        let big = usize::MAX / 2 + 1;
+        let too_large = Err(HeightfieldError::TooLarge { nx: big, ny: 4 });
+        // `big * 4` wraps to 0 in release: an empty sample list used to pass for it.
+        assert_eq!(
+            Heightfield::new(big, 4, 1.0, [0.0; 2], Vec::new()),
+            too_large
+        );
+        assert_eq!(
+            Heightfield::new(big, 4, 1.0, [0.0; 2], vec![0.0; 8]),
+            too_large
+        );
+        assert_eq!(
+            Heightfield::from_fn(big, 4, 1.0, [0.0; 2], |_, _| 0.0),
+            too_large
+        );
+        // `nx * ny` fits in a usize, but not its samples' bytes.
+        let half = 1usize << (usize::BITS / 2 - 1);
+        assert_eq!(
+            Heightfield::from_fn(half, half, 1.0, [0.0; 2], |_, _| 0.0),
+            Err(HeightfieldError::TooLarge { nx: half, ny: half })
+        );
+        assert!(HeightfieldError::TooLarge { nx: big, ny: 4 }
+            .to_string()
+            .contains("more than memory can address"));
     }
 }

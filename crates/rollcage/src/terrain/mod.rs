@@ -567,8 +567,45 @@ mod tests {
     }
 
     #[test]
+    fn a_friction_grid_whose_cell_count_overflows_is_too_large_not_a_panic_or_a_wrap() {
+        let big = usize::MAX / 2 + 1;
+        assert_eq!(
+            FrictionMap::standard([0.0; 2], 1.0, big, 4),
+            Err(FrictionMapError::TooLarge { nx: big, ny: 4 })
+        );
+        // Fits in a usize, but is more bytes than a Vec holds.
+        let quarter = usize::MAX / 4 + 1;
+        assert_eq!(
+            FrictionMap::standard([0.0; 2], 1.0, quarter, 2),
+            Err(FrictionMapError::TooLarge { nx: quarter, ny: 2 })
+        );
+        // The fields are public: `validate` checks them the same way (`big * 4` wraps
+        // to 0 in release, which an empty cell list used to match).
+        let mut map = FrictionMap::uniform(Surface::ASPHALT);
+        (map.nx, map.ny) = (big, 4);
+        assert_eq!(
+            map.validate(),
+            Err(FrictionMapError::TooLarge { nx: big, ny: 4 })
+        );
+        assert_eq!(
+            Terrain::flat().with_friction_map(map),
+            Err(FrictionMapError::TooLarge { nx: big, ny: 4 })
+        );
+        assert_eq!(
+            FrictionMap::standard([0.0; 2], 0.0, 2, 2),
+            Err(FrictionMapError::BadGrid)
+        );
+        assert_eq!(
+            FrictionMap::standard([f64::NAN, 0.0], 1.0, 2, 2),
+            Err(FrictionMapError::BadGrid)
+        );
+        let ok = FrictionMap::standard([0.0; 2], 1.0, 3, 2).unwrap();
+        assert_eq!(ok.cells, vec![0; 6]);
+    }
+
+    #[test]
     fn friction_patches_change_the_friction_under_a_point() {
-        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 10, 10);
+        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 10, 10).unwrap();
         map.paint_rect(2.0, 2.0, 4.0, 4.0, 5);
         let t = Terrain::flat().with_friction_map(map).unwrap();
         assert_eq!(t.sample(3.0, 3.0).unwrap().friction, Surface::ICE.friction);

@@ -102,6 +102,14 @@ pub enum FrictionMapError {
     },
     /// Cell size not finite and positive, or origin not finite.
     BadGrid,
+    /// `nx * ny` cells do not fit in memory's address range (`nx * ny` overflows
+    /// `usize` or passes `isize::MAX`).
+    TooLarge {
+        /// Cells along x.
+        nx: usize,
+        /// Cells along y.
+        ny: usize,
+    },
 }
 
 impl core::fmt::Display for FrictionMapError {
@@ -139,6 +147,12 @@ impl core::fmt::Display for FrictionMapError {
                 write!(
                     f,
                     "friction map: cell size must be finite and > 0, origin finite"
+                )
+            }
+            FrictionMapError::TooLarge { nx, ny } => {
+                write!(
+                    f,
+                    "friction map: {nx} x {ny} cells are more than memory can address"
                 )
             }
         }
@@ -185,17 +199,35 @@ impl FrictionMap {
     }
 
     /// A grid over the standard palette ([`Surface::STANDARD`]), every cell asphalt;
-    /// paint patches with [`FrictionMap::paint_rect`].
-    pub fn standard(origin: [f64; 2], cell_size: f64, nx: usize, ny: usize) -> FrictionMap {
-        FrictionMap {
+    /// paint patches with [`FrictionMap::paint_rect`]. Refused as
+    /// [`FrictionMap::validate`] refuses: a cell size that is not finite and > 0 or an
+    /// origin that is not finite ([`FrictionMapError::BadGrid`]), and `nx * ny`
+    /// overflowing `usize` or passing `isize::MAX` ([`FrictionMapError::TooLarge`]).
+    pub fn standard(
+        origin: [f64; 2],
+        cell_size: f64,
+        nx: usize,
+        ny: usize,
+    ) -> Result<FrictionMap, FrictionMapError> {
+        let n = cell_count(nx, ny)?;
+        let mut map = FrictionMap {
             origin,
             cell_size,
             nx,
             ny,
-            cells: vec![0; nx * ny],
+            cells: Vec::new(),
             palette: Surface::STANDARD.to_vec(),
             outside: 0,
+        };
+        if !(cell_size > 0.0 && cell_size.is_finite())
+            || !origin[0].is_finite()
+            || !origin[1].is_finite()
+        {
+            return Err(FrictionMapError::BadGrid);
         }
+        map.cells = vec![0; n];
+        map.validate()?;
+        Ok(map)
     }
 
     /// Checks sizes, indices and friction values.
@@ -214,7 +246,7 @@ impl FrictionMap {
         {
             return Err(FrictionMapError::BadGrid);
         }
-        let expected = self.nx * self.ny;
+        let expected = cell_count(self.nx, self.ny)?;
         if self.cells.len() != expected {
             return Err(FrictionMapError::WrongCellCount {
                 expected,
@@ -278,13 +310,21 @@ impl FrictionMap {
     }
 }
 
+/// `nx * ny`, or [`FrictionMapError::TooLarge`] when it overflows or passes
+/// `isize::MAX` (the most bytes a `Vec` holds).
+fn cell_count(nx: usize, ny: usize) -> Result<usize, FrictionMapError> {
+    nx.checked_mul(ny)
+        .filter(|&n| n <= isize::MAX as usize)
+        .ok_or(FrictionMapError::TooLarge { nx, ny })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn an_outside_index_past_the_palette_is_named_as_outside_not_as_a_cell() {
-        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 2, 2);
+        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 2, 2).unwrap();
         map.outside = 6;
         let e = map.validate().unwrap_err();
         assert_eq!(
