@@ -307,7 +307,9 @@ fn main() {
     let terrain = Arc::new(scenes::bench_hills());
     let mesh = match terrain.ground() {
         rollcage::Ground::Heightfield(hf) => {
-            Arc::new(Terrain::mesh(rollcage::TriangleMesh::from_heightfield(hf)))
+            Arc::new(Terrain::mesh(
+                rollcage::TriangleMesh::from_heightfield(hf).expect("the bench hills mesh"),
+            ))
         }
         _ => unreachable!("the bench hills are a heightfield"),
     };

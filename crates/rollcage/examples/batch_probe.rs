@@ -20,9 +20,9 @@ fn main() {
     let threads = args.get(5).map_or(1, |s| s.parse().unwrap());
     let hills = scenes::bench_hills();
     let terrain = match (args.get(7).map(String::as_str), hills.ground()) {
-        (Some("mesh"), rollcage::Ground::Heightfield(hf)) => {
-            rollcage::Terrain::mesh(rollcage::TriangleMesh::from_heightfield(hf))
-        }
+        (Some("mesh"), rollcage::Ground::Heightfield(hf)) => rollcage::Terrain::mesh(
+            rollcage::TriangleMesh::from_heightfield(hf).expect("the hills mesh"),
+        ),
         _ => hills,
     };
     let mut b = Batch::new(Arc::new(terrain));

@@ -870,7 +870,7 @@ mod tests {
         let Ground::Heightfield(hf) = crate::scenes::hills(9, 16.0, 1.0).ground().clone() else {
             unreachable!("hills is a heightfield")
         };
-        let m = TriangleMesh::from_heightfield(&hf);
+        let m = TriangleMesh::from_heightfield(&hf).unwrap();
         // Every third triangle gravel, the rest snow: the surfaces travel too.
         let of = (0..m.triangles().len())
             .map(|k| u8::from(k % 3 == 0))

@@ -36,7 +36,7 @@ fn a_car_on_the_mesh_of_a_heightfield_drives_the_heightfield_run() {
     let Ground::Heightfield(hf) = hills.ground() else {
         panic!("the hills scene is a heightfield")
     };
-    let mesh = Terrain::mesh(TriangleMesh::from_heightfield(hf));
+    let mesh = Terrain::mesh(TriangleMesh::from_heightfield(hf).unwrap());
     let controls = Controls {
         throttle: 0.7,
         steer: 0.15,

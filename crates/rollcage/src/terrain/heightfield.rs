@@ -24,7 +24,8 @@ pub enum HeightfieldError {
         /// Index of the sample (row-major, x fastest).
         index: usize,
     },
-    /// Cell size not finite and positive, or origin not finite.
+    /// Cell size not finite or below `f64::MIN_POSITIVE` (about 2.2e-308 m, so its
+    /// reciprocal is finite), or origin not finite.
     BadGrid,
     /// `nx * ny` samples do not fit in memory's address range (`nx * ny` overflows
     /// `usize`, or their storage would pass `isize::MAX` bytes).
@@ -52,7 +53,7 @@ impl core::fmt::Display for HeightfieldError {
             HeightfieldError::BadGrid => {
                 write!(
                     f,
-                    "heightfield: cell size must be finite and > 0, origin finite"
+                    "heightfield: cell size must be finite and >= 2.2e-308 m (f64::MIN_POSITIVE), origin finite"
                 )
             }
             HeightfieldError::TooLarge { nx, ny } => {
@@ -149,8 +150,9 @@ impl Heightfield {
     /// Builds a heightfield from `nx * ny` samples in metres, row-major with x fastest:
     /// sample `heights[j * nx + i]` sits at world
     /// `(origin[0] + i * cell_size, origin[1] + j * cell_size)`. Refused: fewer than 2
-    /// samples along an axis, a cell size that is not finite and > 0 or an origin that
-    /// is not finite, `nx * ny` overflowing `usize` ([`HeightfieldError::TooLarge`]),
+    /// samples along an axis, a cell size that is not finite or is below
+    /// `f64::MIN_POSITIVE` (so `1 / cell_size` is finite) or an origin that is not
+    /// finite, `nx * ny` overflowing `usize` ([`HeightfieldError::TooLarge`]),
     /// a sample count other than `nx * ny`, and a sample that is not finite.
     pub fn new(
         nx: usize,
@@ -162,7 +164,7 @@ impl Heightfield {
         if nx < 2 || ny < 2 {
             return Err(HeightfieldError::TooSmall);
         }
-        if !(cell_size > 0.0 && cell_size.is_finite())
+        if !(cell_size >= f64::MIN_POSITIVE && cell_size.is_finite())
             || !origin[0].is_finite()
             || !origin[1].is_finite()
         {
@@ -692,5 +694,25 @@ mod tests {
         assert!(HeightfieldError::TooLarge { nx: big, ny: 4 }
             .to_string()
             .contains("more than memory can address"));
+    }
+
+    #[test]
+    fn a_cell_size_whose_reciprocal_overflows_is_a_bad_grid() {
+        for c in [
+            1e-310,
+            f64::MIN_POSITIVE / 2.0,
+            0.0,
+            -1.0,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            assert_eq!(
+                Heightfield::new(2, 2, c, [0.0; 2], vec![0.0; 4]),
+                Err(HeightfieldError::BadGrid),
+                "cell size {c}"
+            );
+        }
+        let hf = Heightfield::new(2, 2, f64::MIN_POSITIVE, [0.0; 2], vec![0.0; 4]).unwrap();
+        assert!(hf.inv_cell.is_finite());
     }
 }

@@ -457,9 +457,17 @@ impl TriangleMesh {
     }
 
     /// The mesh of a heightfield's surface: the same two triangles per cell, split along
-    /// the same diagonal, so its casts meet the same points (up to rounding).
-    pub fn from_heightfield(hf: &super::Heightfield) -> TriangleMesh {
+    /// the same diagonal, so its casts meet the same points (up to rounding). Refused
+    /// as [`TriangleMesh::new`] refuses: [`MeshError::TooLarge`] for more than
+    /// `u32::MAX` samples, and [`MeshError::NoTriangles`] when no cell's triangles
+    /// have an area (and barycentric coordinates) that `f64` can represent, as with
+    /// cells of 1e-90 m, which a heightfield accepts. Cells of those sizes that some
+    /// triangles survive lose the others, as any mesh loses its zero-area triangles.
+    pub fn from_heightfield(hf: &super::Heightfield) -> Result<TriangleMesh, MeshError> {
         let (nx, ny) = (hf.nx(), hf.ny());
+        if nx.saturating_mul(ny) > u32::MAX as usize {
+            return Err(MeshError::TooLarge);
+        }
         let [ox, oy] = hf.origin();
         let c = hf.cell_size();
         let vertices = (0..ny)
@@ -480,7 +488,7 @@ impl TriangleMesh {
                 triangles.push([v(i, j), v(i + 1, j + 1), v(i, j + 1)]);
             }
         }
-        TriangleMesh::new(vertices, triangles).expect("a heightfield's cells have area")
+        TriangleMesh::new(vertices, triangles)
     }
 
     /// The vertices (m, world), as given.
@@ -1005,7 +1013,7 @@ mod tests {
             0.8 * crate::math::sin(0.4 * x) * crate::math::cos(0.3 * y)
         })
         .unwrap();
-        TriangleMesh::from_heightfield(&hf)
+        TriangleMesh::from_heightfield(&hf).unwrap()
     }
 
     #[test]
@@ -1224,5 +1232,18 @@ mod tests {
             m.with_surfaces(vec![], vec![0, 0]),
             Err(MeshError::BadPalette)
         );
+    }
+
+    #[test]
+    fn a_heightfield_of_cells_too_small_for_a_triangle_area_gives_a_mesh_error_not_a_panic() {
+        let hf = super::super::Heightfield::new(2, 2, 1e-90, [0.0, 0.0], vec![0.0; 4]).unwrap();
+        assert_eq!(
+            TriangleMesh::from_heightfield(&hf),
+            Err(MeshError::NoTriangles)
+        );
+        // A grid of ordinary cells still gives its two triangles per cell.
+        let hf = super::super::Heightfield::new(3, 2, 1e-3, [0.0, 0.0], vec![0.0; 6]).unwrap();
+        let m = TriangleMesh::from_heightfield(&hf).unwrap();
+        assert_eq!(m.triangles().len(), 4);
     }
 }
