@@ -1743,10 +1743,7 @@ pub unsafe extern "C" fn rc_world_set_autopilot(
 pub extern "C" fn rc_world_set_fixed_step(world: RcWorld, dt: f64) -> RcStatus {
     guard(|| {
         let dt = checked_dt(dt)?;
-        registry::with(world, |w| {
-            w.set_fixed_step(dt);
-            Ok(())
-        })
+        registry::with(world, |w| w.set_fixed_step(dt))
     })
 }
 

@@ -70,7 +70,7 @@ impl World {
             batch,
             model_id,
             rows: Vec::new(),
-            clock: FixedStepClock::new(1.0 / 240.0, 64),
+            clock: FixedStepClock::default(),
         }
     }
 
@@ -438,9 +438,12 @@ impl World {
         Ok(())
     }
 
-    /// Sets the step of [`World::advance`].
-    pub fn set_fixed_step(&mut self, dt: f64) {
-        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
+    /// Sets the step of [`World::advance`]; a step that is not a valid time step is
+    /// refused and leaves the clock as it was.
+    pub fn set_fixed_step(&mut self, dt: f64) -> Result<()> {
+        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame)
+            .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
+        Ok(())
     }
 
     /// Readies the coming step: remembers every state in `previous` and, for the cars on
@@ -508,7 +511,7 @@ impl World {
     /// Steps for a frame of `frame_time` seconds; returns the number of steps taken.
     pub fn advance(&mut self, frame_time: f64) -> Result<u32> {
         let n = self.clock.advance(frame_time);
-        let dt = self.clock.dt;
+        let dt = self.clock.dt();
         self.step_n(dt, n)?;
         Ok(n)
     }

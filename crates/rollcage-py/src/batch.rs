@@ -899,7 +899,7 @@ impl PyBatch {
                 model: self.inner.models()[m.index()].clone(),
                 state: self.inner.state_at(row),
                 controls: self.inner.controls(id).map_err(|e| batch_err(e, ""))?,
-                clock: FixedStepClock::new(self.dt, 64),
+                clock: FixedStepClock::new(self.dt, 64).map_err(value_err)?,
             };
             Ok(PyBytes::new(py, &snap.to_bytes()))
         })
@@ -930,7 +930,7 @@ impl PyBatch {
         guard(|| {
             let snap = VehicleSnapshot::from_bytes(&data)
                 .map_err(|e| value_err(format!("`data`: {e}")))?;
-            let mut b = PyBatch::build((*terrain).clone(), threads, snap.clock.dt)?;
+            let mut b = PyBatch::build((*terrain).clone(), threads, snap.clock.dt())?;
             b.add_snapshot(&snap)?;
             Ok(b)
         })

@@ -78,24 +78,43 @@ fn gyroscopic_implicit(inertia_b: &Mat3, w: Vec3, dt: f64) -> Vec3 {
 /// Turns variable frame times into whole fixed steps, and reports how far the
 /// simulation is into the next step so a renderer can interpolate between the last two
 /// states (Glenn Fiedler's "fix your timestep").
+///
+/// The step is always a valid time step ([`crate::step::check_time_step`]): it is set
+/// only by [`FixedStepClock::new`] and [`FixedStepClock::resume`], which refuse any
+/// other (a zero step made the accumulator NaN and stopped the clock for good).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FixedStepClock {
-    /// Simulation step (s), > 0.
-    pub dt: f64,
+    dt: f64,
     /// Most steps taken for one frame; extra time is dropped (slow motion rather than a
     /// spiral of death when the host cannot keep up).
     pub max_steps_per_frame: u32,
     accumulated: f64,
 }
 
-impl FixedStepClock {
-    /// A clock with step `dt` (s) that takes at most `max_steps_per_frame` per frame.
-    pub fn new(dt: f64, max_steps_per_frame: u32) -> FixedStepClock {
+impl Default for FixedStepClock {
+    /// Steps of 1/240 s, at most 64 a frame (what a new [`crate::Vehicle`] uses).
+    fn default() -> Self {
         FixedStepClock {
-            dt,
-            max_steps_per_frame,
+            dt: 1.0 / 240.0,
+            max_steps_per_frame: 64,
             accumulated: 0.0,
         }
+    }
+}
+
+impl FixedStepClock {
+    /// A clock with step `dt` (s) that takes at most `max_steps_per_frame` per frame,
+    /// nothing accumulated. Refused ([`ClockError::BadTimeStep`]) unless `dt` is a
+    /// valid time step ([`crate::step::check_time_step`]: finite, in
+    /// [[`crate::MIN_TIME_STEP`], [`crate::MAX_TIME_STEP`]]), as
+    /// [`FixedStepClock::resume`] refuses it.
+    pub fn new(dt: f64, max_steps_per_frame: u32) -> Result<FixedStepClock, ClockError> {
+        FixedStepClock::resume(dt, max_steps_per_frame, 0.0)
+    }
+
+    /// The simulation step (s), a valid time step.
+    pub fn dt(&self) -> f64 {
+        self.dt
     }
 
     /// A clock that continues from `accumulated` seconds of frame time not simulated yet
@@ -155,7 +174,7 @@ impl FixedStepClock {
     }
 }
 
-/// Why [`FixedStepClock::resume`] refused a clock.
+/// Why [`FixedStepClock::new`] or [`FixedStepClock::resume`] refused a clock.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ClockError {
     /// The step is not finite or outside [[`crate::MIN_TIME_STEP`],
@@ -190,7 +209,7 @@ mod tests {
 
     #[test]
     fn an_infinite_frame_takes_the_most_steps_and_leaves_a_working_clock() {
-        let mut c = FixedStepClock::new(0.01, 8);
+        let mut c = FixedStepClock::new(0.01, 8).unwrap();
         assert_eq!(c.advance(f64::INFINITY), 8);
         assert_eq!(c.accumulated(), 0.0);
         assert_eq!(c.advance(0.025), 2);
@@ -201,9 +220,9 @@ mod tests {
 
     #[test]
     fn a_clock_resumes_only_from_what_advance_can_leave() {
-        let mut c = FixedStepClock::new(0.01, 8);
+        let mut c = FixedStepClock::new(0.01, 8).unwrap();
         c.advance(0.037);
-        let r = FixedStepClock::resume(c.dt, c.max_steps_per_frame, c.accumulated()).unwrap();
+        let r = FixedStepClock::resume(c.dt(), c.max_steps_per_frame, c.accumulated()).unwrap();
         assert_eq!(r, c);
         for (dt, acc) in [
             (0.01, -1e-9),
@@ -222,8 +241,8 @@ mod tests {
     #[test]
     fn the_clock_takes_the_same_steps_at_30_and_144_hz() {
         let dt = 1.0 / 240.0;
-        let mut a = FixedStepClock::new(dt, 64);
-        let mut b = FixedStepClock::new(dt, 64);
+        let mut a = FixedStepClock::new(dt, 64).unwrap();
+        let mut b = FixedStepClock::new(dt, 64).unwrap();
         let (mut na, mut nb) = (0u32, 0u32);
         for _ in 0..30 {
             na += a.advance(1.0 / 30.0);
@@ -234,5 +253,23 @@ mod tests {
         // One second of frames is 240 steps either way, give or take the step in flight.
         assert!((na as i64 - 240).abs() <= 1 && (nb as i64 - 240).abs() <= 1);
         assert!(a.alpha() >= 0.0 && a.alpha() < 1.0);
+    }
+
+    #[test]
+    fn new_refuses_a_step_that_check_time_step_refuses_so_no_clock_goes_nan() {
+        for dt in [0.0, -0.01, f64::NAN, f64::INFINITY, 1e-9, 1.0] {
+            let r = FixedStepClock::new(dt, 8);
+            assert!(
+                matches!(r, Err(ClockError::BadTimeStep(got)) if got.total_cmp(&dt).is_eq()),
+                "dt {dt}: {r:?}"
+            );
+        }
+        let c = FixedStepClock::new(0.01, 8).unwrap();
+        assert_eq!(
+            (c.dt(), c.max_steps_per_frame, c.accumulated()),
+            (0.01, 8, 0.0)
+        );
+        let d = FixedStepClock::default();
+        assert_eq!(FixedStepClock::new(d.dt(), d.max_steps_per_frame), Ok(d));
     }
 }

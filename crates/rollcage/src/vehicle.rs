@@ -43,7 +43,7 @@ impl Vehicle {
             model,
             state: VehicleState::default(),
             controls: Controls::default(),
-            clock: FixedStepClock::new(1.0 / 240.0, 64),
+            clock: FixedStepClock::default(),
         }
     }
 
@@ -120,8 +120,8 @@ impl Vehicle {
 
     /// Sets the fixed step used by [`Vehicle::advance`] (default 1/240 s).
     pub fn set_fixed_step(&mut self, dt: f64) -> Result<(), StepError> {
-        check_time_step(dt)?;
-        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame);
+        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame)
+            .map_err(|_| StepError::BadTimeStep(dt))?;
         Ok(())
     }
 
@@ -134,7 +134,7 @@ impl Vehicle {
             terrain,
             &mut self.state,
             &self.controls,
-            self.clock.dt,
+            self.clock.dt(),
             n,
         );
         n
@@ -231,7 +231,7 @@ impl VehicleSnapshot {
         snapshot::write_params(&mut w, self.model.params());
         snapshot::write_controls(&mut w, &self.controls);
         snapshot::write_state(&mut w, &self.state);
-        w.f64(self.clock.dt);
+        w.f64(self.clock.dt());
         w.u32(self.clock.max_steps_per_frame);
         w.f64(self.clock.accumulated());
         snapshot::frame(

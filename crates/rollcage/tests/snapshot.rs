@@ -401,7 +401,7 @@ fn a_thousand_frames_equal_five_hundred_a_byte_restore_into_a_fresh_vehicle_and_
 
     // And the accumulator matters: the same restore with an emptied clock ends elsewhere.
     let mut snap = VehicleSnapshot::from_bytes(&bytes).unwrap();
-    snap.clock = FixedStepClock::new(snap.clock.dt, snap.clock.max_steps_per_frame);
+    snap.clock = FixedStepClock::new(snap.clock.dt(), snap.clock.max_steps_per_frame).unwrap();
     let mut no_clock = Vehicle::from_snapshot(&snap);
     for i in 500..1000 {
         drive_frame(&mut no_clock, &terrain, i);
@@ -529,7 +529,7 @@ fn vehicle_reframed(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
 fn a_well_framed_vehicle_snapshot_with_impossible_content_is_refused() {
     let bytes = small_vehicle_bytes();
     let snap = VehicleSnapshot::from_bytes(&bytes).unwrap();
-    let dt = snap.clock.dt;
+    let dt = snap.clock.dt();
     let body_len = bytes.len() - snapshot::FRAME_OVERHEAD;
     // Body: params | controls | state | dt f64 | max steps u32 | accumulated f64.
     let (acc_at, dt_at) = (body_len - 8, body_len - 20);
