@@ -198,7 +198,7 @@ impl PyTerrain {
         if !height.is_finite() {
             return Err(PyValueError::new_err("`height` must be finite"));
         }
-        let mut t = Terrain::plane(Plane::horizontal(height));
+        let mut t = Terrain::plane(Plane::horizontal(height)).map_err(value_err)?;
         if let Some(s) = surface {
             t = t
                 .with_surface(parse_surface(s, "surface")?)
@@ -226,7 +226,7 @@ impl PyTerrain {
                 "`normal` must be finite with z > 0 and `point` finite",
             ));
         }
-        let mut t = Terrain::plane(Plane::from_point_normal(p, n));
+        let mut t = Terrain::plane(Plane::from_point_normal(p, n)).map_err(value_err)?;
         if let Some(s) = surface {
             t = t
                 .with_surface(parse_surface(s, "surface")?)
@@ -245,7 +245,7 @@ impl PyTerrain {
                 "`angle` must be in [0, pi/2) rad and `heading` finite",
             ));
         }
-        let mut t = Terrain::plane(Plane::slope(angle, heading));
+        let mut t = Terrain::plane(Plane::slope(angle, heading)).map_err(value_err)?;
         if let Some(s) = surface {
             t = t
                 .with_surface(parse_surface(s, "surface")?)

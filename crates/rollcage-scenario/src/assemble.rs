@@ -457,6 +457,7 @@ fn build_terrain(t: &TerrainSpec, base_dir: &Path) -> Result<(Terrain, Option<[f
         GroundSpec::Flat { height } => {
             let z = finite_in("terrain.ground.flat.height", *height, -1e5, 1e5)?;
             Terrain::plane(Plane::horizontal(z))
+                .map_err(|e| bad("terrain.ground.flat", e.to_string()))?
         }
         GroundSpec::Plane {
             slope_deg,
@@ -468,7 +469,7 @@ fn build_terrain(t: &TerrainSpec, base_dir: &Path) -> Result<(Terrain, Option<[f
             let z = finite_in("terrain.ground.plane.height", *height, -1e5, 1e5)?;
             let mut p = Plane::slope(s.to_radians(), hd.to_radians());
             p.offset = p.normal.z * z;
-            Terrain::plane(p)
+            Terrain::plane(p).map_err(|e| bad("terrain.ground.plane", e.to_string()))?
         }
         GroundSpec::Scene { name } => rollcage::scenes::by_name(name).ok_or_else(|| {
             bad(

@@ -692,6 +692,7 @@ fn slopes(v: Variant, out: &mut Outcome) {
     let limit = mu.atan();
     let terrain_at = |theta: f64| {
         Terrain::plane(Plane::slope(theta, 0.0))
+            .expect("a slope below 90 degrees")
             .with_surface(Surface::GRAVEL)
             .expect("gravel")
     };

@@ -48,8 +48,9 @@ pub fn bench_hills() -> Terrain {
     hills(256, 512.0, 2.0)
 }
 
-/// A plane sloping by `angle` (rad) up towards +x, asphalt.
-pub fn slope(angle: f64) -> Terrain {
+/// A plane sloping by `angle` (rad, in [0, pi/2)) up towards +x, asphalt; another
+/// angle is refused as [`Terrain::plane`] refuses its plane.
+pub fn slope(angle: f64) -> Result<Terrain, crate::terrain::PlaneError> {
     Terrain::plane(Plane::slope(angle, 0.0))
 }
 
@@ -205,7 +206,7 @@ pub fn by_name(name: &str) -> Option<Terrain> {
     match name {
         "flat" => Some(Terrain::flat()),
         "hills" => Some(bench_hills()),
-        "slope15" => Some(slope(15f64.to_radians())),
+        "slope15" => Some(slope(15f64.to_radians()).expect("15 degrees is a ground slope")),
         "ramp_jump" => Some(ramp_jump(10.0, 1.5)),
         "demo" => Some(demo()),
         "overpass" => Some(overpass()),

@@ -760,11 +760,6 @@ pub fn read_terrain(r: &mut Reader) -> Result<Terrain, SnapshotError> {
         }
         v => return Err(invalid(format!("ground kind {v} is not 0, 1, 2 or 3"))),
     };
-    if let Ground::Plane(p) = &ground {
-        if !(p.normal.is_finite() && p.offset.is_finite() && p.normal.length() > 0.0) {
-            return Err(invalid("plane ground: normal or offset not finite"));
-        }
-    }
     let origin = [r.f64()?, r.f64()?];
     let cell_size = r.f64()?;
     let nx = r.u64()? as usize;
@@ -785,6 +780,7 @@ pub fn read_terrain(r: &mut Reader) -> Result<Terrain, SnapshotError> {
         outside: r.u8()?,
     };
     let mut t = Terrain::new(ground)
+        .map_err(|e| invalid(format!("ground: {e}")))?
         .with_friction_map(map)
         .map_err(|e| invalid(format!("friction map: {e}")))?;
     let n = r.count(1)?;

@@ -9,7 +9,7 @@ use rollcage::{scenes, Controls, Terrain, Vehicle, VehicleParams};
 /// Creep (m) of a sedan parked with full brake on a plane of `deg` degrees, over 10 s
 /// after 2 s to settle, at 1/120 s; None when it slid away (more than 1 m).
 fn creep_on_slope(params: VehicleParams, deg: f64) -> Option<f64> {
-    let terrain = scenes::slope(deg.to_radians());
+    let terrain = scenes::slope(deg.to_radians()).unwrap();
     let mut car = Vehicle::new(params).unwrap();
     car.place_on_ground(&terrain, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.05);
     car.set_controls(Controls {

@@ -10,7 +10,7 @@ use rollcage::{
 
 #[test]
 fn the_three_contact_plane_equals_per_wheel_casts_on_planar_ground() {
-    let terrain = Terrain::plane(Plane::slope(0.12, 0.7));
+    let terrain = Terrain::plane(Plane::slope(0.12, 0.7)).unwrap();
     let run = |ground_plane| {
         let mut params = VehicleParams::sedan();
         params.readings.ground_plane = ground_plane;

@@ -87,7 +87,7 @@ fn validation_never_panics_and_whatever_it_accepts_steps_finitely() {
 
 fn random_terrain(rng: &mut Rng) -> Terrain {
     let mut t = match (rng.next_f64() * 3.0) as u32 {
-        0 => Terrain::plane(Plane::slope(rng.range(0.0, 0.5), rng.range(-3.2, 3.2))),
+        0 => Terrain::plane(Plane::slope(rng.range(0.0, 0.5), rng.range(-3.2, 3.2))).unwrap(),
         1 => {
             let n = 41;
             let amp = rng.range(0.0, 1.5);

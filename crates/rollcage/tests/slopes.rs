@@ -9,7 +9,7 @@ const SLOPE_DEG: f64 = 15.0;
 /// Parks on a plane rising towards `uphill` (rad from the car's heading), with the
 /// brake, and returns how far the car moved over 30 s after it settled.
 fn parked_drift(uphill: f64, brake: f64) -> f64 {
-    let terrain = Terrain::plane(Plane::slope(SLOPE_DEG.to_radians(), uphill));
+    let terrain = Terrain::plane(Plane::slope(SLOPE_DEG.to_radians(), uphill)).unwrap();
     let mut car = rollcage::Vehicle::new(VehicleParams::sedan()).unwrap();
     car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
     // The spawn is level; let it fall onto the slope and settle with the brake on.
@@ -59,7 +59,7 @@ fn a_car_stays_put_on_a_15_degree_side_slope() {
 #[test]
 fn without_the_brake_a_car_rolls_down_a_lengthwise_slope() {
     let theta = SLOPE_DEG.to_radians();
-    let terrain = Terrain::plane(Plane::slope(theta, 0.0));
+    let terrain = Terrain::plane(Plane::slope(theta, 0.0)).unwrap();
     let params = VehicleParams::sedan();
     let mut car = rollcage::Vehicle::new(params.clone()).unwrap();
     car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);

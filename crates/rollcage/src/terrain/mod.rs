@@ -13,7 +13,7 @@ mod surface;
 
 pub use heightfield::{GroundSample, Heightfield, HeightfieldError};
 pub use mesh::{append_box, MeshError, TriangleMesh, DEFAULT_MESH_THICKNESS};
-pub use plane::Plane;
+pub use plane::{Plane, PlaneError, PLANE_NORMAL_TOLERANCE};
 pub use primitive::{Primitive, PrimitiveError, Shape};
 pub use surface::{FrictionMap, FrictionMapError, Surface};
 
@@ -90,8 +90,19 @@ impl Default for Terrain {
 }
 
 impl Terrain {
-    /// Builds a terrain over `ground` with asphalt everywhere and no primitives.
-    pub fn new(ground: Ground) -> Terrain {
+    /// Builds a terrain over `ground` with asphalt everywhere and no primitives. A plane
+    /// ground must pass [`Plane::validate`] (a unit normal with z > 0; its fields are
+    /// public, so it is checked here); every other ground was checked when it was
+    /// built.
+    pub fn new(ground: Ground) -> Result<Terrain, PlaneError> {
+        if let Ground::Plane(p) = &ground {
+            p.validate()?;
+        }
+        Ok(Terrain::over(ground))
+    }
+
+    /// [`Terrain::new`] over a ground known to be valid.
+    fn over(ground: Ground) -> Terrain {
         let mut t = Terrain {
             ground,
             primitives: Vec::new(),
@@ -104,17 +115,21 @@ impl Terrain {
 
     /// Flat asphalt at z = 0.
     pub fn flat() -> Terrain {
-        Terrain::new(Ground::Plane(Plane::horizontal(0.0)))
+        Terrain::over(Ground::Plane(Plane::horizontal(0.0)))
     }
 
-    /// An infinite plane.
-    pub fn plane(plane: Plane) -> Terrain {
+    /// An infinite plane of asphalt. Refused unless it passes [`Plane::validate`]:
+    /// normal and offset finite, normal of unit length (within
+    /// [`PLANE_NORMAL_TOLERANCE`]; [`Plane::from_point_normal`] normalises one) and
+    /// pointing up (z > 0). A normal of length 2 used to halve the wheel loads, and a
+    /// downward one to put the car inside the ground.
+    pub fn plane(plane: Plane) -> Result<Terrain, PlaneError> {
         Terrain::new(Ground::Plane(plane))
     }
 
     /// A heightfield.
     pub fn heightfield(hf: Heightfield) -> Terrain {
-        Terrain::new(Ground::Heightfield(hf))
+        Terrain::over(Ground::Heightfield(hf))
     }
 
     /// A triangle mesh. Its triangles' own surfaces give the friction where it has them
@@ -123,7 +138,7 @@ impl Terrain {
     /// bridge has the friction of the ground under it.
     pub fn mesh(mesh: TriangleMesh) -> Terrain {
         let palette = mesh.surfaces().map(|(p, _)| p.to_vec());
-        let mut t = Terrain::new(Ground::Mesh(mesh));
+        let mut t = Terrain::over(Ground::Mesh(mesh));
         if let Some(palette) = palette {
             t.friction = FrictionMap {
                 palette,
@@ -480,7 +495,7 @@ mod tests {
             Surface::GRAVEL,
         )
         .unwrap();
-        let t = Terrain::new(Ground::None).with_primitive(b);
+        let t = Terrain::new(Ground::None).unwrap().with_primitive(b);
         let p = t.penetration(Vec3::new(0.0, 0.0, 0.9)).unwrap();
         assert!((p.depth - 0.1).abs() < 1e-12 && p.normal == Vec3::Z);
         assert_eq!(p.friction, Surface::GRAVEL.friction);
@@ -601,6 +616,53 @@ mod tests {
         );
         let ok = FrictionMap::standard([0.0; 2], 1.0, 3, 2).unwrap();
         assert_eq!(ok.cells, vec![0; 6]);
+    }
+
+    #[test]
+    fn a_ground_plane_must_have_a_finite_unit_upward_normal() {
+        let plane = |x: f64, y: f64, z: f64| Plane {
+            normal: Vec3::new(x, y, z),
+            offset: 0.0,
+        };
+        for (p, want) in [
+            (plane(0.0, 0.0, 2.0), PlaneError::NotUnit { length: 2.0 }),
+            (plane(0.0, 0.0, 0.5), PlaneError::NotUnit { length: 0.5 }),
+            (plane(0.0, 0.0, 0.0), PlaneError::NotUnit { length: 0.0 }),
+            (plane(0.0, 0.0, -1.0), PlaneError::NotUpward { z: -1.0 }),
+            (plane(1.0, 0.0, 0.0), PlaneError::NotUpward { z: 0.0 }),
+            (plane(0.0, 0.0, f64::NAN), PlaneError::NotFinite),
+            (plane(0.0, f64::INFINITY, 1.0), PlaneError::NotFinite),
+            (
+                Plane {
+                    normal: Vec3::Z,
+                    offset: f64::NAN,
+                },
+                PlaneError::NotFinite,
+            ),
+            (
+                Plane::from_point_normal(Vec3::ZERO, Vec3::ZERO),
+                PlaneError::NotUnit { length: 0.0 },
+            ),
+            (
+                Plane::slope(2.0, 0.0),
+                PlaneError::NotUpward {
+                    z: crate::math::cos(2.0),
+                },
+            ),
+        ] {
+            assert_eq!(Terrain::plane(p), Err(want), "{p:?}");
+            assert_eq!(Terrain::new(Ground::Plane(p)), Err(want), "{p:?}");
+            assert!(!want.to_string().is_empty());
+        }
+        // What the constructors build passes, and the ground is the plane given.
+        for p in [
+            Plane::horizontal(1.5),
+            Plane::slope(0.26, 0.7),
+            Plane::from_point_normal(Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.1, -0.2, 3.0)),
+            plane(0.6, 0.0, 0.8),
+        ] {
+            assert_eq!(Terrain::plane(p).unwrap().ground(), &Ground::Plane(p));
+        }
     }
 
     #[test]

@@ -2,17 +2,79 @@
 
 use crate::math::{cos, sin, Vec3};
 
+/// How far the length of a ground plane's normal may be from 1 ([`Plane::validate`]):
+/// room for the rounding of a normal computed in `f64` (a normalised vector is within
+/// a few 1e-16 of unit length), none for a normal that scales the plane's forces.
+pub const PLANE_NORMAL_TOLERANCE: f64 = 1e-9;
+
+/// Why a plane is no ground plane ([`Plane::validate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlaneError {
+    /// The normal or the offset is NaN or infinite.
+    NotFinite,
+    /// The normal's length is further than [`PLANE_NORMAL_TOLERANCE`] from 1 (a normal
+    /// of length 2 halved the wheel loads); [`Plane::from_point_normal`] normalises.
+    NotUnit {
+        /// The normal's length.
+        length: f64,
+    },
+    /// The normal's z component is not positive: the ground would face sideways or
+    /// down.
+    NotUpward {
+        /// The normal's z component.
+        z: f64,
+    },
+}
+
+impl core::fmt::Display for PlaneError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PlaneError::NotFinite => write!(f, "plane: normal and offset must be finite"),
+            PlaneError::NotUnit { length } => write!(
+                f,
+                "plane: normal must be a unit vector (length within {PLANE_NORMAL_TOLERANCE} of 1), its length is {length}"
+            ),
+            PlaneError::NotUpward { z } => write!(
+                f,
+                "plane: normal must point up (z > 0) out of the ground, its z is {z}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for PlaneError {}
+
 /// The plane `normal . X = offset`; the solid ground is where `normal . X < offset`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
     /// Unit normal pointing out of the ground into the air (world frame). Must have a
-    /// positive z component for a ground plane.
+    /// positive z component for a ground plane. A ground plane's normal must be unit
+    /// length within [`PLANE_NORMAL_TOLERANCE`] ([`Plane::validate`], checked by
+    /// [`crate::Terrain::plane`]); a primitive's faces may face any way.
     pub normal: Vec3,
     /// Signed distance of the plane from the world origin along `normal` (m).
     pub offset: f64,
 }
 
 impl Plane {
+    /// Checks that the plane can be a ground: normal and offset finite, normal of unit
+    /// length within [`PLANE_NORMAL_TOLERANCE`], normal's z > 0 (in that order). Not
+    /// normalised here: build the plane with [`Plane::from_point_normal`] to normalise
+    /// a normal.
+    pub fn validate(&self) -> Result<(), PlaneError> {
+        if !(self.normal.is_finite() && self.offset.is_finite()) {
+            return Err(PlaneError::NotFinite);
+        }
+        let length = self.normal.length();
+        if !((length - 1.0).abs() <= PLANE_NORMAL_TOLERANCE) {
+            return Err(PlaneError::NotUnit { length });
+        }
+        if !(self.normal.z > 0.0) {
+            return Err(PlaneError::NotUpward { z: self.normal.z });
+        }
+        Ok(())
+    }
+
     /// Horizontal ground at height `z` (m).
     pub fn horizontal(z: f64) -> Plane {
         Plane {
@@ -21,7 +83,8 @@ impl Plane {
         }
     }
 
-    /// The plane through `point` with outward normal `normal` (normalised here).
+    /// The plane through `point` with outward normal `normal` (normalised here; a zero
+    /// normal stays zero, which [`Plane::validate`] refuses).
     pub fn from_point_normal(point: Vec3, normal: Vec3) -> Plane {
         let n = normal.normalize_or_zero();
         Plane {
