@@ -65,7 +65,7 @@ pub use params::{
     SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
 };
 pub use snapshot::SnapshotError;
-pub use spec::VehicleSpec;
+pub use spec::{VehicleSpec, MAX_SPEC_LATERAL_G};
 pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP, MIN_TIME_STEP};

@@ -15,6 +15,11 @@ use crate::math::{atanh, Vec3};
 use crate::params::{DriveLayout, Layout, ParamError, VehicleParams, STANDARD_GRAVITY};
 use crate::terrain::Surface;
 
+/// The largest [`VehicleSpec::max_lateral_g`] (g): it sets the tyre grip to
+/// `max_lateral_g / Kf` of dry asphalt (0.9), and [`VehicleParams::validate`] allows a
+/// grip of at most 3, so 3 x 0.9 = 2.7 g.
+pub const MAX_SPEC_LATERAL_G: f64 = 2.7;
+
 /// Numbers a user finds on a spec sheet. Optional entries default as documented.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleSpec {
@@ -30,7 +35,9 @@ pub struct VehicleSpec {
     pub zero_to_100_kmh_s: f64,
     /// Top speed (km/h), > 100.
     pub top_speed_kmh: f64,
-    /// Maximum steady lateral acceleration on dry asphalt (in g, e.g. 0.85).
+    /// Maximum steady lateral acceleration on dry asphalt (in g, e.g. 0.85). Valid:
+    /// (0, [`MAX_SPEC_LATERAL_G`] = 2.7]: the tyre grip it sets, `max_lateral_g / 0.9`,
+    /// may be at most 3.
     pub max_lateral_g: f64,
     /// Share of the mass on the front axle (default 0.6).
     pub front_weight_fraction: f64,
@@ -88,8 +95,11 @@ impl VehicleParams {
         if !(s.top_speed_kmh.is_finite() && s.top_speed_kmh > 100.0) {
             return Err(bad("top_speed_kmh", "must be finite and > 100 km/h"));
         }
-        if !(pos(s.max_lateral_g) && s.max_lateral_g <= 3.0) {
-            return Err(bad("max_lateral_g", "must be in (0, 3] g"));
+        if !(pos(s.max_lateral_g) && s.max_lateral_g <= MAX_SPEC_LATERAL_G) {
+            return Err(bad(
+                "max_lateral_g",
+                "must be in (0, 2.7] g (it sets tyre_grip = max_lateral_g / 0.9, at most 3)",
+            ));
         }
         if !(s.front_weight_fraction > 0.0 && s.front_weight_fraction < 1.0) {
             return Err(bad("front_weight_fraction", "must be in (0, 1)"));
@@ -139,5 +149,27 @@ impl VehicleParams {
         }
         p.validate()?;
         Ok(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn max_lateral_g_is_valid_up_to_2_7_g_and_refused_above_as_the_spec_field() {
+        let spec = |g: f64| VehicleSpec {
+            max_lateral_g: g,
+            ..VehicleSpec::default()
+        };
+        for g in [0.85, 2.0, 2.7, MAX_SPEC_LATERAL_G] {
+            let p = VehicleParams::from_spec(&spec(g)).unwrap_or_else(|e| panic!("{g} g: {e}"));
+            assert!(p.tyre_grip <= 3.0, "{g} g");
+        }
+        for g in [2.7000001, 2.8, 3.0, 0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = VehicleParams::from_spec(&spec(g)).unwrap_err();
+            assert_eq!(e.field, "spec.max_lateral_g", "{g} g");
+            assert!(e.reason.contains("2.7"), "{g} g: {}", e.reason);
+        }
     }
 }
