@@ -537,7 +537,10 @@ impl World {
                 nlerp(a.rotation_wb, b.rotation_wb, alpha),
             );
             for w in 0..4 {
-                let (pa, pb) = (wheel_pose(model, a, w), wheel_pose(model, b, w));
+                let (Some(pa), Some(pb)) = (wheel_pose(model, a, w), wheel_pose(model, b, w))
+                else {
+                    continue;
+                };
                 put(
                     w + 1,
                     lerp(pa.center_w, pb.center_w),

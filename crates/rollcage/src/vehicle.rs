@@ -5,7 +5,7 @@ use crate::controls::{ControlError, Controls};
 use crate::integrator::FixedStepClock;
 use crate::math::{Quat, Vec3};
 use crate::model::VehicleModel;
-use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
+use crate::params::{ParamError, VehicleParams};
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::state::VehicleState;
 use crate::step::{check_time_step, step_n_unchecked, StepError};
@@ -145,8 +145,9 @@ impl Vehicle {
         self.clock.alpha()
     }
 
-    /// Pose of wheel `i` for drawing.
-    pub fn wheel_pose(&self, i: usize) -> WheelPose {
+    /// Pose of wheel `i` (0 to 3: FL, FR, RL, RR) for drawing; `None` for any other
+    /// index.
+    pub fn wheel_pose(&self, i: usize) -> Option<WheelPose> {
         wheel_pose(&self.model, &self.state, i)
     }
 
@@ -277,11 +278,12 @@ impl VehicleSnapshot {
 /// What a vehicle snapshot is called in errors.
 pub(crate) const VEHICLE_SNAPSHOT_NAME: &str = "rollcage vehicle snapshot";
 
-/// Pose of wheel `i` of a vehicle in `state`, for drawing.
-pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelPose {
+/// Pose of wheel `i` (0 to [`crate::WHEEL_COUNT`] - 1: FL, FR, RL, RR) of a vehicle in
+/// `state`, for drawing; `None` for any other index (it used to give wheel 3's pose).
+pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Option<WheelPose> {
     let p = model.params();
-    let w = &state.wheels[i.min(WHEEL_COUNT - 1)];
-    let mount = p.wheel_mounts_b[i.min(WHEEL_COUNT - 1)];
+    let w = state.wheels.get(i)?;
+    let mount = p.wheel_mounts_b[i];
     let length = if w.suspension_length > 0.0 {
         w.suspension_length
     } else {
@@ -291,10 +293,10 @@ pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Wheel
     let rot = state.rotation_wb
         * Quat::from_axis_angle(Vec3::Z, w.steer_angle)
         * Quat::from_axis_angle(Vec3::Y, w.spin_angle);
-    WheelPose {
+    Some(WheelPose {
         center_w: state.position_w + state.rotation_wb.rotate(center_b),
         rotation_wb: rot,
-    }
+    })
 }
 
 /// A state at rest with the wheels on the ground below (x, y), facing `yaw` (rad from
@@ -358,4 +360,27 @@ fn shortest_arc(from: Vec3, to: Vec3) -> Quat {
         return Quat::IDENTITY;
     }
     Quat::from_axis_angle(axis, crate::math::atan2(axis.length(), c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wheel_pose_of_an_index_past_the_last_wheel_is_none_not_wheel_3() {
+        let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+        car.place_on_ground(&Terrain::flat(), 0.0, 0.0, 0.3, 0.0);
+        let poses: Vec<WheelPose> = (0..4).map(|i| car.wheel_pose(i).unwrap()).collect();
+        // Four different wheels, each below its own mount.
+        for i in 0..4 {
+            for j in 0..i {
+                assert!((poses[i].center_w - poses[j].center_w).length() > 1.0);
+            }
+        }
+        for i in [4, 5, usize::MAX] {
+            assert_eq!(car.wheel_pose(i), None, "wheel {i}");
+            assert_eq!(wheel_pose(car.model(), &car.state, i), None, "wheel {i}");
+        }
+        assert_eq!(wheel_pose(car.model(), &car.state, 3), Some(poses[3]));
+    }
 }
