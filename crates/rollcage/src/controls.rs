@@ -35,7 +35,8 @@ impl core::fmt::Display for ControlError {
 impl std::error::Error for ControlError {}
 
 impl Controls {
-    /// Full throttle, straight ahead.
+    /// Throttle `throttle` (in [0, 1]; [`Controls::validated`] clamps it), straight
+    /// ahead, no brake, forward gear.
     pub fn throttle(throttle: f64) -> Controls {
         Controls {
             throttle,

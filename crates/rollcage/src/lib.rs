@@ -20,7 +20,8 @@
 //! car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
 //! car.set_controls(Controls { throttle: 1.0, ..Controls::default() }).unwrap();
 //! car.step_n(&terrain, 1.0 / 240.0, 240 * 3).unwrap(); // three seconds
-//! assert!(car.state.forward_speed() > 8.0); // about 3.4 m/s^2 of propulsion
+//! // Propulsion mu E = 0.9 x 0.45 m g less rolling resistance 0.012 m g: about 3.85 m/s^2.
+//! assert!(car.state.forward_speed() > 8.0);
 //! ```
 //!
 //! Frames: world Z-up; body ISO 8855 (x forward, y left, z up) with origin at the centre

@@ -151,8 +151,10 @@ pub struct VehicleParams {
     /// m: total mass (kg). Valid: [1, 1e5].
     /// Sedan default: 1500 kg.
     pub mass: f64,
-    /// Inertia tensor about the centre of mass (kg m^2, body frame). Valid: symmetric,
-    /// positive definite. Default: a solid box of the chassis' size, scaled (see presets).
+    /// Inertia tensor about the centre of mass (kg m^2, body frame). Valid: finite,
+    /// symmetric, positive definite, and each axis's radius of gyration
+    /// `sqrt(I_kk / mass)` in [0.01, 20] m. Default: a solid box of the chassis' size,
+    /// scaled (see presets).
     /// Sedan default: diag(547, 2595, 2725) kg m^2 (0.8 x a 4.885 x 1.84 x 1.445 m box).
     pub inertia_b: Mat3,
     /// Suspension mount points: where each strut meets the body (m, body frame, relative
@@ -185,11 +187,12 @@ pub struct VehicleParams {
     /// Sedan default: 0.35.
     pub suspension_damping_ratio: f64,
     /// Ks: spring constant per wheel (N/m), used when `spring_mode = StiffnessAndDamping`.
-    /// Valid: > 0.
+    /// Valid (checked in that mode): (0, 1e8] N/m, and stiff enough that each corner's
+    /// static sag fits in `suspension_rest_length`.
     /// Sedan default: 29 020 N/m (the quarter-car value of the frequency mode).
     pub suspension_stiffness: f64,
     /// Kd: damper constant per wheel (N s/m), used when
-    /// `spring_mode = StiffnessAndDamping`. Valid: >= 0.
+    /// `spring_mode = StiffnessAndDamping`. Valid (checked in that mode): [0, 1e7] N s/m.
     /// Sedan default: 2 310 N s/m.
     pub suspension_damping: f64,
     /// Road-wheel angle of the front wheels at full steer (rad). Positive steer input
@@ -254,7 +257,8 @@ pub struct VehicleParams {
     /// Valid: [0, 3].
     /// Sedan default: 0.6.
     pub chassis_friction: f64,
-    /// Gravity acceleration (m/s^2, world frame). Default (0, 0, -9.80665).
+    /// Gravity acceleration (m/s^2, world frame). Valid: finite, magnitude in
+    /// [0.1, 100] m/s^2. Default (0, 0, -9.80665).
     /// Sedan default: (0, 0, -9.80665) m/s^2.
     pub gravity_w: Vec3,
     /// Readings R1, R2, R5 (paper-literal or project).
