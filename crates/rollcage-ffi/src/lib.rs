@@ -1075,7 +1075,7 @@ unsafe fn checked_palette(
     if let Some((k, s)) = palette
         .iter()
         .enumerate()
-        .find(|(_, s)| !(0.0..=1.0).contains(&s.friction))
+        .find(|(_, s)| !s.has_valid_friction())
     {
         return Err(Error::new(
             RcStatus::InvalidArgument,

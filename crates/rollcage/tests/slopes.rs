@@ -90,7 +90,7 @@ fn without_the_brake_a_car_rolls_down_a_lengthwise_slope() {
 /// How far a sedan with `params` moved over 30 s on a `deg` degree plane rising
 /// straight ahead (nose uphill), under `controls`, stepped at `dt`, after 5 s to settle.
 fn drift_nose_uphill(params: VehicleParams, deg: f64, controls: Controls, dt: f64) -> f64 {
-    let terrain = Terrain::plane(Plane::slope(deg.to_radians(), 0.0));
+    let terrain = Terrain::plane(Plane::slope(deg.to_radians(), 0.0)).unwrap();
     let mut car = rollcage::Vehicle::new(params).unwrap();
     car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
     car.set_controls(controls).unwrap();
