@@ -176,6 +176,8 @@ let modelBases: Params[] = [];
 let modelPanels: (typeof settings)[] = [];
 /** Per model: its label in the panel (the first car on it). */
 let modelLabels: string[] = ['0'];
+/** The model the panel's sliders show (and edits apply to). */
+let shownModel = 0;
 
 function buildCars(p: Params, count: number): void {
   for (const o of [player?.group, ...fleets.flatMap((f) => [f.bodies, f.wheels])]) if (o) simRoot.remove(o);
@@ -381,7 +383,7 @@ function paramsFromPanel(): Params {
 function applyParams(): void {
   try {
     const p = paramsFromPanel();
-    const m = settings.model;
+    const m = shownModel;
     if (m === 0) {
       world.setParams(p);
       staticLoad = (p.get('mass') * 9.80665) / 4;
@@ -397,7 +399,10 @@ function applyParams(): void {
 /** Points the panel at model `m`: its sliders show that model's values, and edits and
  * presets apply to it. */
 function selectModel(m: number): void {
-  modelPanels[settings.model] = { ...settings };
+  // Save the panel under the model it showed until now: lil-gui has already written the
+  // new choice into `settings.model` when it calls the picker's onChange.
+  modelPanels[shownModel] = { ...settings };
+  shownModel = m;
   settings.model = m;
   base = modelBases[m];
   const saved = modelPanels[m];
@@ -448,7 +453,7 @@ function loadScene(name: string): void {
   modelBases = [];
   modelPanels = [];
   modelLabels = ['0: all cars'];
-  settings.model = 0;
+  settings.model = shownModel = 0;
   if (sc) {
     // The file's cars where it starts them, at rest (the viewer has no initial speed),
     // each on a model of its own parameters (cars with equal ones share it). The first
@@ -624,13 +629,8 @@ async function start(): Promise<void> {
     scene: () => settings.scene,
     rollingResistance: () => base.get('rolling_resistance'),
     setCars: (n: number) => { settings.cars = n; setCars(n); },
-    /** The panel's model picker and one edit through it, as a user makes them. */
+    /** The labels of the panel's model picker (tests edit through the picker itself). */
     modelChoices: () => [...modelLabels],
-    editModel: (m: number, field: 'mass' | 'tyre_grip' | 'drive_force', value: number) => {
-      selectModel(m);
-      settings[field] = value;
-      applyParams();
-    },
     frameWork: () => [...frameWork],
     frames: () => frames,
   };

@@ -306,6 +306,12 @@ export class World {
     this.sim.check(this.ex.rc_vehicle_place(this.handle, i, x, y, yaw, lift), 'place');
   }
 
+  /** Puts car `i` at rest on the first ground below height `z` (rc_vehicle_place_below):
+   * the road under a mesh deck rather than the deck, when `z` is under it. */
+  placeBelow(i: number, x: number, y: number, z: number, yaw: number, lift = 0): void {
+    this.sim.check(this.ex.rc_vehicle_place_below(this.handle, i, x, y, z, yaw, lift), 'place below');
+  }
+
   setControls(i: number, c: Controls): void {
     const p = this.sim.scratchPtr;
     new Float64Array(this.sim.buffer, p, 5).set([c.throttle, c.brake, c.steer, c.handbrake, c.reverse ? 1 : 0]);
@@ -332,6 +338,13 @@ export class World {
     const p = this.sim.scratchPtr;
     this.sim.writeParams(params, p);
     this.sim.check(this.ex.rc_world_set_params(this.handle, p, PARAMS_SIZE), 'set params');
+  }
+
+  /** The parameters model `model` runs (0 is `params()`'s). */
+  modelParams(model: number): Params {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_get_model_params(this.handle, model, p, PARAMS_SIZE), 'get model params');
+    return this.sim.readParams(p);
   }
 
   /** Rebuilds model `model` (0 is `setParams`'s); its cars keep their states. Throws

@@ -29,6 +29,29 @@ const state = (page: Page) => page.evaluate(() => (window as any).rollcage.state
 const waitSimTime = async (page: Page, t: number) =>
   page.waitForFunction((t) => (window as any).rollcage?.state().time >= t, t, { timeout: 30_000 });
 
+// The tuning panel as a user drives it: a lil-gui row is found by its label; a picker is
+// set by choosing an option of its <select>, a number by typing into its box and
+// pressing Enter (lil-gui's own input and change handlers run, as for a person).
+const control = (page: Page, name: string) =>
+  page.locator('.lil-gui .lil-controller').filter({ has: page.locator('.lil-name').getByText(name, { exact: true }) }).first();
+const pick = (page: Page, name: string, label: string) => control(page, name).locator('select').selectOption({ label });
+async function typeInto(page: Page, name: string, value: number): Promise<void> {
+  const input = control(page, name).locator('input');
+  await input.fill(String(value));
+  await input.press('Enter');
+}
+/** What a row shows: a picker's chosen label, a number box's text, a checkbox's state. */
+const shown = (page: Page, name: string) => control(page, name).evaluate((c) => {
+  const sel = c.querySelector('select');
+  if (sel) return sel.options[sel.selectedIndex]?.textContent ?? '';
+  const i = c.querySelector('input')!;
+  return i.type === 'checkbox' ? String(i.checked) : i.value;
+});
+/** Runs one check's steps; an exception fails that check only, so the later ones still run. */
+async function checking(name: string, body: () => Promise<void>): Promise<void> {
+  try { await body(); } catch (e) { check(name, false, String(e).split('\n')[0]); }
+}
+
 const server: any = await serve(root, 0);
 const url = `http://127.0.0.1:${server.address().port}/`;
 const profile = mkdtempSync(join(tmpdir(), 'rollcage-chromium-'));
@@ -175,7 +198,7 @@ try {
   // flat ground): each car is on a model of its own parameters, the two sedans on one,
   // and at rest its four wheel loads carry its own weight m g (1 % for what is left of
   // the settling after 3 s).
-  const mixed = JSON.parse(readFileSync(join(root, 'test-mixed.json'), 'utf8')) as { vehicles: { name: string; params_f64: number[] }[] };
+  const mixed = JSON.parse(readFileSync(join(root, 'test-mixed.json'), 'utf8')) as { vehicles: { name: string; params_f64: number[]; params_u32: number[] }[] };
   await page.goto(`${url}?scenario=test-mixed.json`);
   await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
   await waitSimTime(page, 3.0);
@@ -187,19 +210,35 @@ try {
   check('each car of the mixed fleet rests on wheels that carry its own weight', loads.every((r) => Math.abs(r - 1) < 0.01),
     mixed.vehicles.map((v, i) => `${v.name} ${v.params_f64[0]} kg: ${loads[i].toFixed(4)} m g`).join(', '));
 
-  // 7b. The panel edits one model of the mixed fleet at a time: its picker lists the
-  // three models by their first car, and a heavier SUV (model 1: 2500 kg instead of
-  // 2000) settles on wheels that carry the new m g, while the sedans and the buggy keep
-  // theirs (1 % for the settle after 3 s).
-  const choices = await page.evaluate(() => (window as any).rollcage.modelChoices()) as string[];
-  const t7 = (await car(0)).time;
-  await page.evaluate(() => (window as any).rollcage.editModel(1, 'mass', 2500));
-  await waitSimTime(page, t7 + 3.0);
-  const after = await Promise.all(mixed.vehicles.map((_, i) => page.evaluate((i) => (window as any).rollcage.car(i), i))) as { load: number }[];
-  const masses = mixed.vehicles.map((v, i) => (i === 1 ? 2500 : v.params_f64[0]));
-  const ratios = after.map((c, i) => c.load / (masses[i] * 9.80665));
-  check('the panel retunes one model of a mixed fleet and only its cars', choices.length === 3 && ratios.every((r) => Math.abs(r - 1) < 0.01),
-    `models ${choices.join(' / ')}; loads / (m g): ${ratios.map((r) => r.toFixed(4)).join(', ')} (SUV now 2500 kg)`);
+  // 7b. The panel edits one model of the mixed fleet at a time, through its "edits model"
+  // picker (each model named by its first car). Picking the SUV shows the SUV's values
+  // (2000 kg, E 7845 N), and an edit then changes only the SUV's model: a heavier SUV
+  // (2500 kg, typed into the mass box) settles on wheels that carry the new m g while the
+  // sedans and the buggy keep theirs (1 % for the settle after 3 s), and the SUV's model
+  // keeps the rest of the file's SUV (its E and four-wheel drive, not the sedan's). Back on
+  // the sedan the mass box shows the sedan's 1500 kg.
+  await checking('the panel retunes one model of a mixed fleet and only its cars', async () => {
+    const choices = await page.evaluate(() => (window as any).rollcage.modelChoices()) as string[];
+    const suv = mixed.vehicles[1];
+    await pick(page, 'edits model', '1: suv');
+    const [shownMass, shownE] = [Number(await shown(page, 'mass (kg)')), Number(await shown(page, 'E drive force (N)'))];
+    const t7 = (await car(0)).time;
+    await typeInto(page, 'mass (kg)', 2500);
+    await waitSimTime(page, t7 + 3.0);
+    const after = await Promise.all(mixed.vehicles.map((_, i) => page.evaluate((i) => (window as any).rollcage.car(i), i))) as { load: number }[];
+    const masses = mixed.vehicles.map((v, i) => (i === 1 ? 2500 : v.params_f64[0]));
+    const ratios = after.map((c, i) => c.load / (masses[i] * 9.80665));
+    const m1 = await page.evaluate(() => { const p = (window as any).rollcage.world.modelParams(1); return { mass: p.get('mass'), e: p.get('drive_force'), drive: p.u32[1] }; });
+    const m0 = await page.evaluate(() => { const p = (window as any).rollcage.world.modelParams(0); return { mass: p.get('mass'), e: p.get('drive_force') }; });
+    await pick(page, 'edits model', '0: sedan');
+    const backMass = Number(await shown(page, 'mass (kg)'));
+    check('the panel retunes one model of a mixed fleet and only its cars',
+      choices.length === 3 && shownMass === 2000 && Math.abs(shownE - suv.params_f64[32]) < 1 && ratios.every((r) => Math.abs(r - 1) < 0.01) &&
+        m1.mass === 2500 && m1.e === suv.params_f64[32] && m1.drive === suv.params_u32[1] && m0.mass === 1500 && m0.e === mixed.vehicles[0].params_f64[32] && backMass === 1500,
+      `models ${choices.join(' / ')}; picking the SUV shows ${shownMass} kg, E ${shownE} N (2000, ${suv.params_f64[32].toFixed(0)} expected); ` +
+      `loads / (m g): ${ratios.map((r) => r.toFixed(4)).join(', ')} (SUV now 2500 kg); SUV model ${m1.mass} kg, E ${m1.e.toFixed(1)} N, drive ${m1.drive}; ` +
+      `sedan model ${m0.mass} kg, E ${m0.e.toFixed(1)} N; back on the sedan the box shows ${backMass} kg`);
+  });
 
   // 8. The overpass scene, a triangle-mesh ground: it is drawn from its triangles, and a
   // car driven from the start up the ramp rides on the deck, 4.5 m above the ground,
