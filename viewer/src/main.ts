@@ -161,6 +161,22 @@ function carGeometry(p: Params): { body: THREE.BufferGeometry; wheel: THREE.Buff
 const playerMat = new THREE.MeshLambertMaterial({ color: 0xd23a2a });
 const wheelMat = new THREE.MeshLambertMaterial({ color: 0x202020 });
 const fleetMat = new THREE.MeshLambertMaterial({ color: 0x3a6fd2 });
+const spokeMat = new THREE.MeshLambertMaterial({ color: 0xbbbbbb });
+/** Materials that live as long as the page: never disposed with the meshes using them. */
+const sharedMats = new Set<THREE.Material>([playerMat, wheelMat, fleetMat, spokeMat]);
+
+/** Frees what the GPU holds for everything under `o` (geometries, instance buffers, and
+ * materials other than the shared ones): three.js keeps an object's buffers until it is
+ * disposed, so a mesh only removed from the scene leaks them. */
+function disposeTree(o: THREE.Object3D): void {
+  o.traverse((c) => {
+    const mesh = c as THREE.Mesh;
+    mesh.geometry?.dispose();
+    const mats = Array.isArray(mesh.material) ? mesh.material : mesh.material ? [mesh.material] : [];
+    for (const m of mats) if (!sharedMats.has(m)) m.dispose();
+    if ((c as THREE.InstancedMesh).isInstancedMesh) (c as THREE.InstancedMesh).dispose();
+  });
+}
 let player: CarMeshes | null = null;
 /** The other cars, one pair of instanced meshes per model they are on. */
 let fleets: { bodies: THREE.InstancedMesh; wheels: THREE.InstancedMesh }[] = [];
@@ -180,8 +196,11 @@ let modelLabels: string[] = ['0'];
 let shownModel = 0;
 
 function buildCars(p: Params, count: number): void {
-  for (const o of [player?.group, ...fleets.flatMap((f) => [f.bodies, f.wheels])]) if (o) simRoot.remove(o);
+  for (const o of [player?.group, ...fleets.flatMap((f) => [f.bodies, f.wheels])]) {
+    if (o) { simRoot.remove(o); disposeTree(o); }
+  }
   const { body, wheel } = carGeometry(p);
+  const spoke = new THREE.BoxGeometry(1.9 * p.get('wheel_radius'), 0.26, 0.06);
   const group = new THREE.Group();
   const b = new THREE.Mesh(body, playerMat);
   group.add(b);
@@ -189,8 +208,7 @@ function buildCars(p: Params, count: number): void {
   const wheels = [0, 1, 2, 3].map(() => {
     const w = new THREE.Group();
     w.add(new THREE.Mesh(wheel, wheelMat));
-    const r = p.get('wheel_radius');
-    w.add(new THREE.Mesh(new THREE.BoxGeometry(1.9 * r, 0.26, 0.06), new THREE.MeshLambertMaterial({ color: 0xbbbbbb })));
+    w.add(new THREE.Mesh(spoke, spokeMat));
     group.add(w);
     return w;
   });
@@ -445,6 +463,7 @@ function loadScene(name: string): void {
   gui.controllersRecursive().forEach((c) => c.updateDisplay());
   world.setVehicleContact(settings.collide);
   simRoot.remove(terrainGroup);
+  disposeTree(terrainGroup);
   terrain = world.terrain();
   terrainGroup = buildTerrain(terrain);
   simRoot.add(terrainGroup);

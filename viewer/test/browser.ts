@@ -66,6 +66,23 @@ const context = await chromium.launchPersistentContext(profile, {
     '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
   ],
 });
+// Live WebGL buffers: createBuffer less deleteBuffer, counted in every page, so a check
+// can see the page free what it no longer draws.
+await context.addInitScript(() => {
+  const w = window as any;
+  w.__liveBuffers = 0;
+  for (const P of [WebGL2RenderingContext.prototype, WebGLRenderingContext.prototype] as any[]) {
+    const create = P.createBuffer, del = P.deleteBuffer;
+    P.createBuffer = function (this: any) { const b = create.call(this); if (b) w.__liveBuffers++; return b; };
+    P.deleteBuffer = function (this: any, b: any) { if (b) w.__liveBuffers--; return del.call(this, b); };
+  }
+});
+const liveBuffers = (page: Page) => page.evaluate(() => (window as any).__liveBuffers as number);
+/** Waits for `n` more animation frames of the page (each draws the scene once). */
+const frames = (page: Page, n: number) => page.evaluate(async (n) => {
+  const r = (window as any).rollcage, f0 = r.frames();
+  while (r.frames() < f0 + n) await new Promise((ok) => requestAnimationFrame(ok));
+}, n);
 const t0 = Date.now();
 try {
   const page = context.pages()[0] ?? (await context.newPage());
@@ -130,6 +147,22 @@ try {
     return Math.sqrt(Math.max(0, sum2 / n - mean * mean));
   });
   check('screenshot is not blank', spread > 8, `luminance standard deviation ${spread.toFixed(1)} (of 255), saved test-results/screenshot.png`);
+
+  // 4b. No GPU buffers leak: 20 edits of the mass box (each rebuilds the cars' meshes) and
+  // four scene switches through the scene picker (each rebuilds the terrain), a few frames
+  // drawn after each, end with as many live WebGL buffers as before, give or take 4.
+  await checking('slider edits and scene switches free the GPU buffers they replace', async () => {
+    await frames(page, 3);
+    const before = await liveBuffers(page);
+    for (let i = 1; i <= 20; i++) { await typeInto(page, 'mass (kg)', 1500 + 10 * i); await frames(page, 2); }
+    const afterEdits = await liveBuffers(page);
+    for (const sc of ['flat', 'demo', 'hills', 'demo']) { await pick(page, 'scene', sc); await frames(page, 3); }
+    await typeInto(page, 'mass (kg)', 1500);
+    await frames(page, 3);
+    const after = await liveBuffers(page);
+    check('slider edits and scene switches free the GPU buffers they replace', Math.abs(afterEdits - before) <= 4 && Math.abs(after - before) <= 4,
+      `live WebGL buffers ${before} before, ${afterEdits} after 20 mass edits, ${after} after 4 scene switches (within 4 of the start expected)`);
+  });
 
   // 5. 200 cars: they drive, stay finite, and the frame time is measured.
   await page.evaluate(() => (window as any).rollcage.setCars(200));
