@@ -394,7 +394,9 @@ function paramsFromPanel(): Params {
   const dz = settings.com_height_shift;
   for (let i = 0; i < 4; i++) p.f64[PARAM.wheel_mounts + 3 * i + 2] -= dz;
   p.f64[PARAM.chassis_center + 2] -= dz;
-  return sim.withReadings(p, settings.paper_literal);
+  // The readings: the base's own while the checkbox says what they are (a scenario car's
+  // may be the paper's, or a mix), the paper's or the project's once it is toggled.
+  return settings.paper_literal === sim.hasPaperReadings(base) ? p : sim.withReadings(p, settings.paper_literal);
 }
 
 /** Applies the panel to the model it edits: rebuilds that model, keeps every state. */
@@ -425,7 +427,7 @@ function selectModel(m: number): void {
   base = modelBases[m];
   const saved = modelPanels[m];
   for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass', 'com_height_shift', 'paper_literal'] as const) {
-    (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? false : base.get(f);
+    (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? sim.hasPaperReadings(base) : base.get(f);
   }
   gui.controllersRecursive().forEach((c) => c.updateDisplay());
 }
@@ -442,9 +444,11 @@ function loadPreset(name: string): void {
   useParams(sim.preset(name));
 }
 
-/** Makes `p` the panel's base parameters and applies them. */
-function useParams(p: Params): void {
+/** Makes `p` the panel's base parameters and applies them. A file's parameters (`own`)
+ * also set the readings checkbox to theirs; a preset takes the checkbox as it is. */
+function useParams(p: Params, own = false): void {
   base = p;
+  if (own) settings.paper_literal = sim.hasPaperReadings(p);
   for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const) {
     settings[f] = base.get(f);
   }
@@ -497,7 +501,7 @@ function loadScene(name: string): void {
     });
     modelLabels[0] = `0: ${v0.name}`;
     refreshModelPicker();
-    useParams(sim.paramsFromWords(v0.params_f64, v0.params_u32));
+    useParams(sim.paramsFromWords(v0.params_f64, v0.params_u32), true);
   } else {
     refreshModelPicker();
     world.setVehicleCount(1);

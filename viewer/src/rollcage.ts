@@ -164,6 +164,14 @@ export class Sim {
     return this.readParams(this.scratch);
   }
 
+  /** Whether `params` are on the paper-literal readings (R1, R2, R5 and the cornering
+   * speed floor all as `withReadings(params, true)` sets them). */
+  hasPaperReadings(params: Params): boolean {
+    const q = this.withReadings(params, true);
+    return [PARAM_U32.ground_plane, PARAM_U32.damping_velocity, PARAM_U32.friction_limit].every((k) => q.u32[k] === params.u32[k]) &&
+      q.f64[PARAM.cornering_speed_floor] === params.f64[PARAM.cornering_speed_floor];
+  }
+
   readParams(ptr: number): Params {
     const f = new Float64Array(this.buffer, ptr, PARAM.doubles).slice();
     const u = new Uint32Array(this.buffer, ptr + PARAM.doubles * 8, PARAM_U32.count).slice();

@@ -311,6 +311,26 @@ try {
   check('a friction patch on a mesh ground reaches the wheels on it', iceTris === 2 && onIce.friction.every((f) => f === 0.1) && beside.friction.every((f) => f === 0.9),
     `${iceTris} triangles (2 expected); Kf under the wheels on the patch ${onIce.friction.join(', ')} (0.1 expected), beside it ${beside.friction.join(', ')} (0.9 expected)`);
 
+  // 11. A scenario car on the paper-literal readings (`readings = "paper"`,
+  // viewer/test/paper_readings.toml) drives on them: the panel's checkbox starts ticked
+  // from the file, the world's model has the file's ground plane, damping velocity,
+  // friction limit and cornering speed floor, and an edit of another box keeps them.
+  await checking('a scenario car on the paper readings drives on them', async () => {
+    const file = JSON.parse(readFileSync(join(root, 'test-paper.json'), 'utf8')) as { vehicles: { params_f64: number[]; params_u32: number[] }[] };
+    const want = file.vehicles[0];
+    await page.goto(`${url}?scenario=test-paper.json`);
+    await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+    const readings = () => page.evaluate(() => { const p = (window as any).rollcage.world.params(); return { u32: [...p.u32], floor: p.get('cornering_speed_floor'), grip: p.get('tyre_grip') }; });
+    const box = await shown(page, 'paper-literal readings');
+    const r0 = await readings();
+    await typeInto(page, 'tyre grip (x Kf)', 1.1);
+    const r1 = await readings();
+    const same = (r: typeof r0) => [2, 3, 4].every((k) => r.u32[k] === want.params_u32[k]) && r.floor === want.params_f64[51];
+    check('a scenario car on the paper readings drives on them', box === 'true' && same(r0) && same(r1) && r1.grip === 1.1,
+      `checkbox ${box} (true expected); readings (ground plane, damping velocity, friction limit; speed floor) ${r0.u32.slice(2, 5)}; ${r0.floor} at load, ` +
+      `${r1.u32.slice(2, 5)}; ${r1.floor} after tyre grip ${r1.grip} (file: ${want.params_u32.slice(2, 5)}; ${want.params_f64[51]})`);
+  });
+
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
   check('browser test ran to the end', false, String(e));
