@@ -7,11 +7,13 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import GUI from 'lil-gui';
-import { Params, PARAM, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData, type ScenarioFile } from './rollcage';
+import { Params, PARAM, PARAM_U32, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData, type ScenarioFile } from './rollcage';
 import { spawnFleet } from './fleet';
 import { Plot } from './plot';
 
 const DT = 1 / 240;
+/** RC_SPRING_STIFFNESS: the suspension is given as Ks and Kd per wheel. */
+const SPRING_STIFFNESS = 1;
 const FLEET = 200;
 const SURFACE_COLOURS: Record<string, number> = {
   asphalt: 0x55585c, wet_asphalt: 0x3b4654, gravel: 0xa08e6e, grass: 0x4f7f3a, snow: 0xeef2f5, ice: 0xa8d8f0,
@@ -375,18 +377,33 @@ let staticLoad = 3700;
 const plot = new Plot(document.getElementById('plot') as HTMLCanvasElement, 10);
 const settings = {
   scene: 'demo', preset: 'sedan', cars: 1, collide: false, model: 0,
-  suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35, cornering_constant: 0.4,
+  suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35,
+  suspension_stiffness: 29000, suspension_damping: 2300, cornering_constant: 0.4,
   tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
   paper_literal: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
   reset: () => resetCar(),
 };
 const gui = new GUI({ title: 'rollcage' });
+/** The parameters the panel's number boxes edit, by their `Params` field names. */
+const PANEL_FIELDS = ['suspension_frequency_hz', 'suspension_damping_ratio', 'suspension_stiffness', 'suspension_damping',
+  'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const;
+/** The suspension's pair the core reads for `p`'s spring mode: frequency and damping
+ * ratio, or (RC_SPRING_STIFFNESS) Ks and Kd per wheel. The other pair is ignored by the
+ * core, so the panel neither shows nor writes it. */
+const stiffnessSprings = (p: Params) => p.u32[PARAM_U32.spring_mode] === SPRING_STIFFNESS;
+const unusedSpringFields = (p: Params): readonly string[] => stiffnessSprings(p)
+  ? ['suspension_frequency_hz', 'suspension_damping_ratio'] : ['suspension_stiffness', 'suspension_damping'];
+const springControllers: Record<string, ReturnType<GUI['add']>> = {};
+/** Shows the suspension boxes of the base's spring mode, hides the other pair. */
+function fitPanel(): void {
+  const unused = unusedSpringFields(base);
+  for (const [f, c] of Object.entries(springControllers)) c.show(!unused.includes(f));
+}
 
 function paramsFromPanel(): Params {
   const p = base.clone();
-  for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const) {
-    p.set(f, settings[f]);
-  }
+  const unused = unusedSpringFields(base);
+  for (const f of PANEL_FIELDS) if (!unused.includes(f)) p.set(f, settings[f]);
   // Inertia scales with mass (same shape of body).
   const k = settings.mass / base.get('mass');
   for (let i = 0; i < 9; i++) p.f64[PARAM.inertia + i] = base.f64[PARAM.inertia + i] * k;
@@ -426,9 +443,10 @@ function selectModel(m: number): void {
   settings.model = m;
   base = modelBases[m];
   const saved = modelPanels[m];
-  for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass', 'com_height_shift', 'paper_literal'] as const) {
+  for (const f of [...PANEL_FIELDS, 'com_height_shift', 'paper_literal'] as const) {
     (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? sim.hasPaperReadings(base) : base.get(f);
   }
+  fitPanel();
   gui.controllersRecursive().forEach((c) => c.updateDisplay());
 }
 
@@ -449,10 +467,9 @@ function loadPreset(name: string): void {
 function useParams(p: Params, own = false): void {
   base = p;
   if (own) settings.paper_literal = sim.hasPaperReadings(p);
-  for (const f of ['suspension_frequency_hz', 'suspension_damping_ratio', 'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const) {
-    settings[f] = base.get(f);
-  }
+  for (const f of PANEL_FIELDS) settings[f] = base.get(f);
   settings.com_height_shift = 0;
+  fitPanel();
   gui.controllersRecursive().forEach((c) => c.updateDisplay());
   applyParams();
 }
@@ -536,8 +553,10 @@ function buildGui(): void {
   gui.add(settings, 'collide').name('cars collide').onChange((v: boolean) => world.setVehicleContact(v));
   const m = gui.addFolder('model (applied live)');
   modelPicker = m.add(settings, 'model', { '0: all cars': 0 }).name('edits model');
-  m.add(settings, 'suspension_frequency_hz', 0.5, 4, 0.05).name('suspension f (Hz)').onChange(applyParams);
-  m.add(settings, 'suspension_damping_ratio', 0, 1.5, 0.01).name('damping ratio').onChange(applyParams);
+  springControllers.suspension_frequency_hz = m.add(settings, 'suspension_frequency_hz', 0.5, 4, 0.05).name('suspension f (Hz)').onChange(applyParams);
+  springControllers.suspension_damping_ratio = m.add(settings, 'suspension_damping_ratio', 0, 1.5, 0.01).name('damping ratio').onChange(applyParams);
+  springControllers.suspension_stiffness = m.add(settings, 'suspension_stiffness', 2000, 200000, 100).name('spring Ks (N/m)').onChange(applyParams);
+  springControllers.suspension_damping = m.add(settings, 'suspension_damping', 0, 20000, 10).name('damper Kd (N s/m)').onChange(applyParams);
   m.add(settings, 'cornering_constant', 0.05, 3, 0.01).name('Ka cornering (1/m)').onChange(applyParams);
   m.add(settings, 'tyre_grip', 0.1, 2, 0.01).name('tyre grip (x Kf)').onChange(applyParams);
   m.add(settings, 'drive_force', 0, 30000, 100).name('E drive force (N)').onChange(applyParams);

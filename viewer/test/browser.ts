@@ -331,6 +331,21 @@ try {
       `${r1.u32.slice(2, 5)}; ${r1.floor} after tyre grip ${r1.grip} (file: ${want.params_u32.slice(2, 5)}; ${want.params_f64[51]})`);
   });
 
+  // 12. A scenario car on stiffness springs (spring_mode = stiffness,
+  // viewer/test/stiff_springs.toml: Ks 40000 N/m, Kd 3000 N s/m) gets the Ks and Kd boxes
+  // in place of frequency and damping ratio (which its model ignores), showing the file's
+  // values, and typing a Ks changes the spring the world's model runs.
+  await checking('a stiffness-spring car is tuned by its Ks and Kd', async () => {
+    await page.goto(`${url}?scenario=test-stiff.json`);
+    await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+    const vis = await Promise.all(['spring Ks (N/m)', 'damper Kd (N s/m)', 'suspension f (Hz)', 'damping ratio'].map((n) => control(page, n).isVisible()));
+    const ks0 = Number(await shown(page, 'spring Ks (N/m)')), kd0 = Number(await shown(page, 'damper Kd (N s/m)'));
+    await typeInto(page, 'spring Ks (N/m)', 50000);
+    const p = await page.evaluate(() => { const p = (window as any).rollcage.world.params(); return { ks: p.get('suspension_stiffness'), kd: p.get('suspension_damping'), mode: p.u32[0] }; });
+    check('a stiffness-spring car is tuned by its Ks and Kd', vis.join() === 'true,true,false,false' && ks0 === 40000 && kd0 === 3000 && p.ks === 50000 && p.kd === 3000 && p.mode === 1,
+      `Ks, Kd, f, ratio boxes visible: ${vis.join(', ')} (true, true, false, false expected); boxes show Ks ${ks0}, Kd ${kd0}; after typing Ks 50000 the model runs Ks ${p.ks}, Kd ${p.kd}, spring mode ${p.mode}`);
+  });
+
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
   check('browser test ran to the end', false, String(e));
