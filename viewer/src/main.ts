@@ -21,10 +21,15 @@ const SURFACE_COLOURS: Record<string, number> = {
 
 const hud = document.getElementById('hud')!;
 const errorBox = document.getElementById('error')!;
+/** How long a message stays up (ms): long enough to read a refused edit's reason. */
+const ERROR_SHOWN_MS = 8000;
+let errorTimer: ReturnType<typeof setTimeout> | undefined;
 function showError(e: unknown): void {
   errorBox.textContent = String(e instanceof Error ? e.message : e);
   errorBox.style.display = 'block';
-  setTimeout(() => (errorBox.style.display = 'none'), 4000);
+  // A new message gets its full time: an earlier one's timer must not hide it early.
+  clearTimeout(errorTimer);
+  errorTimer = setTimeout(() => (errorBox.style.display = 'none'), ERROR_SHOWN_MS);
 }
 
 // --- three.js scene -------------------------------------------------------------
@@ -393,11 +398,23 @@ const PANEL_FIELDS = ['suspension_frequency_hz', 'suspension_damping_ratio', 'su
 const stiffnessSprings = (p: Params) => p.u32[PARAM_U32.spring_mode] === SPRING_STIFFNESS;
 const unusedSpringFields = (p: Params): readonly string[] => stiffnessSprings(p)
   ? ['suspension_frequency_hz', 'suspension_damping_ratio'] : ['suspension_stiffness', 'suspension_damping'];
+/** What the panel holds per model: its boxes and checkbox. */
+const PANEL_STATE = [...PANEL_FIELDS, 'com_height_shift', 'paper_literal'] as const;
 const springControllers: Record<string, ReturnType<GUI['add']>> = {};
-/** Shows the suspension boxes of the base's spring mode, hides the other pair. */
+let driveController: ReturnType<GUI['add']> | null = null;
+/** Upper end of the E box (N) where 5 m g, the most the core takes, is above it. */
+const DRIVE_FORCE_MAX = 30000;
+/** Shows the suspension boxes of the base's spring mode, hides the other pair, and
+ * narrows two ranges to what the core takes: f from the lowest frequency whose static
+ * sag g / (2 pi f)^2 fits in the rest length, E up to 5 m g at the panel's mass. */
 function fitPanel(): void {
   const unused = unusedSpringFields(base);
   for (const [f, c] of Object.entries(springControllers)) c.show(!unused.includes(f));
+  const g = Math.hypot(base.f64[PARAM.gravity], base.f64[PARAM.gravity + 1], base.f64[PARAM.gravity + 2]);
+  const fMin = Math.sqrt(g / base.get('suspension_rest_length')) / (2 * Math.PI);
+  springControllers.suspension_frequency_hz?.min(Math.min(Math.ceil(fMin / 0.05 + 1e-9) * 0.05, settings.suspension_frequency_hz));
+  // The core's bound is 5 m max(|g|, standard g) (VehicleParams::validate).
+  driveController?.max(Math.min(DRIVE_FORCE_MAX, Math.floor((5 * settings.mass * Math.max(g, 9.80665)) / 100) * 100));
 }
 
 function paramsFromPanel(): Params {
@@ -419,18 +436,40 @@ function paramsFromPanel(): Params {
 /** Applies the panel to the model it edits: rebuilds that model, keeps every state. */
 function applyParams(): void {
   try {
-    const p = paramsFromPanel();
-    const m = shownModel;
-    if (m === 0) {
-      world.setParams(p);
-      staticLoad = (p.get('mass') * 9.80665) / 4;
-    } else {
-      world.setModelParams(m, p);
+    applyPanel();
+    applied = { panel: { ...settings }, base };
+  } catch (e) {
+    // Refused by the core's validation: the model runs on unchanged, so the panel goes
+    // back to what it runs (else the refused value stays in its box and every later
+    // edit, built from the whole panel, is refused with it).
+    if (applied) {
+      base = applied.base;
+      for (const f of PANEL_STATE) (settings as Record<string, unknown>)[f] = applied.panel[f];
+      fitPanel();
+      gui.controllersRecursive().forEach((c) => c.updateDisplay());
     }
-    modelParams[m] = p;
-    modelBases[m] = base;
-    buildCars(modelParams[0], world.vehicleCount());
-  } catch (e) { showError(e); }
+    showError(`${e instanceof Error ? e.message : e} (edit refused; the panel shows what the model runs)`);
+  }
+}
+
+/** The panel's values and base parameters the shown model was last built from (null
+ * before its first build in this world). */
+let applied: { panel: typeof settings; base: Params } | null = null;
+
+/** Builds the shown model from the panel (throws, changing nothing, if the core refuses). */
+function applyPanel(): void {
+  const p = paramsFromPanel();
+  const m = shownModel;
+  if (m === 0) {
+    world.setParams(p);
+    staticLoad = (p.get('mass') * 9.80665) / 4;
+  } else {
+    world.setModelParams(m, p);
+  }
+  modelParams[m] = p;
+  modelBases[m] = base;
+  buildCars(modelParams[0], world.vehicleCount());
+  fitPanel();
 }
 
 /** Points the panel at model `m`: its sliders show that model's values, and edits and
@@ -443,9 +482,10 @@ function selectModel(m: number): void {
   settings.model = m;
   base = modelBases[m];
   const saved = modelPanels[m];
-  for (const f of [...PANEL_FIELDS, 'com_height_shift', 'paper_literal'] as const) {
+  for (const f of PANEL_STATE) {
     (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? sim.hasPaperReadings(base) : base.get(f);
   }
+  applied = { panel: { ...settings }, base }; // what model m runs
   fitPanel();
   gui.controllersRecursive().forEach((c) => c.updateDisplay());
 }
@@ -494,6 +534,7 @@ function loadScene(name: string): void {
   modelPanels = [];
   modelLabels = ['0: all cars'];
   settings.model = shownModel = 0;
+  applied = null;
   if (sc) {
     // The file's cars where it starts them, at rest (the viewer has no initial speed),
     // each on a model of its own parameters (cars with equal ones share it). The first
@@ -559,7 +600,7 @@ function buildGui(): void {
   springControllers.suspension_damping = m.add(settings, 'suspension_damping', 0, 20000, 10).name('damper Kd (N s/m)').onChange(applyParams);
   m.add(settings, 'cornering_constant', 0.05, 3, 0.01).name('Ka cornering (1/m)').onChange(applyParams);
   m.add(settings, 'tyre_grip', 0.1, 2, 0.01).name('tyre grip (x Kf)').onChange(applyParams);
-  m.add(settings, 'drive_force', 0, 30000, 100).name('E drive force (N)').onChange(applyParams);
+  driveController = m.add(settings, 'drive_force', 0, DRIVE_FORCE_MAX, 100).name('E drive force (N)').onChange(applyParams);
   m.add(settings, 'drag_constant', 0, 3, 0.01).name('Kr drag (kg/m)').onChange(applyParams);
   m.add(settings, 'mass', 200, 5000, 10).name('mass (kg)').onChange(applyParams);
   m.add(settings, 'com_height_shift', -0.3, 0.6, 0.01).name('CoM height shift (m)').onChange(applyParams);

@@ -164,6 +164,29 @@ try {
       `live WebGL buffers ${before} before, ${afterEdits} after 20 mass edits, ${after} after 4 scene switches (within 4 of the start expected)`);
   });
 
+  // 4c. A refused edit leaves the model as it runs and the panel with it: with E at
+  // 30000 N, a mass of 500 kg (5 m g = 24517 N, the most E the core takes) is refused
+  // with the reason in red, the mass box goes back to 1500 kg, and a valid edit after it
+  // (tyre grip 1.5) goes through. The f box starts at the lowest frequency whose static
+  // sag fits the suspension, so typing 0.6 Hz gives that one, which the model takes.
+  await checking('a refused edit puts its box back and later edits go through', async () => {
+    const err = () => page.evaluate(() => { const e = document.getElementById('error')!; return e.style.display === 'block' ? e.textContent ?? '' : ''; });
+    const model = () => page.evaluate(() => { const p = (window as any).rollcage.world.params(); return { mass: p.get('mass'), grip: p.get('tyre_grip'), e: p.get('drive_force'), f: p.get('suspension_frequency_hz') }; });
+    await typeInto(page, 'E drive force (N)', 30000);
+    await typeInto(page, 'mass (kg)', 500);
+    const refused = await err(), massShown = Number(await shown(page, 'mass (kg)'));
+    await typeInto(page, 'tyre grip (x Kf)', 1.5);
+    const p = await model();
+    await typeInto(page, 'suspension f (Hz)', 0.6);
+    const fShown = Number(await shown(page, 'suspension f (Hz)')), q = await model();
+    await pick(page, 'preset', 'suv');
+    await pick(page, 'preset', 'sedan');
+    check('a refused edit puts its box back and later edits go through',
+      refused.includes('drive_force') && massShown === 1500 && p.mass === 1500 && p.grip === 1.5 && p.e === 30000 && fShown > 0.6 && q.f === fShown,
+      `mass 500 kg with E 30000 N: "${refused}"; the mass box then shows ${massShown} kg, the model runs ${p.mass} kg; ` +
+      `tyre grip 1.5 then runs ${p.grip} (E ${p.e} N); typing f 0.6 Hz gives ${fShown} Hz in the box and ${q.f} Hz in the model`);
+  });
+
   // 5. 200 cars: they drive, stay finite, and the frame time is measured.
   await page.evaluate(() => (window as any).rollcage.setCars(200));
   await waitSimTime(page, (await state(page)).time + 3);
