@@ -580,9 +580,13 @@ function setCars(n: number): void {
   buildCars(modelParams[0] ?? paramsFromPanel(), world.vehicleCount());
 }
 
+/** How far above the car's centre of mass a reset looks for ground (m): enough for a car
+ * lying on its roof or sunk a little into the ground, well under a deck it drives below. */
+const RESET_SEARCH_ABOVE = 1.0;
 function resetCar(): void {
   const s = world.state(0);
-  world.place(0, s[STATE.position], s[STATE.position + 1], s[STATE.yaw], 0.5);
+  // On the first ground below the car, not the topmost: under a mesh deck, the road.
+  world.placeBelow(0, s[STATE.position], s[STATE.position + 1], s[STATE.position + 2] + RESET_SEARCH_ABOVE, s[STATE.yaw], 0.5);
   reverseGear = false;
 }
 

@@ -311,6 +311,20 @@ try {
   check('on the mesh overpass a car drives up onto the deck', tris === 1376 && deck.z > 4.5 + 0.3 && deck.z < 4.5 + 0.9 && Math.abs(deck.y) < 4,
     `${tris} triangles drawn (1376 expected); at x = ${deck.x.toFixed(1)} m the car is at z = ${deck.z.toFixed(3)} m, y = ${deck.y.toFixed(2)} m (deck top 4.5 m, y in [-4, 4])`);
 
+  // 8b. R under the deck puts the car back on the road under it, not up on the deck: the
+  // car is set down under the deck (x 50, facing +y, rc_vehicle_place_below from 3 m),
+  // then R (the real key) is pressed; after 1 s it rests at ride height on the ground.
+  await checking('R under the deck keeps the car on the road below', async () => {
+    await page.evaluate(() => { const r = (window as any).rollcage; const st = r.sim.ex.rc_vehicle_place_below(r.world.handle, 0, 50, 0, 3.0, Math.PI / 2, 0); if (st) throw new Error(`place_below: status ${st}`); });
+    await waitSimTime(page, (await state(page)).time + 0.5);
+    const under = await state(page);
+    await page.keyboard.press('KeyR');
+    await waitSimTime(page, (await state(page)).time + 1.0);
+    const after = await state(page);
+    check('R under the deck keeps the car on the road below', under.z < 1 && after.z > 0.3 && after.z < 0.9 && Math.abs(after.x - 50) < 1 && after.wheelsOnGround === 4,
+      `under the deck at z = ${under.z.toFixed(3)} m; after R at (${after.x.toFixed(2)}, ${after.y.toFixed(2)}, ${after.z.toFixed(3)}) on ${after.wheelsOnGround} wheels (ride height 0.3-0.9 m on the road expected, deck top 4.5 m)`);
+  });
+
   // 9. A scenario on a mesh from an OBJ file (`rollcage view scenarios/bridge.toml`): the
   // world is built from the file's triangles (rc_world_create_mesh), all 224 drawn, and
   // both cars rest on the ground where the file starts them (the ride height of check 1).
