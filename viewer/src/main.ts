@@ -300,13 +300,28 @@ function drawDebug(s: Float64Array, forceScale: number): void {
 
 // --- input ----------------------------------------------------------------------------
 const keys = new Set<string>();
+/** The keys that drive (and reset, and switch the camera). */
+const DRIVING_KEYS = new Set(['KeyW', 'KeyA', 'KeyS', 'KeyD', 'KeyR', 'KeyC', 'Space', 'ArrowUp', 'ArrowDown', 'ArrowLeft', 'ArrowRight']);
+/** Whether keys on `t` are typing (a number or text box), not driving. */
+function typingInto(t: EventTarget | null): boolean {
+  if (t instanceof HTMLTextAreaElement || (t instanceof HTMLElement && t.isContentEditable)) return true;
+  return t instanceof HTMLInputElement && !['checkbox', 'radio', 'button', 'submit', 'reset', 'range', 'color'].includes(t.type);
+}
+// Window level in the capture phase, so a driving key reaches the car before a focused
+// picker, button or checkbox of the panel acts on it (a <select> keeps focus after a
+// pick, and there S, D or an arrow would pick another scene or preset); in a number box
+// the keys are typing and left alone.
 window.addEventListener('keydown', (e) => {
+  if (typingInto(e.target)) return;
+  if (DRIVING_KEYS.has(e.code)) e.preventDefault();
   keys.add(e.code);
   if (e.code === 'KeyR') resetCar();
   if (e.code === 'KeyC') setCamera(cameraMode === 'chase' ? 'orbit' : 'chase');
-  if (e.code === 'Space' || e.code.startsWith('Arrow')) e.preventDefault();
-});
-window.addEventListener('keyup', (e) => keys.delete(e.code));
+}, { capture: true });
+window.addEventListener('keyup', (e) => {
+  keys.delete(e.code);
+  if (!typingInto(e.target) && DRIVING_KEYS.has(e.code)) e.preventDefault(); // Space on a focused button
+}, { capture: true });
 window.addEventListener('blur', () => keys.clear());
 let reverseGear = false;
 let steer = 0;

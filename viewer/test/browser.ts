@@ -187,6 +187,29 @@ try {
       `tyre grip 1.5 then runs ${p.grip} (E ${p.e} N); typing f 0.6 Hz gives ${fShown} Hz in the box and ${q.f} Hz in the model`);
   });
 
+  // 4d. Driving keys go to the car while a picker has focus: after choosing "flat" in the
+  // scene picker (a <select> keeps focus), S, D and the arrows leave the scene as it is,
+  // and W held 1 s drives the car forward.
+  await checking('driving keys drive while the scene picker has focus', async () => {
+    const sel = control(page, 'scene').locator('select');
+    await sel.selectOption({ label: 'flat' });
+    await sel.focus();
+    await waitSimTime(page, 0.5);
+    for (const k of ['KeyS', 'KeyD', 'ArrowDown', 'ArrowUp', 'ArrowRight']) { await page.keyboard.down(k); await page.waitForTimeout(150); await page.keyboard.up(k); }
+    await page.waitForTimeout(300);
+    const scene1 = await page.evaluate(() => (window as any).rollcage.scene()), picked = await shown(page, 'scene');
+    const a = await state(page);
+    await page.keyboard.down('KeyW');
+    await waitSimTime(page, a.time + 1.0);
+    await page.keyboard.up('KeyW');
+    const b = await state(page);
+    const focused = await page.evaluate(() => document.activeElement?.tagName ?? '');
+    await sel.selectOption({ label: 'demo' });
+    await sel.blur();
+    check('driving keys drive while the scene picker has focus', scene1 === 'flat' && picked === 'flat' && b.x - a.x > 0.3 && focused === 'SELECT',
+      `with the ${focused} focused, after S, D and arrows the scene is "${scene1}", the picker shows "${picked}" (flat expected); W held 1 s moved the car ${(b.x - a.x).toFixed(2)} m (over 0.3 expected)`);
+  });
+
   // 5. 200 cars: they drive, stay finite, and the frame time is measured.
   await page.evaluate(() => (window as any).rollcage.setCars(200));
   await waitSimTime(page, (await state(page)).time + 3);
