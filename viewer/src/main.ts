@@ -8,7 +8,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import GUI from 'lil-gui';
 import { Params, PARAM, PARAM_U32, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData, type ScenarioFile } from './rollcage';
-import { spawnFleet } from './fleet';
+import { fleetLoops, spawnFleet } from './fleet';
 import { Plot } from './plot';
 
 const DT = 1 / 240;
@@ -590,8 +590,14 @@ function scenarioLabel(): string {
   return scenarioFile ? `scenario: ${scenarioFile.name}` : '';
 }
 
+/** The ground's extent [x0, y0, x1, y1] (m): its drawing grid's, which for a mesh spans
+ * the mesh. */
+function terrainExtent(t: TerrainData): number[] {
+  return [t.origin[0], t.origin[1], t.origin[0] + (t.nx - 1) * t.cellSize, t.origin[1] + (t.ny - 1) * t.cellSize];
+}
+
 function setCars(n: number): void {
-  if (n > 1) spawnFleet(world, n); else world.setVehicleCount(1);
+  if (n > 1) spawnFleet(world, n, fleetLoops(terrainExtent(terrain))); else world.setVehicleCount(1);
   buildCars(modelParams[0] ?? paramsFromPanel(), world.vehicleCount());
 }
 

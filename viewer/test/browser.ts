@@ -319,6 +319,30 @@ try {
       `sedan model ${m0.mass} kg, E ${m0.e.toFixed(1)} N; back on the sedan the box shows ${backMass} kg`);
   });
 
+  // 7c. "200 cars" in the scenario world (150 m square, x -60..90, y -75..75): the fleet's
+  // loops are fitted inside its ground, so after 2 s every car is still over it and above
+  // it (the demo's loops reach +-110 m and dropped most of the fleet off this map).
+  await checking('200 cars in a scenario world stay on its ground', async () => {
+    await pick(page, 'cars', '200 cars');
+    await waitSimTime(page, (await car(0)).time + 2.0);
+    const r = await page.evaluate(() => {
+      const rc = (window as any).rollcage, t = rc.world.terrain();
+      const [x0, y0] = t.origin, x1 = x0 + (t.nx - 1) * t.cellSize, y1 = y0 + (t.ny - 1) * t.cellSize;
+      const n = rc.vehicleCount();
+      let off = 0, below = 0, lowest = Infinity;
+      for (let i = 0; i < n; i++) {
+        const c = rc.car(i);
+        if (!(c.x >= x0 && c.x <= x1 && c.y >= y0 && c.y <= y1)) off++;
+        if (!(c.z > t.minHeight)) below++;
+        lowest = Math.min(lowest, c.z);
+      }
+      return { n, off, below, lowest, extent: [x0, y0, x1, y1] };
+    });
+    await pick(page, 'cars', '1 car');
+    check('200 cars in a scenario world stay on its ground', r.n === 200 && r.off === 0 && r.below === 0,
+      `${r.n} cars; ${r.off} off the ground's extent [${r.extent.join(', ')}] m, ${r.below} below its lowest point (lowest CoM z ${r.lowest.toFixed(2)} m)`);
+  });
+
   // 8. The overpass scene, a triangle-mesh ground: it is drawn from its triangles, and a
   // car driven from the start up the ramp rides on the deck, 4.5 m above the ground,
   // at its ride height there (the 0.3-0.9 m of check 1 plus the deck's 4.5 m).
