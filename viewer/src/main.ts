@@ -427,7 +427,8 @@ function fitPanel(): void {
   for (const [f, c] of Object.entries(springControllers)) c.show(!unused.includes(f));
   const g = Math.hypot(base.f64[PARAM.gravity], base.f64[PARAM.gravity + 1], base.f64[PARAM.gravity + 2]);
   const fMin = Math.sqrt(g / base.get('suspension_rest_length')) / (2 * Math.PI);
-  springControllers.suspension_frequency_hz?.min(Math.min(Math.ceil(fMin / 0.05 + 1e-9) * 0.05, settings.suspension_frequency_hz));
+  // In 1/20 Hz, the box's step (n / 20 is the double nearest the 2-decimal value it shows).
+  springControllers.suspension_frequency_hz?.min(Math.min(Math.ceil(fMin * 20 + 1e-9) / 20, settings.suspension_frequency_hz));
   // The core's bound is 5 m max(|g|, standard g) (VehicleParams::validate).
   driveController?.max(Math.min(DRIVE_FORCE_MAX, Math.floor((5 * settings.mass * Math.max(g, 9.80665)) / 100) * 100));
 }

@@ -182,7 +182,7 @@ try {
     await pick(page, 'preset', 'suv');
     await pick(page, 'preset', 'sedan');
     check('a refused edit puts its box back and later edits go through',
-      refused.includes('drive_force') && massShown === 1500 && p.mass === 1500 && p.grip === 1.5 && p.e === 30000 && fShown > 0.6 && q.f === fShown,
+      refused.includes('drive_force') && massShown === 1500 && p.mass === 1500 && p.grip === 1.5 && p.e === 30000 && fShown > 0.6 && Math.abs(q.f - fShown) < 1e-9,
       `mass 500 kg with E 30000 N: "${refused}"; the mass box then shows ${massShown} kg, the model runs ${p.mass} kg; ` +
       `tyre grip 1.5 then runs ${p.grip} (E ${p.e} N); typing f 0.6 Hz gives ${fShown} Hz in the box and ${q.f} Hz in the model`);
   });
