@@ -3,7 +3,12 @@
 // distance, A turns it left, a screenshot is saved and is not blank, and 200 cars run
 // (median frame time reported), a scenario file from `rollcage view` loads and behaves
 // on its slope, a mixed fleet from one has each car on its own model, and on the mesh
-// overpass a car drives up onto the deck. Run by
+// overpass a car drives up onto the deck. The panel's checks drive the real controls
+// (its pickers, number boxes and the keyboard): edits free the GPU buffers they replace
+// (4b), a refused edit is put back (4c), keys drive while a picker has focus (4d), a
+// mixed fleet's models are edited one at a time (7b), 200 cars fit a scenario's ground
+// (7c), R under a deck stays under it (8b), and a scenario car keeps its paper readings
+// (11) and is tuned by Ks and Kd on stiffness springs (12). Run by
 // `make browser-test` after `make viewer`.
 import { chromium, type Page } from 'playwright-core';
 import { mkdtempSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
