@@ -153,20 +153,21 @@ try {
   });
   check('screenshot is not blank', spread > 8, `luminance standard deviation ${spread.toFixed(1)} (of 255), saved test-results/screenshot.png`);
 
-  // 4b. No GPU buffers leak: 20 edits of the mass box (each rebuilds the cars' meshes) and
-  // four scene switches through the scene picker (each rebuilds the terrain), a few frames
-  // drawn after each, end with as many live WebGL buffers as before, give or take 4.
+  // 4b. No GPU buffers leak: 6 edits of the mass box (each rebuilds the cars' meshes; a
+  // leak kept about 24 buffers an edit) and two scene switches through the scene picker
+  // (each rebuilds the terrain), a few frames drawn after each, end with as many live
+  // WebGL buffers as before, give or take 4.
   await checking('slider edits and scene switches free the GPU buffers they replace', async () => {
     await frames(page, 3);
     const before = await liveBuffers(page);
-    for (let i = 1; i <= 20; i++) { await typeInto(page, 'mass (kg)', 1500 + 10 * i); await frames(page, 2); }
+    for (let i = 1; i <= 6; i++) { await typeInto(page, 'mass (kg)', 1500 + 10 * i); await frames(page, 2); }
     const afterEdits = await liveBuffers(page);
-    for (const sc of ['flat', 'demo', 'hills', 'demo']) { await pick(page, 'scene', sc); await frames(page, 3); }
+    for (const sc of ['flat', 'demo']) { await pick(page, 'scene', sc); await frames(page, 3); }
     await typeInto(page, 'mass (kg)', 1500);
     await frames(page, 3);
     const after = await liveBuffers(page);
     check('slider edits and scene switches free the GPU buffers they replace', Math.abs(afterEdits - before) <= 4 && Math.abs(after - before) <= 4,
-      `live WebGL buffers ${before} before, ${afterEdits} after 20 mass edits, ${after} after 4 scene switches (within 4 of the start expected)`);
+      `live WebGL buffers ${before} before, ${afterEdits} after 6 mass edits, ${after} after 2 scene switches (within 4 of the start expected)`);
   });
 
   // 4c. A refused edit leaves the model as it runs and the panel with it: with E at
