@@ -6,7 +6,8 @@ use std::io::Write;
 use std::sync::Arc;
 
 use rollcage::{
-    Batch, Controls, Terrain, Vehicle, VehicleModel, VehicleParams, VehicleState, WHEEL_COUNT,
+    Batch, Controls, Terrain, Vehicle, VehicleModel, VehicleParams, VehicleState, WheelState,
+    WHEEL_COUNT,
 };
 use serde::Serialize;
 
@@ -38,17 +39,12 @@ impl Sample {
     fn take_first_step_outputs(&mut self, first: &VehicleState, c: &Controls) {
         let s = &mut self.state;
         for (w, f) in s.wheels.iter_mut().zip(&first.wheels) {
-            w.in_contact = f.in_contact;
-            w.compression = f.compression;
-            w.suspension_length = f.suspension_length;
-            w.load = f.load;
-            w.contact_point_w = f.contact_point_w;
-            w.contact_normal_w = f.contact_normal_w;
-            w.surface_friction = f.surface_friction;
-            w.tyre_force_w = f.tyre_force_w;
-            w.friction_used = f.friction_used;
-            w.slip_angle = f.slip_angle;
-            w.steer_angle = f.steer_angle;
+            // Every output of the first step; the spin is the spawn state's.
+            *w = WheelState {
+                spin_angle: w.spin_angle,
+                spin_rate: w.spin_rate,
+                ..*f
+            };
         }
         s.chassis_contacts = first.chassis_contacts;
         self.controls = *c;
