@@ -387,14 +387,15 @@ RcStatus rc_world_create(const char *scene, size_t scene_len, RcWorld *out);
 //   fields are ignored (they are outputs of [`rc_world_terrain_grid`]).
 // - `heights`: `nx * ny` heights (m, world z), row-major with x fastest (vertex
 //   `(i, j)` at `heights[j * nx + i]`), all finite; `heights_len` must be `nx * ny`.
-// - `surfaces`: null (asphalt everywhere) or `nx * ny` palette indices, one per vertex;
-//   the surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+// - `surfaces`: null for one surface everywhere (the palette's first: asphalt with the
+//   standard palette), or `nx * ny` palette indices, one per vertex; the surface of
+//   vertex `(i, j)` covers the square of side `cell_size` centred on it.
 // - `palette`: null for the standard palette (`rc_world_surface` of a built-in scene
 //   lists it: 0 asphalt .. 5 ice), or `palette_count` (1-256) surfaces of
 //   `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in [0, 1]; a name that is a
-//   standard surface's keeps it, any other reads back as "custom". A palette given is
-//   checked even when `surfaces` is null (the ground is then asphalt and the palette
-//   unused).
+//   standard surface's keeps it, any other reads back as "custom". With `surfaces` null
+//   only the palette's first surface is kept, as for a mesh without
+//   `triangle_surfaces`.
 // - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
 //   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
 //

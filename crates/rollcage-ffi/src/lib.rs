@@ -964,14 +964,15 @@ pub unsafe extern "C" fn rc_world_create(
 ///   fields are ignored (they are outputs of [`rc_world_terrain_grid`]).
 /// - `heights`: `nx * ny` heights (m, world z), row-major with x fastest (vertex
 ///   `(i, j)` at `heights[j * nx + i]`), all finite; `heights_len` must be `nx * ny`.
-/// - `surfaces`: null (asphalt everywhere) or `nx * ny` palette indices, one per vertex;
-///   the surface of vertex `(i, j)` covers the square of side `cell_size` centred on it.
+/// - `surfaces`: null for one surface everywhere (the palette's first: asphalt with the
+///   standard palette), or `nx * ny` palette indices, one per vertex; the surface of
+///   vertex `(i, j)` covers the square of side `cell_size` centred on it.
 /// - `palette`: null for the standard palette (`rc_world_surface` of a built-in scene
 ///   lists it: 0 asphalt .. 5 ice), or `palette_count` (1-256) surfaces of
 ///   `palette_size` bytes (`sizeof(RcSurface)`), each with Kf in [0, 1]; a name that is a
-///   standard surface's keeps it, any other reads back as "custom". A palette given is
-///   checked even when `surfaces` is null (the ground is then asphalt and the palette
-///   unused).
+///   standard surface's keeps it, any other reads back as "custom". With `surfaces` null
+///   only the palette's first surface is kept, as for a mesh without
+///   `triangle_surfaces`.
 /// - `primitives`: `primitive_count` solids (null when 0), each of `primitive_size`
 ///   bytes (`sizeof(RcPrimitive)`), as [`rc_world_primitive`] writes them.
 ///
@@ -1016,10 +1017,18 @@ pub unsafe extern "C" fn rc_world_create_heightfield(
         let hf = Heightfield::new(nx, ny, g.cell_size, g.origin, heights)
             .map_err(|e| invalid(e.to_string()))?;
         let mut terrain = Terrain::heightfield(hf);
-        // Checked even when `surfaces` is null (and the palette then unused), so a bad
-        // palette is never accepted silently.
+        let custom_palette = !palette.is_null();
         let palette = checked_palette(palette, palette_count, palette_size)?;
-        if !surfaces.is_null() {
+        if surfaces.is_null() {
+            // One surface everywhere, the palette's first, as for a mesh. The standard
+            // palette's first is asphalt, the terrain's own default, so that case is left
+            // as it is.
+            if custom_palette {
+                terrain = terrain
+                    .with_surface(palette[0])
+                    .map_err(|e| invalid(format!("palette: {e}")))?;
+            }
+        } else {
             let cells = in_slice(surfaces, count, "surfaces")?;
             let half = 0.5 * g.cell_size;
             let mut map = FrictionMap::standard(

@@ -247,7 +247,7 @@ fn a_custom_palette_reads_back_with_its_friction_and_a_standard_name_kept() {
 }
 
 #[test]
-fn a_palette_given_without_surfaces_is_still_checked_and_a_bad_outside_is_named() {
+fn a_palette_given_without_surfaces_is_checked_and_covers_the_ground_and_a_bad_outside_is_named() {
     let _g = serial();
     let mut name = [0u8; 32];
     name[..4].copy_from_slice(b"glue");
@@ -276,7 +276,8 @@ fn a_palette_given_without_surfaces_is_still_checked_and_a_bad_outside_is_named(
             message()
         );
     }
-    // A good palette without surfaces is accepted (and the ground is asphalt).
+    // A good palette without surfaces is accepted, and its first surface is the ground's
+    // everywhere (as for a mesh without triangle surfaces), not the standard asphalt.
     let good = Exported {
         palette: vec![RcSurface {
             friction: 0.5,
@@ -286,6 +287,14 @@ fn a_palette_given_without_surfaces_is_still_checked_and_a_bad_outside_is_named(
     };
     let (s, w) = import(&good, false);
     ok(s, "a good palette, no surfaces");
+    let back = export(w);
+    let kf: Vec<f64> = back.palette.iter().map(|p| p.friction).collect();
+    assert_eq!(kf, vec![0.5], "the ground's palette is the one given");
+    assert_eq!(
+        back.surfaces,
+        vec![0; 6],
+        "every vertex on its first surface"
+    );
     // `outside` past the palette: the message names `outside`, not a made-up cell.
     let map = RcSurfaceMap {
         origin: [0.0, 0.0],
