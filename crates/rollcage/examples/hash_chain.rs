@@ -1,6 +1,6 @@
-//! A hash chain over 90 runs (5 scenes x 3 presets x 6 sets of controls and readings,
-//! 10 s each at 1/240 s, every step's full state hashed): a check that an optimisation
-//! changed no bit anywhere, beyond the five goldens. Run it on the old and the new code
+//! A hash chain over 108 runs (the 6 scenes of `scenes::NAMES` x 3 presets x 6 sets of
+//! controls and readings, 10 s each at 1/240 s, every step's full state hashed): a check
+//! that an optimisation changed no bit anywhere, beyond the six goldens. Run it on the old and the new code
 //! and `diff` the outputs (docs/performance.md).
 use rollcage::state::StateHasher;
 use rollcage::{scenes, Controls, ModelReadings, Vehicle, VehicleParams};
