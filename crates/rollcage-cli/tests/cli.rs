@@ -533,6 +533,40 @@ fn every_telemetry_column_is_documented_with_its_unit() {
     }
 }
 
+#[test]
+fn the_example_file_of_docs_scenarios_md_checks_and_runs() {
+    // The annotated TOML at the top of docs/scenarios.md, as a user would copy it.
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenarios.md"),
+    )
+    .unwrap();
+    let start = doc
+        .find("```toml\n")
+        .expect("docs/scenarios.md has a TOML example")
+        + 8;
+    let len = doc[start..].find("```").expect("the example ends");
+    let file = tmp("docs_example.toml");
+    std::fs::write(&file, &doc[start..start + len]).unwrap();
+    let file = file.to_str().unwrap();
+    let out = rollcage(&["check", file]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = rollcage(&["run", file, "--quiet", "--json", "-"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    let ice = &v.as_array().unwrap()[0];
+    assert_eq!(ice["name"], "ice");
+    // Braking from 20 m/s on its ice patch (Kf 0.1): it stops, far beyond asphalt's 23 m.
+    assert!(f(ice, "stopping_distance_m") > 100.0, "{ice}");
+}
+
 const SHORT_BRAKE: &str = "name = \"short\"\nduration = 1.5\n[terrain.ground.flat]\n[[vehicles]]\npreset = \"buggy\"\n[vehicles.driver.braking]\nspeed = 12.0\nat = 0.5\n";
 
 #[test]
