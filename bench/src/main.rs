@@ -306,11 +306,9 @@ fn main() {
     let all_threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let terrain = Arc::new(scenes::bench_hills());
     let mesh = match terrain.ground() {
-        rollcage::Ground::Heightfield(hf) => {
-            Arc::new(Terrain::mesh(
-                rollcage::TriangleMesh::from_heightfield(hf).expect("the bench hills mesh"),
-            ))
-        }
+        rollcage::Ground::Heightfield(hf) => Arc::new(Terrain::mesh(
+            rollcage::TriangleMesh::from_heightfield(hf).expect("the bench hills mesh"),
+        )),
         _ => unreachable!("the bench hills are a heightfield"),
     };
 
