@@ -83,13 +83,44 @@ enum Command {
     Schema,
 }
 
-/// A failure with its exit code.
+/// A failure with its exit code; code 0 with no message is a quiet stop ([`closed_pipe`]).
 struct Failure(u8, String);
+
+/// The stop for a closed stdout: `rollcage run demo --json - | head -3` reads what it
+/// wants and closes the pipe, which is a normal use, so the command ends quietly with
+/// status 0 instead of panicking in `println!`.
+fn closed_pipe() -> Failure {
+    Failure(0, String::new())
+}
+
+/// Writes to stdout as `print!` does, but a failed write is a [`Failure`], never a
+/// panic: a closed pipe is [`closed_pipe`], anything else exit status 1.
+fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<(), Failure> {
+    std::io::stdout().lock().write_fmt(args).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            closed_pipe()
+        } else {
+            Failure(1, format!("writing to stdout: {e}"))
+        }
+    })
+}
+
+/// `print!` through [`write_stdout`]; returns early from the calling function on failure.
+macro_rules! out {
+    ($($arg:tt)*) => { write_stdout(format_args!($($arg)*))? };
+}
+
+/// `println!` through [`write_stdout`]; returns early from the calling function on failure.
+macro_rules! outln {
+    () => { write_stdout(format_args!("\n"))? };
+    ($($arg:tt)*) => { write_stdout(format_args!("{}\n", format_args!($($arg)*)))? };
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(0, _)) => ExitCode::SUCCESS,
         Err(Failure(code, msg)) => {
             eprintln!("error: {msg}");
             ExitCode::from(code)
@@ -125,20 +156,20 @@ fn open_output(path: &Path, what: &str) -> Result<std::fs::File, Failure> {
 fn dispatch(cmd: Command) -> Result<(), Failure> {
     match cmd {
         Command::List => {
-            println!("{:<24} description", "name");
+            outln!("{:<24} description", "name");
             for (name, text) in builtin::BUILTIN {
                 let desc = rollcage_scenario::parse_str(text, name)
                     .map(|s| s.description)
                     .unwrap_or_else(|e| format!("(does not parse: {e})"));
-                println!("{name:<24} {desc}");
+                outln!("{name:<24} {desc}");
             }
-            println!("\nfiles in {}", Path::new(builtin::SCENARIO_DIR).display());
+            outln!("\nfiles in {}", Path::new(builtin::SCENARIO_DIR).display());
             Ok(())
         }
         Command::Check { file } => {
             let p = load(&file)?;
             warn_stability(&p);
-            println!(
+            outln!(
                 "{}: ok ({} vehicle(s), {} steps of {} s, a telemetry row every {} step(s))",
                 resolve(&file).display(),
                 p.vehicles.len(),
@@ -162,7 +193,7 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             let name = out
                 .file_name()
                 .map_or("scenario.json".into(), |n| n.to_string_lossy().into_owned());
-            println!(
+            outln!(
                 "{}: wrote {} ({} vehicle(s)). Serve the viewer (`make run`, or `make view \
                  SCENARIO={file}` for both steps) and open \
                  http://127.0.0.1:8080/?scenario={name} ; you drive the first car, the \
@@ -174,7 +205,7 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             Ok(())
         }
         Command::Schema => {
-            print!("{}", rollcage_scenario::json_schema());
+            out!("{}", rollcage_scenario::json_schema());
             Ok(())
         }
         Command::Run {
@@ -239,9 +270,9 @@ fn replay_cmd(file: &Path, out: Option<PathBuf>, json: Option<PathBuf>) -> Resul
         writeln!(f, "{json_text}").map_err(|e| Failure(1, format!("writing summary: {e}")))?;
     }
     if json_to_stdout {
-        println!("{json_text}");
+        outln!("{json_text}");
     } else {
-        println!(
+        outln!(
             "replay of {} — {} vehicle(s), {} steps of {} s, in {:.2} s wall",
             replay.scenario,
             replay.vehicles.len(),
@@ -271,7 +302,7 @@ fn replay_cmd(file: &Path, out: Option<PathBuf>, json: Option<PathBuf>) -> Resul
         ));
     }
     if !json_to_stdout {
-        println!("every final state is bit-identical to the recording");
+        outln!("every final state is bit-identical to the recording");
     }
     Ok(())
 }
@@ -362,21 +393,21 @@ fn run_cmd(
         writeln!(f, "{json_text}").map_err(|e| Failure(1, format!("writing summary: {e}")))?;
     }
     if json_to_stdout {
-        println!("{json_text}");
+        outln!("{json_text}");
     } else {
-        print_table(&prepared, &result, started.elapsed().as_secs_f64());
+        print_table(&prepared, &result, started.elapsed().as_secs_f64())?;
     }
     Ok(())
 }
 
-fn print_table(p: &Prepared, r: &run::RunResult, wall: f64) {
-    println!(
+fn print_table(p: &Prepared, r: &run::RunResult, wall: f64) -> Result<(), Failure> {
+    outln!(
         "{} — {:.1} s simulated in {:.2} s wall",
         p.scenario.name,
         p.steps as f64 * p.scenario.dt,
         wall
     );
-    println!(
+    outln!(
         "{:<14} {:>10} {:>11} {:>9} {:>9} {:>10} {:>7} {:>12}",
         "vehicle",
         "distance",
@@ -394,7 +425,7 @@ fn print_table(p: &Prepared, r: &run::RunResult, wall: f64) {
             (Some(_), None) => "no stop".to_string(),
             _ => "-".to_string(),
         };
-        println!(
+        outln!(
             "{:<14} {:>8.1} m {:>6.1} km/h {:>5.1} deg {:>5.1} deg {:>8.2} s {:>7} {:>12}",
             s.name,
             s.distance_m,
@@ -406,4 +437,5 @@ fn print_table(p: &Prepared, r: &run::RunResult, wall: f64) {
             stop
         );
     }
+    Ok(())
 }

@@ -762,3 +762,31 @@ fn a_bad_mesh_file_is_named_in_one_located_message() {
         );
     }
 }
+
+#[test]
+fn a_reader_that_closes_the_pipe_early_ends_the_command_quietly_not_with_a_panic() {
+    use std::process::Stdio;
+    // `rollcage ... | head -1`: the reader closes stdout before the command writes. The
+    // run and the table have work to do before their first line, so the pipe is closed
+    // by then; `list` and `schema` may write first into the pipe's buffer, which passes
+    // either way.
+    for args in [
+        &["run", "coast_down", "--quiet", "--json", "-"][..],
+        &["run", "coast_down", "--quiet"][..],
+        &["list"][..],
+        &["schema"][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_rollcage"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("it ends");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(err.is_empty(), "{args:?}: nothing on stderr, got {err}");
+    }
+}
