@@ -75,6 +75,7 @@ test: lint rust-test golden cross-test validate-quick ffi-test wasm-test viewer-
 
 lint: setup-rust
 	$(CARGO) fmt --all -- --check
+	rustfmt --check --edition 2021 bench/src/main.rs
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 
 rust-test: setup-rust
@@ -160,12 +161,13 @@ miri: setup-rust
 soak: setup-rust
 	$(CARGO) test --release -p rollcage --test soak -- --ignored --nocapture
 
-## bench: rollcage vs rapier3d side by side (bench/, its own workspace; ~10 min on 2 cores),
+## bench: rollcage vs rapier3d side by side (bench/, its own workspace; 2.5-7.5 min on 2 cores
+## once built, docs/performance.md),
 ## writes bench/results/latest.json and bench/results/latest.md
 bench: setup-rust
 	cd bench && $(CARGO) run --release -- --out results
 
-## bench-quick: the same at N = 1 and 1024 with short runs (~1 min), to bench/results/quick.*
+## bench-quick: the same at N = 1 and 1024 with short runs (about 30 s once built), to bench/results/quick.*
 bench-quick: setup-rust
 	cd bench && $(CARGO) run --release -- --quick --out results/quick
 
