@@ -531,3 +531,24 @@ def test_episodes_are_drawn_per_generator_within_the_documented_ranges():
     turn = np.angle(np.exp(1j * (heading - start)))  # wrapped to (-pi, pi]
     ok = unclipped & np.concatenate([np.ones((300, 1), bool), unclipped[:, :-1]], axis=1)
     assert (np.abs(turn[ok]) <= 1.0 + 1e-9).all()
+
+
+def test_vector_env_np_random_seed_is_the_seed_of_its_np_random_after_reset():
+    # VectorEnv.np_random_seed is the seed of np_random (copy 0's generator here); read
+    # before it was ever set, gymnasium's property makes a new generator and seed.
+    env = DriveVectorEnv(3, threads=1)
+    env.reset(seed=3)
+    rng = env.np_random
+    assert env.np_random_seed == 3
+    assert env.np_random is rng  # reading the seed did not replace the generator
+    env.reset(seed=[10, 11, 12])
+    assert env.np_random_seed == 10 and env.np_random is not rng
+    env.reset(seed=7, options={"reset_mask": np.array([False, True, True])})
+    assert env.np_random_seed == 10  # copy 0 kept its generator
+    fresh = DriveVectorEnv(2, threads=1)
+    fresh.reset()
+    seed = fresh.np_random_seed
+    assert isinstance(seed, int) and seed >= 0
+    assert fresh.np_random_seed == seed
+    again, _ = DriveVectorEnv(2, threads=1).reset(seed=[seed, None])
+    np.testing.assert_array_equal(again[0], fresh.task.obs[0])  # the seed of copy 0's episode

@@ -436,7 +436,8 @@ class DriveVectorEnv(VectorEnv):
     gymnasium ``VectorEnv`` with ``AutoresetMode.NEXT_STEP``: a copy that terminated or
     truncated is reset by the following ``step`` (its action ignored, reward 0, not
     done). Sub-env i uses its own random generator, seeded ``seed + i`` by
-    ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly.
+    ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly;
+    ``np_random`` is copy 0's generator and ``np_random_seed`` its seed.
     ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
     ``waypoints_reached`` and ``distance`` (N,) with their ``_`` masks.
 
@@ -472,6 +473,7 @@ class DriveVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
+        self._rng_seeds: list[int] = []  # the seed of each generator (as Env.np_random_seed)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._info_mask = np.zeros(self.num_envs, dtype=bool)
         self._info_reached = np.zeros(self.num_envs, dtype=np.int64)
@@ -501,12 +503,17 @@ class DriveVectorEnv(VectorEnv):
             rows = np.arange(self.num_envs)
         seeds = self._seeds(seed)
         if self._rngs is None:  # first reset: a generator per copy, as Env.reset makes it
-            self._rngs = [gym.utils.seeding.np_random(s)[0] for s in seeds]
+            made = [gym.utils.seeding.np_random(s) for s in seeds]
+            self._rngs = [g for g, _ in made]
+            self._rng_seeds = [s for _, s in made]
         else:
             for r in rows:
                 if seeds[r] is not None:
-                    self._rngs[r] = gym.utils.seeding.np_random(seeds[r])[0]
+                    self._rngs[r], self._rng_seeds[r] = gym.utils.seeding.np_random(seeds[r])
+        # `np_random` is copy 0's generator and `np_random_seed` its seed (VectorEnv's
+        # property would otherwise make a generator of its own on first read).
         self._np_random = self._rngs[0]
+        self._np_random_seed = self._rng_seeds[0]
         self.task.reset_rows(rows, [self._rngs[r] for r in rows])
         self._autoreset[rows] = False
         obs = self.task.obs
