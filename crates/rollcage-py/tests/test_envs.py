@@ -552,3 +552,26 @@ def test_vector_env_np_random_seed_is_the_seed_of_its_np_random_after_reset():
     assert fresh.np_random_seed == seed
     again, _ = DriveVectorEnv(2, threads=1).reset(seed=[seed, None])
     np.testing.assert_array_equal(again[0], fresh.task.obs[0])  # the seed of copy 0's episode
+
+
+def test_actions_of_another_shape_than_the_action_space_are_refused_not_broadcast():
+    # A scalar or a (1,) action would have set throttle, brake and steer all to it, and a
+    # (3,) action to a vector env would have driven every copy with it.
+    env = DriveEnv()
+    env.reset(seed=0)
+    before = env.task.state.copy()
+    for bad in (np.float32(1.0), np.array([1.0], dtype=np.float32), np.zeros((1, 3), dtype=np.float32), [1.0, 0.0]):
+        with pytest.raises(ValueError, match=r"shape \(3,\)"):
+            env.step(bad)
+    assert np.array_equal(before, env.task.state)  # nothing stepped
+    env.step([1.0, 0.0, 0.0])  # a list of three is an action
+    vec = DriveVectorEnv(4, threads=1)
+    vec.reset(seed=0)
+    for bad in (np.array([1.0, 0.0, 0.0], dtype=np.float32), np.zeros((1, 3), dtype=np.float32)):
+        with pytest.raises(ValueError, match=r"shape \(4, 3\)"):
+            vec.step(bad)
+    one = DriveVectorEnv(1, threads=1)
+    one.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(1, 3\)"):
+        one.step(np.zeros(3, dtype=np.float32))
+    one.step(np.zeros((1, 3), dtype=np.float32))

@@ -384,6 +384,8 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.task.obs[0].copy(), self.task.info_row(0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if np.shape(action) != (3,):  # numpy would broadcast a scalar to all three
+            raise ValueError(f"action must have shape (3,) [throttle, brake, steer], got {np.shape(action)}")
         self._action[0] = action
         reward, terminated, truncated = self.task.step(self._action)
         if self.render_mode is not None:
@@ -541,6 +543,10 @@ class DriveVectorEnv(VectorEnv):
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._rngs is None:
             raise RuntimeError("call reset() before step()")
+        if np.shape(actions) != (self.num_envs, 3):  # the batch would give a (3,) to every copy
+            raise ValueError(
+                f"actions must have shape ({self.num_envs}, 3) [throttle, brake, steer], got {np.shape(actions)}"
+            )
         reward, terminated, truncated = self.task.step(actions)
         if self._autoreset.any():  # NEXT_STEP: copies done last step start over now
             rows = np.flatnonzero(self._autoreset)
