@@ -575,3 +575,13 @@ def test_actions_of_another_shape_than_the_action_space_are_refused_not_broadcas
     with pytest.raises(ValueError, match=r"shape \(1, 3\)"):
         one.step(np.zeros(3, dtype=np.float32))
     one.step(np.zeros((1, 3), dtype=np.float32))
+
+
+def test_render_fps_is_the_rate_of_env_steps_for_any_frame_time():
+    # RecordVideo plays frames at metadata["render_fps"]: with frame_time=1/30 a video at
+    # the declared 60 fps ran twice as fast as the simulation.
+    assert DriveEnv().metadata["render_fps"] == 60
+    assert gym.make("rollcage/Drive-v0", frame_time=1 / 30, render_mode="rgb_array").metadata["render_fps"] == 30
+    odd = DriveEnv(frame_time=0.015, substeps=3)
+    assert odd.metadata["render_fps"] == pytest.approx(1 / 0.015)
+    assert DriveEnv.metadata["render_fps"] == 60  # the class's own is left alone

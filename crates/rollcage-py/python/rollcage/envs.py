@@ -351,7 +351,8 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
     Keyword arguments are those of :class:`DriveTask` (``frame_time``, ``substeps``,
     ``max_steps``, ``n_waypoints``, ``reach_radius``, ``waypoint_bonus``,
     ``rollover_penalty``, ``params``) plus ``render_mode`` ("rgb_array": a top-down
-    (256, 256, 3) uint8 image of the whole map) and ``render_size`` (pixels).
+    (256, 256, 3) uint8 image of the whole map) and ``render_size`` (pixels). The
+    instance's ``metadata["render_fps"]`` is 1 / ``frame_time`` (60 by default).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
@@ -361,6 +362,9 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         self.task = DriveTask(1, **task)
+        # One frame per env step: a video (RecordVideo) plays at the simulation's rate.
+        fps = 1.0 / float(task.get("frame_time", 1.0 / 60.0))
+        self.metadata = {**DriveEnv.metadata, "render_fps": round(fps) if abs(fps - round(fps)) < 1e-9 else fps}
         self.action_space = spaces.Box(
             low=np.array([0.0, 0.0, -1.0], dtype=np.float32),
             high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
