@@ -585,3 +585,31 @@ def test_render_fps_is_the_rate_of_env_steps_for_any_frame_time():
     odd = DriveEnv(frame_time=0.015, substeps=3)
     assert odd.metadata["render_fps"] == pytest.approx(1 / 0.015)
     assert DriveEnv.metadata["render_fps"] == 60  # the class's own is left alone
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_envs_copy_and_pickle_mid_episode_and_the_copy_steps_on_bit_for_bit(how):
+    # copy.deepcopy(env) (planning, evaluation from a saved state) and pickle raised
+    # TypeError on the task's native core.
+    import copy
+    import pickle
+
+    clone = copy.deepcopy if how == "deepcopy" else (lambda e: pickle.loads(pickle.dumps(e)))
+    rng = np.random.default_rng(5)
+    single = DriveEnv(max_steps=40, render_mode="rgb_array", randomize={"mass": (1200.0, 1800.0)})
+    vector = DriveVectorEnv(3, threads=2, max_steps=40)
+    single.reset(seed=1)
+    vector.reset(seed=1)
+    for _ in range(25):
+        single.step(rng.uniform([0, 0, -1], [1, 0.2, 1]).astype(np.float32))
+        vector.step(rng.uniform([0, 0, -1], [1, 0.2, 1], size=(3, 3)).astype(np.float32))
+    for env, shape in ((single, (3,)), (vector, (3, 3))):
+        twin = clone(env)
+        assert twin.task.pos.base is twin.task.state  # views of the twin's own state
+        for _ in range(60):  # through a truncation and the reset after it
+            a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=shape).astype(np.float32)
+            out, out_twin = env.step(a), twin.step(a)
+            for x, y in zip(out, out_twin):
+                assert data_equivalence(x, y, exact=True)
+        assert data_equivalence(env.reset(seed=9), twin.reset(seed=9), exact=True)
+    assert np.array_equal(single.render(), clone(single).render())

@@ -222,12 +222,30 @@ class DriveTask:
         self.truncated = np.zeros(n, dtype=bool)
         # The native half of step, observe and read, over these buffers (checked once;
         # they are updated in place and never rebound).
-        self._core = DriveTaskCore(
+        self._core = self._make_core()
+
+    def _make_core(self) -> DriveTaskCore:
+        return DriveTaskCore(
             self.state, self.waypoints, self.target, self.target_xy, self.steps,
             self.prev_dist, self.reward, self.terminated, self.truncated, self.obs,
             self.reach_radius, self.waypoint_bonus, self.rollover_penalty, self.max_steps,
             0.5 * MAP_SIZE - 2.0, _TILT_LIMIT_COS,
         )
+
+    # -- copy.deepcopy and pickle: the batch pickles itself (a snapshot: the copy steps
+    # on bit for bit), the arrays as they are; the native core, which holds no state of
+    # its own, and the views of ``state`` are made again over the copy's arrays.
+    def __getstate__(self) -> dict[str, Any]:
+        d = self.__dict__.copy()
+        for k in ("_core", "pos", "contacts"):
+            del d[k]
+        return d
+
+    def __setstate__(self, d: dict[str, Any]) -> None:
+        self.__dict__.update(d)
+        self.pos = self.state[:, 0:3]
+        self.contacts = self.state[:, 12:16]
+        self._core = self._make_core()
 
     @property
     def axes(self) -> np.ndarray:
