@@ -475,19 +475,21 @@ def test_the_native_core_refuses_buffers_of_the_wrong_shape_dtype_or_memory():
 
 def test_hostile_actions_are_refused_or_clamped_and_observations_stay_finite():
     # Random actions with infinities, 1e308 and out-of-range values (clamped to the
-    # controls' ranges) and, in one step of five, a NaN (ValueError, nothing stepped):
-    # over 600 steps of 8 copies with autoresets, every observation and reward is finite.
+    # controls' ranges) and, in one step of five, a NaN for a copy that steps (ValueError,
+    # nothing stepped; the action of a copy being autoreset is ignored): over 600 steps
+    # of 8 copies with autoresets, every observation and reward is finite.
     env = DriveVectorEnv(8, threads=2, max_steps=90)
     obs, _ = env.reset(seed=3)
     rng = np.random.default_rng(4)
     nasty = np.array([np.inf, -np.inf, 1e308, -1e308, 5.0, -5.0])
     refused = 0
+    done = np.zeros(8, dtype=bool)  # copies that the next step resets
     for k in range(600):
         a = rng.uniform([0, 0, -1], [1, 0.3, 1], size=(8, 3))  # float64: 1e308 stays finite
         mask = rng.random((8, 3)) < 0.2
         a[mask] = rng.choice(nasty, size=mask.sum())
-        if k % 5 == 4:
-            a[rng.integers(8), rng.integers(3)] = np.nan
+        if k % 5 == 4 and not done.all():
+            a[rng.choice(np.flatnonzero(~done)), rng.integers(3)] = np.nan
             before = env.task.state.copy()
             with pytest.raises(ValueError, match="NaN"):
                 env.step(a)
@@ -496,7 +498,8 @@ def test_hostile_actions_are_refused_or_clamped_and_observations_stay_finite():
             continue
         obs, reward, term, trunc, _ = env.step(a)
         assert np.isfinite(obs).all() and np.isfinite(reward).all(), k
-    assert refused == 120
+        done = term | trunc
+    assert refused >= 115  # all but the steps on which every copy was being reset
 
 
 def test_episodes_are_drawn_per_generator_within_the_documented_ranges():
@@ -613,3 +616,33 @@ def test_envs_copy_and_pickle_mid_episode_and_the_copy_steps_on_bit_for_bit(how)
                 assert data_equivalence(x, y, exact=True)
         assert data_equivalence(env.reset(seed=9), twin.reset(seed=9), exact=True)
     assert np.array_equal(single.render(), clone(single).render())
+
+
+def test_the_ignored_action_of_a_copy_being_autoreset_may_be_nan_as_in_sync_vector_env():
+    # NEXT_STEP: the step after a copy ends resets it and ignores its action, so
+    # SyncVectorEnv never looks at that action; the native env raised ValueError on a NaN
+    # there. NaN in the action of a copy that steps is still refused.
+    n, kwargs = 3, dict(max_steps=4)
+    native = DriveVectorEnv(n, threads=1, **kwargs)
+    sync = SyncVectorEnv([lambda: DriveEnv(**kwargs) for _ in range(n)], autoreset_mode=AutoresetMode.NEXT_STEP)
+    native.reset(seed=2)
+    sync.reset(seed=2)
+    a = np.tile(np.float32([1.0, 0.0, 0.3]), (n, 1))
+    for _ in range(3):
+        native.step(a)
+        sync.step(a)
+    native.task.steps[1] = 0  # copy 1 runs on past the time limit
+    sync.envs[1].unwrapped.task.steps[0] = 0
+    out = native.step(a)
+    assert data_equivalence(out, sync.step(a))
+    assert out[3].tolist() == [True, False, True]  # copies 0 and 2 are reset by the next step
+    bad = a.copy()
+    bad[0, 0] = bad[2, 2] = np.nan  # the actions of the copies being reset
+    for _ in range(2):  # the reset step, then one with every copy stepping
+        out = native.step(bad)
+        want = sync.step(bad)
+        assert data_equivalence(out, want), out
+        bad = a.copy()
+    bad[1, 1] = np.nan  # copy 1 steps
+    with pytest.raises(ValueError, match="NaN"):
+        native.step(bad)

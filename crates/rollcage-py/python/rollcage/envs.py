@@ -458,8 +458,8 @@ class DriveVectorEnv(VectorEnv):
     native call per ``step`` (``threads`` native threads; 0 = one per core).
 
     gymnasium ``VectorEnv`` with ``AutoresetMode.NEXT_STEP``: a copy that terminated or
-    truncated is reset by the following ``step`` (its action ignored, reward 0, not
-    done). Sub-env i uses its own random generator, seeded ``seed + i`` by
+    truncated is reset by the following ``step`` (its action ignored, a NaN too,
+    reward 0, not done). Sub-env i uses its own random generator, seeded ``seed + i`` by
     ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly;
     ``np_random`` is copy 0's generator and ``np_random_seed`` its seed.
     ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
@@ -569,9 +569,15 @@ class DriveVectorEnv(VectorEnv):
             raise ValueError(
                 f"actions must have shape ({self.num_envs}, 3) [throttle, brake, steer], got {np.shape(actions)}"
             )
-        reward, terminated, truncated = self.task.step(actions)
-        if self._autoreset.any():  # NEXT_STEP: copies done last step start over now
+        pending = self._autoreset.any()
+        if pending:
+            # Their actions are ignored (SyncVectorEnv never reads them): zeros, so that
+            # a NaN there is no error. The reset below overwrites what the step did to them.
             rows = np.flatnonzero(self._autoreset)
+            actions = np.array(actions, dtype=np.float64)
+            actions[rows] = 0.0
+        reward, terminated, truncated = self.task.step(actions)
+        if pending:  # NEXT_STEP: copies done last step start over now
             self.task.reset_rows(rows, [self._rngs[r] for r in rows])
             reward[rows] = 0.0
             terminated[rows] = False
