@@ -406,8 +406,10 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.task.obs[0].copy(), self.task.info_row(0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if np.shape(action) != (3,):  # numpy would broadcast a scalar to all three
-            raise ValueError(f"action must have shape (3,) [throttle, brake, steer], got {np.shape(action)}")
+        # (np.shape itself costs 0.5-1 us a call here, the attribute about 0.2 us)
+        shape = action.shape if isinstance(action, np.ndarray) else np.shape(action)
+        if shape != (3,):  # numpy would broadcast a scalar to all three
+            raise ValueError(f"action must have shape (3,) [throttle, brake, steer], got {shape}")
         self._action[0] = action
         reward, terminated, truncated = self.task.step(self._action)
         if self.render_mode is not None:
@@ -565,10 +567,9 @@ class DriveVectorEnv(VectorEnv):
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._rngs is None:
             raise RuntimeError("call reset() before step()")
-        if np.shape(actions) != (self.num_envs, 3):  # the batch would give a (3,) to every copy
-            raise ValueError(
-                f"actions must have shape ({self.num_envs}, 3) [throttle, brake, steer], got {np.shape(actions)}"
-            )
+        shape = actions.shape if isinstance(actions, np.ndarray) else np.shape(actions)
+        if shape != (self.num_envs, 3):  # the batch would give a (3,) to every copy
+            raise ValueError(f"actions must have shape ({self.num_envs}, 3) [throttle, brake, steer], got {shape}")
         pending = self._autoreset.any()
         if pending:
             # Their actions are ignored (SyncVectorEnv never reads them): zeros, so that
