@@ -646,3 +646,28 @@ def test_the_ignored_action_of_a_copy_being_autoreset_may_be_nan_as_in_sync_vect
     bad[1, 1] = np.nan  # copy 1 steps
     with pytest.raises(ValueError, match="NaN"):
         native.step(bad)
+
+
+def test_vector_env_matches_sync_vector_env_through_rollovers_and_leaving_the_map():
+    # The autoreset test above ends episodes by the time limit only; here copies are
+    # rolled over and moved off the map, in both envs alike, so that they terminate.
+    n, kwargs = 6, dict(max_steps=120)
+    native = DriveVectorEnv(n, threads=2, **kwargs)
+    sync = SyncVectorEnv([lambda: DriveEnv(**kwargs) for _ in range(n)], autoreset_mode=AutoresetMode.NEXT_STEP)
+    assert data_equivalence(native.reset(seed=4), sync.reset(seed=4))
+    rng = np.random.default_rng(2)
+    rolled = [np.sin(0.7), 0.0, 0.0, np.cos(0.7)]
+    lost = 0
+    for t in range(300):
+        if t % 11 == 3:  # roll a copy over, or put it beyond the map's edge
+            j = int(rng.integers(n))
+            pos, q = (native.task.pos[j], rolled) if t % 2 else ([130.0, 0.0, 5.0], [0, 0, 0, 1.0])
+            sync.envs[j].unwrapped.task.batch.set_poses([pos], [q])
+            native.task.batch.set_poses([pos], [q], rows=[j])
+        a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(n, 3)).astype(np.float32)
+        out, want = native.step(a), sync.step(a)
+        assert data_equivalence(out, want), t
+        assert out[0] in native.observation_space and np.isfinite(out[1]).all()
+        assert not (out[2] & out[3]).any()
+        lost += int((out[2] & (out[1] < -10)).sum())
+    assert lost >= 20
