@@ -116,28 +116,43 @@ pub struct Sanity {
     pub vehicles: usize,
     pub non_finite: usize,
     pub off_terrain: usize,
+    /// Cars whose body up axis is more than 60 degrees from world up (world z component
+    /// below 0.5): on their side or roof, which gentle hills and steering never cause.
+    pub tipped: usize,
     pub max_speed: f64,
 }
 
+/// One car's end state for [`Sanity::check`]: centre of mass (m, world), speed (m/s),
+/// and the world z component of the body's up axis (1 upright, -1 on its roof).
+pub struct CarEnd {
+    pub position: [f64; 3],
+    pub speed: f64,
+    pub up_z: f64,
+}
+
 impl Sanity {
-    pub fn check(terrain: &Terrain, positions: impl Iterator<Item = ([f64; 3], f64)>) -> Sanity {
+    pub fn check(terrain: &Terrain, cars: impl Iterator<Item = CarEnd>) -> Sanity {
         let mut s = Sanity::default();
-        for (p, speed) in positions {
+        for c in cars {
             s.vehicles += 1;
-            if !(p.iter().all(|v| v.is_finite()) && speed.is_finite()) {
+            let p = c.position;
+            if !(p.iter().all(|v| v.is_finite()) && c.speed.is_finite() && c.up_z.is_finite()) {
                 s.non_finite += 1;
                 continue;
             }
-            s.max_speed = s.max_speed.max(speed);
+            s.max_speed = s.max_speed.max(c.speed);
             match terrain.height_at(p[0], p[1]) {
                 Some(h) if (-0.5..3.0).contains(&(p[2] - h)) => {}
                 _ => s.off_terrain += 1,
+            }
+            if c.up_z < 0.5 {
+                s.tipped += 1;
             }
         }
         s
     }
     pub fn ok(&self) -> bool {
-        self.non_finite == 0 && self.off_terrain == 0 && self.vehicles > 0
+        self.non_finite == 0 && self.off_terrain == 0 && self.tipped == 0 && self.vehicles > 0
     }
 }
 
@@ -194,7 +209,11 @@ fn run_rollcage(terrain: &Arc<Terrain>, c: &Config) -> RunResult {
     let seconds = start.elapsed().as_secs_f64();
     let sane = Sanity::check(
         terrain,
-        b.states().map(|s| (s.position_w.to_array(), s.speed())),
+        b.states().map(|s| CarEnd {
+            position: s.position_w.to_array(),
+            speed: s.speed(),
+            up_z: s.up_w().z,
+        }),
     );
     RunResult { seconds, sane }
 }

@@ -10,7 +10,7 @@ use rapier3d::parry::utils::Array2;
 use rapier3d::prelude::*;
 use rollcage::{scenes, Ground, Terrain, VehicleModel};
 
-use crate::{Config, Engine, RunResult, Sanity};
+use crate::{CarEnd, Config, Engine, RunResult, Sanity};
 
 /// A rapier world with its vehicles.
 pub struct RapierFleet {
@@ -186,10 +186,11 @@ impl RapierFleet {
             self.cars.iter().map(|car| {
                 let b = &self.world.bodies[car.chassis];
                 let p = b.translation();
-                (
-                    [p.x as f64, p.y as f64, p.z as f64],
-                    b.linvel().length() as f64,
-                )
+                CarEnd {
+                    position: [p.x as f64, p.y as f64, p.z as f64],
+                    speed: b.linvel().length() as f64,
+                    up_z: (*b.rotation() * Vector::new(0.0, 0.0, 1.0)).z as f64,
+                }
             }),
         )
     }

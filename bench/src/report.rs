@@ -152,7 +152,7 @@ pub fn write(
              \"frames_per_run\": {}, \"vehicle_steps_per_run\": {}, \"runs\": {}, \
              \"median_steps_per_s\": {:.0}, \"min_steps_per_s\": {:.0}, \
              \"max_steps_per_s\": {:.0}, \"sane\": {}, \"max_speed_m_s\": {:.2}, \
-             \"non_finite\": {}, \"off_terrain\": {}}}",
+             \"non_finite\": {}, \"off_terrain\": {}, \"tipped\": {}}}",
             c.engine.key(),
             c.n,
             60 * c.substeps,
@@ -167,6 +167,7 @@ pub fn write(
             max_speed,
             r.iter().map(|x| x.sane.non_finite).sum::<usize>(),
             r.iter().map(|x| x.sane.off_terrain).sum::<usize>(),
+            r.iter().map(|x| x.sane.tipped).sum::<usize>(),
         );
         j.push_str(if k + 1 < configs.len() { ",\n" } else { "\n" });
     }
