@@ -88,10 +88,18 @@ pub(crate) fn add_chassis_contact(
     let touches = &touches[..count];
     let params = model.params();
     let friction_scale = params.chassis_friction;
+    // The dampers act on one body, so they are taken implicitly (backward Euler): each
+    // point's damper sees the body's velocity at the end of the step under all the
+    // dampers together. Explicit dampers overshoot once `dt` times the largest eigenvalue
+    // of M^-1 C passes 1 and diverge past 2: on its roof at 1/60 s the sedan's pitch and
+    // roll modes reach 3.8 and 3.4, and the body rocked in a period-2 cycle (0.09 rad/s,
+    // held bounded by the stops) and crept. The implicit damper is stable at any step and
+    // tends to the explicit one as dt -> 0.
+    let damped = implicit_damped_velocity(body, touches, model.chassis_damper, dt);
     // First pass: the spring-damper normal force of each touching point (eq. (1), R3).
     let mut normal_forces = [0.0; CHASSIS_POINT_COUNT];
     let mut total_normal = 0.0;
-    for (fn_k, t) in normal_forces.iter_mut().zip(touches.iter()) {
+    for (k, (fn_k, t)) in normal_forces.iter_mut().zip(touches.iter()).enumerate() {
         let vn = body.point_velocity(t.point).dot(t.normal);
         let depth = t.depth.min(CHASSIS_SPRING_DEPTH);
         // The body is soft for stability, so a crash at speed would sink into a wall
@@ -105,7 +113,7 @@ pub(crate) fn add_chassis_contact(
             0.0
         };
         let spring = model.chassis_spring * depth;
-        let damper = (-model.chassis_damper * vn).min(stop);
+        let damper = (-model.chassis_damper * damped[k]).min(stop);
         *fn_k = (spring + damper).max(stop).max(0.0);
         total_normal += *fn_k;
     }
@@ -136,4 +144,83 @@ pub(crate) fn add_chassis_contact(
         wrench.add_at(t.normal * normal_force + target, t.point, body.position);
     }
     count as u32
+}
+
+/// The normal velocity (m/s) of each touching point at the end of the step under the
+/// chassis dampers alone, taken implicitly: the body's velocity `u'` (linear and angular,
+/// world) solves `(I + dt W C) u' = u`, with `W` the inverse mass and inertia and
+/// `C = c sum_k J_k^T J_k` the dampers (`J_k u` is point k's velocity along its normal).
+fn implicit_damped_velocity(
+    body: &BodyFrame,
+    touches: &[Touch],
+    damper: f64,
+    dt: f64,
+) -> [f64; CHASSIS_POINT_COUNT] {
+    // Each point's row J_k = (n, r x n), r from the centre of mass.
+    let rows: [[f64; 6]; CHASSIS_POINT_COUNT] = core::array::from_fn(|k| match touches.get(k) {
+        Some(t) => {
+            let a = (t.point - body.position).cross(t.normal);
+            [t.normal.x, t.normal.y, t.normal.z, a.x, a.y, a.z]
+        }
+        None => [0.0; 6],
+    });
+    let u = [
+        body.velocity.x,
+        body.velocity.y,
+        body.velocity.z,
+        body.angular_velocity.x,
+        body.angular_velocity.y,
+        body.angular_velocity.z,
+    ];
+    // C = c sum J^T J, then A = I + dt W C.
+    let mut c = [[0.0; 6]; 6];
+    for j in &rows[..touches.len()] {
+        for (r, c_r) in c.iter_mut().enumerate() {
+            for (col, c_rc) in c_r.iter_mut().enumerate() {
+                *c_rc += damper * j[r] * j[col];
+            }
+        }
+    }
+    let inv_i = &body.inv_inertia.rows;
+    let mut a = [[0.0; 7]; 6];
+    for r in 0..6 {
+        for col in 0..6 {
+            let wc = if r < 3 {
+                body.inv_mass * c[r][col]
+            } else {
+                (0..3).map(|m| inv_i[r - 3][m] * c[3 + m][col]).sum()
+            };
+            a[r][col] = dt * wc + if r == col { 1.0 } else { 0.0 };
+        }
+        a[r][6] = u[r];
+    }
+    // Gaussian elimination with partial pivoting; A = I + (positive semi-definite
+    // times positive definite) is never singular.
+    for p in 0..6 {
+        let mut best = p;
+        for r in p + 1..6 {
+            if a[r][p].abs() > a[best][p].abs() {
+                best = r;
+            }
+        }
+        a.swap(p, best);
+        let pivot_row = a[p];
+        for row in &mut a[p + 1..] {
+            let f = row[p] / pivot_row[p];
+            if f != 0.0 {
+                for (x, y) in row[p..].iter_mut().zip(&pivot_row[p..]) {
+                    *x -= f * y;
+                }
+            }
+        }
+    }
+    let mut x = [0.0; 6];
+    for r in (0..6).rev() {
+        let mut sum = a[r][6];
+        for col in r + 1..6 {
+            sum -= a[r][col] * x[col];
+        }
+        x[r] = sum / a[r][r];
+    }
+    core::array::from_fn(|k| rows[k].iter().zip(&x).map(|(j, x)| j * x).sum())
 }
