@@ -61,12 +61,14 @@ pub(crate) fn add_chassis_contact(
             return None;
         }
         let point = body.point_to_world(*p_b);
-        terrain.penetration(point).map(|pen| Touch {
-            point,
-            depth: pen.depth,
-            normal: pen.normal,
-            friction: pen.friction,
-        })
+        terrain
+            .penetration_facing(point, Some(centre))
+            .map(|pen| Touch {
+                point,
+                depth: pen.depth,
+                normal: pen.normal,
+                friction: pen.friction,
+            })
     };
     // Most steps nothing touches: find the first touch before setting up the list.
     let points = &model.chassis_points_b;
@@ -105,7 +107,9 @@ pub(crate) fn add_chassis_contact(
         // The body is soft for stability, so a crash at speed would sink into a wall
         // by v / omega. Whatever the spring gives, the contact also stops the point's
         // approach within the step (an inelastic impact, shared by the touching
-        // points): nothing tunnels, at any speed. The damper is bounded by the same
+        // points), and a point inside a primitive is pushed out on its body's side, so
+        // nothing tunnels through the ground, nor through a wall at least twice the
+        // step's travel thick (docs/reliability.md). The damper is bounded by the same
         // stop, so a corner hitting fast cannot be thrown back harder than it came.
         let stop = if vn < 0.0 {
             body.effective_mass(t.point, t.normal) * -vn / (dt * count as f64)

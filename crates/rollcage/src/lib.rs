@@ -8,7 +8,7 @@
 //!
 //! Goals, in order: **faithful** to the paper's model (each equation is one function
 //! naming it; the paper-literal readings stay selectable), **physically sane** (friction
-//! limits, no creep, no tunnelling, stable at 60 Hz), **fast** (no allocation in a step,
+//! limits, no creep, no tunnelling through the ground, stable at 60 Hz), **fast** (no allocation in a step,
 //! no globals, one code path for one car and for many), **deterministic** (plain IEEE
 //! arithmetic and pure-Rust `libm`, the same bits on every platform).
 //!

@@ -348,6 +348,19 @@ impl Terrain {
     /// the normal of the surface that would push it out. Where a point is inside several
     /// solids (a ramp sunk into a hill), the deepest wins.
     pub fn penetration(&self, p: Vec3) -> Option<TerrainPenetration> {
+        self.penetration_facing(p, None)
+    }
+
+    /// [`Terrain::penetration`] of a point of a body around `reference` (the chassis
+    /// box's centre): a primitive pushes the point out through its nearest face among
+    /// those with the reference outside them ([`Primitive`]'s `penetration_facing`), so
+    /// a chassis point past the middle of a thin wall goes back, not through. The
+    /// ground (plane, heightfield, mesh) is as [`Terrain::penetration`] finds it.
+    pub(crate) fn penetration_facing(
+        &self,
+        p: Vec3,
+        reference: Option<Vec3>,
+    ) -> Option<TerrainPenetration> {
         if p.z > self.top {
             return None;
         }
@@ -379,7 +392,7 @@ impl Terrain {
                 }),
         };
         for prim in &self.primitives {
-            if let Some((depth, normal)) = prim.penetration(p) {
+            if let Some((depth, normal)) = prim.penetration_facing(p, reference) {
                 if best.is_none_or(|b| depth > b.depth) {
                     best = Some(TerrainPenetration {
                         depth,

@@ -265,20 +265,43 @@ impl Primitive {
     /// How deep `p` is inside, and the outward normal of the face it is nearest to
     /// (downward faces excluded), or `None` when `p` is outside.
     pub fn penetration(&self, p: Vec3) -> Option<(f64, Vec3)> {
+        self.penetration_facing(p, None)
+    }
+
+    /// [`Primitive::penetration`], but with a `reference` point (the body the point
+    /// belongs to) the nearest face is taken among the faces whose outside holds the
+    /// reference, when there is one: a chassis point that has gone past the middle of a
+    /// thin wall is pushed back out the side its body is on, not on through the wall.
+    pub(crate) fn penetration_facing(
+        &self,
+        p: Vec3,
+        reference: Option<Vec3>,
+    ) -> Option<(f64, Vec3)> {
         if !self.near(p, 0.0) {
             return None;
         }
         let mut best_s = f64::NEG_INFINITY;
         let mut best_n = Vec3::Z;
+        let mut facing_s = f64::NEG_INFINITY;
+        let mut facing_n = Vec3::Z;
         for pl in self.faces() {
             let s = pl.signed_distance(p);
             if s > 0.0 {
                 return None;
             }
-            if pl.normal.z >= -0.5 && s > best_s {
-                best_s = s;
-                best_n = pl.normal;
+            if pl.normal.z >= -0.5 {
+                if s > best_s {
+                    best_s = s;
+                    best_n = pl.normal;
+                }
+                if s > facing_s && reference.is_some_and(|r| pl.signed_distance(r) > 0.0) {
+                    facing_s = s;
+                    facing_n = pl.normal;
+                }
             }
+        }
+        if facing_s > f64::NEG_INFINITY {
+            return Some((-facing_s, facing_n));
         }
         (best_s > f64::NEG_INFINITY).then_some((-best_s, best_n))
     }
