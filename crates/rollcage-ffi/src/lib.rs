@@ -771,17 +771,10 @@ impl RcVehicleState {
     }
 }
 
-/// Normalised linear interpolation of two rotations along the shorter arc.
+/// Normalised linear interpolation of two rotations along the shorter arc
+/// ([`Quat::nlerp`]).
 pub(crate) fn nlerp(a: Quat, b: Quat, t: f64) -> Quat {
-    let d = a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
-    let s = if d < 0.0 { -1.0 } else { 1.0 };
-    Quat::from_array([
-        a.x + (s * b.x - a.x) * t,
-        a.y + (s * b.y - a.y) * t,
-        a.z + (s * b.z - a.z) * t,
-        a.w + (s * b.w - a.w) * t,
-    ])
-    .normalize()
+    a.nlerp(b, t)
 }
 
 // ---------------------------------------------------------------------------------

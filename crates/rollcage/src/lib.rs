@@ -74,8 +74,8 @@ pub use terrain::{
     FrictionMap, Ground, Heightfield, MeshError, Plane, Primitive, Surface, Terrain, TriangleMesh,
 };
 pub use vehicle::{
-    spawn_state, spawn_state_below, wheel_pose, Vehicle, VehicleSnapshot, WheelPose,
-    VEHICLE_SNAPSHOT_MAGIC, VEHICLE_SNAPSHOT_VERSION,
+    interpolated_pose, spawn_state, spawn_state_below, wheel_pose, Vehicle, VehiclePose,
+    VehicleSnapshot, WheelPose, VEHICLE_SNAPSHOT_MAGIC, VEHICLE_SNAPSHOT_VERSION,
 };
 
 /// The README's example, compiled and run as a doctest so it cannot drift.

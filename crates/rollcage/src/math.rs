@@ -346,6 +346,23 @@ impl Quat {
         }
     }
 
+    /// Normalised linear interpolation from `self` (`t` = 0) to `o` (`t` = 1) along the
+    /// shorter arc (`o` is negated when the two are more than half a turn apart as
+    /// 4-vectors): what drawing between two physics steps needs. Close to slerp for the
+    /// small angles of one step; the angular speed it draws is not exactly uniform for
+    /// large ones.
+    pub fn nlerp(self, o: Quat, t: f64) -> Quat {
+        let d = self.x * o.x + self.y * o.y + self.z * o.z + self.w * o.w;
+        let s = if d < 0.0 { -1.0 } else { 1.0 };
+        Quat::from_array([
+            self.x + (s * o.x - self.x) * t,
+            self.y + (s * o.y - self.y) * t,
+            self.z + (s * o.z - self.z) * t,
+            self.w + (s * o.w - self.w) * t,
+        ])
+        .normalize()
+    }
+
     /// The rotation matrix of this unit quaternion.
     pub fn to_mat3(self) -> Mat3 {
         let (x, y, z, w) = (self.x, self.y, self.z, self.w);

@@ -5,7 +5,7 @@ use crate::controls::{ControlError, Controls};
 use crate::integrator::FixedStepClock;
 use crate::math::{Quat, Vec3};
 use crate::model::VehicleModel;
-use crate::params::{ParamError, VehicleParams};
+use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::state::VehicleState;
 use crate::step::{check_time_step, step_n_unchecked, StepError};
@@ -21,6 +21,18 @@ pub struct WheelPose {
     pub rotation_wb: Quat,
 }
 
+/// Where the body and the four wheels are, for drawing: what
+/// [`Vehicle::interpolated_pose`] and [`interpolated_pose`] give.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehiclePose {
+    /// Centre of mass (m, world).
+    pub position_w: Vec3,
+    /// Body to world rotation.
+    pub rotation_wb: Quat,
+    /// Wheels FL, FR, RL, RR ([`wheel_pose`]).
+    pub wheels: [WheelPose; WHEEL_COUNT],
+}
+
 /// A single vehicle: model, state and the controls held for the next steps.
 #[derive(Clone, Debug)]
 pub struct Vehicle {
@@ -29,6 +41,11 @@ pub struct Vehicle {
     pub state: VehicleState,
     controls: Controls,
     clock: FixedStepClock,
+    /// The state before the last step, for drawing between steps.
+    previous: VehicleState,
+    /// The state that last step left: when `state` differs, it was set from outside (a
+    /// teleport) and there is nothing to interpolate from.
+    stepped: VehicleState,
 }
 
 impl Vehicle {
@@ -44,7 +61,22 @@ impl Vehicle {
             state: VehicleState::default(),
             controls: Controls::default(),
             clock: FixedStepClock::default(),
+            previous: VehicleState::default(),
+            stepped: VehicleState::default(),
         }
+    }
+
+    /// `n` unchecked steps of `dt`, remembering the state before the last one.
+    fn run(&mut self, terrain: &Terrain, dt: f64, n: u32) {
+        if n == 0 {
+            return;
+        }
+        let (m, c) = (&self.model, &self.controls);
+        // The same bits as n steps in one call: the step loop is this one.
+        step_n_unchecked(m, terrain, &mut self.state, c, dt, n - 1);
+        self.previous = self.state;
+        step_n_unchecked(m, terrain, &mut self.state, c, dt, 1);
+        self.stepped = self.state;
     }
 
     /// The model.
@@ -94,14 +126,14 @@ impl Vehicle {
     /// One fixed step of `dt` seconds.
     pub fn step(&mut self, terrain: &Terrain, dt: f64) -> Result<(), StepError> {
         check_time_step(dt)?;
-        step_n_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt, 1);
+        self.run(terrain, dt, 1);
         Ok(())
     }
 
     /// `n` fixed steps of `dt` seconds.
     pub fn step_n(&mut self, terrain: &Terrain, dt: f64, n: u32) -> Result<(), StepError> {
         check_time_step(dt)?;
-        step_n_unchecked(&self.model, terrain, &mut self.state, &self.controls, dt, n);
+        self.run(terrain, dt, n);
         Ok(())
     }
 
@@ -126,23 +158,40 @@ impl Vehicle {
     }
 
     /// Advances by a variable frame time: takes as many fixed steps as have accumulated
-    /// and returns how many. Use [`Vehicle::interpolation_alpha`] to draw between states.
+    /// (at most 64; time past them is dropped, so a 0.5 s hitch simulates 64 / 240 s
+    /// rather than spiralling) and returns how many. A frame time of 0 (a pause),
+    /// negative or NaN takes no step. Draw
+    /// [`Vehicle::interpolated_pose`]`(`[`Vehicle::interpolation_alpha`]`())`.
     pub fn advance(&mut self, terrain: &Terrain, frame_time: f64) -> u32 {
         let n = self.clock.advance(frame_time);
-        step_n_unchecked(
-            &self.model,
-            terrain,
-            &mut self.state,
-            &self.controls,
-            self.clock.dt(),
-            n,
-        );
+        self.run(terrain, self.clock.dt(), n);
         n
     }
 
     /// Fraction of a fixed step accumulated by [`Vehicle::advance`] but not simulated.
     pub fn interpolation_alpha(&self) -> f64 {
         self.clock.alpha()
+    }
+
+    /// The state before the last step (of [`Vehicle::step`], [`Vehicle::step_n`],
+    /// [`Vehicle::step_frame`] or [`Vehicle::advance`]), the one to draw from; the
+    /// current state when there was no step yet or the state was set since (placed,
+    /// restored, or written to [`Vehicle::state`]: a teleport is not interpolated).
+    /// Not the state before [`Vehicle::advance`]: a frame can take 0, 1 or more steps.
+    pub fn previous_state(&self) -> VehicleState {
+        if self.state == self.stepped {
+            self.previous
+        } else {
+            self.state
+        }
+    }
+
+    /// The body and wheel poses `alpha` (0 to 1, clamped; NaN counts as 1) of the way
+    /// from [`Vehicle::previous_state`] to the current state: with
+    /// [`Vehicle::interpolation_alpha`] after [`Vehicle::advance`], what a renderer at
+    /// its own frame rate draws, one fixed step behind the simulation.
+    pub fn interpolated_pose(&self, alpha: f64) -> VehiclePose {
+        interpolated_pose(&self.model, &self.previous_state(), &self.state, alpha)
     }
 
     /// Pose of wheel `i` (0 to 3: FL, FR, RL, RR) for drawing; `None` for any other
@@ -165,10 +214,7 @@ impl Vehicle {
 
     /// Returns the vehicle to `snapshot`: model, state, controls and clock.
     pub fn restore(&mut self, snapshot: &VehicleSnapshot) {
-        self.model = snapshot.model.clone();
-        self.state = snapshot.state;
-        self.controls = snapshot.controls;
-        self.clock = snapshot.clock;
+        *self = Vehicle::from_snapshot(snapshot);
     }
 
     /// A vehicle made from `snapshot`.
@@ -178,6 +224,8 @@ impl Vehicle {
             state: snapshot.state,
             controls: snapshot.controls,
             clock: snapshot.clock,
+            previous: snapshot.state,
+            stepped: snapshot.state,
         }
     }
 
@@ -281,8 +329,13 @@ pub(crate) const VEHICLE_SNAPSHOT_NAME: &str = "rollcage vehicle snapshot";
 /// Pose of wheel `i` (0 to [`crate::WHEEL_COUNT`] - 1: FL, FR, RL, RR) of a vehicle in
 /// `state`, for drawing; `None` for any other index (it used to give wheel 3's pose).
 pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Option<WheelPose> {
+    (i < WHEEL_COUNT).then(|| wheel_pose_of(model, state, i))
+}
+
+/// [`wheel_pose`] of a wheel index below [`WHEEL_COUNT`].
+fn wheel_pose_of(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelPose {
     let p = model.params();
-    let w = state.wheels.get(i)?;
+    let w = &state.wheels[i];
     let mount = p.wheel_mounts_b[i];
     let length = if w.suspension_length > 0.0 {
         w.suspension_length
@@ -293,10 +346,40 @@ pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Optio
     let rot = state.rotation_wb
         * Quat::from_axis_angle(Vec3::Z, w.steer_angle)
         * Quat::from_axis_angle(Vec3::Y, w.spin_angle);
-    Some(WheelPose {
+    WheelPose {
         center_w: state.position_w + state.rotation_wb.rotate(center_b),
         rotation_wb: rot,
-    })
+    }
+}
+
+/// The poses `alpha` (0 to 1, clamped; NaN counts as 1) of the way from state `a` to
+/// state `b`: positions lerped, rotations [`Quat::nlerp`]ed (the wheels' too, so a wheel
+/// that turns more than half a turn in one step is drawn turning back: above
+/// `pi * wheel_radius / dt`, 62 m/s at 1/60 s for the sedan, 250 m/s at 1/240 s).
+pub fn interpolated_pose(
+    model: &VehicleModel,
+    a: &VehicleState,
+    b: &VehicleState,
+    alpha: f64,
+) -> VehiclePose {
+    let t = if alpha.is_nan() {
+        1.0
+    } else {
+        alpha.clamp(0.0, 1.0)
+    };
+    let lerp = |p: Vec3, q: Vec3| p + (q - p) * t;
+    let wheel = |i: usize| {
+        let (pa, pb) = (wheel_pose_of(model, a, i), wheel_pose_of(model, b, i));
+        WheelPose {
+            center_w: lerp(pa.center_w, pb.center_w),
+            rotation_wb: pa.rotation_wb.nlerp(pb.rotation_wb, t),
+        }
+    };
+    VehiclePose {
+        position_w: lerp(a.position_w, b.position_w),
+        rotation_wb: a.rotation_wb.nlerp(b.rotation_wb, t),
+        wheels: [wheel(0), wheel(1), wheel(2), wheel(3)],
+    }
 }
 
 /// A state at rest with the wheels on the ground below (x, y), facing `yaw` (rad from

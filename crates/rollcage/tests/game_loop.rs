@@ -1,0 +1,158 @@
+//! A game's render loop over `Vehicle`: a fixed-step accumulator fed uneven frame
+//! times, drawing between the last two steps, teleports and pauses.
+
+use rollcage::{
+    interpolated_pose, scenes, Controls, FixedStepClock, Terrain, Vec3, Vehicle, VehicleParams,
+};
+
+/// Frame times of 7-40 ms from a fixed sequence.
+fn frame_times(n: usize) -> impl Iterator<Item = f64> {
+    let mut x: u64 = 7;
+    (0..n).map(move |_| {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        0.007 + 0.033 * ((x >> 11) as f64 / (1u64 << 53) as f64)
+    })
+}
+
+fn driving(terrain: &Terrain, steer: f64) -> Vehicle {
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    car.place_on_ground(terrain, 0.0, 0.0, 0.0, 0.0);
+    car.set_controls(Controls {
+        throttle: 1.0,
+        steer,
+        ..Controls::default()
+    })
+    .unwrap();
+    car
+}
+
+#[test]
+fn interpolated_pose_after_advance_draws_between_the_last_two_steps_for_uneven_frames() {
+    // At 1/60 s some frames take no step and some take two or three: the state before
+    // `advance` is then the wrong one to draw from (frozen for a frame, then a jump; at
+    // 1/240 s, 1-10 steps a frame, it was up to 1.65 m off at 48 m/s), and the
+    // vehicle's own previous state the right one. A second car stepped one step at a
+    // time by a clock of its own is the reference.
+    let terrain = Terrain::flat();
+    let dt = 1.0 / 60.0;
+    let (mut car, mut reference) = (driving(&terrain, 0.0), driving(&terrain, 0.0));
+    car.set_fixed_step(dt).unwrap();
+    let mut clock = FixedStepClock::new(dt, 64).unwrap();
+    let (mut previous, mut counts) = (reference.state, [0u32; 4]);
+    let mut last_x = f64::NEG_INFINITY;
+    for ft in frame_times(1500) {
+        let n = car.advance(&terrain, ft);
+        counts[(n as usize).min(3)] += 1;
+        for _ in 0..clock.advance(ft) {
+            previous = reference.state;
+            reference.step(&terrain, dt).unwrap();
+        }
+        assert_eq!(car.state, reference.state);
+        let alpha = car.interpolation_alpha();
+        let pose = car.interpolated_pose(alpha);
+        let want = interpolated_pose(reference.model(), &previous, &reference.state, alpha);
+        assert_eq!(pose, want);
+        let expected_position =
+            previous.position_w + (reference.state.position_w - previous.position_w) * alpha;
+        assert!((pose.position_w - expected_position).length() < 1e-12);
+        // Driving forward, the drawn car never moves back.
+        assert!(
+            pose.position_w.x >= last_x,
+            "{} < {last_x}",
+            pose.position_w.x
+        );
+        last_x = pose.position_w.x;
+    }
+    assert!(
+        counts[0] > 50 && counts[1] > 50 && counts[2] + counts[3] > 50,
+        "{counts:?}"
+    );
+    assert!(car.state.speed() > 30.0);
+}
+
+#[test]
+fn previous_state_is_the_state_before_the_last_step_not_before_the_frame() {
+    let terrain = Terrain::flat();
+    let mut car = driving(&terrain, 0.05);
+    car.step_n(&terrain, 1.0 / 240.0, 100).unwrap();
+    let mut one_step_short = car.clone();
+    car.step_n(&terrain, 1.0 / 240.0, 3).unwrap();
+    one_step_short.step_n(&terrain, 1.0 / 240.0, 2).unwrap();
+    assert_eq!(car.previous_state(), one_step_short.state);
+    assert_eq!(car.interpolated_pose(1.0).position_w, car.state.position_w);
+    assert_eq!(
+        car.interpolated_pose(0.0).position_w,
+        one_step_short.state.position_w
+    );
+}
+
+#[test]
+fn a_teleported_car_is_drawn_where_it_was_put_not_streaked_from_where_it_was() {
+    let terrain = scenes::demo();
+    let mut car = driving(&terrain, 0.05);
+    for _ in 0..200 {
+        car.advance(&terrain, 0.0123);
+    }
+    assert!(car.state.speed() > 3.0);
+    // place_on_ground, then a state written by hand: both are drawn where they are at
+    // any alpha, also when the next frames take no step.
+    car.place_on_ground(&terrain, 30.0, -12.0, 1.0, 0.0);
+    let placed = car.state;
+    for alpha in [0.0, 0.5, 1.0] {
+        assert_eq!(car.interpolated_pose(alpha).position_w, placed.position_w);
+        assert_eq!(car.interpolated_pose(alpha).rotation_wb, placed.rotation_wb);
+    }
+    assert_eq!(car.advance(&terrain, 0.0), 0);
+    assert_eq!(car.interpolated_pose(0.0).position_w, placed.position_w);
+    car.step(&terrain, 1.0 / 240.0).unwrap();
+    assert_eq!(car.previous_state(), placed);
+    let mut moved = car.state;
+    moved.position_w = Vec3::new(-40.0, 5.0, moved.position_w.z);
+    car.state = moved;
+    assert_eq!(car.previous_state(), moved);
+    assert_eq!(car.interpolated_pose(0.0).position_w, moved.position_w);
+}
+
+#[test]
+fn a_teleport_mid_drive_leaves_no_wheel_spin_airborne_time_or_clock_behind_in_the_state() {
+    // A car placed after driving steps the same bits as a new car placed there with the
+    // same controls: nothing of the drive survives in the state.
+    let terrain = scenes::demo();
+    let mut car = driving(&terrain, 0.05);
+    for _ in 0..300 {
+        car.advance(&terrain, 0.0123);
+    }
+    assert!(car.state.wheels[0].spin_rate.abs() > 10.0);
+    car.place_on_ground(&terrain, 20.0, -10.0, 1.0, 0.0);
+    let mut fresh = driving(&terrain, 0.05);
+    fresh.place_on_ground(&terrain, 20.0, -10.0, 1.0, 0.0);
+    assert_eq!(car.state, fresh.state);
+    car.step_n(&terrain, 1.0 / 240.0, 500).unwrap();
+    fresh.step_n(&terrain, 1.0 / 240.0, 500).unwrap();
+    assert_eq!(car.state.bit_hash(), fresh.state.bit_hash());
+}
+
+#[test]
+fn a_pause_takes_no_step_and_a_half_second_hitch_takes_64_steps_not_a_spiral() {
+    let terrain = Terrain::flat();
+    let mut car = driving(&terrain, 0.05);
+    car.advance(&terrain, 0.01);
+    let (state, alpha) = (car.state, car.interpolation_alpha());
+    for _ in 0..10 {
+        assert_eq!(car.advance(&terrain, 0.0), 0);
+    }
+    assert_eq!((car.state, car.interpolation_alpha()), (state, alpha));
+    assert_eq!(car.interpolated_pose(alpha), {
+        let mut c = car.clone();
+        c.advance(&terrain, 0.0);
+        c.interpolated_pose(alpha)
+    });
+    let t = car.state.time;
+    assert_eq!(car.advance(&terrain, 0.5), 64);
+    assert!((car.state.time - t - 64.0 / 240.0).abs() < 1e-9);
+    assert!(car.interpolation_alpha() < 1.0);
+    // The next ordinary frame takes an ordinary number of steps.
+    assert!(car.advance(&terrain, 1.0 / 60.0) <= 5);
+}
