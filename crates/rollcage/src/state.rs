@@ -13,7 +13,10 @@ pub struct WheelState {
     /// airborne).
     pub compression: f64,
     /// Length from the mount to the wheel centre along body -z (m), in
-    /// `[rest_length - travel, rest_length]`; `rest_length` when airborne.
+    /// `[rest_length - travel, rest_length]`; `rest_length` when airborne. Before the
+    /// first step: where [`crate::spawn_state`] stands the wheel, or 0 in a state from
+    /// [`VehicleState::at_rest`], which knows no model ([`crate::wheel_pose`] draws that
+    /// wheel at the rest length).
     pub suspension_length: f64,
     /// Normal load: magnitude of the contact force of eq. (1) (N, >= 0).
     pub load: f64,

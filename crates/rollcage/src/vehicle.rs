@@ -432,7 +432,16 @@ fn spawn_on(
     let heading = Quat::from_axis_angle(Vec3::Z, yaw);
     let rotation = shortest_arc(Vec3::Z, normal) * heading;
     let position = Vec3::new(x, y, ground) + normal * (com_height + lift);
-    VehicleState::at_rest(position, rotation)
+    let mut state = VehicleState::at_rest(position, rotation);
+    // Where the wheels stand before the first step, so that they are drawn on the
+    // ground (with `lift`, hanging below it) and not at the rest length, inside it; the
+    // step writes this field and never reads it.
+    let rest = p.suspension_rest_length;
+    let length = (rest - sag + lift).clamp(rest - p.suspension_travel, rest);
+    for w in &mut state.wheels {
+        w.suspension_length = length;
+    }
+    state
 }
 
 /// The smallest rotation taking unit vector `from` to unit vector `to`.

@@ -135,6 +135,38 @@ fn a_teleport_mid_drive_leaves_no_wheel_spin_airborne_time_or_clock_behind_in_th
 }
 
 #[test]
+fn a_placed_car_draws_its_wheels_on_the_ground_before_its_first_step() {
+    // They used to be drawn at the rest length, 13 cm into flat ground for the sedan,
+    // and jumped up with the first step.
+    let terrain = Terrain::flat();
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    car.place_on_ground(&terrain, 0.0, 0.0, 0.4, 0.0);
+    let r = car.params().wheel_radius;
+    let placed: Vec<f64> = (0..4)
+        .map(|i| car.wheel_pose(i).unwrap().center_w.z)
+        .collect();
+    for (i, z) in placed.iter().enumerate() {
+        assert!(
+            (z - r).abs() < 2e-3,
+            "wheel {i} centre at {z} m, radius {r} m"
+        );
+        let length = car.state.wheels[i].suspension_length;
+        let p = car.params();
+        assert!(length >= p.suspension_rest_length - p.suspension_travel);
+        assert!(length <= p.suspension_rest_length);
+    }
+    car.step(&terrain, 1.0 / 240.0).unwrap();
+    for (i, z) in placed.iter().enumerate() {
+        let after = car.wheel_pose(i).unwrap().center_w.z;
+        assert!((after - z).abs() < 2e-3, "wheel {i}: {z} -> {after} m");
+    }
+    // Lifted 0.5 m, the wheels hang at the rest length under the body.
+    car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.5);
+    let rest = car.params().suspension_rest_length;
+    assert!(car.state.wheels.iter().all(|w| w.suspension_length == rest));
+}
+
+#[test]
 fn a_pause_takes_no_step_and_a_half_second_hitch_takes_64_steps_not_a_spiral() {
     let terrain = Terrain::flat();
     let mut car = driving(&terrain, 0.05);
