@@ -644,7 +644,10 @@ RcStatus rc_world_set_fixed_step(RcWorld world, double dt);
 RcStatus rc_world_step(RcWorld world, double dt, uint32_t n);
 
 // Advances by a variable frame time (s): takes as many fixed steps as have
-// accumulated (at most 64) and writes how many to `steps` (may be null).
+// accumulated (at most 64; the time past them is dropped, so a long hitch slows the
+// simulation down rather than spiralling) and writes how many to `steps` (may be
+// null; a misaligned one is refused before any step). A frame time of 0 (a pause),
+// negative or NaN takes no step.
 RcStatus rc_world_advance(RcWorld world, double frame_time, uint32_t *steps);
 
 // Writes the fraction of a fixed step accumulated by [`rc_world_advance`] but not yet

@@ -1765,7 +1765,10 @@ pub extern "C" fn rc_world_step(world: RcWorld, dt: f64, n: u32) -> RcStatus {
 }
 
 /// Advances by a variable frame time (s): takes as many fixed steps as have
-/// accumulated (at most 64) and writes how many to `steps` (may be null).
+/// accumulated (at most 64; the time past them is dropped, so a long hitch slows the
+/// simulation down rather than spiralling) and writes how many to `steps` (may be
+/// null; a misaligned one is refused before any step). A frame time of 0 (a pause),
+/// negative or NaN takes no step.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_advance(
     world: RcWorld,
@@ -1774,9 +1777,15 @@ pub unsafe extern "C" fn rc_world_advance(
 ) -> RcStatus {
     guard(|| {
         let ft = if frame_time.is_nan() { 0.0 } else { frame_time };
+        // Checked first: a failed call changes nothing.
+        let steps = if steps.is_null() {
+            None
+        } else {
+            Some(out_value(steps, "steps")?)
+        };
         let n = registry::with(world, |w| w.advance(ft))?;
-        if !steps.is_null() {
-            *out_value(steps, "steps")? = n;
+        if let Some(steps) = steps {
+            *steps = n;
         }
         Ok(())
     })

@@ -1,0 +1,165 @@
+//! The C ABI in a game's render loop: `rc_world_advance` with uneven frames,
+//! `rc_world_interpolation_alpha` and `rc_world_write_poses`, teleports, failed calls.
+
+mod common;
+
+use std::mem::size_of;
+
+use common::*;
+use rollcage_ffi::*;
+
+fn hash(w: RcWorld) -> u64 {
+    let mut h = 0;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_state_hash(w, &mut h) }, "hash");
+    h
+}
+
+fn alpha(w: RcWorld) -> f64 {
+    let mut a = 0.0;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_interpolation_alpha(w, &mut a) }, "alpha");
+    a
+}
+
+fn state(w: RcWorld, i: u32) -> RcVehicleState {
+    let mut st = RcVehicleState::default();
+    // SAFETY: valid out pointer of the right size.
+    let s = unsafe { rc_vehicle_get_state(w, i, &mut st, size_of::<RcVehicleState>()) };
+    ok(s, "state");
+    st
+}
+
+fn poses(w: RcWorld, a: f64, n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n * RC_POSE_DOUBLES];
+    // SAFETY: `out` holds `out.len()` doubles.
+    ok(
+        unsafe { rc_world_write_poses(w, a, out.as_mut_ptr(), out.len()) },
+        "poses",
+    );
+    out
+}
+
+fn drive(w: RcWorld, i: u32) {
+    let c = RcControls {
+        throttle: 1.0,
+        ..RcControls::default()
+    };
+    // SAFETY: valid struct of the right size.
+    ok(
+        unsafe { rc_vehicle_set_controls(w, i, &c, size_of::<RcControls>()) },
+        "controls",
+    );
+}
+
+#[test]
+fn a_misaligned_steps_pointer_is_refused_before_any_step_and_changes_nothing() {
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 2), "count");
+    drive(w, 0);
+    let mut n = 0;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_advance(w, 0.0123, &mut n) }, "advance");
+    let (h, a) = (hash(w), alpha(w));
+    let mut buf = [0u64; 2];
+    let misaligned = (buf.as_mut_ptr() as *mut u8).wrapping_add(1) as *mut u32;
+    // SAFETY: the pointer is refused for its alignment before it is written.
+    let s = unsafe { rc_world_advance(w, 0.02, misaligned) };
+    expect(s, RcStatus::InvalidArgument, "misaligned steps");
+    assert!(message().contains("steps"), "{}", message());
+    assert_eq!((hash(w), alpha(w)), (h, a), "the world stepped anyway");
+    assert_eq!(buf, [0, 0]);
+    // A null `steps` is allowed.
+    // SAFETY: null is allowed for `steps`.
+    ok(
+        unsafe { rc_world_advance(w, 0.02, std::ptr::null_mut()) },
+        "null steps",
+    );
+    assert_ne!(hash(w), h);
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
+fn write_poses_after_uneven_frames_is_the_lerp_from_the_state_before_the_last_step() {
+    // Fixed step 1/60 s and frames of 7-40 ms: frames of 0, 1 and 2-3 steps. A second
+    // world stepped one step at a time is the reference.
+    let _g = serial();
+    let (a, b) = (create("flat"), create("flat"));
+    for w in [a, b] {
+        ok(rc_world_set_vehicle_count(w, 1), "count");
+        drive(w, 0);
+    }
+    let dt = 1.0 / 60.0;
+    ok(rc_world_set_fixed_step(a, dt), "fixed step");
+    let mut rng = Rng(7, false);
+    let (mut acc, mut prev, mut zero) = (0.0, state(b, 0), 0);
+    for _ in 0..600 {
+        let ft = 0.007 + 0.033 * rng.unit();
+        let mut n = 0;
+        // SAFETY: valid out pointer.
+        ok(unsafe { rc_world_advance(a, ft, &mut n) }, "advance");
+        zero += (n == 0) as u32;
+        acc += ft;
+        while acc >= dt {
+            acc -= dt;
+            prev = state(b, 0);
+            ok(rc_world_step(b, dt, 1), "step");
+        }
+        let cur = state(b, 0);
+        let t = alpha(a);
+        let p = poses(a, t, 1);
+        for (k, (&got, (&p0, &p1))) in p
+            .iter()
+            .zip(prev.position.iter().zip(&cur.position))
+            .enumerate()
+        {
+            let want = p0 + (p1 - p0) * t;
+            assert!((got - want).abs() < 1e-9, "axis {k}: {got} vs {want}");
+        }
+    }
+    assert!(zero > 20, "{zero} frames without a step");
+    assert!(state(a, 0).speed > 30.0);
+    for w in [a, b] {
+        ok(rc_world_destroy(w), "destroy");
+    }
+}
+
+#[test]
+fn a_car_placed_mid_drive_is_drawn_where_it_was_put_with_its_wheels_on_the_ground() {
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 2), "count");
+    drive(w, 1);
+    for _ in 0..100 {
+        // SAFETY: null is allowed for `steps`.
+        ok(
+            unsafe { rc_world_advance(w, 0.017, std::ptr::null_mut()) },
+            "advance",
+        );
+    }
+    assert!(state(w, 1).wheels[0].spin_rate > 10.0);
+    ok(rc_vehicle_place(w, 1, 500.0, 500.0, 1.0, 0.0), "place");
+    let st = state(w, 1);
+    assert_eq!(
+        (st.wheels[0].spin_rate, st.airborne_time, st.time),
+        (0.0, 0.0, 0.0)
+    );
+    let mut params = RcParams::default();
+    // SAFETY: valid out pointer of the right size.
+    ok(
+        unsafe { rc_world_get_params(w, &mut params, size_of::<RcParams>()) },
+        "params",
+    );
+    let p = poses(w, 0.0, 2);
+    let car = &p[RC_POSE_DOUBLES..];
+    assert_eq!(&car[0..3], &st.position[..]);
+    for wheel in 0..4 {
+        let z = car[7 * (wheel + 1) + 2];
+        assert!(
+            (z - params.wheel_radius).abs() < 2e-3,
+            "wheel {wheel} centre z {z}"
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
