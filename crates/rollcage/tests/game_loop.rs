@@ -188,3 +188,49 @@ fn a_pause_takes_no_step_and_a_half_second_hitch_takes_64_steps_not_a_spiral() {
     // The next ordinary frame takes an ordinary number of steps.
     assert!(car.advance(&terrain, 1.0 / 60.0) <= 5);
 }
+
+#[test]
+fn the_y_up_conversions_of_docs_conventions_turn_converted_vectors_where_the_original_turns_the_original(
+) {
+    use rollcage::Quat;
+    // docs/conventions.md "Drawing in a Y-up engine": position map, quaternion map.
+    let three_pos = |v: Vec3| Vec3::new(v.x, v.z, -v.y);
+    let three_rot = |q: Quat| Quat::from_array([q.x, q.z, -q.y, q.w]);
+    let unity_pos = |v: Vec3| Vec3::new(-v.y, v.z, v.x);
+    let unity_rot = |q: Quat| Quat::from_array([q.y, -q.z, -q.x, q.w]);
+    let mut x: u64 = 11;
+    let mut r = move || {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    };
+    for _ in 0..1000 {
+        let q = Quat::from_array([r(), r(), r(), r()]).normalize();
+        let v = Vec3::new(r(), r(), r()) * 10.0;
+        let a = three_rot(q).rotate(three_pos(v)) - three_pos(q.rotate(v));
+        let b = unity_rot(q).rotate(unity_pos(v)) - unity_pos(q.rotate(v));
+        assert!(a.length() < 1e-12 && b.length() < 1e-12, "{q:?} {v:?}");
+    }
+    // The worked example: a car at (10, 20, 0.55) facing +y.
+    let q = Quat::from_axis_angle(Vec3::Z, std::f64::consts::FRAC_PI_2);
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let near = |a: [f64; 4], b: [f64; 4]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+    assert!(near(three_rot(q).to_array(), [0.0, s, 0.0, s]));
+    assert!(near(unity_rot(q).to_array(), [0.0, -s, 0.0, s]));
+    let p = Vec3::new(10.0, 20.0, 0.55);
+    assert_eq!(three_pos(p), Vec3::new(10.0, 0.55, -20.0));
+    assert_eq!(unity_pos(p), Vec3::new(-20.0, 0.55, 10.0));
+    // Nose: along three's -Z and Unity's -X; forward, left, up as the table says.
+    let nose = |f: &dyn Fn(Vec3) -> Vec3, g: Quat| g.rotate(f(Vec3::X));
+    assert!((nose(&three_pos, three_rot(q)) - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-12);
+    assert!((nose(&unity_pos, unity_rot(q)) - Vec3::new(-1.0, 0.0, 0.0)).length() < 1e-12);
+    assert_eq!(
+        [three_pos(Vec3::X), three_pos(Vec3::Y), three_pos(Vec3::Z)],
+        [Vec3::X, -Vec3::Z, Vec3::Y]
+    );
+    assert_eq!(
+        [unity_pos(Vec3::X), unity_pos(Vec3::Y), unity_pos(Vec3::Z)],
+        [Vec3::Z, -Vec3::X, Vec3::Y]
+    );
+}
