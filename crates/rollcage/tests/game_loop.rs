@@ -234,3 +234,60 @@ fn the_y_up_conversions_of_docs_conventions_turn_converted_vectors_where_the_ori
         [Vec3::Z, -Vec3::X, Vec3::Y]
     );
 }
+
+#[test]
+fn wheel_poses_steer_left_for_positive_steer_spin_forward_and_interpolate_halfway() {
+    // Body ISO 8855: the wheel's own x is its rolling direction, y its axle (left), z up.
+    let terrain = Terrain::flat();
+    let mut car = driving(&terrain, 0.5);
+    car.step_n(&terrain, 1.0 / 240.0, 240).unwrap();
+    let body = car.state.rotation_wb;
+    for i in 0..2 {
+        let axle = body.inverse_rotate(car.wheel_pose(i).unwrap().rotation_wb.rotate(Vec3::Y));
+        let steer = car.state.wheels[i].steer_angle;
+        assert!(steer > 0.05, "wheel {i} steers left: {steer}");
+        // The spin is about the axle, so the axle shows the steer alone: turned left,
+        // its left end swings back (-x).
+        let want = Vec3::new(-steer.sin(), steer.cos(), 0.0);
+        assert!((axle - want).length() < 1e-9, "wheel {i}: {axle:?}");
+    }
+    for i in 2..4 {
+        let axle = body.inverse_rotate(car.wheel_pose(i).unwrap().rotation_wb.rotate(Vec3::Y));
+        assert!(
+            (axle - Vec3::Y).length() < 1e-9,
+            "rear wheel {i} does not steer"
+        );
+    }
+    // Rolling forward, the top of a wheel moves forward.
+    let top = |c: &Vehicle| {
+        let p = c.wheel_pose(2).unwrap();
+        c.state
+            .rotation_wb
+            .inverse_rotate(p.rotation_wb.rotate(Vec3::Z))
+    };
+    let before = top(&car);
+    car.step(&terrain, 1.0 / 240.0).unwrap();
+    let after = top(&car);
+    assert!(car.state.wheels[2].spin_rate > 10.0);
+    assert!(after.x > before.x, "{before:?} -> {after:?}");
+    // Halfway between two steps the drawn wheel has turned half the step's spin.
+    let (a, b) = (
+        car.interpolated_pose(0.0).wheels[2],
+        car.interpolated_pose(1.0).wheels[2],
+    );
+    let mid = car.interpolated_pose(0.5).wheels[2];
+    let angle = |p: rollcage::Quat, q: rollcage::Quat| {
+        let d = (p.x * q.x + p.y * q.y + p.z * q.z + p.w * q.w)
+            .abs()
+            .min(1.0);
+        2.0 * d.acos()
+    };
+    let whole = angle(a.rotation_wb, b.rotation_wb);
+    let spin = car.state.wheels[2].spin_rate / 240.0;
+    assert!(
+        (whole - spin).abs() < 0.05 * spin,
+        "{whole} rad drawn, {spin} rad spun"
+    );
+    assert!((angle(a.rotation_wb, mid.rotation_wb) - whole / 2.0).abs() < 1e-3 * whole);
+    assert!((mid.center_w - (a.center_w + b.center_w) * 0.5).length() < 1e-12);
+}
