@@ -637,7 +637,8 @@ RcStatus rc_world_set_autopilot(RcWorld world,
                                 uint32_t n_points,
                                 double target_speed);
 
-// Sets the fixed step used by [`rc_world_advance`] (s, default 1/240).
+// Sets the fixed step used by [`rc_world_advance`] (s, default 1/240); the frame time
+// accumulated but not simulated yet is dropped (the alpha is 0 until the next frame).
 RcStatus rc_world_set_fixed_step(RcWorld world, double dt);
 
 // Takes `n` fixed steps of `dt` seconds for every vehicle.

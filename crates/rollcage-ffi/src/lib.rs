@@ -1740,7 +1740,8 @@ pub unsafe extern "C" fn rc_world_set_autopilot(
     })
 }
 
-/// Sets the fixed step used by [`rc_world_advance`] (s, default 1/240).
+/// Sets the fixed step used by [`rc_world_advance`] (s, default 1/240); the frame time
+/// accumulated but not simulated yet is dropped (the alpha is 0 until the next frame).
 #[no_mangle]
 pub extern "C" fn rc_world_set_fixed_step(world: RcWorld, dt: f64) -> RcStatus {
     guard(|| {

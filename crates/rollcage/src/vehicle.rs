@@ -150,7 +150,9 @@ impl Vehicle {
         self.step_n(terrain, frame_time / n as f64, n)
     }
 
-    /// Sets the fixed step used by [`Vehicle::advance`] (default 1/240 s).
+    /// Sets the fixed step used by [`Vehicle::advance`] (default 1/240 s); the frame time
+    /// accumulated but not simulated yet is dropped (the alpha is 0 until the next
+    /// frame), so call it between drives rather than every frame.
     pub fn set_fixed_step(&mut self, dt: f64) -> Result<(), StepError> {
         self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame)
             .map_err(|_| StepError::BadTimeStep(dt))?;
