@@ -85,6 +85,9 @@
 // `uint32_t` fields at the end of [`RcParams`].
 #define RC_PARAMS_WORDS 6
 
+// Most steps per frame [`World::set_max_steps_per_frame`] accepts.
+#define MAX_STEPS_PER_FRAME 65535
+
 // What a call did.
 typedef enum {
   // Success.
@@ -641,14 +644,22 @@ RcStatus rc_world_set_autopilot(RcWorld world,
 // accumulated but not simulated yet is dropped (the alpha is 0 until the next frame).
 RcStatus rc_world_set_fixed_step(RcWorld world, double dt);
 
+// Sets the most steps [`rc_world_advance`] takes for one frame: 1 to 65535 (default
+// 64), else `RC_STATUS_INVALID_ARGUMENT`. A frame's time past them is dropped, so a
+// long hitch costs at most this many steps. The step and the accumulated time are kept.
+RcStatus rc_world_set_max_steps_per_frame(RcWorld world, uint32_t steps);
+
+// Writes the most steps [`rc_world_advance`] takes for one frame to `*out`.
+RcStatus rc_world_max_steps_per_frame(RcWorld world, uint32_t *out);
+
 // Takes `n` fixed steps of `dt` seconds for every vehicle.
 RcStatus rc_world_step(RcWorld world, double dt, uint32_t n);
 
 // Advances by a variable frame time (s): takes as many fixed steps as have
-// accumulated (at most 64; the time past them is dropped, so a long hitch slows the
-// simulation down rather than spiralling) and writes how many to `steps` (may be
-// null; a misaligned one is refused before any step). A frame time of 0 (a pause),
-// negative or NaN takes no step.
+// accumulated (at most 64, or what [`rc_world_set_max_steps_per_frame`] set; the time
+// past them is dropped, so a long hitch slows the simulation down rather than
+// spiralling) and writes how many to `steps` (may be null; a misaligned one is refused
+// before any step). A frame time of 0 (a pause), negative or NaN takes no step.
 RcStatus rc_world_advance(RcWorld world, double frame_time, uint32_t *steps);
 
 // Writes the fraction of a fixed step accumulated by [`rc_world_advance`] but not yet

@@ -1756,6 +1756,26 @@ fn checked_dt(dt: f64) -> Result<f64> {
         .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
 }
 
+/// Sets the most steps [`rc_world_advance`] takes for one frame: 1 to 65535 (default
+/// 64), else `RC_STATUS_INVALID_ARGUMENT`. A frame's time past them is dropped, so a
+/// long hitch costs at most this many steps. The step and the accumulated time are kept.
+#[no_mangle]
+pub extern "C" fn rc_world_set_max_steps_per_frame(world: RcWorld, steps: u32) -> RcStatus {
+    guard(|| registry::with(world, |w| w.set_max_steps_per_frame(steps)))
+}
+
+/// Writes the most steps [`rc_world_advance`] takes for one frame to `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_max_steps_per_frame(world: RcWorld, out: *mut u32) -> RcStatus {
+    guard(|| {
+        let out = out_value(out, "out")?;
+        registry::with(world, |w| {
+            *out = w.max_steps_per_frame();
+            Ok(())
+        })
+    })
+}
+
 /// Takes `n` fixed steps of `dt` seconds for every vehicle.
 #[no_mangle]
 pub extern "C" fn rc_world_step(world: RcWorld, dt: f64, n: u32) -> RcStatus {
@@ -1766,10 +1786,10 @@ pub extern "C" fn rc_world_step(world: RcWorld, dt: f64, n: u32) -> RcStatus {
 }
 
 /// Advances by a variable frame time (s): takes as many fixed steps as have
-/// accumulated (at most 64; the time past them is dropped, so a long hitch slows the
-/// simulation down rather than spiralling) and writes how many to `steps` (may be
-/// null; a misaligned one is refused before any step). A frame time of 0 (a pause),
-/// negative or NaN takes no step.
+/// accumulated (at most 64, or what [`rc_world_set_max_steps_per_frame`] set; the time
+/// past them is dropped, so a long hitch slows the simulation down rather than
+/// spiralling) and writes how many to `steps` (may be null; a misaligned one is refused
+/// before any step). A frame time of 0 (a pause), negative or NaN takes no step.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_advance(
     world: RcWorld,

@@ -28,6 +28,9 @@ pub(crate) const MAX_MODELS: usize = 256;
 /// the origin (the size of the demo scene).
 const PLANE_GRID: (u32, f64) = (241, 1.0);
 
+/// Most steps per frame [`World::set_max_steps_per_frame`] accepts.
+pub const MAX_STEPS_PER_FRAME: u32 = 65535;
+
 /// A scene with its vehicles.
 pub(crate) struct World {
     /// The vehicles (row `i` = vehicle `i`) on the terrain, and the models.
@@ -444,6 +447,24 @@ impl World {
         self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame)
             .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
         Ok(())
+    }
+
+    /// Sets the most steps [`World::advance`] takes for one frame (1 to 65535); the step
+    /// and the accumulated frame time are kept.
+    pub fn set_max_steps_per_frame(&mut self, steps: u32) -> Result<()> {
+        if !(1..=MAX_STEPS_PER_FRAME).contains(&steps) {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("`steps` = {steps} must be in [1, {MAX_STEPS_PER_FRAME}]"),
+            ));
+        }
+        self.clock.max_steps_per_frame = steps;
+        Ok(())
+    }
+
+    /// The most steps [`World::advance`] takes for one frame.
+    pub fn max_steps_per_frame(&self) -> u32 {
+        self.clock.max_steps_per_frame
     }
 
     /// Readies the coming step: remembers every state in `previous` and, for the cars on

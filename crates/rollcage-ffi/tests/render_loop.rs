@@ -163,3 +163,48 @@ fn a_car_placed_mid_drive_is_drawn_where_it_was_put_with_its_wheels_on_the_groun
     }
     ok(rc_world_destroy(w), "destroy");
 }
+
+#[test]
+fn max_steps_per_frame_caps_what_a_hitch_costs_and_keeps_the_clock() {
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 1), "count");
+    let mut m = 0;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_max_steps_per_frame(w, &mut m) }, "read");
+    assert_eq!(m, 64);
+    let mut n = 0;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_advance(w, 0.5, &mut n) }, "hitch");
+    assert_eq!(n, 64);
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_advance(w, 0.01, &mut n) }, "frame");
+    let before = alpha(w);
+    ok(rc_world_set_max_steps_per_frame(w, 8), "set");
+    assert_eq!(alpha(w), before, "the accumulated time is kept");
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_max_steps_per_frame(w, &mut m) }, "read");
+    assert_eq!(m, 8);
+    let t = state(w, 0).time;
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_advance(w, 0.5, &mut n) }, "hitch");
+    assert_eq!(n, 8);
+    assert!((state(w, 0).time - t - 8.0 / 240.0).abs() < 1e-9);
+    for bad in [0, 65536, u32::MAX] {
+        expect(
+            rc_world_set_max_steps_per_frame(w, bad),
+            RcStatus::InvalidArgument,
+            "bad",
+        );
+        assert!(message().contains("steps"), "{}", message());
+    }
+    // SAFETY: valid out pointer.
+    ok(unsafe { rc_world_max_steps_per_frame(w, &mut m) }, "read");
+    assert_eq!(m, 8, "a refused call changes nothing");
+    ok(rc_world_destroy(w), "destroy");
+    expect(
+        rc_world_set_max_steps_per_frame(w, 8),
+        RcStatus::InvalidHandle,
+        "destroyed",
+    );
+}

@@ -159,9 +159,23 @@ impl Vehicle {
         Ok(())
     }
 
+    /// Sets the most steps [`Vehicle::advance`] takes for one frame (default 64, at least
+    /// 1; 0 counts as 1): a frame's time past them is dropped, so a long hitch costs at
+    /// most this many steps and the simulation slows down instead of spiralling. The
+    /// step and the accumulated frame time are kept.
+    pub fn set_max_steps_per_frame(&mut self, steps: u32) {
+        self.clock.max_steps_per_frame = steps.max(1);
+    }
+
+    /// The most steps [`Vehicle::advance`] takes for one frame.
+    pub fn max_steps_per_frame(&self) -> u32 {
+        self.clock.max_steps_per_frame
+    }
+
     /// Advances by a variable frame time: takes as many fixed steps as have accumulated
-    /// (at most 64; time past them is dropped, so a 0.5 s hitch simulates 64 / 240 s
-    /// rather than spiralling) and returns how many. A frame time of 0 (a pause),
+    /// (at most [`Vehicle::max_steps_per_frame`], 64 unless set; time past them is
+    /// dropped, so a 0.5 s hitch simulates 64 / 240 s rather than spiralling) and returns
+    /// how many. A frame time of 0 (a pause),
     /// negative or NaN takes no step. Draw
     /// [`Vehicle::interpolated_pose`]`(`[`Vehicle::interpolation_alpha`]`())`.
     pub fn advance(&mut self, terrain: &Terrain, frame_time: f64) -> u32 {

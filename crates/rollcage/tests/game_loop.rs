@@ -291,3 +291,20 @@ fn wheel_poses_steer_left_for_positive_steer_spin_forward_and_interpolate_halfwa
     assert!((angle(a.rotation_wb, mid.rotation_wb) - whole / 2.0).abs() < 1e-3 * whole);
     assert!((mid.center_w - (a.center_w + b.center_w) * 0.5).length() < 1e-12);
 }
+
+#[test]
+fn max_steps_per_frame_caps_what_a_hitch_costs_and_survives_a_snapshot() {
+    let terrain = Terrain::flat();
+    let mut car = driving(&terrain, 0.0);
+    assert_eq!(car.max_steps_per_frame(), 64);
+    car.advance(&terrain, 0.01);
+    let alpha = car.interpolation_alpha();
+    car.set_max_steps_per_frame(8);
+    assert_eq!(car.interpolation_alpha(), alpha);
+    assert_eq!(car.advance(&terrain, 0.5), 8);
+    car.set_max_steps_per_frame(0);
+    assert_eq!(car.max_steps_per_frame(), 1);
+    car.set_max_steps_per_frame(8);
+    let restored = Vehicle::from_bytes(&car.to_bytes()).unwrap();
+    assert_eq!(restored.max_steps_per_frame(), 8);
+}
