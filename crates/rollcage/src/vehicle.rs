@@ -139,7 +139,10 @@ impl Vehicle {
 
     /// One frame of `frame_time` seconds in `substeps` equal steps (a game loop that
     /// runs the physics at a multiple of its frame rate: 1/60 s in 4 substeps is a
-    /// 1/240 s step).
+    /// 1/240 s step). `frame_time / substeps` must be a valid time step: a pause (0) or
+    /// a hitch longer than `substeps` x [`crate::MAX_TIME_STEP`] is refused
+    /// ([`StepError::BadTimeStep`]) and steps nothing, and the step length follows the
+    /// frame time; for variable frame times use [`Vehicle::advance`].
     pub fn step_frame(
         &mut self,
         terrain: &Terrain,

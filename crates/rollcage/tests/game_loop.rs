@@ -308,3 +308,16 @@ fn max_steps_per_frame_caps_what_a_hitch_costs_and_survives_a_snapshot() {
     let restored = Vehicle::from_bytes(&car.to_bytes()).unwrap();
     assert_eq!(restored.max_steps_per_frame(), 8);
 }
+
+#[test]
+fn step_frame_refuses_a_pause_and_a_long_hitch_and_steps_nothing() {
+    let terrain = Terrain::flat();
+    let mut car = driving(&terrain, 0.0);
+    car.step_frame(&terrain, 1.0 / 60.0, 4).unwrap();
+    let before = car.state;
+    assert!(car.step_frame(&terrain, 0.0, 4).is_err());
+    assert!(car.step_frame(&terrain, 0.5, 4).is_err()); // 0.125 s steps
+    assert_eq!(car.state, before);
+    car.step_frame(&terrain, 0.2, 4).unwrap(); // 0.05 s steps: the longest allowed
+    assert!(car.state.time > before.time);
+}
