@@ -568,7 +568,8 @@ RcStatus rc_world_set_wheel_vectors(RcWorld world, int32_t keep);
 RcStatus rc_world_wheel_vectors(RcWorld world, int32_t *out);
 
 // Writes to `out` how many contact points vehicle `index` shared with other vehicles
-// in the last step: 0 when it touched none (and always 0 with vehicle contact off).
+// in the last step: 0 when it touched none (and always 0 with vehicle contact off), and
+// 0 after [`rc_vehicle_place`] or [`rc_vehicle_restore`] until the next step.
 // A point is a corner of the overlap of two chassis boxes, counted for both cars.
 RcStatus rc_vehicle_contact_points(RcWorld world, uint32_t index, uint32_t *out);
 

@@ -1511,7 +1511,8 @@ pub unsafe extern "C" fn rc_world_wheel_vectors(world: RcWorld, out: *mut i32) -
 }
 
 /// Writes to `out` how many contact points vehicle `index` shared with other vehicles
-/// in the last step: 0 when it touched none (and always 0 with vehicle contact off).
+/// in the last step: 0 when it touched none (and always 0 with vehicle contact off), and
+/// 0 after [`rc_vehicle_place`] or [`rc_vehicle_restore`] until the next step.
 /// A point is a corner of the overlap of two chassis boxes, counted for both cars.
 #[no_mangle]
 pub unsafe extern "C" fn rc_vehicle_contact_points(

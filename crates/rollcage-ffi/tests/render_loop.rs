@@ -208,3 +208,25 @@ fn max_steps_per_frame_caps_what_a_hitch_costs_and_keeps_the_clock() {
         "destroyed",
     );
 }
+
+#[test]
+fn a_car_placed_out_of_a_collision_reports_no_contact_points_until_it_steps() {
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 2), "count");
+    ok(rc_world_set_vehicle_contact(w, 1), "contact");
+    ok(rc_vehicle_place(w, 1, 3.0, 0.0, 0.0, 0.0), "place");
+    ok(rc_world_step(w, 1.0 / 240.0, 10), "step");
+    let points = |i| {
+        let mut p = 0;
+        // SAFETY: valid out pointer.
+        ok(unsafe { rc_vehicle_contact_points(w, i, &mut p) }, "points");
+        p
+    };
+    assert_eq!(points(1), 4, "the chassis boxes overlap");
+    ok(rc_vehicle_place(w, 1, 500.0, 500.0, 0.0, 0.0), "place far");
+    assert_eq!(points(1), 0, "it used to say 4 until the next step");
+    ok(rc_world_step(w, 1.0 / 240.0, 1), "step");
+    assert_eq!(points(1), 0);
+    ok(rc_world_destroy(w), "destroy");
+}

@@ -842,7 +842,20 @@ impl Batch {
         let row = self.row(id)?;
         check_state(&state)?;
         self.rows.set(row, &state);
+        self.forget_vehicle_contacts(row);
         Ok(())
+    }
+
+    /// A row whose state was set from outside touched no other car: its vehicle
+    /// contact count (of the last step, at the old place) goes to 0, as the state's
+    /// `chassis_contacts` does. The step works every contact out afresh, so the
+    /// trajectories are the same either way.
+    fn forget_vehicle_contacts(&mut self, row: usize) {
+        if let Some(vc) = &mut self.vehicle_contact {
+            if let Some(p) = vc.points.get_mut(row) {
+                *p = 0;
+            }
+        }
     }
 
     /// Whether the batch keeps each wheel's world vectors of the last step (contact
@@ -905,6 +918,7 @@ impl Batch {
         let state = spawn(&self.models[self.model_of[row] as usize], &self.terrain);
         check_state(&state)?;
         self.rows.set(row, &state);
+        self.forget_vehicle_contacts(row);
         self.controls[row] = Controls::default();
         Ok(())
     }
@@ -1226,7 +1240,8 @@ impl Batch {
     }
 
     /// How many contact points vehicle `id` shared with other vehicles in the last step
-    /// (as [`Batch::vehicle_contact_points`], for one vehicle).
+    /// (as [`Batch::vehicle_contact_points`], for one vehicle); 0 once its state is set
+    /// or reset ([`Batch::set_state`], [`Batch::reset_on_ground`]) until the next step.
     pub fn vehicle_contact_points_of(&self, id: VehicleId) -> Result<u32, BatchError> {
         let row = self.row(id)?;
         Ok(self.vehicle_contact.as_ref().map_or(0, |vc| vc.points[row]))

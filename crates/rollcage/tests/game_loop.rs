@@ -321,3 +321,30 @@ fn step_frame_refuses_a_pause_and_a_long_hitch_and_steps_nothing() {
     car.step_frame(&terrain, 0.2, 4).unwrap(); // 0.05 s steps: the longest allowed
     assert!(car.state.time > before.time);
 }
+
+#[test]
+fn a_car_teleported_out_of_a_collision_reports_no_vehicle_contact_until_it_steps() {
+    use rollcage::{Batch, VehicleModel};
+    let mut batch = Batch::new(std::sync::Arc::new(Terrain::flat()));
+    let m = batch
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    let a = batch.add_on_ground(m, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let b = batch.add_on_ground(m, 3.0, 0.0, 0.0, 0.0).unwrap();
+    batch.set_vehicle_contact(true);
+    batch.step(1.0 / 240.0, 10).unwrap();
+    assert!(
+        batch.vehicle_contact_points_of(b).unwrap() > 0,
+        "the boxes overlap"
+    );
+    batch.reset_on_ground(b, 500.0, 500.0, 0.0, 0.0).unwrap();
+    assert_eq!(batch.vehicle_contact_points_of(b).unwrap(), 0);
+    assert_eq!(batch.state(b).unwrap().chassis_contacts, 0);
+    batch.set_state(b, batch.state(a).unwrap()).unwrap(); // on top of a
+    assert_eq!(batch.vehicle_contact_points_of(b).unwrap(), 0);
+    batch.step(1.0 / 240.0, 1).unwrap();
+    assert!(
+        batch.vehicle_contact_points_of(b).unwrap() > 0,
+        "touching again"
+    );
+}
