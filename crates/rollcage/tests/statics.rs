@@ -18,9 +18,11 @@ fn wheel_loads_at_rest_match_the_static_lever_rule() {
         let expected = params.corner_masses().map(|m| m * g);
         for i in 0..WHEEL_COUNT {
             let load = car.state.wheels[i].load;
-            // Issue tolerance 2 %: the damped settle leaves only residual oscillation.
+            // Static equilibrium is exact once the heave and pitch transients have decayed
+            // (8 s at zeta >= 0.35 and f >= 1.1 Hz leaves under e^-19 of the start):
+            // 0.5 % covers the damper's residual velocity, as in rollcage-validate.
             assert!(
-                (load - expected[i]).abs() < 0.02 * expected[i],
+                (load - expected[i]).abs() < 0.005 * expected[i],
                 "wheel {i}: load {load:.1} N, statics {:.1} N",
                 expected[i]
             );
@@ -37,12 +39,17 @@ fn suspension_sag_at_rest_is_load_over_stiffness() {
     let terrain = Terrain::flat();
     let car = settled(params.clone(), &terrain, 0.0, 0.0, 0.0, 8.0);
     let ks = car.model().suspension_constants();
+    let g = params.gravity_w.length();
+    let masses = params.corner_masses();
     for i in 0..WHEEL_COUNT {
         let w = car.state.wheels[i];
-        let sag = w.load / ks[i].0;
-        // Issue tolerance 5 %; the spring has no preload so d = F / Ks at equilibrium.
+        // The static lever rule's load, not the measured one: the measured load is
+        // Ks d - Kd v by construction, so load / Ks would only check the spring formula.
+        let sag = masses[i] * g / ks[i].0;
+        // The spring has no preload and the sag stays below the bump stop, so
+        // d = m_i g / Ks exactly at equilibrium; 0.5 % as for the loads above.
         assert!(
-            (w.compression - sag).abs() < 0.05 * sag,
+            (w.compression - sag).abs() < 0.005 * sag,
             "wheel {i}: compression {:.4} m, load/Ks {sag:.4} m",
             w.compression
         );

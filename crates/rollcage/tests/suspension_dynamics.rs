@@ -88,14 +88,16 @@ fn bounce_frequency_and_decay_match_the_suspension_tuning() {
         let (f_meas, zeta_meas) = heave_response(params, 0.05);
         eprintln!("bounce: {f_meas:.4} Hz (zeta {zeta_meas:.4}); tuned {f} Hz (zeta {zeta})");
         let f_damped = f * (1.0 - zeta * zeta).sqrt();
-        // Issue tolerance 10 %: heave of a body on four springs tuned per corner mass is
-        // a single-degree-of-freedom oscillator with exactly these constants.
+        // Heave of a body on four springs tuned per corner mass is a single-degree-of-
+        // freedom oscillator with exactly these constants; 3 % (as rollcage-validate)
+        // covers the peak timing (0.5 ms of a 0.76-1 s period) and the wheel geometry's
+        // nonlinearity over a 5 cm push. Both presets measure within 0.2 %.
         assert!(
-            (f_meas - f_damped).abs() < 0.1 * f_damped,
+            (f_meas - f_damped).abs() < 0.03 * f_damped,
             "frequency {f_meas:.3} Hz, expected {f_damped:.3} Hz"
         );
         assert!(
-            (zeta_meas - zeta).abs() < 0.1 * zeta,
+            (zeta_meas - zeta).abs() < 0.03 * zeta,
             "damping ratio {zeta_meas:.3}, expected {zeta:.3}"
         );
     }
