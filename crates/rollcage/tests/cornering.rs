@@ -116,15 +116,19 @@ fn lateral_acceleration_saturates_at_friction_times_g() {
     // R5: tyre forces are capped at mu * load and the loads sum to m g, so the
     // horizontal acceleration cannot exceed mu g (1 % for the loads' dynamic overshoot).
     assert!(max_lat <= 0.8 * g * 1.01, "lateral {:.3} g", max_lat / g);
+    // And reaches it: no throttle, so at turn-in (slip still nearly all lateral) the
+    // saturated tyres' whole mu * load points sideways; 3 % for the rolling resistance
+    // and the body's roll moving load between tyres (a weak cap, say 0.9 mu, fails).
     assert!(
-        max_lat > 0.7 * g,
+        max_lat > 0.97 * 0.8 * g,
         "the tyres saturate: {:.3} g",
         max_lat / g
     );
 }
 
-/// Full steer at 25 m/s on friction `mu`: returns (max tilt, the final car).
-fn sharp_turn(params: VehicleParams, mu: f64) -> (f64, Vehicle) {
+/// Full steer at 25 m/s on friction `mu`: returns (max tilt, the final car, the fewest
+/// wheels touching the ground on any step while the car was still moving).
+fn sharp_turn(params: VehicleParams, mu: f64) -> (f64, Vehicle, usize) {
     let terrain = flat_with_friction(mu);
     let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 1.0);
     car.state.velocity_w = Vec3::new(25.0, 0.0, 0.0);
@@ -134,16 +138,20 @@ fn sharp_turn(params: VehicleParams, mu: f64) -> (f64, Vehicle) {
     })
     .unwrap();
     let mut max_tilt: f64 = 0.0;
+    let mut fewest = rollcage::WHEEL_COUNT;
     for _ in 0..(10.0 / DT) as usize {
         car.step(&terrain, DT).unwrap();
         max_tilt = max_tilt.max(car.state.tilt());
+        if car.state.speed() > 1.0 {
+            fewest = fewest.min(car.state.wheels.iter().filter(|w| w.in_contact).count());
+        }
     }
-    (max_tilt, car)
+    (max_tilt, car, fewest)
 }
 
 #[test]
 fn the_suv_rolls_over_in_a_sharp_turn_and_rests_on_its_side_above_the_ground() {
-    let (max_tilt, car) = sharp_turn(VehicleParams::suv(), 1.0);
+    let (max_tilt, car, _) = sharp_turn(VehicleParams::suv(), 1.0);
     // Static stability factor T / 2H = 1.0 <= mu: the lateral forces at the contact
     // points lift the inner wheels (R8) and the car goes past its tipping angle.
     assert!(max_tilt > 1.2, "max tilt {max_tilt} rad");
@@ -170,8 +178,13 @@ fn the_suv_rolls_over_in_a_sharp_turn_and_rests_on_its_side_above_the_ground() {
 
 #[test]
 fn the_sedan_slides_instead_of_rolling_on_friction_0_8() {
-    let (max_tilt, _) = sharp_turn(VehicleParams::sedan(), 0.8);
+    let (max_tilt, _, fewest) = sharp_turn(VehicleParams::sedan(), 0.8);
+    eprintln!("sedan on mu 0.8: max tilt {max_tilt:.4} rad, fewest wheels down {fewest}");
     // T / 2H = 1.44 > mu = 0.8: the tyres slide long before the inner wheels lift; the
     // body only leans on its springs (a few degrees).
     assert!(max_tilt < 0.15, "max tilt {max_tilt} rad");
+    // No inner wheel leaves the ground on the way (lifting is how a roll starts).
+    assert_eq!(fewest, 4, "a wheel lifted: {fewest} of 4 down");
+    // That the tyres slide (saturate at mu g) on this ground is what
+    // lateral_acceleration_saturates_at_friction_times_g checks.
 }

@@ -17,8 +17,10 @@ fn full_throttle_accelerates_at_propulsion_over_mass() {
     let a = (mu * params.drive_force - params.rolling_resistance * params.mass * g) / params.mass;
     let v = car.state.forward_speed();
     eprintln!("after 1 s: {v:.4} m/s, expected {a:.4} m/s");
+    // 0.5 %: the drag (under 0.2 %) and the squat's load transfer, which moves load
+    // between axles but not the total that rolling resistance sees (measured 0.03 %).
     assert!(
-        (v - a).abs() < 0.02 * a,
+        (v - a).abs() < 0.005 * a,
         "speed {v:.4} after 1 s, expected {a:.4}"
     );
 }
@@ -63,11 +65,13 @@ fn reverse_gear_drives_backwards_at_the_same_acceleration() {
         1.0,
     );
     let g = params.gravity_w.length();
-    let a = (0.9 * params.drive_force - params.rolling_resistance * params.mass * g) / params.mass;
+    let mu = params.tyre_grip * rollcage::Surface::ASPHALT.friction;
+    let a = (mu * params.drive_force - params.rolling_resistance * params.mass * g) / params.mass;
     let v = car.state.forward_speed();
-    // Same 2 % as forwards.
+    eprintln!("after 1 s in reverse: {v:.4} m/s, expected {:.4} m/s", -a);
+    // Same 0.5 % as forwards.
     assert!(
-        (v + a).abs() < 0.02 * a,
+        (v + a).abs() < 0.005 * a,
         "reverse speed {v:.4}, expected {:.4}",
         -a
     );

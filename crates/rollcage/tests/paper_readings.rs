@@ -73,12 +73,14 @@ fn damping_by_linear_velocity_leaves_roll_undamped() {
 
 #[test]
 fn without_the_friction_cap_braking_exceeds_mu_g() {
-    let terrain = flat_with_friction(0.5);
+    let mu = 0.5;
+    let terrain = flat_with_friction(mu);
+    let (v0, t) = (20.0, 0.5);
     let decel = |readings: ModelReadings| {
         let mut params = VehicleParams::sedan();
         params.readings = readings;
         let mut car = settled(params, &terrain, 0.0, 0.0, 0.0, 2.0);
-        car.state.velocity_w = Vec3::new(20.0, 0.0, 0.0);
+        car.state.velocity_w = Vec3::new(v0, 0.0, 0.0);
         hold(
             &mut car,
             &terrain,
@@ -86,29 +88,47 @@ fn without_the_friction_cap_braking_exceeds_mu_g() {
                 brake: 1.0,
                 ..Controls::default()
             },
-            0.5,
+            t,
         );
-        (20.0 - car.state.forward_speed()) / 0.5
+        let v1 = car.state.forward_speed();
+        // Mean of v^2 over a (nearly) uniform deceleration from v0 to v1, for the drag.
+        ((v0 - v1) / t, (v0 * v0 + v0 * v1 + v1 * v1) / 3.0)
     };
-    let g = 9.80665;
-    let capped = decel(ModelReadings::default());
-    let literal = decel(ModelReadings::paper());
+    let p = VehicleParams::sedan();
+    let g = p.gravity_w.length();
+    // Rolling resistance and air drag add to the brake in both readings.
+    let extra = |v2: f64| p.rolling_resistance * g + p.drag_constant * v2 / p.mass;
+    let (capped, v2_capped) = decel(ModelReadings::default());
+    let (literal, v2_literal) = decel(ModelReadings::paper());
+    let capped_ref = mu * g + extra(v2_capped);
+    // Section 7's brake, proportional to the weight and the ground friction: mu times
+    // the brake capacity, which is 1.5 g of the sedan's mass, past the grip's mu g.
+    let literal_ref = mu * p.brake_force / p.mass + extra(v2_literal);
     eprintln!(
-        "deceleration on mu = 0.5: capped {:.3} g, literal {:.3} g",
+        "deceleration on mu = 0.5: capped {:.4} g (ref {:.4} g), literal {:.4} g (ref {:.4} g)",
         capped / g,
-        literal / g
+        capped_ref / g,
+        literal / g,
+        literal_ref / g
     );
-    // R5 caps every tyre at mu * load: at most 0.5 g plus drag and rolling resistance
-    // (2 %). The literal brake (section 7: proportional to the weight and the ground
-    // friction) applies mu = 0.5 times its 1.5 g of brake force, 0.75 g, past the cap;
-    // 5 % covers drag and rolling resistance.
+    // R5 caps every tyre at mu * load and the loads sum to m g: never more than the
+    // reference but for the loads' dynamic overshoot (1 %); up to 4 % less, for the
+    // pitch transient at brake onset (load moves forward before all four tyres
+    // saturate), which over a full stop costs the 3 % of distance braking.rs allows
+    // and here falls within the 0.5 s measured.
     assert!(
-        capped < 0.5 * g * 1.06 && capped > 0.5 * g * 0.95,
-        "capped {capped}"
+        capped <= 1.01 * capped_ref && capped >= 0.96 * capped_ref,
+        "capped {:.4} g, reference {:.4} g",
+        capped / g,
+        capped_ref / g
     );
+    // The literal brake has no cap to saturate against: its force is constant from the
+    // first step; 1 % for the mean-v^2 drag estimate and the loads' onset transient.
     assert!(
-        (literal - 0.75 * g).abs() < 0.05 * 0.75 * g,
-        "literal {literal}"
+        (literal - literal_ref).abs() < 0.01 * literal_ref,
+        "literal {:.4} g, reference {:.4} g",
+        literal / g,
+        literal_ref / g
     );
 }
 
