@@ -6,7 +6,9 @@
 use std::fs;
 use std::path::Path;
 
-const FORBIDDEN: [&str; 16] = [
+// Every f64 method std forwards to the platform's libm (or to an fma instruction).
+// sqrt, abs, floor and the like are exact (IEEE 754 correctly rounded) and allowed.
+const FORBIDDEN: [&str; 29] = [
     ".sin(",
     ".cos(",
     ".tan(",
@@ -23,6 +25,19 @@ const FORBIDDEN: [&str; 16] = [
     ".mul_add(",
     ".sinh(",
     ".tanh(",
+    ".cosh(",
+    ".asinh(",
+    ".acosh(",
+    ".atanh(",
+    ".sin_cos(",
+    ".hypot(",
+    ".cbrt(",
+    ".exp2(",
+    ".exp_m1(",
+    ".ln_1p(",
+    ".log2(",
+    ".gamma(",
+    ".ln_gamma(",
 ];
 
 fn scan(dir: &Path, hits: &mut Vec<String>) {
@@ -32,8 +47,10 @@ fn scan(dir: &Path, hits: &mut Vec<String>) {
             scan(&path, hits);
         } else if path.extension().is_some_and(|e| e == "rs") {
             let text = fs::read_to_string(&path).unwrap();
-            // Unit tests may use std math to compute expected values.
-            let code = text.split("#[cfg(test)]").next().unwrap();
+            // Unit tests may use std math to compute expected values: skip the test
+            // module, not everything after the first `#[cfg(test)]` (a test-only
+            // function mid-file hid the rest of its file from the scan).
+            let code = text.split("#[cfg(test)]\nmod ").next().unwrap();
             for (n, line) in code.lines().enumerate() {
                 let line = line.split("//").next().unwrap();
                 for f in FORBIDDEN {
@@ -63,9 +80,24 @@ fn the_rule_catches_a_forbidden_call() {
     // The scanner itself must be able to fail: feed it a file with a forbidden call.
     let dir = std::env::temp_dir().join(format!("rollcage-rule-{}", std::process::id()));
     fs::create_dir_all(&dir).unwrap();
-    fs::write(dir.join("bad.rs"), "fn f(x: f64) -> f64 { x.sin() }\n").unwrap();
+    fs::write(
+        dir.join("bad.rs"),
+        "fn f(x: f64) -> f64 { x.sin() }\n\
+         fn g(x: f64) -> f64 { x.hypot(1.0) }\n\
+         fn h(x: f64) -> f64 { x.sin_cos().0 }\n\
+         // x.cos() in a comment is fine\n\
+         fn k(x: f64) -> f64 { x.sqrt() }\n\
+         #[cfg(test)]\n\
+         fn only_in_tests() {}\n\
+         fn after(x: f64) -> f64 { x.exp() }\n\
+         #[cfg(test)]\n\
+         mod tests { fn t(x: f64) -> f64 { x.tan() } }\n",
+    )
+    .unwrap();
     let mut hits = Vec::new();
     scan(&dir, &mut hits);
     fs::remove_dir_all(&dir).unwrap();
-    assert_eq!(hits.len(), 1);
+    // The four calls outside the test module, not the comment, not sqrt (correctly
+    // rounded everywhere), not the test module's tan.
+    assert_eq!(hits.len(), 4, "{hits:?}");
 }
