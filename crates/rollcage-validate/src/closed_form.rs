@@ -237,7 +237,7 @@ fn ramp_jump(v: Variant, out: &mut Outcome) {
     let mut series = Series::new(format!("jump.{}", v.name()), &["t_s", "x_m", "z_m"]);
     // The CoM's arc: from the moment it passes over the lip (x = length) until it is back
     // down at droop height, where level wheels touch the flat ground again.
-    let (mut t_lip, mut z0, mut t_land, mut x_land) = (f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+    let (mut t_lip, mut t_land, mut x_land) = (f64::NAN, f64::NAN, f64::NAN);
     let mut apex = f64::NEG_INFINITY;
     let (mut z_off, mut vz_off) = (f64::NAN, f64::NAN);
     for _ in 0..(5.0 / DT) as usize {
@@ -248,7 +248,6 @@ fn ramp_jump(v: Variant, out: &mut Outcome) {
         if t_lip.is_nan() && before.position_w.x < length && s.position_w.x >= length {
             let u = (length - before.position_w.x) / (s.position_w.x - before.position_w.x);
             t_lip = before.time + u * DT;
-            z0 = before.position_w.z + u * (s.position_w.z - before.position_w.z);
         }
         if !t_lip.is_nan() && z_off.is_nan() && s.airborne() {
             (z_off, vz_off) = (s.position_w.z, s.velocity_w.z);
@@ -298,21 +297,12 @@ fn ramp_jump(v: Variant, out: &mut Outcome) {
         Tolerance::Relative(0.10),
         why,
     );
-    check(
-        out,
-        "jump.apex",
-        "jump",
-        "apex of the CoM above its height at the lip",
-        "m",
-        vz * vz / (2.0 * g),
-        apex - z0,
-        Tolerance::Relative(0.25),
-        "Widened from 15 % because the model, not the point-launch reference, is right \
-         here: for the 0.09 s the rear wheels stay on the ramp after the CoM passes the \
-         lip, the front hangs free and gravity takes about 0.6 g x 0.09 s = 0.5 m/s off \
-         the CoM's vertical speed (2.85 m/s), which lowers the 0.42 m rise to about \
-         0.28 m; a real car noses down off a ramp the same way.",
-    );
+    // No check of the apex against the point-launch v_lip^2 sin^2(theta) / (2 g) =
+    // 0.42 m: the CoM reaches the lip at about 2.2 m/s upwards, not v_lip sin(theta) =
+    // 2.86 m/s (the ramp's foot pitches the body and the front wheels leave the lip
+    // 0.06 s before the CoM does), and the rear wheels then push for 0.09 s more, so no
+    // closed form gives the rise before take-off (it was checked at 25 %, widened until
+    // it passed at -23 %). The flight after take-off is pure ballistics: checked below.
     check(
         out,
         "jump.apex_from_takeoff",
