@@ -1,8 +1,10 @@
 // The same scenario stepped in wasm (here, under Node) and natively (the C example,
 // crates/rollcage-ffi/examples/c/drive.c, whose JSON output is argv[3]) gives the same
-// state: the core uses pure-Rust libm and no FMA, so the bits should match exactly.
-// If they ever do not, the report gives the largest difference and the check falls
-// back to 1e-4 (the issue's bound until the determinism work lands).
+// state: the core uses pure-Rust libm and no FMA (crates/rollcage/tests/
+// determinism_rules.rs), so the bits must match exactly, as golden.ts requires of the
+// canonical runs. If they do not, the check fails and the report gives the largest
+// difference. (It used to pass anything within 1e-4, the issue's bound from before the
+// determinism work landed.)
 import { readFileSync } from 'node:fs';
 import { Sim, STATE } from '../src/rollcage';
 
@@ -45,8 +47,8 @@ for (let k = 0; k < 2; k++) {
 }
 const exact = hash === native.hash;
 console.log(`determinism: ${native.steps} steps, 2 cars on demo; wasm hash ${hash}, native hash ${native.hash}: ${exact ? 'bit-identical' : 'DIFFERENT'}; max |difference| of the state = ${maxDiff}${worst ? ` (${worst})` : ''}`);
-if (!exact && !(maxDiff < 1e-4)) {
-  console.log('1 passed, 1 failed');
+if (!exact) {
+  console.log('0 passed, 1 failed');
   process.exit(1);
 }
-console.log(exact ? '1 passed, 0 failed' : '1 passed, 0 failed (not bit-exact, within 1e-4)');
+console.log('1 passed, 0 failed');
