@@ -164,7 +164,11 @@ mod tests {
         };
         for g in [0.85, 2.0, 2.7, MAX_SPEC_LATERAL_G] {
             let p = VehicleParams::from_spec(&spec(g)).unwrap_or_else(|e| panic!("{g} g: {e}"));
-            assert!(p.tyre_grip <= 3.0, "{g} g");
+            // The documented mapping, tyre_grip = max_lateral_g / Kf(asphalt), so that
+            // mu g on asphalt is the stated lateral g (a bound like tyre_grip <= 3 could
+            // not fail: from_spec validates its result).
+            let mu = p.tyre_grip * Surface::ASPHALT.friction;
+            assert!((mu - g).abs() < 1e-12 * g, "{g} g: grip gives {mu} g");
         }
         for g in [2.7000001, 2.8, 3.0, 0.0, -1.0, f64::NAN, f64::INFINITY] {
             let e = VehicleParams::from_spec(&spec(g)).unwrap_err();
