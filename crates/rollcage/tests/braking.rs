@@ -55,13 +55,27 @@ fn braking_with_drag_and_rolling_resistance_matches_the_closed_form() {
     let mu = 0.8;
     let v0 = 30.0;
     let (d, _) = stopping(params, mu, v0);
-    // m dv/dt = -(mu + c_rr) m g - Kr v^2  =>  d = m / (2 Kr) ln(1 + Kr v0^2 / ((mu + c_rr) m g)).
-    let f = (mu + crr) * m * g;
+    // Every tyre saturates (brake capacity 1.5 g exceeds grip), and rolling resistance is
+    // part of the tyre's longitudinal force, capped with the brake at mu * load (R5; the
+    // friction circle in step.rs takes drive + rolling + braking): the road gives mu m g
+    // in all, and drag adds Kr v^2 at the CoM.
+    // m dv/dt = -mu m g - Kr v^2  =>  d = m / (2 Kr) ln(1 + Kr v0^2 / (mu m g)).
+    // (This used (mu + c_rr) m g, 1.3 % shorter, which the 3 % slack hid.)
+    let f = mu * m * g;
     let expected = m / (2.0 * kr) * (1.0 + kr * v0 * v0 / f).ln();
-    eprintln!("braking with drag: {d:.3} m, closed form {expected:.3} m");
+    // Rolling resistance adding to a saturated brake would stop the car this much sooner.
+    let with_rolling = m / (2.0 * kr) * (1.0 + kr * v0 * v0 / ((mu + crr) * m * g)).ln();
+    eprintln!(
+        "braking with drag: {d:.3} m, closed form {expected:.3} m ({with_rolling:.3} m if c_rr added)"
+    );
     // Same bounds as above: 3 % longer for the pitch transient, shorter only by the
-    // integrator's v0 dt / 2.
+    // integrator's v0 dt / 2 and 0.2 % for the loads' overshoot. The lower bound is what
+    // tells the two readings of c_rr apart (1.3 % here).
     let slack = v0 * DT / 2.0 + 0.002 * expected;
+    assert!(
+        expected - slack > with_rolling,
+        "the bound can tell them apart"
+    );
     assert!(
         d >= expected - slack && d <= 1.03 * expected,
         "{d:.3} m vs {expected:.3} m"

@@ -96,14 +96,16 @@ fn without_the_friction_cap_braking_exceeds_mu_g() {
     };
     let p = VehicleParams::sedan();
     let g = p.gravity_w.length();
-    // Rolling resistance and air drag add to the brake in both readings.
-    let extra = |v2: f64| p.rolling_resistance * g + p.drag_constant * v2 / p.mass;
+    let drag = |v2: f64| p.drag_constant * v2 / p.mass;
     let (capped, v2_capped) = decel(ModelReadings::default());
     let (literal, v2_literal) = decel(ModelReadings::paper());
-    let capped_ref = mu * g + extra(v2_capped);
+    // R5 caps each tyre's whole longitudinal force, brake and rolling resistance
+    // together, at mu * load: the road gives mu m g; air drag adds at the CoM.
+    let capped_ref = mu * g + drag(v2_capped);
     // Section 7's brake, proportional to the weight and the ground friction: mu times
     // the brake capacity, which is 1.5 g of the sedan's mass, past the grip's mu g.
-    let literal_ref = mu * p.brake_force / p.mass + extra(v2_literal);
+    // Uncapped, the rolling resistance adds to it.
+    let literal_ref = mu * p.brake_force / p.mass + p.rolling_resistance * g + drag(v2_literal);
     eprintln!(
         "deceleration on mu = 0.5: capped {:.4} g (ref {:.4} g), literal {:.4} g (ref {:.4} g)",
         capped / g,
@@ -111,13 +113,12 @@ fn without_the_friction_cap_braking_exceeds_mu_g() {
         literal / g,
         literal_ref / g
     );
-    // R5 caps every tyre at mu * load and the loads sum to m g: never more than the
-    // reference but for the loads' dynamic overshoot (1 %); up to 4 % less, for the
-    // pitch transient at brake onset (load moves forward before all four tyres
-    // saturate), which over a full stop costs the 3 % of distance braking.rs allows
-    // and here falls within the 0.5 s measured.
+    // Every tyre saturates at once (the brake's 1.5 g exceeds grip), so the deceleration
+    // is mu times the loads' sum, which swings about m g while the body dives: 1 %
+    // either way for that (measured +0.2 %). A cap that also let rolling resistance
+    // through would give +2.3 %.
     assert!(
-        capped <= 1.01 * capped_ref && capped >= 0.96 * capped_ref,
+        (capped - capped_ref).abs() < 0.01 * capped_ref,
         "capped {:.4} g, reference {:.4} g",
         capped / g,
         capped_ref / g
