@@ -82,23 +82,44 @@ fn parked_cars_stay_put_on_a_15_degree_slope() {
     }
 }
 
+/// Stopping distance (m) of the sedan braked from `v0` (m/s) on friction `mu`: every
+/// tyre saturates (brake capacity 1.5 g exceeds grip) and R5 caps its whole longitudinal
+/// force, rolling resistance included, at mu * load, so m dv/dt = -mu m g - Kr v^2.
+fn braked_stop(mu: f64, v0: f64) -> f64 {
+    let p = rollcage::VehicleParams::sedan();
+    let (m, k) = (p.mass, p.drag_constant);
+    m / (2.0 * k) * (1.0 + k * v0 * v0 / (mu * m * G)).ln()
+}
+
+/// `d` against `ideal` with braking.rs's bounds: never shorter but for semi-implicit
+/// Euler's v0 dt / 2 (dt = 1/240 s) and 0.2 % for the loads' overshoot while the body
+/// dives; up to 3 % longer for the pitch transient at brake onset.
+fn assert_braked_distance(what: &str, d: f64, ideal: f64, v0: f64) {
+    let below = v0 / 240.0 / 2.0 + 0.002 * ideal;
+    assert!(
+        d >= ideal - below && d <= 1.03 * ideal,
+        "{what}: stopped in {d} m, closed form {ideal} m"
+    );
+}
+
 #[test]
 fn ice_stops_about_the_friction_ratio_later_than_asphalt() {
     let all = summaries("braking_ice_vs_asphalt");
-    let asphalt = f(vehicle(&all, "asphalt"), "stopping_distance_m");
-    let ice = f(vehicle(&all, "ice"), "stopping_distance_m");
-    // d = v^2 / (2 mu g): from 20 m/s with mu 0.9, 22.7 m; with 0.1, 204 m; ratio 9.
+    let (a, i) = (vehicle(&all, "asphalt"), vehicle(&all, "ice"));
+    let asphalt = f(a, "stopping_distance_m");
+    let ice = f(i, "stopping_distance_m");
+    // From the speed at brake onset (20 m/s less what 0.5 s of drag and rolling took):
+    // 22.5 m on asphalt (mu 0.9), 194 m on ice (mu 0.1).
+    let (va, vi) = (f(a, "brake_speed_mps"), f(i, "brake_speed_mps"));
+    let (ideal_a, ideal_i) = (braked_stop(0.9, va), braked_stop(0.1, vi));
+    assert_braked_distance("asphalt", asphalt, ideal_a, va);
+    assert_braked_distance("ice", ice, ideal_i, vi);
+    // The ratio: 9 = 0.9 / 0.1 but for drag, which shortens the long ice stop more
+    // (8.64); within the two bands above, 3.5 %.
+    let (ratio, ideal) = (ice / asphalt, ideal_i / ideal_a);
     assert!(
-        (asphalt - 400.0 / (2.0 * 0.9 * G)).abs() < 0.1 * 22.7,
-        "asphalt {asphalt} m"
-    );
-    // Rolling resistance (0.012 of the load) adds to both decelerations, which pulls the
-    // ratio towards (0.9 + 0.012) / (0.1 + 0.012) = 8.1; drag and pitch transients add a
-    // few per cent. So the ratio lies in [8.1, 9] give or take 5 %.
-    let ratio = ice / asphalt;
-    assert!(
-        (7.7..=9.45).contains(&ratio),
-        "ratio {ratio} ({ice} / {asphalt} m)"
+        (ratio / ideal - 1.0).abs() < 0.035,
+        "ratio {ratio} ({ice} / {asphalt} m), closed forms {ideal}"
     );
 }
 
@@ -116,10 +137,19 @@ fn the_drive_over_the_jacksboro_dem_covers_its_route_on_its_wheels() {
 #[test]
 fn step_steer_settles_near_the_targeted_lateral_acceleration() {
     let s = &summaries("step_steer")[0];
-    // 0.04 of 0.6 rad lock = 0.024 rad at 22.2 m/s on a 2.825 m wheelbase: a neutral car
-    // would pull v^2 delta / L = 4.2 m/s^2 = 0.43 g; understeer lowers it. 0.2-0.5 g.
+    // 0.04 of 0.6 rad lock = 0.024 rad at 22.22 m/s on a 2.825 m wheelbase. The model
+    // steers neutrally (every tyre's lateral force is proportional to its load, so all
+    // run at one slip angle and the turn radius is L / delta, cornering.rs), so the car
+    // pulls v^2 delta / L = 4.19 m/s^2 = 0.427 g. 5 % below: the throttle is frozen at
+    // the step, so the speed falls (22.2 to 21.9 m/s over the run, 3 % of v^2) while
+    // the yaw builds up; 2 % above for the step response's overshoot.
+    let p = rollcage::VehicleParams::sedan();
+    let neutral = 22.22f64.powi(2) * 0.04 * p.max_steer_angle / p.wheelbase() / G;
     let ay = f(s, "max_lateral_accel_g");
-    assert!((0.2..=0.5).contains(&ay), "lateral {ay} g");
+    assert!(
+        (0.95 * neutral..=1.02 * neutral).contains(&ay),
+        "lateral {ay} g, neutral steer {neutral} g"
+    );
     assert_eq!(s["rolled_over"], false);
 }
 
@@ -134,13 +164,27 @@ fn the_sedan_survives_the_fishhook() {
 #[test]
 fn the_steady_state_circle_saturates_near_mu_g() {
     let s = &summaries("steady_state_circle")[0];
-    // The speed rises until the tyres saturate: a_y -> mu g = 0.9 g on asphalt; the
-    // estimate |yaw rate * speed| can overshoot while the car starts to slide, so accept
-    // 0.7-1.0 g. The matching speed on R = 40 m is sqrt(0.9 g R) = 18.8 m/s.
+    // The speed rises until the tyres saturate: a_y -> mu g = 0.9 g on asphalt. As
+    // rollcage-validate's skidpad: at most 1 % above (R5 caps every tyre at mu * load,
+    // the loads sum to m g, 1 % for their dynamic overshoot); up to 6 % below, because
+    // the front tyres that corner also drive (their friction circle), here with the
+    // 0.25 m/s^2 ramp's extra 2.8 % of mu m g on top of the road load (the skidpad, at
+    // 0.2 m/s^2, gets within 3.9 %).
+    let mu = 0.9;
     let ay = f(s, "max_lateral_accel_g");
-    assert!((0.7..=1.0).contains(&ay), "lateral {ay} g");
+    assert!(
+        (0.94 * mu..=1.01 * mu).contains(&ay),
+        "lateral {ay} g, mu g = {mu} g"
+    );
+    // The matching speed on R = 40 m is sqrt(mu g R) = 18.8 m/s: 3 % below (the square
+    // root of the 6 % above), 1 % above (once saturated the front tyres have no grip
+    // left to drive with, so the speed stops rising).
+    let v_lim = (mu * G * 40.0f64).sqrt();
     let v = f(s, "max_speed_mps");
-    assert!((16.0..=21.0).contains(&v), "max speed {v} m/s");
+    assert!(
+        (0.97 * v_lim..=1.01 * v_lim).contains(&v),
+        "max speed {v} m/s, sqrt(mu g R) = {v_lim} m/s"
+    );
 }
 
 #[test]
@@ -153,10 +197,11 @@ fn coast_down_follows_the_drag_and_rolling_resistance_closed_form() {
     let t = f(s, "duration_s");
     let expected = (c / k).sqrt() * ((v0 * (k / c).sqrt()).atan() - (k * c).sqrt() * t / m).tan();
     let got = f(s, "final_speed_mps");
-    // 3 %: the integrator's error is far smaller; the settling bounce at the start and
-    // the suspension's pitch change the load split but not its sum.
+    // 0.5 %, as driving.rs's coast-down: the integrator's error is far smaller
+    // (measured 1e-5); the settling bounce at the start and the suspension's pitch
+    // change the load split but not its sum.
     assert!(
-        (got - expected).abs() < 0.03 * expected,
+        (got - expected).abs() < 0.005 * expected,
         "v({t}) = {got}, closed form {expected}"
     );
 }
@@ -164,16 +209,21 @@ fn coast_down_follows_the_drag_and_rolling_resistance_closed_form() {
 #[test]
 fn the_schedule_accelerates_then_brakes_to_a_stop() {
     let s = &summaries("accelerate_brake")[0];
-    // 8 s of full throttle: the sedan reaches 100 km/h in about 8 s.
-    let v = f(s, "max_speed_mps") * 3.6;
-    assert!((90.0..=120.0).contains(&v), "max {v} km/h");
+    // 8 s of full throttle from rest: F = mu E - c_rr m g against drag Kr v^2 gives
+    // v(t) = sqrt(F / Kr) tanh(t sqrt(F Kr) / m) = 30.2 m/s (109 km/h). 0.5 % as
+    // driving.rs's acceleration test (drag is in the closed form here).
+    let p = rollcage::VehicleParams::sedan();
+    let (m, k) = (p.mass, p.drag_constant);
+    let force = 0.9 * p.tyre_grip * p.drive_force - p.rolling_resistance * m * G;
+    let v8 = (force / k).sqrt() * (8.0 * (force * k).sqrt() / m).tanh();
+    let v = f(s, "max_speed_mps");
+    assert!(
+        (v - v8).abs() < 0.005 * v8,
+        "max {v} m/s, closed form {v8} m/s"
+    );
     let vb = f(s, "brake_speed_mps");
     let d = f(s, "stopping_distance_m");
-    let ideal = vb * vb / (2.0 * 0.9 * G);
-    assert!(
-        (d - ideal).abs() < 0.1 * ideal,
-        "stopped in {d} m, v^2/(2 mu g) = {ideal} m"
-    );
+    assert_braked_distance("asphalt", d, braked_stop(0.9, vb), vb);
 }
 
 #[test]
