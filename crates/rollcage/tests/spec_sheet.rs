@@ -30,8 +30,11 @@ fn a_car_from_a_spec_sheet_reaches_100_kmh_in_the_stated_time() {
     }
     let t = car.state.time - t0;
     eprintln!("0-100 km/h in {t:.3} s (spec 9.5 s)");
-    // The closed form ignores only the drag's effect on load transfer: 2 %.
-    assert!((t - 9.5).abs() < 0.02 * 9.5, "0-100 in {t:.3} s");
+    // from_spec solves m dv/dt = F - Kr v^2 (rolling resistance folded into F) for
+    // this time exactly, t = m v_top atanh(v1 / v_top) / F; the model adds only the
+    // step's resolution (4 ms) and the squat's load transfer, which moves load between
+    // axles but not the total that rolling resistance sees: 0.5 % (measured 0.04 %).
+    assert!((t - 9.5).abs() < 0.005 * 9.5, "0-100 in {t:.3} s");
 }
 
 #[test]
