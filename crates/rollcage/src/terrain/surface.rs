@@ -323,6 +323,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_friction_outside_zero_to_one_is_refused_naming_its_palette_entry_and_the_ends_are_kept() {
+        let surface = |friction| Surface {
+            name: "test",
+            friction,
+        };
+        for kf in [0.0, 1.0, 0.5] {
+            assert_eq!(
+                FrictionMap::uniform(surface(kf)).validate(),
+                Ok(()),
+                "Kf {kf}"
+            );
+        }
+        for kf in [1.0 + 1e-12, -1e-12, 1.5, f64::NAN, f64::INFINITY] {
+            assert_eq!(
+                FrictionMap::uniform(surface(kf)).validate(),
+                Err(FrictionMapError::BadFriction { index: 0 }),
+                "Kf {kf}"
+            );
+            assert!(crate::Terrain::flat().with_surface(surface(kf)).is_err());
+        }
+        // The entry named is the bad one, not the first.
+        let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 2, 2).unwrap();
+        map.palette[3].friction = 1.2;
+        assert_eq!(
+            map.validate(),
+            Err(FrictionMapError::BadFriction { index: 3 })
+        );
+    }
+
+    #[test]
     fn an_outside_index_past_the_palette_is_named_as_outside_not_as_a_cell() {
         let mut map = FrictionMap::standard([0.0, 0.0], 1.0, 2, 2).unwrap();
         map.outside = 6;
