@@ -76,12 +76,14 @@ fn without_the_brake_a_car_rolls_down_a_lengthwise_slope() {
     hold(&mut car, &terrain, Controls::default(), 2.0);
     let dv = car.state.velocity_w - v0;
     let g = params.gravity_w.length();
-    // Free rolling: a = g (sin theta - c_rr cos theta) down the slope (drag < 0.3 % at
-    // these speeds); 3 % covers drag and the first-step load transfer.
+    // Free rolling: a = g (sin theta - c_rr cos theta) down the slope; 1 % covers the
+    // drag (under 0.3 % at these speeds) and the body's pitch as the brake lets go
+    // (measured 0.07 %; a rolling resistance counted twice would be 4.7 % off).
     let expected = g * (theta.sin() - params.rolling_resistance * theta.cos()) * 2.0;
+    eprintln!("gained {:.4} m/s, expected {expected:.4}", dv.length());
     assert!(car.state.forward_speed() < 0.0, "rolls backwards, downhill");
     assert!(
-        (dv.length() - expected).abs() < 0.03 * expected,
+        (dv.length() - expected).abs() < 0.01 * expected,
         "gained {:.3} m/s, expected {expected:.3}",
         dv.length()
     );
