@@ -39,7 +39,11 @@ fn a_recorded_closed_loop_run_replays_to_the_same_bits() {
     assert_eq!(back, rec);
     let played = replay::play(&back, &mut |_, _| {}).unwrap();
     assert!(played.mismatches().is_empty(), "{:?}", played.hashes);
+    // Every car replayed, so the comparison below is not over an empty zip.
+    assert!(!result.vehicles.is_empty());
+    assert_eq!(played.result.vehicles.len(), result.vehicles.len());
     for (a, b) in played.result.vehicles.iter().zip(&result.vehicles) {
+        assert!(!b.samples.is_empty());
         assert_eq!(a.samples.len(), b.samples.len());
         for (x, y) in a.samples.iter().zip(&b.samples) {
             assert_eq!(x.state.bit_hash(), y.state.bit_hash());
@@ -193,6 +197,10 @@ fn cars_of_a_scenario_with_vehicle_contact_collide_and_replay_to_the_same_bits()
     assert_eq!(back, rec);
     let played = replay::play(&back, &mut |_, _| {}).unwrap();
     assert!(played.mismatches().is_empty(), "{:?}", played.hashes);
+    assert_eq!(
+        (played.result.vehicles.len(), result.vehicles.len()),
+        (2, 2)
+    );
     for (a, b) in played.result.vehicles.iter().zip(&result.vehicles) {
         assert_eq!(a.summary, b.summary);
     }

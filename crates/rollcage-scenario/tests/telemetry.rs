@@ -28,6 +28,8 @@ fn the_t_0_row_of_a_car_resting_on_its_wheels_shows_it_on_the_ground_with_its_st
     for contact in [false, true] {
         let p = rollcage_scenario::load_str(&resting(contact), "rest.toml", None).unwrap();
         let result = run::run(&p, &mut |_, _| {}).unwrap();
+        // Both cars ran, so the loop below checks something.
+        assert_eq!((result.vehicles.len(), p.vehicles.len()), (2, 2));
         for (v, pv) in result.vehicles.iter().zip(&p.vehicles) {
             let first = &v.samples[0];
             assert_eq!(first.t, 0.0);
