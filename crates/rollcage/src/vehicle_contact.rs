@@ -711,8 +711,7 @@ fn add_pair_contact(
         ea * eb / (ea + eb)
     };
     let share = dt * count as f64;
-    let damped = implicit_damped_approach(&a, &b, &m, damper, dt);
-    for (k, &(point, depth)) in m.points[..count].iter().enumerate() {
+    for &(point, depth) in &m.points[..count] {
         let v = a.point_velocity(point) - b.point_velocity(point);
         let vn = v.dot(n);
         // As the chassis contact: the spring up to its depth, the damper bounded by the
@@ -722,7 +721,7 @@ fn add_pair_contact(
         } else {
             0.0
         };
-        let fn_ = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * damped[k]).min(stop))
+        let fn_ = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * vn).min(stop))
             .max(stop)
             .max(0.0);
         // Friction: what stops the sliding between the two within the step, at most
@@ -740,69 +739,6 @@ fn add_pair_contact(
         out[1].add_at(-f, point, b.position);
     }
     count as u32
-}
-
-/// The relative normal velocity (m/s) of each contact point of a pair at the end of the
-/// step under the pair's dampers alone (damper `c` at each point), taken implicitly as
-/// the chassis contact takes its own (`chassis_contact`): explicit, the dampers of a car
-/// resting on another's roof rocked it for good at 1/60 s (the buggy at 0.3 rad/s,
-/// creeping 0.3 m in 20 s). With `K` the pair's inverse mass seen by the points along
-/// the normal (`K_ij = J_i W J_j^T`, both bodies), backward Euler gives
-/// `v' = (I + c dt K)^-1 v`.
-fn implicit_damped_approach(
-    a: &BodyFrame,
-    b: &BodyFrame,
-    m: &Manifold,
-    c: f64,
-    dt: f64,
-) -> [f64; MAX_PAIR_POINTS] {
-    let n = m.normal;
-    let count = m.count;
-    let mut ra = [Vec3::ZERO; MAX_PAIR_POINTS];
-    let mut rb = [Vec3::ZERO; MAX_PAIR_POINTS];
-    let mut sys = [[0.0; MAX_PAIR_POINTS + 1]; MAX_PAIR_POINTS];
-    for (k, &(p, _)) in m.points[..count].iter().enumerate() {
-        ra[k] = (p - a.position).cross(n);
-        rb[k] = (p - b.position).cross(n);
-        sys[k][MAX_PAIR_POINTS] = (a.point_velocity(p) - b.point_velocity(p)).dot(n);
-    }
-    for i in 0..count {
-        let (wa, wb) = (a.inv_inertia.mul_vec(ra[i]), b.inv_inertia.mul_vec(rb[i]));
-        for j in 0..count {
-            let k_ij = a.inv_mass + b.inv_mass + wa.dot(ra[j]) + wb.dot(rb[j]);
-            sys[i][j] = c * dt * k_ij + if i == j { 1.0 } else { 0.0 };
-        }
-    }
-    // Gaussian elimination with partial pivoting; I + (c dt) K with K positive
-    // semi-definite is never singular.
-    for p in 0..count {
-        let mut best = p;
-        for r in p + 1..count {
-            if sys[r][p].abs() > sys[best][p].abs() {
-                best = r;
-            }
-        }
-        sys.swap(p, best);
-        let pivot_row = sys[p];
-        for row in &mut sys[p + 1..count] {
-            let f = row[p] / pivot_row[p];
-            if f != 0.0 {
-                for (x, y) in row[p..count].iter_mut().zip(&pivot_row[p..count]) {
-                    *x -= f * y;
-                }
-                row[MAX_PAIR_POINTS] -= f * pivot_row[MAX_PAIR_POINTS];
-            }
-        }
-    }
-    let mut x = [0.0; MAX_PAIR_POINTS];
-    for r in (0..count).rev() {
-        let mut sum = sys[r][MAX_PAIR_POINTS];
-        for col in r + 1..count {
-            sum -= sys[r][col] * x[col];
-        }
-        x[r] = sum / sys[r][r];
-    }
-    x
 }
 
 #[cfg(test)]

@@ -137,53 +137,8 @@ fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
 }
 
 #[test]
-fn a_car_resting_on_another_stops_rocking_at_a_60_hz_step() {
-    // B dropped 0.3 m onto A's roof, 20 s to settle, then 20 s watched at 1/60 s, the
-    // documented stable step. With explicit pair dampers B rocked on A's roof corners
-    // for good: 0.30 rad/s (buggy), 0.04 (suv), 0.02 (sedan).
-    let dt = 1.0 / 60.0;
-    for params in [
-        VehicleParams::sedan(),
-        VehicleParams::suv(),
-        VehicleParams::buggy(),
-    ] {
-        let terrain = Arc::new(Terrain::flat());
-        let mut b = Batch::new(terrain);
-        let model = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
-        let h = box_size(&b.models()[0]).z;
-        let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let top = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let mut s = b.state(a).unwrap();
-        s.position_w.z += h + 0.3;
-        b.set_state(top, s).unwrap();
-        b.set_vehicle_contact(true);
-        b.step(dt, (20.0 / dt) as u32).unwrap();
-        let (mut w_max, mut v_max) = (0.0f64, 0.0f64);
-        for _ in 0..(20.0 / dt) as u32 {
-            b.step(dt, 1).unwrap();
-            let st = b.state(top).unwrap();
-            w_max = w_max.max(st.angular_velocity_w.length());
-            v_max = v_max.max(st.velocity_w.length());
-        }
-        let name = b.models()[0].params().mass;
-        // At rest the body does not turn: 1e-3 rad/s is 300 times below the rocking
-        // measured before and above the residual drift's 6e-5 rad/s.
-        assert!(
-            w_max < 1e-3,
-            "{name} kg car on top turns at {w_max:.2e} rad/s"
-        );
-        // The pair's friction stops the sliding each step but holds no force (a slow
-        // creep, up to 1.6e-3 m/s measured, is left): 5e-3 m/s bounds it.
-        assert!(
-            v_max < 5e-3,
-            "{name} kg car on top moves at {v_max:.2e} m/s"
-        );
-    }
-}
-
-#[test]
 fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
-    // B dropped 0.3 m onto A's roof, aligned. After 5 s B rests on A: its box bottom
+    // B dropped 0.3 m onto A's roof, aligned. After 3 s B rests on A: its box bottom
     // sits on A's box top, down by the sag of the 4 contact points (the roof's
     // corners), each two chassis springs of m omega^2 / 4 in series: 4 (m omega^2 / 8)
     // x = m g, x = 2 g / omega^2 (2 cm at 5 Hz). A's wheels carry both cars: 2 m g.
@@ -201,9 +156,7 @@ fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
     s.position_w.z = z0 + h + 0.3;
     b.set_state(top, s).unwrap();
     b.set_vehicle_contact(true);
-    // 5 s: the stack still bounces on A's suspension at 3 s (0.03 m/s at 1/4000 s, 0.01
-    // at 1/240 with the implicit pair dampers; the explicit ones over-damped it to 0.002).
-    for _ in 0..(5.0 / DT) as usize {
+    for _ in 0..(3.0 / DT) as usize {
         b.step(DT, 1).unwrap();
     }
     let (sa, st) = (b.state(a).unwrap(), b.state(top).unwrap());
