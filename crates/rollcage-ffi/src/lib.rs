@@ -771,12 +771,6 @@ impl RcVehicleState {
     }
 }
 
-/// Normalised linear interpolation of two rotations along the shorter arc
-/// ([`Quat::nlerp`]).
-pub(crate) fn nlerp(a: Quat, b: Quat, t: f64) -> Quat {
-    a.nlerp(b, t)
-}
-
 // ---------------------------------------------------------------------------------
 // Exports: library, names, memory.
 

@@ -10,13 +10,13 @@ use rollcage::batch::{Batch, BatchError, ModelId};
 use rollcage::snapshot::{write_params, Writer};
 use rollcage::terrain::FrictionMap;
 use rollcage::{
-    spawn_state, spawn_state_below, wheel_pose, Controls, FixedStepClock, Ground, Quat, Terrain,
-    TriangleMesh, Vec3, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
+    interpolated_pose, spawn_state, spawn_state_below, Controls, FixedStepClock, Ground, Quat,
+    Terrain, TriangleMesh, Vec3, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
 };
 
 use crate::autopilot::Autopilot;
 use crate::{
-    nlerp, Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
+    Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
     RC_GROUND_MESH, RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES,
 };
 
@@ -544,29 +544,16 @@ impl World {
 
     /// Poses of every vehicle between the previous and the current state.
     pub fn write_poses(&self, alpha: f64, out: &mut [f64]) {
-        let lerp = |a: Vec3, b: Vec3| a + (b - a) * alpha;
         for (k, chunk) in out.chunks_exact_mut(RC_POSE_DOUBLES).enumerate() {
             let (a, b) = (&self.rows[k].previous, &self.batch.state_at(k));
-            let model = self.model_at(k);
+            let pose = interpolated_pose(self.model_at(k), a, b, alpha);
             let mut put = |slot: usize, p: Vec3, q: Quat| {
                 chunk[7 * slot..7 * slot + 3].copy_from_slice(&p.to_array());
                 chunk[7 * slot + 3..7 * slot + 7].copy_from_slice(&q.to_array());
             };
-            put(
-                0,
-                lerp(a.position_w, b.position_w),
-                nlerp(a.rotation_wb, b.rotation_wb, alpha),
-            );
-            for w in 0..4 {
-                let (Some(pa), Some(pb)) = (wheel_pose(model, a, w), wheel_pose(model, b, w))
-                else {
-                    continue;
-                };
-                put(
-                    w + 1,
-                    lerp(pa.center_w, pb.center_w),
-                    nlerp(pa.rotation_wb, pb.rotation_wb, alpha),
-                );
+            put(0, pose.position_w, pose.rotation_wb);
+            for (w, wheel) in pose.wheels.iter().enumerate() {
+                put(w + 1, wheel.center_w, wheel.rotation_wb);
             }
         }
     }
