@@ -159,7 +159,8 @@ impl Steering {
 }
 
 /// `n` steps without input checks: `controls` must be validated and `dt` checked. Every
-/// face (single vehicle, batch, C ABI, Python) steps through this function.
+/// face (single vehicle, batch, C ABI, Python) steps through this function or, for a
+/// [`crate::Vehicle`], [`step_n_keeping_previous`], which holds the step loop of both.
 #[inline]
 pub(crate) fn step_n_unchecked(
     model: &VehicleModel,
@@ -169,11 +170,33 @@ pub(crate) fn step_n_unchecked(
     dt: f64,
     n: u32,
 ) {
+    step_n_keeping_previous(model, terrain, state, controls, dt, n, None);
+}
+
+/// [`step_n_unchecked`], and when `previous` is given and `n > 0`, the state before the
+/// last of the `n` steps copied into it (what [`crate::Vehicle`] draws from): the same
+/// steps, one steering set-up for all of them.
+#[inline]
+pub(crate) fn step_n_keeping_previous(
+    model: &VehicleModel,
+    terrain: &Terrain,
+    state: &mut VehicleState,
+    controls: &Controls,
+    dt: f64,
+    n: u32,
+    previous: Option<&mut VehicleState>,
+) {
     if !state.speeds_within_bounds() {
         clamp_speeds(state);
     }
     let steering = Steering::new(model, controls);
-    for _ in 0..n {
+    let last = previous.filter(|_| n > 0);
+    let plain = if last.is_some() { n - 1 } else { n };
+    for _ in 0..plain {
+        step_unchecked(model, terrain, state, controls, &steering, dt, None);
+    }
+    if let Some(previous) = last {
+        *previous = *state;
         step_unchecked(model, terrain, state, controls, &steering, dt, None);
     }
 }

@@ -8,7 +8,7 @@ use crate::model::VehicleModel;
 use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
 use crate::snapshot::{self, Reader, SnapshotError, Writer};
 use crate::state::VehicleState;
-use crate::step::{check_time_step, step_n_unchecked, StepError};
+use crate::step::{check_time_step, step_n_keeping_previous, StepError};
 use crate::terrain::Terrain;
 
 /// Where a wheel is and how it is turned, for drawing it.
@@ -72,10 +72,8 @@ impl Vehicle {
             return;
         }
         let (m, c) = (&self.model, &self.controls);
-        // The same bits as n steps in one call: the step loop is this one.
-        step_n_unchecked(m, terrain, &mut self.state, c, dt, n - 1);
-        self.previous = self.state;
-        step_n_unchecked(m, terrain, &mut self.state, c, dt, 1);
+        let previous = Some(&mut self.previous);
+        step_n_keeping_previous(m, terrain, &mut self.state, c, dt, n, previous);
         self.stepped = self.state;
     }
 
