@@ -62,14 +62,20 @@ pub struct PyBatch {
     /// Ids of the models, by index (`ModelId` has no public constructor).
     models: Vec<ModelId>,
     dt: f64,
+    /// The terrain (a clone of `terrain_obj`'s, the same `Arc`), for the Rust side.
     terrain: PyTerrain,
+    /// The Python `Terrain` object the batch was made on: what `terrain` returns and what
+    /// a pickle stores, so that a pickle of a batch and its terrain (an env holding both)
+    /// stores the terrain once, and `batch.terrain is batch.terrain`.
+    terrain_obj: Py<PyTerrain>,
     /// (N, 4) control rows handed to `Batch::set_controls_rows`, kept to avoid allocating.
     scratch: Vec<f64>,
 }
 
 impl PyBatch {
-    pub(crate) fn build(terrain: PyTerrain, threads: usize, dt: f64) -> PyResult<Self> {
+    pub(crate) fn build(terrain_obj: Py<PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {
         rollcage::step::check_time_step(dt).map_err(|e| value_err(format!("`dt`: {e}")))?;
+        let terrain = terrain_obj.get().clone();
         let mut inner = Batch::new(terrain.inner.clone());
         inner
             .set_threads(threads)
@@ -79,6 +85,7 @@ impl PyBatch {
             models: Vec::new(),
             dt,
             terrain,
+            terrain_obj,
             scratch: Vec::new(),
         })
     }
@@ -199,8 +206,8 @@ impl PyBatch {
     /// count). `dt`: the default step (s, [MIN_TIME_STEP, MAX_TIME_STEP]) of `step`.
     #[new]
     #[pyo3(signature = (terrain, threads = 1, dt = 1.0 / 240.0))]
-    fn new(terrain: PyRef<'_, PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {
-        PyBatch::build((*terrain).clone(), threads, dt)
+    fn new(terrain: Bound<'_, PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {
+        PyBatch::build(terrain.unbind(), threads, dt)
     }
 
     /// Validates `params` and adds them as a model vehicles can share; returns the model
@@ -682,10 +689,10 @@ impl PyBatch {
             .map_err(|e| batch_err(e, "threads"))
     }
 
-    /// The shared terrain.
+    /// The shared terrain: the very `Terrain` object the batch was made on.
     #[getter]
-    fn terrain(&self) -> PyTerrain {
-        self.terrain.clone()
+    fn terrain(&self, py: Python<'_>) -> Py<PyTerrain> {
+        self.terrain_obj.clone_ref(py)
     }
 
     /// Centre-of-mass positions (m, world), (N, 3). `out=`: a float64 (N, 3) array to
@@ -923,23 +930,25 @@ impl PyBatch {
     #[staticmethod]
     #[pyo3(signature = (terrain, data, threads = 1))]
     fn from_vehicle_bytes(
-        terrain: PyRef<'_, PyTerrain>,
+        terrain: Bound<'_, PyTerrain>,
         data: PyBackedBytes,
         threads: usize,
     ) -> PyResult<Self> {
         guard(|| {
             let snap = VehicleSnapshot::from_bytes(&data)
                 .map_err(|e| value_err(format!("`data`: {e}")))?;
-            let mut b = PyBatch::build((*terrain).clone(), threads, snap.clock.dt())?;
+            let mut b = PyBatch::build(terrain.clone().unbind(), threads, snap.clock.dt())?;
             b.add_snapshot(&snap)?;
             Ok(b)
         })
     }
 
     /// Pickle support: a batch is rebuilt on its terrain (pickled with it) with its
-    /// thread count and `dt`, then given the state of `__getstate__`.
+    /// thread count and `dt`, then given the state of `__getstate__`. The terrain is
+    /// the batch's own `Terrain` object, so pickle's memo stores it once however many
+    /// batches and envs of one pickle hold it.
     fn __getnewargs__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        let terrain = Bound::new(py, self.terrain.clone())?.into_any();
+        let terrain = self.terrain_obj.bind(py).clone().into_any();
         let threads = self.inner.threads().into_pyobject(py)?.into_any();
         let dt = self.dt.into_pyobject(py)?.into_any();
         PyTuple::new(py, [terrain, threads, dt])

@@ -21,7 +21,8 @@ use crate::terrain::PyTerrain;
 #[pyclass(name = "Scenario", module = "rollcage", frozen)]
 pub struct PyScenario {
     prepared: Prepared,
-    terrain: PyTerrain,
+    /// The terrain as one Python object: `terrain` and every `batch()` share it.
+    terrain: Py<PyTerrain>,
 }
 
 /// Loads a scenario: `source` is a path to a TOML file (paths inside resolve against
@@ -49,9 +50,12 @@ pub(crate) fn load_scenario(py: Python<'_>, source: &str) -> PyResult<PyScenario
             r.map_err(|e| PyValueError::new_err(e.to_string()))
         })
     })?;
-    let terrain = PyTerrain {
-        inner: std::sync::Arc::new(prepared.terrain.clone()),
-    };
+    let terrain = Py::new(
+        py,
+        PyTerrain {
+            inner: std::sync::Arc::new(prepared.terrain.clone()),
+        },
+    )?;
     Ok(PyScenario { prepared, terrain })
 }
 
@@ -95,8 +99,8 @@ impl PyScenario {
 
     /// The terrain.
     #[getter]
-    fn terrain(&self) -> PyTerrain {
-        self.terrain.clone()
+    fn terrain(&self, py: Python<'_>) -> Py<PyTerrain> {
+        self.terrain.clone_ref(py)
     }
 
     /// World (x_min, y_min, x_max, y_max) (m) of the terrain's finite part, for plots.
@@ -136,8 +140,12 @@ impl PyScenario {
     /// i = vehicle i), at rest on the ground at its start and moving at its start speed.
     /// The scenario's drivers are not attached: set controls yourself.
     #[pyo3(signature = (threads = 1))]
-    fn batch(&self, threads: usize) -> PyResult<PyBatch> {
-        let mut b = PyBatch::build(self.terrain.clone(), threads, self.prepared.scenario.dt)?;
+    fn batch(&self, py: Python<'_>, threads: usize) -> PyResult<PyBatch> {
+        let mut b = PyBatch::build(
+            self.terrain.clone_ref(py),
+            threads,
+            self.prepared.scenario.dt,
+        )?;
         for v in &self.prepared.vehicles {
             let model = rollcage::VehicleModel::new(v.params.clone())
                 .map_err(|e| PyValueError::new_err(e.to_string()))?;

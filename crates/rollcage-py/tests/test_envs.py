@@ -618,6 +618,32 @@ def test_envs_copy_and_pickle_mid_episode_and_the_copy_steps_on_bit_for_bit(how)
     assert np.array_equal(single.render(), clone(single).render())
 
 
+def test_a_pickled_env_stores_its_terrain_once_and_steps_on_bit_for_bit():
+    # The pickle held the terrain twice (the task's and the batch's copy): 271 889 bytes
+    # for one DriveEnv on 133 285 bytes of terrain.
+    import pickle
+
+    terrain = len(rollcage.envs.drive_terrain().to_bytes())
+    rng = np.random.default_rng(4)
+    for env, shape in ((DriveEnv(), (3,)), (DriveVectorEnv(64, threads=2), (64, 3))):
+        env.reset(seed=2)
+        for _ in range(20):
+            env.step(rng.uniform([0, 0, -1], [1, 0.2, 1], size=shape).astype(np.float32))
+        data = pickle.dumps(env)
+        task = env.task
+        # One terrain, the batch's snapshot and the task's numpy arrays, plus at most
+        # 8 KiB and 512 bytes per copy (its generator's state) for the rest: each of
+        # those is far below the 133 kB of a second terrain.
+        arrays = sum(v.nbytes for v in vars(task).values() if isinstance(v, np.ndarray))
+        rest = len(data) - terrain - len(task.batch.snapshot()) - arrays
+        assert 0 < rest <= 8192 + 512 * task.n, (len(data), terrain, rest)
+        twin = pickle.loads(data)
+        assert twin.task.batch.terrain is twin.task.terrain
+        for _ in range(40):
+            a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=shape).astype(np.float32)
+            assert data_equivalence(env.step(a), twin.step(a), exact=True)
+
+
 def test_the_ignored_action_of_a_copy_being_autoreset_may_be_nan_as_in_sync_vector_env():
     # NEXT_STEP: the step after a copy ends resets it and ignores its action, so
     # SyncVectorEnv never looks at that action; the native env raised ValueError on a NaN

@@ -117,6 +117,29 @@ def test_a_pickled_batch_steps_on_exactly_like_the_original():
     assert len(restored) == len(straight) + 1
 
 
+def test_batches_pickled_with_their_terrain_store_it_once():
+    # Each batch pickled a copy of its terrain of its own: a pickle of a terrain and two
+    # batches on it held three copies, and `batch.terrain` was a new object each read.
+    terrain = Terrain.hills(samples=65, size=64.0, amplitude=1.0)
+    size = len(terrain.to_bytes())  # 8 bytes a sample and a header
+    a, b = Batch(terrain), Batch(terrain)
+    for batch in (a, b):
+        batch.add_model(VehicleParams.sedan())
+        batch.add(0)
+    assert a.terrain is terrain and a.terrain is a.terrain
+    snapshots = len(a.snapshot()) + len(b.snapshot())
+    data = pickle.dumps((terrain, a, b))
+    assert size < len(data) <= size + snapshots + 1024, (len(data), size, snapshots)
+    t2, a2, b2 = pickle.loads(data)
+    assert a2.terrain is t2 and b2.terrain is t2
+    a.step(60)
+    a2.step(60)
+    assert a2.state_hash(0) == a.state_hash(0)
+    # A scenario's terrain is one object, shared by the batches it makes.
+    sc = rollcage.load_scenario(rollcage.builtin_scenarios()[0])
+    assert sc.terrain is sc.terrain and sc.batch().terrain is sc.terrain
+
+
 def test_a_pickled_batch_keeps_vehicle_contact_and_compact_rows():
     b = Batch(Terrain.flat(), dt=1 / 240)
     b.add_model(VehicleParams.sedan())
