@@ -1,6 +1,8 @@
 """gymnasium: Drive-v0 passes check_env; the native vector env follows the VectorEnv
 API (NEXT_STEP autoreset) and matches SyncVectorEnv over single envs step for step."""
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -8,16 +10,99 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.vector.utils import batch_space
 
-import rollcage  # noqa: F401  (registers rollcage/Drive-v0)
-from rollcage.envs import _R, OBS_SIZE, DriveEnv, DriveVectorEnv  # _R: first rotation column of DriveTask.state
-
-pytestmark = pytest.mark.filterwarnings("ignore:.*Box observation space (minimum|maximum) value is")
+import rollcage  # (registers rollcage/Drive-v0)
+from rollcage.envs import (  # _R: first rotation column of DriveTask.state
+    _HALF_MAP,
+    _R,
+    OBS_SIZE,
+    DriveEnv,
+    DriveVectorEnv,
+    observation_bounds,
+)
 
 
 def test_drive_v0_passes_gymnasiums_env_checker():
     env = gym.make("rollcage/Drive-v0", render_mode="rgb_array")
     check_env(env.unwrapped)
     env.close()
+
+
+def test_check_env_finds_the_observation_space_bounded():
+    # The observation space was Box(-inf, inf), which check_env warns about.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(gym.make("rollcage/Drive-v0").unwrapped)
+    unbounded = [str(w.message) for w in caught if "infinity" in str(w.message)]
+    assert not unbounded, unbounded
+    for space in (DriveEnv().observation_space, DriveVectorEnv(2).single_observation_space):
+        assert space.dtype == np.float32 and space.is_bounded("both")
+
+
+def test_observation_bounds_are_the_speed_clamps_unit_vectors_and_the_reach_of_one_step():
+    low, high = observation_bounds(1 / 60)
+    assert np.array_equal(high[:6], [rollcage.MAX_LINEAR_SPEED] * 3 + [rollcage.MAX_ANGULAR_SPEED] * 3)
+    assert np.array_equal(low[:6], -high[:6])
+    assert np.array_equal(low[6:9], [-1] * 3) and np.array_equal(high[6:9], [1] * 3)  # unit vector
+    assert np.array_equal(low[9:13], [0] * 4) and np.array_equal(high[9:13], [1] * 4)  # 0/1 flags
+    assert np.array_equal(low[13:15], [-1] * 2) and np.array_equal(high[13:15], [1] * 2)  # unit vector
+    # Distance: waypoint within 100 m per axis, car within 126 m per axis before the
+    # step, plus 1000 m/s for 1/60 s: sqrt(2) * 242.67 m = 343.2 m, rounded up.
+    assert low[15] == 0 and high[15] == 344
+    assert observation_bounds(1 / 30)[1][15] == np.ceil(np.sqrt(2) * (226 + 1000 / 30))
+    assert DriveEnv(frame_time=1 / 30, substeps=2).observation_space.high[15] == 367  # sqrt(2) * 259.3 m
+
+
+def test_observations_stay_in_the_space_through_long_random_episodes_rollovers_and_edges():
+    # Random actions for 1500 steps of 24 copies, episodes ended by the time limit, by
+    # rollovers and by leaving the map, with copies flung from the map's edge at the
+    # speed bound and spinning at the angular bound (the corners of the box).
+    n = 24
+    env = DriveVectorEnv(n, threads=2, max_steps=150)
+    space = env.observation_space
+    obs, _ = env.reset(seed=7)
+    env.action_space.seed(7)
+    assert obs in space
+    rng = np.random.default_rng(1)
+    rolled = [np.sin(0.8), 0.0, 0.0, np.cos(0.8)]  # 92 degrees of roll
+    batch = env.unwrapped.task.batch
+    truncated = rolled_over = left = 0
+    peak = np.zeros(OBS_SIZE, dtype=np.float32)
+    fastest = np.zeros(2)  # the largest speed (m/s) and angular speed (rad/s) observed
+    for t in range(1500):
+        j = int(rng.integers(n))
+        if t % 9 == 4:  # roll a copy over where it is
+            batch.set_poses([env.task.pos[j]], [rolled], rows=[j])
+        elif t % 9 == 8:  # at the map's edge, heading out at the speed bound, spinning
+            batch.reset([j], [[_HALF_MAP - 0.5, 0.0, 0.0, 0.0]])  # at rest on the ground, facing +x
+            batch.set_velocities([[rollcage.MAX_LINEAR_SPEED, 0.0, 0.0]],
+                                 [[0.0, 0.0, rollcage.MAX_ANGULAR_SPEED]], rows=[j])
+        obs, reward, term, trunc, _ = env.step(env.action_space.sample() if t % 2 else
+                                              rng.uniform([0, 0, -1], [1, 1, 1], (n, 3)).astype(np.float32))
+        assert obs in space, (t, obs[~np.array([o in env.single_observation_space for o in obs])])
+        np.maximum(peak, np.abs(obs).max(axis=0), out=peak)
+        speeds = np.linalg.norm(obs[:, 0:3], axis=1).max(), np.linalg.norm(obs[:, 3:6], axis=1).max()
+        np.maximum(fastest, speeds, out=fastest)
+        truncated += int(trunc.sum())
+        rolled_over += int((term & (np.abs(env.task.pos[:, 0]) <= _HALF_MAP)).sum())
+        left += int((term & (np.abs(env.task.pos[:, 0]) > _HALF_MAP)).sum())
+    assert truncated >= n and rolled_over >= 50 and left >= 50, (truncated, rolled_over, left)
+    # The flung copies came near the bounds: drag (about 260 m/s^2 at 1000 m/s) and the
+    # ground slow them by well under 5 % within the one step. (Spinning, each turns by
+    # 3.3 rad in that step, so its speed lies across the body axes.)
+    assert fastest[0] > 0.95 * rollcage.MAX_LINEAR_SPEED and fastest[1] > 0.95 * rollcage.MAX_ANGULAR_SPEED
+    assert peak[0:2].max() > 0.7 * rollcage.MAX_LINEAR_SPEED and peak[15] > 200.0
+    # The single env too, with its own resets after each end.
+    single = DriveEnv(max_steps=200)
+    o, _ = single.reset(seed=3)
+    single.action_space.seed(3)
+    for t in range(1500):
+        if t % 97 == 50:
+            single.task.batch.set_poses([single.task.pos[0]], [rolled])
+        o, _, term, trunc, _ = single.step(single.action_space.sample())
+        assert o in single.observation_space, (t, o)
+        if term or trunc:
+            o, _ = single.reset()
+            assert o in single.observation_space
 
 
 def _steer_at_waypoints(env, obs, steps):

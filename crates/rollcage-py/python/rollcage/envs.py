@@ -11,10 +11,30 @@ about +-3 m (256 m x 256 m heightfield) and must pass ``n_waypoints`` waypoints 
 order, each 15-30 m from the previous.
 
 - Action, ``Box(3,)`` float32: [throttle 0..1, brake 0..1, steer -1..1 (positive = left)].
-- Observation, ``Box(16,)`` float32, body frame (x forward, y left, z up):
-  [0:3] velocity (m/s), [3:6] angular velocity (rad/s), [6:9] gravity direction (unit),
-  [9:13] wheel contacts FL, FR, RL, RR (0/1), [13:15] horizontal unit direction to the
-  current waypoint, [15] horizontal distance to it (m).
+- Observation, ``Box(16,)`` float32, body frame (x forward, y left, z up), with finite
+  bounds that the physics and the task guarantee (:func:`observation_bounds`):
+
+  ========  =====================================================  ==================
+  index     component                                              bounds
+  ========  =====================================================  ==================
+  0:3       centre-of-mass velocity, body frame (m/s)              +-MAX_LINEAR_SPEED
+  3:6       angular velocity, body frame (rad/s, right-handed)     +-MAX_ANGULAR_SPEED
+  6:9       gravity direction (world -z) in the body frame (unit)  [-1, 1]
+  9:13      wheel touches the ground, FL, FR, RL, RR (1 / 0)       [0, 1]
+  13:15     horizontal unit direction to the current waypoint,     [-1, 1]
+            body x and y (the world offset turned into the body)
+  15        horizontal distance to the current waypoint (m)        [0, D]
+  ========  =====================================================  ==================
+
+  The step clamps speed to ``rollcage.MAX_LINEAR_SPEED`` (1000 m/s) and angular speed
+  to ``rollcage.MAX_ANGULAR_SPEED`` (200 rad/s), so no component of either vector in
+  any frame exceeds them (the float32 rounding of the observation absorbs the clamp's
+  last-bit rounding). ``D = ceil(sqrt(2) (100 + 126 + MAX_LINEAR_SPEED frame_time))``
+  m (344 m at the default 1/60 s): waypoints lie within 100 m of the origin in x and y,
+  a car further than 126 m out in x or y ends its episode, and one env step moves it at
+  most ``MAX_LINEAR_SPEED frame_time``. The bounds hold for every state the env's own
+  steps and resets produce; a state written by hand (``task.batch.set_poses``, or
+  stepping on after an episode ended without a reset) may leave them.
 - Reward per step: metres of progress towards the current waypoint, ``waypoint_bonus``
   per waypoint reached (within ``reach_radius`` m), ``-rollover_penalty`` when the car
   rolls over (tilt > 70 degrees) or leaves the map.
@@ -35,13 +55,37 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._rollcage import Batch, DriveTaskCore, Terrain, VehicleParams
+from ._rollcage import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, Batch, DriveTaskCore, Terrain, VehicleParams
 
-__all__ = ["DriveEnv", "DriveVectorEnv", "DriveTask", "drive_terrain", "OBS_SIZE"]
+__all__ = ["DriveEnv", "DriveVectorEnv", "DriveTask", "drive_terrain", "observation_bounds", "OBS_SIZE"]
 
 OBS_SIZE = 16
 MAP_SIZE = 256.0  # m, side of the square heightfield centred on the origin
+# m: a car beyond this in world x or y is off the map (its episode ends)
+_HALF_MAP = 0.5 * MAP_SIZE - 2.0
+_START_LIMIT = 40.0  # m: starts are drawn with |x|, |y| < this
+_WAYPOINT_LIMIT = 100.0  # m: waypoints are clipped to |x|, |y| <= this
 _TILT_LIMIT_COS = float(np.cos(np.radians(70.0)))
+
+
+def observation_bounds(frame_time: float = 1.0 / 60.0) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) float32 (16,) of the Drive observation for env steps of
+    ``frame_time`` s (module doc): velocity +-``MAX_LINEAR_SPEED`` m/s and angular
+    velocity +-``MAX_ANGULAR_SPEED`` rad/s (the step's clamps), the unit gravity
+    direction and waypoint direction in [-1, 1], contacts in [0, 1], and the distance
+    to the waypoint in [0, D] m, ``D = ceil(sqrt(2) (100 + 126 + MAX_LINEAR_SPEED
+    frame_time))``: a waypoint within 100 m of the origin per axis, the car within the
+    126 m of the map per axis before the step, plus the most one step can move it."""
+    reach = _WAYPOINT_LIMIT + _HALF_MAP + MAX_LINEAR_SPEED * float(frame_time)
+    high = np.empty(OBS_SIZE, dtype=np.float32)
+    high[0:3] = MAX_LINEAR_SPEED
+    high[3:6] = MAX_ANGULAR_SPEED
+    high[6:15] = 1.0
+    high[15] = np.ceil(np.hypot(reach, reach))
+    low = -high
+    low[9:13] = 0.0
+    low[15] = 0.0
+    return low, high
 _TERRAIN: Terrain | None = None
 
 
@@ -114,7 +158,8 @@ def sample_episodes(
     for row, rng in zip(u, rngs):
         rng.random(out=row)
     # `Generator.uniform(low, high)` is `low + (high - low) * random()`: the same values.
-    x, y = -40.0 + 80.0 * u[:, 0], -40.0 + 80.0 * u[:, 1]
+    s0, s1 = -_START_LIMIT, 2.0 * _START_LIMIT
+    x, y = s0 + s1 * u[:, 0], s0 + s1 * u[:, 1]
     yaw = -np.pi + (np.pi - -np.pi) * u[:, 2]
     turns = -1.0 + 2.0 * u[:, 3::2]
     dists = 15.0 + 15.0 * u[:, 4::2]
@@ -124,8 +169,8 @@ def sample_episodes(
     wps = np.empty((k, n_waypoints, 2))
     px, py = x, y
     for w in range(n_waypoints):
-        px = np.clip(px + dx[:, w], -100.0, 100.0)
-        py = np.clip(py + dy[:, w], -100.0, 100.0)
+        px = np.clip(px + dx[:, w], -_WAYPOINT_LIMIT, _WAYPOINT_LIMIT)
+        py = np.clip(py + dy[:, w], -_WAYPOINT_LIMIT, _WAYPOINT_LIMIT)
         wps[:, w, 0], wps[:, w, 1] = px, py
     poses = np.stack([x, y, yaw, np.zeros(k)], axis=1)
     return poses, wps
@@ -191,6 +236,7 @@ class DriveTask:
         self.reach_radius = float(reach_radius)
         self.waypoint_bonus = float(waypoint_bonus)
         self.rollover_penalty = float(rollover_penalty)
+        self.frame_time = float(frame_time)  # s per env step
         self.terrain = terrain if terrain is not None else drive_terrain()
         self.batch = Batch(self.terrain, threads=threads, dt=frame_time / substeps)
         self.batch.wheel_vectors = False  # observations read fields only: 476 B per car
@@ -229,7 +275,7 @@ class DriveTask:
             self.state, self.waypoints, self.target, self.target_xy, self.steps,
             self.prev_dist, self.reward, self.terminated, self.truncated, self.obs,
             self.reach_radius, self.waypoint_bonus, self.rollover_penalty, self.max_steps,
-            0.5 * MAP_SIZE - 2.0, _TILT_LIMIT_COS,
+            _HALF_MAP, _TILT_LIMIT_COS,
         )
 
     # -- copy.deepcopy and pickle: the batch pickles itself (a snapshot: the copy steps
@@ -388,7 +434,8 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
             high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
             dtype=np.float32,
         )
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        low, high = observation_bounds(self.task.frame_time)
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
         self._render_size = int(render_size)
         self._background: np.ndarray | None = None
         self._action = np.zeros((1, 3))
@@ -495,7 +542,8 @@ class DriveVectorEnv(VectorEnv):
             high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
             dtype=np.float32,
         )
-        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float32)
+        low, high = observation_bounds(self.task.frame_time)
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
