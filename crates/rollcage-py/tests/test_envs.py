@@ -782,3 +782,46 @@ def test_vector_env_matches_sync_vector_env_through_rollovers_and_leaving_the_ma
         assert not (out[2] & out[3]).any()
         lost += int((out[2] & (out[1] < -10)).sum())
     assert lost >= 20
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.DISABLED])
+def test_vector_env_steps_same_step_and_disabled_autoreset_as_sync_vector_env(mode):
+    # gymnasium 1.x documents three autoreset modes and SyncVectorEnv takes each; the
+    # native env knew NEXT_STEP only (autoreset_mode= raised TypeError from the task).
+    n, kwargs = 5, dict(max_steps=30)
+    native = gym.make_vec("rollcage/Drive-v0", num_envs=n, vectorization_mode="vector_entry_point",
+                          autoreset_mode=mode, **kwargs)
+    assert native.metadata["autoreset_mode"] == mode
+    sync = SyncVectorEnv([lambda: DriveEnv(**kwargs) for _ in range(n)], autoreset_mode=mode)
+    assert data_equivalence(native.reset(seed=5), sync.reset(seed=5))
+    rng = np.random.default_rng(8)
+    rolled = [np.sin(0.8), 0.0, 0.0, np.cos(0.8)]
+    ended = 0
+    for t in range(100):
+        if t % 13 == 6:  # a rollover, so that episodes also terminate
+            j = int(rng.integers(n))
+            pos = native.unwrapped.task.pos[j].copy()
+            native.unwrapped.task.batch.set_poses([pos], [rolled], rows=[j])
+            sync.envs[j].unwrapped.task.batch.set_poses([pos], [rolled])
+        a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(n, 3)).astype(np.float32)
+        out, want = native.step(a), sync.step(a)
+        assert data_equivalence(out, want), (t, out[4].keys(), want[4].keys())
+        done = out[2] | out[3]
+        ended += int(done.sum())
+        if mode == AutoresetMode.SAME_STEP and done.any():
+            # The ended copies are already in their next episode: at rest, step 0.
+            assert np.array_equal(out[4]["_final_obs"], done)
+            assert np.allclose(out[0][done, 0:3], 0.0) and (native.unwrapped.task.steps[done] == 0).all()
+            assert all(o in native.single_observation_space for o in out[4]["final_obs"][done])
+        if mode == AutoresetMode.DISABLED and done.any():
+            if t == 29:  # stepping on without the reset is refused, nothing stepped
+                with pytest.raises(RuntimeError, match="reset_mask"):
+                    native.step(a)
+            assert data_equivalence(native.reset(options={"reset_mask": done}),
+                                    sync.reset(options={"reset_mask": done.copy()}))
+    assert ended >= 2 * n
+
+
+def test_vector_env_refuses_an_unknown_autoreset_mode():
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        DriveVectorEnv(2, autoreset_mode="sometimes")

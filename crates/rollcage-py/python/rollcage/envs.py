@@ -3,8 +3,9 @@
 ``rollcage/Drive-v0`` (:class:`DriveEnv`) and its native vector form
 (:class:`DriveVectorEnv`, ``gymnasium.make_vec("rollcage/Drive-v0", num_envs=N)``) run
 the same vectorised task code (:class:`DriveTask`) over a batch of 1 or N cars; the
-vector env steps all copies in one native call and autoresets in gymnasium's
-``NEXT_STEP`` mode, so it matches ``SyncVectorEnv`` over N ``DriveEnv`` step for step.
+vector env steps all copies in one native call and autoresets in any of gymnasium's
+modes (``NEXT_STEP`` by default, ``SAME_STEP``, ``DISABLED``), matching
+``SyncVectorEnv`` over N ``DriveEnv`` step for step.
 
 Task (one episode): a sedan starts at rest at a random place and heading on hills of
 about +-3 m (256 m x 256 m heightfield) and must pass ``n_waypoints`` waypoints in
@@ -506,9 +507,22 @@ class DriveVectorEnv(VectorEnv):
     """``num_envs`` copies of ``rollcage/Drive-v0`` in one :class:`Batch`, stepped in one
     native call per ``step`` (``threads`` native threads; 0 = one per core).
 
-    gymnasium ``VectorEnv`` with ``AutoresetMode.NEXT_STEP``: a copy that terminated or
-    truncated is reset by the following ``step`` (its action ignored, a NaN too,
-    reward 0, not done). Sub-env i uses its own random generator, seeded ``seed + i`` by
+    gymnasium ``VectorEnv`` with the three autoreset modes of gymnasium 1.x, as
+    ``SyncVectorEnv`` steps them (``autoreset_mode``, default ``AutoresetMode.NEXT_STEP``,
+    also in ``metadata["autoreset_mode"]``):
+
+    - ``NEXT_STEP``: a copy that terminated or truncated is reset by the following
+      ``step`` (its action ignored, a NaN too, reward 0, not done);
+    - ``SAME_STEP``: it is reset within the step that ended it, which returns the new
+      episode's first observation and info, the ending step's reward and flags, and
+      ``infos["final_obs"]`` ((N,) object array: the last observation of each copy that
+      ended, None for the others) and ``infos["final_info"]`` (the ending step's infos),
+      each with its ``_`` mask;
+    - ``DISABLED``: nothing is reset by ``step``; reset ended copies with
+      ``reset(options={"reset_mask": mask})`` before the next step (a step with an ended
+      copy not reset raises ``RuntimeError``).
+
+    Sub-env i uses its own random generator, seeded ``seed + i`` by
     ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly;
     ``np_random`` is copy 0's generator and ``np_random_seed`` its seed.
     ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
@@ -529,10 +543,17 @@ class DriveVectorEnv(VectorEnv):
         threads: int = 0,
         copy: bool = True,
         render_mode: str | None = None,
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         **task: Any,
     ) -> None:
         if render_mode is not None:
             raise ValueError("DriveVectorEnv does not render; use DriveEnv")
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            modes = ", ".join(repr(m.value) for m in AutoresetMode)
+            raise ValueError(f"autoreset_mode must be an AutoresetMode or one of {modes}, got {autoreset_mode!r}") from None
+        self.metadata = {**DriveVectorEnv.metadata, "autoreset_mode": self.autoreset_mode}
         self.num_envs = int(num_envs)
         self.render_mode = None
         self.copy = bool(copy)
@@ -593,6 +614,22 @@ class DriveVectorEnv(VectorEnv):
         obs = self.task.obs
         return (obs.copy() if self.copy else obs), self._infos(rows)
 
+    def _final_infos(self, rows: np.ndarray) -> dict[str, Any]:
+        """SAME_STEP's ``final_obs`` and ``final_info`` (new arrays) of the copies ``rows``
+        that the step ended, taken before they are reset."""
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[rows] = True
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        for r in rows:
+            final_obs[r] = self.task.obs[r].copy()
+        reached = np.zeros(self.num_envs, dtype=np.int64)
+        dist = np.zeros(self.num_envs)
+        reached[rows] = self.task.target[rows]
+        dist[rows] = self.task.prev_dist[rows]
+        final_info = {"waypoints_reached": reached, "_waypoints_reached": mask.copy(),
+                      "distance": dist, "_distance": mask.copy()}
+        return {"final_obs": final_obs, "_final_obs": mask.copy(), "final_info": final_info, "_final_info": mask}
+
     def _infos(self, rows: np.ndarray | None) -> dict[str, Any]:
         """Infos of ``rows`` (None: every copy); the other entries are 0 and unmasked."""
         mask, reached, dist = self._info_mask, self._info_reached, self._info_dist
@@ -620,9 +657,14 @@ class DriveVectorEnv(VectorEnv):
             raise ValueError(f"actions must have shape ({self.num_envs}, 3) [throttle, brake, steer], got {shape}")
         pending = self._autoreset.any()
         if pending:
+            rows = np.flatnonzero(self._autoreset)
+            if self.autoreset_mode == AutoresetMode.DISABLED:
+                raise RuntimeError(
+                    f"copies {rows.tolist()} ended and were not reset (autoreset_mode DISABLED): "
+                    "reset them with reset(options={'reset_mask': mask}) before the next step"
+                )
             # Their actions are ignored (SyncVectorEnv never reads them): zeros, so that
             # a NaN there is no error. The reset below overwrites what the step did to them.
-            rows = np.flatnonzero(self._autoreset)
             actions = np.array(actions, dtype=np.float64)
             actions[rows] = 0.0
         reward, terminated, truncated = self.task.step(actions)
@@ -632,10 +674,22 @@ class DriveVectorEnv(VectorEnv):
             terminated[rows] = False
             truncated[rows] = False
         np.logical_or(terminated, truncated, out=self._autoreset)
+        final: dict[str, Any] = {}
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and self._autoreset.any():
+            # The copies that ended start over now; their last observation and info go
+            # into final_obs / final_info, the reward and flags stay the ending step's.
+            ended = np.flatnonzero(self._autoreset)
+            final = self._final_infos(ended)
+            self.task.reset_rows(ended, [self._rngs[r] for r in ended])
+            self._autoreset[:] = False
         obs = self.task.obs
         if self.copy:
-            return obs.copy(), reward.copy(), terminated.copy(), truncated.copy(), self._infos(None)
-        return obs, reward, terminated, truncated, self._infos(None)
+            out = obs.copy(), reward.copy(), terminated.copy(), truncated.copy(), self._infos(None)
+        else:
+            out = obs, reward, terminated, truncated, self._infos(None)
+        if final:
+            out[4].update(final)
+        return out
 
     def close_extras(self, **kwargs: Any) -> None:
         pass
