@@ -35,6 +35,20 @@ fn field_by_name(name: &str) -> PyResult<Field> {
         })
 }
 
+/// `ValueError` unless every number of `pose` ([x, y, yaw, lift]) is finite. The spawn
+/// itself would turn a NaN or infinite yaw into the identity rotation (yaw 0) without a
+/// word: its quaternion normalises to the identity when it is not finite. `what` starts
+/// the message (`` `poses`: row 3: ``).
+pub(crate) fn check_pose(pose: &[f64], what: &str) -> PyResult<()> {
+    const NAMES: [&str; 4] = ["x", "y", "yaw", "lift"];
+    match pose.iter().zip(NAMES).find(|(v, _)| !v.is_finite()) {
+        None => Ok(()),
+        Some((v, name)) => Err(PyValueError::new_err(format!(
+            "{what}{name} is {v}; [x m, y m, yaw rad, lift m] must be finite"
+        ))),
+    }
+}
+
 /// A state at rest on the ground below (x, y) facing `yaw` (rad), raised by `lift` (m),
 /// moving at `speed` (m/s) along its heading: the start of a canonical run.
 pub(crate) fn start_state(
@@ -249,6 +263,7 @@ impl PyBatch {
         speed: f64,
     ) -> PyResult<u64> {
         let m = self.model_id(model)?;
+        check_pose(&[x, y, yaw, lift], "`pose`: ")?;
         let state = start_state(
             &self.inner.models()[m.index()],
             &self.terrain.inner,
@@ -281,6 +296,9 @@ impl PyBatch {
             None => vec![0.0; count],
             Some(s) => with_rows(s, "speeds", count, 0, true, "(m/s)", |v| Ok(v.to_vec()))?,
         };
+        for (j, p) in pose.chunks_exact(4).enumerate() {
+            check_pose(p, &format!("`poses`: row {j}: "))?;
+        }
         let model_ref = &self.inner.models()[m.index()];
         let states: Vec<VehicleState> = pose
             .chunks_exact(4)
@@ -395,6 +413,17 @@ impl PyBatch {
         let below = below
             .map(|b| with_rows(b, "below", k, 0, true, "(m)", |v| Ok(v.to_vec())))
             .transpose()?;
+        for (j, p) in pose.chunks_exact(4).enumerate() {
+            check_pose(p, &format!("`poses`: row {j}: "))?;
+        }
+        // A height that is not finite finds no ground (the spawn would rest the car at
+        // z = 0 as where there is none).
+        if let Some(j) = below.iter().flatten().position(|z| !z.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "`below`: row {j} is {}; heights (m) must be finite",
+                below.as_ref().map_or(f64::NAN, |b| b[j])
+            )));
+        }
         let mut planned = Vec::with_capacity(k);
         for (j, ((&r, p), &v)) in rows
             .iter()

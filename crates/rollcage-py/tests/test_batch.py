@@ -216,6 +216,26 @@ def test_bulk_writes_check_every_row_before_they_change_any():
     assert np.array_equal(b.positions(), before[0]) and np.array_equal(b.velocities(), before[1])
 
 
+def test_a_nan_or_infinite_yaw_or_height_is_refused_not_turned_into_yaw_zero():
+    # A NaN or infinite yaw made a NaN quaternion, which the spawn normalised to the
+    # identity: the car was added or reset facing +x without a word.
+    b = make_batch(2, terrain=Terrain.flat())
+    b.reset([1], [[0.0, 0.0, 1.0, 0.0]])
+    before = b.quaternions().copy()
+    for bad in (np.nan, np.inf, -np.inf):
+        with pytest.raises(ValueError, match="`pose`: yaw"):
+            b.add(0, 1.0, 2.0, bad)
+        with pytest.raises(ValueError, match="`poses`: row 1: yaw"):
+            b.add_many(0, [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, bad, 0.0]])
+        with pytest.raises(ValueError, match="`poses`: row 1: yaw"):
+            b.reset([0, 1], [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, bad, 0.0]])
+        with pytest.raises(ValueError, match="`below`: row 0"):
+            b.reset([1], [[0.0, 0.0, 0.5, 0.0]], below=[bad])
+    assert len(b) == 2 and np.array_equal(b.quaternions(), before)
+    # Finite values as before: yaw 1 rad about +z is [0, 0, sin 0.5, cos 0.5] to rounding.
+    assert np.allclose(before[1], [0, 0, np.sin(0.5), np.cos(0.5)], atol=1e-12)
+
+
 def test_a_scalar_is_given_to_every_row():
     b = make_batch(3, terrain=Terrain.flat())
     b.reset([0, 1, 2], np.zeros((3, 4)), speeds=5.0)
