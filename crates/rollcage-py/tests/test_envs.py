@@ -161,6 +161,15 @@ def test_nan_actions_raise_value_error():
         env.step(np.array([np.nan, 0, 0], dtype=np.float32))
 
 
+def test_task_constants_that_are_not_finite_are_refused():
+    # A NaN reach radius ran on, every waypoint out of reach; a NaN bonus or penalty gave
+    # a NaN reward on the step that reached a waypoint or lost the car.
+    for kw in (dict(reach_radius=np.nan), dict(reach_radius=-1.0), dict(waypoint_bonus=np.inf),
+               dict(rollover_penalty=np.nan)):
+        with pytest.raises(ValueError, match=next(iter(kw))):
+            DriveEnv(**kw)
+
+
 def test_vector_env_declares_the_vectorenv_api():
     env = gym.make_vec("rollcage/Drive-v0", num_envs=4, vectorization_mode="vector_entry_point")
     assert isinstance(env.unwrapped, DriveVectorEnv) and env.num_envs == 4

@@ -230,6 +230,12 @@ class DriveTask:
     ) -> None:
         if num_envs < 1 or substeps < 1 or max_steps < 1 or n_waypoints < 1:
             raise ValueError("num_envs, substeps, max_steps and n_waypoints must be >= 1")
+        for name, value in (("reach_radius", reach_radius), ("waypoint_bonus", waypoint_bonus),
+                            ("rollover_penalty", rollover_penalty)):
+            if not np.isfinite(float(value)):
+                raise ValueError(f"`{name}` must be finite, got {value}")
+        if reach_radius < 0:
+            raise ValueError(f"`reach_radius` must be >= 0 m, got {reach_radius}")
         n = self.n = int(num_envs)
         self.substeps = int(substeps)
         self.max_steps = int(max_steps)
