@@ -1,7 +1,8 @@
 //! numpy <-> row-major slices, with errors that name the argument and the shape expected.
 //!
 //! Inputs accept anything numpy can turn into numbers (arrays of any real dtype, lists);
-//! a C-contiguous float64 array is read in place, anything else is converted once.
+//! a C-contiguous float64 array is read in place, a C-contiguous float32 one widened
+//! without numpy, anything else is converted once (by numpy).
 //! Outputs are either a new float64 array or the caller's `out=` array, which must be
 //! float64, C-contiguous, writeable and exactly the shape asked for (never reallocated).
 
@@ -125,6 +126,23 @@ pub(crate) fn with_rows<R>(
             return f(ro
                 .as_slice()
                 .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?);
+        }
+    }
+    // float32 (what gymnasium's Box spaces and most policies give), C-contiguous and of
+    // the right shape: widened here (exactly, NaN kept) instead of through numpy's
+    // `ascontiguousarray`, which cost 5-10 us per call.
+    if let Ok(a) = obj.cast::<PyArrayDyn<f32>>() {
+        if a.is_c_contiguous() && a.shape() == want {
+            let ro = a
+                .try_readonly()
+                .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?;
+            let wide: Vec<f64> = ro
+                .as_slice()
+                .map_err(|e| PyValueError::new_err(format!("`{name}`: {e}")))?
+                .iter()
+                .map(|&x| f64::from(x))
+                .collect();
+            return f(&wide);
         }
     }
     let expected = format!(

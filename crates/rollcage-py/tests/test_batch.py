@@ -143,6 +143,31 @@ def test_nan_controls_raise_and_change_nothing():
     assert np.array_equal(b.controls(), before)
 
 
+def test_float32_controls_are_read_without_a_numpy_conversion_and_give_the_same_bits(monkeypatch):
+    # float32 actions (gymnasium's Box spaces, most policies) went through
+    # numpy.ascontiguousarray(a, "float64") on every call: 5-10 us per env step, a third
+    # of a small DriveVectorEnv's step.
+    rng = np.random.default_rng(3)
+    a32 = rng.uniform([0, 0, -1], [1, 1, 1], size=(6, 3)).astype(np.float32)
+    wide, narrow = make_batch(6), make_batch(6)
+    wide.set_controls(a32.astype(np.float64))
+    calls = []
+    for fn in ("asarray", "ascontiguousarray"):
+        real = getattr(np, fn)
+        monkeypatch.setattr(np, fn, lambda *a, _real=real, _fn=fn, **k: calls.append(_fn) or _real(*a, **k))
+    narrow.set_controls(a32)
+    assert calls == []
+    monkeypatch.undo()
+    assert np.array_equal(narrow.controls(), wide.controls())  # widened exactly
+    wide.step(30)
+    narrow.step(30)
+    assert [narrow.state_hash(r) for r in range(6)] == [wide.state_hash(r) for r in range(6)]
+    bad = a32.copy()
+    bad[4, 2] = np.nan
+    with pytest.raises(ValueError, match="row 4.*steer.*NaN|NaN.*row 4"):
+        narrow.set_controls(bad)
+
+
 def test_wrong_control_shapes_and_dtypes_name_the_argument():
     b = make_batch(3)
     with pytest.raises(ValueError, match=r"`controls` must have shape \(3, 3\) \[throttle, brake, steer\]"):
