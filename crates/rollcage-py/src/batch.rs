@@ -1,6 +1,8 @@
 //! `Batch`: N vehicles on one shared terrain (the core's `Batch`), set and read through
 //! numpy arrays shaped (N, width) in row order.
 
+use std::collections::HashMap;
+
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::pybacked::PyBackedBytes;
@@ -84,6 +86,11 @@ pub struct PyBatch {
     terrain_obj: Py<PyTerrain>,
     /// (N, 4) control rows handed to `Batch::set_controls_rows`, kept to avoid allocating.
     scratch: Vec<f64>,
+    /// Vehicle ids by their Python int, so that `row`, `remove` and `contains` take one
+    /// lookup instead of a scan of every id. A hint only: an entry is believed once the
+    /// core's `row` (its slot and generation check) accepts it, and an int it lacks is
+    /// looked for among the batch's ids, which then fill it again.
+    id_hint: HashMap<u64, VehicleId>,
 }
 
 impl PyBatch {
@@ -101,6 +108,7 @@ impl PyBatch {
             terrain,
             terrain_obj,
             scratch: Vec::new(),
+            id_hint: HashMap::new(),
         })
     }
 
@@ -122,18 +130,34 @@ impl PyBatch {
     }
 
     /// The vehicle of the Python int `id` (i128 so that a negative or too large int is
-    /// a `KeyError` like any other unknown id, not an `OverflowError`).
-    fn id_of(&self, id: i128) -> PyResult<VehicleId> {
-        let found = u64::try_from(id).ok().and_then(|id| {
-            self.inner
-                .ids()
-                .iter()
-                .copied()
-                .find(|v| id_to_int(*v) == id)
-        });
-        found.ok_or_else(|| {
-            PyKeyError::new_err(format!("vehicle id {id} is stale (removed) or unknown"))
-        })
+    /// a `KeyError` like any other unknown id, not an `OverflowError`): one lookup in
+    /// `id_hint`, confirmed by the core, for an id the hint holds; otherwise a scan of
+    /// the ids (what every lookup was before, 0.1 ms at 100 000 cars), which refills the
+    /// hint when it finds the id.
+    fn id_of(&mut self, id: i128) -> PyResult<VehicleId> {
+        let unknown =
+            || PyKeyError::new_err(format!("vehicle id {id} is stale (removed) or unknown"));
+        let key = u64::try_from(id).map_err(|_| unknown())?;
+        if let Some(&v) = self.id_hint.get(&key) {
+            // The int holds the slot and its generation, so the core's verdict on this
+            // VehicleId is the verdict on the int.
+            if self.inner.row(v).is_ok() {
+                return Ok(v);
+            }
+            self.id_hint.remove(&key);
+            return Err(unknown());
+        }
+        let found = self
+            .inner
+            .ids()
+            .iter()
+            .copied()
+            .find(|v| id_to_int(*v) == key)
+            .ok_or_else(unknown)?;
+        self.id_hint.clear();
+        let ids = self.inner.ids().iter().map(|&v| (id_to_int(v), v));
+        self.id_hint.extend(ids);
+        Ok(found)
     }
 
     fn rows_of(&self, rows: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<usize>> {
@@ -190,6 +214,7 @@ impl PyBatch {
             .inner
             .add(m, snap.state)
             .map_err(|e| batch_err(e, "data"))?;
+        self.id_hint.insert(id_to_int(id), id);
         self.inner
             .set_controls(id, snap.controls)
             .map_err(|e| batch_err(e, "data"))?;
@@ -270,10 +295,9 @@ impl PyBatch {
             &[x, y, yaw, lift],
             speed,
         );
-        self.inner
-            .add(m, state)
-            .map(id_to_int)
-            .map_err(|e| batch_err(e, "pose"))
+        let id = self.inner.add(m, state).map_err(|e| batch_err(e, "pose"))?;
+        self.id_hint.insert(id_to_int(id), id);
+        Ok(id_to_int(id))
     }
 
     /// Adds M vehicles of `model`: `poses` shaped (M, 4) [x m, y m, yaw rad, lift m],
@@ -312,7 +336,9 @@ impl PyBatch {
         self.inner.reserve(states.len());
         let mut ids = Vec::with_capacity(states.len());
         for s in states {
-            ids.push(self.inner.add(m, s).map_err(|e| batch_err(e, "poses"))?);
+            let id = self.inner.add(m, s).map_err(|e| batch_err(e, "poses"))?;
+            self.id_hint.insert(id_to_int(id), id);
+            ids.push(id);
         }
         let ints: Vec<u64> = ids.into_iter().map(id_to_int).collect();
         Ok(numpy::PyArray1::from_vec(py, ints).into_any())
@@ -322,19 +348,18 @@ impl PyBatch {
     /// stale id.
     fn remove(&mut self, id: i128) -> PyResult<()> {
         let vid = self.id_of(id)?;
-        self.inner
-            .remove(vid)
-            .map(|_| ())
-            .map_err(|e| batch_err(e, "id"))
+        self.inner.remove(vid).map_err(|e| batch_err(e, "id"))?;
+        self.id_hint.remove(&id_to_int(vid));
+        Ok(())
     }
 
     /// Whether `id` names a vehicle of this batch.
-    fn contains(&self, id: i128) -> bool {
+    fn contains(&mut self, id: i128) -> bool {
         self.id_of(id).is_ok()
     }
 
     /// Row of vehicle `id` in the arrays (changes when vehicles are removed).
-    fn row(&self, id: i128) -> PyResult<usize> {
+    fn row(&mut self, id: i128) -> PyResult<usize> {
         let vid = self.id_of(id)?;
         self.inner.row(vid).map_err(|e| batch_err(e, "id"))
     }
@@ -915,6 +940,8 @@ impl PyBatch {
             self.inner
                 .restore(&snap)
                 .map_err(|e| value_err(format!("`data`: {e}")))?;
+            // Other ids now (filled again by the next lookup).
+            self.id_hint.clear();
             self.models = (0..self.inner.models().len())
                 .filter_map(|k| self.inner.model_id(k))
                 .collect();

@@ -317,6 +317,53 @@ def test_removed_vehicle_ids_go_stale():
     assert new != ids[0] and b.contains(new)
 
 
+def test_id_lookups_cost_the_same_in_a_batch_of_100_times_more_cars():
+    # row(id), remove(id) and contains(id) scanned every id of the batch: 3 us at 1000
+    # cars, 115 us at 100 000 (the last id), so despawning cars one by one was quadratic.
+    import time
+
+    def lookup_time(n):
+        b = Batch(Terrain.flat())
+        b.add_model(VehicleParams.sedan())
+        last = int(b.add_many(0, np.zeros((n, 4)))[-1])
+        rounds = []
+        for _ in range(7):
+            t = time.perf_counter()
+            for _ in range(300):
+                b.row(last)
+            rounds.append(time.perf_counter() - t)
+        return np.median(rounds)
+
+    small, big = lookup_time(500), lookup_time(50_000)
+    # One hash probe either way; a scan would make it about 100 times slower. The 5x
+    # allows for this shared machine's noise between the two timings.
+    assert big < 5 * small, (small, big)
+
+
+def test_ids_keep_their_meaning_through_removals_slot_reuse_and_restores():
+    b = make_batch(5, terrain=Terrain.flat())
+    ids = [int(i) for i in b.ids()]
+    snap = b.snapshot()
+    assert b.row(ids[4]) == 4
+    b.remove(ids[1])  # the last row moves into row 1
+    assert b.row(ids[4]) == 1 and not b.contains(ids[1])
+    new = b.add(0, 3.0, 0.0)  # reuses slot 1 with the next generation
+    assert new != ids[1] and new & 0xFFFFFFFF == ids[1] & 0xFFFFFFFF
+    assert b.row(new) == 4 and not b.contains(ids[1])
+    with pytest.raises(KeyError, match="stale"):
+        b.row(ids[1])
+    more = b.add_many(0, np.zeros((2, 4)))
+    assert [b.row(int(i)) for i in more] == [5, 6]
+    b.restore(snap)  # the ids of the snapshot, and only those, again
+    assert [b.row(i) for i in ids] == [0, 1, 2, 3, 4]
+    assert not b.contains(new) and not b.contains(int(more[0]))
+    for i in ids[::-1]:
+        b.remove(i)
+    assert len(b) == 0 and not any(b.contains(i) for i in ids)
+    for bad in (-1, 2**64, 2**64 - 1, ids[0] + (1 << 40)):
+        assert not b.contains(bad)
+
+
 def test_unknown_model_index_is_an_index_error():
     b = Batch(Terrain.flat())
     with pytest.raises(IndexError, match="add_model"):
