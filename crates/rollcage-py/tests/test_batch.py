@@ -519,3 +519,35 @@ def test_room_reserved_for_contact_pairs_changes_no_result_and_bad_counts_are_re
         b.reserve_contact_pairs(800_001)
     with pytest.raises(OverflowError):
         b.reserve_contact_pairs(-1)
+
+
+def test_a_step_releases_the_gil_and_a_call_on_the_stepping_batch_is_refused_not_raced():
+    # The documented thread behaviour: other Python threads run during a native step, and
+    # the batch itself, mutably borrowed by the step, refuses a second caller.
+    import threading
+
+    b = make_batch(256, terrain=Terrain.flat())
+    done, errors = threading.Event(), []
+
+    def stepper():
+        try:
+            b.step(2000)
+        except Exception as e:  # noqa: BLE001 (reported by the assert below)
+            errors.append(e)
+        done.set()
+
+    t = threading.Thread(target=stepper)
+    t.start()
+    spins, refused = 0, None
+    while not done.is_set():
+        spins += 1  # Python bytecode running while the other thread is in the step
+        if refused is None and spins > 1000:
+            try:
+                b.positions()
+            except RuntimeError as e:
+                refused = e
+    t.join()
+    assert not errors, errors
+    assert spins > 10_000, spins  # the step released the GIL (the loop ran meanwhile)
+    assert refused is not None and "borrowed" in str(refused)
+    assert b.field("time")[0] == pytest.approx(2000 / 240)  # every step was taken
