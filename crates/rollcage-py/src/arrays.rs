@@ -356,3 +356,17 @@ pub(crate) fn new_array<'py>(
         .copy_from_slice(data);
     Ok(arr.into_any())
 }
+
+/// A count from Python (`n` steps, `threads`): an int in `0..=max` as `T`, or a
+/// `ValueError` naming it (PyO3's own conversion to an unsigned type raised a bare
+/// `OverflowError` for -1, naming nothing).
+pub(crate) fn count<T: TryFrom<i128>>(value: i128, name: &str, max: u128) -> PyResult<T> {
+    let fits = u128::try_from(value).is_ok_and(|v| v <= max);
+    fits.then(|| T::try_from(value).ok())
+        .flatten()
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "`{name}` must be an integer in 0..={max}, got {value}"
+            ))
+        })
+}

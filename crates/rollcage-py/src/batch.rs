@@ -13,7 +13,7 @@ use rollcage::{
     VehicleId, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
 };
 
-use crate::arrays::{bools, indices, with_out, with_rows};
+use crate::arrays::{bools, count, indices, with_out, with_rows};
 use crate::errors::{batch_err, value_err};
 use crate::guard;
 use crate::params::PyVehicleParams;
@@ -221,6 +221,14 @@ impl PyBatch {
         Ok(id_to_int(id))
     }
 
+    /// `n` steps of `dt` (default `self.dt`) with the GIL released: `step` from Python,
+    /// and the Drive task's step.
+    pub(crate) fn step(&mut self, py: Python<'_>, n: u32, dt: Option<f64>) -> PyResult<()> {
+        let dt = dt.unwrap_or(self.dt);
+        let batch = &mut self.inner;
+        py.detach(|| guard(|| batch.step(dt, n).map_err(|e| batch_err(e, "dt"))))
+    }
+
     fn read(
         &mut self,
         py: Python<'_>,
@@ -245,7 +253,8 @@ impl PyBatch {
     /// count). `dt`: the default step (s, [MIN_TIME_STEP, MAX_TIME_STEP]) of `step`.
     #[new]
     #[pyo3(signature = (terrain, threads = 1, dt = 1.0 / 240.0))]
-    fn new(terrain: Bound<'_, PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {
+    fn new(terrain: Bound<'_, PyTerrain>, threads: i128, dt: f64) -> PyResult<Self> {
+        let threads = count(threads, "threads", usize::MAX as u128)?;
         PyBatch::build(terrain.unbind(), threads, dt)
     }
 
@@ -711,10 +720,10 @@ impl PyBatch {
     /// controls, in one native call with the GIL released. A bad `dt` raises
     /// `ValueError` and changes nothing.
     #[pyo3(signature = (n = 1, dt = None))]
-    pub(crate) fn step(&mut self, py: Python<'_>, n: u32, dt: Option<f64>) -> PyResult<()> {
-        let dt = dt.unwrap_or(self.dt);
-        let batch = &mut self.inner;
-        py.detach(|| guard(|| batch.step(dt, n).map_err(|e| batch_err(e, "dt"))))
+    #[pyo3(name = "step")]
+    fn py_step(&mut self, py: Python<'_>, n: i128, dt: Option<f64>) -> PyResult<()> {
+        let n = count(n, "n", u128::from(u32::MAX))?;
+        self.step(py, n, dt)
     }
 
     /// The default step of `step` (s).
@@ -737,7 +746,8 @@ impl PyBatch {
     }
 
     #[setter]
-    fn set_threads(&mut self, threads: usize) -> PyResult<()> {
+    fn set_threads(&mut self, threads: i128) -> PyResult<()> {
+        let threads: usize = count(threads, "threads", usize::MAX as u128)?;
         self.inner
             .set_threads(threads)
             .map_err(|e| batch_err(e, "threads"))
@@ -988,8 +998,9 @@ impl PyBatch {
     fn from_vehicle_bytes(
         terrain: Bound<'_, PyTerrain>,
         data: PyBackedBytes,
-        threads: usize,
+        threads: i128,
     ) -> PyResult<Self> {
+        let threads = count(threads, "threads", usize::MAX as u128)?;
         guard(|| {
             let snap = VehicleSnapshot::from_bytes(&data)
                 .map_err(|e| value_err(format!("`data`: {e}")))?;

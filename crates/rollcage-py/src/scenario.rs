@@ -140,7 +140,8 @@ impl PyScenario {
     /// i = vehicle i), at rest on the ground at its start and moving at its start speed.
     /// The scenario's drivers are not attached: set controls yourself.
     #[pyo3(signature = (threads = 1))]
-    fn batch(&self, py: Python<'_>, threads: usize) -> PyResult<PyBatch> {
+    fn batch(&self, py: Python<'_>, threads: i128) -> PyResult<PyBatch> {
+        let threads = crate::arrays::count(threads, "threads", usize::MAX as u128)?;
         let mut b = PyBatch::build(
             self.terrain.clone_ref(py),
             threads,

@@ -417,6 +417,27 @@ def test_a_two_thread_batch_keeps_stepping_in_a_forked_child():
     assert np.array_equal(got, b.positions())
 
 
+def test_negative_step_and_thread_counts_are_value_errors_naming_the_argument():
+    # PyO3's conversion to an unsigned int raised a bare OverflowError ("out of range
+    # integral type conversion attempted", "can't convert negative int to unsigned").
+    b = make_batch(2, terrain=Terrain.flat())
+    before = b.state_hash(0)
+    for bad in (-1, 2**32, 2**70):
+        with pytest.raises(ValueError, match="`n` must be an integer in 0..=4294967295"):
+            b.step(bad)
+    with pytest.raises(ValueError, match="`threads`"):
+        Batch(Terrain.flat(), threads=-1)
+    with pytest.raises(ValueError, match="`threads`"):
+        b.threads = -2
+    with pytest.raises(ValueError, match="`threads`"):
+        Batch.from_vehicle_bytes(Terrain.flat(), b.vehicle_to_bytes(0), threads=-1)
+    with pytest.raises(ValueError, match="`threads`"):
+        rollcage.load_scenario(rollcage.builtin_scenarios()[0]).batch(threads=-1)
+    assert b.state_hash(0) == before and b.threads == 1
+    b.step(0)  # zero steps: nothing to do
+    assert b.state_hash(0) == before
+
+
 def test_a_thread_count_past_the_limit_is_a_value_error_naming_threads():
     with pytest.raises(ValueError, match=r"`threads`: 100000 threads asked for; at most 256"):
         Batch(Terrain.flat(), threads=100_000)
