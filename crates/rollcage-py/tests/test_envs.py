@@ -834,3 +834,22 @@ def test_vector_env_steps_same_step_and_disabled_autoreset_as_sync_vector_env(mo
 def test_vector_env_refuses_an_unknown_autoreset_mode():
     with pytest.raises(ValueError, match="autoreset_mode"):
         DriveVectorEnv(2, autoreset_mode="sometimes")
+
+
+def test_make_vec_max_episode_steps_truncates_the_native_vector_env_as_time_limit_does():
+    # make_vec(..., max_episode_steps=k) passes k to a vector entry point (and wraps each
+    # single env in TimeLimit(k) for SyncVectorEnv); the native env raised TypeError.
+    kw = dict(num_envs=3, max_episode_steps=25)
+    native = gym.make_vec("rollcage/Drive-v0", vectorization_mode="vector_entry_point", **kw)
+    sync = gym.make_vec("rollcage/Drive-v0", vectorization_mode="sync", **kw)
+    assert data_equivalence(native.reset(seed=6), sync.reset(seed=6))
+    rng = np.random.default_rng(6)
+    truncations = 0
+    for _ in range(80):
+        a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(3, 3)).astype(np.float32)
+        out, want = native.step(a), sync.step(a)
+        assert data_equivalence(out, want)
+        truncations += int(out[3].sum())
+    assert truncations == 3 * 3  # steps 25, 51 and 77 of each copy (one reset step each)
+    with pytest.raises(ValueError, match="max_episode_steps"):
+        DriveVectorEnv(2, max_episode_steps=0)

@@ -534,6 +534,11 @@ class DriveVectorEnv(VectorEnv):
     ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
     ``waypoints_reached`` and ``distance`` (N,) with their ``_`` masks.
 
+    ``max_episode_steps`` (what ``gymnasium.make_vec(..., max_episode_steps=k)`` passes;
+    ``SyncVectorEnv`` then wraps each ``DriveEnv`` in ``TimeLimit(k)``) truncates episodes
+    after ``min(max_steps, k)`` steps. (``TimeLimit`` also marks truncated a step that
+    terminates at the limit; the task marks it terminated only.)
+
     ``copy`` (default True, as in ``SyncVectorEnv``): ``reset`` and ``step`` return new
     arrays. With ``copy=False`` they return the env's own buffers (observations,
     rewards, flags and infos), which the next ``step`` or ``reset`` overwrites: no
@@ -550,6 +555,7 @@ class DriveVectorEnv(VectorEnv):
         copy: bool = True,
         render_mode: str | None = None,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int | None = None,
         **task: Any,
     ) -> None:
         if render_mode is not None:
@@ -560,6 +566,12 @@ class DriveVectorEnv(VectorEnv):
             modes = ", ".join(repr(m.value) for m in AutoresetMode)
             raise ValueError(f"autoreset_mode must be an AutoresetMode or one of {modes}, got {autoreset_mode!r}") from None
         self.metadata = {**DriveVectorEnv.metadata, "autoreset_mode": self.autoreset_mode}
+        if max_episode_steps is not None:
+            # gymnasium's make_vec hands a vector entry point the time limit it would give
+            # a single env as a TimeLimit wrapper: here the task's own, the lower of the two.
+            if int(max_episode_steps) < 1:
+                raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
+            task["max_steps"] = min(int(task.get("max_steps", 1200)), int(max_episode_steps))
         self.num_envs = int(num_envs)
         self.render_mode = None
         self.copy = bool(copy)
