@@ -18,12 +18,16 @@ order, each 15-30 m from the previous.
   ========  =====================================================  ==================
   index     component                                              bounds
   ========  =====================================================  ==================
-  0:3       centre-of-mass velocity, body frame (m/s)              +-MAX_LINEAR_SPEED
-  3:6       angular velocity, body frame (rad/s, right-handed)     +-MAX_ANGULAR_SPEED
-  6:9       gravity direction (world -z) in the body frame (unit)  [-1, 1]
+  0:3       centre-of-mass velocity, body x (+ forward), y (+      +-MAX_LINEAR_SPEED
+            left), z (+ up) (m/s)
+  3:6       angular velocity about body x, y, z (rad/s, right-     +-MAX_ANGULAR_SPEED
+            handed: + z turns left, + x rolls the right side down)
+  6:9       gravity direction (world -z) in body x, y, z (unit;    [-1, 1]
+            (0, 0, -1) upright)
   9:13      wheel touches the ground, FL, FR, RL, RR (1 / 0)       [0, 1]
-  13:15     horizontal unit direction to the current waypoint,     [-1, 1]
-            body x and y (the world offset turned into the body)
+  13:15     horizontal unit direction to the current waypoint in   [-1, 1]
+            body x, y (the world offset turned into the body;
+            (1, 0) dead ahead, + y to the left)
   15        horizontal distance to the current waypoint (m)        [0, D]
   ========  =====================================================  ==================
 
@@ -424,6 +428,8 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
     ``rollover_penalty``, ``params``) plus ``render_mode`` ("rgb_array": a top-down
     (256, 256, 3) uint8 image of the whole map) and ``render_size`` (pixels). The
     instance's ``metadata["render_fps"]`` is 1 / ``frame_time`` (60 by default).
+    ``observation_space`` is ``Box(*observation_bounds(frame_time))``: finite bounds per
+    component, each from the physics or the task (module doc).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 60}
