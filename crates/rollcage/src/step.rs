@@ -506,7 +506,7 @@ fn step_unchecked(
 
 /// Wraps an angle into [-pi, pi).
 #[inline]
-fn wrap_angle(a: f64) -> f64 {
+pub(crate) fn wrap_angle(a: f64) -> f64 {
     use core::f64::consts::PI;
     if (-PI..PI).contains(&a) {
         a

@@ -370,9 +370,17 @@ fn wheel_pose_of(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelP
 }
 
 /// The poses `alpha` (0 to 1, clamped; NaN counts as 1) of the way from state `a` to
-/// state `b`: positions lerped, rotations [`Quat::nlerp`]ed (the wheels' too, so a wheel
-/// that turns more than half a turn in one step is drawn turning back: above
-/// `pi * wheel_radius / dt`, 62 m/s at 1/60 s for the sedan, 250 m/s at 1/240 s).
+/// state `b`, the state one step after it. At `alpha` 0 and 1 they are the poses of `a`
+/// and `b` (bit for bit, [`wheel_pose`]'s). Between, positions and steering angles are
+/// lerped, the body rotation is [`Quat::nlerp`]ed, and each wheel is drawn as the
+/// interpolated body rotation, then its steer, then its spin angle carried along the way
+/// the step turned it: the step adds `spin_rate * dt` of `b` to the angle (then wraps it
+/// into [-pi, pi)), so a wheel that turned 0.8 turns in the step is drawn 0.4 turns on at
+/// `alpha` 0.5, not 0.1 turns back along the shorter arc. The step's `dt` is
+/// `b.time - a.time`; the whole turns are taken from it and the fraction from the two
+/// angles, so the drawn angle meets both states' angles. A pair that is not one step
+/// apart (the same state twice after a teleport, or times that do not advance) turns
+/// along the shorter arc.
 pub fn interpolated_pose(
     model: &VehicleModel,
     a: &VehicleState,
@@ -384,19 +392,49 @@ pub fn interpolated_pose(
     } else {
         alpha.clamp(0.0, 1.0)
     };
+    if t == 0.0 || t == 1.0 {
+        let s = if t == 0.0 { a } else { b };
+        return VehiclePose {
+            position_w: s.position_w,
+            rotation_wb: s.rotation_wb,
+            wheels: [0, 1, 2, 3].map(|i| wheel_pose_of(model, s, i)),
+        };
+    }
     let lerp = |p: Vec3, q: Vec3| p + (q - p) * t;
+    let body = a.rotation_wb.nlerp(b.rotation_wb, t);
+    let dt = b.time - a.time;
     let wheel = |i: usize| {
+        let (wa, wb) = (&a.wheels[i], &b.wheels[i]);
+        let steer = wa.steer_angle + (wb.steer_angle - wa.steer_angle) * t;
+        let spin = wa.spin_angle + spin_travel(wa.spin_angle, wb.spin_angle, wb.spin_rate, dt) * t;
+        let rotation_wb =
+            body * Quat::from_axis_angle(Vec3::Z, steer) * Quat::from_axis_angle(Vec3::Y, spin);
         let (pa, pb) = (wheel_pose_of(model, a, i), wheel_pose_of(model, b, i));
         WheelPose {
             center_w: lerp(pa.center_w, pb.center_w),
-            rotation_wb: pa.rotation_wb.nlerp(pb.rotation_wb, t),
+            rotation_wb,
         }
     };
     VehiclePose {
         position_w: lerp(a.position_w, b.position_w),
-        rotation_wb: a.rotation_wb.nlerp(b.rotation_wb, t),
+        rotation_wb: body,
         wheels: [wheel(0), wheel(1), wheel(2), wheel(3)],
     }
+}
+
+/// How far (rad) a wheel turned in a step of `dt` from spin angle `from` to `to`, at the
+/// spin rate `rate` (rad/s) the step ended with: the step set `to` to
+/// `wrap(from + rate * dt)`, so the travel is `to - from` plus the whole turns nearest to
+/// `rate * dt`. The shorter arc, `to - from` wrapped into [-pi, pi), where `dt` is not a
+/// positive finite step (two copies of one state) or `rate * dt` is not finite.
+fn spin_travel(from: f64, to: f64, rate: f64, dt: f64) -> f64 {
+    use core::f64::consts::TAU;
+    let short = crate::step::wrap_angle(to - from);
+    let travel = rate * dt;
+    if !(dt > 0.0) || !travel.is_finite() {
+        return short;
+    }
+    short + TAU * ((travel - short) / TAU).round()
 }
 
 /// A state at rest with the wheels on the ground below (x, y), facing `yaw` (rad from

@@ -348,3 +348,90 @@ fn a_car_teleported_out_of_a_collision_reports_no_vehicle_contact_until_it_steps
         "touching again"
     );
 }
+
+/// The spin angle (rad, in (-pi, pi]) of a drawn wheel that does not steer: the rotation
+/// about the axle left once the drawn body rotation is taken off.
+fn drawn_spin(body: rollcage::Quat, wheel: rollcage::Quat) -> f64 {
+    let rel = body.conjugate() * wheel;
+    assert!(
+        rel.x.abs() < 1e-12 && rel.z.abs() < 1e-12,
+        "not about the axle: {rel:?}"
+    );
+    2.0 * rel.y.atan2(rel.w)
+}
+
+/// `a - b` wrapped into [-pi, pi].
+fn angle_between(a: f64, b: f64) -> f64 {
+    (a - b).sin().atan2((a - b).cos())
+}
+
+#[test]
+fn a_wheel_turning_more_than_half_a_turn_per_step_is_drawn_along_its_own_travel_not_back() {
+    // In the air a wheel keeps its spin rate and the step adds rate * dt to its angle
+    // (wrapped into [-pi, pi)). At 0.8 turns per step the shorter arc from the old angle
+    // to the new one is 0.2 turns backwards; the wheel must be drawn alpha * rate * dt on
+    // from where it was. At 1.7 turns the midpoint is the same rotation either way (0.85
+    // and -0.15 turns), but alpha 0.25 and 0.75 are not.
+    use std::f64::consts::TAU;
+    let terrain = Terrain::flat();
+    let dt = 1.0 / 60.0;
+    let turns = [0.8, 1.7, -0.8, 2.6];
+    let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+    car.place_on_ground(&terrain, 0.0, 0.0, 0.4, 5.0);
+    for (w, n) in car.state.wheels.iter_mut().zip(turns) {
+        w.spin_rate = n * TAU / dt;
+        w.spin_angle = 0.3 * n; // somewhere other than 0
+    }
+    car.step(&terrain, dt).unwrap();
+    let (a, b) = (car.previous_state(), car.state);
+    for (i, n) in turns.into_iter().enumerate() {
+        assert!(!b.wheels[i].in_contact, "wheel {i} touched down");
+        assert_eq!(
+            b.wheels[i].spin_rate,
+            n * TAU / dt,
+            "wheel {i} kept its rate"
+        );
+        for alpha in [0.25, 0.5, 0.75] {
+            let pose = car.interpolated_pose(alpha);
+            let got = drawn_spin(pose.rotation_wb, pose.wheels[i].rotation_wb);
+            let want = a.wheels[i].spin_angle + b.wheels[i].spin_rate * dt * alpha;
+            // Rounding of three quaternion products and of the step's time (1e-15 rad);
+            // the shorter arc is a quarter to half a turn off.
+            let off = angle_between(got, want).abs();
+            assert!(
+                off < 1e-9,
+                "wheel {i} ({n} turns) at {alpha}: {got} vs {want}"
+            );
+            let short = a.wheels[i].spin_angle
+                + angle_between(b.wheels[i].spin_angle, a.wheels[i].spin_angle) * alpha;
+            // They part by round(n) * alpha turns (mod 1).
+            if (n.round() * alpha).fract() != 0.0 {
+                assert!(
+                    angle_between(short, want).abs() > 1.0,
+                    "wheel {i}: test discerns"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn interpolated_pose_at_alpha_0_and_1_is_the_two_states_poses_bit_for_bit() {
+    let terrain = scenes::demo();
+    let dt = 1.0 / 60.0;
+    let mut car = driving(&terrain, 0.3);
+    for _ in 0..200 {
+        car.step(&terrain, dt).unwrap();
+        let (a, b) = (car.previous_state(), car.state);
+        for (alpha, s) in [(0.0, &a), (1.0, &b), (-1.0, &a), (f64::NAN, &b)] {
+            let pose = car.interpolated_pose(alpha);
+            assert_eq!(pose.position_w, s.position_w);
+            assert_eq!(pose.rotation_wb, s.rotation_wb);
+            for i in 0..4 {
+                let want = rollcage::wheel_pose(car.model(), s, i).unwrap();
+                assert_eq!(pose.wheels[i], want, "wheel {i} at alpha {alpha}");
+            }
+        }
+    }
+    assert!(car.state.speed() > 10.0);
+}
