@@ -230,3 +230,47 @@ fn a_car_placed_out_of_a_collision_reports_no_contact_points_until_it_steps() {
     assert_eq!(points(1), 0);
     ok(rc_world_destroy(w), "destroy");
 }
+
+#[test]
+fn write_poses_turns_a_wheel_spinning_over_half_a_turn_per_step_forward_not_back() {
+    // At the longest step, 0.05 s, a sedan wheel (radius 0.33 m) turns more than half a
+    // turn per step above pi r / dt = 21 m/s. Drawn halfway between two steps, a rear
+    // wheel (no steer) must have turned half the step's travel, spin_rate * dt / 2,
+    // from its angle before the step; the shorter arc would be half a turn off that.
+    use std::f64::consts::{PI, TAU};
+    let _g = serial();
+    let w = create("flat");
+    ok(rc_world_set_vehicle_count(w, 1), "count");
+    drive(w, 0);
+    let dt = 0.05;
+    let mut steps = 0;
+    while state(w, 0).wheels[2].spin_rate * dt < 1.2 * PI {
+        ok(rc_world_step(w, dt, 1), "step");
+        steps += 1;
+        assert!(steps < 2000, "never reached 0.6 turns per step");
+    }
+    let before = state(w, 0).wheels[2];
+    ok(rc_world_step(w, dt, 1), "step");
+    let after = state(w, 0).wheels[2];
+    let travel = after.spin_rate * dt;
+    assert!(travel > PI, "{} turns per step", travel / TAU);
+    let p = poses(w, 0.5, 1);
+    let q = |k: usize| [p[k], p[k + 1], p[k + 2], p[k + 3]];
+    let (body, wheel) = (q(3), q(7 * 3 + 3));
+    // conj(body) * wheel, [x, y, z, w]: about the axle (body y) alone.
+    let [bx, by, bz, bw] = [-body[0], -body[1], -body[2], body[3]];
+    let [wx, wy, wz, ww] = wheel;
+    let rel = [
+        bw * wx + bx * ww + by * wz - bz * wy,
+        bw * wy - bx * wz + by * ww + bz * wx,
+        bw * wz + bx * wy - by * wx + bz * ww,
+        bw * ww - bx * wx - by * wy - bz * wz,
+    ];
+    // 1e-9: rounding of the quaternion products; the axle stays put to that too.
+    assert!(rel[0].abs() < 1e-9 && rel[2].abs() < 1e-9, "{rel:?}");
+    let drawn = 2.0 * rel[1].atan2(rel[3]);
+    let want = before.spin_angle + travel / 2.0;
+    let off = (drawn - want).sin().atan2((drawn - want).cos()).abs();
+    assert!(off < 1e-9, "drawn {drawn}, want {want} (mod 2 pi)");
+    ok(rc_world_destroy(w), "destroy");
+}
