@@ -351,22 +351,26 @@ pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Optio
 
 /// [`wheel_pose`] of a wheel index below [`WHEEL_COUNT`].
 fn wheel_pose_of(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelPose {
-    let p = model.params();
     let w = &state.wheels[i];
-    let mount = p.wheel_mounts_b[i];
-    let length = if w.suspension_length > 0.0 {
-        w.suspension_length
-    } else {
-        p.suspension_rest_length
-    };
-    let center_b = mount - Vec3::Z * length;
     let rot = state.rotation_wb
         * Quat::from_axis_angle(Vec3::Z, w.steer_angle)
         * Quat::from_axis_angle(Vec3::Y, w.spin_angle);
     WheelPose {
-        center_w: state.position_w + state.rotation_wb.rotate(center_b),
+        center_w: wheel_center_w(model, state, i),
         rotation_wb: rot,
     }
+}
+
+/// Centre of wheel `i` (below [`WHEEL_COUNT`]) in `state` (m, world): below its mount by
+/// the suspension length (the rest length where the state has none yet).
+fn wheel_center_w(model: &VehicleModel, state: &VehicleState, i: usize) -> Vec3 {
+    let p = model.params();
+    let length = match state.wheels[i].suspension_length {
+        l if l > 0.0 => l,
+        _ => p.suspension_rest_length,
+    };
+    let center_b = p.wheel_mounts_b[i] - Vec3::Z * length;
+    state.position_w + state.rotation_wb.rotate(center_b)
 }
 
 /// The poses `alpha` (0 to 1, clamped; NaN counts as 1) of the way from state `a` to
@@ -409,9 +413,9 @@ pub fn interpolated_pose(
         let spin = wa.spin_angle + spin_travel(wa.spin_angle, wb.spin_angle, wb.spin_rate, dt) * t;
         let rotation_wb =
             body * Quat::from_axis_angle(Vec3::Z, steer) * Quat::from_axis_angle(Vec3::Y, spin);
-        let (pa, pb) = (wheel_pose_of(model, a, i), wheel_pose_of(model, b, i));
+        let (ca, cb) = (wheel_center_w(model, a, i), wheel_center_w(model, b, i));
         WheelPose {
-            center_w: lerp(pa.center_w, pb.center_w),
+            center_w: lerp(ca, cb),
             rotation_wb,
         }
     };
