@@ -41,10 +41,10 @@ impl core::fmt::Display for StabilityWarning {
 const SUSPENSION_LIMIT: f64 = 1.0;
 /// The share of semi-implicit Euler's bound for a damped oscillator
 /// ([`damped_step_bound`]) that a mode of the body on its suspension may use. Measured
-/// with `examples/stability_sweep.rs` (96 weaving drives of 20 s over two hill scenes per
-/// setting): the sedan rolled over in the first of them at 0.80 of the bound (damping
-/// ratio 0.2), 0.85 (0.35), 0.92 (0.6) and 0.91 (1.0) in its roll mode, the buggy at 0.92
-/// (0.4); none rolled at 1/1000 s.
+/// with the 96 weaving drives of `examples/stability_sweep.rs` (20 s over two hill
+/// scenes) at 1/60 s, the suspension frequency raised 0.5 Hz at a time: the sedan's
+/// first rollovers came with its roll mode at 0.80 of the bound (damping ratio 0.2), 0.85
+/// (0.35), 0.92 (0.6) and 0.91 (1.0), the buggy's at 0.92 (0.4); none at 1/1000 s.
 const SUSPENSION_SHARE: f64 = 0.75;
 /// Damping rate times dt: explicit damping over-corrects above 1.
 const DAMPING_LIMIT: f64 = 1.0;
