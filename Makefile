@@ -11,15 +11,17 @@ setup-rust:
 	@./scripts/setup-rust.sh
 
 ## run: build the wasm and the browser viewer and serve it on http://127.0.0.1:8080
+## (another port: make run PORT=8081)
+PORT ?= 8080
 run: viewer
-	node viewer/serve.mjs
+	node viewer/serve.mjs $(PORT)
 
 ## view: a scenario file in the viewer: make view SCENARIO=scenarios/rollover.toml, then
 ## open http://127.0.0.1:8080/?scenario=scenario.json
 view: viewer
 	@test -n "$(SCENARIO)" || { echo "usage: make view SCENARIO=path/to/scenario.toml"; exit 2; }
 	$(CARGO) run -q --release -p rollcage-cli -- view $(SCENARIO) --out viewer/dist/scenario.json
-	node viewer/serve.mjs
+	node viewer/serve.mjs $(PORT)
 
 ## tour: drive the default car over the built-in scenes in the terminal
 tour: setup-rust
@@ -47,8 +49,10 @@ viewer-typecheck: viewer
 	cd viewer && npx --no-install tsc --noEmit -p .
 
 ## wasm-test: the determinism scenario in wasm (Node) equals the native one, bit for bit,
-## and the wasm build reproduces the golden hashes of the canonical runs
+## and the wasm build reproduces the golden hashes of the canonical runs; and the page's
+## server (`make run`) refuses a taken or bad port with one line, not a stack trace
 wasm-test: ffi-test viewer
+	node viewer/test/serve_cli.mjs
 	node viewer/dist-test/determinism.mjs $(WASM) target/ffi/native.json
 	node viewer/dist-test/golden.mjs $(WASM) crates/rollcage/tests/golden.json
 
