@@ -317,6 +317,11 @@ fn run_cmd(
 ) -> Result<(), Failure> {
     let prepared = load(file)?;
     warn_stability(&prepared);
+    if record.is_some() {
+        prepared
+            .check_replay_size()
+            .map_err(|e| Failure(2, format!("{}: {e}", resolve(file).display())))?;
+    }
     // Every output is opened before the run starts.
     if let Some(p) = &plot_path {
         let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");

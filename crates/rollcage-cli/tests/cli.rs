@@ -840,3 +840,62 @@ fn a_reader_that_closes_the_pipe_early_ends_the_command_quietly_not_with_a_panic
         assert!(err.is_empty(), "{args:?}: nothing on stderr, got {err}");
     }
 }
+
+/// A scenario whose telemetry cannot fit in memory (64 cars for an hour at 240 Hz: 55
+/// million rows of 784 B, 41 GiB) is refused by `check` and `run` with exit 2 and a
+/// message saying what to lower, before any step; it used to pass `check` and then abort
+/// in `run` on a failed allocation ("memory allocation of ... bytes failed", status 134).
+/// A recorded run whose replay would not fit (one car, 1e8 steps of 1e-5 s: 6.8 GiB of
+/// controls) is refused the same way, while the same run unrecorded is fine.
+#[test]
+fn a_run_whose_telemetry_or_replay_cannot_fit_in_memory_is_refused_up_front() {
+    let mut text = "name = \"huge\"\nduration = 3600.0\nrecord_hz = 240.0\n[terrain.ground.flat]\n"
+        .to_string();
+    for i in 0..64 {
+        text += &format!(
+            "[[vehicles]]\nstart = {{ x = {}.0 }}\n[vehicles.driver.parked]\n",
+            10 * i
+        );
+    }
+    let path = tmp("huge_telemetry.toml");
+    std::fs::write(&path, &text).unwrap();
+    for cmd in ["check", "run"] {
+        let started = std::time::Instant::now();
+        let mut args = vec![cmd, path.to_str().unwrap()];
+        if cmd == "run" {
+            args.push("-q");
+        }
+        let out = rollcage(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
+        assert!(
+            err.contains("record_hz") && err.contains("GiB") && !err.contains("panicked"),
+            "{cmd}: {err}"
+        );
+        assert!(
+            started.elapsed().as_secs_f64() < 20.0,
+            "{cmd} ran instead of refusing"
+        );
+    }
+    let long = "name = \"long\"\nduration = 1000.0\ndt = 0.00001\nrecord_hz = 0.01\n\
+                [terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.parked]\n";
+    let path = tmp("huge_replay.toml");
+    std::fs::write(&path, long).unwrap();
+    let replay = tmp("huge.replay");
+    let out = rollcage(&[
+        "run",
+        path.to_str().unwrap(),
+        "-q",
+        "--record",
+        replay.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("replay") && err.contains("GiB"), "{err}");
+    let out = check_file("huge_replay_check.toml", long);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -872,6 +872,60 @@ const DEFAULT_RECORD_HZ: f64 = 50.0;
 /// The most steps one run may take (1e8: about 7 minutes of a 240 Hz car per 1e5 s).
 const MAX_STEPS: u64 = 100_000_000;
 
+/// The most telemetry one run keeps in memory (bytes), every vehicle's rows together at
+/// `size_of::<Sample>()` (784 B) each: 4 GiB, 5.4 million rows (64 cars for 1700 s at
+/// the default 50 Hz, or one car for 6.3 h at 240 Hz). A larger run is refused when the
+/// file is checked, so it cannot abort on a failed allocation part way through.
+pub const MAX_TELEMETRY_BYTES: u64 = 4 << 30;
+
+/// The most memory a recorded run's replay takes (bytes): every vehicle's control at
+/// every step, kept as `Controls` and written out (`Prepared::replay_bytes`).
+pub const MAX_REPLAY_BYTES: u64 = 4 << 30;
+
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// Telemetry rows of a run: the row at t = 0 and one every `record_every` steps, per
+/// vehicle.
+fn telemetry_rows(vehicles: usize, steps: u64, record_every: u64) -> u64 {
+    (vehicles as u64).saturating_mul(steps / record_every.max(1) + 1)
+}
+
+impl Prepared {
+    /// Bytes of memory the run's telemetry takes (every vehicle's rows; at most
+    /// [`MAX_TELEMETRY_BYTES`], which [`crate::load_file`] enforces).
+    pub fn telemetry_bytes(&self) -> u64 {
+        telemetry_rows(self.vehicles.len(), self.steps, self.record_every)
+            .saturating_mul(std::mem::size_of::<crate::run::Sample>() as u64)
+    }
+
+    /// Bytes of memory recording a replay of the run takes: each vehicle's control at
+    /// every step, held as `Controls` and again in the file's bytes.
+    pub fn replay_bytes(&self) -> u64 {
+        let per_step =
+            (std::mem::size_of::<rollcage::Controls>() + rollcage::snapshot::CONTROLS_BYTES) as u64;
+        (self.vehicles.len() as u64)
+            .saturating_mul(self.steps)
+            .saturating_mul(per_step)
+    }
+
+    /// `Err` with what to change when recording a replay of this run would take more
+    /// than [`MAX_REPLAY_BYTES`].
+    pub fn check_replay_size(&self) -> Result<(), String> {
+        let bytes = self.replay_bytes();
+        if bytes <= MAX_REPLAY_BYTES {
+            return Ok(());
+        }
+        Err(format!(
+            "recording a replay of {} vehicle(s) x {} steps would take {:.1} GiB in memory; \
+             at most {} GiB: lower duration or raise dt, or run fewer vehicles",
+            self.vehicles.len(),
+            self.steps,
+            bytes as f64 / GIB,
+            MAX_REPLAY_BYTES as f64 / GIB
+        ))
+    }
+}
+
 pub(crate) fn prepare(scenario: Scenario, base_dir: &Path) -> Result<Prepared, Invalid> {
     let duration = positive("duration", scenario.duration, 3600.0)?;
     let dt = positive("dt", scenario.dt, rollcage::MAX_TIME_STEP)?;
@@ -900,6 +954,24 @@ pub(crate) fn prepare(scenario: Scenario, base_dir: &Path) -> Result<Prepared, I
     }
     if scenario.vehicles.len() > 64 {
         return Err(bad("vehicles", "at most 64 vehicles"));
+    }
+    // A run keeps every row in memory: refused here, with what to change, rather than
+    // aborting on a failed allocation part way through the run.
+    let rows = telemetry_rows(scenario.vehicles.len(), steps, record_every);
+    let bytes = rows.saturating_mul(std::mem::size_of::<crate::run::Sample>() as u64);
+    if bytes > MAX_TELEMETRY_BYTES {
+        return Err(bad(
+            "record_hz",
+            format!(
+                "{} vehicle(s) x {} rows ({duration} s at {record_hz} Hz) would keep {rows} \
+                 telemetry rows, {:.1} GiB in memory; at most {} GiB: lower record_hz or \
+                 duration, or run fewer vehicles",
+                scenario.vehicles.len(),
+                rows / scenario.vehicles.len() as u64,
+                bytes as f64 / GIB,
+                MAX_TELEMETRY_BYTES as f64 / GIB
+            ),
+        ));
     }
     let (terrain, extent) = build_terrain(&scenario.terrain, base_dir)?;
     let mut vehicles = Vec::new();

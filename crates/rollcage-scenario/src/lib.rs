@@ -44,7 +44,9 @@ pub mod spec;
 
 use std::path::{Path, PathBuf};
 
-pub use assemble::{terrain_from_obj, Prepared, PreparedVehicle};
+pub use assemble::{
+    terrain_from_obj, Prepared, PreparedVehicle, MAX_REPLAY_BYTES, MAX_TELEMETRY_BYTES,
+};
 
 /// A scenario that cannot be used, with where and why.
 #[derive(Clone, Debug, PartialEq)]
