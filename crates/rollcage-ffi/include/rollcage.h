@@ -20,6 +20,9 @@
 // Most vehicles one world holds.
 #define RC_MAX_VEHICLES 100000
 
+// Most steps [`rc_world_set_max_steps_per_frame`] accepts for one frame.
+#define RC_MAX_STEPS_PER_FRAME 65535
+
 // Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
 // vehicle of a full world, about 90 MB (the core's `MAX_CONTACT_PAIRS`).
 #define RC_MAX_CONTACT_PAIRS (8 * RC_MAX_VEHICLES)
@@ -84,9 +87,6 @@
 
 // `uint32_t` fields at the end of [`RcParams`].
 #define RC_PARAMS_WORDS 6
-
-// Most steps per frame [`World::set_max_steps_per_frame`] accepts.
-#define MAX_STEPS_PER_FRAME 65535
 
 // What a call did.
 typedef enum {
@@ -285,15 +285,19 @@ typedef struct {
   double surface_friction;
   // Tyre force in the ground plane at the contact (N, world).
   double tyre_force[3];
-  // Share of the friction limit in use, [0, 1].
+  // |tyre force| / (mu * load): the share of the friction limit in use, in [0, 1]
+  // with the friction limit on (`RcParams::friction_limit` = 1); with it off (the
+  // paper's reading R5) the force is not capped and this goes above 1. 0 when airborne.
   double friction_used;
-  // Slip angle (rad).
+  // Slip angle between the wheel's rolling direction and its contact point's velocity
+  // (rad, in [-pi/2, pi/2], positive when the contact point moves to the tyre's left:
+  // negative at the front wheels in a left turn).
   double slip_angle;
   // Road-wheel steering angle (rad, positive = left).
   double steer_angle;
-  // Rotation about the axle (rad).
+  // Rotation about the axle (rad, in [-pi, pi), positive rolls the car forward).
   double spin_angle;
-  // Angular speed about the axle (rad/s).
+  // Angular speed about the axle (rad/s, positive rolls the car forward).
   double spin_rate;
 } RcWheelState;
 
@@ -645,9 +649,10 @@ RcStatus rc_world_set_autopilot(RcWorld world,
 // accumulated but not simulated yet is dropped (the alpha is 0 until the next frame).
 RcStatus rc_world_set_fixed_step(RcWorld world, double dt);
 
-// Sets the most steps [`rc_world_advance`] takes for one frame: 1 to 65535 (default
-// 64), else `RC_STATUS_INVALID_ARGUMENT`. A frame's time past them is dropped, so a
-// long hitch costs at most this many steps. The step and the accumulated time are kept.
+// Sets the most steps [`rc_world_advance`] takes for one frame: 1 to
+// [`RC_MAX_STEPS_PER_FRAME`] (65535; default 64), else `RC_STATUS_INVALID_ARGUMENT`. A
+// frame's time past them is dropped, so a long hitch costs at most this many steps.
+// The step and the accumulated time are kept.
 RcStatus rc_world_set_max_steps_per_frame(RcWorld world, uint32_t steps);
 
 // Writes the most steps [`rc_world_advance`] takes for one frame to `*out`.

@@ -45,6 +45,8 @@ pub const RC_ABI_VERSION: u32 = 1;
 pub const RC_POSE_DOUBLES: usize = 35;
 /// Most vehicles one world holds.
 pub const RC_MAX_VEHICLES: u32 = 100_000;
+/// Most steps [`rc_world_set_max_steps_per_frame`] accepts for one frame.
+pub const RC_MAX_STEPS_PER_FRAME: u32 = 65535;
 /// Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
 /// vehicle of a full world, about 90 MB (the core's `MAX_CONTACT_PAIRS`).
 pub const RC_MAX_CONTACT_PAIRS: u32 = 8 * RC_MAX_VEHICLES;
@@ -165,15 +167,19 @@ pub struct RcWheelState {
     pub surface_friction: f64,
     /// Tyre force in the ground plane at the contact (N, world).
     pub tyre_force: [f64; 3],
-    /// Share of the friction limit in use, [0, 1].
+    /// |tyre force| / (mu * load): the share of the friction limit in use, in [0, 1]
+    /// with the friction limit on (`RcParams::friction_limit` = 1); with it off (the
+    /// paper's reading R5) the force is not capped and this goes above 1. 0 when airborne.
     pub friction_used: f64,
-    /// Slip angle (rad).
+    /// Slip angle between the wheel's rolling direction and its contact point's velocity
+    /// (rad, in [-pi/2, pi/2], positive when the contact point moves to the tyre's left:
+    /// negative at the front wheels in a left turn).
     pub slip_angle: f64,
     /// Road-wheel steering angle (rad, positive = left).
     pub steer_angle: f64,
-    /// Rotation about the axle (rad).
+    /// Rotation about the axle (rad, in [-pi, pi), positive rolls the car forward).
     pub spin_angle: f64,
-    /// Angular speed about the axle (rad/s).
+    /// Angular speed about the axle (rad/s, positive rolls the car forward).
     pub spin_rate: f64,
 }
 
@@ -1751,9 +1757,10 @@ fn checked_dt(dt: f64) -> Result<f64> {
         .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
 }
 
-/// Sets the most steps [`rc_world_advance`] takes for one frame: 1 to 65535 (default
-/// 64), else `RC_STATUS_INVALID_ARGUMENT`. A frame's time past them is dropped, so a
-/// long hitch costs at most this many steps. The step and the accumulated time are kept.
+/// Sets the most steps [`rc_world_advance`] takes for one frame: 1 to
+/// [`RC_MAX_STEPS_PER_FRAME`] (65535; default 64), else `RC_STATUS_INVALID_ARGUMENT`. A
+/// frame's time past them is dropped, so a long hitch costs at most this many steps.
+/// The step and the accumulated time are kept.
 #[no_mangle]
 pub extern "C" fn rc_world_set_max_steps_per_frame(world: RcWorld, steps: u32) -> RcStatus {
     guard(|| registry::with(world, |w| w.set_max_steps_per_frame(steps)))

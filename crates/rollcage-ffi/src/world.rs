@@ -17,7 +17,7 @@ use rollcage::{
 use crate::autopilot::Autopilot;
 use crate::{
     Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
-    RC_GROUND_MESH, RC_GROUND_NONE, RC_GROUND_PLANE, RC_POSE_DOUBLES,
+    RC_GROUND_MESH, RC_GROUND_NONE, RC_GROUND_PLANE, RC_MAX_STEPS_PER_FRAME, RC_POSE_DOUBLES,
 };
 
 /// Most models one world holds: far more than a scene has kinds of car, few enough that
@@ -27,9 +27,6 @@ pub(crate) const MAX_MODELS: usize = 256;
 /// Grid over which a plane ground is drawn: 241 x 241 vertices, 1 m apart, centred on
 /// the origin (the size of the demo scene).
 const PLANE_GRID: (u32, f64) = (241, 1.0);
-
-/// Most steps per frame [`World::set_max_steps_per_frame`] accepts.
-pub const MAX_STEPS_PER_FRAME: u32 = 65535;
 
 /// A scene with its vehicles.
 pub(crate) struct World {
@@ -452,10 +449,10 @@ impl World {
     /// Sets the most steps [`World::advance`] takes for one frame (1 to 65535); the step
     /// and the accumulated frame time are kept.
     pub fn set_max_steps_per_frame(&mut self, steps: u32) -> Result<()> {
-        if !(1..=MAX_STEPS_PER_FRAME).contains(&steps) {
+        if !(1..=RC_MAX_STEPS_PER_FRAME).contains(&steps) {
             return Err(Error::new(
                 RcStatus::InvalidArgument,
-                format!("`steps` = {steps} must be in [1, {MAX_STEPS_PER_FRAME}]"),
+                format!("`steps` = {steps} must be in [1, {RC_MAX_STEPS_PER_FRAME}]"),
             ));
         }
         self.clock.max_steps_per_frame = steps;

@@ -78,3 +78,49 @@ fn the_header_compiles_as_c_and_defines_the_documented_constants() {
         String::from_utf8_lossy(&result.stderr)
     );
 }
+
+/// Every name the header defines is in the library's own namespace (`RC_` macros,
+/// `Rc` types, `rc_` functions; the include guard `ROLLCAGE_H`), so including it never
+/// clashes with a host's own macros: an unprefixed `MAX_STEPS_PER_FRAME` once leaked in
+/// from the crate's internals and broke a host that defines its own under `-Werror`.
+#[test]
+fn every_name_the_header_defines_is_prefixed() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let header = std::fs::read_to_string(dir.join("include/rollcage.h")).unwrap();
+    let mut bad = Vec::new();
+    for line in header.lines().map(str::trim) {
+        let name = if let Some(rest) = line.strip_prefix("#define ") {
+            rest.split_whitespace().next()
+        } else if let Some(rest) = line.strip_prefix("} ") {
+            rest.strip_suffix(';')
+        } else if line.starts_with("typedef ") && line.ends_with(';') {
+            line.trim_end_matches(';').split_whitespace().last()
+        } else {
+            None
+        };
+        let Some(name) = name else { continue };
+        let own = name == "ROLLCAGE_H"
+            || name.starts_with("RC_")
+            || name.starts_with("Rc")
+            || name.starts_with("rc_");
+        if !own {
+            bad.push(name.to_string());
+        }
+    }
+    // Function declarations: `type *?rc_name(`.
+    for line in header.lines() {
+        if let Some(open) = line.find('(') {
+            let before = &line[..open];
+            if !line.starts_with("//") && !line.starts_with(' ') && !before.contains('#') {
+                let name = before.rsplit([' ', '*']).next().unwrap_or("");
+                if !name.is_empty() && !name.starts_with("rc_") {
+                    bad.push(name.to_string());
+                }
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "unprefixed names in include/rollcage.h: {bad:?}"
+    );
+}
