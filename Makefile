@@ -3,7 +3,9 @@ CARGO ?= cargo
 
 .PHONY: all run view tour test lint rust-test golden cross-test validate validate-quick setup-rust ffi-test wasm viewer wasm-test viewer-typecheck browser-test bench-viewer fuzz soak miri bench bench-quick python-setup python-test python-typecheck wheel bench-python
 CC ?= cc
-WASM := target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
+# Where cargo builds: $CARGO_TARGET_DIR when it is set (cargo reads it too), else target/.
+TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
+WASM := $(TARGET_DIR)/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm
 
 all: test
 
@@ -30,11 +32,11 @@ tour: setup-rust
 ## ffi-test: the C example against the static library (bad input + determinism scenario)
 ffi-test: setup-rust
 	$(CARGO) build --release -p rollcage-ffi
-	@mkdir -p target/ffi
+	@mkdir -p $(TARGET_DIR)/ffi
 	$(CC) -std=c99 -Wall -Wextra -Werror -O2 -Icrates/rollcage-ffi/include \
-		crates/rollcage-ffi/examples/c/drive.c target/release/librollcage_ffi.a \
-		-lm -lpthread -ldl -o target/ffi/drive
-	target/ffi/drive > target/ffi/native.json
+		crates/rollcage-ffi/examples/c/drive.c $(TARGET_DIR)/release/librollcage_ffi.a \
+		-lm -lpthread -ldl -o $(TARGET_DIR)/ffi/drive
+	$(TARGET_DIR)/ffi/drive > $(TARGET_DIR)/ffi/native.json
 
 ## wasm: the C ABI built for the browser
 wasm: setup-rust
@@ -50,10 +52,12 @@ viewer-typecheck: viewer
 
 ## wasm-test: the determinism scenario in wasm (Node) equals the native one, bit for bit,
 ## and the wasm build reproduces the golden hashes of the canonical runs; and the page's
-## server (`make run`) refuses a taken or bad port with one line, not a stack trace
+## server (`make run`) refuses a taken or bad port with one line, not a stack trace, and
+## the page builds from the wasm under $CARGO_TARGET_DIR when that is set
 wasm-test: ffi-test viewer
 	node viewer/test/serve_cli.mjs
-	node viewer/dist-test/determinism.mjs $(WASM) target/ffi/native.json
+	node viewer/test/build_target_dir.mjs $(WASM)
+	node viewer/dist-test/determinism.mjs $(WASM) $(TARGET_DIR)/ffi/native.json
 	node viewer/dist-test/golden.mjs $(WASM) crates/rollcage/tests/golden.json
 
 ## browser-test: the viewer in real (Debian) Chromium through playwright-core
@@ -177,7 +181,7 @@ bench-quick: setup-rust
 
 ## validate-quick: the closed-form validation checks (Rust only, a few seconds), part of `make test`
 validate-quick: setup-rust
-	$(CARGO) run -q -p rollcage-validate -- --out target/validation-quick
+	$(CARGO) run -q -p rollcage-validate -- --out $(TARGET_DIR)/validation-quick
 
 ## validate: closed forms plus the CommonRoad KS/ST/MB comparison (Python venv in
 ## .venv-validate, created from validation/requirements.txt); writes docs/validation.md
@@ -186,4 +190,4 @@ VALIDATE_VENV ?= .venv-validate
 validate: setup-rust
 	./scripts/setup-validate.sh $(VALIDATE_VENV)
 	$(CARGO) build -q -p rollcage-validate
-	$(VALIDATE_VENV)/bin/python validation/validate.py --bin target/debug/rollcage-validate
+	$(VALIDATE_VENV)/bin/python validation/validate.py --bin $(TARGET_DIR)/debug/rollcage-validate

@@ -2,11 +2,14 @@
 // tests into dist-test/. The wasm comes from scripts/build-wasm.sh.
 import { build } from 'esbuild';
 import { copyFileSync, mkdirSync, existsSync } from 'node:fs';
-import { dirname, join } from 'node:path';
+import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const here = dirname(fileURLToPath(import.meta.url));
-const wasm = join(here, '../target/wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm');
+// Where cargo put it: under $CARGO_TARGET_DIR when that is set (relative to the
+// repository root, where scripts/build-wasm.sh runs cargo), else under target/.
+const targetDir = resolve(here, '..', process.env.CARGO_TARGET_DIR || 'target');
+const wasm = join(targetDir, 'wasm32-unknown-unknown/wasm-release/rollcage_ffi.wasm');
 if (!existsSync(wasm)) {
   console.error(`missing ${wasm}: run scripts/build-wasm.sh first`);
   process.exit(1);
