@@ -742,6 +742,9 @@ async function start(): Promise<void> {
     modelChoices: () => [...modelLabels],
     frameWork: () => [...frameWork],
     frames: () => frames,
+    /** Distance (m) from the camera to the car it looks at, and the camera mode. */
+    camera: () => ({ distance: camera.position.distanceTo(carView), mode: cameraMode }),
+    stepsLastFrame: () => stepsLastFrame,
   };
   requestAnimationFrame((t) => { last = t; frame(t); });
 }

@@ -71,6 +71,14 @@ const context = await chromium.launchPersistentContext(profile, {
     '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
   ],
 });
+// Animation-frame timestamps with an offset a check can add to: a jump of 30 s is what
+// the page sees on its first frame after its tab was hidden (or the machine slept) for
+// 30 s, since the browser runs no frames in between.
+await context.addInitScript(() => {
+  const w = window as any, raf = window.requestAnimationFrame.bind(window);
+  w.__rafOffset = 0;
+  window.requestAnimationFrame = (cb: FrameRequestCallback) => raf((t) => cb(t + w.__rafOffset));
+});
 // Live WebGL buffers: createBuffer less deleteBuffer, counted in every page, so a check
 // can see the page free what it no longer draws.
 await context.addInitScript(() => {
@@ -103,6 +111,22 @@ try {
   check('car settles on the terrain', rest.wheelsOnGround === 4 && rest.speed < 0.05 && rest.z > 0.3 && rest.z < 0.9,
     `4 wheels expected on the ground, got ${rest.wheelsOnGround}; speed ${rest.speed.toFixed(4)} m/s; CoM at z = ${rest.z.toFixed(3)} m`);
 
+  // 1b. Back from a hidden tab: the first frame after 30 s without frames is clamped to
+  // 0.25 s (60 steps of 1/240 s, under rc_world_advance's cap of 64), not 30 s of
+  // catching up (7200 steps) nor a spiral, and the car parked before is still parked.
+  const back = await page.evaluate(async () => {
+    const r = (window as any).rollcage, f0 = r.frames(), t0 = r.state().time;
+    (window as any).__rafOffset += 30_000;
+    while (r.frames() < f0 + 1) await new Promise((ok) => requestAnimationFrame(ok));
+    const first = { dt: r.state().time - t0, steps: r.stepsLastFrame() };
+    const t1 = r.state().time;
+    while (r.frames() < f0 + 2) await new Promise((ok) => requestAnimationFrame(ok));
+    return { first, nextDt: r.state().time - t1, s: r.state() };
+  });
+  check('a frame after 30 s hidden is one clamped frame', Math.abs(back.first.dt - 0.25) < 1e-9 && back.first.steps === 60
+    && back.nextDt <= 0.25 + 1e-9 && back.s.speed < 0.05 && back.s.wheelsOnGround === 4,
+    `first frame back: ${back.first.steps} steps, ${back.first.dt.toFixed(4)} s simulated (0.25 s, 60 steps expected); next ${back.nextDt.toFixed(4)} s; still at rest: ${back.s.speed.toFixed(4)} m/s on ${back.s.wheelsOnGround} wheels`);
+
   // 2. W for 2 s. From rest on flat asphalt the propulsion gives a = mu * E / m
   // (eq. (7) with mu = 0.9 for asphalt times tyre grip 1), so d = a T^2 / 2 over the
   // simulated time T the throttle was applied. Upper bound 1.03x: nothing else pushes
@@ -122,6 +146,13 @@ try {
   const dx = s1.x - s0.x, dy = s1.y - s0.y;
   check('holding W drives forward a plausible distance', dx > 0.85 * expected && dx < 1.03 * expected && Math.abs(dy) < 0.05 * dx,
     `moved ${dx.toFixed(2)} m along +x (sideways ${dy.toFixed(3)} m) in T = ${T.toFixed(3)} s of simulated time; a = mu E / m = ${a.toFixed(2)} m/s^2 gives ${expected.toFixed(2)} m, accepted [${(0.85 * expected).toFixed(2)}, ${(1.03 * expected).toFixed(2)}]`);
+
+  // 2b. The chase camera followed: it sits 8 m behind and 3 m above the car's centre of
+  // mass (8.5 m away) and eases there with a 1/6 s time constant, so after 2 s of
+  // driving it is within 8.5 m plus the lag (under 3 m at the 8 m/s reached).
+  const cam = await page.evaluate(() => (window as any).rollcage.camera());
+  check('the chase camera follows the car', cam.mode === 'chase' && cam.distance > 6 && cam.distance < 11.5,
+    `camera ${cam.distance.toFixed(2)} m from the car after it drove ${dx.toFixed(1)} m (6-11.5 m accepted)`);
 
   // 3. A turns left: yaw (positive counter-clockwise seen from above) increases.
   const y0 = (await state(page)).yaw;
