@@ -140,7 +140,35 @@ fn resolve(file: &str) -> PathBuf {
 }
 
 fn load(file: &str) -> Result<Prepared, Failure> {
-    rollcage_scenario::load_file(&resolve(file)).map_err(|e| Failure(2, e.to_string()))
+    let path = resolve(file);
+    if !path.exists() {
+        // A mistyped built-in name reads as a missing file; say both, and the names.
+        let names: Vec<&str> = builtin::BUILTIN.iter().map(|(n, _)| *n).collect();
+        return Err(Failure(
+            2,
+            format!(
+                "{file}: no such file, and no built-in scenario has that name (built-ins: {}; \
+                 `rollcage list` describes them)",
+                names.join(", ")
+            ),
+        ));
+    }
+    rollcage_scenario::load_file(&path).map_err(|e| Failure(2, e.to_string()))
+}
+
+/// The folder `make run` serves (`viewer/dist` of the repository this was built from).
+fn served_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../viewer/dist")
+}
+
+/// Whether `out` lies in [`served_dir`], where the viewer can fetch it.
+fn is_served(out: &Path) -> bool {
+    let dir = out.parent().filter(|d| !d.as_os_str().is_empty());
+    let dir = dir.map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    match (dir.canonicalize(), served_dir().canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// Creates (truncates) an output file now, so an unwritable path fails before the run.
@@ -194,13 +222,26 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
                 .file_name()
                 .map_or("scenario.json".into(), |n| n.to_string_lossy().into_owned());
             outln!(
-                "{}: wrote {} ({} vehicle(s)). Serve the viewer (`make run`, or `make view \
-                 SCENARIO={file}` for both steps) and open \
-                 http://127.0.0.1:8080/?scenario={name} ; you drive the first car, the \
-                 others start parked where the file puts them.",
+                "{}: wrote {} ({} vehicle(s)).",
                 p.scenario.name,
                 out.display(),
                 p.vehicles.len()
+            );
+            if !is_served(&out) {
+                // The page fetches `?scenario=NAME` from the folder it is served from.
+                outln!(
+                    "The viewer serves only {}: copy the file there (or write it with --out \
+                     there) before opening the address below.",
+                    served_dir()
+                        .canonicalize()
+                        .unwrap_or_else(|_| served_dir())
+                        .display()
+                );
+            }
+            outln!(
+                "Serve the viewer (`make run`, or `make view SCENARIO={file}` for both \
+                 steps) and open http://127.0.0.1:8080/?scenario={name} ; you drive the \
+                 first car, the others start parked where the file puts them."
             );
             Ok(())
         }

@@ -899,3 +899,48 @@ fn a_run_whose_telemetry_or_replay_cannot_fit_in_memory_is_refused_up_front() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A mistyped built-in name (`demoo`) is neither a file nor a built-in: every command
+/// that takes FILE says both, with the built-in names, and exits 2 (it used to report
+/// only "cannot read the file: No such file or directory").
+#[test]
+fn a_mistyped_built_in_name_is_answered_with_the_built_in_names() {
+    for cmd in ["run", "check", "view"] {
+        let out = rollcage(&[cmd, "demoo"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {err}");
+        assert!(
+            err.contains("no built-in scenario") && err.contains("demo, rollover"),
+            "{cmd}: {err}"
+        );
+    }
+}
+
+/// `rollcage view FILE --out` somewhere the viewer's server does not serve (it serves
+/// only viewer/dist) says so, instead of only printing an address whose `?scenario=`
+/// the page cannot fetch; written into viewer/dist it prints no such warning.
+#[test]
+fn view_into_a_folder_the_viewer_does_not_serve_says_where_it_must_go() {
+    let elsewhere = tmp("view-elsewhere.json");
+    let out = rollcage(&["view", "demo", "--out", elsewhere.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("serves only") && text.contains("viewer"),
+        "{text}"
+    );
+    let dist = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../viewer/dist");
+    std::fs::create_dir_all(&dist).unwrap();
+    let served = dist.join(format!("cli-test-{}.json", std::process::id()));
+    let out = rollcage(&["view", "demo", "--out", served.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let _ = std::fs::remove_file(&served);
+    assert!(
+        out.status.success() && !text.contains("serves only"),
+        "{text}"
+    );
+}
