@@ -61,6 +61,9 @@ enum Command {
         /// Write the summary as JSON to this path (`-` for stdout, replacing the table).
         #[arg(long)]
         json: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// List the built-in scenarios.
     List,
@@ -257,7 +260,12 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             record,
             quiet,
         } => run_cmd(&file, out, plot, json, record, quiet),
-        Command::Replay { file, out, json } => replay_cmd(&file, out, json),
+        Command::Replay {
+            file,
+            out,
+            json,
+            quiet,
+        } => replay_cmd(&file, out, json, quiet),
     }
 }
 
@@ -275,7 +283,62 @@ fn warn_stability(p: &Prepared) {
     }
 }
 
-fn replay_cmd(file: &Path, out: Option<PathBuf>, json: Option<PathBuf>) -> Result<(), Failure> {
+/// The progress bar of a run or a replay, on stderr: only on a terminal, not with `-q`,
+/// and only once the work has taken longer than a second (`ROLLCAGE_PROGRESS_DELAY_S`
+/// seconds, for tests), so short runs and CI logs stay clean.
+struct Progress {
+    bar: indicatif::ProgressBar,
+    started: Instant,
+    delay_s: f64,
+    shown: bool,
+    tty: bool,
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Progress {
+        let bar = indicatif::ProgressBar::hidden();
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% simulated ({eta} left)",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        let delay_s = std::env::var("ROLLCAGE_PROGRESS_DELAY_S")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|d| d.is_finite() && *d >= 0.0)
+            .unwrap_or(1.0);
+        Progress {
+            bar,
+            started: Instant::now(),
+            delay_s,
+            shown: false,
+            tty: std::io::stderr().is_terminal() && !quiet,
+        }
+    }
+
+    /// `done` of `total` steps (over all vehicles).
+    fn update(&mut self, done: u64, total: u64) {
+        self.bar.set_length(total);
+        self.bar.set_position(done);
+        if self.tty && !self.shown && self.started.elapsed().as_secs_f64() >= self.delay_s {
+            self.bar
+                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            self.shown = true;
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+fn replay_cmd(
+    file: &Path,
+    out: Option<PathBuf>,
+    json: Option<PathBuf>,
+    quiet: bool,
+) -> Result<(), Failure> {
     let bytes = std::fs::read(file)
         .map_err(|e| Failure(2, format!("cannot read {}: {e}", file.display())))?;
     let replay = rollcage_scenario::replay::Replay::from_bytes(&bytes)
@@ -297,8 +360,10 @@ fn replay_cmd(file: &Path, out: Option<PathBuf>, json: Option<PathBuf>) -> Resul
         }
     }
     let started = Instant::now();
-    let played = rollcage_scenario::replay::play(&replay, &mut |_, _| {})
+    let mut progress = Progress::new(quiet);
+    let played = rollcage_scenario::replay::play(&replay, &mut |d, t| progress.update(d, t))
         .map_err(|e| Failure(1, e.to_string()))?;
+    progress.finish();
     if let (Some(f), Some(p)) = (csv.as_mut(), &out) {
         let mut w = std::io::BufWriter::new(f);
         run::write_csv(&played.result, &mut w)
@@ -391,25 +456,9 @@ fn run_cmd(
         .map(|p| open_output(p, "replay"))
         .transpose()?;
 
-    let bar = indicatif::ProgressBar::hidden();
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% simulated ({eta} left)",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
     let started = Instant::now();
-    let mut shown = false;
-    let tty = std::io::stderr().is_terminal() && !quiet;
-    let mut on_progress = |done, total| {
-        bar.set_length(total);
-        bar.set_position(done);
-        // Only runs longer than a second get a bar, and only on a terminal.
-        if tty && !shown && started.elapsed().as_secs_f64() > 1.0 {
-            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            shown = true;
-        }
-    };
+    let mut progress = Progress::new(quiet);
+    let mut on_progress = |done, total| progress.update(done, total);
     let result = if record_file.is_some() {
         let (result, replay) = run::run_recorded(&prepared, &mut on_progress)
             .map_err(|e| Failure(1, e.to_string()))?;
@@ -422,7 +471,7 @@ fn run_cmd(
     } else {
         run::run(&prepared, &mut on_progress).map_err(|e| Failure(1, e.to_string()))?
     };
-    bar.finish_and_clear();
+    progress.finish();
 
     if let (Some(f), Some(p)) = (csv.as_mut(), &out) {
         let mut w = std::io::BufWriter::new(f);

@@ -944,3 +944,38 @@ fn view_into_a_folder_the_viewer_does_not_serve_says_where_it_must_go() {
         "{text}"
     );
 }
+
+/// On a terminal `replay` shows the progress bar `run` shows (it showed none, however
+/// long the replay), and `-q` turns it off. Runs the binary under `script`, which gives
+/// it a pseudo-terminal; `ROLLCAGE_PROGRESS_DELAY_S=0` shows the bar at once rather than
+/// after the first second. Skipped where `script` (util-linux) is missing.
+#[test]
+fn replay_shows_a_progress_bar_on_a_terminal_as_run_does() {
+    if Command::new("script").arg("--version").output().is_err() {
+        eprintln!("no `script` command: the terminal progress check is skipped");
+        return;
+    }
+    let replay = tmp("progress.replay");
+    let replay = replay.to_str().unwrap();
+    let rec = rollcage(&["run", "coast_down", "-q", "--record", replay]);
+    assert!(
+        rec.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rec.stderr)
+    );
+    let bin = env!("CARGO_BIN_EXE_rollcage");
+    for (args, bar) in [
+        ("run coast_down".to_string(), true),
+        (format!("replay {replay}"), true),
+        (format!("replay {replay} -q"), false),
+    ] {
+        let out = Command::new("script")
+            .args(["-qec", &format!("{bin} {args}"), "/dev/null"])
+            .env("ROLLCAGE_PROGRESS_DELAY_S", "0")
+            .output()
+            .expect("script runs");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success(), "{args}: {text}");
+        assert_eq!(text.contains("% simulated"), bar, "{args}: {text}");
+    }
+}
