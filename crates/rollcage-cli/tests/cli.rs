@@ -979,3 +979,29 @@ fn replay_shows_a_progress_bar_on_a_terminal_as_run_does() {
         assert_eq!(text.contains("% simulated"), bar, "{args}: {text}");
     }
 }
+
+/// Every key of the JSON summary (`run --json -`) is named in docs/scenarios.md's
+/// "Summary" section (`name` and `duration_s` were not).
+#[test]
+fn every_summary_key_is_documented() {
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenarios.md"),
+    )
+    .unwrap();
+    let section = doc
+        .split("## Summary")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("docs/scenarios.md has a Summary section");
+    let out = rollcage(&["run", "coast_down", "--json", "-"]);
+    let all: Vec<Value> = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    let keys: Vec<String> = all[0].as_object().unwrap().keys().cloned().collect();
+    let missing: Vec<&String> = keys
+        .iter()
+        .filter(|k| !section.contains(&format!("`{k}`")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "summary keys not in docs/scenarios.md: {missing:?}"
+    );
+}
