@@ -327,7 +327,7 @@ fn a_long_step_without_record_hz_records_every_step_and_an_explicit_rate_above_1
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("fast_record.toml:4:1:"), "{err}");
     assert!(
-        err.contains("`record_hz`: 50 must be > 0 and <= 40"),
+        err.contains("`record_hz`: 50 must be > 0 and <= 1 / dt = 40 Hz"),
         "{err}"
     );
 }
@@ -1003,5 +1003,21 @@ fn every_summary_key_is_documented() {
     assert!(
         missing.is_empty(),
         "summary keys not in docs/scenarios.md: {missing:?}"
+    );
+}
+
+/// A `record_hz` above 1/dt is refused naming 1/dt as written (240 Hz for the default
+/// step), not the internal rounding room it was compared with ("<= 240.000000001").
+#[test]
+fn a_record_rate_above_one_per_step_names_one_over_dt() {
+    let out = check_file(
+        "fast_record.toml",
+        "name = \"x\"\nduration = 1.0\nrecord_hz = 500\n[terrain.ground.flat]\n[[vehicles]]\n[vehicles.driver.coast_down]\n",
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("<= 1 / dt = 240 Hz") && !err.contains("240.0000"),
+        "{err}"
     );
 }

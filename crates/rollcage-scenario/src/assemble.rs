@@ -938,7 +938,19 @@ pub(crate) fn prepare(scenario: Scenario, base_dir: &Path) -> Result<Prepared, I
     // Unset, the rate is 50 Hz, or one row per step when the step is longer than that:
     // a default must never be refused for a `dt` the file is allowed to have.
     let record_hz = match scenario.record_hz {
-        Some(hz) => positive("record_hz", hz, 1.0 / dt + 1e-9)?,
+        Some(hz) => {
+            // 1/dt itself is allowed, so the bound has a little room for rounding; the
+            // message gives 1/dt as the file's reader would write it.
+            let most = 1.0 / dt;
+            if !(hz.is_finite() && hz > 0.0 && hz <= most + 1e-9) {
+                let shown = (most * 1e6).round() / 1e6;
+                return Err(bad(
+                    "record_hz",
+                    format!("{hz} must be > 0 and <= 1 / dt = {shown} Hz"),
+                ));
+            }
+            hz
+        }
         None => DEFAULT_RECORD_HZ.min(1.0 / dt),
     };
     let steps = (duration / dt).round().max(1.0) as u64;
