@@ -174,6 +174,49 @@ fn is_served(out: &Path) -> bool {
     }
 }
 
+/// Where `p` is, for comparing paths: canonical when it exists, else its folder's
+/// canonical path and its name (a file about to be created).
+fn identity(p: &Path) -> PathBuf {
+    if let Ok(c) = p.canonicalize() {
+        return c;
+    }
+    let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
+    let dir = dir.map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    match (dir.canonicalize(), p.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => p.to_path_buf(),
+    }
+}
+
+/// Refuses outputs that are the input file or each other: `--out` onto the scenario
+/// file would replace it with telemetry, and `--out x --json x` would leave one of the
+/// two half-overwritten by the other. `outputs` are (flag, path); `-` (stdout) is skipped.
+fn distinct_outputs(input: &Path, outputs: &[(&str, Option<&Path>)]) -> Result<(), Failure> {
+    let mut seen: Vec<(&str, PathBuf)> = vec![("the input", identity(input))];
+    for (flag, path) in outputs {
+        let Some(path) = path.filter(|p| *p != Path::new("-")) else {
+            continue;
+        };
+        let id = identity(path);
+        if let Some((other, _)) = seen.iter().find(|(_, s)| *s == id) {
+            return Err(Failure(
+                2,
+                format!(
+                    "{flag} {} is {other}{}: give each output a path of its own",
+                    path.display(),
+                    if *other == "the input" {
+                        " file, which it would overwrite"
+                    } else {
+                        "'s path too"
+                    }
+                ),
+            ));
+        }
+        seen.push((flag, id));
+    }
+    Ok(())
+}
+
 /// Creates (truncates) an output file now, so an unwritable path fails before the run.
 fn open_output(path: &Path, what: &str) -> Result<std::fs::File, Failure> {
     std::fs::File::create(path).map_err(|e| {
@@ -341,6 +384,10 @@ fn replay_cmd(
 ) -> Result<(), Failure> {
     let bytes = std::fs::read(file)
         .map_err(|e| Failure(2, format!("cannot read {}: {e}", file.display())))?;
+    distinct_outputs(
+        file,
+        &[("--out", out.as_deref()), ("--json", json.as_deref())],
+    )?;
     let replay = rollcage_scenario::replay::Replay::from_bytes(&bytes)
         .map_err(|e| Failure(2, format!("{}: {e}", file.display())))?;
     let mut csv = out
@@ -428,6 +475,15 @@ fn run_cmd(
             .check_replay_size()
             .map_err(|e| Failure(2, format!("{}: {e}", resolve(file).display())))?;
     }
+    distinct_outputs(
+        &resolve(file),
+        &[
+            ("--out", out.as_deref()),
+            ("--plot", plot_path.as_deref()),
+            ("--json", json.as_deref()),
+            ("--record", record.as_deref()),
+        ],
+    )?;
     // Every output is opened before the run starts.
     if let Some(p) = &plot_path {
         let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");

@@ -1021,3 +1021,52 @@ fn a_record_rate_above_one_per_step_names_one_over_dt() {
         "{err}"
     );
 }
+
+/// An output given the scenario's own path (`--out mine.toml`) is refused with exit 2
+/// and the file is left as it was (it used to be replaced by the telemetry CSV), and
+/// two outputs on one path (`--out x --json x`) are refused the same way, for `run`
+/// and `replay`.
+#[test]
+fn an_output_onto_the_input_or_onto_another_output_is_refused() {
+    let mine = tmp("mine.toml");
+    std::fs::write(&mine, GOOD).unwrap();
+    let m = mine.to_str().unwrap();
+    let out = rollcage(&["run", m, "-q", "--out", m]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--out") && err.contains("input"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&mine).unwrap(),
+        GOOD,
+        "the scenario was changed"
+    );
+    let same = tmp("same.out");
+    let s = same.to_str().unwrap();
+    let out = rollcage(&["run", m, "-q", "--out", s, "--json", s]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--json") && err.contains("--out"), "{err}");
+    let rec = tmp("mine.replay");
+    let r = rec.to_str().unwrap();
+    assert!(rollcage(&["run", m, "-q", "--record", r]).status.success());
+    let before = std::fs::read(&rec).unwrap();
+    let out = rollcage(&["replay", r, "--out", r]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&rec).unwrap(),
+        before,
+        "the replay was changed"
+    );
+    // Different paths, and `--json -`, still run.
+    let ok = rollcage(&["run", m, "-q", "--out", s, "--json", "-"]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+}
