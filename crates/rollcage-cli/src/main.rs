@@ -255,6 +255,7 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
         }
         Command::View { file, out } => {
             let p = load(&file)?;
+            distinct_outputs(&resolve(&file), &[("--out", Some(&out))])?;
             let doc = viewer_export::scenario_json(&p)
                 .map_err(|e| Failure(1, format!("{}: {e}", resolve(&file).display())))?;
             if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {

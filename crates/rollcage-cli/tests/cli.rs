@@ -1024,8 +1024,8 @@ fn a_record_rate_above_one_per_step_names_one_over_dt() {
 
 /// An output given the scenario's own path (`--out mine.toml`) is refused with exit 2
 /// and the file is left as it was (it used to be replaced by the telemetry CSV), and
-/// two outputs on one path (`--out x --json x`) are refused the same way, for `run`
-/// and `replay`.
+/// two outputs on one path (`--out x --json x`) are refused the same way, for `run`,
+/// `replay` and `view`.
 #[test]
 fn an_output_onto_the_input_or_onto_another_output_is_refused() {
     let mine = tmp("mine.toml");
@@ -1061,6 +1061,18 @@ fn an_output_onto_the_input_or_onto_another_output_is_refused() {
         std::fs::read(&rec).unwrap(),
         before,
         "the replay was changed"
+    );
+    let out = rollcage(&["view", m, "--out", m]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&mine).unwrap(),
+        GOOD,
+        "view changed the scenario"
     );
     // Different paths, and `--json -`, still run.
     let ok = rollcage(&["run", m, "-q", "--out", s, "--json", "-"]);
