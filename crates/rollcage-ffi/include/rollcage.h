@@ -125,7 +125,8 @@ typedef struct {
   double mass;
   // Inertia tensor, row-major (kg m^2, body frame).
   double inertia[9];
-  // Wheel mounts FL, FR, RL, RR (m, body frame).
+  // Wheel mounts FL, FR, RL, RR (m, body frame: x forward, y left, z up; left wheels
+  // at y > 0).
   double wheel_mounts[4][3];
   // Wheel radius (m).
   double wheel_radius;
@@ -169,7 +170,8 @@ typedef struct {
   double chassis_contact_damping_ratio;
   // Body-ground friction multiplier.
   double chassis_friction;
-  // Gravity (m/s^2, world).
+  // Gravity (m/s^2, world, Z up: the presets' is (0, 0, -9.80665); validation checks
+  // only its magnitude, in [0.1, 100], so a +z gravity is taken and lifts the car).
   double gravity[3];
   // Share of Ackermann geometry in the steering, 0-1.
   double ackermann;

@@ -226,7 +226,8 @@ pub struct RcParams {
     pub mass: f64,
     /// Inertia tensor, row-major (kg m^2, body frame).
     pub inertia: [f64; 9],
-    /// Wheel mounts FL, FR, RL, RR (m, body frame).
+    /// Wheel mounts FL, FR, RL, RR (m, body frame: x forward, y left, z up; left wheels
+    /// at y > 0).
     pub wheel_mounts: [[f64; 3]; 4],
     /// Wheel radius (m).
     pub wheel_radius: f64,
@@ -270,7 +271,8 @@ pub struct RcParams {
     pub chassis_contact_damping_ratio: f64,
     /// Body-ground friction multiplier.
     pub chassis_friction: f64,
-    /// Gravity (m/s^2, world).
+    /// Gravity (m/s^2, world, Z up: the presets' is (0, 0, -9.80665); validation checks
+    /// only its magnitude, in [0.1, 100], so a +z gravity is taken and lifts the car).
     pub gravity: [f64; 3],
     /// Share of Ackermann geometry in the steering, 0-1.
     pub ackermann: f64,
