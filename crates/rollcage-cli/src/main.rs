@@ -20,7 +20,13 @@ use rollcage_scenario::{builtin, run, Prepared};
 #[command(
     name = "rollcage",
     version,
-    about = "Run rollcage vehicle scenarios headless"
+    about = "Run rollcage vehicle scenarios headless",
+    after_help = "FILE is a scenario file (TOML, docs/scenarios.md) or a built-in's name \
+                  (`rollcage list`).\n\
+                  Exit codes: 0 success; 1 the simulation failed during the run, or a replay \
+                  diverged from its recording; 2 bad input (a scenario or replay file that \
+                  does not parse or validate, an output that cannot be written, bad \
+                  arguments). docs/cli.md has the rest."
 )]
 struct Cli {
     #[command(subcommand)]

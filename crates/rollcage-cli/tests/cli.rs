@@ -1082,3 +1082,29 @@ fn an_output_onto_the_input_or_onto_another_output_is_refused() {
         String::from_utf8_lossy(&ok.stderr)
     );
 }
+
+/// `rollcage --help` says what FILE is and what the exit codes mean (they were only in
+/// docs/cli.md and the source), and every subcommand has a --help that exits 0.
+#[test]
+fn the_help_names_file_and_the_exit_codes() {
+    let out = rollcage(&["--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(
+        text.contains("Exit codes: 0 success; 1 ") && text.contains("2 bad input"),
+        "{text}"
+    );
+    assert!(text.contains("rollcage list"), "{text}");
+    for cmd in ["run", "replay", "list", "check", "view", "schema"] {
+        let out = rollcage(&[cmd, "--help"]);
+        assert!(
+            out.status.success(),
+            "{cmd} --help: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&out.stdout).contains("Usage: rollcage"),
+            "{cmd}"
+        );
+    }
+}
