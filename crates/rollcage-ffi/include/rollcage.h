@@ -366,8 +366,9 @@ uint8_t *rc_alloc(size_t size);
 // Null is ignored.
 void rc_free(uint8_t *ptr, size_t size);
 
-// Writes the parameters of preset `name` (`name_len` bytes of UTF-8, no NUL needed)
-// into `out`; `size` must be `sizeof(RcParams)`.
+// Writes the parameters of preset `name` (`name_len` bytes of UTF-8, no NUL needed;
+// a NUL among them, a length that counts the terminator, is
+// `RC_STATUS_INVALID_ARGUMENT`) into `out`; `size` must be `sizeof(RcParams)`.
 RcStatus rc_params_preset(const char *name, size_t name_len, RcParams *out, size_t size);
 
 // Sets the model readings of `params` to the paper-literal ones when `paper` is
@@ -384,8 +385,9 @@ RcStatus rc_params_set_paper_readings(RcParams *params, size_t size, uint32_t pa
 // naming the first bad field, or OK.
 RcStatus rc_params_validate(const RcParams *params, size_t size);
 
-// Creates a world on built-in scene `scene` (`scene_len` bytes of UTF-8; see
-// [`rc_scene_name`]) with the sedan preset and no vehicles; writes its handle to `out`.
+// Creates a world on built-in scene `scene` (`scene_len` bytes of UTF-8, no NUL among
+// them: `strlen`, not `sizeof`; see [`rc_scene_name`]) with the sedan preset and no
+// vehicles; writes its handle to `out`.
 RcStatus rc_world_create(const char *scene, size_t scene_len, RcWorld *out);
 
 // Creates a world on your own terrain, with the sedan preset and no vehicles; writes

@@ -561,6 +561,17 @@ unsafe fn in_str<'a>(ptr: *const c_char, len: usize, what: &str) -> Result<&'a s
         ));
     }
     let bytes = std::slice::from_raw_parts(ptr as *const u8, len);
+    // A length that counts the terminator (`sizeof "demo"` rather than `strlen`) is the
+    // usual slip; the message, which cannot show a NUL, would read "no scene `demo`".
+    if let Some(at) = bytes.iter().position(|&b| b == 0) {
+        return Err(Error::new(
+            RcStatus::InvalidArgument,
+            format!(
+                "`{what}` has a NUL byte at index {at} of its {len}: give the length without \
+                 the terminator (strlen, not sizeof)"
+            ),
+        ));
+    }
     std::str::from_utf8(bytes)
         .map_err(|_| Error::new(RcStatus::InvalidArgument, format!("`{what}` is not UTF-8")))
 }
@@ -859,8 +870,9 @@ pub unsafe extern "C" fn rc_free(ptr: *mut u8, size: usize) {
     }
 }
 
-/// Writes the parameters of preset `name` (`name_len` bytes of UTF-8, no NUL needed)
-/// into `out`; `size` must be `sizeof(RcParams)`.
+/// Writes the parameters of preset `name` (`name_len` bytes of UTF-8, no NUL needed;
+/// a NUL among them, a length that counts the terminator, is
+/// `RC_STATUS_INVALID_ARGUMENT`) into `out`; `size` must be `sizeof(RcParams)`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_params_preset(
     name: *const c_char,
@@ -929,8 +941,9 @@ pub unsafe extern "C" fn rc_params_validate(params: *const RcParams, size: usize
 // ---------------------------------------------------------------------------------
 // Exports: worlds.
 
-/// Creates a world on built-in scene `scene` (`scene_len` bytes of UTF-8; see
-/// [`rc_scene_name`]) with the sedan preset and no vehicles; writes its handle to `out`.
+/// Creates a world on built-in scene `scene` (`scene_len` bytes of UTF-8, no NUL among
+/// them: `strlen`, not `sizeof`; see [`rc_scene_name`]) with the sedan preset and no
+/// vehicles; writes its handle to `out`.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_create(
     scene: *const c_char,

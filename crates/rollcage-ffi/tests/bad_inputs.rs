@@ -1056,3 +1056,38 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
     );
     eprintln!("{n} random C ABI calls: {ok} succeeded, {refused} refused with a code");
 }
+
+/// A name whose length counts its terminator (`rc_world_create("demo", sizeof "demo")`,
+/// the usual C slip) is refused as an invalid argument whose message says so; it was
+/// `RC_STATUS_UNKNOWN_NAME` with "no scene `demo` (scenes: ..., demo, ...)", the NUL
+/// invisible in the message.
+#[test]
+fn a_name_length_that_counts_the_terminator_is_refused_saying_so() {
+    let _g = serial();
+    let mut w = 0;
+    let mut p = RcParams::from_params(&rollcage::VehicleParams::sedan());
+    // SAFETY: the pointers are valid for the lengths given (the NUL included).
+    unsafe {
+        expect(
+            rc_world_create(c"demo".as_ptr(), 5, &mut w),
+            RcStatus::InvalidArgument,
+            "scene with its NUL",
+        );
+        assert!(
+            message().contains("NUL byte at index 4") && message().contains("strlen"),
+            "{}",
+            message()
+        );
+        expect(
+            rc_params_preset(c"suv".as_ptr(), 4, &mut p, size_of::<RcParams>()),
+            RcStatus::InvalidArgument,
+            "preset with its NUL",
+        );
+        assert!(message().contains("NUL"), "{}", message());
+        ok(
+            rc_world_create(c"demo".as_ptr(), 4, &mut w),
+            "scene without it",
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
