@@ -533,7 +533,11 @@ RcStatus rc_vehicle_set_model(RcWorld world, uint32_t index, uint32_t model);
 RcStatus rc_vehicle_model(RcWorld world, uint32_t index, uint32_t *out);
 
 // Sets the number of vehicles. New ones are placed at rest on the ground at the
-// origin facing +x; removed ones are dropped from the end.
+// origin facing +x, all in one spot; removed ones are dropped from the end. With
+// vehicle contact on ([`rc_world_set_vehicle_contact`]), place the new ones apart
+// ([`rc_vehicle_place`]) before the next step: boxes stacked in one spot push each
+// other apart at once (100 cars: car 0 at 985 m/s after 11 steps of 1/240 s, measured
+// from C).
 RcStatus rc_world_set_vehicle_count(RcWorld world, uint32_t count);
 
 // Sets how many threads `rc_world_step` and `rc_world_advance` use: 1 (the default)

@@ -1427,7 +1427,11 @@ pub unsafe extern "C" fn rc_vehicle_model(world: RcWorld, index: u32, out: *mut 
 }
 
 /// Sets the number of vehicles. New ones are placed at rest on the ground at the
-/// origin facing +x; removed ones are dropped from the end.
+/// origin facing +x, all in one spot; removed ones are dropped from the end. With
+/// vehicle contact on ([`rc_world_set_vehicle_contact`]), place the new ones apart
+/// ([`rc_vehicle_place`]) before the next step: boxes stacked in one spot push each
+/// other apart at once (100 cars: car 0 at 985 m/s after 11 steps of 1/240 s, measured
+/// from C).
 #[no_mangle]
 pub extern "C" fn rc_world_set_vehicle_count(world: RcWorld, count: u32) -> RcStatus {
     guard(|| {
