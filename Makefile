@@ -19,10 +19,10 @@ run: viewer
 	node viewer/serve.mjs $(PORT)
 
 ## view: a scenario file in the viewer: make view SCENARIO=scenarios/rollover.toml, then
-## open http://127.0.0.1:8080/?scenario=scenario.json
+## open http://127.0.0.1:8080/?scenario=scenario.json (another port: PORT=N)
 view: viewer
 	@test -n "$(SCENARIO)" || { echo "usage: make view SCENARIO=path/to/scenario.toml"; exit 2; }
-	$(CARGO) run -q --release -p rollcage-cli -- view $(SCENARIO) --out viewer/dist/scenario.json
+	$(CARGO) run -q --release -p rollcage-cli -- view $(SCENARIO) --out viewer/dist/scenario.json --port $(PORT)
 	node viewer/serve.mjs $(PORT)
 
 ## tour: drive the default car over the built-in scenes in the terminal

@@ -87,6 +87,10 @@ enum Command {
         /// default puts it there: `make run` then serves it).
         #[arg(long, default_value = "viewer/dist/scenario.json")]
         out: PathBuf,
+        /// The port the viewer is served on (`make run PORT=N`), for the printed address
+        /// only: this command serves nothing.
+        #[arg(long, default_value_t = 8080)]
+        port: u16,
     },
     /// Print the JSON schema of scenario files.
     Schema,
@@ -259,7 +263,7 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             );
             Ok(())
         }
-        Command::View { file, out } => {
+        Command::View { file, out, port } => {
             let p = load(&file)?;
             distinct_outputs(&resolve(&file), &[("--out", Some(&out))])?;
             let doc = viewer_export::scenario_json(&p)
@@ -293,7 +297,7 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
             }
             outln!(
                 "Serve the viewer (`make run`, or `make view SCENARIO={file}` for both \
-                 steps) and open http://127.0.0.1:8080/?scenario={name} ; you drive the \
+                 steps) and open http://127.0.0.1:{port}/?scenario={name} ; you drive the \
                  first car, the others start parked where the file puts them."
             );
             Ok(())

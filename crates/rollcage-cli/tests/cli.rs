@@ -945,6 +945,39 @@ fn view_into_a_folder_the_viewer_does_not_serve_says_where_it_must_go() {
     );
 }
 
+/// The address `view` prints is on the port the page is served on (`make view PORT=N`
+/// passes `--port`); it always said 8080.
+#[test]
+fn view_prints_the_address_on_the_port_it_is_given() {
+    let out_file = tmp("view-port.json");
+    for (args, address) in [
+        (vec![], "http://127.0.0.1:8080/?scenario=view-port.json"),
+        (
+            vec!["--port", "18601"],
+            "http://127.0.0.1:18601/?scenario=view-port.json",
+        ),
+    ] {
+        let mut all = vec!["view", "demo", "--out", out_file.to_str().unwrap()];
+        all.extend(args);
+        let out = rollcage(&all);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success() && text.contains(address), "{text}");
+    }
+    let out = rollcage(&[
+        "view",
+        "demo",
+        "--out",
+        out_file.to_str().unwrap(),
+        "--port",
+        "70000",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "a port above 65535 is bad input"
+    );
+}
+
 /// On a terminal `replay` shows the progress bar `run` shows (it showed none, however
 /// long the replay), and `-q` turns it off. Runs the binary under `script`, which gives
 /// it a pseudo-terminal; `ROLLCAGE_PROGRESS_DELAY_S=0` shows the bar at once rather than
