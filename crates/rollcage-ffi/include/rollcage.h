@@ -187,7 +187,8 @@ typedef struct {
   uint32_t damping_velocity;
   // Reading R5: 1 = friction limit on (project), 0 = off (paper).
   uint32_t friction_limit;
-  // Unused, keeps the size a multiple of 8; write 0.
+  // Unused, keeps the size a multiple of 8; must be 0 (anything else is
+  // `RC_STATUS_INVALID_PARAMS`, so a later version can give it a meaning).
   uint32_t reserved;
 } RcParams;
 

@@ -288,7 +288,8 @@ pub struct RcParams {
     pub damping_velocity: u32,
     /// Reading R5: 1 = friction limit on (project), 0 = off (paper).
     pub friction_limit: u32,
-    /// Unused, keeps the size a multiple of 8; write 0.
+    /// Unused, keeps the size a multiple of 8; must be 0 (anything else is
+    /// `RC_STATUS_INVALID_PARAMS`, so a later version can give it a meaning).
     pub reserved: u32,
 }
 
@@ -662,6 +663,14 @@ impl RcParams {
                 format!("invalid vehicle parameter `{field}`: {v} is not one of its constants"),
             )
         };
+        if self.reserved != 0 {
+            // Refused now so that a later version can give the field a meaning without
+            // hosts that wrote garbage there changing behaviour.
+            return Err(Error::new(
+                RcStatus::InvalidParams,
+                format!("RcParams.reserved must be 0, not {}", self.reserved),
+            ));
+        }
         let mut inertia = Mat3::ZERO;
         for r in 0..3 {
             for c in 0..3 {

@@ -187,6 +187,16 @@ fn bad_model_indices_and_parameters_are_refused_and_change_nothing() {
             "negative mass",
         );
         assert_eq!(m, 7, "nothing written");
+        let reserved = RcParams {
+            reserved: 1,
+            ..params(w)
+        };
+        expect(
+            rc_world_add_model(w, &reserved, size_of::<RcParams>(), &mut m),
+            RcStatus::InvalidParams,
+            "reserved not 0",
+        );
+        assert_eq!(m, 7, "nothing written");
         let good = params(w);
         expect(
             rc_world_add_model(w, &good, size_of::<RcParams>(), std::ptr::null_mut()),
