@@ -170,8 +170,8 @@ typedef struct {
   double chassis_contact_damping_ratio;
   // Body-ground friction multiplier.
   double chassis_friction;
-  // Gravity (m/s^2, world, Z up: the presets' is (0, 0, -9.80665); validation checks
-  // only its magnitude, in [0.1, 100], so a +z gravity is taken and lifts the car).
+  // Gravity (m/s^2, world, Z up: the presets' is (0, 0, -9.80665)); magnitude in
+  // [0.1, 100] and pointing down (z < 0), else `RC_STATUS_INVALID_PARAMS`.
   double gravity[3];
   // Share of Ackermann geometry in the steering, 0-1.
   double ackermann;

@@ -271,8 +271,8 @@ pub struct RcParams {
     pub chassis_contact_damping_ratio: f64,
     /// Body-ground friction multiplier.
     pub chassis_friction: f64,
-    /// Gravity (m/s^2, world, Z up: the presets' is (0, 0, -9.80665); validation checks
-    /// only its magnitude, in [0.1, 100], so a +z gravity is taken and lifts the car).
+    /// Gravity (m/s^2, world, Z up: the presets' is (0, 0, -9.80665)); magnitude in
+    /// [0.1, 100] and pointing down (z < 0), else `RC_STATUS_INVALID_PARAMS`.
     pub gravity: [f64; 3],
     /// Share of Ackermann geometry in the steering, 0-1.
     pub ackermann: f64,

@@ -257,8 +257,8 @@ pub struct VehicleParams {
     /// Valid: [0, 3].
     /// Sedan default: 0.6.
     pub chassis_friction: f64,
-    /// Gravity acceleration (m/s^2, world frame). Valid: finite, magnitude in
-    /// [0.1, 100] m/s^2. Default (0, 0, -9.80665).
+    /// Gravity acceleration (m/s^2, world frame, Z up). Valid: finite, magnitude in
+    /// [0.1, 100] m/s^2, pointing down (z < 0; a tilt is allowed). Default (0, 0, -9.80665).
     /// Sedan default: (0, 0, -9.80665) m/s^2.
     pub gravity_w: Vec3,
     /// Readings R1, R2, R5 (paper-literal or project).
@@ -726,6 +726,14 @@ impl VehicleParams {
                 "must be finite with magnitude in [0.1, 100] m/s^2",
             ));
         }
+        // The world is Z up and every ground pushes up: a gravity with no downward part
+        // (a sign slip such as +9.81) would lift the car off for good.
+        if !(self.gravity_w.z < 0.0) {
+            return Err(err(
+                "gravity_w",
+                "must point down (z < 0: the world is Z up), e.g. (0, 0, -9.80665)",
+            ));
+        }
         let c = self.chassis;
         let r = self.wheel_radius;
         for (k, m) in self.wheel_mounts_b.iter().enumerate() {
@@ -836,6 +844,24 @@ mod tests {
                 p.gravity_w = Vec3::new(0.0, 0.0, g);
                 let e = p.validate().unwrap_err();
                 assert_eq!(e.field, "gravity_w", "gravity {g}, {mode:?}: {e}");
+            }
+        }
+    }
+
+    #[test]
+    fn gravity_that_does_not_point_down_is_refused_as_a_sign_slip() {
+        // +9.81 up, sideways, and the standard value tilted 60 degrees (z < 0: allowed).
+        for (g, valid) in [
+            (Vec3::new(0.0, 0.0, STANDARD_GRAVITY), false),
+            (Vec3::new(STANDARD_GRAVITY, 0.0, 0.0), false),
+            (Vec3::new(0.0, 0.0, -STANDARD_GRAVITY), true),
+            (Vec3::new(8.5, 0.0, -4.9), true),
+        ] {
+            let mut p = VehicleParams::sedan();
+            p.gravity_w = g;
+            match p.validate() {
+                Ok(_) => assert!(valid, "{g:?} taken"),
+                Err(e) => assert!(!valid && e.field == "gravity_w", "{g:?}: {e}"),
             }
         }
     }
