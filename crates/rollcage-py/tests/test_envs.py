@@ -217,6 +217,11 @@ def test_vector_env_reset_mask_resets_only_those_copies():
     assert np.array_equal(info["_distance"], mask)
     assert np.abs(obs2[1:3, 0]).min() > 1.0  # still driving
     assert np.allclose(obs2[mask, 0:3], 0.0)  # reset copies at rest
+    # A mask with no True value resets nothing: refused, as SyncVectorEnv refuses it.
+    before = env.unwrapped.task.obs.copy()
+    with pytest.raises(ValueError, match="at least one True"):
+        env.reset(options={"reset_mask": np.zeros(4, dtype=bool)})
+    assert np.array_equal(env.unwrapped.task.obs, before)
 
 
 def test_gymnasium_vector_wrappers_run_on_the_native_vector_env():

@@ -617,6 +617,8 @@ class DriveVectorEnv(VectorEnv):
             mask = np.asarray(mask)
             if mask.shape != (self.num_envs,) or mask.dtype != np.bool_:
                 raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},)")
+            if not mask.any():  # as SyncVectorEnv: a reset that resets nothing is a slip
+                raise ValueError("options['reset_mask'] must have at least one True value")
             rows = np.flatnonzero(mask)
         else:
             rows = np.arange(self.num_envs)
