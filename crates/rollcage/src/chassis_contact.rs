@@ -97,7 +97,20 @@ pub(crate) fn add_chassis_contact(
     // roll modes reach 3.8 and 3.4, and the body rocked in a period-2 cycle (0.09 rad/s,
     // held bounded by the stops) and crept. The implicit damper is stable at any step and
     // tends to the explicit one as dt -> 0.
-    let damped = implicit_damped_velocity(body, touches, model.chassis_damper, dt);
+    //
+    // That end-of-step velocity also carries what the step's other forces (`wrench`:
+    // suspension, tyres, gravity, air) and the contact springs do to the body within the
+    // step, so the dampers resist the push-out of a point that sank deep in one coarse
+    // step as they would a slow push. Damping only the velocity at the start of the step
+    // let the springs throw the body off unresisted: a 10 m drop of the sedan rebounded
+    // 1.33 m at 1/60 s against 0.29 m at 1/1000 s. At rest the springs balance the other
+    // forces, so the rest state is the same.
+    let mut pushed = *wrench;
+    for t in touches {
+        let spring = model.chassis_spring * t.depth.min(CHASSIS_SPRING_DEPTH);
+        pushed.add_at(t.normal * spring, t.point, body.position);
+    }
+    let damped = implicit_damped_velocity(body, touches, &pushed, model.chassis_damper, dt);
     // First pass: the spring-damper normal force of each touching point (eq. (1), R3).
     let mut normal_forces = [0.0; CHASSIS_POINT_COUNT];
     let mut total_normal = 0.0;
@@ -151,12 +164,16 @@ pub(crate) fn add_chassis_contact(
 }
 
 /// The normal velocity (m/s) of each touching point at the end of the step under the
-/// chassis dampers alone, taken implicitly: the body's velocity `u'` (linear and angular,
-/// world) solves `(I + dt W C) u' = u`, with `W` the inverse mass and inertia and
-/// `C = c sum_k J_k^T J_k` the dampers (`J_k u` is point k's velocity along its normal).
+/// wrench `pushed` (N and N m, world, about the centre of mass: the step's other forces
+/// and the contact springs) and the chassis dampers, the dampers taken implicitly: the
+/// body's velocity `u'` (linear and angular, world) solves
+/// `(I + dt W C) u' = u + dt W F`, with `u` the velocity at the start of the step, `F`
+/// the wrench, `W` the inverse mass and inertia and `C = c sum_k J_k^T J_k` the dampers
+/// (`J_k u` is point k's velocity along its normal).
 fn implicit_damped_velocity(
     body: &BodyFrame,
     touches: &[Touch],
+    pushed: &Wrench,
     damper: f64,
     dt: f64,
 ) -> [f64; CHASSIS_POINT_COUNT] {
@@ -168,14 +185,9 @@ fn implicit_damped_velocity(
         }
         None => [0.0; 6],
     });
-    let u = [
-        body.velocity.x,
-        body.velocity.y,
-        body.velocity.z,
-        body.angular_velocity.x,
-        body.angular_velocity.y,
-        body.angular_velocity.z,
-    ];
+    let v = body.velocity + pushed.force * (body.inv_mass * dt);
+    let w = body.angular_velocity + body.inv_inertia.mul_vec(pushed.torque) * dt;
+    let u = [v.x, v.y, v.z, w.x, w.y, w.z];
     // C = c sum J^T J, then A = I + dt W C.
     let mut c = [[0.0; 6]; 6];
     for j in &rows[..touches.len()] {

@@ -1,0 +1,173 @@
+//! Measures the contact limits docs/reliability.md quotes: a car resting on another's
+//! roof (its largest angular speed and speed over 20 s after 20 s to settle, three
+//! presets, 1/60 and 1/240 s), a 10 m drop's rebound at five steps, the rebound off a
+//! 1 m wall at 10 m/s, and the bench's crowd (16 384 sedans of `scenes::bench_fleet_spawn`
+//! with vehicle contact on, its controls, as many frames as `bench/` runs): how many end
+//! more than 3 m above the ground, tipped (up axis under 60 degrees from world up) or
+//! off the terrain. `cargo run --release -p rollcage --example contact_limits [stack]
+//! [drop] [wall] [crowd]` (all without arguments).
+use std::sync::Arc;
+
+use rollcage::batch::Batch;
+use rollcage::{scenes, Terrain, Vehicle, VehicleModel, VehicleParams};
+
+/// A car dropped 0.3 m onto another's roof: (largest angular speed, largest speed) of
+/// the top car over 20 s after 20 s to settle.
+fn stack(params: VehicleParams, dt: f64) -> (f64, f64) {
+    let mut b = Batch::new(Arc::new(Terrain::flat()));
+    let model = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
+    let h = b.models()[0].params().chassis.half_extents.z * 2.0;
+    let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let top = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let mut s = b.state(a).unwrap();
+    s.position_w.z += h + 0.3;
+    b.set_state(top, s).unwrap();
+    b.set_vehicle_contact(true);
+    b.step(dt, (20.0 / dt) as u32).unwrap();
+    let (mut w, mut v) = (0.0f64, 0.0f64);
+    for _ in 0..(20.0 / dt) as u32 {
+        b.step(dt, 1).unwrap();
+        let st = b.state(top).unwrap();
+        w = w.max(st.angular_velocity_w.length());
+        v = v.max(st.velocity_w.length());
+    }
+    (w, v)
+}
+
+/// The bench's crowd at 1/(60 substeps) s: (more than 3 m above ground, tipped, off
+/// the terrain or under it).
+fn crowd(substeps: u32) -> (usize, usize, usize) {
+    let terrain = Arc::new(scenes::bench_hills());
+    let n = 16384;
+    let mut b = Batch::new(terrain.clone());
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..n {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
+        b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+    }
+    b.set_keep_wheel_vectors(false);
+    b.set_vehicle_contact(true);
+    let frames = (600_000 / (n as u64 * substeps as u64)).clamp(1, 3600) as usize + 2;
+    let mut rows = vec![0.0; n * 4];
+    for f in 0..frames {
+        let t = f as f64 / 60.0;
+        for (i, r) in rows.chunks_exact_mut(4).enumerate() {
+            let c = scenes::bench_fleet_controls(i, t);
+            r.copy_from_slice(&[c.throttle, c.brake, c.steer, c.handbrake]);
+        }
+        b.set_controls_rows(&rows).unwrap();
+        b.step(1.0 / (60.0 * substeps as f64), substeps).unwrap();
+    }
+    let (mut high, mut tipped, mut off) = (0, 0, 0);
+    for s in b.states() {
+        let p = s.position_w;
+        match terrain.height_at(p.x, p.y) {
+            Some(h) if (-0.5..3.0).contains(&(p.z - h)) => {}
+            Some(h) if p.z - h >= 3.0 => high += 1,
+            _ => off += 1,
+        }
+        if s.up_w().z < 0.5 {
+            tipped += 1;
+        }
+    }
+    (high, tipped, off)
+}
+
+/// Drops `params` upright from `lift` m above its ride height: the highest the centre of mass
+/// rises above the ride height after the first touchdown.
+fn drop(params: VehicleParams, lift: f64, dt: f64) -> f64 {
+    let flat = Terrain::flat();
+    let mut car = Vehicle::new(params).unwrap();
+    car.place_on_ground(&flat, 0.0, 0.0, 0.0, 0.0);
+    let z_rest = car.state.position_w.z;
+    car.place_on_ground(&flat, 0.0, 0.0, 0.0, lift);
+    let mut landed = false;
+    let mut apex = f64::NEG_INFINITY;
+    for _ in 0..(6.0 / dt) as usize {
+        car.step(&flat, dt).unwrap();
+        let vz = car.state.velocity_w.z;
+        if !landed && vz > 0.0 {
+            landed = true;
+        }
+        if landed {
+            apex = apex.max(car.state.position_w.z);
+            if vz < 0.0 && apex > car.state.position_w.z + 1e-3 {
+                break;
+            }
+        }
+    }
+    apex - z_rest
+}
+
+fn main() {
+    let what: Vec<String> = std::env::args().skip(1).collect();
+    let all = what.is_empty();
+    let has = |k: &str| all || what.iter().any(|w| w == k);
+    if has("stack") {
+        for (name, p) in [
+            ("sedan", VehicleParams::sedan()),
+            ("suv", VehicleParams::suv()),
+            ("buggy", VehicleParams::buggy()),
+        ] {
+            for dt in [1.0 / 60.0, 1.0 / 240.0] {
+                let (w, v) = stack(p.clone(), dt);
+                println!(
+                    "stack {name} dt 1/{:.0}: w {w:.2e} rad/s v {v:.2e} m/s",
+                    1.0 / dt
+                );
+            }
+        }
+    }
+    if has("drop") {
+        for (name, p) in [
+            ("sedan", VehicleParams::sedan()),
+            ("suv", VehicleParams::suv()),
+            ("buggy", VehicleParams::buggy()),
+        ] {
+            for lift in [2.0, 10.0] {
+                let r: Vec<String> = [60.0, 120.0, 240.0, 1000.0, 4000.0]
+                    .iter()
+                    .map(|hz| format!("1/{hz}: {:.3}", drop(p.clone(), lift, 1.0 / hz)))
+                    .collect();
+                println!("drop {name} {lift} m: {}", r.join("  "));
+            }
+        }
+    }
+    if has("wall") {
+        wall();
+    }
+    if has("crowd") {
+        for sub in [1, 4] {
+            let (h, t, o) = crowd(sub);
+            println!("crowd 1/{}: above 3 m {h}, tipped {t}, off {o}", 60 * sub);
+        }
+    }
+}
+
+/// 10 m/s into a 1.5 m high, 1 m thick wall: the largest backward speed after, as a
+/// fraction of 10 m/s.
+fn wall() {
+    use rollcage::{Primitive, Quat, Surface, Vec3};
+    for hz in [60.0, 240.0, 1000.0] {
+        let dt = 1.0 / hz;
+        let w = Primitive::cuboid(
+            Vec3::new(20.0, 0.0, 0.75),
+            Vec3::new(0.5, 5.0, 0.75),
+            Quat::IDENTITY,
+            Surface::ASPHALT,
+        )
+        .unwrap();
+        let terrain = Terrain::flat().with_primitive(w);
+        let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+        car.place_on_ground(&terrain, 10.0, 0.0, 0.0, 0.0);
+        car.state.velocity_w = Vec3::new(10.0, 0.0, 0.0);
+        let mut back = 0.0f64;
+        for _ in 0..(2.0 / dt) as u32 {
+            car.step(&terrain, dt).unwrap();
+            back = back.min(car.state.velocity_w.x);
+        }
+        println!("wall 1/{hz}: rebound {:.3} of the speed", -back / 10.0);
+    }
+}
