@@ -11,9 +11,10 @@ use std::sync::Arc;
 use rollcage::batch::Batch;
 use rollcage::{scenes, Terrain, Vehicle, VehicleModel, VehicleParams};
 
-/// A car dropped 0.3 m onto another's roof: (largest angular speed, largest speed) of
-/// the top car over 20 s after 20 s to settle.
-fn stack(params: VehicleParams, dt: f64) -> (f64, f64) {
+/// A car dropped 0.3 m onto another's roof: (largest angular speed (rad/s), largest
+/// speed (m/s), how far it moved on the lower car (m)) of the top car over 20 s after
+/// 20 s to settle.
+fn stack(params: VehicleParams, dt: f64) -> (f64, f64, f64) {
     let mut b = Batch::new(Arc::new(Terrain::flat()));
     let model = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
     let h = b.models()[0].params().chassis.half_extents.z * 2.0;
@@ -25,13 +26,15 @@ fn stack(params: VehicleParams, dt: f64) -> (f64, f64) {
     b.set_vehicle_contact(true);
     b.step(dt, (20.0 / dt) as u32).unwrap();
     let (mut w, mut v) = (0.0f64, 0.0f64);
+    let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
+    let r0 = rel(&b);
     for _ in 0..(20.0 / dt) as u32 {
         b.step(dt, 1).unwrap();
         let st = b.state(top).unwrap();
         w = w.max(st.angular_velocity_w.length());
         v = v.max(st.velocity_w.length());
     }
-    (w, v)
+    (w, v, (rel(&b) - r0).length())
 }
 
 /// The bench's crowd at 1/(60 substeps) s: (more than 3 m above ground, tipped, off
@@ -112,9 +115,9 @@ fn main() {
             ("buggy", VehicleParams::buggy()),
         ] {
             for dt in [1.0 / 60.0, 1.0 / 240.0] {
-                let (w, v) = stack(p.clone(), dt);
+                let (w, v, drift) = stack(p.clone(), dt);
                 println!(
-                    "stack {name} dt 1/{:.0}: w {w:.2e} rad/s v {v:.2e} m/s",
+                    "stack {name} dt 1/{:.0}: w {w:.2e} rad/s v {v:.2e} m/s drift {drift:.2e} m",
                     1.0 / dt
                 );
             }

@@ -2,7 +2,8 @@
 //! car's chassis box meets another's through the chassis contact's damped spring (R8,
 //! `crate::chassis_contact`), the two bodies' springs in series, with the same
 //! inelastic stop of the approach and Coulomb friction bounded so it never reverses the
-//! sliding it opposes (R5).
+//! sliding it opposes (R5); static friction also holds the upper car's weight along the
+//! contact, the lower car taken as held by what is under it.
 //!
 //! Every force is worked out from the states at the start of the step, before any car
 //! moves (so the order the cars are stepped in, and the thread count, cannot matter),
@@ -711,28 +712,51 @@ fn add_pair_contact(
         ea * eb / (ea + eb)
     };
     let share = dt * count as f64;
-    for &(point, depth) in &m.points[..count] {
-        let v = a.point_velocity(point) - b.point_velocity(point);
-        let vn = v.dot(n);
-        // As the chassis contact: the spring up to its depth, the damper bounded by the
-        // stop of the approach within the step, and never less than that stop.
+    // First pass, as the chassis contact: the spring up to its depth, the damper
+    // bounded by the stop of the approach within the step, and never less than that
+    // stop.
+    let mut normals = [0.0; MAX_PAIR_POINTS];
+    for (fn_k, &(point, depth)) in normals.iter_mut().zip(&m.points[..count]) {
+        let vn = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
         let stop = if vn < 0.0 {
             pair_mass(point, n) * -vn / share
         } else {
             0.0
         };
-        let fn_ = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * vn).min(stop))
+        *fn_k = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * vn).min(stop))
             .max(stop)
             .max(0.0);
-        // Friction: what stops the sliding between the two within the step, at most
-        // friction * normal force.
+    }
+    let total: f64 = normals[..count].iter().sum();
+    // Static friction also holds the upper car's weight along the contact, as the
+    // chassis contact holds the body's on a slope: the lower car is taken as held by
+    // what is under it, and the upper one is the car the normal pushes up (A for
+    // n.z > 0), weighted by n.z so that side-by-side contacts hold no weight. Friction
+    // that only stopped the sliding let the weight back every step, and a car resting
+    // on another's slightly pitched roof crept (1.4e-4 m/s for the sedan at 1/240 s).
+    // The force on A, shared between the points as their normal forces are.
+    let (ga, gb) = (ma.params().gravity_w, mb.params().gravity_w);
+    let weight = gb.reject_from(n) * (mb.params().mass * (-n.z).max(0.0))
+        - ga.reject_from(n) * (ma.params().mass * n.z.max(0.0));
+    for (&(point, _), &fn_) in m.points[..count].iter().zip(&normals) {
+        let v = a.point_velocity(point) - b.point_velocity(point);
+        // Friction: what stops the sliding between the two within the step and holds
+        // this point's share of the weight, at most friction * normal force.
+        let mut tangential = if total > 0.0 {
+            weight * (fn_ / total)
+        } else {
+            Vec3::ZERO
+        };
         let v_t = v.reject_from(n);
         let slide = v_t.length();
-        let mut tangential = Vec3::ZERO;
         if slide > 0.0 {
             let dir = v_t * (1.0 / slide);
-            let stop_t = pair_mass(point, dir) * slide / share;
-            tangential = dir * -stop_t.min(friction * fn_);
+            tangential -= dir * (pair_mass(point, dir) * slide / share);
+        }
+        let limit = friction * fn_;
+        let mag = tangential.length();
+        if mag > limit {
+            tangential *= limit / mag;
         }
         let f = n * fn_ + tangential;
         out[0].add_at(f, point, a.position);

@@ -137,6 +137,46 @@ fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
 }
 
 #[test]
+fn a_car_resting_on_another_at_240_hz_neither_moves_nor_creeps() {
+    // B dropped 0.3 m onto A's roof, 20 s to settle, then 20 s watched. The lower car
+    // sits slightly pitched on its suspension, so B's weight has a component along A's
+    // roof; friction that only stopped the sliding within each step let it back every
+    // step, and B crept (the sedan 1.4e-4 m/s, 2.8 mm in 20 s).
+    for params in [
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    ] {
+        let mut b = Batch::new(Arc::new(Terrain::flat()));
+        let model = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
+        let h = box_size(&b.models()[0]).z;
+        let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+        let top = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+        let mut s = b.state(a).unwrap();
+        s.position_w.z += h + 0.3;
+        b.set_state(top, s).unwrap();
+        b.set_vehicle_contact(true);
+        b.step(DT, (20.0 / DT) as u32).unwrap();
+        let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
+        let start = rel(&b);
+        let (mut v_max, mut drift) = (0.0f64, 0.0f64);
+        for _ in 0..(20.0 / DT) as u32 {
+            b.step(DT, 1).unwrap();
+            v_max = v_max.max(b.state(top).unwrap().velocity_w.length());
+            drift = drift.max((rel(&b) - start).length());
+        }
+        let mass = b.models()[0].params().mass;
+        // At rest nothing moves: 1e-9 m/s and 1 um in 20 s are rounding (measured
+        // 2e-14 m/s and 1e-15 m).
+        assert!(
+            v_max < 1e-9,
+            "{mass} kg car on top moves at {v_max:.2e} m/s"
+        );
+        assert!(drift < 1e-6, "{mass} kg car on top crept {drift:.2e} m");
+    }
+}
+
+#[test]
 fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
     // B dropped 0.3 m onto A's roof, aligned. After 3 s B rests on A: its box bottom
     // sits on A's box top, down by the sag of the 4 contact points (the roof's
