@@ -581,18 +581,35 @@ fn row_width(fields: &[Field], rows: usize, out: &[f64]) -> Result<usize, BatchE
     }
 }
 
-/// Writes `fields` of row `s` side by side into `out` (their widths summed).
+/// Writes `fields` of each row of `rows` side by side into its `w` values of `out`
+/// (row k at `out[k * w..]`, `w` the fields' widths summed), one field at a time over
+/// all the rows. Field by field, the match on the field is taken once per field and row
+/// and only its arm runs: row by row (every field of a row, then the next row), the
+/// compiler hoisted the arithmetic of every arm (body-frame velocities, world down, the
+/// rotation matrix) out of the loop over the fields, about 300 instructions a row
+/// whatever was read.
 #[inline]
-fn write_fields<R: Row>(fields: &[Field], s: &R, out: &mut [f64]) {
+fn write_fields<'a, R: Row + 'a, I>(fields: &[Field], rows: I, out: &mut [f64], w: usize)
+where
+    I: Iterator<Item = &'a R> + Clone,
+{
     let mut at = 0;
-    for f in fields {
-        f.write(s, &mut out[at..at + f.width()]);
-        at += f.width();
+    for &f in fields {
+        let fw = f.width();
+        for (s, o) in rows.clone().zip(out.chunks_exact_mut(w)) {
+            f.write(s, &mut o[at..at + fw]);
+        }
+        at += fw;
     }
 }
 
+/// Rows a visiting read writes before it visits them: few enough that they are still in
+/// cache for the visit.
+const VISIT_BLOCK: usize = 64;
+
 /// For rows `first..first + rows.len()`: writes each row's `fields` into its `w` values
-/// of `out`, then calls `f(row, &those values, &mut user[row])`.
+/// of `out`, then calls `f(row, &those values, &mut user[row])`, a block of
+/// [`VISIT_BLOCK`] rows at a time.
 #[inline]
 fn read_and_visit<R: Row, T, F>(
     fields: &[Field],
@@ -605,10 +622,15 @@ fn read_and_visit<R: Row, T, F>(
 ) where
     F: Fn(usize, &[f64], &mut T),
 {
-    for (k, (s, u)) in rows.iter().zip(user).enumerate() {
-        let o = &mut out[k * w..(k + 1) * w];
-        write_fields(fields, s, o);
-        f(first + k, o, u);
+    let blocks = rows
+        .chunks(VISIT_BLOCK)
+        .zip(out.chunks_mut(VISIT_BLOCK * w))
+        .zip(user.chunks_mut(VISIT_BLOCK));
+    for (b, ((rows, out), user)) in blocks.enumerate() {
+        write_fields(fields, rows.iter(), out, w);
+        for (k, (o, u)) in out.chunks_exact(w).zip(user).enumerate() {
+            f(first + b * VISIT_BLOCK + k, o, u);
+        }
     }
 }
 
@@ -1293,11 +1315,7 @@ impl Batch {
         if w == 0 {
             return Ok(());
         }
-        each!(&self.rows, rows => {
-            for (row, s) in out.chunks_exact_mut(w).zip(rows) {
-                write_fields(fields, s, row);
-            }
-        });
+        each!(&self.rows, rows => write_fields(fields, rows.iter(), out, w));
         Ok(())
     }
 
@@ -1335,17 +1353,13 @@ impl Batch {
         if w == 0 {
             return Ok(());
         }
-        each!(&self.rows, all => {
-            for (o, &r) in out.chunks_exact_mut(w).zip(rows) {
-                write_fields(fields, &all[r], o);
-            }
-        });
+        each!(&self.rows, all => write_fields(fields, rows.iter().map(|&r| &all[r]), out, w));
         Ok(())
     }
 
     /// [`Batch::copy_fields`] spread over the batch's threads, with `f(row, &out_row,
-    /// &mut user[row])` called for each row as soon as its fields are written, on the
-    /// thread that wrote them (`user.len() == len()`): per-vehicle work on what was
+    /// &mut user[row])` called for each row soon after its fields are written (a block
+    /// of 64 rows is written, then visited), on the thread that wrote them (`user.len() == len()`): per-vehicle work on what was
     /// just read, such as an observation and a reward, in the same parallel pass as the
     /// read. Each row is written and given to `f` once; which thread makes which call,
     /// and in what order, is unspecified. A panic in `f` reaches the caller once every
