@@ -537,7 +537,8 @@ class DriveVectorEnv(VectorEnv):
     Sub-env i uses its own random generator, seeded ``seed + i`` by
     ``reset(seed=seed)``, so the copies match ``SyncVectorEnv`` of ``DriveEnv`` exactly;
     ``np_random`` is copy 0's generator and ``np_random_seed`` its seed.
-    ``reset(options={"reset_mask": mask})`` resets only the masked copies. Infos hold
+    ``reset(options={"reset_mask": mask})`` resets only the masked copies (``mask`` a
+    bool array of shape (N,) with at least one True, else ``ValueError``). Infos hold
     ``waypoints_reached`` and ``distance`` (N,) with their ``_`` masks.
 
     ``max_episode_steps`` (what ``gymnasium.make_vec(..., max_episode_steps=k)`` passes;
