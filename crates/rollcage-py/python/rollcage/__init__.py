@@ -5,8 +5,9 @@ simulation is the Rust core; this package is a thin face over it:
 
 - :class:`VehicleParams` -- every parameter by name, presets ``sedan``/``suv``/``buggy``,
   :meth:`VehicleParams.from_spec` from a spec sheet;
-- :class:`Terrain` -- plane, slope, heightfield from a numpy array, friction map
-  (:class:`FrictionMap`), ramps and boxes, the canonical scenes;
+- :class:`Terrain` -- plane, slope, heightfield from a numpy array, triangle mesh
+  (:meth:`Terrain.mesh`, :meth:`Terrain.from_obj`: bridges, overhangs, walls), friction
+  map (:class:`FrictionMap`), ramps and boxes, the canonical scenes;
 - :class:`Batch` -- N vehicles stepped in one native call, state read into numpy arrays
   shaped (N, width) (new arrays or ``out=``);
 - :class:`Vehicle` -- one car over a batch of one;
