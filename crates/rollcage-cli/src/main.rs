@@ -247,7 +247,9 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
                     .unwrap_or_else(|e| format!("(does not parse: {e})"));
                 outln!("{name:<24} {desc}");
             }
-            outln!("\nfiles in {}", Path::new(builtin::SCENARIO_DIR).display());
+            let dir = Path::new(builtin::SCENARIO_DIR);
+            let dir = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+            outln!("\nfiles in {}", dir.display());
             Ok(())
         }
         Command::Check { file } => {
@@ -295,10 +297,16 @@ fn dispatch(cmd: Command) -> Result<(), Failure> {
                         .display()
                 );
             }
+            // The make targets serve on 8080 unless told PORT=N.
+            let make_port = if port == 8080 {
+                String::new()
+            } else {
+                format!(" PORT={port}")
+            };
             outln!(
-                "Serve the viewer (`make run`, or `make view SCENARIO={file}` for both \
-                 steps) and open http://127.0.0.1:{port}/?scenario={name} ; you drive the \
-                 first car, the others start parked where the file puts them."
+                "Serve the viewer (`make run{make_port}`, or `make view SCENARIO={file}{make_port}` \
+                 for both steps) and open http://127.0.0.1:{port}/?scenario={name} ; you drive \
+                 the first car, the others start parked where the file puts them."
             );
             Ok(())
         }

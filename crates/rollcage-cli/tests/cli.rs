@@ -950,18 +950,25 @@ fn view_into_a_folder_the_viewer_does_not_serve_says_where_it_must_go() {
 #[test]
 fn view_prints_the_address_on_the_port_it_is_given() {
     let out_file = tmp("view-port.json");
-    for (args, address) in [
-        (vec![], "http://127.0.0.1:8080/?scenario=view-port.json"),
+    for (args, address, make) in [
+        (
+            vec![],
+            "http://127.0.0.1:8080/?scenario=view-port.json",
+            "`make run`",
+        ),
         (
             vec!["--port", "18601"],
             "http://127.0.0.1:18601/?scenario=view-port.json",
+            "`make run PORT=18601`",
         ),
     ] {
         let mut all = vec!["view", "demo", "--out", out_file.to_str().unwrap()];
         all.extend(args);
         let out = rollcage(&all);
         let text = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success() && text.contains(address), "{text}");
+        // The address, and the make command that serves on that port.
+        let shown = text.contains(address) && text.contains(make);
+        assert!(out.status.success() && shown, "{text}");
     }
     let out = rollcage(&[
         "view",
