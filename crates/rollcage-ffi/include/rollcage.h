@@ -683,7 +683,9 @@ RcStatus rc_world_interpolation_alpha(RcWorld world, double *out);
 
 // Writes the poses of all vehicles for drawing, [`RC_POSE_DOUBLES`] doubles each (see
 // there), interpolated between the last two steps by `alpha` in [0, 1] (1 = the
-// current state). `len` is the buffer's length in doubles.
+// current state): positions lerped, the body's rotation nlerped, and each wheel turned
+// by the part `alpha` of the spin the step gave it (so a wheel spinning over half a
+// turn a step is not drawn turning back). `len` is the buffer's length in doubles.
 RcStatus rc_world_write_poses(RcWorld world, double alpha, double *out, size_t len);
 
 // Writes a 64-bit FNV-1a hash of the exact bits of every vehicle's state (position,

@@ -1857,7 +1857,9 @@ pub unsafe extern "C" fn rc_world_interpolation_alpha(world: RcWorld, out: *mut 
 
 /// Writes the poses of all vehicles for drawing, [`RC_POSE_DOUBLES`] doubles each (see
 /// there), interpolated between the last two steps by `alpha` in [0, 1] (1 = the
-/// current state). `len` is the buffer's length in doubles.
+/// current state): positions lerped, the body's rotation nlerped, and each wheel turned
+/// by the part `alpha` of the spin the step gave it (so a wheel spinning over half a
+/// turn a step is not drawn turning back). `len` is the buffer's length in doubles.
 #[no_mangle]
 pub unsafe extern "C" fn rc_world_write_poses(
     world: RcWorld,
