@@ -352,13 +352,16 @@ pub fn wheel_pose(model: &VehicleModel, state: &VehicleState, i: usize) -> Optio
 /// [`wheel_pose`] of a wheel index below [`WHEEL_COUNT`].
 fn wheel_pose_of(model: &VehicleModel, state: &VehicleState, i: usize) -> WheelPose {
     let w = &state.wheels[i];
-    let rot = state.rotation_wb
-        * Quat::from_axis_angle(Vec3::Z, w.steer_angle)
-        * Quat::from_axis_angle(Vec3::Y, w.spin_angle);
     WheelPose {
         center_w: wheel_center_w(model, state, i),
-        rotation_wb: rot,
+        rotation_wb: wheel_rotation(state.rotation_wb, w.steer_angle, w.spin_angle),
     }
+}
+
+/// A wheel's rotation (wheel to world): the body's `rotation_wb`, then the steer (rad,
+/// about body z), then the spin (rad, about the axle, body y).
+fn wheel_rotation(rotation_wb: Quat, steer: f64, spin: f64) -> Quat {
+    rotation_wb * Quat::from_axis_angle(Vec3::Z, steer) * Quat::from_axis_angle(Vec3::Y, spin)
 }
 
 /// Centre of wheel `i` (below [`WHEEL_COUNT`]) in `state` (m, world): below its mount by
@@ -411,12 +414,10 @@ pub fn interpolated_pose(
         let (wa, wb) = (&a.wheels[i], &b.wheels[i]);
         let steer = wa.steer_angle + (wb.steer_angle - wa.steer_angle) * t;
         let spin = wa.spin_angle + spin_travel(wa.spin_angle, wb.spin_angle, wb.spin_rate, dt) * t;
-        let rotation_wb =
-            body * Quat::from_axis_angle(Vec3::Z, steer) * Quat::from_axis_angle(Vec3::Y, spin);
         let (ca, cb) = (wheel_center_w(model, a, i), wheel_center_w(model, b, i));
         WheelPose {
             center_w: lerp(ca, cb),
-            rotation_wb,
+            rotation_wb: wheel_rotation(body, steer, spin),
         }
     };
     VehiclePose {
