@@ -78,11 +78,10 @@ pub struct PyBatch {
     /// Ids of the models, by index (`ModelId` has no public constructor).
     models: Vec<ModelId>,
     dt: f64,
-    /// The terrain (a clone of `terrain_obj`'s, the same `Arc`), for the Rust side.
-    terrain: PyTerrain,
-    /// The Python `Terrain` object the batch was made on: what `terrain` returns and what
-    /// a pickle stores, so that a pickle of a batch and its terrain (an env holding both)
-    /// stores the terrain once, and `batch.terrain is batch.terrain`.
+    /// The Python `Terrain` object the batch was made on (its `Arc` is the one `inner`
+    /// steps on): what `terrain` returns and what a pickle stores, so that a pickle of a
+    /// batch and its terrain (an env holding both) stores the terrain once, and
+    /// `batch.terrain is batch.terrain`.
     terrain_obj: Py<PyTerrain>,
     /// (N, 4) control rows handed to `Batch::set_controls_rows`, kept to avoid allocating.
     scratch: Vec<f64>,
@@ -96,8 +95,7 @@ pub struct PyBatch {
 impl PyBatch {
     pub(crate) fn build(terrain_obj: Py<PyTerrain>, threads: usize, dt: f64) -> PyResult<Self> {
         rollcage::step::check_time_step(dt).map_err(|e| value_err(format!("`dt`: {e}")))?;
-        let terrain = terrain_obj.get().clone();
-        let mut inner = Batch::new(terrain.inner.clone());
+        let mut inner = Batch::new(terrain_obj.get().inner.clone());
         inner
             .set_threads(threads)
             .map_err(|e| batch_err(e, "threads"))?;
@@ -105,7 +103,6 @@ impl PyBatch {
             inner,
             models: Vec::new(),
             dt,
-            terrain,
             terrain_obj,
             scratch: Vec::new(),
             id_hint: HashMap::new(),
@@ -300,7 +297,7 @@ impl PyBatch {
         check_pose(&[x, y, yaw, lift], "`pose`: ")?;
         let state = start_state(
             &self.inner.models()[m.index()],
-            &self.terrain.inner,
+            self.inner.terrain(),
             &[x, y, yaw, lift],
             speed,
         );
@@ -336,7 +333,7 @@ impl PyBatch {
         let states: Vec<VehicleState> = pose
             .chunks_exact(4)
             .zip(&speed)
-            .map(|(p, &v)| start_state(model_ref, &self.terrain.inner, p, v))
+            .map(|(p, &v)| start_state(model_ref, self.inner.terrain(), p, v))
             .collect();
         for (j, s) in states.iter().enumerate() {
             Batch::check_state(s)
@@ -469,11 +466,11 @@ impl PyBatch {
             let m = self.inner.model_of(id).map_err(|e| batch_err(e, ""))?;
             let model = &self.inner.models()[m.index()];
             let s = match &below {
-                None => start_state(model, &self.terrain.inner, p, v),
+                None => start_state(model, self.inner.terrain(), p, v),
                 Some(z) => {
                     let mut s = rollcage::spawn_state_below(
                         model,
-                        &self.terrain.inner,
+                        self.inner.terrain(),
                         p[0],
                         p[1],
                         z[j],
