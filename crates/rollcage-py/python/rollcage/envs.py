@@ -71,6 +71,7 @@ _HALF_MAP = 0.5 * MAP_SIZE - 2.0
 _START_LIMIT = 40.0  # m: starts are drawn with |x|, |y| < this
 _WAYPOINT_LIMIT = 100.0  # m: waypoints are clipped to |x|, |y| <= this
 _TILT_LIMIT_COS = float(np.cos(np.radians(70.0)))
+_DEFAULT_MAX_STEPS = 1200  # env steps per episode unless told (20 s at 1/60 s)
 
 
 def observation_bounds(frame_time: float = 1.0 / 60.0) -> tuple[np.ndarray, np.ndarray]:
@@ -223,7 +224,7 @@ class DriveTask:
         params: VehicleParams | None = None,
         frame_time: float = 1.0 / 60.0,
         substeps: int = 1,
-        max_steps: int = 1200,
+        max_steps: int = _DEFAULT_MAX_STEPS,
         n_waypoints: int = 5,
         reach_radius: float = 4.0,
         waypoint_bonus: float = 5.0,
@@ -578,7 +579,7 @@ class DriveVectorEnv(VectorEnv):
             # a single env as a TimeLimit wrapper: here the task's own, the lower of the two.
             if int(max_episode_steps) < 1:
                 raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
-            task["max_steps"] = min(int(task.get("max_steps", 1200)), int(max_episode_steps))
+            task["max_steps"] = min(int(task.get("max_steps", _DEFAULT_MAX_STEPS)), int(max_episode_steps))
         self.num_envs = int(num_envs)
         self.render_mode = None
         self.copy = bool(copy)
