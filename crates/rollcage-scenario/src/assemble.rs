@@ -890,12 +890,20 @@ fn telemetry_rows(vehicles: usize, steps: u64, record_every: u64) -> u64 {
     (vehicles as u64).saturating_mul(steps / record_every.max(1) + 1)
 }
 
+/// Bytes of memory `rows` telemetry rows take.
+fn telemetry_bytes_of(rows: u64) -> u64 {
+    rows.saturating_mul(std::mem::size_of::<crate::run::Sample>() as u64)
+}
+
 impl Prepared {
     /// Bytes of memory the run's telemetry takes (every vehicle's rows; at most
     /// [`MAX_TELEMETRY_BYTES`], which [`crate::load_file`] enforces).
     pub fn telemetry_bytes(&self) -> u64 {
-        telemetry_rows(self.vehicles.len(), self.steps, self.record_every)
-            .saturating_mul(std::mem::size_of::<crate::run::Sample>() as u64)
+        telemetry_bytes_of(telemetry_rows(
+            self.vehicles.len(),
+            self.steps,
+            self.record_every,
+        ))
     }
 
     /// Bytes of memory recording a replay of the run takes: each vehicle's control at
@@ -970,7 +978,7 @@ pub(crate) fn prepare(scenario: Scenario, base_dir: &Path) -> Result<Prepared, I
     // A run keeps every row in memory: refused here, with what to change, rather than
     // aborting on a failed allocation part way through the run.
     let rows = telemetry_rows(scenario.vehicles.len(), steps, record_every);
-    let bytes = rows.saturating_mul(std::mem::size_of::<crate::run::Sample>() as u64);
+    let bytes = telemetry_bytes_of(rows);
     if bytes > MAX_TELEMETRY_BYTES {
         return Err(bad(
             "record_hz",
