@@ -11,16 +11,19 @@ use std::sync::Arc;
 use rollcage::batch::Batch;
 use rollcage::{scenes, Terrain, Vehicle, VehicleModel, VehicleParams};
 
-/// A car dropped 0.3 m onto another's roof: (largest angular speed (rad/s), largest
-/// speed (m/s), how far it moved on the lower car (m)) of the top car over 20 s after
-/// 20 s to settle.
-fn stack(params: VehicleParams, dt: f64) -> (f64, f64, f64) {
+/// Car `upper` dropped 0.3 m onto car `lower`'s roof: (largest angular speed (rad/s),
+/// largest speed (m/s), how far it moved on the lower car (m)) of the top car over 20 s
+/// after 20 s to settle.
+fn stack(lower: VehicleParams, upper: VehicleParams, dt: f64) -> (f64, f64, f64) {
     let mut b = Batch::new(Arc::new(Terrain::flat()));
-    let model = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
-    let h = b.models()[0].params().chassis.half_extents.z * 2.0;
-    let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-    let top = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-    let mut s = b.state(a).unwrap();
+    let h = lower.chassis.half_extents.z * 2.0;
+    let ml = b.add_model(VehicleModel::new(lower).unwrap()).unwrap();
+    let mu = b.add_model(VehicleModel::new(upper).unwrap()).unwrap();
+    let a = b.add_on_ground(ml, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let top = b.add_on_ground(mu, 0.0, 0.0, 0.0, 0.0).unwrap();
+    // Both rest on the ground at their own ride heights; the top one is raised by the
+    // lower body's height and 0.3 m.
+    let mut s = b.state(top).unwrap();
     s.position_w.z += h + 0.3;
     b.set_state(top, s).unwrap();
     b.set_vehicle_contact(true);
@@ -109,13 +112,21 @@ fn main() {
     let all = what.is_empty();
     let has = |k: &str| all || what.iter().any(|w| w == k);
     if has("stack") {
-        for (name, p) in [
+        let presets = [
             ("sedan", VehicleParams::sedan()),
             ("suv", VehicleParams::suv()),
             ("buggy", VehicleParams::buggy()),
-        ] {
-            for dt in [1.0 / 60.0, 1.0 / 240.0] {
-                let (w, v, drift) = stack(p.clone(), dt);
+        ];
+        // The same car on itself, then the heaviest on the lightest and back.
+        let pairs = [(0, 0), (1, 1), (2, 2), (2, 1), (1, 2)];
+        for (lo, up) in pairs {
+            for dt in [1.0 / 30.0, 1.0 / 60.0, 1.0 / 240.0] {
+                let (w, v, drift) = stack(presets[lo].1.clone(), presets[up].1.clone(), dt);
+                let name = if lo == up {
+                    presets[lo].0.to_string()
+                } else {
+                    format!("{} on {}", presets[up].0, presets[lo].0)
+                };
                 println!(
                     "stack {name} dt 1/{:.0}: w {w:.2e} rad/s v {v:.2e} m/s drift {drift:.2e} m",
                     1.0 / dt

@@ -712,18 +712,36 @@ fn add_pair_contact(
         ea * eb / (ea + eb)
     };
     let share = dt * count as f64;
-    // First pass, as the chassis contact: the spring up to its depth, the damper
-    // bounded by the stop of the approach within the step, and never less than that
-    // stop.
+    // First pass, as the chassis contact: the spring up to its depth and the damper,
+    // the damper taken implicitly over the pair's points (`implicit_damped_approach`)
+    // and bounded by the stop of the approach within the step, the force never less
+    // than that stop. Explicit, the dampers of a car resting on another's roof
+    // overshot at 1/60 s and it rocked for good (the buggy on a buggy at 0.5 rad/s, an
+    // SUV on a buggy at 1.9 rad/s, sliding 1.2 m in 20 s).
+    //
+    // The force is also bounded so that it alone never separates the two faster than
+    // `MAX_PUSH_SPEED` by the step's end, plus the upper car's weight along the normal
+    // while the pair is not yet separating (the allowance fades out on the way to that
+    // speed). Box2D v3 bounds its contacts' push-out the same way
+    // (`b2WorldDef::maxContactPushSpeed`). Without the bound, cars that spawn or are
+    // teleported overlapping past the springs' working depth were thrown apart by the
+    // full spring, and the implicit dampers, unlike the explicit ones, did not cancel it:
+    // of the bench's 16 384 sedans spawned 2.8 m apart, 2 964 climbed more than 3 m over
+    // the others within 38 frames at 1/60 s.
     let mut normals = [0.0; MAX_PAIR_POINTS];
-    for (fn_k, &(point, depth)) in normals.iter_mut().zip(&m.points[..count]) {
+    let damped = implicit_damped_approach(&a, &b, &m, damper, dt);
+    let (ga, gb) = (ma.params().gravity_w, mb.params().gravity_w);
+    // The upper car's weight along the normal, per point: A's for n.z > 0, B's below.
+    let hold = (ma.params().mass * (-ga.dot(n)).max(0.0) + mb.params().mass * gb.dot(n).max(0.0))
+        / count as f64;
+    for (k, (fn_k, &(point, depth))) in normals.iter_mut().zip(&m.points[..count]).enumerate() {
         let vn = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
-        let stop = if vn < 0.0 {
-            pair_mass(point, n) * -vn / share
-        } else {
-            0.0
-        };
-        *fn_k = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * vn).min(stop))
+        let mass = pair_mass(point, n);
+        let stop = if vn < 0.0 { mass * -vn / share } else { 0.0 };
+        let push = mass * (MAX_PUSH_SPEED - vn) / share
+            + hold * (1.0 - vn / MAX_PUSH_SPEED).clamp(0.0, 1.0);
+        *fn_k = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * damped[k]).min(stop))
+            .min(push)
             .max(stop)
             .max(0.0);
     }
@@ -735,7 +753,6 @@ fn add_pair_contact(
     // that only stopped the sliding let the weight back every step, and a car resting
     // on another's slightly pitched roof crept (1.4e-4 m/s for the sedan at 1/240 s).
     // The force on A, shared between the points as their normal forces are.
-    let (ga, gb) = (ma.params().gravity_w, mb.params().gravity_w);
     let weight = gb.reject_from(n) * (mb.params().mass * (-n.z).max(0.0))
         - ga.reject_from(n) * (ma.params().mass * n.z.max(0.0));
     for (&(point, _), &fn_) in m.points[..count].iter().zip(&normals) {
@@ -763,6 +780,75 @@ fn add_pair_contact(
         out[1].add_at(-f, point, b.position);
     }
     count as u32
+}
+
+/// The fastest two chassis in contact are pushed apart (m/s): a pair's normal force
+/// alone never separates its points faster than this by the end of a step. 2 m/s is
+/// about the speed at which the explicit pair dampers used to cancel the springs (2.3
+/// m/s for two sedans). Measured with `examples/contact_limits.rs` at 1/60 s: from 2 to 3
+/// m/s no car of the bench's crowd climbs onto another and no stack of two presets
+/// rocks; at 4 m/s 369 of the crowd climb, at 1 m/s an SUV on a buggy rocks at 0.07 rad/s.
+const MAX_PUSH_SPEED: f64 = 2.0;
+
+/// The relative normal velocity (m/s) of each contact point of a pair at the end of the
+/// step under the pair's dampers alone (damper `c` at each point), taken implicitly as
+/// the chassis contact takes its own: with `K` the pair's inverse mass seen by the
+/// points along the normal (`K_ij = J_i W J_j^T`, both bodies), backward Euler gives
+/// `v' = (I + c dt K)^-1 v`, stable at any step and the explicit damper as dt -> 0.
+fn implicit_damped_approach(
+    a: &BodyFrame,
+    b: &BodyFrame,
+    m: &Manifold,
+    c: f64,
+    dt: f64,
+) -> [f64; MAX_PAIR_POINTS] {
+    let n = m.normal;
+    let count = m.count;
+    let mut ra = [Vec3::ZERO; MAX_PAIR_POINTS];
+    let mut rb = [Vec3::ZERO; MAX_PAIR_POINTS];
+    let mut sys = [[0.0; MAX_PAIR_POINTS + 1]; MAX_PAIR_POINTS];
+    for (k, &(p, _)) in m.points[..count].iter().enumerate() {
+        ra[k] = (p - a.position).cross(n);
+        rb[k] = (p - b.position).cross(n);
+        sys[k][MAX_PAIR_POINTS] = (a.point_velocity(p) - b.point_velocity(p)).dot(n);
+    }
+    for i in 0..count {
+        let (wa, wb) = (a.inv_inertia.mul_vec(ra[i]), b.inv_inertia.mul_vec(rb[i]));
+        for j in 0..count {
+            let k_ij = a.inv_mass + b.inv_mass + wa.dot(ra[j]) + wb.dot(rb[j]);
+            sys[i][j] = c * dt * k_ij + if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    // Gaussian elimination with partial pivoting; I + (c dt) K with K positive
+    // semi-definite is never singular.
+    for p in 0..count {
+        let mut best = p;
+        for r in p + 1..count {
+            if sys[r][p].abs() > sys[best][p].abs() {
+                best = r;
+            }
+        }
+        sys.swap(p, best);
+        let pivot_row = sys[p];
+        for row in &mut sys[p + 1..count] {
+            let f = row[p] / pivot_row[p];
+            if f != 0.0 {
+                for (x, y) in row[p..count].iter_mut().zip(&pivot_row[p..count]) {
+                    *x -= f * y;
+                }
+                row[MAX_PAIR_POINTS] -= f * pivot_row[MAX_PAIR_POINTS];
+            }
+        }
+    }
+    let mut x = [0.0; MAX_PAIR_POINTS];
+    for r in (0..count).rev() {
+        let mut sum = sys[r][MAX_PAIR_POINTS];
+        for col in r + 1..count {
+            sum -= sys[r][col] * x[col];
+        }
+        x[r] = sum / sys[r][r];
+    }
+    x
 }
 
 #[cfg(test)]

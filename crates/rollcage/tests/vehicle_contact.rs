@@ -89,6 +89,44 @@ fn a_head_on_impact_in_the_air_keeps_momentum_and_is_between_inelastic_and_elast
 }
 
 #[test]
+fn cars_placed_overlapping_are_pushed_apart_no_faster_than_the_push_out_bound() {
+    // Two equal cars 100 m above flat ground, at rest, B placed 1 m into A along x: past
+    // the springs' working depth, so the full spring pushes them apart. The pair's
+    // normal force may not separate a point faster than 2 m/s by a step's end
+    // (`MAX_PUSH_SPEED` in vehicle_contact.rs), so they part at no more than that, and
+    // momentum stays 0. Gravity acts on both alike.
+    for overlap in [0.3, 1.0, 2.0] {
+        let mut b = Batch::new(Arc::new(Terrain::flat()));
+        let model = b.add_model(sedan_in_vacuum()).unwrap();
+        let len = box_size(&b.models()[0]).x;
+        let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 100.0).unwrap();
+        let c = b
+            .add_on_ground(model, len - overlap, 0.0, 0.0, 100.0)
+            .unwrap();
+        b.set_vehicle_contact(true);
+        b.step(DT, (2.0 / DT) as u32).unwrap();
+        let (va, vb) = (
+            b.state(a).unwrap().velocity_w,
+            b.state(c).unwrap().velocity_w,
+        );
+        assert!(
+            va.x.abs() < 1e-9 || (va.x + vb.x).abs() < 1e-9,
+            "momentum {va:?} {vb:?}"
+        );
+        // 5 %: the bound is kept per point, on the pair's mass at that point with the
+        // force shared by the points, and the centres also carry the pitch the push
+        // gives the bodies (measured 2.07 m/s; the explicit dampers gave 2.25-2.30 and
+        // the implicit ones without the bound 2.60).
+        let parting = vb.x - va.x;
+        assert!(
+            parting <= 2.0 * 1.05,
+            "{overlap} m overlap: the cars part at {parting} m/s"
+        );
+        assert!(parting > 0.0, "{overlap} m overlap: not pushed apart");
+    }
+}
+
+#[test]
 fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
     // A at full throttle from 3 m behind B, which stands with its handbrake on, for
     // 6 s. Their boxes, in line on flat ground, must never overlap by more than the
@@ -177,11 +215,70 @@ fn a_car_resting_on_another_at_240_hz_neither_moves_nor_creeps() {
 }
 
 #[test]
+fn a_car_resting_on_another_stops_rocking_at_a_60_hz_step() {
+    // `upper` dropped 0.3 m onto `lower`'s roof, 20 s to settle, then 20 s watched at
+    // 1/60 s. With explicit pair dampers the upper car rocked on the roof's corners for
+    // good: 0.50 rad/s (buggy on buggy), 0.24 (suv), 0.03 (sedan), and the SUV on the
+    // buggy at 1.9 rad/s, sliding 1.2 m.
+    let dt = 1.0 / 60.0;
+    let (sedan, suv, buggy) = (
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    );
+    for (lower, upper) in [
+        (&sedan, &sedan),
+        (&suv, &suv),
+        (&buggy, &buggy),
+        (&buggy, &suv),
+        (&suv, &buggy),
+    ] {
+        let mut b = Batch::new(Arc::new(Terrain::flat()));
+        let ml = b
+            .add_model(VehicleModel::new(lower.clone()).unwrap())
+            .unwrap();
+        let mu = b
+            .add_model(VehicleModel::new(upper.clone()).unwrap())
+            .unwrap();
+        let h = box_size(&b.models()[0]).z;
+        let a = b.add_on_ground(ml, 0.0, 0.0, 0.0, 0.0).unwrap();
+        let top = b.add_on_ground(mu, 0.0, 0.0, 0.0, 0.0).unwrap();
+        let mut s = b.state(top).unwrap();
+        s.position_w.z += h + 0.3;
+        b.set_state(top, s).unwrap();
+        b.set_vehicle_contact(true);
+        b.step(dt, (20.0 / dt) as u32).unwrap();
+        let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
+        let start = rel(&b);
+        let (mut w_max, mut drift) = (0.0f64, 0.0f64);
+        for _ in 0..(20.0 / dt) as u32 {
+            b.step(dt, 1).unwrap();
+            w_max = w_max.max(b.state(top).unwrap().angular_velocity_w.length());
+            drift = drift.max((rel(&b) - start).length());
+        }
+        let names = (lower.mass, upper.mass);
+        // At rest the body neither turns nor slides: 1e-5 rad/s and 0.1 mm in 20 s are
+        // 1e4 times below the rocking before (measured after: under 1e-6 rad/s and
+        // 1e-6 m).
+        assert!(
+            w_max < 1e-5,
+            "{names:?} kg: the car on top turns at {w_max:.2e} rad/s"
+        );
+        assert!(
+            drift < 1e-4,
+            "{names:?} kg: the car on top slid {drift:.2e} m"
+        );
+    }
+}
+
+#[test]
 fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
-    // B dropped 0.3 m onto A's roof, aligned. After 3 s B rests on A: its box bottom
-    // sits on A's box top, down by the sag of the 4 contact points (the roof's
-    // corners), each two chassis springs of m omega^2 / 4 in series: 4 (m omega^2 / 8)
-    // x = m g, x = 2 g / omega^2 (2 cm at 5 Hz). A's wheels carry both cars: 2 m g.
+    // B dropped 0.3 m onto A's roof, aligned. After 5 s B rests on A: its box bottom
+    // sits on A's box top, down by the sag of the n contact points, each two chassis
+    // springs of m omega^2 / 4 in series: n (m omega^2 / 8) x = m g, x = 8 g / (n
+    // omega^2) (2 cm at 5 Hz for the roof's 4 corners; B rests pitched by about 1 mrad,
+    // its centre of mass ahead of its box's, which can add points on an edge). A's
+    // wheels carry both cars: 2 m g.
     let terrain = Arc::new(Terrain::flat());
     let mut b = Batch::new(terrain);
     let model = b
@@ -196,13 +293,16 @@ fn a_car_resting_on_another_puts_its_weight_on_the_lower_cars_wheels() {
     s.position_w.z = z0 + h + 0.3;
     b.set_state(top, s).unwrap();
     b.set_vehicle_contact(true);
-    for _ in 0..(3.0 / DT) as usize {
+    // 5 s: the stack still bounces on A's suspension at 3 s (0.03 m/s at 1/4000 s);
+    // the explicit pair dampers had over-damped it to 0.002 m/s at 1/240 s.
+    for _ in 0..(5.0 / DT) as usize {
         b.step(DT, 1).unwrap();
     }
     let (sa, st) = (b.state(a).unwrap(), b.state(top).unwrap());
     let gap = st.position_w.z - sa.position_w.z;
     let omega = 2.0 * std::f64::consts::PI * m.params().chassis_contact_frequency_hz;
-    let sag = 2.0 * m.params().gravity_w.length() / (omega * omega);
+    let points = b.vehicle_contact_points_of(top).unwrap() as f64;
+    let sag = 8.0 * m.params().gravity_w.length() / (points * omega * omega);
     // 2 mm: the spring force is exact at rest; the cars' pitch on their suspensions
     // moves the roof corners by a little.
     assert!(
