@@ -45,8 +45,10 @@ pub const RC_ABI_VERSION: u32 = 1;
 pub const RC_POSE_DOUBLES: usize = 35;
 /// Most vehicles one world holds.
 pub const RC_MAX_VEHICLES: u32 = 100_000;
-/// Most steps [`rc_world_set_max_steps_per_frame`] accepts for one frame.
+/// Most steps [`rc_world_set_max_steps_per_frame`] accepts for one frame (the core's
+/// `MAX_STEPS_PER_FRAME`).
 pub const RC_MAX_STEPS_PER_FRAME: u32 = 65535;
+const _: () = assert!(RC_MAX_STEPS_PER_FRAME == rollcage::MAX_STEPS_PER_FRAME);
 /// Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
 /// vehicle of a full world, about 90 MB (the core's `MAX_CONTACT_PAIRS`).
 pub const RC_MAX_CONTACT_PAIRS: u32 = 8 * RC_MAX_VEHICLES;

@@ -441,7 +441,7 @@ impl World {
     /// Sets the step of [`World::advance`]; a step that is not a valid time step is
     /// refused and leaves the clock as it was.
     pub fn set_fixed_step(&mut self, dt: f64) -> Result<()> {
-        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame)
+        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame())
             .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))?;
         Ok(())
     }
@@ -449,19 +449,17 @@ impl World {
     /// Sets the most steps [`World::advance`] takes for one frame (1 to 65535); the step
     /// and the accumulated frame time are kept.
     pub fn set_max_steps_per_frame(&mut self, steps: u32) -> Result<()> {
-        if !(1..=RC_MAX_STEPS_PER_FRAME).contains(&steps) {
-            return Err(Error::new(
+        self.clock.set_max_steps_per_frame(steps).map_err(|_| {
+            Error::new(
                 RcStatus::InvalidArgument,
                 format!("`steps` = {steps} must be in [1, {RC_MAX_STEPS_PER_FRAME}]"),
-            ));
-        }
-        self.clock.max_steps_per_frame = steps;
-        Ok(())
+            )
+        })
     }
 
     /// The most steps [`World::advance`] takes for one frame.
     pub fn max_steps_per_frame(&self) -> u32 {
-        self.clock.max_steps_per_frame
+        self.clock.max_steps_per_frame()
     }
 
     /// Readies the coming step: remembers every state in `previous` and, for the cars on

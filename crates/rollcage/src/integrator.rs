@@ -75,19 +75,26 @@ fn gyroscopic_implicit(inertia_b: &Mat3, w: Vec3, dt: f64) -> Vec3 {
     }
 }
 
+/// Most steps a [`FixedStepClock`] takes for one frame (its `max_steps_per_frame` is 1 to
+/// this): 65 535 steps of the largest step are 55 min of simulated time, so a larger cap
+/// would only let one frame's call run for minutes. The C ABI's `RC_MAX_STEPS_PER_FRAME`.
+pub const MAX_STEPS_PER_FRAME: u32 = 65_535;
+
 /// Turns variable frame times into whole fixed steps, and reports how far the
 /// simulation is into the next step so a renderer can interpolate between the last two
 /// states (Glenn Fiedler's "fix your timestep").
 ///
 /// The step is always a valid time step ([`crate::step::check_time_step`]): it is set
 /// only by [`FixedStepClock::new`] and [`FixedStepClock::resume`], which refuse any
-/// other (a zero step made the accumulator NaN and stopped the clock for good).
+/// other (a zero step made the accumulator NaN and stopped the clock for good). The
+/// most steps per frame is always 1 to [`MAX_STEPS_PER_FRAME`] (a cap of 0 stopped the
+/// clock for good too).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FixedStepClock {
     dt: f64,
     /// Most steps taken for one frame; extra time is dropped (slow motion rather than a
     /// spiral of death when the host cannot keep up).
-    pub max_steps_per_frame: u32,
+    max_steps_per_frame: u32,
     accumulated: f64,
 }
 
@@ -106,8 +113,9 @@ impl FixedStepClock {
     /// A clock with step `dt` (s) that takes at most `max_steps_per_frame` per frame,
     /// nothing accumulated. Refused ([`ClockError::BadTimeStep`]) unless `dt` is a
     /// valid time step ([`crate::step::check_time_step`]: finite, in
-    /// [[`crate::MIN_TIME_STEP`], [`crate::MAX_TIME_STEP`]]), as
-    /// [`FixedStepClock::resume`] refuses it.
+    /// [[`crate::MIN_TIME_STEP`], [`crate::MAX_TIME_STEP`]]), and
+    /// ([`ClockError::BadMaxSteps`]) unless `max_steps_per_frame` is 1 to
+    /// [`MAX_STEPS_PER_FRAME`], as [`FixedStepClock::resume`] refuses them.
     pub fn new(dt: f64, max_steps_per_frame: u32) -> Result<FixedStepClock, ClockError> {
         FixedStepClock::resume(dt, max_steps_per_frame, 0.0)
     }
@@ -119,15 +127,16 @@ impl FixedStepClock {
 
     /// A clock that continues from `accumulated` seconds of frame time not simulated yet
     /// (what [`FixedStepClock::accumulated`] returned), as a restored snapshot does.
-    /// Refused unless `dt` is a valid time step ([`crate::step::check_time_step`]) and
-    /// `accumulated` is finite and in `[0, dt)`, the range [`FixedStepClock::advance`]
-    /// keeps it in.
+    /// Refused unless `dt` is a valid time step ([`crate::step::check_time_step`]),
+    /// `max_steps_per_frame` is 1 to [`MAX_STEPS_PER_FRAME`] and `accumulated` is finite
+    /// and in `[0, dt)`, the range [`FixedStepClock::advance`] keeps it in.
     pub fn resume(
         dt: f64,
         max_steps_per_frame: u32,
         accumulated: f64,
     ) -> Result<FixedStepClock, ClockError> {
         check_time_step(dt).map_err(|_| ClockError::BadTimeStep(dt))?;
+        check_max_steps(max_steps_per_frame)?;
         if !(accumulated >= 0.0 && accumulated < dt) {
             return Err(ClockError::BadAccumulated { accumulated, dt });
         }
@@ -136,6 +145,21 @@ impl FixedStepClock {
             max_steps_per_frame,
             accumulated,
         })
+    }
+
+    /// The most steps [`FixedStepClock::advance`] takes for one frame (1 to
+    /// [`MAX_STEPS_PER_FRAME`]).
+    pub fn max_steps_per_frame(&self) -> u32 {
+        self.max_steps_per_frame
+    }
+
+    /// Sets the most steps [`FixedStepClock::advance`] takes for one frame; refused
+    /// ([`ClockError::BadMaxSteps`], the clock unchanged) unless 1 to
+    /// [`MAX_STEPS_PER_FRAME`]. The step and the accumulated time are kept.
+    pub fn set_max_steps_per_frame(&mut self, steps: u32) -> Result<(), ClockError> {
+        check_max_steps(steps)?;
+        self.max_steps_per_frame = steps;
+        Ok(())
     }
 
     /// Frame time (s) added by [`FixedStepClock::advance`] but not simulated yet: in
@@ -174,12 +198,23 @@ impl FixedStepClock {
     }
 }
 
-/// Why [`FixedStepClock::new`] or [`FixedStepClock::resume`] refused a clock.
+fn check_max_steps(steps: u32) -> Result<(), ClockError> {
+    if (1..=MAX_STEPS_PER_FRAME).contains(&steps) {
+        Ok(())
+    } else {
+        Err(ClockError::BadMaxSteps(steps))
+    }
+}
+
+/// Why [`FixedStepClock::new`], [`FixedStepClock::resume`] or
+/// [`FixedStepClock::set_max_steps_per_frame`] refused a clock.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ClockError {
     /// The step is not finite or outside [[`crate::MIN_TIME_STEP`],
     /// [`crate::MAX_TIME_STEP`]].
     BadTimeStep(f64),
+    /// The most steps per frame is 0 or above [`MAX_STEPS_PER_FRAME`].
+    BadMaxSteps(u32),
     /// The accumulated time is not finite or not in `[0, dt)`.
     BadAccumulated {
         /// The accumulated time given (s).
@@ -193,6 +228,10 @@ impl core::fmt::Display for ClockError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             ClockError::BadTimeStep(dt) => StepError::BadTimeStep(*dt).fmt(f),
+            ClockError::BadMaxSteps(steps) => write!(
+                f,
+                "most steps per frame {steps} must be 1 to {MAX_STEPS_PER_FRAME}"
+            ),
             ClockError::BadAccumulated { accumulated, dt } => write!(
                 f,
                 "accumulated frame time {accumulated} s must be finite and in [0, dt = {dt} s)"
@@ -222,7 +261,7 @@ mod tests {
     fn a_clock_resumes_only_from_what_advance_can_leave() {
         let mut c = FixedStepClock::new(0.01, 8).unwrap();
         c.advance(0.037);
-        let r = FixedStepClock::resume(c.dt(), c.max_steps_per_frame, c.accumulated()).unwrap();
+        let r = FixedStepClock::resume(c.dt(), c.max_steps_per_frame(), c.accumulated()).unwrap();
         assert_eq!(r, c);
         for (dt, acc) in [
             (0.01, -1e-9),
@@ -266,10 +305,35 @@ mod tests {
         }
         let c = FixedStepClock::new(0.01, 8).unwrap();
         assert_eq!(
-            (c.dt(), c.max_steps_per_frame, c.accumulated()),
+            (c.dt(), c.max_steps_per_frame(), c.accumulated()),
             (0.01, 8, 0.0)
         );
         let d = FixedStepClock::default();
-        assert_eq!(FixedStepClock::new(d.dt(), d.max_steps_per_frame), Ok(d));
+        assert_eq!(FixedStepClock::new(d.dt(), d.max_steps_per_frame()), Ok(d));
+    }
+
+    #[test]
+    fn a_cap_of_no_steps_per_frame_or_past_the_bound_is_refused_and_leaves_the_clock() {
+        // A cap of 0 would never step again; past the bound one frame could run for
+        // minutes.
+        for bad in [0, MAX_STEPS_PER_FRAME + 1, u32::MAX] {
+            assert_eq!(
+                FixedStepClock::new(0.01, bad),
+                Err(ClockError::BadMaxSteps(bad))
+            );
+            assert_eq!(
+                FixedStepClock::resume(0.01, bad, 0.0),
+                Err(ClockError::BadMaxSteps(bad))
+            );
+            let mut c = FixedStepClock::new(0.01, 8).unwrap();
+            assert_eq!(
+                c.set_max_steps_per_frame(bad),
+                Err(ClockError::BadMaxSteps(bad))
+            );
+            assert_eq!(c.max_steps_per_frame(), 8);
+        }
+        let mut c = FixedStepClock::new(0.01, 1).unwrap();
+        assert_eq!(c.set_max_steps_per_frame(MAX_STEPS_PER_FRAME), Ok(()));
+        assert_eq!(c.advance(f64::INFINITY), MAX_STEPS_PER_FRAME);
     }
 }

@@ -58,7 +58,9 @@ mod workers;
 
 pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleId};
 pub use controls::{ControlError, Controls};
-pub use integrator::{ClockError, FixedStepClock, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED};
+pub use integrator::{
+    ClockError, FixedStepClock, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, MAX_STEPS_PER_FRAME,
+};
 pub use math::{Quat, Vec3};
 pub use model::{VehicleModel, CHASSIS_POINT_COUNT};
 pub use params::{

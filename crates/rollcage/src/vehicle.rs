@@ -2,7 +2,7 @@
 //! vehicle. It runs the same step as the batch.
 
 use crate::controls::{ControlError, Controls};
-use crate::integrator::FixedStepClock;
+use crate::integrator::{ClockError, FixedStepClock};
 use crate::math::{Quat, Vec3};
 use crate::model::VehicleModel;
 use crate::params::{ParamError, VehicleParams, WHEEL_COUNT};
@@ -155,22 +155,25 @@ impl Vehicle {
     /// accumulated but not simulated yet is dropped (the alpha is 0 until the next
     /// frame), so call it between drives rather than every frame.
     pub fn set_fixed_step(&mut self, dt: f64) -> Result<(), StepError> {
-        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame)
+        self.clock = FixedStepClock::new(dt, self.clock.max_steps_per_frame())
             .map_err(|_| StepError::BadTimeStep(dt))?;
         Ok(())
     }
 
-    /// Sets the most steps [`Vehicle::advance`] takes for one frame (default 64, at least
-    /// 1; 0 counts as 1): a frame's time past them is dropped, so a long hitch costs at
-    /// most this many steps and the simulation slows down instead of spiralling. The
-    /// step and the accumulated frame time are kept.
-    pub fn set_max_steps_per_frame(&mut self, steps: u32) {
-        self.clock.max_steps_per_frame = steps.max(1);
+    /// Sets the most steps [`Vehicle::advance`] takes for one frame (default 64): a
+    /// frame's time past them is dropped, so a long hitch costs at most this many steps
+    /// and the simulation slows down instead of spiralling. Refused
+    /// ([`ClockError::BadMaxSteps`], nothing changed) unless 1 to
+    /// [`crate::MAX_STEPS_PER_FRAME`] (65 535), as the C ABI's
+    /// `rc_world_set_max_steps_per_frame` refuses it. The step and the accumulated frame
+    /// time are kept.
+    pub fn set_max_steps_per_frame(&mut self, steps: u32) -> Result<(), ClockError> {
+        self.clock.set_max_steps_per_frame(steps)
     }
 
     /// The most steps [`Vehicle::advance`] takes for one frame.
     pub fn max_steps_per_frame(&self) -> u32 {
-        self.clock.max_steps_per_frame
+        self.clock.max_steps_per_frame()
     }
 
     /// Advances by a variable frame time: takes as many fixed steps as have accumulated
@@ -298,7 +301,7 @@ impl VehicleSnapshot {
         snapshot::write_controls(&mut w, &self.controls);
         snapshot::write_state(&mut w, &self.state);
         w.f64(self.clock.dt());
-        w.u32(self.clock.max_steps_per_frame);
+        w.u32(self.clock.max_steps_per_frame());
         w.f64(self.clock.accumulated());
         snapshot::frame(
             &VEHICLE_SNAPSHOT_MAGIC,
@@ -311,7 +314,8 @@ impl VehicleSnapshot {
     /// batch snapshot or a replay is [`SnapshotError::WrongKind`]), version, length,
     /// checksum, then the content: the parameters must pass
     /// [`VehicleParams::validate`], the controls must be in range, the state finite, the
-    /// clock's step valid and its accumulated time finite and in `[0, dt)`.
+    /// clock's step valid, its most steps per frame 1 to [`crate::MAX_STEPS_PER_FRAME`]
+    /// and its accumulated time finite and in `[0, dt)`.
     pub fn from_bytes(bytes: &[u8]) -> Result<VehicleSnapshot, SnapshotError> {
         let body = snapshot::unframe(
             bytes,

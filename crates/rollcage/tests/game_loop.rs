@@ -299,12 +299,18 @@ fn max_steps_per_frame_caps_what_a_hitch_costs_and_survives_a_snapshot() {
     assert_eq!(car.max_steps_per_frame(), 64);
     car.advance(&terrain, 0.01);
     let alpha = car.interpolation_alpha();
-    car.set_max_steps_per_frame(8);
+    car.set_max_steps_per_frame(8).unwrap();
     assert_eq!(car.interpolation_alpha(), alpha);
     assert_eq!(car.advance(&terrain, 0.5), 8);
-    car.set_max_steps_per_frame(0);
-    assert_eq!(car.max_steps_per_frame(), 1);
-    car.set_max_steps_per_frame(8);
+    // A cap of 0 (which would never step) or past 65 535 is refused and changes
+    // nothing, as the C ABI refuses it.
+    for bad in [0, rollcage::MAX_STEPS_PER_FRAME + 1] {
+        assert_eq!(
+            car.set_max_steps_per_frame(bad),
+            Err(rollcage::ClockError::BadMaxSteps(bad))
+        );
+        assert_eq!(car.max_steps_per_frame(), 8);
+    }
     let restored = Vehicle::from_bytes(&car.to_bytes()).unwrap();
     assert_eq!(restored.max_steps_per_frame(), 8);
 }

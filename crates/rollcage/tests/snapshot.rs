@@ -401,7 +401,7 @@ fn a_thousand_frames_equal_five_hundred_a_byte_restore_into_a_fresh_vehicle_and_
 
     // And the accumulator matters: the same restore with an emptied clock ends elsewhere.
     let mut snap = VehicleSnapshot::from_bytes(&bytes).unwrap();
-    snap.clock = FixedStepClock::new(snap.clock.dt(), snap.clock.max_steps_per_frame).unwrap();
+    snap.clock = FixedStepClock::new(snap.clock.dt(), snap.clock.max_steps_per_frame()).unwrap();
     let mut no_clock = Vehicle::from_snapshot(&snap);
     for i in 500..1000 {
         drive_frame(&mut no_clock, &terrain, i);
