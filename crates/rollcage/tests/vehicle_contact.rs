@@ -7,8 +7,10 @@
 
 use std::sync::Arc;
 
+mod common;
+use common::Rng;
 use rollcage::batch::Batch;
-use rollcage::{scenes, Controls, Terrain, Vec3, VehicleModel, VehicleParams, VehicleState};
+use rollcage::{scenes, Controls, Quat, Terrain, Vec3, VehicleModel, VehicleParams, VehicleState};
 
 const DT: f64 = 1.0 / 240.0;
 
@@ -123,6 +125,110 @@ fn cars_placed_overlapping_are_pushed_apart_no_faster_than_the_push_out_bound() 
             "{overlap} m overlap: the cars part at {parting} m/s"
         );
         assert!(parting > 0.0, "{overlap} m overlap: not pushed apart");
+    }
+}
+
+#[test]
+fn cars_colliding_in_the_air_never_gain_energy_and_keep_their_momentum() {
+    // 24 sedans without drag thrown at each other 500 m up, at random attitudes, speeds
+    // up to 6 m/s and spins up to 2 rad/s, 2 s, within a 16 m cube: only gravity and the
+    // pairs act. The pair springs store and give back, the dampers and friction take,
+    // the push-out bound only lowers a force, and semi-implicit Euler under gravity
+    // alone loses m g^2 dt^2 / 2 a step, so the total kinetic and potential energy at any
+    // step where no pair touches is at most where it started, and the momentum changes
+    // by gravity alone.
+    for (seed, dt) in [(1u64, 1.0 / 60.0), (2, 1.0 / 120.0), (3, 1.0 / 240.0)] {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15 ^ seed);
+        let mut b = Batch::new(Arc::new(Terrain::flat()));
+        let model = b.add_model(sedan_in_vacuum()).unwrap();
+        let (mass, inertia) = (
+            b.models()[0].params().mass,
+            b.models()[0].params().inertia_b,
+        );
+        let g = b.models()[0].params().gravity_w;
+        let mut ids = Vec::new();
+        while ids.len() < 24 {
+            let id = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+            let mut s = b.state(id).unwrap();
+            s.position_w = Vec3::new(
+                rng.range(-8.0, 8.0),
+                rng.range(-8.0, 8.0),
+                rng.range(492.0, 508.0),
+            );
+            s.rotation_wb = Quat::from_yaw_pitch_roll(
+                rng.range(-3.1, 3.1),
+                rng.range(-1.5, 1.5),
+                rng.range(-3.1, 3.1),
+            );
+            s.velocity_w = Vec3::new(
+                rng.range(-6.0, 6.0),
+                rng.range(-6.0, 6.0),
+                rng.range(-6.0, 6.0),
+            );
+            s.angular_velocity_w = Vec3::new(
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+                rng.range(-2.0, 2.0),
+            );
+            b.set_state(id, s).unwrap();
+            ids.push(id);
+        }
+        b.set_vehicle_contact(true);
+        let t0 = b.state(ids[0]).unwrap().time;
+        let totals = |b: &Batch| {
+            let (mut e, mut p) = (0.0, Vec3::ZERO);
+            for &id in &ids {
+                let s = b.state(id).unwrap();
+                let w = s.angular_velocity_w;
+                let i_w = inertia.rotated_by(&s.rotation_wb.to_mat3());
+                e += 0.5 * mass * s.velocity_w.length_squared() + 0.5 * w.dot(i_w.mul_vec(w))
+                    - mass * g.dot(s.position_w);
+                p += s.velocity_w * mass;
+            }
+            (e, p)
+        };
+        let (_, p0) = totals(&b);
+        // Random placements overlap; let any such pair part before the energy is taken,
+        // and count only the steps that touch after it.
+        let mut points = vec![0u32; ids.len()];
+        let mut e0 = None;
+        let (mut met, mut checked) = (0, 0);
+        for _ in 0..(2.0 / dt) as u32 {
+            b.step(dt, 1).unwrap();
+            b.vehicle_contact_points(&mut points).unwrap();
+            let touching = points.iter().any(|&n| n > 0);
+            met += (touching && e0.is_some()) as u32;
+            if touching {
+                continue;
+            }
+            let (e, _) = totals(&b);
+            match e0 {
+                None => e0 = Some(e),
+                Some(e0) => {
+                    checked += 1;
+                    // 1e-9 of the fleet's weight times 1 m: rounding of sums of 1e7 J.
+                    let tol = 1e-9 * 24.0 * mass * g.length();
+                    assert!(e <= e0 + tol, "dt {dt}: energy rose by {} J", e - e0);
+                }
+            }
+        }
+        assert!(
+            met > 0 && checked > 0,
+            "dt {dt}: touched {met} steps, checked {checked}"
+        );
+        println!(
+            "DEBUG dt {dt}: touched {met} steps, checked {checked}, e0 {e0:?} end {}",
+            totals(&b).0
+        );
+        // Momentum: each pair's forces are equal and opposite, so only gravity changes it
+        // (1e-6 kg m/s: rounding of sums of 1e5 kg m/s over hundreds of steps).
+        let (_, p) = totals(&b);
+        let t = b.state(ids[0]).unwrap().time;
+        let want = p0 + g * (24.0 * mass * (t - t0));
+        assert!(
+            (p - want).length() < 1e-6,
+            "dt {dt}: momentum {p:?}, want {want:?}"
+        );
     }
 }
 
