@@ -1,7 +1,8 @@
 //! Contact between the vehicles of a batch: pair forces are equal and opposite (momentum
-//! is kept), an impact is between perfectly inelastic and elastic, cars do not pass
-//! through each other, a car rests on another's roof with its weight on the lower car's
-//! wheels, and results do not depend on the thread count (also with the pairs shared
+//! is kept), an impact is between perfectly inelastic and elastic, random collisions
+//! never add energy, cars placed overlapping part no faster than the push-out bound,
+//! cars do not pass through each other, a car rests on another's roof with its weight on
+//! the lower car's wheels and without rocking at 1/60 s, and results do not depend on the thread count (also with the pairs shared
 //! between threads, and with cars added, removed, reset or teleported between steps),
 //! on a restore, or (for cars that never meet) on whether contact is on at all.
 
@@ -215,10 +216,6 @@ fn cars_colliding_in_the_air_never_gain_energy_and_keep_their_momentum() {
         assert!(
             met > 0 && checked > 0,
             "dt {dt}: touched {met} steps, checked {checked}"
-        );
-        println!(
-            "DEBUG dt {dt}: touched {met} steps, checked {checked}, e0 {e0:?} end {}",
-            totals(&b).0
         );
         // Momentum: each pair's forces are equal and opposite, so only gravity changes it
         // (1e-6 kg m/s: rounding of sums of 1e5 kg m/s over hundreds of steps).
