@@ -20,7 +20,8 @@
 // Most vehicles one world holds.
 #define RC_MAX_VEHICLES 100000
 
-// Most steps [`rc_world_set_max_steps_per_frame`] accepts for one frame.
+// Most steps [`rc_world_set_max_steps_per_frame`] accepts for one frame (the core's
+// `MAX_STEPS_PER_FRAME`).
 #define RC_MAX_STEPS_PER_FRAME 65535
 
 // Most overlapping pairs `rc_world_reserve_contact_pairs` reserves room for: 8 per
