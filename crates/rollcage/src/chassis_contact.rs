@@ -9,13 +9,66 @@ use crate::params::CHASSIS_SPRING_DEPTH;
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::terrain::Terrain;
 
+/// Approach speed along the normal above which a chassis contact is an impact (m/s):
+/// its stops are then worked out jointly ([`joint_stops`]), and points falling faster
+/// than this are also checked for where the step would carry them (speculative
+/// contact). Below it the stops are shared point by point, as resting contacts need
+/// (joint stops on a body at rest on its springs made some rock). Box2D's restitution
+/// threshold (1 m/s) draws the same line between an impact and a resting contact.
+const IMPACT_SPEED: f64 = 1.0;
+
+/// Sweeps of projected Gauss-Seidel for the joint stops ([`joint_stops`]).
+const JOINT_STOP_SWEEPS: usize = 8;
+
 /// One chassis point inside the terrain.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Touch {
     point: Vec3,
     depth: f64,
     normal: Vec3,
     friction: f64,
+}
+
+/// What a chassis point's probe found.
+enum Probe {
+    /// The point is inside the terrain.
+    Touch(Touch),
+    /// The point is outside, but the step would carry it `depth` m (along `normal`)
+    /// into the terrain.
+    Ahead {
+        point: Vec3,
+        normal: Vec3,
+        depth: f64,
+    },
+}
+
+/// The chassis points a step's probes found, in the points' order.
+#[derive(Default)]
+struct Found {
+    touches: [Touch; CHASSIS_POINT_COUNT],
+    count: usize,
+    /// Point, normal and predicted depth of each [`Probe::Ahead`].
+    ahead: [(Vec3, Vec3, f64); CHASSIS_POINT_COUNT],
+    n_ahead: usize,
+}
+
+impl Found {
+    fn push(&mut self, hit: Probe) {
+        match hit {
+            Probe::Touch(t) => {
+                self.touches[self.count] = t;
+                self.count += 1;
+            }
+            Probe::Ahead {
+                point,
+                normal,
+                depth,
+            } => {
+                self.ahead[self.n_ahead] = (point, normal, depth);
+                self.n_ahead += 1;
+            }
+        }
+    }
 }
 
 /// Adds the contact forces of every chassis point that is inside the terrain to
@@ -38,54 +91,120 @@ pub(crate) fn add_chassis_contact(
     let centre = body.point_to_world(model.chassis_center_b);
     let h = model.chassis_half_b;
     let r = &body.rotation.rows;
+    // The body's velocity at the end of the step under the step's other forces, and
+    // how far any box point can travel in the step with it (m): the sweep of the
+    // speculative contact below. A point's offset from the centre of mass is at most the
+    // box centre's plus the half diagonal.
+    let v_end = body.velocity + wrench.force * (body.inv_mass * dt);
+    let w_end = body.angular_velocity + body.inv_inertia.mul_vec(wrench.torque) * dt;
+    let spin = w_end.length() * (model.chassis_center_b.length() + h.length());
+    let sweep_down = dt * ((-v_end.z).max(0.0) + spin);
+    let sweep_side = dt * (v_end.x.abs().max(v_end.y.abs()) + spin);
     let reach =
         |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z + 1e-6;
-    let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+    let reach = Vec3::new(
+        reach(&r[0]) + sweep_side,
+        reach(&r[1]) + sweep_side,
+        reach(&r[2]),
+    );
     let (lo, hi) = (centre - reach, centre + reach);
-    if lo.z > terrain.top() {
+    if lo.z - sweep_down > terrain.top() {
         return 0;
     }
     let bound = terrain
         .max_height_in(lo.x, lo.y, hi.x, hi.y)
         .min(terrain.top())
         + 1e-3;
-    if lo.z > bound {
+    if lo.z - sweep_down > bound {
         return 0;
     }
     let rz = r[2];
-    let probe = |p_b: &Vec3| -> Option<Touch> {
+    let probe = |p_b: &Vec3| -> Option<Probe> {
         // The world height first (the same bits as `point_to_world(p_b).z`): most
         // points are above the bound and need nothing more.
         let z = body.position.z + (rz[0] * p_b.x + rz[1] * p_b.y + rz[2] * p_b.z);
-        if z > bound {
+        if z - sweep_down > bound {
             return None;
         }
         let point = body.point_to_world(*p_b);
-        terrain
-            .penetration_facing(point, Some(centre))
-            .map(|pen| Touch {
+        if let Some(pen) = terrain.penetration_facing(point, Some(centre)) {
+            return Some(Probe::Touch(Touch {
                 point,
                 depth: pen.depth,
                 normal: pen.normal,
                 friction: pen.friction,
+            }));
+        }
+        // Speculative contact: a point outside the terrain falling faster than
+        // `IMPACT_SPEED` that the step would carry into it, moving with the end-of-step
+        // velocity (a landing; slower points are left to the springs as they meet them).
+        let v_point = v_end + w_end.cross(point - body.position);
+        let end = point + v_point * dt;
+        if v_point.z > -IMPACT_SPEED || end.z > bound {
+            return None;
+        }
+        terrain
+            .penetration_facing(end, Some(centre))
+            .map(|pen| Probe::Ahead {
+                point,
+                normal: pen.normal,
+                depth: pen.depth,
             })
     };
-    // Most steps nothing touches: find the first touch before setting up the list.
-    let points = &model.chassis_points_b;
-    let Some((first_k, first)) = points
-        .iter()
-        .enumerate()
-        .find_map(|(k, p_b)| probe(p_b).map(|t| (k, t)))
+    // Most steps nothing touches: the lists are set up at the first hit.
+    let mut found: Option<Found> = None;
+    for p_b in &model.chassis_points_b {
+        if let Some(hit) = probe(p_b) {
+            found.get_or_insert_with(Found::default).push(hit);
+        }
+    }
+    let Some(Found {
+        touches,
+        count,
+        ahead,
+        n_ahead,
+    }) = found
     else {
         return 0;
     };
-    let mut touches = [first; CHASSIS_POINT_COUNT];
-    let mut count = 1usize;
-    for p_b in &points[first_k + 1..] {
-        if let Some(t) = probe(p_b) {
-            touches[count] = t;
-            count += 1;
+    // The inelastic stops: a touching point's approach (its velocity at the start of the
+    // step, into the terrain) is stopped within the step, and a point still outside that
+    // the step would carry in arrives at the surface instead (its end-of-step approach
+    // cut by its predicted depth over dt). In an impact (any of them approaching faster
+    // than `IMPACT_SPEED`) they are worked out together (`joint_stops`); shared point by
+    // point (each its own stop over the number of points), the stops of a face landing
+    // flat took out only a third of its approach a step, and without the speculative
+    // points a point met the ground only after sinking up to a step's travel into it;
+    // the springs then threw the body back: a 10 m drop of the sedan rebounded 0.66 m
+    // at 1/60 s and 0.57 at 1/240, against 0.14 at 1/16000 (now 0.27, 0.13 and 0.13).
+    // Slower contacts keep the shared stops, which leave resting to the springs. A point
+    // that stays outside gets nothing, and no stop reverses an approach, so they add no
+    // energy.
+    let mut rows = [(Vec3::ZERO, Vec3::ZERO, 0.0); CHASSIS_POINT_COUNT];
+    let approach_end =
+        |p: Vec3, normal: Vec3| (-(v_end + w_end.cross(p - body.position)).dot(normal)).max(0.0);
+    for (row, t) in rows.iter_mut().zip(&touches[..count]) {
+        let vn = body.point_velocity(t.point).dot(t.normal);
+        *row = (t.point, t.normal, (-vn).max(0.0));
+    }
+    for (row, &(point, normal, depth)) in rows[count..].iter_mut().zip(&ahead[..n_ahead]) {
+        *row = (point, normal, (depth / dt).min(approach_end(point, normal)));
+    }
+    let rows = &rows[..count + n_ahead];
+    let stops = if rows.iter().any(|r| r.2 > IMPACT_SPEED) {
+        joint_stops(body, rows, dt)
+    } else {
+        let mut s = [0.0; CHASSIS_POINT_COUNT];
+        for (s_k, &(p, normal, dv)) in s.iter_mut().zip(rows) {
+            *s_k = body.effective_mass(p, normal) * dv / (dt * rows.len() as f64);
         }
+        s
+    };
+    for (k, &(point, normal, _)) in ahead[..n_ahead].iter().enumerate() {
+        wrench.add_at(normal * stops[count + k], point, body.position);
+    }
+    if count == 0 {
+        return 0;
     }
     let touches = &touches[..count];
     let params = model.params();
@@ -115,20 +234,15 @@ pub(crate) fn add_chassis_contact(
     let mut normal_forces = [0.0; CHASSIS_POINT_COUNT];
     let mut total_normal = 0.0;
     for (k, (fn_k, t)) in normal_forces.iter_mut().zip(touches.iter()).enumerate() {
-        let vn = body.point_velocity(t.point).dot(t.normal);
         let depth = t.depth.min(CHASSIS_SPRING_DEPTH);
         // The body is soft for stability, so a crash at speed would sink into a wall
         // by v / omega. Whatever the spring gives, the contact also stops the point's
-        // approach within the step (an inelastic impact, shared by the touching
-        // points), and a point inside a primitive is pushed out on its body's side, so
+        // approach within the step (an inelastic impact, `stops` above), and a point
+        // inside a primitive is pushed out on its body's side, so
         // nothing tunnels through the ground, nor through a wall at least twice the
         // step's travel thick (docs/reliability.md). The damper is bounded by the same
         // stop, so a corner hitting fast cannot be thrown back harder than it came.
-        let stop = if vn < 0.0 {
-            body.effective_mass(t.point, t.normal) * -vn / (dt * count as f64)
-        } else {
-            0.0
-        };
+        let stop = stops[k];
         let spring = model.chassis_spring * depth;
         let damper = (-model.chassis_damper * damped[k]).min(stop);
         *fn_k = (spring + damper).max(stop).max(0.0);
@@ -161,6 +275,51 @@ pub(crate) fn add_chassis_contact(
         wrench.add_at(t.normal * normal_force + target, t.point, body.position);
     }
     count as u32
+}
+
+/// The inelastic stops (N, normal forces over the step) of the points `rows` (world
+/// point, outward normal, `dv`: how much the point's velocity along its normal must
+/// rise), together: impulses `lambda >= 0` with `K lambda >= dv` where they push, K the
+/// body's inverse mass seen by the points along their normals (`K_ij = n_i . n_j / m +
+/// (r_i x n_i) . I^-1 (r_j x n_j)`), by projected Gauss-Seidel (`JOINT_STOP_SWEEPS`
+/// sweeps in the points' order, each impulse kept non-negative). Each sweep lowers
+/// `lambda^T K lambda / 2 - dv^T lambda`, so the stops never grow past what the points
+/// need, even where several points of one face make K singular.
+fn joint_stops(
+    body: &BodyFrame,
+    rows: &[(Vec3, Vec3, f64)],
+    dt: f64,
+) -> [f64; CHASSIS_POINT_COUNT] {
+    let n = rows.len();
+    let mut lambda = [0.0; CHASSIS_POINT_COUNT];
+    if rows.iter().all(|r| r.2 <= 0.0) {
+        return lambda;
+    }
+    let mut arm = [Vec3::ZERO; CHASSIS_POINT_COUNT];
+    let mut w_arm = [Vec3::ZERO; CHASSIS_POINT_COUNT];
+    for (k, &(p, normal, _)) in rows.iter().enumerate() {
+        arm[k] = (p - body.position).cross(normal);
+        w_arm[k] = body.inv_inertia.mul_vec(arm[k]);
+    }
+    let mut k_mat = [[0.0; CHASSIS_POINT_COUNT]; CHASSIS_POINT_COUNT];
+    for i in 0..n {
+        for j in 0..n {
+            k_mat[i][j] = body.inv_mass * rows[i].1.dot(rows[j].1) + w_arm[i].dot(arm[j]);
+        }
+    }
+    for _ in 0..JOINT_STOP_SWEEPS {
+        for i in 0..n {
+            let mut kl = 0.0;
+            for j in 0..n {
+                kl += k_mat[i][j] * lambda[j];
+            }
+            lambda[i] = (lambda[i] + (rows[i].2 - kl) / k_mat[i][i]).max(0.0);
+        }
+    }
+    for l in &mut lambda[..n] {
+        *l /= dt;
+    }
+    lambda
 }
 
 /// The normal velocity (m/s) of each touching point at the end of the step under the

@@ -286,6 +286,16 @@ fn step_unchecked(
             compression,
             v_damp.dot(ground.normal),
         );
+        // A mount inside the ground (the cast met it at its origin) pushes only as far as
+        // its suspension axis faces the ground: for a car on its side, whose wheels stick
+        // out past its box, the axis lies along the ground, and the full bump-stop load
+        // switching on and off as a mount dipped in and out rocked the buggy on its side
+        // for good once the chassis stops below were taken together. The box carries it.
+        let load = if ground.distance == 0.0 {
+            load * (-down.dot(ground.normal)).max(0.0)
+        } else {
+            load
+        };
         wrench.add_at(ground.normal * load, ground.point, body.position);
         total_load += load;
         contacts[i] = Some(Contact {

@@ -33,7 +33,7 @@ fn rebound(params: VehicleParams, lift: f64, dt: f64) -> f64 {
 }
 
 #[test]
-fn a_10_m_drop_rebounds_about_as_high_at_60_and_240_hz_as_at_1000_hz() {
+fn a_10_m_drop_rebounds_as_high_at_240_hz_as_at_1000_hz_and_not_much_higher_at_60() {
     for (name, params) in [
         ("sedan", VehicleParams::sedan()),
         ("suv", VehicleParams::suv()),
@@ -45,20 +45,24 @@ fn a_10_m_drop_rebounds_about_as_high_at_60_and_240_hz_as_at_1000_hz() {
             fine > 0.0 && fine < 0.1 * 10.0,
             "{name}: rebound {fine:.3} m at 1/1000 s"
         );
-        for hz in [60.0, 240.0] {
-            let coarse = rebound(params.clone(), 10.0, 1.0 / hz);
-            // Within 2.5 times the fine step's: the contact stops each point's approach
-            // within a step, so a point sinks up to v dt (0.23 m at 14 m/s and 1/60 s)
-            // before it is stopped, and the suspension's bottoming and the chassis
-            // springs push back from that depth: the rebound stays first order in dt
-            // (the sedan 0.66, 0.57 and 0.29 m at 1/60, 1/240 and 1/1000 s, 0.17 m at
-            // 1/4000). Dampers that resisted only the velocity at the start of the step
-            // let the springs throw the body up 1.33 m at 1/60 s, 4.5 times the fine
-            // step's.
-            assert!(
-                coarse < 2.5 * fine,
-                "{name}: rebound {coarse:.3} m at 1/{hz} s, {fine:.3} m at 1/1000 s"
-            );
-        }
+        // The chassis box's stops are worked out together in an impact and points the
+        // step would carry into the ground arrive at its surface, so the body no longer
+        // sinks a step's travel (0.23 m at 14 m/s and 1/60 s) into the springs: measured
+        // 0.134, 0.251 and 0.177 m at 1/240 s against 0.133, 0.248 and 0.175 at 1/1000
+        // (sedan, SUV, buggy); before, the sedan bounced 0.57 and 0.29 m. 10 %: the
+        // suspension's bottoming still varies with the step.
+        let at_240 = rebound(params.clone(), 10.0, 1.0 / 240.0);
+        assert!(
+            (at_240 - fine).abs() < 0.1 * fine,
+            "{name}: rebound {at_240:.3} m at 1/240 s, {fine:.3} m at 1/1000 s"
+        );
+        // At 1/60 s the suspension bottoms out within one step and gives back more: the
+        // sedan 0.268 m (0.66 before), the SUV 0.262, the buggy 0.177: 2.0, 1.06 and 1.01
+        // times the fine step's, which 2.1 times bounds.
+        let at_60 = rebound(params.clone(), 10.0, 1.0 / 60.0);
+        assert!(
+            at_60 < 2.1 * fine,
+            "{name}: rebound {at_60:.3} m at 1/60 s, {fine:.3} m at 1/1000 s"
+        );
     }
 }
