@@ -72,7 +72,8 @@ impl Found {
 }
 
 /// Adds the contact forces of every chassis point that is inside the terrain to
-/// `wrench`; returns how many touch.
+/// `wrench`, and the speculative stops of the points falling into it within the step;
+/// returns how many touch.
 pub(crate) fn add_chassis_contact(
     model: &VehicleModel,
     terrain: &Terrain,
@@ -85,9 +86,10 @@ pub(crate) fn add_chassis_contact(
     // 1 mm margin covers rounding in the interpolated height). The footprint is the
     // box's world bounding box, from its centre and |R| times its half extents (padded
     // by a micrometre, so rounding never shrinks it below the points' own bounds):
-    // nothing is transformed while the whole box is above the bound, and then only the
-    // points at or below it are queried. Results are the same bits as querying every
-    // point, since a point above the bound is never inside the terrain.
+    // nothing is transformed while the whole box is above the bound (by more than a
+    // step's fall), and then only the points at or below it are queried. Results are
+    // the same bits as querying every point, since a point above the bound is never
+    // inside the terrain, nor carried into it within the step.
     let centre = body.point_to_world(model.chassis_center_b);
     let h = model.chassis_half_b;
     let r = &body.rotation.rows;

@@ -220,6 +220,10 @@ fn on_the_overpass_scene_a_car_drives_over_the_deck_and_another_under_it() {
         if (42.0..58.0).contains(&p.x) {
             on_deck.push(p.z);
         }
+        // 10 m before the ground's edge at x = 130 (past it there is no ground).
+        if p.x > 120.0 {
+            break;
+        }
     }
     assert!(!on_deck.is_empty(), "it reached the deck");
     // On the deck the car rides 4.5 m above its ground height; 2.5 cm for the pitch
