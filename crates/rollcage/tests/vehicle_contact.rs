@@ -277,6 +277,38 @@ fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
     }
 }
 
+/// `upper` dropped 0.3 m onto `lower`'s roof on flat ground with vehicle contact on,
+/// 20 s at step `dt` to settle, then 20 s watched: the top car's largest speed (m/s),
+/// largest angular speed (rad/s) and largest drift on the lower car (m).
+fn stacked_rest(lower: &VehicleParams, upper: &VehicleParams, dt: f64) -> (f64, f64, f64) {
+    let mut b = Batch::new(Arc::new(Terrain::flat()));
+    let ml = b
+        .add_model(VehicleModel::new(lower.clone()).unwrap())
+        .unwrap();
+    let mu = b
+        .add_model(VehicleModel::new(upper.clone()).unwrap())
+        .unwrap();
+    let h = lower.chassis.half_extents.z * 2.0;
+    let a = b.add_on_ground(ml, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let top = b.add_on_ground(mu, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let mut s = b.state(top).unwrap();
+    s.position_w.z += h + 0.3;
+    b.set_state(top, s).unwrap();
+    b.set_vehicle_contact(true);
+    b.step(dt, (20.0 / dt) as u32).unwrap();
+    let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
+    let start = rel(&b);
+    let (mut v_max, mut w_max, mut drift) = (0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..(20.0 / dt) as u32 {
+        b.step(dt, 1).unwrap();
+        let st = b.state(top).unwrap();
+        v_max = v_max.max(st.velocity_w.length());
+        w_max = w_max.max(st.angular_velocity_w.length());
+        drift = drift.max((rel(&b) - start).length());
+    }
+    (v_max, w_max, drift)
+}
+
 #[test]
 fn a_car_resting_on_another_at_240_hz_neither_moves_nor_creeps() {
     // B dropped 0.3 m onto A's roof, 20 s to settle, then 20 s watched. The lower car
@@ -288,25 +320,8 @@ fn a_car_resting_on_another_at_240_hz_neither_moves_nor_creeps() {
         VehicleParams::suv(),
         VehicleParams::buggy(),
     ] {
-        let mut b = Batch::new(Arc::new(Terrain::flat()));
-        let model = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
-        let h = box_size(&b.models()[0]).z;
-        let a = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let top = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let mut s = b.state(a).unwrap();
-        s.position_w.z += h + 0.3;
-        b.set_state(top, s).unwrap();
-        b.set_vehicle_contact(true);
-        b.step(DT, (20.0 / DT) as u32).unwrap();
-        let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
-        let start = rel(&b);
-        let (mut v_max, mut drift) = (0.0f64, 0.0f64);
-        for _ in 0..(20.0 / DT) as u32 {
-            b.step(DT, 1).unwrap();
-            v_max = v_max.max(b.state(top).unwrap().velocity_w.length());
-            drift = drift.max((rel(&b) - start).length());
-        }
-        let mass = b.models()[0].params().mass;
+        let (v_max, _, drift) = stacked_rest(&params, &params, DT);
+        let mass = params.mass;
         // At rest nothing moves: 1e-9 m/s and 1 um in 20 s are rounding (measured
         // 2e-14 m/s and 1e-15 m).
         assert!(
@@ -336,29 +351,7 @@ fn a_car_resting_on_another_stops_rocking_at_a_60_hz_step() {
         (&buggy, &suv),
         (&suv, &buggy),
     ] {
-        let mut b = Batch::new(Arc::new(Terrain::flat()));
-        let ml = b
-            .add_model(VehicleModel::new(lower.clone()).unwrap())
-            .unwrap();
-        let mu = b
-            .add_model(VehicleModel::new(upper.clone()).unwrap())
-            .unwrap();
-        let h = box_size(&b.models()[0]).z;
-        let a = b.add_on_ground(ml, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let top = b.add_on_ground(mu, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let mut s = b.state(top).unwrap();
-        s.position_w.z += h + 0.3;
-        b.set_state(top, s).unwrap();
-        b.set_vehicle_contact(true);
-        b.step(dt, (20.0 / dt) as u32).unwrap();
-        let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
-        let start = rel(&b);
-        let (mut w_max, mut drift) = (0.0f64, 0.0f64);
-        for _ in 0..(20.0 / dt) as u32 {
-            b.step(dt, 1).unwrap();
-            w_max = w_max.max(b.state(top).unwrap().angular_velocity_w.length());
-            drift = drift.max((rel(&b) - start).length());
-        }
+        let (_, w_max, drift) = stacked_rest(lower, upper, dt);
         let names = (lower.mass, upper.mass);
         // At rest the body neither turns nor slides: 1e-5 rad/s and 0.1 mm in 20 s are
         // 1e4 times below the rocking before (measured after: under 1e-6 rad/s and
