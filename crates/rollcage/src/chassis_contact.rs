@@ -102,6 +102,8 @@ pub(crate) fn add_chassis_contact(
     let spin = w_end.length() * (model.chassis_center_b.length() + h.length());
     let sweep_down = dt * ((-v_end.z).max(0.0) + spin);
     let sweep_side = dt * (v_end.x.abs().max(v_end.y.abs()) + spin);
+    // A world point's velocity at the end of the step with them.
+    let end_velocity = |p: Vec3| v_end + w_end.cross(p - body.position);
     let reach =
         |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z + 1e-6;
     let reach = Vec3::new(
@@ -140,7 +142,7 @@ pub(crate) fn add_chassis_contact(
         // Speculative contact: a point outside the terrain falling faster than
         // `IMPACT_SPEED` that the step would carry into it, moving with the end-of-step
         // velocity (a landing; slower points are left to the springs as they meet them).
-        let v_point = v_end + w_end.cross(point - body.position);
+        let v_point = end_velocity(point);
         let end = point + v_point * dt;
         if v_point.z > -IMPACT_SPEED || end.z > bound {
             return None;
@@ -183,8 +185,7 @@ pub(crate) fn add_chassis_contact(
     // that stays outside gets nothing, and no stop reverses an approach, so they add no
     // energy.
     let mut rows = [(Vec3::ZERO, Vec3::ZERO, 0.0); CHASSIS_POINT_COUNT];
-    let approach_end =
-        |p: Vec3, normal: Vec3| (-(v_end + w_end.cross(p - body.position)).dot(normal)).max(0.0);
+    let approach_end = |p: Vec3, normal: Vec3| (-end_velocity(p).dot(normal)).max(0.0);
     for (row, t) in rows.iter_mut().zip(&touches[..count]) {
         let vn = body.point_velocity(t.point).dot(t.normal);
         *row = (t.point, t.normal, (-vn).max(0.0));
@@ -371,33 +372,7 @@ fn implicit_damped_velocity(
         }
         a[r][6] = u[r];
     }
-    // Gaussian elimination with partial pivoting; A = I + (positive semi-definite
-    // times positive definite) is never singular.
-    for p in 0..6 {
-        let mut best = p;
-        for r in p + 1..6 {
-            if a[r][p].abs() > a[best][p].abs() {
-                best = r;
-            }
-        }
-        a.swap(p, best);
-        let pivot_row = a[p];
-        for row in &mut a[p + 1..] {
-            let f = row[p] / pivot_row[p];
-            if f != 0.0 {
-                for (x, y) in row[p..].iter_mut().zip(&pivot_row[p..]) {
-                    *x -= f * y;
-                }
-            }
-        }
-    }
-    let mut x = [0.0; 6];
-    for r in (0..6).rev() {
-        let mut sum = a[r][6];
-        for col in r + 1..6 {
-            sum -= a[r][col] * x[col];
-        }
-        x[r] = sum / a[r][r];
-    }
+    // A = I + (positive semi-definite times positive definite) is never singular.
+    let x = crate::math::solve_augmented(&mut a, 6);
     core::array::from_fn(|k| rows[k].iter().zip(&x).map(|(j, x)| j * x).sum())
 }

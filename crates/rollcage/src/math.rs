@@ -67,6 +67,43 @@ pub fn sqrt(x: f64) -> f64 {
     x.sqrt()
 }
 
+/// Solves the `n x n` linear system held in the first `n` rows of `sys`, its matrix in
+/// columns `0..n` and its right-hand side in the last column (`M - 1`), by Gaussian
+/// elimination with partial pivoting; `sys` is overwritten. Returns the solution in the
+/// first `n` entries (the rest 0). For the contact dampers' `I + dt W C` systems, which
+/// are never singular; a singular one gives non-finite entries.
+pub(crate) fn solve_augmented<const M: usize>(sys: &mut [[f64; M]], n: usize) -> [f64; M] {
+    let rhs = M - 1;
+    for p in 0..n {
+        let mut best = p;
+        for r in p + 1..n {
+            if sys[r][p].abs() > sys[best][p].abs() {
+                best = r;
+            }
+        }
+        sys.swap(p, best);
+        let pivot_row = sys[p];
+        for row in &mut sys[p + 1..n] {
+            let f = row[p] / pivot_row[p];
+            if f != 0.0 {
+                for (x, y) in row[p..n].iter_mut().zip(&pivot_row[p..n]) {
+                    *x -= f * y;
+                }
+                row[rhs] -= f * pivot_row[rhs];
+            }
+        }
+    }
+    let mut x = [0.0; M];
+    for r in (0..n).rev() {
+        let mut sum = sys[r][rhs];
+        for col in r + 1..n {
+            sum -= sys[r][col] * x[col];
+        }
+        x[r] = sum / sys[r][r];
+    }
+    x
+}
+
 /// A 3-vector (m, m/s, N, ... as the field that holds it says).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vec3 {
@@ -541,6 +578,21 @@ impl Mat3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn solve_augmented_solves_a_system_that_needs_a_row_swap_and_ignores_the_unused_rows() {
+        // x = (1, -2, 3): the first pivot is 0, so a row swap is needed; the 4th row and
+        // column are outside n = 3 and stay untouched by the answer. Exact: every
+        // intermediate is a small integer or half.
+        let mut sys = [
+            [0.0, 2.0, 1.0, 9.0, -1.0],
+            [1.0, 1.0, 1.0, 9.0, 2.0],
+            [2.0, 1.0, -1.0, 9.0, -3.0],
+            [9.0, 9.0, 9.0, 9.0, 9.0],
+        ];
+        let x = solve_augmented(&mut sys, 3);
+        assert_eq!(x, [1.0, -2.0, 3.0, 0.0, 0.0]);
+    }
 
     #[test]
     fn sin_cos_is_the_same_bits_as_sin_and_cos() {

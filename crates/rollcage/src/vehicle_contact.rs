@@ -819,36 +819,9 @@ fn implicit_damped_approach(
             sys[i][j] = c * dt * k_ij + if i == j { 1.0 } else { 0.0 };
         }
     }
-    // Gaussian elimination with partial pivoting; I + (c dt) K with K positive
-    // semi-definite is never singular.
-    for p in 0..count {
-        let mut best = p;
-        for r in p + 1..count {
-            if sys[r][p].abs() > sys[best][p].abs() {
-                best = r;
-            }
-        }
-        sys.swap(p, best);
-        let pivot_row = sys[p];
-        for row in &mut sys[p + 1..count] {
-            let f = row[p] / pivot_row[p];
-            if f != 0.0 {
-                for (x, y) in row[p..count].iter_mut().zip(&pivot_row[p..count]) {
-                    *x -= f * y;
-                }
-                row[MAX_PAIR_POINTS] -= f * pivot_row[MAX_PAIR_POINTS];
-            }
-        }
-    }
-    let mut x = [0.0; MAX_PAIR_POINTS];
-    for r in (0..count).rev() {
-        let mut sum = sys[r][MAX_PAIR_POINTS];
-        for col in r + 1..count {
-            sum -= sys[r][col] * x[col];
-        }
-        x[r] = sum / sys[r][r];
-    }
-    x
+    // I + (c dt) K with K positive semi-definite is never singular.
+    let x = crate::math::solve_augmented(&mut sys, count);
+    core::array::from_fn(|k| x[k])
 }
 
 #[cfg(test)]
