@@ -161,27 +161,44 @@ fn main() {
 }
 
 /// 10 m/s into a 1.5 m high, 1 m thick wall: the largest backward speed after, as a
-/// fraction of 10 m/s.
+/// fraction of 10 m/s. Then thin walls (5 cm and 20 cm) at 20 and 45 m/s: how far the
+/// chassis's front ever got past the near face, and where the car ends.
 fn wall() {
     use rollcage::{Primitive, Quat, Surface, Vec3};
-    for hz in [60.0, 240.0, 1000.0] {
-        let dt = 1.0 / hz;
+    let run = |thickness: f64, v0: f64, dt: f64| {
         let w = Primitive::cuboid(
             Vec3::new(20.0, 0.0, 0.75),
-            Vec3::new(0.5, 5.0, 0.75),
+            Vec3::new(0.5 * thickness, 5.0, 0.75),
             Quat::IDENTITY,
             Surface::ASPHALT,
         )
         .unwrap();
+        let face = 20.0 - 0.5 * thickness;
         let terrain = Terrain::flat().with_primitive(w);
         let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
         car.place_on_ground(&terrain, 10.0, 0.0, 0.0, 0.0);
-        car.state.velocity_w = Vec3::new(10.0, 0.0, 0.0);
-        let mut back = 0.0f64;
+        car.state.velocity_w = Vec3::new(v0, 0.0, 0.0);
+        let (mut back, mut past) = (0.0f64, f64::MIN);
         for _ in 0..(2.0 / dt) as u32 {
             car.step(&terrain, dt).unwrap();
             back = back.min(car.state.velocity_w.x);
+            let s = car.state;
+            for p in car.model().chassis_points_b() {
+                past = past.max((s.position_w + s.rotation_wb.rotate(*p)).x - face);
+            }
         }
-        println!("wall 1/{hz}: rebound {:.3} of the speed", -back / 10.0);
+        (-back / v0, past, car.state.position_w.x - face)
+    };
+    for hz in [60.0, 240.0, 1000.0] {
+        let (rebound, _, _) = run(1.0, 10.0, 1.0 / hz);
+        println!("wall 1/{hz}: rebound {rebound:.3} of the speed");
+    }
+    for (thickness, v0) in [(0.05, 20.0), (0.05, 45.0), (0.2, 45.0)] {
+        for hz in [30.0, 60.0, 240.0] {
+            let (_, past, end) = run(thickness, v0, 1.0 / hz);
+            println!(
+                "wall {thickness} m at {v0} m/s, 1/{hz}: front {past:.3} m past the near face, centre ends {end:.2} m from it"
+            );
+        }
     }
 }

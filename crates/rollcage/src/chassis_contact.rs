@@ -122,6 +122,13 @@ pub(crate) fn add_chassis_contact(
     if lo.z - sweep_down > bound {
         return 0;
     }
+    // Whether a primitive is within the box's reach this step (its sweep included):
+    // only then are the points swept against the primitives (below).
+    let sweep_up = dt * (v_end.z.max(0.0) + spin);
+    let sweep_primitives = terrain.primitive_near(
+        Vec3::new(lo.x, lo.y, lo.z - sweep_down),
+        Vec3::new(hi.x, hi.y, hi.z + sweep_up),
+    );
     let rz = r[2];
     let probe = |p_b: &Vec3| -> Option<Probe> {
         // The world height first (the same bits as `point_to_world(p_b).z`): most
@@ -144,16 +151,37 @@ pub(crate) fn add_chassis_contact(
         // velocity (a landing; slower points are left to the springs as they meet them).
         let v_point = end_velocity(point);
         let end = point + v_point * dt;
-        if v_point.z > -IMPACT_SPEED || end.z > bound {
+        if v_point.z <= -IMPACT_SPEED && end.z <= bound {
+            if let Some(pen) = terrain.penetration_facing(end, Some(centre)) {
+                return Some(Probe::Ahead {
+                    point,
+                    normal: pen.normal,
+                    depth: pen.depth,
+                });
+            }
+        }
+        // Swept against the primitives, in any direction: a point faster than
+        // `IMPACT_SPEED` whose path within the step enters one gets the stop it would get
+        // caught inside at the path's last point in it (the face chosen as for a
+        // touching point, `depth` how far past that face the step would carry it). So a
+        // wall thinner than the step's travel, which a point tested only where each step
+        // leaves it passes, stops it at the face it came in by, while an edge grazing a
+        // kerb's top is lifted over it.
+        if !sweep_primitives {
             return None;
         }
-        terrain
-            .penetration_facing(end, Some(centre))
-            .map(|pen| Probe::Ahead {
-                point,
-                normal: pen.normal,
-                depth: pen.depth,
-            })
+        let speed = v_point.length();
+        if speed > IMPACT_SPEED {
+            let dir = v_point * (1.0 / speed);
+            if let Some((depth, normal)) = terrain.primitive_sweep(point, dir, speed * dt, centre) {
+                return Some(Probe::Ahead {
+                    point,
+                    normal,
+                    depth,
+                });
+            }
+        }
+        None
     };
     // Most steps nothing touches: the lists are set up at the first hit.
     let mut found: Option<Found> = None;
@@ -241,9 +269,10 @@ pub(crate) fn add_chassis_contact(
         // The body is soft for stability, so a crash at speed would sink into a wall
         // by v / omega. Whatever the spring gives, the contact also stops the point's
         // approach within the step (an inelastic impact, `stops` above), and a point
-        // inside a primitive is pushed out on its body's side, so
-        // nothing tunnels through the ground, nor through a wall at least twice the
-        // step's travel thick (docs/reliability.md). The damper is bounded by the same
+        // inside a primitive is pushed out on its body's side, so nothing tunnels
+        // through the ground; a point whose path within the step enters a primitive is
+        // stopped at its face (the sweep in `probe`), so no wall is passed, however thin
+        // (docs/reliability.md). The damper is bounded by the same
         // stop, so a corner hitting fast cannot be thrown back harder than it came.
         let stop = stops[k];
         let spring = model.chassis_spring * depth;

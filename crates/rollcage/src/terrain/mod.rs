@@ -217,6 +217,40 @@ impl Terrain {
         self.top
     }
 
+    /// Whether the bounding box of any primitive (box, ramp, wall) overlaps the world box
+    /// `[lo, hi]` (m).
+    #[inline]
+    pub(crate) fn primitive_near(&self, lo: Vec3, hi: Vec3) -> bool {
+        self.primitives.iter().any(|p| {
+            let (a, b) = p.bounds();
+            a.x <= hi.x && b.x >= lo.x && a.y <= hi.y && b.y >= lo.y && a.z <= hi.z && b.z >= lo.z
+        })
+    }
+
+    /// A point moving along the segment `origin + t dir` (`dir` unit,
+    /// `0 <= t <= max_dist`) from outside, against the primitives: for the first one it
+    /// enters, how far past the face it would be pushed out through the segment's end
+    /// lies (m) and that face's outward normal ([`Primitive`]'s `swept_penetration`,
+    /// the face chosen with `reference` as [`Terrain::penetration_facing`] does). The
+    /// ground is not tested.
+    pub(crate) fn primitive_sweep(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        reference: Vec3,
+    ) -> Option<(f64, Vec3)> {
+        let mut best: Option<(f64, f64, Vec3)> = None;
+        for prim in &self.primitives {
+            if let Some(hit) = prim.swept_penetration(origin, dir, max_dist, reference) {
+                if best.is_none_or(|b| hit.0 < b.0) {
+                    best = Some(hit);
+                }
+            }
+        }
+        best.map(|(_, depth, normal)| (depth, normal))
+    }
+
     /// An upper bound of the height of every solid over the world rectangle
     /// `[xmin, xmax] x [ymin, ymax]` (m): a point above it is outside the terrain
     /// ([`Terrain::penetration`] returns `None` for it). Never above [`Terrain::top`].

@@ -309,6 +309,15 @@ impl Primitive {
     /// First entry of the segment `origin + t dir` (`dir` unit, `0 <= t <= max_dist`)
     /// into the solid: distance and the normal of the face entered.
     pub fn raycast(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<(f64, Vec3)> {
+        self.segment_span(origin, dir, max_dist)
+            .map(|(t_enter, _, n)| (t_enter, n))
+    }
+
+    /// The part of the segment `origin + t dir` (`dir` unit, `0 <= t <= max_dist`)
+    /// inside the solid, for a segment that enters it from outside through a face that
+    /// is not a downward one: `(t_enter, t_exit, normal of the face entered)`, with
+    /// `t_exit` at most `max_dist`.
+    fn segment_span(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<(f64, f64, Vec3)> {
         let end = origin + dir * max_dist;
         let seg_min = Vec3::new(
             origin.x.min(end.x),
@@ -359,6 +368,45 @@ impl Primitive {
         if n.z < -0.5 {
             return None;
         }
-        Some((t_enter, n))
+        Some((t_enter, t_exit, n))
+    }
+
+    /// A point that moves along the segment `origin + t dir` (`dir` unit,
+    /// `0 <= t <= max_dist`) from outside: if it enters the solid, the face it would be
+    /// pushed out through, chosen as [`Primitive::penetration_facing`] chooses it at the
+    /// last point of the segment inside the solid (its end, or where it leaves), and how
+    /// far past that face's plane the segment's end lies (m, along the outward normal;
+    /// `t_enter` first). So a path that passes through a thin wall is stopped at the
+    /// face it came in by, while a path that grazes under the top of a low box (a
+    /// chassis edge over a kerb) is lifted out through the top, as the point would be
+    /// if caught inside, not stopped dead by the face it clipped.
+    pub(crate) fn swept_penetration(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        reference: Vec3,
+    ) -> Option<(f64, f64, Vec3)> {
+        let (t_enter, t_exit, _) = self.segment_span(origin, dir, max_dist)?;
+        let last = origin + dir * t_exit;
+        let mut best: Option<(f64, &Plane)> = None;
+        let mut facing: Option<(f64, &Plane)> = None;
+        for pl in self.faces() {
+            if pl.normal.z < -0.5 {
+                continue;
+            }
+            // On the segment's last inside point every face is at or behind it, up to
+            // rounding: clamp, so the face it leaves by (if any) counts as depth 0.
+            let s = pl.signed_distance(last).min(0.0);
+            if best.is_none_or(|b| s > b.0) {
+                best = Some((s, pl));
+            }
+            if pl.signed_distance(reference) > 0.0 && facing.is_none_or(|b| s > b.0) {
+                facing = Some((s, pl));
+            }
+        }
+        let (_, face) = facing.or(best)?;
+        let depth = -face.signed_distance(origin + dir * max_dist);
+        (depth > 0.0).then_some((t_enter, depth, face.normal))
     }
 }
