@@ -15,10 +15,10 @@ use crate::terrain::Terrain;
 /// contact). Below it the stops are shared point by point, as resting contacts need
 /// (joint stops on a body at rest on its springs made some rock). Box2D's restitution
 /// threshold (1 m/s) draws the same line between an impact and a resting contact.
-const IMPACT_SPEED: f64 = 1.0;
+pub(crate) const IMPACT_SPEED: f64 = 1.0;
 
 /// Sweeps of projected Gauss-Seidel for the joint stops ([`joint_stops`]).
-const JOINT_STOP_SWEEPS: usize = 8;
+pub(crate) const JOINT_STOP_SWEEPS: usize = 8;
 
 /// One chassis point inside the terrain.
 #[derive(Clone, Copy, Debug, Default)]
@@ -339,15 +339,8 @@ fn joint_stops(
             k_mat[i][j] = body.inv_mass * rows[i].1.dot(rows[j].1) + w_arm[i].dot(arm[j]);
         }
     }
-    for _ in 0..JOINT_STOP_SWEEPS {
-        for i in 0..n {
-            let mut kl = 0.0;
-            for j in 0..n {
-                kl += k_mat[i][j] * lambda[j];
-            }
-            lambda[i] = (lambda[i] + (rows[i].2 - kl) / k_mat[i][i]).max(0.0);
-        }
-    }
+    let dv: [f64; CHASSIS_POINT_COUNT] = core::array::from_fn(|k| rows.get(k).map_or(0.0, |r| r.2));
+    crate::math::projected_gauss_seidel(&k_mat, &dv, n, JOINT_STOP_SWEEPS, &mut lambda);
     for l in &mut lambda[..n] {
         *l /= dt;
     }

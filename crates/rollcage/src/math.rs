@@ -67,6 +67,31 @@ pub fn sqrt(x: f64) -> f64 {
     x.sqrt()
 }
 
+/// Projected Gauss-Seidel for the contact stops: impulses `lambda[..n] >= 0` (updated
+/// in place, from the values passed in) with `K lambda >= dv` where they push, `K` the
+/// contacts' inverse mass matrix in the first `n` rows and columns of `k` (symmetric,
+/// positive semi-definite, positive diagonal). `sweeps` passes in index order, each
+/// impulse kept non-negative. Each pass lowers `lambda^T K lambda / 2 - dv^T lambda`, so
+/// the impulses never grow past what the contacts need, even where several contacts
+/// on one face make `K` singular.
+pub(crate) fn projected_gauss_seidel<const N: usize>(
+    k: &[[f64; N]; N],
+    dv: &[f64; N],
+    n: usize,
+    sweeps: usize,
+    lambda: &mut [f64; N],
+) {
+    for _ in 0..sweeps {
+        for i in 0..n {
+            let mut kl = 0.0;
+            for j in 0..n {
+                kl += k[i][j] * lambda[j];
+            }
+            lambda[i] = (lambda[i] + (dv[i] - kl) / k[i][i]).max(0.0);
+        }
+    }
+}
+
 /// Solves the `n x n` linear system held in the first `n` rows of `sys`, its matrix in
 /// columns `0..n` and its right-hand side in the last column (`M - 1`), by Gaussian
 /// elimination with partial pivoting; `sys` is overwritten. Returns the solution in the

@@ -27,6 +27,7 @@
 //! one comparison per car), falling back to a full sort when that would move too much;
 //! the key is a strict order, so either way gives the one sorted order.
 
+use crate::chassis_contact::{IMPACT_SPEED, JOINT_STOP_SWEEPS};
 use crate::math::{Mat3, Vec3};
 use crate::model::VehicleModel;
 use crate::params::CHASSIS_SPRING_DEPTH;
@@ -729,15 +730,41 @@ fn add_pair_contact(
     // of the bench's 16 384 sedans spawned 2.8 m apart, 2 964 climbed more than 3 m over
     // the others within 38 frames at 1/60 s.
     let mut normals = [0.0; MAX_PAIR_POINTS];
-    let damped = implicit_damped_approach(&a, &b, &m, damper, dt);
+    let mut vn = [0.0; MAX_PAIR_POINTS];
+    for (v, &(point, _)) in vn.iter_mut().zip(&m.points[..count]) {
+        *v = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
+    }
+    let k_mat = pair_inverse_mass(&a, &b, &m);
+    let damped = implicit_damped_approach(&k_mat, &vn, count, damper, dt);
+    // The inelastic stops of the approach within the step (N). In an impact (a point
+    // approaching faster than `IMPACT_SPEED`) they are worked out together, as the
+    // chassis contact's are: shared point by point (each point's own stop over the
+    // number of points), they took out only part of the approach a step, since a point
+    // off the line of the centres sees less than the pair's mass; two sedans closing at
+    // 60 m/s then still closed at 25 m/s after the first step, and at 1/60 s one passed
+    // through the other. Slower contacts keep the shared stops, which leave resting
+    // to the springs.
+    let stops: [f64; MAX_PAIR_POINTS] = if vn[..count].iter().any(|&v| -v > IMPACT_SPEED) {
+        let dv = vn.map(|v| (-v).max(0.0));
+        let mut lambda = [0.0; MAX_PAIR_POINTS];
+        crate::math::projected_gauss_seidel(&k_mat, &dv, count, JOINT_STOP_SWEEPS, &mut lambda);
+        lambda.map(|l| l / dt)
+    } else {
+        core::array::from_fn(|k| {
+            if k < count && vn[k] < 0.0 {
+                pair_mass(m.points[k].0, n) * -vn[k] / share
+            } else {
+                0.0
+            }
+        })
+    };
     let (ga, gb) = (ma.params().gravity_w, mb.params().gravity_w);
     // The upper car's weight along the normal, per point: A's for n.z > 0, B's below.
     let hold = (ma.params().mass * (-ga.dot(n)).max(0.0) + mb.params().mass * gb.dot(n).max(0.0))
         / count as f64;
     for (k, (fn_k, &(point, depth))) in normals.iter_mut().zip(&m.points[..count]).enumerate() {
-        let vn = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
+        let (vn, stop) = (vn[k], stops[k]);
         let mass = pair_mass(point, n);
-        let stop = if vn < 0.0 { mass * -vn / share } else { 0.0 };
         let push = mass * (MAX_PUSH_SPEED - vn) / share
             + hold * (1.0 - vn / MAX_PUSH_SPEED).clamp(0.0, 1.0);
         *fn_k = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * damped[k]).min(stop))
@@ -790,33 +817,49 @@ fn add_pair_contact(
 /// rocks; at 4 m/s 369 of the crowd climb, at 1 m/s an SUV on a buggy rocks at 0.07 rad/s.
 const MAX_PUSH_SPEED: f64 = 2.0;
 
-/// The relative normal velocity (m/s) of each contact point of a pair at the end of the
-/// step under the pair's dampers alone (damper `c` at each point), taken implicitly as
-/// the chassis contact takes its own: with `K` the pair's inverse mass seen by the
-/// points along the normal (`K_ij = J_i W J_j^T`, both bodies), backward Euler gives
-/// `v' = (I + c dt K)^-1 v`, stable at any step and the explicit damper as dt -> 0.
-fn implicit_damped_approach(
-    a: &BodyFrame,
-    b: &BodyFrame,
-    m: &Manifold,
-    c: f64,
-    dt: f64,
-) -> [f64; MAX_PAIR_POINTS] {
+/// The pair's inverse mass seen by its contact points along the normal `n`: the
+/// relative velocity along `n` that a unit impulse pair (+n on A, -n on B) at point `j`
+/// gives point `i`, `K_ij = 1 / m_a + 1 / m_b + (r_ai x n) . I_a^-1 (r_aj x n) +
+/// (r_bi x n) . I_b^-1 (r_bj x n)`, in the first `m.count` rows and columns.
+fn pair_inverse_mass(a: &BodyFrame, b: &BodyFrame, m: &Manifold) -> PairMatrix {
     let n = m.normal;
     let count = m.count;
     let mut ra = [Vec3::ZERO; MAX_PAIR_POINTS];
     let mut rb = [Vec3::ZERO; MAX_PAIR_POINTS];
-    let mut sys = [[0.0; MAX_PAIR_POINTS + 1]; MAX_PAIR_POINTS];
     for (k, &(p, _)) in m.points[..count].iter().enumerate() {
         ra[k] = (p - a.position).cross(n);
         rb[k] = (p - b.position).cross(n);
-        sys[k][MAX_PAIR_POINTS] = (a.point_velocity(p) - b.point_velocity(p)).dot(n);
     }
+    let mut k_mat = [[0.0; MAX_PAIR_POINTS]; MAX_PAIR_POINTS];
     for i in 0..count {
         let (wa, wb) = (a.inv_inertia.mul_vec(ra[i]), b.inv_inertia.mul_vec(rb[i]));
         for j in 0..count {
-            let k_ij = a.inv_mass + b.inv_mass + wa.dot(ra[j]) + wb.dot(rb[j]);
-            sys[i][j] = c * dt * k_ij + if i == j { 1.0 } else { 0.0 };
+            k_mat[i][j] = a.inv_mass + b.inv_mass + wa.dot(ra[j]) + wb.dot(rb[j]);
+        }
+    }
+    k_mat
+}
+
+/// An inverse mass matrix over a pair's contact points (s/kg seen along the normal).
+type PairMatrix = [[f64; MAX_PAIR_POINTS]; MAX_PAIR_POINTS];
+
+/// The relative normal velocity (m/s) of each contact point of a pair at the end of the
+/// step under the pair's dampers alone (damper `c` at each point), taken implicitly as
+/// the chassis contact takes its own: with `K` the pair's inverse mass seen by the
+/// points along the normal ([`pair_inverse_mass`]), backward Euler gives
+/// `v' = (I + c dt K)^-1 v`, stable at any step and the explicit damper as dt -> 0.
+fn implicit_damped_approach(
+    k_mat: &PairMatrix,
+    vn: &[f64; MAX_PAIR_POINTS],
+    count: usize,
+    c: f64,
+    dt: f64,
+) -> [f64; MAX_PAIR_POINTS] {
+    let mut sys = [[0.0; MAX_PAIR_POINTS + 1]; MAX_PAIR_POINTS];
+    for i in 0..count {
+        sys[i][MAX_PAIR_POINTS] = vn[i];
+        for j in 0..count {
+            sys[i][j] = c * dt * k_mat[i][j] + if i == j { 1.0 } else { 0.0 };
         }
     }
     // I + (c dt) K with K positive semi-definite is never singular.

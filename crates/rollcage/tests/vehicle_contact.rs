@@ -277,6 +277,85 @@ fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
     }
 }
 
+#[test]
+fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_pass_through() {
+    // A sedan at `v` m/s into a parked one, from behind (boxes in line) or into its
+    // side, on flat ground at step `dt`. An inelastic impact of equal masses leaves
+    // both at v / 2: the approach is gone within the first step they touch, and what
+    // the springs add parts them at no more than the 2 m/s push-out bound. Shared point
+    // by point, the stops took out only part of the approach a step (at 60 m/s they
+    // still closed at 25 m/s after it), and at 1/60 s a car rear-ending another at
+    // 60 m/s, or hitting its side at 45 m/s at 1/30 s, came out on the far side.
+    for (v, side, dt) in [
+        (60.0, false, 1.0 / 60.0),
+        (60.0, false, 1.0 / 30.0),
+        (45.0, true, 1.0 / 30.0),
+        (60.0, true, 1.0 / 60.0),
+        (30.0, true, 1.0 / 240.0),
+    ] {
+        let mut b = Batch::new(Arc::new(Terrain::flat()));
+        let model = b
+            .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+            .unwrap();
+        // The box's reach from the centre of mass (its corners are chassis points):
+        // forward, backward and to the left (m, body frame).
+        let pts = b.models()[0].chassis_points_b();
+        let reach = |f: fn(&Vec3) -> f64| pts.iter().map(f).fold(f64::MIN, f64::max);
+        let (front, back, left) = (reach(|p| p.x), reach(|p| -p.x), reach(|p| p.y));
+        // A's direction of travel, and how far apart the centres of mass are along it
+        // when the boxes touch: A's front plus B's rear, or B's half width.
+        let (dir, touch) = if side {
+            (Vec3::Y, front + left)
+        } else {
+            (Vec3::X, front + back)
+        };
+        let yaw = if side {
+            core::f64::consts::FRAC_PI_2
+        } else {
+            0.0
+        };
+        let start = dir * -(touch + 0.5 * v * dt);
+        let a = b.add_on_ground(model, start.x, start.y, yaw, 0.0).unwrap();
+        let c = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+        let mut sa = b.state(a).unwrap();
+        sa.velocity_w = dir * v;
+        b.set_state(a, sa).unwrap();
+        b.set_vehicle_contact(true);
+        let at = format!("{v} m/s, side {side}, dt 1/{:.0}", 1.0 / dt);
+        let mut points = [0u32; 2];
+        let mut first = true;
+        let mut closest = f64::INFINITY;
+        for _ in 0..(2.0 / dt) as usize {
+            b.step(dt, 1).unwrap();
+            let (sa, sc) = (b.state(a).unwrap(), b.state(c).unwrap());
+            let gap = (sc.position_w - sa.position_w).dot(dir);
+            closest = closest.min(gap);
+            b.vehicle_contact_points(&mut points).unwrap();
+            if points[0] > 0 && first {
+                first = false;
+                // Where they met: at most the travel of that step past touching.
+                assert!(
+                    gap > touch - v * dt - 0.01,
+                    "{at}: they met {gap:.2} m apart along the path (touching: {touch:.2} m)"
+                );
+                let closing = (sa.velocity_w - sc.velocity_w).dot(dir);
+                assert!(
+                    closing < 1e-6 && closing > -2.0 - 1e-6,
+                    "{at}: after the first step in contact they close at {closing:.2} m/s"
+                );
+            }
+        }
+        assert!(!first, "{at}: the cars never touched");
+        // After, A pushes B along (B's tyres resist sliding, A's wheels roll), sinking
+        // into it past the springs' working depth, but never halfway: a box past the
+        // other's middle would be pushed out through its far side.
+        assert!(
+            closest > 0.5 * touch,
+            "{at}: the centres came within {closest:.2} m along the path (touching: {touch:.2} m)"
+        );
+    }
+}
+
 /// `upper` dropped 0.3 m onto `lower`'s roof on flat ground with vehicle contact on,
 /// 20 s at step `dt` to settle, then 20 s watched: the top car's largest speed (m/s),
 /// largest angular speed (rad/s) and largest drift on the lower car (m).
