@@ -4,12 +4,14 @@
 //! 1 m wall at 10 m/s, and the bench's crowd (16 384 sedans of `scenes::bench_fleet_spawn`
 //! with vehicle contact on, its controls, as many frames as `bench/` runs): how many end
 //! more than 3 m above the ground, tipped (up axis under 60 degrees from world up) or
-//! off the terrain. `cargo run --release -p rollcage --example contact_limits [stack]
-//! [drop] [wall] [crowd]` (all without arguments).
+//! off the terrain; and crashes of a sedan into a parked one's back or side at 30-60 m/s,
+//! at 1/30 and 1/60 s, from ten phases of the step at which they meet: how many end
+//! with the moving car through the other. `cargo run --release -p rollcage --example
+//! contact_limits [stack] [drop] [wall] [crowd] [crash]` (all without arguments).
 use std::sync::Arc;
 
 use rollcage::batch::Batch;
-use rollcage::{scenes, Terrain, Vehicle, VehicleModel, VehicleParams};
+use rollcage::{scenes, Terrain, Vec3, Vehicle, VehicleModel, VehicleParams};
 
 /// Car `upper` dropped 0.3 m onto car `lower`'s roof: (largest angular speed (rad/s),
 /// largest speed (m/s), how far it moved on the lower car (m)) of the top car over 20 s
@@ -152,6 +154,9 @@ fn main() {
     if has("wall") {
         wall();
     }
+    if has("crash") {
+        crash();
+    }
     if has("crowd") {
         for sub in [1, 4] {
             let (h, t, o) = crowd(sub);
@@ -199,6 +204,55 @@ fn wall() {
             println!(
                 "wall {thickness} m at {v0} m/s, 1/{hz}: front {past:.3} m past the near face, centre ends {end:.2} m from it"
             );
+        }
+    }
+}
+
+/// A sedan at `v` into a parked one's back or side, from ten starting distances a tenth
+/// of the step's travel apart (so the boxes meet at ten depths within a step): how many
+/// end with the centres closer than half the touching distance along the path (the car
+/// went through, or past the other's middle), and the closest approach over the
+/// touching distance.
+fn crash() {
+    for hz in [30.0, 60.0] {
+        let dt = 1.0 / hz;
+        for v in [30.0, 45.0, 60.0] {
+            for side in [false, true] {
+                let (mut through, mut worst) = (0, f64::INFINITY);
+                for phase in 0..10 {
+                    let mut b = Batch::new(Arc::new(Terrain::flat()));
+                    let model = b
+                        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+                        .unwrap();
+                    let pts = b.models()[0].chassis_points_b();
+                    let reach = |f: fn(&Vec3) -> f64| pts.iter().map(f).fold(f64::MIN, f64::max);
+                    let (front, back, left) = (reach(|p| p.x), reach(|p| -p.x), reach(|p| p.y));
+                    let (dir, touch, yaw) = if side {
+                        (Vec3::Y, front + left, core::f64::consts::FRAC_PI_2)
+                    } else {
+                        (Vec3::X, front + back, 0.0)
+                    };
+                    let start = dir * -(touch + (phase as f64 + 0.5) / 10.0 * v * dt);
+                    let a = b.add_on_ground(model, start.x, start.y, yaw, 0.0).unwrap();
+                    let c = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
+                    let mut sa = b.state(a).unwrap();
+                    sa.velocity_w = dir * v;
+                    b.set_state(a, sa).unwrap();
+                    b.set_vehicle_contact(true);
+                    let mut closest = f64::INFINITY;
+                    for _ in 0..(2.0 / dt) as usize {
+                        b.step(dt, 1).unwrap();
+                        let (sa, sc) = (b.state(a).unwrap(), b.state(c).unwrap());
+                        closest = closest.min((sc.position_w - sa.position_w).dot(dir));
+                    }
+                    worst = worst.min(closest / touch);
+                    through += usize::from(closest < 0.5 * touch);
+                }
+                let what = if side { "side" } else { "back" };
+                println!(
+                    "crash 1/{hz} {v} m/s into the {what}: {through}/10 through, closest {worst:.2} of touching"
+                );
+            }
         }
     }
 }

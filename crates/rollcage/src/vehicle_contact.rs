@@ -537,12 +537,28 @@ struct Manifold {
 /// point, halfway between the vertex and the face. For an edge-edge axis the one point
 /// is midway between the two edges' closest points. Edge axes win only when clearly
 /// shallower (5 %, 1 mm), so faces resting on faces keep a steady set of points.
-fn box_box(a: &Obb, b: &Obb) -> Option<Manifold> {
+///
+/// A pair meeting faster than `IMPACT_SPEED` that was apart a step before (A's centre
+/// back by `rel`, its displacement relative to B over a step of `dt`) takes instead the
+/// axis along which the boxes began to overlap last within that step (the separating-
+/// axis time of impact of the boxes' translation), on the side A came from: the axis
+/// they met along, however deep one step carried them in.
+fn box_box(a: &Obb, b: &Obb, rel: Vec3, dt: f64) -> Option<Manifold> {
     let d = a.centre - b.centre;
+    // Where A's centre was relative to B's a step before, had they moved as they move
+    // now (`rel`: A's displacement relative to B over a step).
+    let d_prev = d - rel;
+    // Only for a pair meeting faster than `IMPACT_SPEED` (`rel` over a step of `dt`):
+    // slower contacts keep the axis of least overlap, whose points a resting pair needs.
+    let fast = rel.length() > IMPACT_SPEED * dt;
     // (overlap, axis, kind): kind 0..3 a face of A, 3..6 a face of B, 6.. edge pair.
     let mut best: Option<(f64, Vec3, usize)> = None;
+    // The axis along which the boxes began to overlap last within that step, when they
+    // were apart at its start: (fraction of the step, overlap now, axis, kind).
+    let mut first_touch: Option<(f64, f64, Vec3, usize)> = None;
     let mut consider = |l: Vec3, kind: usize| -> bool {
-        let overlap = a.reach(l) + b.reach(l) - d.dot(l).abs();
+        let reach = a.reach(l) + b.reach(l);
+        let overlap = reach - d.dot(l).abs();
         if !(overlap > 0.0) {
             return false;
         }
@@ -553,6 +569,18 @@ fn box_box(a: &Obb, b: &Obb) -> Option<Manifold> {
         };
         if better {
             best = Some((overlap, l, kind));
+        }
+        let before = reach - d_prev.dot(l).abs();
+        if fast && before <= 0.0 {
+            let s = -before / (overlap - before);
+            let later = match first_touch {
+                None => true,
+                Some((t, _, _, _)) if kind < 6 => s > t,
+                Some((t, _, _, _)) => s > t + 0.05,
+            };
+            if later {
+                first_touch = Some((s, overlap, l, kind));
+            }
         }
         true
     };
@@ -570,9 +598,19 @@ fn box_box(a: &Obb, b: &Obb) -> Option<Manifold> {
             }
         }
     }
-    let (depth, l, kind) = best?;
+    // A pair that has just met (apart a step before) takes the axis they met along, on
+    // the side A came from: in a crash deeper than the cars' half height within one
+    // step, the axis of least overlap is the vertical one and pushed one car over or
+    // through the other. A pair already touching keeps the axis of least overlap.
+    let (depth, l, kind, side) = match first_touch {
+        Some((_, overlap, l, kind)) => (overlap, l, kind, d_prev.dot(l)),
+        None => {
+            let (overlap, l, kind) = best?;
+            (overlap, l, kind, d.dot(l))
+        }
+    };
     // From B towards A.
-    let normal = if d.dot(l) < 0.0 { -l } else { l };
+    let normal = if side < 0.0 { -l } else { l };
     let mut m = Manifold {
         normal,
         points: [(Vec3::ZERO, 0.0); MAX_PAIR_POINTS],
@@ -694,7 +732,8 @@ fn add_pair_contact(
     dt: f64,
     out: &mut [Wrench; 2],
 ) -> u32 {
-    let Some(m) = box_box(&Obb::of(ma, pa), &Obb::of(mb, pb)) else {
+    let rel = (pa.velocity - pb.velocity) * dt;
+    let Some(m) = box_box(&Obb::of(ma, pa), &Obb::of(mb, pb), rel, dt) else {
         return 0;
     };
     let count = m.count;
@@ -1000,7 +1039,7 @@ mod tests {
             &m,
             &pose(&m, Vec3::new(len - 0.05, 0.5, 0.0), 0.0, Vec3::ZERO),
         );
-        let c = box_box(&a, &b).unwrap();
+        let c = box_box(&a, &b, Vec3::ZERO, 1.0).unwrap();
         assert!(
             (c.normal + Vec3::X).length() < 1e-12,
             "normal {:?}",
@@ -1022,7 +1061,7 @@ mod tests {
             &m,
             &pose(&m, Vec3::new(len + 0.01, 0.5, 0.0), 0.0, Vec3::ZERO),
         );
-        assert!(box_box(&a, &far).is_none());
+        assert!(box_box(&a, &far, Vec3::ZERO, 1.0).is_none());
     }
 
     #[test]
@@ -1043,7 +1082,7 @@ mod tests {
         let lowest = (h.y + h.z) * core::f64::consts::FRAC_1_SQRT_2;
         pb.centre = a.centre + Vec3::new(0.0, 0.0, h.z + lowest - 0.02);
         let b = Obb::of(&m, &pb);
-        let c = box_box(&a, &b).unwrap();
+        let c = box_box(&a, &b, Vec3::ZERO, 1.0).unwrap();
         assert!(
             (c.normal + Vec3::Z).length() < 1e-9,
             "A pushed down: {:?}",

@@ -280,19 +280,24 @@ fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
 #[test]
 fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_pass_through() {
     // A sedan at `v` m/s into a parked one, from behind (boxes in line) or into its
-    // side, on flat ground at step `dt`. An inelastic impact of equal masses leaves
-    // both at v / 2: the approach is gone within the first step they touch, and what
-    // the springs add parts them at no more than the 2 m/s push-out bound. Shared point
-    // by point, the stops took out only part of the approach a step (at 60 m/s they
-    // still closed at 25 m/s after it), and at 1/60 s a car rear-ending another at
-    // 60 m/s, or hitting its side at 45 m/s at 1/30 s, came out on the far side.
-    for (v, side, dt) in [
-        (60.0, false, 1.0 / 60.0),
-        (60.0, false, 1.0 / 30.0),
-        (45.0, true, 1.0 / 30.0),
-        (60.0, true, 1.0 / 60.0),
-        (30.0, true, 1.0 / 240.0),
-    ] {
+    // side, on flat ground at step `dt`, from ten starting distances a tenth of a step's
+    // travel apart (so they meet at ten depths within a step). An inelastic impact of
+    // equal masses leaves both at v / 2: the approach is gone within the first step they
+    // touch, and what the springs add parts them at no more than the 2 m/s push-out
+    // bound. Shared point by point, the stops took out only part of the approach a step
+    // (at 60 m/s they still closed at 25 m/s after it), and at 1/60 s 15 of these 60
+    // crashes came out on the far side; with the axis of least overlap where they meet
+    // (the vertical one once a step's travel passes half the car's height), 5 of the 20
+    // at 1/30 s did.
+    let mut cases = vec![(30.0, true, 1.0 / 240.0)];
+    for v in [30.0, 45.0, 60.0] {
+        cases.extend([(v, false, 1.0 / 60.0), (v, true, 1.0 / 60.0)]);
+    }
+    cases.extend([(45.0, false, 1.0 / 30.0), (60.0, false, 1.0 / 30.0)]);
+    for (v, side, dt, phase) in cases
+        .into_iter()
+        .flat_map(|(v, side, dt)| (0..10).map(move |k| (v, side, dt, (k as f64 + 0.5) / 10.0)))
+    {
         let mut b = Batch::new(Arc::new(Terrain::flat()));
         let model = b
             .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
@@ -314,14 +319,14 @@ fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_p
         } else {
             0.0
         };
-        let start = dir * -(touch + 0.5 * v * dt);
+        let start = dir * -(touch + phase * v * dt);
         let a = b.add_on_ground(model, start.x, start.y, yaw, 0.0).unwrap();
         let c = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
         let mut sa = b.state(a).unwrap();
         sa.velocity_w = dir * v;
         b.set_state(a, sa).unwrap();
         b.set_vehicle_contact(true);
-        let at = format!("{v} m/s, side {side}, dt 1/{:.0}", 1.0 / dt);
+        let at = format!("{v} m/s, side {side}, dt 1/{:.0}, phase {phase}", 1.0 / dt);
         let mut points = [0u32; 2];
         let mut first = true;
         let mut closest = f64::INFINITY;
