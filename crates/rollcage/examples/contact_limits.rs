@@ -11,7 +11,7 @@
 use std::sync::Arc;
 
 use rollcage::batch::Batch;
-use rollcage::{scenes, Terrain, Vec3, Vehicle, VehicleModel, VehicleParams};
+use rollcage::{scenes, Terrain, Vehicle, VehicleModel, VehicleParams};
 
 /// Car `upper` dropped 0.3 m onto car `lower`'s roof: (largest angular speed (rad/s),
 /// largest speed (m/s), how far it moved on the lower car (m)) of the top car over 20 s
@@ -220,25 +220,13 @@ fn crash() {
             for side in [false, true] {
                 let (mut through, mut worst) = (0, f64::INFINITY);
                 for phase in 0..10 {
-                    let mut b = Batch::new(Arc::new(Terrain::flat()));
-                    let model = b
-                        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
-                        .unwrap();
-                    let pts = b.models()[0].chassis_points_b();
-                    let reach = |f: fn(&Vec3) -> f64| pts.iter().map(f).fold(f64::MIN, f64::max);
-                    let (front, back, left) = (reach(|p| p.x), reach(|p| -p.x), reach(|p| p.y));
-                    let (dir, touch, yaw) = if side {
-                        (Vec3::Y, front + left, core::f64::consts::FRAC_PI_2)
-                    } else {
-                        (Vec3::X, front + back, 0.0)
-                    };
-                    let start = dir * -(touch + (phase as f64 + 0.5) / 10.0 * v * dt);
-                    let a = b.add_on_ground(model, start.x, start.y, yaw, 0.0).unwrap();
-                    let c = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-                    let mut sa = b.state(a).unwrap();
-                    sa.velocity_w = dir * v;
-                    b.set_state(a, sa).unwrap();
-                    b.set_vehicle_contact(true);
+                    let scenes::Crash {
+                        batch: mut b,
+                        moving: a,
+                        parked: c,
+                        dir,
+                        touch,
+                    } = scenes::crash(side, v, (phase as f64 + 0.5) / 10.0 * v * dt);
                     let mut closest = f64::INFINITY;
                     for _ in 0..(2.0 / dt) as usize {
                         b.step(dt, 1).unwrap();

@@ -401,3 +401,58 @@ pub fn bench_fleet_controls(i: usize, t: f64) -> crate::controls::Controls {
         ..crate::controls::Controls::default()
     }
 }
+
+/// Two sedans on flat ground with vehicle contact on, set up for a crash
+/// ([`crash`]): the batch, the moving car and the parked one.
+pub struct Crash {
+    /// The two cars' batch (contact on).
+    pub batch: crate::Batch,
+    /// The car driven at the other (at rest on its wheels, with the given speed).
+    pub moving: crate::VehicleId,
+    /// The car at rest at the origin, facing +x.
+    pub parked: crate::VehicleId,
+    /// The moving car's direction of travel (world, unit): +x into the back, +y into
+    /// the side.
+    pub dir: Vec3,
+    /// How far apart the two centres of mass are along `dir` when the boxes touch (m):
+    /// the moving car's front plus the parked car's rear, or its half width.
+    pub touch: f64,
+}
+
+/// A sedan at `speed` m/s into a parked sedan's back (`side` false, the two in line) or
+/// into its side (`side` true, at right angles, aimed at its centre of mass), starting
+/// `gap` m short of touching: the crashes of docs/reliability.md.
+pub fn crash(side: bool, speed: f64, gap: f64) -> Crash {
+    let mut batch = crate::Batch::new(std::sync::Arc::new(Terrain::flat()));
+    let model = batch
+        .add_model(crate::VehicleModel::new(crate::VehicleParams::sedan()).expect("a preset"))
+        .expect("a first model");
+    // The box's reach from the centre of mass, forward, backward and to the left (m,
+    // body frame): its corners are chassis points.
+    let pts = batch.models()[0].chassis_points_b();
+    let reach = |f: fn(&Vec3) -> f64| pts.iter().map(f).fold(f64::MIN, f64::max);
+    let (front, back, left) = (reach(|p| p.x), reach(|p| -p.x), reach(|p| p.y));
+    let (dir, touch, yaw) = if side {
+        (Vec3::Y, front + left, core::f64::consts::FRAC_PI_2)
+    } else {
+        (Vec3::X, front + back, 0.0)
+    };
+    let start = dir * -(touch + gap);
+    let moving = batch
+        .add_on_ground(model, start.x, start.y, yaw, 0.0)
+        .expect("room for a car");
+    let parked = batch
+        .add_on_ground(model, 0.0, 0.0, 0.0, 0.0)
+        .expect("room for a car");
+    let mut s = batch.state(moving).expect("just added");
+    s.velocity_w = dir * speed;
+    batch.set_state(moving, s).expect("a finite state");
+    batch.set_vehicle_contact(true);
+    Crash {
+        batch,
+        moving,
+        parked,
+        dir,
+        touch,
+    }
+}

@@ -298,34 +298,13 @@ fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_p
         .into_iter()
         .flat_map(|(v, side, dt)| (0..10).map(move |k| (v, side, dt, (k as f64 + 0.5) / 10.0)))
     {
-        let mut b = Batch::new(Arc::new(Terrain::flat()));
-        let model = b
-            .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
-            .unwrap();
-        // The box's reach from the centre of mass (its corners are chassis points):
-        // forward, backward and to the left (m, body frame).
-        let pts = b.models()[0].chassis_points_b();
-        let reach = |f: fn(&Vec3) -> f64| pts.iter().map(f).fold(f64::MIN, f64::max);
-        let (front, back, left) = (reach(|p| p.x), reach(|p| -p.x), reach(|p| p.y));
-        // A's direction of travel, and how far apart the centres of mass are along it
-        // when the boxes touch: A's front plus B's rear, or B's half width.
-        let (dir, touch) = if side {
-            (Vec3::Y, front + left)
-        } else {
-            (Vec3::X, front + back)
-        };
-        let yaw = if side {
-            core::f64::consts::FRAC_PI_2
-        } else {
-            0.0
-        };
-        let start = dir * -(touch + phase * v * dt);
-        let a = b.add_on_ground(model, start.x, start.y, yaw, 0.0).unwrap();
-        let c = b.add_on_ground(model, 0.0, 0.0, 0.0, 0.0).unwrap();
-        let mut sa = b.state(a).unwrap();
-        sa.velocity_w = dir * v;
-        b.set_state(a, sa).unwrap();
-        b.set_vehicle_contact(true);
+        let scenes::Crash {
+            batch: mut b,
+            moving: a,
+            parked: c,
+            dir,
+            touch,
+        } = scenes::crash(side, v, phase * v * dt);
         let at = format!("{v} m/s, side {side}, dt 1/{:.0}, phase {phase}", 1.0 / dt);
         let mut points = [0u32; 2];
         let mut first = true;
