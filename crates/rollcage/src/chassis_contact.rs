@@ -138,7 +138,10 @@ pub(crate) fn add_chassis_contact(
             return None;
         }
         let point = body.point_to_world(*p_b);
-        if let Some(pen) = terrain.penetration_facing(point, Some(centre)) {
+        // Where the point was a step before, at its present velocity: a primitive may push
+        // it back out of the face it came in by.
+        let came_from = point - body.point_velocity(point) * dt;
+        if let Some(pen) = terrain.penetration_facing(point, Some(centre), Some(came_from)) {
             return Some(Probe::Touch(Touch {
                 point,
                 depth: pen.depth,
@@ -152,7 +155,7 @@ pub(crate) fn add_chassis_contact(
         let v_point = end_velocity(point);
         let end = point + v_point * dt;
         if v_point.z <= -IMPACT_SPEED && end.z <= bound {
-            if let Some(pen) = terrain.penetration_facing(end, Some(centre)) {
+            if let Some(pen) = terrain.penetration_facing(end, Some(centre), Some(point)) {
                 return Some(Probe::Ahead {
                     point,
                     normal: pen.normal,

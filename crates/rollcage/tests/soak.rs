@@ -133,7 +133,9 @@ const PASSIVITY_TOLERANCE_M: f64 = 0.05;
 
 /// The same over 1e7 steps, which reach rarer states: a body wedged on a ramp's edge on
 /// two chassis points and two bump stops, rocking slowly. Measured: 0.18 m (at 1/60 s;
-/// 0.14 m at 1/240 s, 0.05 m at 1/120 s, so not an integration error). The model is not
+/// 0.14 m at 1/240 s, 0.05 m at 1/120 s, so not an integration error), 0.248 m since the
+/// chassis contact's changes of 2026-12-17; other seeds (`ROLLCAGE_SOAK_SEED`) reach
+/// 0.28-0.43 m (docs/reliability.md, "Soak"). The model is not
 /// exactly passive there, for two reasons of the paper's own forms: eq. (1) pushes along
 /// the ground normal while its compression is measured along the suspension axis, so a
 /// wheel's spring is not a potential when the body is tilted against the ground; and
@@ -155,7 +157,12 @@ fn random_driving_for_two_hundred_thousand_steps_stays_sane_and_passive() {
 #[test]
 #[ignore = "ten million steps; run with `make soak`"]
 fn random_driving_for_ten_million_steps_stays_sane_and_passive() {
-    let gain = soak(10_000_000, 0x50a6_0002_feed_f00d);
+    // `ROLLCAGE_SOAK_SEED` (a u64) runs other drives than the stated seed's.
+    let seed = std::env::var("ROLLCAGE_SOAK_SEED").map_or(0x50a6_0002_feed_f00d, |v| {
+        v.parse()
+            .expect("ROLLCAGE_SOAK_SEED is an unsigned integer")
+    });
+    let gain = soak(10_000_000, seed);
     eprintln!("largest coasting energy gain: {gain:.4} m of height");
     assert!(
         gain < LONG_PASSIVITY_TOLERANCE_M,

@@ -382,7 +382,7 @@ impl Terrain {
     /// the normal of the surface that would push it out. Where a point is inside several
     /// solids (a ramp sunk into a hill), the deepest wins.
     pub fn penetration(&self, p: Vec3) -> Option<TerrainPenetration> {
-        self.penetration_facing(p, None)
+        self.penetration_facing(p, None, None)
     }
 
     /// [`Terrain::penetration`] of a point of a body around `reference` (the chassis
@@ -394,6 +394,7 @@ impl Terrain {
         &self,
         p: Vec3,
         reference: Option<Vec3>,
+        came_from: Option<Vec3>,
     ) -> Option<TerrainPenetration> {
         if p.z > self.top {
             return None;
@@ -426,7 +427,7 @@ impl Terrain {
                 }),
         };
         for prim in &self.primitives {
-            if let Some((depth, normal)) = prim.penetration_facing(p, reference) {
+            if let Some((depth, normal)) = prim.penetration_facing(p, reference, came_from) {
                 if best.is_none_or(|b| depth > b.depth) {
                     best = Some(TerrainPenetration {
                         depth,

@@ -265,17 +265,25 @@ impl Primitive {
     /// How deep `p` is inside, and the outward normal of the face it is nearest to
     /// (downward faces excluded), or `None` when `p` is outside.
     pub fn penetration(&self, p: Vec3) -> Option<(f64, Vec3)> {
-        self.penetration_facing(p, None)
+        self.penetration_facing(p, None, None)
     }
 
     /// [`Primitive::penetration`], but with a `reference` point (the body the point
     /// belongs to) the nearest face is taken among the faces whose outside holds the
     /// reference, when there is one: a chassis point that has gone past the middle of a
     /// thin wall is pushed back out the side its body is on, not on through the wall.
+    /// With `came_from` (where the point was a step before), the face it came in by
+    /// (the last of the faces whose outside held `came_from` that its path crossed) is a
+    /// candidate too, and wins when the point is less deep behind it: a body's corner
+    /// that crossed a ramp's side while the body's centre was already over the ramp's
+    /// top is pushed back out of the side, not up through the top by however deep it
+    /// has gone, while an edge that clipped a kerb's side just under its top still goes
+    /// out through the top.
     pub(crate) fn penetration_facing(
         &self,
         p: Vec3,
         reference: Option<Vec3>,
+        came_from: Option<Vec3>,
     ) -> Option<(f64, Vec3)> {
         if !self.near(p, 0.0) {
             return None;
@@ -284,6 +292,8 @@ impl Primitive {
         let mut best_n = Vec3::Z;
         let mut facing_s = f64::NEG_INFINITY;
         let mut facing_n = Vec3::Z;
+        // (signed distance at `p`, normal, fraction of the path at the crossing).
+        let mut entry: Option<(f64, Vec3, f64)> = None;
         for pl in self.faces() {
             let s = pl.signed_distance(p);
             if s > 0.0 {
@@ -298,12 +308,28 @@ impl Primitive {
                     facing_s = s;
                     facing_n = pl.normal;
                 }
+                if let Some(q) = came_from {
+                    let s0 = pl.signed_distance(q);
+                    if s0 > 0.0 {
+                        let f = s0 / (s0 - s);
+                        if entry.is_none_or(|e| f > e.2) {
+                            entry = Some((s, pl.normal, f));
+                        }
+                    }
+                }
             }
         }
-        if facing_s > f64::NEG_INFINITY {
-            return Some((-facing_s, facing_n));
+        let (s, n) = if facing_s > f64::NEG_INFINITY {
+            (facing_s, facing_n)
+        } else if best_s > f64::NEG_INFINITY {
+            (best_s, best_n)
+        } else {
+            return None;
+        };
+        match entry {
+            Some((s_e, n_e, _)) if s_e > s => Some((-s_e, n_e)),
+            _ => Some((-s, n)),
         }
-        (best_s > f64::NEG_INFINITY).then_some((-best_s, best_n))
     }
 
     /// First entry of the segment `origin + t dir` (`dir` unit, `0 <= t <= max_dist`)
@@ -387,7 +413,7 @@ impl Primitive {
         max_dist: f64,
         reference: Vec3,
     ) -> Option<(f64, f64, Vec3)> {
-        let (t_enter, t_exit, _) = self.segment_span(origin, dir, max_dist)?;
+        let (t_enter, t_exit, n_enter) = self.segment_span(origin, dir, max_dist)?;
         let last = origin + dir * t_exit;
         let mut best: Option<(f64, &Plane)> = None;
         let mut facing: Option<(f64, &Plane)> = None;
@@ -405,7 +431,14 @@ impl Primitive {
                 facing = Some((s, pl));
             }
         }
-        let (_, face) = facing.or(best)?;
+        let (s_face, mut face) = facing.or(best)?;
+        // The face the path came in by, when the point is less deep behind it (as in
+        // `penetration_facing` with where the point came from).
+        if let Some(entered) = self.faces().iter().find(|pl| pl.normal == n_enter) {
+            if entered.signed_distance(last).min(0.0) > s_face {
+                face = entered;
+            }
+        }
         let depth = -face.signed_distance(origin + dir * max_dist);
         (depth > 0.0).then_some((t_enter, depth, face.normal))
     }
