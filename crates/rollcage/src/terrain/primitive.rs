@@ -288,47 +288,57 @@ impl Primitive {
         if !self.near(p, 0.0) {
             return None;
         }
-        let mut best_s = f64::NEG_INFINITY;
-        let mut best_n = Vec3::Z;
-        let mut facing_s = f64::NEG_INFINITY;
-        let mut facing_n = Vec3::Z;
-        // (signed distance at `p`, normal, fraction of the path at the crossing).
-        let mut entry: Option<(f64, Vec3, f64)> = None;
+        self.push_out_face(p, reference, came_from, false)
+            .map(|(s, face)| (-s, face.normal))
+    }
+
+    /// The face [`Primitive::penetration_facing`] pushes `p` out through, with `p`'s
+    /// signed distance to it (m, <= 0). `None` when `p` is in front of a face (outside),
+    /// unless `on_surface`: then `p` is taken as a point on the solid's surface, in front
+    /// of a face only by rounding, and such a face counts as at depth 0.
+    fn push_out_face(
+        &self,
+        p: Vec3,
+        reference: Option<Vec3>,
+        came_from: Option<Vec3>,
+        on_surface: bool,
+    ) -> Option<(f64, &Plane)> {
+        let mut best: Option<(f64, &Plane)> = None;
+        let mut facing: Option<(f64, &Plane)> = None;
+        // (signed distance at `p`, face, fraction of the path at the crossing).
+        let mut entry: Option<(f64, &Plane, f64)> = None;
         for pl in self.faces() {
-            let s = pl.signed_distance(p);
+            let mut s = pl.signed_distance(p);
             if s > 0.0 {
-                return None;
+                if !on_surface {
+                    return None;
+                }
+                s = 0.0;
             }
             if pl.normal.z >= -0.5 {
-                if s > best_s {
-                    best_s = s;
-                    best_n = pl.normal;
+                if best.is_none_or(|b| s > b.0) {
+                    best = Some((s, pl));
                 }
-                if s > facing_s && reference.is_some_and(|r| pl.signed_distance(r) > 0.0) {
-                    facing_s = s;
-                    facing_n = pl.normal;
+                if reference.is_some_and(|r| pl.signed_distance(r) > 0.0)
+                    && facing.is_none_or(|b| s > b.0)
+                {
+                    facing = Some((s, pl));
                 }
                 if let Some(q) = came_from {
                     let s0 = pl.signed_distance(q);
                     if s0 > 0.0 {
                         let f = s0 / (s0 - s);
                         if entry.is_none_or(|e| f > e.2) {
-                            entry = Some((s, pl.normal, f));
+                            entry = Some((s, pl, f));
                         }
                     }
                 }
             }
         }
-        let (s, n) = if facing_s > f64::NEG_INFINITY {
-            (facing_s, facing_n)
-        } else if best_s > f64::NEG_INFINITY {
-            (best_s, best_n)
-        } else {
-            return None;
-        };
+        let chosen = facing.or(best)?;
         match entry {
-            Some((s_e, n_e, _)) if s_e > s => Some((-s_e, n_e)),
-            _ => Some((-s, n)),
+            Some((s_e, face, _)) if s_e > chosen.0 => Some((s_e, face)),
+            _ => Some(chosen),
         }
     }
 
@@ -413,32 +423,10 @@ impl Primitive {
         max_dist: f64,
         reference: Vec3,
     ) -> Option<(f64, f64, Vec3)> {
-        let (t_enter, t_exit, n_enter) = self.segment_span(origin, dir, max_dist)?;
+        let (t_enter, t_exit, _) = self.segment_span(origin, dir, max_dist)?;
+        // The segment's last inside point lies on or behind every face, up to rounding.
         let last = origin + dir * t_exit;
-        let mut best: Option<(f64, &Plane)> = None;
-        let mut facing: Option<(f64, &Plane)> = None;
-        for pl in self.faces() {
-            if pl.normal.z < -0.5 {
-                continue;
-            }
-            // On the segment's last inside point every face is at or behind it, up to
-            // rounding: clamp, so the face it leaves by (if any) counts as depth 0.
-            let s = pl.signed_distance(last).min(0.0);
-            if best.is_none_or(|b| s > b.0) {
-                best = Some((s, pl));
-            }
-            if pl.signed_distance(reference) > 0.0 && facing.is_none_or(|b| s > b.0) {
-                facing = Some((s, pl));
-            }
-        }
-        let (s_face, mut face) = facing.or(best)?;
-        // The face the path came in by, when the point is less deep behind it (as in
-        // `penetration_facing` with where the point came from).
-        if let Some(entered) = self.faces().iter().find(|pl| pl.normal == n_enter) {
-            if entered.signed_distance(last).min(0.0) > s_face {
-                face = entered;
-            }
-        }
+        let (_, face) = self.push_out_face(last, Some(reference), Some(origin), true)?;
         let depth = -face.signed_distance(origin + dir * max_dist);
         (depth > 0.0).then_some((t_enter, depth, face.normal))
     }
