@@ -139,9 +139,10 @@ pub(crate) fn add_chassis_contact(
         }
         let point = body.point_to_world(*p_b);
         // Where the point was a step before, at its present velocity: a primitive may push
-        // it back out of the face it came in by.
-        let came_from = point - body.point_velocity(point) * dt;
-        if let Some(pen) = terrain.penetration_facing(point, Some(centre), Some(came_from)) {
+        // it back out of the face it came in by (only a primitive reads it, and none is
+        // within reach unless `sweep_primitives`).
+        let came_from = sweep_primitives.then(|| point - body.point_velocity(point) * dt);
+        if let Some(pen) = terrain.penetration_facing(point, Some(centre), came_from) {
             return Some(Probe::Touch(Touch {
                 point,
                 depth: pen.depth,
