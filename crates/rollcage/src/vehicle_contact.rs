@@ -769,9 +769,13 @@ fn add_pair_contact(
     // of the bench's 16 384 sedans spawned 2.8 m apart, 2 964 climbed more than 3 m over
     // the others within 38 frames at 1/60 s.
     let mut normals = [0.0; MAX_PAIR_POINTS];
+    // Each point's relative velocity along the normal (m/s, < 0 approaching) and the
+    // pair's mass there along it (kg).
     let mut vn = [0.0; MAX_PAIR_POINTS];
-    for (v, &(point, _)) in vn.iter_mut().zip(&m.points[..count]) {
-        *v = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
+    let mut mass = [0.0; MAX_PAIR_POINTS];
+    for (k, &(point, _)) in m.points[..count].iter().enumerate() {
+        vn[k] = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
+        mass[k] = pair_mass(point, n);
     }
     let k_mat = pair_inverse_mass(&a, &b, &m);
     let damped = implicit_damped_approach(&k_mat, &vn, count, damper, dt);
@@ -791,7 +795,7 @@ fn add_pair_contact(
     } else {
         core::array::from_fn(|k| {
             if k < count && vn[k] < 0.0 {
-                pair_mass(m.points[k].0, n) * -vn[k] / share
+                mass[k] * -vn[k] / share
             } else {
                 0.0
             }
@@ -801,9 +805,8 @@ fn add_pair_contact(
     // The upper car's weight along the normal, per point: A's for n.z > 0, B's below.
     let hold = (ma.params().mass * (-ga.dot(n)).max(0.0) + mb.params().mass * gb.dot(n).max(0.0))
         / count as f64;
-    for (k, (fn_k, &(point, depth))) in normals.iter_mut().zip(&m.points[..count]).enumerate() {
-        let (vn, stop) = (vn[k], stops[k]);
-        let mass = pair_mass(point, n);
+    for (k, (fn_k, &(_, depth))) in normals.iter_mut().zip(&m.points[..count]).enumerate() {
+        let (vn, stop, mass) = (vn[k], stops[k], mass[k]);
         let push = mass * (MAX_PUSH_SPEED - vn) / share
             + hold * (1.0 - vn / MAX_PUSH_SPEED).clamp(0.0, 1.0);
         *fn_k = (spring * depth.min(CHASSIS_SPRING_DEPTH) + (-damper * damped[k]).min(stop))
