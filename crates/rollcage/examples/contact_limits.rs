@@ -17,18 +17,11 @@ use rollcage::{scenes, Terrain, Vehicle, VehicleModel, VehicleParams};
 /// largest speed (m/s), how far it moved on the lower car (m)) of the top car over 20 s
 /// after 20 s to settle.
 fn stack(lower: VehicleParams, upper: VehicleParams, dt: f64) -> (f64, f64, f64) {
-    let mut b = Batch::new(Arc::new(Terrain::flat()));
-    let h = lower.chassis.half_extents.z * 2.0;
-    let ml = b.add_model(VehicleModel::new(lower).unwrap()).unwrap();
-    let mu = b.add_model(VehicleModel::new(upper).unwrap()).unwrap();
-    let a = b.add_on_ground(ml, 0.0, 0.0, 0.0, 0.0).unwrap();
-    let top = b.add_on_ground(mu, 0.0, 0.0, 0.0, 0.0).unwrap();
-    // Both rest on the ground at their own ride heights; the top one is raised by the
-    // lower body's height and 0.3 m.
-    let mut s = b.state(top).unwrap();
-    s.position_w.z += h + 0.3;
-    b.set_state(top, s).unwrap();
-    b.set_vehicle_contact(true);
+    let scenes::Stack {
+        batch: mut b,
+        lower: a,
+        upper: top,
+    } = scenes::stack(&lower, &upper);
     b.step(dt, (20.0 / dt) as u32).unwrap();
     let (mut w, mut v) = (0.0f64, 0.0f64);
     let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;

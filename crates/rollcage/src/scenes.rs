@@ -456,3 +456,40 @@ pub fn crash(side: bool, speed: f64, gap: f64) -> Crash {
         touch,
     }
 }
+
+/// A car resting on another's roof, on flat ground with vehicle contact on ([`stack`]):
+/// the batch, the lower car and the upper one.
+pub struct Stack {
+    /// The two cars' batch (contact on).
+    pub batch: crate::Batch,
+    /// The car on the ground, at the origin facing +x.
+    pub lower: crate::VehicleId,
+    /// The car above it, facing +x.
+    pub upper: crate::VehicleId,
+}
+
+/// A car of `upper` held 0.3 m above the roof of a car of `lower`, both at rest on
+/// their wheels' ride heights at the origin facing +x, the upper one raised by the lower
+/// body's height and 0.3 m: step it to let the upper car drop and settle (the stacks of
+/// docs/reliability.md).
+pub fn stack(lower: &crate::VehicleParams, upper: &crate::VehicleParams) -> Stack {
+    let mut batch = crate::Batch::new(std::sync::Arc::new(Terrain::flat()));
+    let model = |p: &crate::VehicleParams| crate::VehicleModel::new(p.clone()).expect("valid");
+    let ml = batch.add_model(model(lower)).expect("a first model");
+    let mu = batch.add_model(model(upper)).expect("a second model");
+    let lower_id = batch
+        .add_on_ground(ml, 0.0, 0.0, 0.0, 0.0)
+        .expect("room for a car");
+    let upper_id = batch
+        .add_on_ground(mu, 0.0, 0.0, 0.0, 0.0)
+        .expect("room for a car");
+    let mut s = batch.state(upper_id).expect("just added");
+    s.position_w.z += lower.chassis.half_extents.z * 2.0 + 0.3;
+    batch.set_state(upper_id, s).expect("a finite state");
+    batch.set_vehicle_contact(true);
+    Stack {
+        batch,
+        lower: lower_id,
+        upper: upper_id,
+    }
+}

@@ -344,20 +344,11 @@ fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_p
 /// 20 s at step `dt` to settle, then 20 s watched: the top car's largest speed (m/s),
 /// largest angular speed (rad/s) and largest drift on the lower car (m).
 fn stacked_rest(lower: &VehicleParams, upper: &VehicleParams, dt: f64) -> (f64, f64, f64) {
-    let mut b = Batch::new(Arc::new(Terrain::flat()));
-    let ml = b
-        .add_model(VehicleModel::new(lower.clone()).unwrap())
-        .unwrap();
-    let mu = b
-        .add_model(VehicleModel::new(upper.clone()).unwrap())
-        .unwrap();
-    let h = lower.chassis.half_extents.z * 2.0;
-    let a = b.add_on_ground(ml, 0.0, 0.0, 0.0, 0.0).unwrap();
-    let top = b.add_on_ground(mu, 0.0, 0.0, 0.0, 0.0).unwrap();
-    let mut s = b.state(top).unwrap();
-    s.position_w.z += h + 0.3;
-    b.set_state(top, s).unwrap();
-    b.set_vehicle_contact(true);
+    let scenes::Stack {
+        batch: mut b,
+        lower: a,
+        upper: top,
+    } = scenes::stack(lower, upper);
     b.step(dt, (20.0 / dt) as u32).unwrap();
     let rel = |b: &Batch| b.state(top).unwrap().position_w - b.state(a).unwrap().position_w;
     let start = rel(&b);
