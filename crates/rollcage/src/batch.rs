@@ -39,9 +39,9 @@ use crate::state::VehicleState;
 use crate::step::{check_time_step, Steering, StepError};
 use crate::terrain::Terrain;
 use crate::vehicle::spawn_state;
-use crate::vehicle_contact::VehicleContacts;
 #[cfg(feature = "parallel")]
-use crate::vehicle_contact::{strip_width, Bounds};
+use crate::vehicle_contact::Bounds;
+use crate::vehicle_contact::VehicleContacts;
 
 /// Handle of a vehicle in a [`Batch`]: slot index plus generation. An id outlives its
 /// vehicle harmlessly: once the vehicle is removed, every call with the id returns
@@ -1110,27 +1110,26 @@ impl Batch {
         let pool = &mut self.pool;
         each!(&self.rows, rows => {
             let pose = |r: &_| {
-                let (p, q, _, _) = Row::body(r);
-                (p, q.to_mat3())
+                let (p, q, v, _) = Row::body(r);
+                (p, q.to_mat3(), v)
             };
             #[cfg(feature = "parallel")]
             match pool {
                 Some(pool) if rows.len() >= MIN_ROWS_TO_SHARE_BOUNDS => {
-                    let width = strip_width(models);
-                    vc.find_pairs_filled(rows.len(), |bounds| {
+                    vc.find_pairs_filled(models, rows.len(), |bounds| {
                         for_each_chunk(pool, bounds, |start, part| {
                             for (k, b) in part.iter_mut().enumerate() {
-                                let (p, r) = pose(&rows[start + k]);
+                                let (p, r, v) = pose(&rows[start + k]);
                                 let m = &models[model_of[start + k] as usize];
-                                *b = Bounds::of(m, p, &r, width);
+                                *b = Bounds::of(m, p, &r, v, dt);
                             }
                         })
                     });
                 }
-                _ => vc.find_pairs(models, model_of, rows.iter().map(pose)),
+                _ => vc.find_pairs(models, model_of, rows.iter().map(pose), dt),
             }
             #[cfg(not(feature = "parallel"))]
-            vc.find_pairs(models, model_of, rows.iter().map(pose));
+            vc.find_pairs(models, model_of, rows.iter().map(pose), dt);
             let body_of = |row: usize| {
                 let (p, q, v, w) = rows[row].body();
                 (p, q.to_mat3(), v, w)

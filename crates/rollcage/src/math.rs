@@ -184,6 +184,18 @@ impl Vec3 {
     pub fn length(self) -> f64 {
         sqrt(self.length_squared())
     }
+    /// The smaller of each component of `self` and `o` (`f64::min`: a NaN gives the
+    /// other).
+    #[inline]
+    pub fn min(self, o: Vec3) -> Vec3 {
+        Vec3::new(self.x.min(o.x), self.y.min(o.y), self.z.min(o.z))
+    }
+    /// The larger of each component of `self` and `o` (`f64::max`: a NaN gives the
+    /// other).
+    #[inline]
+    pub fn max(self, o: Vec3) -> Vec3 {
+        Vec3::new(self.x.max(o.x), self.y.max(o.y), self.z.max(o.z))
+    }
     /// `self` shortened to length `max` (> 0) if it is longer, in its own direction even
     /// where its squared length overflows: it is scaled by its largest component before
     /// it is measured. A vector with a NaN or infinite component comes back as it is.

@@ -66,36 +66,50 @@ impl Pose {
     }
 }
 
-/// One car's world bounding box, by row for the broad phase's sort, and in its sorted
-/// order (with the row) for the sweep. The broad phase keeps only these per car, 56
-/// and 64 bytes, so that with 1024 cars its buffers and the rows stay within a 1 MB L2
-/// (docs/performance.md).
+/// One car's world bounding box swept over the step, by row for the broad phase's sort,
+/// and in its sorted order (with the row) for the sweep. The broad phase keeps only
+/// these per car, 72 bytes each, so that with 1024 cars its buffers and the rows stay
+/// within a 1 MB L2 (docs/performance.md).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Bounds {
-    /// Lower and upper corners (m, world).
+    /// Lower and upper corners (m, world) of the box swept by the step: the chassis's
+    /// world bounding box at the start of the step and where its velocity would carry
+    /// it by the end (`velocity * dt`), so that two cars that would meet within the step
+    /// are a pair even when they are apart at its start.
     lo: Vec3,
     hi: Vec3,
-    /// The strip of the broad phase that `lo.y` falls in.
+    /// The lower x and y (m, world) of the box at the start of the step, unswept: the
+    /// sort's key and the strip's, so that the order of the pairs, and with it how each
+    /// car's forces are summed, does not depend on the velocities.
+    key: [f64; 2],
+    /// The strip of the broad phase that `key[1]` falls in, set by the sweep (its width
+    /// depends on every car's bounds: [`strip_width`]).
     strip: i64,
 }
 
 impl Bounds {
     /// The world bounding box of the chassis box of a car of `model` at `position` (m,
-    /// world) and `rotation` (`rot_wb`), and its strip for strips `width` wide
-    /// ([`strip_width`]).
+    /// world) and `rotation` (`rot_wb`), swept by `velocity` (m/s, world) over `dt` (s).
     #[inline]
-    pub(crate) fn of(model: &VehicleModel, position: Vec3, rotation: &Mat3, width: f64) -> Bounds {
+    pub(crate) fn of(
+        model: &VehicleModel,
+        position: Vec3,
+        rotation: &Mat3,
+        velocity: Vec3,
+        dt: f64,
+    ) -> Bounds {
         let centre = position + rotation.mul_vec(model.chassis_center_b);
         let h = model.chassis_half_b;
         let reach = |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z;
         let r = &rotation.rows;
         let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
-        let lo = centre - reach;
+        let (lo, hi) = (centre - reach, centre + reach);
+        let travel = velocity * dt;
         Bounds {
-            lo,
-            hi: centre + reach,
-            // Saturating; a NaN state lands in strip 0 and overlaps nothing.
-            strip: (lo.y / width).floor() as i64,
+            lo: lo.min(lo + travel),
+            hi: hi.max(hi + travel),
+            key: [lo.x, lo.y],
+            strip: 0,
         }
     }
 }
@@ -103,19 +117,22 @@ impl Bounds {
 /// [`Bounds`] with its row, in the sweep's order.
 #[derive(Clone, Copy, Debug)]
 struct SweepBox {
-    /// Lower and upper corners (m, world), and strip, as the row's [`Bounds`].
+    /// Lower and upper corners (m, world) swept over the step, the lower x unswept (the
+    /// sort's key) and the strip, as the row's [`Bounds`].
     lo: Vec3,
     hi: Vec3,
+    key_x: f64,
     strip: i64,
     /// Its row.
     row: u32,
 }
 
-/// Width of the broad phase's strips (m) for cars of `models`: the longest chassis
-/// box diagonal, which bounds the y extent of every car's world bounding box at any
-/// attitude (each row of the rotation is a unit vector), plus 0.1 % and 1 mm so that
-/// rounding in `lo.y / width` can never put two overlapping boxes two strips apart
-/// (for |y| below about 1e9 m).
+/// Least width of the broad phase's strips (m) for cars of `models`: the longest
+/// chassis box diagonal, which bounds the y extent of every car's world bounding box at
+/// any attitude (each row of the rotation is a unit vector), plus 0.1 % and 1 mm so that
+/// rounding in `key.y / width` can never put two overlapping boxes two strips apart (for
+/// |y| below about 1e9 m). A step whose swept boxes reach further along y than this
+/// widens its strips to what they need ([`VehicleContacts::find_pairs`]).
 pub(crate) fn strip_width(models: &[VehicleModel]) -> f64 {
     let diagonal = models
         .iter()
@@ -146,6 +163,9 @@ pub(crate) struct VehicleContacts {
     /// Per row: the steering of its controls, worked out once for the `n` steps of a
     /// batch step (the controls hold for all of them).
     pub steering: Vec<Steering>,
+    /// The width of the strips at the last step (m, along world y): [`strip_width`], or
+    /// wider where the swept boxes needed it.
+    width: f64,
 }
 
 impl VehicleContacts {
@@ -215,9 +235,10 @@ impl VehicleContacts {
             models,
             model_of,
             (0..model_of.len()).map(|row| {
-                let (p, r, _, _) = body_of(row);
-                (p, r)
+                let (p, r, v, _) = body_of(row);
+                (p, r, v)
             }),
+            dt,
         );
         let (narrow, pairs) = self.narrow_phase(models, model_of, body_of, dt);
         narrow.run(pairs);
@@ -225,43 +246,56 @@ impl VehicleContacts {
     }
 
     /// The broad phase: the bounding box of every row's chassis from its position
-    /// (m, world) and `rot_wb` in `poses`, and `model_of[row]`, and the pairs of rows
-    /// whose boxes overlap, in the sweep's order.
+    /// (m, world), `rot_wb` and velocity (m/s, world) in `bodies`, and `model_of[row]`,
+    /// swept over a step of `dt` (s), and the pairs of rows whose swept boxes overlap,
+    /// in the sweep's order.
     pub fn find_pairs(
         &mut self,
         models: &[VehicleModel],
         model_of: &[u32],
-        poses: impl Iterator<Item = (Vec3, Mat3)>,
+        bodies: impl Iterator<Item = (Vec3, Mat3, Vec3)>,
+        dt: f64,
     ) {
         self.bounds.clear();
-        let width = strip_width(models);
-        for ((position, rotation), &m) in poses.zip(model_of) {
-            self.bounds
-                .push(Bounds::of(&models[m as usize], position, &rotation, width));
+        for ((position, rotation, velocity), &m) in bodies.zip(model_of) {
+            self.bounds.push(Bounds::of(
+                &models[m as usize],
+                position,
+                &rotation,
+                velocity,
+                dt,
+            ));
         }
-        self.pair_bounds();
+        self.pair_bounds(strip_width(models));
     }
 
     /// [`VehicleContacts::find_pairs`] with the bounding boxes worked out by `fill`
     /// (given every row's slot, `len` of them, to fill with [`Bounds::of`] of each
-    /// row), which a batch of many cars runs on its threads.
+    /// row), which a batch of many cars runs on its threads; `models` are the batch's.
     #[cfg(feature = "parallel")]
-    pub fn find_pairs_filled(&mut self, len: usize, fill: impl FnOnce(&mut [Bounds])) {
+    pub fn find_pairs_filled(
+        &mut self,
+        models: &[VehicleModel],
+        len: usize,
+        fill: impl FnOnce(&mut [Bounds]),
+    ) {
         self.bounds.clear();
         self.bounds.resize(
             len,
             Bounds {
                 lo: Vec3::ZERO,
                 hi: Vec3::ZERO,
+                key: [0.0; 2],
                 strip: 0,
             },
         );
         fill(&mut self.bounds);
-        self.pair_bounds();
+        self.pair_bounds(strip_width(models));
     }
 
-    /// The sort and the sweep of the broad phase over `self.bounds`.
-    fn pair_bounds(&mut self) {
+    /// The strips, the sort and the sweep of the broad phase over `self.bounds`, with
+    /// strips at least `least_width` wide ([`strip_width`]).
+    fn pair_bounds(&mut self, least_width: f64) {
         let len = self.bounds.len();
         if self.order.len() != len {
             // Not kept in step with the rows (cannot happen through the batch): start
@@ -269,13 +303,32 @@ impl VehicleContacts {
             self.order.clear();
             self.order.extend(0..len as u32);
         }
+        // How far a swept box reaches past its key: up along y (its extent and its
+        // travel up), back along y and back along x (its travel down). Two swept boxes
+        // that overlap have keys at most `up_y + back_y` apart along y, so strips that
+        // wide keep them in one strip or two neighbouring ones; a sweep along x that
+        // meets boxes until their keys pass its upper x by `back_x` meets every box that
+        // overlaps it. Without travel, `up_y` is the box's y extent, within the least
+        // width, and the strips are the least width whatever the velocities.
+        let (mut up_y, mut back_y, mut back_x) = (0.0f64, 0.0f64, 0.0f64);
+        for b in &self.bounds {
+            up_y = up_y.max(b.hi.y - b.key[1]);
+            back_y = back_y.max(b.key[1] - b.lo.y);
+            back_x = back_x.max(b.key[0] - b.lo.x);
+        }
+        let width = least_width.max((up_y + back_y) * 1.001 + 1e-3);
+        self.width = width;
+        for b in &mut self.bounds {
+            // Saturating; a NaN state lands in strip 0 and overlaps nothing.
+            b.strip = (b.key[1] / width).floor() as i64;
+        }
         let bounds = &self.bounds;
         // The row breaks ties, so the order is a function of the states alone.
         let key = |a: u32, b: u32| {
             let (pa, pb) = (&bounds[a as usize], &bounds[b as usize]);
             pa.strip
                 .cmp(&pb.strip)
-                .then(pa.lo.x.total_cmp(&pb.lo.x))
+                .then(pa.key[0].total_cmp(&pb.key[0]))
                 .then(a.cmp(&b))
         };
         if !insertion_sort(&mut self.order, 4 * len + 64, |a, b| key(a, b).is_lt()) {
@@ -289,6 +342,7 @@ impl VehicleContacts {
             SweepBox {
                 lo: p.lo,
                 hi: p.hi,
+                key_x: p.key[0],
                 strip: p.strip,
                 row,
             }
@@ -303,17 +357,17 @@ impl VehicleContacts {
             let run = &boxes[s..e];
             for (k, a) in run.iter().enumerate() {
                 for b in &run[k + 1..] {
-                    if b.lo.x > a.hi.x {
+                    if b.key_x - back_x > a.hi.x {
                         break;
                     }
                     push_if_overlapping(pairs, a, b);
                 }
             }
-            // Boxes two strips apart cannot overlap (see `strip_width`).
+            // Boxes two strips apart cannot overlap (see above).
             if e < boxes.len() && boxes[e].strip == strip.wrapping_add(1) {
                 let next = boxes[e].strip;
                 let f = e + boxes[e..].iter().take_while(|b| b.strip == next).count();
-                sweep_across(pairs, run, &boxes[e..f]);
+                sweep_across(pairs, run, &boxes[e..f], back_x);
             }
             s = e;
         }
@@ -388,10 +442,16 @@ pub(crate) struct Pair {
     wrenches: [Wrench; 2],
 }
 
-/// Two boxes that overlap along x: a pair if they overlap along y and z too.
+/// Two boxes: a pair if they overlap.
 #[inline]
 fn push_if_overlapping(pairs: &mut Vec<Pair>, a: &SweepBox, b: &SweepBox) {
-    if b.lo.y > a.hi.y || a.lo.y > b.hi.y || b.lo.z > a.hi.z || a.lo.z > b.hi.z {
+    if b.lo.x > a.hi.x
+        || a.lo.x > b.hi.x
+        || b.lo.y > a.hi.y
+        || a.lo.y > b.hi.y
+        || b.lo.z > a.hi.z
+        || a.lo.z > b.hi.z
+    {
         return;
     }
     pairs.push(Pair {
@@ -402,15 +462,16 @@ fn push_if_overlapping(pairs: &mut Vec<Pair>, a: &SweepBox, b: &SweepBox) {
     });
 }
 
-/// Every pair of one box of `a` and one of `b` (each sorted by lower x) that overlaps,
-/// each once: a merge by lower x, where the box that comes first meets the other run's
-/// boxes that start before it ends.
-fn sweep_across(pairs: &mut Vec<Pair>, a: &[SweepBox], b: &[SweepBox]) {
+/// Every pair of one box of `a` and one of `b` (each sorted by its key, the lower x of
+/// its box unswept, which the swept lower x is at most `back_x` behind) that overlaps,
+/// each once: a merge by key, where the box that comes first meets the other run's
+/// boxes whose keys start before it ends (by `back_x`).
+fn sweep_across(pairs: &mut Vec<Pair>, a: &[SweepBox], b: &[SweepBox], back_x: f64) {
     let (mut i, mut j) = (0, 0);
     while i < a.len() && j < b.len() {
-        if a[i].lo.x <= b[j].lo.x {
+        if a[i].key_x <= b[j].key_x {
             for bb in &b[j..] {
-                if bb.lo.x > a[i].hi.x {
+                if bb.key_x - back_x > a[i].hi.x {
                     break;
                 }
                 push_if_overlapping(pairs, &a[i], bb);
@@ -418,7 +479,7 @@ fn sweep_across(pairs: &mut Vec<Pair>, a: &[SweepBox], b: &[SweepBox]) {
             i += 1;
         } else {
             for aa in &a[i..] {
-                if aa.lo.x > b[j].hi.x {
+                if aa.key_x - back_x > b[j].hi.x {
                     break;
                 }
                 push_if_overlapping(pairs, aa, &b[j]);
@@ -584,19 +645,8 @@ fn box_box(a: &Obb, b: &Obb, rel: Vec3, dt: f64) -> Option<Manifold> {
         }
         true
     };
-    for k in 0..3 {
-        if !consider(a.axes[k], k) || !consider(b.axes[k], 3 + k) {
-            return None;
-        }
-    }
-    for i in 0..3 {
-        for j in 0..3 {
-            let l = a.axes[i].cross(b.axes[j]);
-            let len = l.length();
-            if len > 1e-6 && !consider(l * (1.0 / len), 6 + 3 * i + j) {
-                return None;
-            }
-        }
+    if !each_axis(a, b, &mut consider) {
+        return None;
     }
     // A pair that has just met (apart a step before) takes the axis they met along, on
     // the side A came from: in a crash deeper than the cars' half height within one
@@ -609,6 +659,115 @@ fn box_box(a: &Obb, b: &Obb, rel: Vec3, dt: f64) -> Option<Manifold> {
             (overlap, l, kind, d.dot(l))
         }
     };
+    manifold_along(a, b, l, kind, side, depth)
+}
+
+/// Calls `f(l, kind)` for the 15 candidate separating axes of boxes `a` and `b` (unit
+/// `l`; `kind` 0..3 a face of A, 3..6 a face of B, 6.. the cross product of A's edge
+/// `(kind - 6) / 3` and B's edge `(kind - 6) % 3`, skipped where the edges are parallel)
+/// until it returns false; false if it did.
+#[inline]
+fn each_axis(a: &Obb, b: &Obb, f: &mut impl FnMut(Vec3, usize) -> bool) -> bool {
+    for k in 0..3 {
+        if !f(a.axes[k], k) || !f(b.axes[k], 3 + k) {
+            return false;
+        }
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            let l = a.axes[i].cross(b.axes[j]);
+            let len = l.length();
+            if len > 1e-6 && !f(l * (1.0 / len), 6 + 3 * i + j) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Where boxes `a` and `b`, apart at the start of the step, first touch within it as A
+/// moves by `rel` relative to B (the translation of the step, the attitudes held): the
+/// separating-axis test of the translation, in which the boxes touch from the latest
+/// time any of the 15 axes begins to overlap until the earliest time one stops. The
+/// contact points are those of the boxes a little past that time (up to 1 cm deep along
+/// the axis they meet on), taken back to midway between where they meet and where they
+/// are now; each one's depth is minus the gap the translation closes before it touches
+/// (m, >= 0). None when they stay apart for the whole step.
+fn box_box_ahead(a: &Obb, b: &Obb, rel: Vec3) -> Option<Manifold> {
+    let d = a.centre - b.centre;
+    // The fractions of the step (along `rel`) between which the boxes overlap on every
+    // axis so far, and the axis the latest start belongs to: (start, axis, kind,
+    // closing along it per step). Edge axes take over only when clearly later (5 % of
+    // the step), as in `box_box`.
+    let (mut enter, mut exit) = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut met: Option<(f64, Vec3, usize, f64)> = None;
+    let apart = !each_axis(a, b, &mut |l: Vec3, kind: usize| {
+        let reach = a.reach(l) + b.reach(l);
+        let (p, q) = (d.dot(l), rel.dot(l));
+        // Along `l` they overlap where |p + q s| < reach.
+        let (s0, s1) = if q != 0.0 {
+            let (u, v) = ((-reach - p) / q, (reach - p) / q);
+            (u.min(v), u.max(v))
+        } else if p.abs() < reach {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            return false;
+        };
+        enter = enter.max(s0);
+        exit = exit.min(s1);
+        let later = match met {
+            None => true,
+            Some((t, _, _, _)) if kind < 6 => s0 > t,
+            Some((t, _, _, _)) => s0 > t + 0.05 || t < 0.0,
+        };
+        if later {
+            met = Some((s0, l, kind, q.abs()));
+        }
+        // `enter` is not NaN: its start was a finite number or minus infinity.
+        enter < exit && enter < 1.0
+    });
+    if apart || !(enter >= 0.0) {
+        return None;
+    }
+    let (_, l, kind, closing) = met?;
+    // A little past the touch, where the face clipping finds points below the face.
+    let s = enter + (0.01 / closing).min(0.5 * (exit - enter)).min(1.0 - enter);
+    let moved = Obb {
+        centre: a.centre + rel * s,
+        ..*a
+    };
+    let side = d.dot(l);
+    let depth = reach_overlap(&moved, b, l);
+    let mut m = manifold_along(&moved, b, l, kind, side, depth)?;
+    // The gap each point closes before it touches: the translation's approach along the
+    // normal up to `s`, less how deep it then is.
+    let approach = -(rel * s).dot(m.normal);
+    let back = rel * (-0.5 * s);
+    for (p, depth) in &mut m.points[..m.count] {
+        *depth = -(approach - *depth).max(0.0);
+        *p += back;
+    }
+    Some(m)
+}
+
+/// How far boxes `a` and `b` overlap along unit `l` (m; < 0 apart).
+fn reach_overlap(a: &Obb, b: &Obb, l: Vec3) -> f64 {
+    a.reach(l) + b.reach(l) - (a.centre - b.centre).dot(l).abs()
+}
+
+/// The contact points of boxes `a` and `b` overlapping along unit axis `l` of `kind`
+/// (0..3 a face of A, 3..6 a face of B, 6.. the cross product of A's edge
+/// `(kind - 6) / 3` and B's edge `(kind - 6) % 3`), with A on the side of `l` that
+/// `side` has the sign of and `depth` the overlap along it (m): a face clipped against
+/// the other box's face, or the one point between two edges ([`box_box`]).
+fn manifold_along(
+    a: &Obb,
+    b: &Obb,
+    l: Vec3,
+    kind: usize,
+    side: f64,
+    depth: f64,
+) -> Option<Manifold> {
     // From B towards A.
     let normal = if side < 0.0 { -l } else { l };
     let mut m = Manifold {
@@ -657,6 +816,14 @@ fn box_box(a: &Obb, b: &Obb, rel: Vec3, dt: f64) -> Option<Manifold> {
     (m.count > 0).then_some(m)
 }
 
+/// How far outside a reference face's sides the clipping of [`face_points`] keeps a
+/// vertex (m): the faces of two equal boxes side by side at one y lie on each other's
+/// side planes, and their corners then fell on either side by rounding, giving 3 points
+/// or 2 where the overlap has 4 (and a turn that the pair's symmetry forbids). A
+/// nanometre is far above the rounding of coordinates within 1e5 m and far below any
+/// length that matters.
+const SIDE_SLACK: f64 = 1e-9;
+
 /// Clips the face of box `inc` most opposed to `n` (the outward normal of face `axis`
 /// of box `rf`, pointing at `inc`) to that face's four sides, and adds each clipped
 /// vertex below the reference face to `m`.
@@ -686,7 +853,7 @@ fn face_points(rf: &Obb, axis: usize, n: Vec3, inc: &Obb, m: &mut Manifold) {
     for t in [(axis + 1) % 3, (axis + 2) % 3] {
         for sign in [1.0, -1.0] {
             let u = rf.axes[t] * sign;
-            let limit = rf.half[t] + u.dot(rf.centre);
+            let limit = rf.half[t] + SIDE_SLACK + u.dot(rf.centre);
             let mut out = [Vec3::ZERO; MAX_PAIR_POINTS];
             let mut out_len = 0;
             for v in 0..len {
@@ -733,18 +900,24 @@ fn add_pair_contact(
     out: &mut [Wrench; 2],
 ) -> u32 {
     let rel = (pa.velocity - pb.velocity) * dt;
-    let Some(m) = box_box(&Obb::of(ma, pa), &Obb::of(mb, pb), rel, dt) else {
+    let (oa, ob) = (Obb::of(ma, pa), Obb::of(mb, pb));
+    let Some(m) = box_box(&oa, &ob, rel, dt) else {
+        // Apart: a pair meeting faster than `IMPACT_SPEED` may still meet within the
+        // step.
+        if rel.length() > IMPACT_SPEED * dt {
+            if let Some(m) = box_box_ahead(&oa, &ob, rel) {
+                return add_speculative_contact(ma, pa, mb, pb, &m, dt, out);
+            }
+        }
         return 0;
     };
     let count = m.count;
     let n = m.normal;
     let (a, b) = (body_of(ma, pa), body_of(mb, pb));
-    // Springs and dampers in series; friction coefficients mixed by geometric mean (as
-    // Box2D's `b2MixFriction` does).
+    // Springs and dampers in series.
     let series = |x: f64, y: f64| if x + y > 0.0 { x * y / (x + y) } else { 0.0 };
     let spring = series(ma.chassis_spring, mb.chassis_spring);
     let damper = series(ma.chassis_damper, mb.chassis_damper);
-    let friction = (ma.params().chassis_friction * mb.params().chassis_friction).sqrt();
     // The mass of the pair at a point along a direction: the impulse that changes the
     // two points' relative velocity along it by 1 m/s.
     let pair_mass = |p: Vec3, u: Vec3| {
@@ -814,20 +987,47 @@ fn add_pair_contact(
             .max(stop)
             .max(0.0);
     }
-    let total: f64 = normals[..count].iter().sum();
     // Static friction also holds the upper car's weight along the contact, as the
     // chassis contact holds the body's on a slope: the lower car is taken as held by
     // what is under it, and the upper one is the car the normal pushes up (A for
     // n.z > 0), weighted by n.z so that side-by-side contacts hold no weight. Friction
     // that only stopped the sliding let the weight back every step, and a car resting
     // on another's slightly pitched roof crept (1.4e-4 m/s for the sedan at 1/240 s).
-    // The force on A, shared between the points as their normal forces are.
     let weight = gb.reject_from(n) * (mb.params().mass * (-n.z).max(0.0))
         - ga.reject_from(n) * (ma.params().mass * n.z.max(0.0));
-    for (&(point, _), &fn_) in m.points[..count].iter().zip(&normals) {
+    add_pair_forces(ma, mb, &a, &b, &m, &normals, weight, share, out);
+    count as u32
+}
+
+/// Adds to `out` (A's wrench, then B's) the normal forces `normals` (N, along
+/// `m.normal` on A, one per point of `m`) and each point's friction: what stops the
+/// sliding between the two within the step (`share`: dt times the number of points)
+/// and holds its share (by normal force) of `weight`, the force on A that holds the
+/// upper car's weight along the contact (N, world), at most the friction coefficient
+/// (the geometric mean of the two cars', as Box2D's `b2MixFriction` mixes them) times
+/// the normal force.
+#[allow(clippy::too_many_arguments)]
+fn add_pair_forces(
+    ma: &VehicleModel,
+    mb: &VehicleModel,
+    a: &BodyFrame,
+    b: &BodyFrame,
+    m: &Manifold,
+    normals: &[f64; MAX_PAIR_POINTS],
+    weight: Vec3,
+    share: f64,
+    out: &mut [Wrench; 2],
+) {
+    let n = m.normal;
+    let count = m.count;
+    let friction = (ma.params().chassis_friction * mb.params().chassis_friction).sqrt();
+    let pair_mass = |p: Vec3, u: Vec3| {
+        let (ea, eb) = (a.effective_mass(p, u), b.effective_mass(p, u));
+        ea * eb / (ea + eb)
+    };
+    let total: f64 = normals[..count].iter().sum();
+    for (&(point, _), &fn_) in m.points[..count].iter().zip(normals) {
         let v = a.point_velocity(point) - b.point_velocity(point);
-        // Friction: what stops the sliding between the two within the step and holds
-        // this point's share of the weight, at most friction * normal force.
         let mut tangential = if total > 0.0 {
             weight * (fn_ / total)
         } else {
@@ -848,6 +1048,55 @@ fn add_pair_contact(
         out[0].add_at(f, point, a.position);
         out[1].add_at(-f, point, b.position);
     }
+}
+
+/// Adds the speculative contact of cars A and B, apart at the start of the step but
+/// meeting within it at the points of `m` ([`box_box_ahead`]: minus each one's depth
+/// is the gap it closes before it touches), to `out[0]` (on A) and `out[1]` (on B);
+/// returns the number of contact points (0 when the points' velocities do not close
+/// their gaps). The stops are the impact's joint ones ([`add_pair_contact`]), of only
+/// the approach that would carry each point past its gap by the end of the step
+/// (Box2D's speculative contact, and the chassis contact's points ahead): the pair
+/// arrives touching, at the speed the stops leave, and the contact of the next step
+/// takes it from there. No spring or damper acts, since nothing overlaps, and the
+/// friction holds no weight. Without this, a car driven into another's side at 45-60
+/// m/s at 1/30 s travelled up to a car's width in the step before they first
+/// overlapped, and ended inside or beyond it.
+fn add_speculative_contact(
+    ma: &VehicleModel,
+    pa: &Pose,
+    mb: &VehicleModel,
+    pb: &Pose,
+    m: &Manifold,
+    dt: f64,
+    out: &mut [Wrench; 2],
+) -> u32 {
+    let count = m.count;
+    let n = m.normal;
+    let (a, b) = (body_of(ma, pa), body_of(mb, pb));
+    let mut dv = [0.0; MAX_PAIR_POINTS];
+    for (k, &(point, depth)) in m.points[..count].iter().enumerate() {
+        let vn = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
+        dv[k] = (-vn + depth / dt).max(0.0);
+    }
+    if dv[..count].iter().all(|&v| v <= 0.0) {
+        return 0;
+    }
+    let k_mat = pair_inverse_mass(&a, &b, m);
+    let mut lambda = [0.0; MAX_PAIR_POINTS];
+    crate::math::projected_gauss_seidel(&k_mat, &dv, count, JOINT_STOP_SWEEPS, &mut lambda);
+    let normals = lambda.map(|l| l / dt);
+    add_pair_forces(
+        ma,
+        mb,
+        &a,
+        &b,
+        m,
+        &normals,
+        Vec3::ZERO,
+        dt * count as f64,
+        out,
+    );
     count as u32
 }
 
@@ -942,7 +1191,26 @@ mod tests {
         // 40 m x 40 m x 3 m box, so that many touch, some across strip boundaries: the
         // contact points per row equal those of testing every pair (a pair missed or met
         // twice would change a count), and the forces agree to rounding (they are
-        // summed in another order).
+        // summed in another order). Slow (up to 0.5 m/s along each axis at 1/240 s),
+        // then fast (up to 30 m/s at 1/30 s, a metre a step), where pairs apart at the
+        // start of the step meet within it, which only their swept boxes find, and the
+        // strips widen to hold them.
+        let (models, width, _) = strip_sweep_against_every_pair(1.0, 1.0 / 240.0);
+        // At most the least width plus twice the largest travel along y (2 mm): a box
+        // tilted so its diagonal lies near y reaches almost the least width unswept.
+        assert!(
+            width <= strip_width(&models) + 2.0 * 0.5 / 240.0 * 1.001,
+            "width {width}"
+        );
+        let (models, width, ahead) = strip_sweep_against_every_pair(60.0, 1.0 / 30.0);
+        assert!(width > strip_width(&models), "width {width}");
+        assert!(ahead > 10, "{ahead} pairs met within the step");
+    }
+
+    /// [`the_strip_sweep_finds_every_touching_pair_once`] with velocities up to
+    /// `speed / 2` m/s along each axis at step `dt`: the models, the strips' width and
+    /// how many pairs, apart at the start, met within the step.
+    fn strip_sweep_against_every_pair(speed: f64, dt: f64) -> (Vec<VehicleModel>, f64, usize) {
         let models: Vec<VehicleModel> = [
             VehicleParams::sedan(),
             VehicleParams::suv(),
@@ -963,18 +1231,19 @@ mod tests {
             .map(|_| {
                 let p = Vec3::new(40.0 * rnd() - 20.0, 40.0 * rnd() - 20.0, 3.0 * rnd());
                 let q = Quat::from_yaw_pitch_roll(6.3 * rnd(), rnd() - 0.5, rnd() - 0.5);
-                let v = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+                let v = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5) * speed;
                 (p, q.to_mat3(), v, Vec3::ZERO)
             })
             .collect();
         let mut vc = VehicleContacts::for_rows(n);
-        vc.compute(&models, &model_of, &|row| bodies[row], 1.0 / 240.0);
-        let width = strip_width(&models);
+        vc.compute(&models, &model_of, &|row| bodies[row], dt);
+        let width = vc.width;
         let strips: std::collections::BTreeSet<i64> = vc.bounds.iter().map(|p| p.strip).collect();
         assert!(strips.len() >= 6, "{} strips of {width} m", strips.len());
 
         let mut points = vec![0u32; n];
         let mut wrenches = vec![Wrench::default(); n];
+        let mut ahead = 0;
         for a in 0..n {
             for b in a + 1..n {
                 let (ma, mb) = (&models[model_of[a] as usize], &models[model_of[b] as usize]);
@@ -984,9 +1253,18 @@ mod tests {
                     &Pose::of(ma, bodies[a]),
                     mb,
                     &Pose::of(mb, bodies[b]),
-                    1.0 / 240.0,
+                    dt,
                     &mut pair,
                 );
+                let (oa, ob) = (
+                    Obb::of(ma, &Pose::of(ma, bodies[a])),
+                    Obb::of(mb, &Pose::of(mb, bodies[b])),
+                );
+                let apart = (0..3).any(|k| {
+                    reach_overlap(&oa, &ob, oa.axes[k]) <= 0.0
+                        || reach_overlap(&oa, &ob, ob.axes[k]) <= 0.0
+                });
+                ahead += usize::from(count > 0 && apart);
                 points[a] += count;
                 points[b] += count;
                 wrenches[a].force += pair[0].force;
@@ -1005,12 +1283,21 @@ mod tests {
                 "{got:?} {want:?}"
             );
         }
+        (models, width, ahead)
     }
 
     #[test]
     fn a_pair_takes_the_112_bytes_reserve_contact_pairs_quotes() {
         // Two u32 rows and a u32 count (padded to 16), two force-and-torque wrenches.
         assert_eq!(core::mem::size_of::<Pair>(), 16 + 2 * 48);
+    }
+
+    #[test]
+    fn the_broad_phase_records_take_the_72_bytes_the_docs_quote() {
+        // Swept box (6 f64), unswept key (2 f64) and strip; the sweep's copy has the
+        // key's x and the row (padded).
+        assert_eq!(core::mem::size_of::<Bounds>(), 72);
+        assert_eq!(core::mem::size_of::<SweepBox>(), 72);
     }
 
     #[test]

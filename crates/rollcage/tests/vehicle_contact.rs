@@ -278,22 +278,26 @@ fn a_car_driven_into_a_parked_car_does_not_pass_through_it() {
 }
 
 #[test]
-fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_pass_through() {
+fn cars_crashing_at_speed_at_large_steps_meet_where_they_touch_and_stop_their_approach_within_a_step(
+) {
     // A sedan at `v` m/s into a parked one, from behind (boxes in line) or into its
     // side, on flat ground at step `dt`, from ten starting distances a tenth of a step's
-    // travel apart (so they meet at ten depths within a step). An inelastic impact of
-    // equal masses leaves both at v / 2: the approach is gone within the first step they
-    // touch, and what the springs add parts them at no more than the 2 m/s push-out
-    // bound. Shared point by point, the stops took out only part of the approach a step
-    // (at 60 m/s they still closed at 25 m/s after it), and at 1/60 s 15 of these 60
-    // crashes came out on the far side; with the axis of least overlap where they meet
-    // (the vertical one once a step's travel passes half the car's height), 5 of the 20
-    // at 1/30 s did.
+    // travel apart (so they would meet at ten depths within a step). The step in which
+    // they would meet stops only the approach that would carry them past touching
+    // (speculative contact), so it ends with the boxes touching; the next stops the
+    // rest, and an inelastic impact of equal masses leaves both at v / 2, parting at no
+    // more than the 2 m/s push-out bound. Before the speculative contact they met up to
+    // a step's travel deep, and at 1/30 s a car driven into a side at 45-60 m/s ended
+    // tangled in it or beyond its middle (4 of those 20 crashes); shared point by point,
+    // the stops took out only part of the approach a step (at 60 m/s they still closed
+    // at 25 m/s after it), and at 1/60 s 15 of 60 crashes came out on the far side.
     let mut cases = vec![(30.0, true, 1.0 / 240.0)];
     for v in [30.0, 45.0, 60.0] {
         cases.extend([(v, false, 1.0 / 60.0), (v, true, 1.0 / 60.0)]);
     }
-    cases.extend([(45.0, false, 1.0 / 30.0), (60.0, false, 1.0 / 30.0)]);
+    for v in [45.0, 60.0] {
+        cases.extend([(v, false, 1.0 / 30.0), (v, true, 1.0 / 30.0)]);
+    }
     for (v, side, dt, phase) in cases
         .into_iter()
         .flat_map(|(v, side, dt)| (0..10).map(move |k| (v, side, dt, (k as f64 + 0.5) / 10.0)))
@@ -307,7 +311,7 @@ fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_p
         } = scenes::crash(side, v, phase * v * dt);
         let at = format!("{v} m/s, side {side}, dt 1/{:.0}, phase {phase}", 1.0 / dt);
         let mut points = [0u32; 2];
-        let mut first = true;
+        let mut steps_in_contact = 0;
         let mut closest = f64::INFINITY;
         for _ in 0..(2.0 / dt) as usize {
             b.step(dt, 1).unwrap();
@@ -315,27 +319,36 @@ fn cars_crashing_at_speed_at_large_steps_stop_their_approach_at_once_and_never_p
             let gap = (sc.position_w - sa.position_w).dot(dir);
             closest = closest.min(gap);
             b.vehicle_contact_points(&mut points).unwrap();
-            if points[0] > 0 && first {
-                first = false;
-                // Where they met: at most the travel of that step past touching.
+            if points[0] == 0 && steps_in_contact == 0 {
+                continue;
+            }
+            steps_in_contact += 1;
+            if steps_in_contact == 1 {
+                // The boxes' centres are `touch` apart along the path when they touch:
+                // within 5 mm of it (the points' gaps are closed along the normal, the
+                // body turning a little as it takes the stop).
                 assert!(
-                    gap > touch - v * dt - 0.01,
-                    "{at}: they met {gap:.2} m apart along the path (touching: {touch:.2} m)"
+                    (gap - touch).abs() < 5e-3,
+                    "{at}: the step they met in ended {:.3} m from touching",
+                    gap - touch
                 );
+            } else if steps_in_contact == 2 {
+                // The joint stops' 8 sweeps of projected Gauss-Seidel leave up to
+                // 0.5 % of the approach (0.32 m/s of 60 into a side at 1/30 s).
                 let closing = (sa.velocity_w - sc.velocity_w).dot(dir);
                 assert!(
-                    closing < 1e-6 && closing > -2.0 - 1e-6,
-                    "{at}: after the first step in contact they close at {closing:.2} m/s"
+                    closing < 0.01 * v && closing > -2.0 - 1e-6,
+                    "{at}: after the second step in contact they close at {closing:.2} m/s"
                 );
             }
         }
-        assert!(!first, "{at}: the cars never touched");
-        // After, A pushes B along (B's tyres resist sliding, A's wheels roll), sinking
-        // into it past the springs' working depth, but never halfway: a box past the
-        // other's middle would be pushed out through its far side.
+        assert!(steps_in_contact >= 2, "{at}: the cars never touched");
+        // After, A pushes B along (B's tyres resist sliding, A's wheels roll), the
+        // boxes sinking into each other only as deep as the pair's springs need to
+        // hold that push: 5 cm, half their working depth.
         assert!(
-            closest > 0.5 * touch,
-            "{at}: the centres came within {closest:.2} m along the path (touching: {touch:.2} m)"
+            closest > touch - 0.05,
+            "{at}: the centres came within {closest:.3} m along the path (touching: {touch:.3} m)"
         );
     }
 }
