@@ -129,6 +129,9 @@ pub(crate) fn add_chassis_contact(
         Vec3::new(lo.x, lo.y, lo.z - sweep_down),
         Vec3::new(hi.x, hi.y, hi.z + sweep_up),
     );
+    // Whether the points are swept against a mesh ground: only one with walls
+    // (`TriangleMesh::has_walls`) can be passed through within a step.
+    let sweep_mesh = matches!(terrain.ground(), crate::terrain::Ground::Mesh(m) if m.has_walls());
     let rz = r[2];
     let probe = |p_b: &Vec3| -> Option<Probe> {
         // The world height first (the same bits as `point_to_world(p_b).z`): most
@@ -164,20 +167,33 @@ pub(crate) fn add_chassis_contact(
                 });
             }
         }
-        // Swept against the primitives, in any direction: a point faster than
-        // `IMPACT_SPEED` whose path within the step enters one gets the stop it would get
-        // caught inside at the path's last point in it (the face chosen as for a
-        // touching point, `depth` how far past that face the step would carry it). So a
-        // wall thinner than the step's travel, which a point tested only where each step
-        // leaves it passes, stops it at the face it came in by, while an edge grazing a
-        // kerb's top is lifted over it.
-        if !sweep_primitives {
+        // Swept against the primitives and a mesh ground, in any direction: a point
+        // faster than `IMPACT_SPEED` whose path within the step enters one gets the stop
+        // it would get caught inside at the path's last point in it (the face chosen as
+        // for a touching point, `depth` how far past that face the step would carry it).
+        // So a wall thinner than the step's travel, which a point tested only where each
+        // step leaves it passes, stops it at the face it came in by, while an edge
+        // grazing a kerb's top is lifted over it. (A heightfield or plane has no walls:
+        // a point that passes its surface ends below it, and is caught there.)
+        if !(sweep_primitives || sweep_mesh) {
             return None;
         }
         let speed = v_point.length();
         if speed > IMPACT_SPEED {
             let dir = v_point * (1.0 / speed);
-            if let Some((depth, normal)) = terrain.primitive_sweep(point, dir, speed * dt, centre) {
+            let hit = if sweep_primitives {
+                terrain.primitive_sweep(point, dir, speed * dt, centre)
+            } else {
+                None
+            };
+            let hit = hit.or_else(|| {
+                if sweep_mesh {
+                    terrain.mesh_sweep(point, dir, speed * dt, centre)
+                } else {
+                    None
+                }
+            });
+            if let Some((depth, normal)) = hit {
                 return Some(Probe::Ahead {
                     point,
                     normal,

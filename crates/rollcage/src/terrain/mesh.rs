@@ -47,6 +47,16 @@ const GRID_CELLS: usize = 16;
 /// it walks the hierarchy instead: a car's footprint is up to about 30.
 const BOUND_CELLS: usize = 64;
 
+/// A triangle whose unit normal's z is below this (steeper than 60 degrees, or facing
+/// down) is a wall: the side of a box, kerb or deck, or the underside of a deck. Chassis
+/// points faster than 1 m/s near a wall are swept along their step
+/// ([`TriangleMesh::swept_penetration`]), since a wall or deck thinner than a step's
+/// travel lets a point tested where each step leaves it pass. Ground that faces up
+/// more gently (a heightfield's, a ramp's top) is not swept: a point that passes its
+/// surface within a step ends inside its prism, and is caught there, as on a
+/// heightfield, while the step's travel is under the mesh's thickness.
+const WALL_NORMAL_Z: f64 = 0.5;
+
 /// Errors building a triangle mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshError {
@@ -383,7 +393,8 @@ impl TriangleMesh {
                 ((lo - pad, hi + pad), top + BOX_PAD)
             })
             .unzip();
-        let grid = Grid::build(&bounds, &solid_tops);
+        let walls: Vec<bool> = tris.iter().map(|t| t.normal.z < WALL_NORMAL_Z).collect();
+        let grid = Grid::build(&bounds, &solid_tops, &walls);
         let feet = bounds
             .iter()
             .map(|(lo, hi)| Footprint {
@@ -769,8 +780,9 @@ impl TriangleMesh {
         self.tris.len() * (core::mem::size_of::<Tri>() + 8 + core::mem::size_of::<Footprint>())
             + self.nodes.len() * (core::mem::size_of::<Node>() + 8)
             + self.grid.ref_count() * 4
-            // Per cell: its highest top, and where its list starts (one more at the end).
-            + self.grid.cell_count() * (8 + 4)
+            // Per cell: its highest top, its wall flag, and where its list starts (one
+            // more at the end).
+            + self.grid.cell_count() * (8 + 1 + 4)
             + 4
             + self.source.len() * 4
             + self.surfaces.as_ref().map_or(0, |s| {
@@ -800,6 +812,53 @@ impl TriangleMesh {
         best.map(|(t, k)| hit(t, k, false))
     }
 
+    /// Whether any triangle is a wall (steeper than 60 degrees, or facing down), which
+    /// chassis points are swept against ([`TriangleMesh::swept_penetration`]).
+    #[inline]
+    pub(crate) fn has_walls(&self) -> bool {
+        self.grid.any_wall()
+    }
+
+    /// A point of a body around `reference` (the chassis box's centre) moving along the
+    /// segment `origin + t dir` (`dir` unit, `0 <= t <= max_dist`) from outside: where
+    /// the first triangle it enters from the front ([`TriangleMesh::raycast`]) is a wall
+    /// ([`WALL_NORMAL_Z`]), how far past that triangle's plane the segment's end lies
+    /// (m, along the normal) and its unit normal; but where the end is inside the mesh less deep behind the triangle it
+    /// would be pushed out through ([`TriangleMesh::penetration_hit_facing`]), and that
+    /// triangle does not face along the path (within 60 degrees of it), that depth and
+    /// normal. So an edge clipping a kerb's side just under its top is lifted out
+    /// through the top, as a point caught there is, while a path through a wall thinner
+    /// than it, whose end lies beyond the wall or behind its far face, is stopped at the
+    /// near face.
+    pub(crate) fn swept_penetration(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        reference: Vec3,
+    ) -> Option<(f64, Vec3)> {
+        let end = origin + dir * max_dist;
+        if !self.grid.wall_near(
+            origin.x.min(end.x),
+            origin.y.min(end.y),
+            origin.x.max(end.x),
+            origin.y.max(end.y),
+        ) {
+            return None;
+        }
+        let (t, normal) = self.raycast(origin, dir, max_dist)?;
+        // Ground met first (a face that is not a wall) is left to the contact where the
+        // step leaves the point, as on a heightfield.
+        if !(normal.z < WALL_NORMAL_Z) {
+            return None;
+        }
+        let entered = (max_dist - t) * -dir.dot(normal);
+        match self.penetration_hit_facing(end, reference) {
+            Some((depth, n, _)) if depth < entered && n.dot(dir) < 0.5 => Some((depth, n)),
+            _ => Some((entered, normal)),
+        }
+    }
+
     /// Whether world point `p` is inside the mesh (see the module doc): its depth behind
     /// the nearest triangle (m, > 0) and that triangle's unit normal.
     pub fn penetration(&self, p: Vec3) -> Option<(f64, Vec3)> {
@@ -822,6 +881,55 @@ impl TriangleMesh {
         }
         best.filter(|b| b.1 < 0.0)
             .map(|(d, _, k)| (d, self.tris[k as usize].normal, self.source[k as usize]))
+    }
+
+    /// [`TriangleMesh::penetration_hit`] of a point of a body around `reference` (the
+    /// chassis box's centre): where the point is inside, the nearest triangle whose
+    /// prism holds it behind among those with the reference in front of their plane,
+    /// when there is one. So a chassis point past the middle of a wall thinner than
+    /// the mesh's thickness goes back out through the face its body is on, not on
+    /// through the far face, which is nearer. Where the nearest triangle has the
+    /// reference in front, as a car's on the ground has, it is the one chosen.
+    pub(crate) fn penetration_hit_facing(
+        &self,
+        p: Vec3,
+        reference: Vec3,
+    ) -> Option<(f64, Vec3, u32)> {
+        if self.grid.misses(p.x, p.y, p.x, p.y) {
+            return None;
+        }
+        let [i, _, j, _] = self.grid.cells(p.x, p.y, p.x, p.y, 1)?;
+        let mut best: Option<(f64, f64, u32)> = None;
+        let refs = self.grid.refs(i, j);
+        for &k in refs {
+            if self.feet[k as usize].overlaps(p.x, p.y, p.x, p.y) {
+                self.near_tri(k, p, &mut best);
+            }
+        }
+        let (d, _, k) = best.filter(|b| b.1 < 0.0)?;
+        // Most often the nearest has the reference in front (a car above the ground):
+        // it is the one. Else the nearest of those that do, if any.
+        let (mut d, mut k) = (d, k);
+        if !(self.tris[k as usize].signed_distance(reference) > 0.0) {
+            let mut facing: Option<(f64, u32)> = None;
+            for &t in refs {
+                let tri = &self.tris[t as usize];
+                let depth = -tri.signed_distance(p);
+                if depth > 0.0
+                    && depth < self.thickness
+                    && facing.is_none_or(|f| depth < f.0)
+                    && self.feet[t as usize].overlaps(p.x, p.y, p.x, p.y)
+                    && tri.signed_distance(reference) > 0.0
+                    && tri.contains(p)
+                {
+                    facing = Some((depth, t));
+                }
+            }
+            if let Some(f) = facing {
+                (d, k) = f;
+            }
+        }
+        Some((d, self.tris[k as usize].normal, self.source[k as usize]))
     }
 }
 

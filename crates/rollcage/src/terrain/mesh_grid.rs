@@ -29,12 +29,17 @@ pub(super) struct Grid {
     /// Per cell: the highest solid top of the triangles it lists (m, world z; `-inf`
     /// for an empty cell), so a bound over a rectangle reads one number per cell.
     tops: Vec<f64>,
+    /// Per cell: whether any triangle it lists is a wall (given as such to
+    /// [`Grid::build`]), which chassis points are swept against.
+    walls: Vec<bool>,
+    /// Whether any cell lists a wall.
+    any_wall: bool,
 }
 
 impl Grid {
-    /// The grid over triangles with the given prism bounds (world `lo`, `hi`) and
-    /// solid tops (m, world z).
-    pub(super) fn build(bounds: &[(Vec3, Vec3)], solid_tops: &[f64]) -> Grid {
+    /// The grid over triangles with the given prism bounds (world `lo`, `hi`), solid
+    /// tops (m, world z) and whether each is a wall.
+    pub(super) fn build(bounds: &[(Vec3, Vec3)], solid_tops: &[f64], walls: &[bool]) -> Grid {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for (l, h) in bounds {
             lo = [lo[0].min(l.x), lo[1].min(l.y)];
@@ -56,7 +61,7 @@ impl Grid {
                 .sum();
             if refs <= MAX_REFS_PER_TRIANGLE * bounds.len() as u64 + (grid.n[0] * grid.n[1]) as u64
             {
-                return grid.filled(bounds, solid_tops);
+                return grid.filled(bounds, solid_tops, walls);
             }
             cell *= 2.0;
         }
@@ -71,12 +76,14 @@ impl Grid {
             start: Vec::new(),
             refs: Vec::new(),
             tops: Vec::new(),
+            walls: Vec::new(),
+            any_wall: false,
         }
     }
 
     /// Lists every triangle in the cells its bounds overlap (counting, then filling, so
     /// each cell's list is ascending).
-    fn filled(mut self, bounds: &[(Vec3, Vec3)], solid_tops: &[f64]) -> Grid {
+    fn filled(mut self, bounds: &[(Vec3, Vec3)], solid_tops: &[f64], walls: &[bool]) -> Grid {
         let cells = self.n[0] * self.n[1];
         let mut count = vec![0u32; cells + 1];
         let spans: Vec<[usize; 4]> = bounds
@@ -111,6 +118,14 @@ impl Grid {
                     .fold(f64::NEG_INFINITY, |m, &t| m.max(solid_tops[t as usize]))
             })
             .collect();
+        self.walls = (0..cells)
+            .map(|k| {
+                self.refs[count[k] as usize..count[k + 1] as usize]
+                    .iter()
+                    .any(|&t| walls[t as usize])
+            })
+            .collect();
+        self.any_wall = self.walls.iter().any(|&w| w);
         self.start = count;
         self
     }
@@ -175,6 +190,25 @@ impl Grid {
     #[inline]
     pub(super) fn top(&self, i: usize, j: usize) -> f64 {
         self.tops[j * self.n[0] + i]
+    }
+
+    /// Whether any cell the rectangle overlaps lists a wall (true also when it spans
+    /// more than 16 cells, without looking; false when it lies off the grid).
+    #[inline]
+    pub(super) fn wall_near(&self, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> bool {
+        if !self.any_wall || self.misses(xmin, ymin, xmax, ymax) {
+            return false;
+        }
+        let Some([i0, i1, j0, j1]) = self.cells(xmin, ymin, xmax, ymax, 16) else {
+            return true;
+        };
+        (j0..=j1).any(|j| (i0..=i1).any(|i| self.walls[j * self.n[0] + i]))
+    }
+
+    /// Whether any cell lists a wall.
+    #[inline]
+    pub(super) fn any_wall(&self) -> bool {
+        self.any_wall
     }
 
     /// Cells in the grid.

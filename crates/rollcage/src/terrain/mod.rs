@@ -251,6 +251,24 @@ impl Terrain {
         best.map(|(_, depth, normal)| (depth, normal))
     }
 
+    /// A point of a body around `reference` moving along the segment `origin + t dir`
+    /// (`dir` unit, `0 <= t <= max_dist`) from outside, against a triangle-mesh ground
+    /// ([`TriangleMesh`]'s `swept_penetration`): how far past the face it would be pushed
+    /// out through the segment's end lies (m), and that face's outward normal. None on
+    /// any other ground, or where the segment enters no triangle.
+    pub(crate) fn mesh_sweep(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        reference: Vec3,
+    ) -> Option<(f64, Vec3)> {
+        match &self.ground {
+            Ground::Mesh(m) => m.swept_penetration(origin, dir, max_dist, reference),
+            _ => None,
+        }
+    }
+
     /// An upper bound of the height of every solid over the world rectangle
     /// `[xmin, xmax] x [ymin, ymax]` (m): a point above it is outside the terrain
     /// ([`Terrain::penetration`] returns `None` for it). Never above [`Terrain::top`].
@@ -418,13 +436,15 @@ impl Terrain {
                     friction: self.ground_friction_at(p.x, p.y),
                 }
             }),
-            Ground::Mesh(m) => m
-                .penetration_hit(p)
-                .map(|(depth, normal, k)| TerrainPenetration {
-                    depth,
-                    normal,
-                    friction: self.mesh_friction_at(m, k, p.x, p.y),
-                }),
+            Ground::Mesh(m) => match reference {
+                Some(r) => m.penetration_hit_facing(p, r),
+                None => m.penetration_hit(p),
+            }
+            .map(|(depth, normal, k)| TerrainPenetration {
+                depth,
+                normal,
+                friction: self.mesh_friction_at(m, k, p.x, p.y),
+            }),
         };
         for prim in &self.primitives {
             if let Some((depth, normal)) = prim.penetration_facing(p, reference, came_from) {
