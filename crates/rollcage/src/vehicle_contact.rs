@@ -951,7 +951,24 @@ fn add_pair_contact(
         mass[k] = pair_mass(point, n);
     }
     let k_mat = pair_inverse_mass(&a, &b, &m);
-    let damped = implicit_damped_approach(&k_mat, &vn, count, damper, dt);
+    // The dampers see the approach at the end of the step under the pair's springs too
+    // (each point's relative velocity along the normal after the springs' impulses over
+    // the step, through K), as the chassis contact's dampers see its springs'.
+    let (ga, gb) = (ma.params().gravity_w, mb.params().gravity_w);
+    // The upper car's weight along the normal, per point: A's for n.z > 0, B's below.
+    let hold = (ma.params().mass * (-ga.dot(n)).max(0.0) + mb.params().mass * gb.dot(n).max(0.0))
+        / count as f64;
+    let springs: [f64; MAX_PAIR_POINTS] = core::array::from_fn(|k| {
+        if k < count {
+            spring * m.points[k].1.min(CHASSIS_SPRING_DEPTH) - hold
+        } else {
+            0.0
+        }
+    });
+    let sprung: [f64; MAX_PAIR_POINTS] = core::array::from_fn(|i| {
+        vn[i] + dt * (0..count).map(|j| k_mat[i][j] * springs[j]).sum::<f64>()
+    });
+    let damped = implicit_damped_approach(&k_mat, &sprung, count, damper, dt);
     // The inelastic stops of the approach within the step (N). In an impact (a point
     // approaching faster than `IMPACT_SPEED`) they are worked out together, as the
     // chassis contact's are: shared point by point (each point's own stop over the
@@ -974,10 +991,6 @@ fn add_pair_contact(
             }
         })
     };
-    let (ga, gb) = (ma.params().gravity_w, mb.params().gravity_w);
-    // The upper car's weight along the normal, per point: A's for n.z > 0, B's below.
-    let hold = (ma.params().mass * (-ga.dot(n)).max(0.0) + mb.params().mass * gb.dot(n).max(0.0))
-        / count as f64;
     for (k, (fn_k, &(_, depth))) in normals.iter_mut().zip(&m.points[..count]).enumerate() {
         let (vn, stop, mass) = (vn[k], stops[k], mass[k]);
         let push = mass * (MAX_PUSH_SPEED - vn) / share

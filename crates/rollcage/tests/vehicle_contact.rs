@@ -400,6 +400,41 @@ fn a_car_resting_on_another_at_240_hz_neither_moves_nor_creeps() {
 }
 
 #[test]
+fn a_car_resting_on_another_at_a_30_hz_step_stays_where_it_settled() {
+    // The same five stacks at 1/30 s, where the pair's explicit springs are near the
+    // step's stability limit in the two cars' coupled roll (the jitter before flipped
+    // the lower car's roll rate every step, growing). The pair's dampers see the approach at the end of the step under the springs and the
+    // upper car's weight; seeing only the approach at its start, the car on top jittered
+    // at up to 2.6 rad/s and slid 2-36 cm in 20 s (the sedan on itself: 2.6 rad/s, 36 cm).
+    let dt = 1.0 / 30.0;
+    let (sedan, suv, buggy) = (
+        VehicleParams::sedan(),
+        VehicleParams::suv(),
+        VehicleParams::buggy(),
+    );
+    for (lower, upper) in [
+        (&sedan, &sedan),
+        (&suv, &suv),
+        (&buggy, &buggy),
+        (&buggy, &suv),
+        (&suv, &buggy),
+    ] {
+        let (_, w_max, drift) = stacked_rest(lower, upper, dt);
+        let names = (lower.mass, upper.mass);
+        // Not still (measured up to 0.23 rad/s and 1.5 cm, the buggy and the sedan on
+        // themselves), but a tenth of the jitter before and put: 0.5 rad/s and 5 cm.
+        assert!(
+            w_max < 0.5,
+            "{names:?} kg: the car on top turns at {w_max:.2e} rad/s"
+        );
+        assert!(
+            drift < 0.05,
+            "{names:?} kg: the car on top slid {drift:.2e} m"
+        );
+    }
+}
+
+#[test]
 fn a_car_resting_on_another_stops_rocking_at_a_60_hz_step() {
     // `upper` dropped 0.3 m onto `lower`'s roof, 20 s to settle, then 20 s watched at
     // 1/60 s. With explicit pair dampers the upper car rocked on the roof's corners for
