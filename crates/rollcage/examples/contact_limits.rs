@@ -35,9 +35,9 @@ fn stack(lower: VehicleParams, upper: VehicleParams, dt: f64) -> (f64, f64, f64)
     (w, v, (rel(&b) - r0).length())
 }
 
-/// The bench's crowd at 1/(60 substeps) s: (more than 3 m above ground, tipped, off
-/// the terrain or under it).
-fn crowd(substeps: u32) -> (usize, usize, usize) {
+/// The bench's crowd at 1/(frame_hz substeps) s, controls set every 1/frame_hz s, for
+/// 0.63 s: (more than 3 m above ground, tipped, off the terrain or under it).
+fn crowd(frame_hz: f64, substeps: u32) -> (usize, usize, usize) {
     let terrain = Arc::new(scenes::bench_hills());
     let n = 16384;
     let mut b = Batch::new(terrain.clone());
@@ -50,16 +50,20 @@ fn crowd(substeps: u32) -> (usize, usize, usize) {
     }
     b.set_keep_wheel_vectors(false);
     b.set_vehicle_contact(true);
-    let frames = (600_000 / (n as u64 * substeps as u64)).clamp(1, 3600) as usize + 2;
+    // 38 frames at 60 Hz (0.63 s), the same time at other frame rates.
+    let frames =
+        ((600_000 / (n as u64 * substeps as u64)).clamp(1, 3600) as f64 + 2.0) * frame_hz / 60.0;
+    let frames = frames.round() as usize;
     let mut rows = vec![0.0; n * 4];
     for f in 0..frames {
-        let t = f as f64 / 60.0;
+        let t = f as f64 / frame_hz;
         for (i, r) in rows.chunks_exact_mut(4).enumerate() {
             let c = scenes::bench_fleet_controls(i, t);
             r.copy_from_slice(&[c.throttle, c.brake, c.steer, c.handbrake]);
         }
         b.set_controls_rows(&rows).unwrap();
-        b.step(1.0 / (60.0 * substeps as f64), substeps).unwrap();
+        b.step(1.0 / (frame_hz * substeps as f64), substeps)
+            .unwrap();
     }
     let (mut high, mut tipped, mut off) = (0, 0, 0);
     for s in b.states() {
@@ -151,9 +155,12 @@ fn main() {
         crash();
     }
     if has("crowd") {
-        for sub in [1, 4] {
-            let (h, t, o) = crowd(sub);
-            println!("crowd 1/{}: above 3 m {h}, tipped {t}, off {o}", 60 * sub);
+        for (hz, sub) in [(30.0, 1), (60.0, 1), (60.0, 4)] {
+            let (h, t, o) = crowd(hz, sub);
+            println!(
+                "crowd 1/{}: above 3 m {h}, tipped {t}, off {o}",
+                hz as u32 * sub
+            );
         }
     }
 }
