@@ -80,7 +80,9 @@ export interface ScenarioFile {
   format: string; version: number; name: string;
   terrain: {
     origin: [number, number]; cell_size: number; nx: number; ny: number;
-    heights: number[]; surfaces: number[]; palette: { name: string; friction: number }[];
+    /** Base64 of the nx * ny little-endian f64 heights and u8 palette indices
+     * (row-major, x fastest); version 1 wrote JSON arrays. */
+    heights: string; surfaces: string; palette: { name: string; friction: number }[];
     primitives: { kind: number; position: number[]; rotation: number[]; size: number[]; friction: number }[];
     /** A triangle-mesh ground (then the grid is empty and the palette its one surface). */
     mesh?: { vertices: number[]; indices: number[]; thickness: number; surfaces?: number[] };
@@ -93,7 +95,15 @@ export interface ScenarioFile {
   vehicle_contact?: boolean;
 }
 export const SCENARIO_FORMAT = 'rollcage-viewer-scenario';
-export const SCENARIO_VERSION = 1;
+export const SCENARIO_VERSION = 2;
+
+/** The bytes of a base64 string (`atob`). */
+function bytesOf(data: string): Uint8Array {
+  const raw = atob(data);
+  const out = new Uint8Array(raw.length);
+  for (let k = 0; k < raw.length; k++) out[k] = raw.charCodeAt(k);
+  return out;
+}
 
 type Exports = Record<string, any> & { memory: WebAssembly.Memory };
 
@@ -252,7 +262,7 @@ export class Sim {
   /** A world on a scenario file's terrain (rc_world_create_heightfield), no vehicles yet. */
   createScenarioWorld(file: ScenarioFile): World {
     if (file.format !== SCENARIO_FORMAT || file.version !== SCENARIO_VERSION) {
-      throw new Error(`not a viewer scenario of version ${SCENARIO_VERSION} (format ${file.format}, version ${file.version})`);
+      throw new Error(`not a viewer scenario of version ${SCENARIO_VERSION} (format ${file.format}, version ${file.version}): write it again with \`rollcage view FILE\``);
     }
     if (file.terrain.mesh) return this.createMeshWorld(file);
     const t = file.terrain, ex = this.ex, n = t.nx * t.ny;
@@ -262,8 +272,13 @@ export class Sim {
     try {
       new Float64Array(this.buffer, g, 5).set([t.origin[0], t.origin[1], t.cell_size, 0, 0]);
       new Uint32Array(this.buffer, g + 40, 4).set([t.nx, t.ny, 0, 0]);
-      new Float64Array(this.buffer, h, n).set(t.heights);
-      new Uint8Array(this.buffer, su, n).set(t.surfaces);
+      // Copied as bytes: a little-endian f64's bytes are wasm memory's f64.
+      const heights = bytesOf(t.heights), surfaces = bytesOf(t.surfaces);
+      if (heights.length !== n * 8 || surfaces.length !== n) {
+        throw new Error(`scenario ${file.name}: ${heights.length / 8} heights and ${surfaces.length} surfaces for a ${t.nx} x ${t.ny} grid`);
+      }
+      new Uint8Array(this.buffer, h, n * 8).set(heights);
+      new Uint8Array(this.buffer, su, n).set(surfaces);
       this.writeSurfacesAndPrimitives(t, pa, pr);
       const out = this.scratch;
       this.check(ex.rc_world_create_heightfield(g, GRID_SIZE, h, n, su, pa, np, SURFACE_SIZE, pr, nq, PRIMITIVE_SIZE, out), `scenario ${file.name}`);

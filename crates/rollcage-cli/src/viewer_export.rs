@@ -13,8 +13,10 @@ use serde_json::json;
 
 /// Format tag and version the viewer checks.
 pub const FORMAT: &str = "rollcage-viewer-scenario";
-/// Bumped when a field changes meaning.
-pub const VERSION: u32 = 1;
+/// Bumped when a field changes meaning. Version 2: a heightfield's `heights` and
+/// `surfaces` are base64 strings of their bytes (little-endian `f64`s, `u8`s) instead of
+/// JSON arrays: a 2049 x 2049 grid took 91 MB of decimal numbers.
+pub const VERSION: u32 = 2;
 
 /// Vertices along each axis when a plane is sampled (at most), and the margin around
 /// the scenario's extent (m).
@@ -85,7 +87,9 @@ pub fn scenario_json(p: &Prepared) -> Result<serde_json::Value, String> {
         "name": p.scenario.name,
         "terrain": {
             "origin": origin, "cell_size": cell, "nx": nx, "ny": ny,
-            "heights": heights, "surfaces": surfaces, "palette": palette,
+            "heights": base64(heights.iter().flat_map(|h| h.to_le_bytes())),
+            "surfaces": base64(surfaces.iter().copied()),
+            "palette": palette,
             "primitives": primitives_json(p),
         },
         "vehicles": vehicles_json(p),
@@ -123,7 +127,7 @@ fn mesh_json(p: &Prepared, m: &rollcage::TriangleMesh) -> Result<serde_json::Val
     }
     let mut terrain = json!({
         "origin": [0.0, 0.0], "cell_size": 1.0, "nx": 0, "ny": 0,
-        "heights": [], "surfaces": [],
+        "heights": "", "surfaces": "",
         "palette": palette,
         "primitives": primitives_json(p),
         "mesh": mesh,
@@ -167,4 +171,46 @@ fn vehicles_json(p: &Prepared) -> Vec<serde_json::Value> {
                    "params_f64": f64s.to_vec(), "params_u32": u32s.to_vec()})
         })
         .collect()
+}
+
+/// `bytes` in base64 (RFC 4648's standard alphabet, padded with `=`), as the browser's
+/// `atob` reads it: 4 characters per 3 bytes, against about 19 for each `f64` written
+/// as a decimal number.
+fn base64(bytes: impl Iterator<Item = u8>) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let bytes: Vec<u8> = bytes.collect();
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let byte = |k: usize| u32::from(chunk.get(k).copied().unwrap_or(0));
+        let n = (byte(0) << 16) | (byte(1) << 8) | byte(2);
+        for k in 0..4 {
+            out.push(if k <= chunk.len() {
+                ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char
+            } else {
+                '='
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::base64;
+
+    #[test]
+    fn base64_matches_the_rfc_4648_test_vectors() {
+        // RFC 4648, section 10.
+        for (plain, coded) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(plain.bytes()), coded, "{plain:?}");
+        }
+    }
 }

@@ -6,6 +6,31 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
+/// The bytes of padded standard base64 (what `rollcage view` writes), decoded as the
+/// browser's `atob` decodes it, written here so that the test does not share the
+/// encoder's code.
+fn from_base64(s: &str) -> Vec<u8> {
+    let value = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {c}"),
+    } as u32;
+    assert_eq!(s.len() % 4, 0, "padded base64");
+    let mut out = Vec::with_capacity(s.len() / 4 * 3);
+    for quad in s.as_bytes().chunks(4) {
+        let pad = quad.iter().filter(|&&c| c == b'=').count();
+        let n = quad[..4 - pad]
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (k, &c)| n | value(c) << (18 - 6 * k));
+        out.extend_from_slice(&n.to_be_bytes()[1..4 - pad]);
+    }
+    out
+}
+
 fn rollcage(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rollcage"))
         .args(args)
@@ -513,11 +538,18 @@ fn view_writes_the_scenario_terrain_and_cars_for_the_viewer() {
             t["nx"].as_u64().unwrap() as usize,
             t["ny"].as_u64().unwrap() as usize,
         );
-        let heights: Vec<f64> = serde_json::from_value(t["heights"].clone()).unwrap();
+        assert_eq!(doc["version"], 2);
+        let heights: Vec<f64> = from_base64(t["heights"].as_str().unwrap())
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+            .collect();
         let origin: [f64; 2] = serde_json::from_value(t["origin"].clone()).unwrap();
         let cell = t["cell_size"].as_f64().unwrap();
         assert_eq!(heights.len(), nx * ny);
-        assert_eq!(t["surfaces"].as_array().unwrap().len(), nx * ny);
+        let surfaces = from_base64(t["surfaces"].as_str().unwrap());
+        assert_eq!(surfaces.len(), nx * ny);
+        let palette = t["palette"].as_array().unwrap().len();
+        assert!(surfaces.iter().all(|&s| (s as usize) < palette));
         // Every vertex carries the scenario's own ground height there (exactly: the
         // same evaluation the scenario's terrain makes, without primitives).
         for (k, &h) in heights.iter().enumerate().step_by(97) {
