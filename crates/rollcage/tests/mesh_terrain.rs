@@ -368,3 +368,43 @@ fn a_car_placed_below_the_deck_rests_on_the_road_under_it() {
     );
     assert!(terrain.sample_below(50.0, 0.0, f64::NAN).is_none());
 }
+
+#[test]
+fn a_car_dropped_on_its_roof_onto_a_deck_thinner_than_a_steps_fall_lands_on_it() {
+    // A deck 5 cm thick, its top 3 m up, and the sedan upside down (its wheels up, so
+    // only the chassis meets the deck) dropped from 20 m above it: it arrives at
+    // sqrt(2 g 20) = 19.8 m/s, 0.33 m a step at 1/60 s, so a point tested only where
+    // each step leaves it goes from above the deck to below it. The path through the
+    // deck's top is swept (the top is not a wall, but the step carries the point out
+    // of the mesh again), and the car ends on the deck, not on the ground 3 m below
+    // (without that, 8 of the ten drops below fell through to the ground).
+    let top = 3.0;
+    let terrain = ground_and(&[(
+        Vec3::new(-10.0, -10.0, top - 0.05),
+        Vec3::new(10.0, 10.0, top),
+    )]);
+    for k in 0..10 {
+        // Ten starting heights a tenth of a step's fall apart, so the roof meets the
+        // deck at ten depths within a step.
+        let drop = 20.0 + 0.033 * k as f64;
+        let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
+        car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
+        car.state.rotation_wb =
+            rollcage::Quat::from_yaw_pitch_roll(0.0, 0.0, core::f64::consts::PI);
+        car.state.position_w = Vec3::new(0.0, 0.0, top + drop);
+        for _ in 0..(4.0 * 60.0) as u32 {
+            car.step(&terrain, 1.0 / 60.0).unwrap();
+        }
+        let z = car.state.position_w.z;
+        // On its roof on the deck the centre of mass is under 1.5 m above the top (the
+        // box is 1.3 m high); on the ground it would be below the deck's underside.
+        assert!(
+            z > top && z < top + 1.5,
+            "drop {drop:.3} m: the car ends at z = {z:.3} m (deck top {top} m)"
+        );
+        assert!(
+            car.state.velocity_w.length() < 0.1,
+            "drop {drop:.3} m: still moving"
+        );
+    }
+}

@@ -822,8 +822,10 @@ impl TriangleMesh {
     /// A point of a body around `reference` (the chassis box's centre) moving along the
     /// segment `origin + t dir` (`dir` unit, `0 <= t <= max_dist`) from outside: where
     /// the first triangle it enters from the front ([`TriangleMesh::raycast`]) is a wall
-    /// ([`WALL_NORMAL_Z`]), how far past that triangle's plane the segment's end lies
-    /// (m, along the normal) and its unit normal; but where the end is inside the mesh less deep behind the triangle it
+    /// ([`WALL_NORMAL_Z`]), or where the segment's end is outside the mesh again (it
+    /// passed through, as through a deck thinner than a step's fall), how far past that
+    /// triangle's plane the segment's end lies (m, along the normal) and its unit
+    /// normal; but, for a wall, where the end is inside the mesh less deep behind the triangle it
     /// would be pushed out through ([`TriangleMesh::penetration_hit_facing`]), and that
     /// triangle does not face along the path (within 60 degrees of it), that depth and
     /// normal. So an edge clipping a kerb's side just under its top is lifted out
@@ -847,13 +849,15 @@ impl TriangleMesh {
             return None;
         }
         let (t, normal) = self.raycast(origin, dir, max_dist)?;
-        // Ground met first (a face that is not a wall) is left to the contact where the
-        // step leaves the point, as on a heightfield.
-        if !(normal.z < WALL_NORMAL_Z) {
-            return None;
-        }
         let entered = (max_dist - t) * -dir.dot(normal);
-        match self.penetration_hit_facing(end, reference) {
+        let at_end = self.penetration_hit_facing(end, reference);
+        // Ground met first (a face that is not a wall) is left to the contact where the
+        // step leaves the point, as on a heightfield, unless the step carries the point
+        // out of the mesh again: through a deck thinner than the step's fall.
+        if !(normal.z < WALL_NORMAL_Z) {
+            return at_end.is_none().then_some((entered, normal));
+        }
+        match at_end {
             Some((depth, n, _)) if depth < entered && n.dot(dir) < 0.5 => Some((depth, n)),
             _ => Some((entered, normal)),
         }
