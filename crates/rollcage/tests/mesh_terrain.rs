@@ -4,27 +4,10 @@
 
 mod common;
 use common::*;
-use rollcage::terrain::append_box;
 use rollcage::{
     scenes, Controls, Ground, Primitive, Surface, Terrain, TriangleMesh, Vec3, Vehicle,
     VehicleParams,
 };
-
-/// Flat ground at z = 0 over [-60, 60]^2 (two triangles facing up), and the given boxes.
-fn ground_and(boxes: &[(Vec3, Vec3)]) -> Terrain {
-    let s = 60.0;
-    let mut v = vec![
-        Vec3::new(-s, -s, 0.0),
-        Vec3::new(s, -s, 0.0),
-        Vec3::new(s, s, 0.0),
-        Vec3::new(-s, s, 0.0),
-    ];
-    let mut t = vec![[0, 1, 2], [0, 2, 3]];
-    for &(lo, hi) in boxes {
-        append_box(&mut v, &mut t, lo, hi);
-    }
-    Terrain::mesh(TriangleMesh::new(v, t).expect("a valid mesh"))
-}
 
 /// A bridge deck 0.3 m thick, its top at 3 m, 20 m long along x and 6 m wide: 2.7 m
 /// of clearance under it, more than the mesh's 1 m thickness and a sedan's 1.45 m.
@@ -71,7 +54,7 @@ fn a_car_on_the_mesh_of_a_heightfield_drives_the_heightfield_run() {
 
 #[test]
 fn a_car_parked_on_a_bridge_deck_rests_on_it_with_its_weight_on_the_wheels() {
-    let terrain = ground_and(&[DECK]);
+    let terrain = mesh_ground_and(&[DECK]);
     let params = VehicleParams::sedan();
     let on_deck = settled(params.clone(), &terrain, 0.0, 0.0, 0.0, 6.0);
     let on_flat = settled(params.clone(), &Terrain::flat(), 0.0, 0.0, 0.0, 6.0);
@@ -94,7 +77,7 @@ fn a_car_parked_on_a_bridge_deck_rests_on_it_with_its_weight_on_the_wheels() {
 
 #[test]
 fn a_car_drives_under_a_bridge_on_the_ground_below_it() {
-    let terrain = ground_and(&[DECK]);
+    let terrain = mesh_ground_and(&[DECK]);
     let flat = Terrain::flat();
     let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
     // Placed on flat ground, since the topmost surface at the spawn is not the deck
@@ -129,7 +112,7 @@ fn a_car_drives_under_a_bridge_on_the_ground_below_it() {
 fn a_car_driven_into_a_wall_stops_at_its_face() {
     // A wall 1 m thick and 2 m high across the road, its face at x = 20.
     let wall = (Vec3::new(20.0, -10.0, 0.0), Vec3::new(21.0, 10.0, 2.0));
-    let terrain = ground_and(&[wall]);
+    let terrain = mesh_ground_and(&[wall]);
     let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
     car.place_on_ground(&terrain, 0.0, 0.0, 0.0, 0.0);
     let front = car
@@ -159,7 +142,7 @@ fn a_car_driven_into_a_wall_stops_at_its_face() {
 
 #[test]
 fn a_car_driven_off_the_end_of_a_deck_lands_on_the_ground_and_drives_on() {
-    let terrain = ground_and(&[DECK]);
+    let terrain = mesh_ground_and(&[DECK]);
     let mut car = Vehicle::new(VehicleParams::sedan()).unwrap();
     car.place_on_ground(&terrain, -5.0, 0.0, 0.0, 0.0);
     let mut airborne = false;
@@ -255,7 +238,7 @@ fn on_the_overpass_scene_a_car_drives_over_the_deck_and_another_under_it() {
 #[test]
 fn a_ramp_placed_on_a_mesh_floor_rises_as_it_does_on_flat_ground() {
     let ramp = Primitive::ramp(Vec3::ZERO, 0.3, 10.0, 4.0, 2.0, Surface::GRAVEL).unwrap();
-    let on_mesh = ground_and(&[]).with_primitive(ramp.clone());
+    let on_mesh = mesh_ground_and(&[]).with_primitive(ramp.clone());
     let on_flat = Terrain::flat().with_primitive(ramp);
     for (x, y) in [
         (2.0, 0.5),
@@ -379,7 +362,7 @@ fn a_car_dropped_on_its_roof_onto_a_deck_thinner_than_a_steps_fall_lands_on_it()
     // of the mesh again), and the car ends on the deck, not on the ground 3 m below
     // (without that, 8 of the ten drops below fell through to the ground).
     let top = 3.0;
-    let terrain = ground_and(&[(
+    let terrain = mesh_ground_and(&[(
         Vec3::new(-10.0, -10.0, top - 0.05),
         Vec3::new(10.0, 10.0, top),
     )]);

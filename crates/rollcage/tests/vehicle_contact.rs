@@ -399,14 +399,10 @@ fn a_car_resting_on_another_at_240_hz_neither_moves_nor_creeps() {
     }
 }
 
-#[test]
-fn a_car_resting_on_another_at_a_30_hz_step_stays_where_it_settled() {
-    // The same five stacks at 1/30 s, where the pair's explicit springs are near the
-    // step's stability limit in the two cars' coupled roll (the jitter before flipped
-    // the lower car's roll rate every step, growing). The pair's dampers see the approach at the end of the step under the springs and the
-    // upper car's weight; seeing only the approach at its start, the car on top jittered
-    // at up to 2.6 rad/s and slid 2-36 cm in 20 s (the sedan on itself: 2.6 rad/s, 36 cm).
-    let dt = 1.0 / 30.0;
+/// The five stacks (each preset on itself, the SUV on the buggy and back) settled and
+/// watched at step `dt` ([`stacked_rest`]): the car on top turns slower than `w_bound`
+/// (rad/s) and moves less than `drift_bound` (m) on the lower one.
+fn each_stack_rests_within(dt: f64, w_bound: f64, drift_bound: f64) {
     let (sedan, suv, buggy) = (
         VehicleParams::sedan(),
         VehicleParams::suv(),
@@ -421,17 +417,29 @@ fn a_car_resting_on_another_at_a_30_hz_step_stays_where_it_settled() {
     ] {
         let (_, w_max, drift) = stacked_rest(lower, upper, dt);
         let names = (lower.mass, upper.mass);
-        // Not still (measured up to 0.23 rad/s and 1.5 cm, the buggy and the sedan on
-        // themselves), but a tenth of the jitter before and put: 0.5 rad/s and 5 cm.
+        let hz = 1.0 / dt;
         assert!(
-            w_max < 0.5,
-            "{names:?} kg: the car on top turns at {w_max:.2e} rad/s"
+            w_max < w_bound,
+            "{names:?} kg at {hz:.0} Hz: the car on top turns at {w_max:.2e} rad/s"
         );
         assert!(
-            drift < 0.05,
-            "{names:?} kg: the car on top slid {drift:.2e} m"
+            drift < drift_bound,
+            "{names:?} kg at {hz:.0} Hz: the car on top slid {drift:.2e} m"
         );
     }
+}
+
+#[test]
+fn a_car_resting_on_another_at_a_30_hz_step_stays_where_it_settled() {
+    // The five stacks at 1/30 s, where the pair's explicit springs are near the step's
+    // stability limit in the two cars' coupled roll (the jitter before flipped the lower
+    // car's roll rate every step, growing). The pair's dampers see the approach at the
+    // end of the step under the springs and the upper car's weight; seeing only the
+    // approach at its start, the car on top jittered at up to 2.6 rad/s and slid 2-36 cm
+    // in 20 s (the sedan on itself: 2.6 rad/s, 36 cm). Not still now (measured up to
+    // 0.23 rad/s and 1.5 cm, the buggy and the sedan on themselves), but a tenth of the
+    // jitter before and put: 0.5 rad/s and 5 cm.
+    each_stack_rests_within(1.0 / 30.0, 0.5, 0.05);
 }
 
 #[test]
@@ -439,34 +447,10 @@ fn a_car_resting_on_another_stops_rocking_at_a_60_hz_step() {
     // `upper` dropped 0.3 m onto `lower`'s roof, 20 s to settle, then 20 s watched at
     // 1/60 s. With explicit pair dampers the upper car rocked on the roof's corners for
     // good: 0.50 rad/s (buggy on buggy), 0.24 (suv), 0.03 (sedan), and the SUV on the
-    // buggy at 1.9 rad/s, sliding 1.2 m.
-    let dt = 1.0 / 60.0;
-    let (sedan, suv, buggy) = (
-        VehicleParams::sedan(),
-        VehicleParams::suv(),
-        VehicleParams::buggy(),
-    );
-    for (lower, upper) in [
-        (&sedan, &sedan),
-        (&suv, &suv),
-        (&buggy, &buggy),
-        (&buggy, &suv),
-        (&suv, &buggy),
-    ] {
-        let (_, w_max, drift) = stacked_rest(lower, upper, dt);
-        let names = (lower.mass, upper.mass);
-        // At rest the body neither turns nor slides: 1e-5 rad/s and 0.1 mm in 20 s are
-        // 1e4 times below the rocking before (measured after: under 1e-6 rad/s and
-        // 1e-6 m).
-        assert!(
-            w_max < 1e-5,
-            "{names:?} kg: the car on top turns at {w_max:.2e} rad/s"
-        );
-        assert!(
-            drift < 1e-4,
-            "{names:?} kg: the car on top slid {drift:.2e} m"
-        );
-    }
+    // buggy at 1.9 rad/s, sliding 1.2 m. At rest the body neither turns nor slides:
+    // 1e-5 rad/s and 0.1 mm in 20 s are 1e4 times below the rocking before (measured
+    // after: under 1e-6 rad/s and 1e-6 m).
+    each_stack_rests_within(1.0 / 60.0, 1e-5, 1e-4);
 }
 
 #[test]

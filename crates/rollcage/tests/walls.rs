@@ -1,27 +1,18 @@
 //! A car driven into a wall (a terrain primitive, or a closed box of a triangle-mesh
 //! ground) stops on the side it came from.
 
-use rollcage::terrain::append_box;
-use rollcage::{Primitive, Quat, Surface, Terrain, TriangleMesh, Vec3, Vehicle, VehicleParams};
+mod common;
+use common::mesh_ground_and;
+use rollcage::{Primitive, Quat, Surface, Terrain, Vec3, Vehicle, VehicleParams};
 
 /// Flat ground at z = 0 and a box from `centre - half` to `centre + half` (m): a
-/// primitive on a plane, or (`mesh`) two triangles over [-60, 60]^2 and the box's 12 as
-/// one triangle mesh.
+/// primitive on a plane, or (`mesh`) a closed box on a mesh floor ([`mesh_ground_and`]).
 fn flat_with_box(centre: Vec3, half: Vec3, mesh: bool) -> Terrain {
-    if !mesh {
-        let b = Primitive::cuboid(centre, half, Quat::IDENTITY, Surface::ASPHALT).unwrap();
-        return Terrain::flat().with_primitive(b);
+    if mesh {
+        return mesh_ground_and(&[(centre - half, centre + half)]);
     }
-    let s = 60.0;
-    let mut v = vec![
-        Vec3::new(-s, -s, 0.0),
-        Vec3::new(s, -s, 0.0),
-        Vec3::new(s, s, 0.0),
-        Vec3::new(-s, s, 0.0),
-    ];
-    let mut t = vec![[0, 1, 2], [0, 2, 3]];
-    append_box(&mut v, &mut t, centre - half, centre + half);
-    Terrain::mesh(TriangleMesh::new(v, t).expect("a valid mesh"))
+    let b = Primitive::cuboid(centre, half, Quat::IDENTITY, Surface::ASPHALT).unwrap();
+    Terrain::flat().with_primitive(b)
 }
 
 /// Drives the sedan at `v0` (m/s), heading `yaw` (rad from +x), from (10, 0) into a

@@ -1,7 +1,8 @@
 //! Helpers shared by the behaviour tests.
 #![allow(dead_code)]
 
-use rollcage::{Controls, Surface, Terrain, Vehicle, VehicleParams};
+use rollcage::terrain::append_box;
+use rollcage::{Controls, Surface, Terrain, TriangleMesh, Vec3, Vehicle, VehicleParams};
 
 /// Places `car` at a random spot within `half` metres of the origin where its body is
 /// clear of the ground (not half inside a ramp), facing a random way, lifted 0-`lift` m.
@@ -136,4 +137,21 @@ pub fn ramp_on_ground(
         surface,
     )
     .expect("valid ramp")
+}
+
+/// A triangle-mesh ground: flat at z = 0 over [-60, 60]^2 (two triangles facing up),
+/// and a closed box for each (lower corner, upper corner) of `boxes` (m, world).
+pub fn mesh_ground_and(boxes: &[(Vec3, Vec3)]) -> Terrain {
+    let s = 60.0;
+    let mut v = vec![
+        Vec3::new(-s, -s, 0.0),
+        Vec3::new(s, -s, 0.0),
+        Vec3::new(s, s, 0.0),
+        Vec3::new(-s, s, 0.0),
+    ];
+    let mut t = vec![[0, 1, 2], [0, 2, 3]];
+    for &(lo, hi) in boxes {
+        append_box(&mut v, &mut t, lo, hi);
+    }
+    Terrain::mesh(TriangleMesh::new(v, t).expect("a valid mesh"))
 }
