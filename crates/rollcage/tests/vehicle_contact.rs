@@ -334,7 +334,7 @@ fn cars_crashing_at_speed_at_large_steps_meet_where_they_touch_and_stop_their_ap
                 );
             } else if steps_in_contact == 2 {
                 // The joint stops' 8 sweeps of projected Gauss-Seidel leave up to
-                // 0.5 % of the approach (0.32 m/s of 60 into a side at 1/30 s).
+                // 0.7 % of the approach (0.31 m/s of 45 into a side at 1/30 s).
                 let closing = (sa.velocity_w - sc.velocity_w).dot(dir);
                 assert!(
                     closing < 0.01 * v && closing > -2.0 - 1e-6,
