@@ -14,11 +14,14 @@
 //! points would miss two aligned boxes meeting face to face, whose points all lie on
 //! the other box's surface.) Wheels do not collide.
 //!
-//! Broad phase: the world is cut into strips along y, each at least as wide as any
-//! car's world bounding box can be (its box's diagonal, whatever the car's attitude),
-//! so two cars whose boxes overlap lie in one strip or in two neighbouring ones. The
-//! rows are sorted by (strip, lower x, row) and each strip is swept along x against
-//! itself and against the next strip. A single sweep along x over the whole world
+//! Broad phase: each car's world bounding box is swept by its step's travel (velocity
+//! times dt), so that cars apart at the start of a step that would meet within it are a
+//! pair (their speculative contact: `box_box_ahead`). The world is cut into strips
+//! along y, each at least as wide as any car's world bounding box can be (its box's
+//! diagonal, whatever the car's attitude), and wider in a step whose swept boxes need
+//! it, so two cars whose swept boxes overlap lie in one strip or in two neighbouring
+//! ones. The rows are sorted by (strip, lower x, row) of the unswept boxes and each
+//! strip is swept along x against itself and against the next strip. A single sweep along x over the whole world
 //! meets every car whose x range overlaps (about 160 per car for 16384 cars on 512 m);
 //! a strip meets only its own (about 5). The key is a function of the states alone, so
 //! pairs are visited, and their forces summed, in one order whatever came before: a
