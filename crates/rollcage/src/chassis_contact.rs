@@ -181,18 +181,14 @@ pub(crate) fn add_chassis_contact(
         let speed = v_point.length();
         if speed > IMPACT_SPEED {
             let dir = v_point * (1.0 / speed);
-            let hit = if sweep_primitives {
-                terrain.primitive_sweep(point, dir, speed * dt, centre)
-            } else {
-                None
-            };
-            let hit = hit.or_else(|| {
-                if sweep_mesh {
-                    terrain.mesh_sweep(point, dir, speed * dt, centre)
-                } else {
-                    None
-                }
-            });
+            let hit = sweep_primitives
+                .then(|| terrain.primitive_sweep(point, dir, speed * dt, centre))
+                .flatten()
+                .or_else(|| {
+                    sweep_mesh
+                        .then(|| terrain.mesh_sweep(point, dir, speed * dt, centre))
+                        .flatten()
+                });
             if let Some((depth, normal)) = hit {
                 return Some(Probe::Ahead {
                     point,

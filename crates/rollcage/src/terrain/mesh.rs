@@ -850,7 +850,7 @@ impl TriangleMesh {
         }
         let (t, normal) = self.raycast(origin, dir, max_dist)?;
         let entered = (max_dist - t) * -dir.dot(normal);
-        let at_end = self.penetration_hit_facing(end, reference);
+        let at_end = self.penetration_hit_facing(end, Some(reference));
         // Ground met first (a face that is not a wall) is left to the contact where the
         // step leaves the point, as on a heightfield, unless the step carries the point
         // out of the mesh again: through a deck thinner than the step's fall.
@@ -871,6 +871,22 @@ impl TriangleMesh {
 
     /// [`TriangleMesh::penetration`], with the index of the triangle (as given).
     pub(crate) fn penetration_hit(&self, p: Vec3) -> Option<(f64, Vec3, u32)> {
+        self.penetration_hit_facing(p, None)
+    }
+
+    /// [`TriangleMesh::penetration_hit`] of a point of a body around `reference` (the
+    /// chassis box's centre; none: the nearest triangle, as `penetration_hit`): where
+    /// the point is inside, the nearest triangle whose prism holds it behind among
+    /// those with the reference in front of their plane, when there is one. So a
+    /// chassis point past the middle of a wall thinner than the mesh's thickness goes
+    /// back out through the face its body is on, not on through the far face, which is
+    /// nearer. Where the nearest triangle has the reference in front, as a car's on the
+    /// ground has, it is the one chosen.
+    pub(crate) fn penetration_hit_facing(
+        &self,
+        p: Vec3,
+        reference: Option<Vec3>,
+    ) -> Option<(f64, Vec3, u32)> {
         // A point is one cell: every triangle whose prism holds it is listed there.
         if self.grid.misses(p.x, p.y, p.x, p.y) {
             return None;
@@ -878,43 +894,18 @@ impl TriangleMesh {
         let [i, _, j, _] = self.grid.cells(p.x, p.y, p.x, p.y, 1)?;
         // Nearest triangle so far: |signed distance| and the signed distance, index.
         let mut best: Option<(f64, f64, u32)> = None;
-        for &k in self.grid.refs(i, j) {
-            if self.feet[k as usize].overlaps(p.x, p.y, p.x, p.y) {
-                self.near_tri(k, p, &mut best);
-            }
-        }
-        best.filter(|b| b.1 < 0.0)
-            .map(|(d, _, k)| (d, self.tris[k as usize].normal, self.source[k as usize]))
-    }
-
-    /// [`TriangleMesh::penetration_hit`] of a point of a body around `reference` (the
-    /// chassis box's centre): where the point is inside, the nearest triangle whose
-    /// prism holds it behind among those with the reference in front of their plane,
-    /// when there is one. So a chassis point past the middle of a wall thinner than
-    /// the mesh's thickness goes back out through the face its body is on, not on
-    /// through the far face, which is nearer. Where the nearest triangle has the
-    /// reference in front, as a car's on the ground has, it is the one chosen.
-    pub(crate) fn penetration_hit_facing(
-        &self,
-        p: Vec3,
-        reference: Vec3,
-    ) -> Option<(f64, Vec3, u32)> {
-        if self.grid.misses(p.x, p.y, p.x, p.y) {
-            return None;
-        }
-        let [i, _, j, _] = self.grid.cells(p.x, p.y, p.x, p.y, 1)?;
-        let mut best: Option<(f64, f64, u32)> = None;
         let refs = self.grid.refs(i, j);
         for &k in refs {
             if self.feet[k as usize].overlaps(p.x, p.y, p.x, p.y) {
                 self.near_tri(k, p, &mut best);
             }
         }
-        let (d, _, k) = best.filter(|b| b.1 < 0.0)?;
+        let (mut d, _, mut k) = best.filter(|b| b.1 < 0.0)?;
         // Most often the nearest has the reference in front (a car above the ground):
         // it is the one. Else the nearest of those that do, if any.
-        let (mut d, mut k) = (d, k);
-        if !(self.tris[k as usize].signed_distance(reference) > 0.0) {
+        if let Some(reference) =
+            reference.filter(|&r| !(self.tris[k as usize].signed_distance(r) > 0.0))
+        {
             let mut facing: Option<(f64, u32)> = None;
             for &t in refs {
                 let tri = &self.tris[t as usize];

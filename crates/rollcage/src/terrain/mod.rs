@@ -436,15 +436,13 @@ impl Terrain {
                     friction: self.ground_friction_at(p.x, p.y),
                 }
             }),
-            Ground::Mesh(m) => match reference {
-                Some(r) => m.penetration_hit_facing(p, r),
-                None => m.penetration_hit(p),
-            }
-            .map(|(depth, normal, k)| TerrainPenetration {
-                depth,
-                normal,
-                friction: self.mesh_friction_at(m, k, p.x, p.y),
-            }),
+            Ground::Mesh(m) => m
+                .penetration_hit_facing(p, reference)
+                .map(|(depth, normal, k)| TerrainPenetration {
+                    depth,
+                    normal,
+                    friction: self.mesh_friction_at(m, k, p.x, p.y),
+                }),
         };
         for prim in &self.primitives {
             if let Some((depth, normal)) = prim.penetration_facing(p, reference, came_from) {
