@@ -256,6 +256,33 @@ typedef struct {
   uint32_t outside;
 } RcSurfaceMap;
 
+// Two vehicles whose chassis boxes touched in the last step
+// ([`rc_world_vehicle_contact_pairs`]): who, how hard, where and how fast they met.
+typedef struct {
+  // The vehicle (index) `force` acts on.
+  uint32_t a;
+  // The other vehicle (index); it got `-force`.
+  uint32_t b;
+  // Contact points (1 to 8): the corners of the overlap of one box's face with the
+  // other's, or 1 where two edges cross.
+  uint32_t points;
+  // Always 0 (padding).
+  uint32_t reserved;
+  // Force on `a` from `b` over the step, summed over the points: normal push and
+  // friction (N, world). Times the step's dt it is the impulse exchanged (N s).
+  double force[3];
+  // Unit contact normal along which `b` pushes `a` (world).
+  double normal[3];
+  // The mean of the contact points (m, world), at the start of the step.
+  double point[3];
+  // Overlap of the deepest point at the start of the step (m); negative for a pair
+  // apart then that met within the step (a fast crash: the gap it closed).
+  double depth;
+  // How fast the two closed along the normal at the start of the step (m/s, the
+  // fastest point; negative when every point was separating).
+  double approach_speed;
+} RcVehicleContactPair;
+
 // Driver inputs. Every field is a double so hosts can write it as a plain array.
 typedef struct {
   // Accelerator in [0, 1] (clamped); fraction of the propulsion force E.
@@ -561,7 +588,7 @@ RcStatus rc_world_set_vehicle_contact(RcWorld world, int32_t on);
 // step of vehicle contact (kept while contact is off; the world keeps two per vehicle
 // anyway), so that no step finding up to that many allocates: for a host that must
 // never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
-// pair takes 112 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
+// pair takes 176 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
 // `RC_STATUS_INVALID_ARGUMENT`.
 RcStatus rc_world_reserve_contact_pairs(RcWorld world, uint32_t pairs);
 
@@ -586,6 +613,21 @@ RcStatus rc_world_wheel_vectors(RcWorld world, int32_t *out);
 // 0 after [`rc_vehicle_place`] or [`rc_vehicle_restore`] until the next step.
 // A point is a corner of the overlap of two chassis boxes, counted for both cars.
 RcStatus rc_vehicle_contact_points(RcWorld world, uint32_t index, uint32_t *out);
+
+// Writes to `*out_count` how many pairs of vehicles touched in the last step (0 with
+// vehicle contact off, before the first step, and for a vehicle placed or restored
+// since), and when `out` is not null the pairs, in the order the step summed them
+// (the same for any thread count): `out` holds `len` structs of `size` bytes each
+// (`sizeof(RcVehicleContactPair)`, else `RC_STATUS_WRONG_SIZE`, writing nothing). A
+// buffer of fewer than `*out_count` is `RC_STATUS_BUFFER_TOO_SMALL`, with `*out_count`
+// set and nothing else written (as `rc_vehicle_save`): call with `out` null first to
+// size it. Pairs of a vehicle removed by
+// `rc_world_set_vehicle_count` since the step are left out.
+RcStatus rc_world_vehicle_contact_pairs(RcWorld world,
+                                        uint32_t *out_count,
+                                        RcVehicleContactPair *out,
+                                        size_t size,
+                                        size_t len);
 
 // Writes the number of vehicles to `out`.
 RcStatus rc_world_vehicle_count(RcWorld world, uint32_t *out);

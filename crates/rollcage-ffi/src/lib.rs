@@ -149,6 +149,35 @@ pub struct RcControls {
     pub reverse: f64,
 }
 
+/// Two vehicles whose chassis boxes touched in the last step
+/// ([`rc_world_vehicle_contact_pairs`]): who, how hard, where and how fast they met.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcVehicleContactPair {
+    /// The vehicle (index) `force` acts on.
+    pub a: u32,
+    /// The other vehicle (index); it got `-force`.
+    pub b: u32,
+    /// Contact points (1 to 8): the corners of the overlap of one box's face with the
+    /// other's, or 1 where two edges cross.
+    pub points: u32,
+    /// Always 0 (padding).
+    pub reserved: u32,
+    /// Force on `a` from `b` over the step, summed over the points: normal push and
+    /// friction (N, world). Times the step's dt it is the impulse exchanged (N s).
+    pub force: [f64; 3],
+    /// Unit contact normal along which `b` pushes `a` (world).
+    pub normal: [f64; 3],
+    /// The mean of the contact points (m, world), at the start of the step.
+    pub point: [f64; 3],
+    /// Overlap of the deepest point at the start of the step (m); negative for a pair
+    /// apart then that met within the step (a fast crash: the gap it closed).
+    pub depth: f64,
+    /// How fast the two closed along the normal at the start of the step (m/s, the
+    /// fastest point; negative when every point was separating).
+    pub approach_speed: f64,
+}
+
 /// One wheel's state at the end of the last step (all doubles; world frame, SI units).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -1495,7 +1524,7 @@ pub extern "C" fn rc_world_set_vehicle_contact(world: RcWorld, on: i32) -> RcSta
 /// step of vehicle contact (kept while contact is off; the world keeps two per vehicle
 /// anyway), so that no step finding up to that many allocates: for a host that must
 /// never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
-/// pair takes 112 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
+/// pair takes 176 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
 /// `RC_STATUS_INVALID_ARGUMENT`.
 #[no_mangle]
 pub extern "C" fn rc_world_reserve_contact_pairs(world: RcWorld, pairs: u32) -> RcStatus {
@@ -1554,6 +1583,43 @@ pub unsafe extern "C" fn rc_vehicle_contact_points(
         let out = out_value(out, "out")?;
         *out = registry::with(world, |w| w.vehicle_contact_points(index))?;
         Ok(())
+    })
+}
+
+/// Writes to `*out_count` how many pairs of vehicles touched in the last step (0 with
+/// vehicle contact off, before the first step, and for a vehicle placed or restored
+/// since), and when `out` is not null the pairs, in the order the step summed them
+/// (the same for any thread count): `out` holds `len` structs of `size` bytes each
+/// (`sizeof(RcVehicleContactPair)`, else `RC_STATUS_WRONG_SIZE`, writing nothing). A
+/// buffer of fewer than `*out_count` is `RC_STATUS_BUFFER_TOO_SMALL`, with `*out_count`
+/// set and nothing else written (as `rc_vehicle_save`): call with `out` null first to
+/// size it. Pairs of a vehicle removed by
+/// `rc_world_set_vehicle_count` since the step are left out.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_vehicle_contact_pairs(
+    world: RcWorld,
+    out_count: *mut u32,
+    out: *mut RcVehicleContactPair,
+    size: usize,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        let count = out_value(out_count, "out_count")?;
+        if !out.is_null() {
+            check_size::<RcVehicleContactPair>(size, "out")?;
+        }
+        registry::with(world, |w| {
+            let n = w.vehicle_contact_pairs().count();
+            *count = n as u32;
+            if out.is_null() {
+                return Ok(());
+            }
+            let buf = out_slice(out, len, n, "out")?;
+            for (o, p) in buf.iter_mut().zip(w.vehicle_contact_pairs()) {
+                *o = p;
+            }
+            Ok(())
+        })
     })
 }
 

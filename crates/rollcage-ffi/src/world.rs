@@ -16,8 +16,9 @@ use rollcage::{
 
 use crate::autopilot::Autopilot;
 use crate::{
-    Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, Result, RC_GROUND_HEIGHTFIELD,
-    RC_GROUND_MESH, RC_GROUND_NONE, RC_GROUND_PLANE, RC_MAX_STEPS_PER_FRAME, RC_POSE_DOUBLES,
+    Error, RcPrimitive, RcStatus, RcSurface, RcTerrainGrid, RcVehicleContactPair, Result,
+    RC_GROUND_HEIGHTFIELD, RC_GROUND_MESH, RC_GROUND_NONE, RC_GROUND_PLANE, RC_MAX_STEPS_PER_FRAME,
+    RC_POSE_DOUBLES,
 };
 
 /// Most models one world holds: far more than a scene has kinds of car, few enough that
@@ -263,6 +264,25 @@ impl World {
     pub fn vehicle_contact_points(&self, index: u32) -> Result<u32> {
         let id = self.batch.ids()[self.check(index)?];
         self.batch.vehicle_contact_points_of(id).map_err(internal)
+    }
+
+    /// The pairs of vehicles that touched in the last step
+    /// ([`Batch::vehicle_contact_pairs`]), by vehicle index.
+    pub fn vehicle_contact_pairs(&self) -> impl Iterator<Item = RcVehicleContactPair> + '_ {
+        let index = |id| self.batch.row(id).map_or(u32::MAX, |r| r as u32);
+        self.batch
+            .vehicle_contact_pairs()
+            .map(move |p| RcVehicleContactPair {
+                a: index(p.a),
+                b: index(p.b),
+                points: p.points,
+                reserved: 0,
+                force: p.force_w.to_array(),
+                normal: p.normal_w.to_array(),
+                point: p.point_w.to_array(),
+                depth: p.depth,
+                approach_speed: p.approach_speed,
+            })
     }
 
     /// Number of vehicles.

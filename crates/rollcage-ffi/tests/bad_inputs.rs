@@ -334,6 +334,99 @@ fn the_stability_check_is_reachable_through_the_c_abi() {
 }
 
 #[test]
+fn the_contact_report_is_sized_by_a_query_and_refuses_short_or_mis_sized_buffers() {
+    let _g = serial();
+    let w = create("flat");
+    let size = size_of::<RcVehicleContactPair>();
+    // SAFETY: pointers are valid or null as each case states; lengths are the buffers'.
+    unsafe {
+        expect(rc_world_set_vehicle_count(w, 2), RcStatus::Ok, "count");
+        // Side by side, 1.5 m apart: the 1.84 m wide boxes overlap.
+        expect(
+            rc_vehicle_place(w, 1, 0.0, 1.5, 0.0, 0.0),
+            RcStatus::Ok,
+            "place",
+        );
+        expect(rc_world_set_vehicle_contact(w, 1), RcStatus::Ok, "contact");
+        let mut n = 7u32;
+        expect(
+            rc_world_vehicle_contact_pairs(w, &mut n, std::ptr::null_mut(), 0, 0),
+            RcStatus::Ok,
+            "query before a step",
+        );
+        assert_eq!(n, 0, "no pairs before the first step");
+        expect(rc_world_step(w, 1.0 / 240.0, 1), RcStatus::Ok, "step");
+        expect(
+            rc_world_vehicle_contact_pairs(w, std::ptr::null_mut(), std::ptr::null_mut(), 0, 0),
+            RcStatus::NullPointer,
+            "null count",
+        );
+        expect(
+            rc_world_vehicle_contact_pairs(w, &mut n, std::ptr::null_mut(), 0, 0),
+            RcStatus::Ok,
+            "query",
+        );
+        assert_eq!(n, 1);
+        let mut pairs = [RcVehicleContactPair {
+            points: 99,
+            ..RcVehicleContactPair::default()
+        }; 2];
+        for bad in [0, 1, size - 8, size - 1, size + 1, size + 8, usize::MAX] {
+            let mut k = 7u32;
+            expect(
+                rc_world_vehicle_contact_pairs(w, &mut k, pairs.as_mut_ptr(), bad, 2),
+                RcStatus::WrongSize,
+                "pair size",
+            );
+            assert_eq!(k, 7, "count untouched on a wrong size");
+        }
+        let mut k = 7u32;
+        expect(
+            rc_world_vehicle_contact_pairs(w, &mut k, pairs.as_mut_ptr(), size, 0),
+            RcStatus::BufferTooSmall,
+            "short buffer",
+        );
+        assert_eq!(k, 1, "the count a buffer needs");
+        assert!(pairs.iter().all(|p| p.points == 99), "nothing written");
+        expect(
+            rc_world_vehicle_contact_pairs(w, &mut k, pairs.as_mut_ptr(), size, 2),
+            RcStatus::Ok,
+            "read",
+        );
+        let p = pairs[0];
+        assert_eq!(([p.a.min(p.b), p.a.max(p.b)], p.reserved), ([0, 1], 0));
+        assert!(p.points >= 1 && p.points <= 8 && p.depth > 0.0, "{p:?}");
+        // Overlapping side to side: the normal is world y, and the push on `a` (N)
+        // points along it, away from `b`.
+        assert!(
+            p.normal[1].abs() > 0.99 && p.force[1] * p.normal[1] > 0.0,
+            "{p:?}"
+        );
+        assert_eq!(pairs[1].points, 99, "one pair written");
+        let mut points = 0;
+        expect(
+            rc_vehicle_contact_points(w, 0, &mut points),
+            RcStatus::Ok,
+            "points",
+        );
+        assert_eq!(points, p.points);
+        // Placed apart again: the report forgets the pair until the next step.
+        expect(
+            rc_vehicle_place(w, 1, 0.0, 10.0, 0.0, 0.0),
+            RcStatus::Ok,
+            "place",
+        );
+        expect(
+            rc_world_vehicle_contact_pairs(w, &mut k, std::ptr::null_mut(), 0, 0),
+            RcStatus::Ok,
+            "query after a place",
+        );
+        assert_eq!(k, 0);
+    }
+    expect(rc_world_destroy(w), RcStatus::Ok, "destroy");
+}
+
+#[test]
 fn a_nan_reverse_is_an_invalid_argument_and_keeps_the_previous_controls() {
     let _serial = serial();
     let w = create("flat");
@@ -791,7 +884,7 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
         let is_live = live.contains(&handle);
 
         let before = if is_live { Some(hash(handle)) } else { None };
-        let op = rng.below(24);
+        let op = rng.below(26);
         // SAFETY: every non-null pointer is valid for the size or length passed with it
         // (or for more); only the values and the sizes claimed are hostile.
         let status = unsafe {
@@ -994,6 +1087,29 @@ fn random_calls_with_hostile_arguments_return_codes_and_never_panic() {
                     handle,
                     rng.pick(&[0, 1, 1000, RC_MAX_CONTACT_PAIRS + 1, u32::MAX]),
                 ),
+                24 => {
+                    // The contact report: null or short buffers, wrong struct sizes.
+                    let mut pairs = [RcVehicleContactPair::default(); 4];
+                    let mut count = 0;
+                    let count_ptr = if rng.below(4) == 0 {
+                        std::ptr::null_mut()
+                    } else {
+                        &mut count
+                    };
+                    let out = if rng.below(3) == 0 {
+                        std::ptr::null_mut()
+                    } else {
+                        pairs.as_mut_ptr()
+                    };
+                    let size = size_of_or(&mut rng, size_of::<RcVehicleContactPair>());
+                    rc_world_vehicle_contact_pairs(
+                        handle,
+                        count_ptr,
+                        out,
+                        size,
+                        rng.below(5) as usize,
+                    )
+                }
                 _ => {
                     let mut h = 0;
                     // Past the end only: running a canonical run takes milliseconds.

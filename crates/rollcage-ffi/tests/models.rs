@@ -263,15 +263,38 @@ fn cars_of_a_world_with_vehicle_contact_on_collide_and_report_their_contact_poin
         ok(rc_world_vehicle_contact(w, &mut on), "contact");
         assert_eq!(on, 1);
         let mut touched = [false; 2];
+        let mut fastest: f64 = 0.0;
         for _ in 0..(3.0 / DT) as usize {
             ok(rc_world_step(w, DT, 1), "step");
+            let mut points = [0; 2];
             for i in 0..2 {
-                let mut points = 0;
-                ok(rc_vehicle_contact_points(w, i, &mut points), "points");
-                touched[i as usize] |= points > 0;
+                ok(
+                    rc_vehicle_contact_points(w, i, &mut points[i as usize]),
+                    "points",
+                );
+                touched[i as usize] |= points[i as usize] > 0;
+            }
+            // The report names the two cars and their points.
+            let mut n = u32::MAX;
+            let mut pairs = [RcVehicleContactPair::default(); 2];
+            let size = size_of::<RcVehicleContactPair>();
+            ok(
+                rc_world_vehicle_contact_pairs(w, &mut n, pairs.as_mut_ptr(), size, 2),
+                "pairs",
+            );
+            assert_eq!(n, u32::from(points[0] > 0), "pairs with points {points:?}");
+            if let Some(p) = pairs[..n as usize].first() {
+                assert_eq!(
+                    ([p.a.min(p.b), p.a.max(p.b)], p.points),
+                    ([0, 1], points[0])
+                );
+                fastest = fastest.max(p.approach_speed);
             }
         }
         assert_eq!(touched, [true, true]);
+        // Car 0 hit car 1 after 3 m at full throttle: a few m/s (0.45 g over 3 m is
+        // about 5 m/s; at least 2 m/s after rolling resistance and the drive's ramp).
+        assert!(fastest > 2.0, "met at {fastest} m/s");
         // Car 1 was pushed, and car 0 is still behind it by about the boxes' length
         // (4.885 m for the sedan; 0.15 m for the contact springs' give).
         let (s0, s1) = (state(w, 0), state(w, 1));

@@ -1090,7 +1090,7 @@ impl PyBatch {
     /// Keeps room for at least `pairs` (0-800000) pairs of cars whose bounding boxes
     /// overlap in one step of vehicle contact (two per car are kept anyway), so that no
     /// step finding up to that many allocates; beyond it a step grows the list once.
-    /// Never shrinks; 112 bytes a pair.
+    /// Never shrinks; 176 bytes a pair.
     fn reserve_contact_pairs(&mut self, pairs: usize) -> PyResult<()> {
         self.inner
             .reserve_contact_pairs(pairs)
@@ -1118,6 +1118,55 @@ impl PyBatch {
             Ok(())
         })
         .map(Bound::unbind)
+    }
+
+    /// The pairs of cars whose chassis boxes touched in the last step, as a dict of
+    /// arrays over the P pairs: `a`, `b` (uint64 ids) and `row_a`, `row_b` (int64 rows),
+    /// `points` (int64, 1-8), `force` (P, 3: the force on `a` from `b` over the step, N,
+    /// world; `b` got the opposite; times dt the impulse), `normal` (P, 3: the unit
+    /// normal along which `b` pushes `a`), `point` (P, 3: the contact points' mean, m,
+    /// world), `depth` (the deepest overlap at the step's start, m; negative for a fast
+    /// crash that closed a gap within the step) and `approach_speed` (m/s, closing along
+    /// the normal at the step's start; negative when separating). Empty arrays with
+    /// `vehicle_contact` off, before the first step, and for a car whose state was set
+    /// since.
+    fn vehicle_contact_pairs<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let pairs: Vec<_> = self.inner.vehicle_contact_pairs().collect();
+        let n = pairs.len();
+        let d = pyo3::types::PyDict::new(py);
+        let row = |id| {
+            self.inner
+                .row(id)
+                .map(|r| r as i64)
+                .map_err(|e| batch_err(e, "id"))
+        };
+        let ids = |f: fn(&rollcage::VehicleContactPair) -> VehicleId| {
+            numpy::PyArray1::from_vec(py, pairs.iter().map(|p| id_to_int(f(p))).collect())
+        };
+        d.set_item("a", ids(|p| p.a))?;
+        d.set_item("b", ids(|p| p.b))?;
+        let rows_a: Vec<i64> = pairs.iter().map(|p| row(p.a)).collect::<PyResult<_>>()?;
+        let rows_b: Vec<i64> = pairs.iter().map(|p| row(p.b)).collect::<PyResult<_>>()?;
+        d.set_item("row_a", numpy::PyArray1::from_vec(py, rows_a))?;
+        d.set_item("row_b", numpy::PyArray1::from_vec(py, rows_b))?;
+        let points: Vec<i64> = pairs.iter().map(|p| i64::from(p.points)).collect();
+        d.set_item("points", numpy::PyArray1::from_vec(py, points))?;
+        let vectors = |f: fn(&rollcage::VehicleContactPair) -> Vec3| {
+            let flat: Vec<f64> = pairs.iter().flat_map(|p| f(p).to_array()).collect();
+            numpy::PyArrayMethods::reshape(&numpy::PyArray1::from_vec(py, flat), [n, 3])
+        };
+        d.set_item("force", vectors(|p| p.force_w)?)?;
+        d.set_item("normal", vectors(|p| p.normal_w)?)?;
+        d.set_item("point", vectors(|p| p.point_w)?)?;
+        let scalars = |f: fn(&rollcage::VehicleContactPair) -> f64| {
+            numpy::PyArray1::from_vec(py, pairs.iter().map(f).collect())
+        };
+        d.set_item("depth", scalars(|p| p.depth))?;
+        d.set_item("approach_speed", scalars(|p| p.approach_speed))?;
+        Ok(d)
     }
 
     fn __repr__(&self) -> String {

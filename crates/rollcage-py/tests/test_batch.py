@@ -521,6 +521,40 @@ def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
     assert (b.vehicle_contact_points() == 0).all()
 
 
+def test_the_reported_contact_impulses_add_up_to_the_momentum_the_struck_car_gains():
+    # Car 0 at 3 m/s into car 1, 50 m up without air drag: along x only the pair's
+    # force acts on car 1, so the reported force on it times dt, summed over the
+    # steps, is its momentum along x (to rounding).
+    params = VehicleParams.sedan()
+    params.drag_constant = 0.0
+    b = Batch(Terrain.flat())
+    b.add_model(params)
+    length = 2.0 * params.chassis_half_extents[0]
+    b.add_many(0, np.array([[0.0, 0.0, 0.0, 50.0], [length + 0.05, 0.0, 0.0, 50.0]]))
+    b.set_velocities(np.array([[3.0, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    b.vehicle_contact = True
+    ids = b.ids()
+    empty = b.vehicle_contact_pairs()
+    assert empty["force"].shape == (0, 3) and empty["a"].shape == (0,)
+    impulse = 0.0
+    met = 0.0
+    for _ in range(120):
+        b.step(1)
+        pairs = b.vehicle_contact_pairs()
+        for k in range(len(pairs["a"])):
+            assert {int(pairs["a"][k]), int(pairs["b"][k])} == {int(ids[0]), int(ids[1])}
+            assert pairs["row_a"][k] in (0, 1) and pairs["row_b"][k] == 1 - pairs["row_a"][k]
+            sign = 1.0 if pairs["row_a"][k] == 1 else -1.0  # the force is on a
+            impulse += sign * pairs["force"][k, 0] * b.dt
+            met = max(met, pairs["approach_speed"][k])
+        points = b.vehicle_contact_points()
+        assert points[0] == points[1] == pairs["points"].sum()
+    gained = params.mass * b.velocities()[1, 0]
+    assert gained > 1000.0  # it was struck
+    assert abs(impulse - gained) < 1e-9 * gained  # rounding of the sums
+    assert abs(met - 3.0) < 1e-9  # closing at 3 m/s when they met
+
+
 def test_room_reserved_for_contact_pairs_changes_no_result_and_bad_counts_are_refused():
     # 16 sedans parked 1.5 m x 1 m apart, every box overlapping its neighbours': with
     # room reserved for all their pairs or not, the steps give the same bits.

@@ -140,6 +140,7 @@ def _random_calls(seed: int, count: int) -> None:
         lambda: b.read_fields(["position_w", "velocity_b"], rows=rows_arg()),
         lambda: b.positions(out=rows_of(3)),
         lambda: b.vehicle_contact_points(),
+        lambda: b.vehicle_contact_pairs(),
         lambda: b.set_controls(garbage()),
         lambda: b.set_poses(garbage(), rows_of(4)),
         lambda: b.reset(garbage(), garbage()),

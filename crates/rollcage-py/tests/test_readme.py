@@ -24,15 +24,16 @@ PYTHON_DOC = README.parent / "docs" / "python.md"
 
 
 def test_the_python_doc_examples_run():
-    # docs/python.md's API and snapshot examples, each in a fresh scope, as written
-    # (the second one asserts that a restored and a pickled car step on bit for bit).
+    # docs/python.md's API, collision and snapshot examples, each in a fresh scope, as written
+    # (the third one asserts that a restored and a pickled car step on bit for bit).
     blocks = re.findall(r"```python\n(.*?)```", PYTHON_DOC.read_text(), re.S)
-    assert len(blocks) == 2, "docs/python.md has its API and snapshot examples"
+    assert len(blocks) == 3, "docs/python.md has its API, collision and snapshot examples"
     scopes = []
     for block in blocks:
         scope: dict = {}
         exec(compile(block, str(PYTHON_DOC), "exec"), scope)
         scopes.append(scope)
-    api, snap = scopes
+    api, collision, snap = scopes
+    assert collision["penalty"][0] > 7.0  # as its assert says
     assert api["pos"].shape == (2, 3) and np.all(np.isfinite(api["q"]))
     assert len(snap["data"]) == 1206  # as its comment says

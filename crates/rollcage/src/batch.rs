@@ -63,6 +63,37 @@ impl VehicleId {
     }
 }
 
+/// Two vehicles whose chassis boxes touched in the last step
+/// ([`Batch::vehicle_contact_pairs`]): who, how hard, where and how fast they met. For
+/// a crash sound graded by `approach_speed`, damage from the impulse `force_w * dt`, or
+/// an RL penalty for hitting another car. Which car is `a` is the broad phase's order,
+/// not a rule of the ids.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleContactPair {
+    /// The vehicle `force_w` acts on.
+    pub a: VehicleId,
+    /// The other vehicle; it got `-force_w`.
+    pub b: VehicleId,
+    /// Contact points (1 to 8): the corners of the overlap of one box's face with the
+    /// other's, or 1 where two edges cross.
+    pub points: u32,
+    /// The force on `a` from `b` over the step (N, world), summed over the points:
+    /// normal push and friction. Times the step's dt it is the impulse the two cars
+    /// exchanged (N s); b got the opposite, at the same points.
+    pub force_w: Vec3,
+    /// Unit contact normal along which `b` pushes `a` (world).
+    pub normal_w: Vec3,
+    /// The mean of the contact points (m, world), at the start of the step.
+    pub point_w: Vec3,
+    /// How deep the boxes overlapped at the deepest point at the start of the step (m);
+    /// negative for a pair apart then that met within the step (a fast crash's
+    /// speculative contact: the gap it closed).
+    pub depth: f64,
+    /// How fast the two closed along the normal at the start of the step (m/s), the
+    /// fastest of the points; negative when every point was already separating.
+    pub approach_speed: f64,
+}
+
 /// Index of a model added with [`Batch::add_model`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ModelId(u32);
@@ -874,9 +905,7 @@ impl Batch {
     /// trajectories are the same either way.
     fn forget_vehicle_contacts(&mut self, row: usize) {
         if let Some(vc) = &mut self.vehicle_contact {
-            if let Some(p) = vc.points.get_mut(row) {
-                *p = 0;
-            }
+            vc.forget_row(row);
         }
     }
 
@@ -1228,7 +1257,7 @@ impl Batch {
     /// keeps two per car anyway), so that no step finding up to that many allocates: for a
     /// host that must never allocate in a frame, with cars that may pile up (a car
     /// among a heap touches up to a dozen others). Beyond it a step grows the list,
-    /// once. Never shrinks. The room (112 bytes a pair) is taken at once; more than
+    /// once. Never shrinks. The room (176 bytes a pair) is taken at once; more than
     /// [`MAX_CONTACT_PAIRS`] is refused and changes nothing.
     pub fn reserve_contact_pairs(&mut self, pairs: usize) -> Result<(), BatchError> {
         if pairs > MAX_CONTACT_PAIRS {
@@ -1266,6 +1295,51 @@ impl Batch {
     pub fn vehicle_contact_points_of(&self, id: VehicleId) -> Result<u32, BatchError> {
         let row = self.row(id)?;
         Ok(self.vehicle_contact.as_ref().map_or(0, |vc| vc.points[row]))
+    }
+
+    /// The pairs of vehicles whose chassis boxes touched in the last step, in the
+    /// order the step summed them (the same for any thread count). Empty with vehicle
+    /// contact off, before the first step and after [`Batch::restore`]; a vehicle
+    /// removed, or whose state is set or reset, since the step is in none of them.
+    /// Allocates nothing. To see contacts begin and end, compare the pairs of two
+    /// steps by their ids.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use rollcage::{Batch, Terrain, VehicleModel, VehicleParams};
+    ///
+    /// let mut batch = Batch::new(Arc::new(Terrain::flat()));
+    /// let sedan = batch.add_model(VehicleModel::new(VehicleParams::sedan()).unwrap()).unwrap();
+    /// let a = batch.add_on_ground(sedan, 0.0, 0.0, 0.0, 0.0).unwrap();
+    /// let b = batch.add_on_ground(sedan, 6.0, 0.0, 0.0, 0.0).unwrap(); // 1.1 m behind its tail
+    /// batch.set_vehicle_contact(true);
+    /// let mut state = batch.state(a).unwrap();
+    /// state.velocity_w.x = 10.0; // A runs into B's back at 10 m/s
+    /// batch.set_state(a, state).unwrap();
+    /// let mut hit = None;
+    /// for _ in 0..60 {
+    ///     batch.step(1.0 / 240.0, 1).unwrap();
+    ///     hit = hit.or(batch.vehicle_contact_pairs().next());
+    /// }
+    /// let hit = hit.expect("they met");
+    /// assert!([hit.a, hit.b].contains(&a) && [hit.a, hit.b].contains(&b));
+    /// assert!(hit.approach_speed > 9.0); // closing at about 10 m/s when they met
+    /// ```
+    pub fn vehicle_contact_pairs(&self) -> impl Iterator<Item = VehicleContactPair> + '_ {
+        let ids = &self.row_ids;
+        self.vehicle_contact
+            .iter()
+            .flat_map(|vc| vc.touching())
+            .map(|(a, b, points, force_w, t)| VehicleContactPair {
+                a: ids[a],
+                b: ids[b],
+                points,
+                force_w,
+                normal_w: t.normal,
+                point_w: t.point,
+                depth: t.depth,
+                approach_speed: t.approach,
+            })
     }
 
     /// Calls `f(row, model, state, &mut user[row])` for every row (`user.len() ==

@@ -56,7 +56,7 @@ mod vehicle_contact;
 #[cfg(feature = "parallel")]
 mod workers;
 
-pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleId};
+pub use batch::{Batch, BatchError, BatchSnapshot, Field, ModelId, VehicleContactPair, VehicleId};
 pub use controls::{ControlError, Controls};
 pub use integrator::{
     ClockError, FixedStepClock, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, MAX_STEPS_PER_FRAME,

@@ -219,6 +219,45 @@ impl VehicleContacts {
         }
         self.points.swap_remove(row);
         self.wrenches.swap_remove(row);
+        // The last step's pairs, for the report: the removed row's go, the last row's
+        // follow it into its place.
+        self.pairs
+            .retain(|p| p.a as usize != row && p.b as usize != row);
+        for p in &mut self.pairs {
+            for r in [&mut p.a, &mut p.b] {
+                if *r == last {
+                    *r = row as u32;
+                }
+            }
+        }
+    }
+
+    /// Row `row`'s state was set from outside: it touched nothing, so its count of
+    /// points and its pairs of the last step go.
+    pub fn forget_row(&mut self, row: usize) {
+        if let Some(p) = self.points.get_mut(row) {
+            *p = 0;
+        }
+        for p in &mut self.pairs {
+            if p.a as usize == row || p.b as usize == row {
+                p.count = 0;
+            }
+        }
+    }
+
+    /// The pairs that touched in the last step, in the sweep's order: rows A and B,
+    /// their number of contact points, the force on A (N, world; B got the opposite)
+    /// and where they touched.
+    pub fn touching(&self) -> impl Iterator<Item = (usize, usize, u32, Vec3, Touch)> + '_ {
+        self.pairs.iter().filter(|p| p.count > 0).map(|p| {
+            (
+                p.a as usize,
+                p.b as usize,
+                p.count,
+                p.wrenches[0].force,
+                p.touch,
+            )
+        })
     }
 
     /// Works out the contact wrench on every row from `body_of(row)` and
@@ -443,6 +482,45 @@ pub(crate) struct Pair {
     count: u32,
     /// The force and torque on A, then on B (world, each about its own centre of mass).
     wrenches: [Wrench; 2],
+    /// Where and how they touched, for the batch's report (meaningful when `count` > 0).
+    touch: Touch,
+}
+
+/// What the narrow phase found of a touching pair beyond its forces, for
+/// [`crate::batch::VehicleContactPair`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Touch {
+    /// Unit normal along which B pushes A (world).
+    pub normal: Vec3,
+    /// The mean of the contact points (m, world, at the start of the step).
+    pub point: Vec3,
+    /// The deepest point's overlap (m); negative for a pair apart that meets within
+    /// the step (the gap its nearest point closes).
+    pub depth: f64,
+    /// The fastest closing of a point along the normal (m/s; negative when every point
+    /// separates).
+    pub approach: f64,
+}
+
+impl Touch {
+    /// Of manifold `m`, with each point's relative velocity along the normal in `vn`
+    /// (m/s, negative approaching).
+    fn of(m: &Manifold, vn: &[f64]) -> Touch {
+        let count = m.count;
+        let mut sum = Vec3::ZERO;
+        let (mut depth, mut approach) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for (&(point, d), &v) in m.points[..count].iter().zip(vn) {
+            sum += point;
+            depth = depth.max(d);
+            approach = approach.max(-v);
+        }
+        Touch {
+            normal: m.normal,
+            point: sum * (1.0 / count as f64),
+            depth,
+            approach,
+        }
+    }
 }
 
 /// Two boxes: a pair if they overlap.
@@ -462,6 +540,7 @@ fn push_if_overlapping(pairs: &mut Vec<Pair>, a: &SweepBox, b: &SweepBox) {
         b: b.row,
         count: 0,
         wrenches: [Wrench::default(); 2],
+        touch: Touch::default(),
     });
 }
 
@@ -513,7 +592,7 @@ impl<B: Fn(usize) -> Body + Sync> NarrowPhase<'_, B> {
                 Pose::of(mb, (self.body_of)(b)),
             );
             p.wrenches = [Wrench::default(); 2];
-            p.count = add_pair_contact(ma, &pa, mb, &pb, self.dt, &mut p.wrenches);
+            p.count = add_pair_contact(ma, &pa, mb, &pb, self.dt, &mut p.wrenches, &mut p.touch);
         }
     }
 }
@@ -893,7 +972,7 @@ fn face_points(rf: &Obb, axis: usize, n: Vec3, inc: &Obb, m: &mut Manifold) {
 }
 
 /// Adds the contact of cars A and B (models and poses) to `out[0]` (on A) and `out[1]`
-/// (on B); returns the number of contact points.
+/// (on B) and says where they touched in `touch`; returns the number of contact points.
 fn add_pair_contact(
     ma: &VehicleModel,
     pa: &Pose,
@@ -901,6 +980,7 @@ fn add_pair_contact(
     pb: &Pose,
     dt: f64,
     out: &mut [Wrench; 2],
+    touch: &mut Touch,
 ) -> u32 {
     let rel = (pa.velocity - pb.velocity) * dt;
     let (oa, ob) = (Obb::of(ma, pa), Obb::of(mb, pb));
@@ -909,7 +989,7 @@ fn add_pair_contact(
         // step.
         if rel.length() > IMPACT_SPEED * dt {
             if let Some(m) = box_box_ahead(&oa, &ob, rel) {
-                return add_speculative_contact(ma, pa, mb, pb, &m, dt, out);
+                return add_speculative_contact(ma, pa, mb, pb, &m, dt, out, touch);
             }
         }
         return 0;
@@ -953,6 +1033,7 @@ fn add_pair_contact(
         vn[k] = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
         mass[k] = pair_mass(point, n);
     }
+    *touch = Touch::of(&m, &vn[..count]);
     let k_mat = pair_inverse_mass(&a, &b, &m);
     // The dampers see the approach at the end of the step under the pair's springs too
     // (each point's relative velocity along the normal after the springs' impulses over
@@ -1078,6 +1159,7 @@ fn add_pair_forces(
 /// friction holds no weight. Without this, a car driven into another's side at 45-60
 /// m/s at 1/30 s travelled up to a car's width in the step before they first
 /// overlapped, and ended inside or beyond it.
+#[allow(clippy::too_many_arguments)]
 fn add_speculative_contact(
     ma: &VehicleModel,
     pa: &Pose,
@@ -1086,18 +1168,21 @@ fn add_speculative_contact(
     m: &Manifold,
     dt: f64,
     out: &mut [Wrench; 2],
+    touch: &mut Touch,
 ) -> u32 {
     let count = m.count;
     let n = m.normal;
     let (a, b) = (body_of(ma, pa), body_of(mb, pb));
     let mut dv = [0.0; MAX_PAIR_POINTS];
+    let mut vn = [0.0; MAX_PAIR_POINTS];
     for (k, &(point, depth)) in m.points[..count].iter().enumerate() {
-        let vn = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
-        dv[k] = (-vn + depth / dt).max(0.0);
+        vn[k] = (a.point_velocity(point) - b.point_velocity(point)).dot(n);
+        dv[k] = (-vn[k] + depth / dt).max(0.0);
     }
     if dv[..count].iter().all(|&v| v <= 0.0) {
         return 0;
     }
+    *touch = Touch::of(m, &vn[..count]);
     let k_mat = pair_inverse_mass(&a, &b, m);
     let mut lambda = [0.0; MAX_PAIR_POINTS];
     crate::math::projected_gauss_seidel(&k_mat, &dv, count, JOINT_STOP_SWEEPS, &mut lambda);
@@ -1271,6 +1356,7 @@ mod tests {
                     &Pose::of(mb, bodies[b]),
                     dt,
                     &mut pair,
+                    &mut Touch::default(),
                 );
                 let (oa, ob) = (
                     Obb::of(ma, &Pose::of(ma, bodies[a])),
@@ -1303,9 +1389,10 @@ mod tests {
     }
 
     #[test]
-    fn a_pair_takes_the_112_bytes_reserve_contact_pairs_quotes() {
-        // Two u32 rows and a u32 count (padded to 16), two force-and-torque wrenches.
-        assert_eq!(core::mem::size_of::<Pair>(), 16 + 2 * 48);
+    fn a_pair_takes_the_176_bytes_reserve_contact_pairs_quotes() {
+        // Two u32 rows and a u32 count (padded to 16), two force-and-torque wrenches,
+        // the touch's normal, point, depth and approach.
+        assert_eq!(core::mem::size_of::<Pair>(), 16 + 2 * 48 + 64);
     }
 
     #[test]
@@ -1414,7 +1501,15 @@ mod tests {
             Vec3::new(-1.0, 0.0, 0.0),
         );
         let mut out = [Wrench::default(); 2];
-        let count = add_pair_contact(&m, &pa, &m, &pb, 1.0 / 240.0, &mut out);
+        let count = add_pair_contact(
+            &m,
+            &pa,
+            &m,
+            &pb,
+            1.0 / 240.0,
+            &mut out,
+            &mut Touch::default(),
+        );
         assert!(count > 0);
         let f = out[0].force + out[1].force;
         assert!(f.length() < 1e-9 * out[0].force.length(), "net force {f:?}");
