@@ -165,9 +165,14 @@ miri: setup-rust
 	./scripts/setup-miri.sh
 	MIRIFLAGS="-Zmiri-disable-isolation" cargo +nightly miri test -p rollcage --lib -- workers batch::tests
 
-## soak: ten million vehicle-steps of random driving (no NaN, no tunnelling, passivity)
+## soak: ten million vehicle-steps of random driving on each of four seeds (no NaN, no
+## tunnelling, passivity; about 30 s a seed)
 soak: setup-rust
-	$(CARGO) test --release -p rollcage --test soak -- --ignored --nocapture
+	for seed in stated 1 2 3; do \
+	  if [ $$seed = stated ]; then unset ROLLCAGE_SOAK_SEED; else export ROLLCAGE_SOAK_SEED=$$seed; fi; \
+	  echo "soak seed $$seed"; \
+	  $(CARGO) test --release -p rollcage --test soak -- --ignored --nocapture || exit 1; \
+	done
 
 ## bench: rollcage vs rapier3d side by side (bench/, its own workspace; 2.5-7.5 min on 2 cores
 ## once built, docs/performance.md),
