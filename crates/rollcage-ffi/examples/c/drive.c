@@ -7,6 +7,9 @@
  *    brakes while a second car follows a circle on autopilot. It prints the state hash
  *    and the final states as JSON, which viewer/test/determinism.mjs compares with the
  *    same scenario stepped in wasm. Keep the two scenarios in sync.
+ * 3. A crash report: with vehicle contact on, one car drives into another, and the
+ *    contact pairs are read back as a host reads them (a query for the count, then a
+ *    buffer of that many), to grade a crash sound by the closing speed.
  *
  * Build and run: `make ffi-test` (or see the Makefile's ffi-test target).
  */
@@ -170,6 +173,45 @@ static void scenario(void) {
   rc_world_destroy(w);
 }
 
+static void crash_report(void) {
+  RcWorld w = 0;
+  RcControls c = {0};
+  RcVehicleContactPair pairs[4];
+  uint32_t count = 0;
+  double hardest = 0.0, impulse = 0.0;
+
+  if (!check(rc_world_create(S("flat"), &w), "create flat")) return;
+  check(rc_world_set_vehicle_count(w, 2), "two cars");
+  check(rc_vehicle_place(w, 1, 8.0, 0.0, 0.0, 0.0), "a parked car 8 m ahead");
+  check(rc_world_set_vehicle_contact(w, 1), "contact on");
+  c.throttle = 1.0;
+  check(rc_vehicle_set_controls(w, 0, &c, sizeof c), "full throttle");
+  for (int step = 0; step < 480; step++) {
+    check(rc_world_step(w, DT, 1), "step");
+    check(rc_world_vehicle_contact_pairs(w, &count, NULL, 0, 0), "pair count");
+    if (count == 0) continue;
+    if (count > 4) {
+      fprintf(stderr, "FAIL crash: %u pairs between two cars\n", count);
+      failures++;
+      break;
+    }
+    check(rc_world_vehicle_contact_pairs(w, &count, pairs, sizeof pairs[0], 4), "pairs");
+    for (uint32_t k = 0; k < count; k++) {
+      if (pairs[k].approach_speed > hardest) hardest = pairs[k].approach_speed;
+      /* The push on car 1 along +x: the force on `a`, or its opposite when car 1 is `b`. */
+      impulse += (pairs[k].a == 1 ? 1.0 : -1.0) * pairs[k].force[0] * DT;
+    }
+  }
+  /* 5 m of run at 0.45 g: a few m/s when they meet, and car 1 shoved forwards. */
+  if (!(hardest > 2.0 && impulse > 0.0)) {
+    fprintf(stderr, "FAIL crash: hardest hit %g m/s, impulse on car 1 %g N s\n", hardest, impulse);
+    failures++;
+  } else {
+    fprintf(stderr, "crash: hardest hit at %.2f m/s, %.0f N s into the parked car\n", hardest, impulse);
+  }
+  rc_world_destroy(w);
+}
+
 int main(void) {
   if (rc_abi_version() != RC_ABI_VERSION) {
     fprintf(stderr, "FAIL: library ABI %u, header ABI %u\n", rc_abi_version(), RC_ABI_VERSION);
@@ -177,6 +219,7 @@ int main(void) {
   }
   bad_input_checks();
   scenario();
+  crash_report();
   fprintf(stderr, "ffi C example: %d passed, %d failed\n", passes, failures);
   return failures ? 1 : 0;
 }
