@@ -91,31 +91,63 @@ function buildMeshTerrain(t: TerrainData, m: NonNullable<TerrainData['mesh']>): 
   return new THREE.Mesh(geo, new THREE.MeshLambertMaterial({ vertexColors: true }));
 }
 
-/** A heightfield (or a plane sampled on a grid) as drawn. */
+/** Most grid vertices drawn: a 1025 x 1025 grid (12.6 MB of positions, as many of
+ * colours and normals, 25 MB of indices), so a 2049 x 2049 one is drawn at every second
+ * sample. A larger grid is drawn at every `stride`-th sample. */
+const MAX_DRAWN_GRID_VERTICES = 1025 * 1025;
+
+/** The sample indices drawn along an axis of `n` samples: every `stride`-th, and the
+ * last, so the drawn grid covers the whole extent. */
+function drawnSamples(n: number, stride: number): number[] {
+  const out: number[] = [];
+  for (let i = 0; i < n - 1; i += stride) out.push(i);
+  out.push(n - 1);
+  return out;
+}
+
+/** The smallest stride whose drawn grid of an `nx` x `ny` heightfield has at most
+ * `MAX_DRAWN_GRID_VERTICES` vertices. */
+function gridStride(nx: number, ny: number): number {
+  let s = 1;
+  while ((Math.ceil((nx - 1) / s) + 1) * (Math.ceil((ny - 1) / s) + 1) > MAX_DRAWN_GRID_VERTICES) s++;
+  return s;
+}
+
+/** What the last grid terrain drew: its stride and vertex count (for the page's tests). */
+let drawnGrid = { stride: 1, vertices: 0 };
+
+/** A heightfield (or a plane sampled on a grid) as drawn: every sample up to
+ * `MAX_DRAWN_GRID_VERTICES`, beyond that every `gridStride`-th (the physics keeps every
+ * sample; a drawn cell then spans several of the world's, so a car can look a little
+ * above or into a drawn slope between the samples drawn). */
 function buildGridTerrain(t: TerrainData): THREE.Mesh {
   const { nx, ny, cellSize, origin, heights, surfaces, palette } = t;
-  const pos = new Float32Array(nx * ny * 3);
-  const col = new Float32Array(nx * ny * 3);
+  const stride = gridStride(nx, ny);
+  const is = drawnSamples(nx, stride), js = drawnSamples(ny, stride);
+  const mx = is.length, my = js.length;
+  const pos = new Float32Array(mx * my * 3);
+  const col = new Float32Array(mx * my * 3);
   const c = new THREE.Color();
-  for (let j = 0; j < ny; j++) {
-    for (let i = 0; i < nx; i++) {
-      const k = j * nx + i;
-      const h = heights[k];
-      pos.set([origin[0] + i * cellSize, origin[1] + j * cellSize, h], 3 * k);
+  for (let v = 0; v < my; v++) {
+    for (let u = 0; u < mx; u++) {
+      const i = is[u], j = js[v];
+      const k = j * nx + i, q = v * mx + u;
+      pos.set([origin[0] + i * cellSize, origin[1] + j * cellSize, heights[k]], 3 * q);
       c.setHex(SURFACE_COLOURS[palette[surfaces[k]]?.name] ?? 0x777777);
       // A faint checker every 10 m helps to judge speed.
       const checker = ((Math.floor((origin[0] + i * cellSize) / 10) + Math.floor((origin[1] + j * cellSize) / 10)) & 1) ? 0.93 : 1.0;
       c.multiplyScalar(checker);
-      col.set([c.r, c.g, c.b], 3 * k);
+      col.set([c.r, c.g, c.b], 3 * q);
     }
   }
+  drawnGrid = { stride, vertices: mx * my };
   // Two triangles per cell, split along the same diagonal as the heightfield:
   // (0,0),(1,0),(1,1) and (0,0),(1,1),(0,1).
-  const idx = new Uint32Array((nx - 1) * (ny - 1) * 6);
+  const idx = new Uint32Array((mx - 1) * (my - 1) * 6);
   let n = 0;
-  for (let j = 0; j < ny - 1; j++) {
-    for (let i = 0; i < nx - 1; i++) {
-      const a = j * nx + i, b = a + 1, d = a + nx, e = d + 1;
+  for (let v = 0; v < my - 1; v++) {
+    for (let u = 0; u < mx - 1; u++) {
+      const a = v * mx + u, b = a + 1, d = a + mx, e = d + 1;
       idx.set([a, b, e, a, e, d], n);
       n += 6;
     }
@@ -735,6 +767,8 @@ async function start(): Promise<void> {
     },
     vehicleCount: () => world.vehicleCount(),
     terrainTriangles: () => (terrain.mesh ? terrain.mesh.indices.length / 3 : 0),
+    /** The heightfield's drawn grid: every `stride`-th sample, `vertices` of them. */
+    terrainGrid: () => ({ ...drawnGrid, nx: terrain.nx, ny: terrain.ny }),
     scene: () => settings.scene,
     rollingResistance: () => base.get('rolling_resistance'),
     setCars: (n: number) => { settings.cars = n; setCars(n); },

@@ -467,6 +467,21 @@ try {
       `Ks, Kd, f, ratio boxes visible: ${vis.join(', ')} (true, true, false, false expected); boxes show Ks ${ks0}, Kd ${kd0}; after typing Ks 50000 the model runs Ks ${p.ks}, Kd ${p.kd}, spring mode ${p.mode}`);
   });
 
+  // 13. A heightfield larger than the page draws in full (viewer/test/big_grid.toml,
+  // 1100 x 1100 samples): drawn at every second sample, 551 x 551 vertices (the last
+  // row and column kept), while the world steps on all 1.21 M, and the parked car
+  // rests on its four wheels.
+  await checking('a large heightfield is drawn at every second sample', async () => {
+    await page.goto(`${url}?scenario=test-big.json`);
+    await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 60_000 });
+    await waitSimTime(page, 2.0);
+    const g = await page.evaluate(() => (window as any).rollcage.terrainGrid()) as { stride: number; vertices: number; nx: number; ny: number };
+    const rest = await state(page);
+    await page.screenshot({ path: join(results, 'big-grid.png') });
+    check('a large heightfield is drawn at every second sample', g.nx === 1100 && g.ny === 1100 && g.stride === 2 && g.vertices === 551 * 551 && rest.wheelsOnGround === 4 && rest.speed < 0.05,
+      `grid ${g.nx} x ${g.ny} drawn at stride ${g.stride}, ${g.vertices} vertices (stride 2, ${551 * 551} expected); car on ${rest.wheelsOnGround} wheels at ${rest.speed.toFixed(4)} m/s`);
+  });
+
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
   check('browser test ran to the end', false, String(e));
