@@ -256,29 +256,31 @@ typedef struct {
   uint32_t outside;
 } RcSurfaceMap;
 
-// Two vehicles whose chassis boxes touched in the last step
-// ([`rc_world_vehicle_contact_pairs`]): who, how hard, where and how fast they met.
+// Two vehicles whose chassis boxes touched during the last `rc_world_step` or
+// `rc_world_advance` call that stepped ([`rc_world_vehicle_contact_pairs`]): who, how
+// hard, where and how fast they met.
 typedef struct {
-  // The vehicle (index) `force` acts on.
+  // The vehicle (index) `impulse` acts on: the lower index of the two.
   uint32_t a;
-  // The other vehicle (index); it got `-force`.
+  // The other vehicle (index); it got `-impulse`.
   uint32_t b;
-  // Contact points (1 to 8): the corners of the overlap of one box's face with the
-  // other's, or 1 where two edges cross.
+  // How many of the call's steps they touched in.
+  uint32_t steps;
+  // The most contact points of one of those steps (1 to 8): the corners of the
+  // overlap of one box's face with the other's, or 1 where two edges cross.
   uint32_t points;
-  // Always 0 (padding).
-  uint32_t reserved;
-  // Force on `a` from `b` over the step, summed over the points: normal push and
-  // friction (N, world). Times the step's dt it is the impulse exchanged (N s).
-  double force[3];
-  // Unit contact normal along which `b` pushes `a` (world).
+  // The impulse `b` gave `a` over those steps: each step's force (normal push and
+  // friction, summed over the points) times dt, summed (N s, world).
+  double impulse[3];
+  // Of the step they closed fastest in: the unit contact normal along which `b`
+  // pushes `a` (world).
   double normal[3];
-  // The mean of the contact points (m, world), at the start of the step.
+  // The mean of that step's contact points (m, world), at its start.
   double point[3];
-  // Overlap of the deepest point at the start of the step (m); negative for a pair
+  // Overlap of the deepest point at the start of that step (m); negative for a pair
   // apart then that met within the step (a fast crash: the gap it closed).
   double depth;
-  // How fast the two closed along the normal at the start of the step (m/s, the
+  // How fast the two closed along the normal at the start of that step (m/s, the
   // fastest point; negative when every point was separating).
   double approach_speed;
 } RcVehicleContactPair;
@@ -588,7 +590,7 @@ RcStatus rc_world_set_vehicle_contact(RcWorld world, int32_t on);
 // step of vehicle contact (kept while contact is off; the world keeps two per vehicle
 // anyway), so that no step finding up to that many allocates: for a host that must
 // never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
-// pair takes 176 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
+// pair takes 488 bytes (with the contact report's); more than `RC_MAX_CONTACT_PAIRS` gives
 // `RC_STATUS_INVALID_ARGUMENT`.
 RcStatus rc_world_reserve_contact_pairs(RcWorld world, uint32_t pairs);
 
@@ -614,9 +616,10 @@ RcStatus rc_world_wheel_vectors(RcWorld world, int32_t *out);
 // A point is a corner of the overlap of two chassis boxes, counted for both cars.
 RcStatus rc_vehicle_contact_points(RcWorld world, uint32_t index, uint32_t *out);
 
-// Writes to `*out_count` how many pairs of vehicles touched in the last step (0 with
+// Writes to `*out_count` how many pairs of vehicles touched during the last
+// `rc_world_step` or `rc_world_advance` call that stepped, in any of its steps (0 with
 // vehicle contact off, before the first step, and for a vehicle placed or restored
-// since), and when `out` is not null the pairs, in the order the step summed them
+// since), and when `out` is not null the pairs, sorted by their vehicles' indices
 // (the same for any thread count): `out` holds `len` structs of `size` bytes each
 // (`sizeof(RcVehicleContactPair)`, else `RC_STATUS_WRONG_SIZE`, writing nothing). A
 // buffer of fewer than `*out_count` is `RC_STATUS_BUFFER_TOO_SMALL`, with `*out_count`

@@ -149,31 +149,33 @@ pub struct RcControls {
     pub reverse: f64,
 }
 
-/// Two vehicles whose chassis boxes touched in the last step
-/// ([`rc_world_vehicle_contact_pairs`]): who, how hard, where and how fast they met.
+/// Two vehicles whose chassis boxes touched during the last `rc_world_step` or
+/// `rc_world_advance` call that stepped ([`rc_world_vehicle_contact_pairs`]): who, how
+/// hard, where and how fast they met.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RcVehicleContactPair {
-    /// The vehicle (index) `force` acts on.
+    /// The vehicle (index) `impulse` acts on: the lower index of the two.
     pub a: u32,
-    /// The other vehicle (index); it got `-force`.
+    /// The other vehicle (index); it got `-impulse`.
     pub b: u32,
-    /// Contact points (1 to 8): the corners of the overlap of one box's face with the
-    /// other's, or 1 where two edges cross.
+    /// How many of the call's steps they touched in.
+    pub steps: u32,
+    /// The most contact points of one of those steps (1 to 8): the corners of the
+    /// overlap of one box's face with the other's, or 1 where two edges cross.
     pub points: u32,
-    /// Always 0 (padding).
-    pub reserved: u32,
-    /// Force on `a` from `b` over the step, summed over the points: normal push and
-    /// friction (N, world). Times the step's dt it is the impulse exchanged (N s).
-    pub force: [f64; 3],
-    /// Unit contact normal along which `b` pushes `a` (world).
+    /// The impulse `b` gave `a` over those steps: each step's force (normal push and
+    /// friction, summed over the points) times dt, summed (N s, world).
+    pub impulse: [f64; 3],
+    /// Of the step they closed fastest in: the unit contact normal along which `b`
+    /// pushes `a` (world).
     pub normal: [f64; 3],
-    /// The mean of the contact points (m, world), at the start of the step.
+    /// The mean of that step's contact points (m, world), at its start.
     pub point: [f64; 3],
-    /// Overlap of the deepest point at the start of the step (m); negative for a pair
+    /// Overlap of the deepest point at the start of that step (m); negative for a pair
     /// apart then that met within the step (a fast crash: the gap it closed).
     pub depth: f64,
-    /// How fast the two closed along the normal at the start of the step (m/s, the
+    /// How fast the two closed along the normal at the start of that step (m/s, the
     /// fastest point; negative when every point was separating).
     pub approach_speed: f64,
 }
@@ -1524,7 +1526,7 @@ pub extern "C" fn rc_world_set_vehicle_contact(world: RcWorld, on: i32) -> RcSta
 /// step of vehicle contact (kept while contact is off; the world keeps two per vehicle
 /// anyway), so that no step finding up to that many allocates: for a host that must
 /// never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
-/// pair takes 176 bytes; more than `RC_MAX_CONTACT_PAIRS` gives
+/// pair takes 488 bytes (with the contact report's); more than `RC_MAX_CONTACT_PAIRS` gives
 /// `RC_STATUS_INVALID_ARGUMENT`.
 #[no_mangle]
 pub extern "C" fn rc_world_reserve_contact_pairs(world: RcWorld, pairs: u32) -> RcStatus {
@@ -1586,9 +1588,10 @@ pub unsafe extern "C" fn rc_vehicle_contact_points(
     })
 }
 
-/// Writes to `*out_count` how many pairs of vehicles touched in the last step (0 with
+/// Writes to `*out_count` how many pairs of vehicles touched during the last
+/// `rc_world_step` or `rc_world_advance` call that stepped, in any of its steps (0 with
 /// vehicle contact off, before the first step, and for a vehicle placed or restored
-/// since), and when `out` is not null the pairs, in the order the step summed them
+/// since), and when `out` is not null the pairs, sorted by their vehicles' indices
 /// (the same for any thread count): `out` holds `len` structs of `size` bytes each
 /// (`sizeof(RcVehicleContactPair)`, else `RC_STATUS_WRONG_SIZE`, writing nothing). A
 /// buffer of fewer than `*out_count` is `RC_STATUS_BUFFER_TOO_SMALL`, with `*out_count`

@@ -276,8 +276,8 @@ impl World {
                 a: index(p.a),
                 b: index(p.b),
                 points: p.points,
-                reserved: 0,
-                force: p.force_w.to_array(),
+                steps: p.steps,
+                impulse: p.impulse_w.to_array(),
                 normal: p.normal_w.to_array(),
                 point: p.point_w.to_array(),
                 depth: p.depth,
@@ -521,15 +521,17 @@ impl World {
 
     /// `n` steps of `dt`. Without autopilots the first `n - 1` go to the batch in one
     /// call (the same bits as one at a time); the last is always its own, so `previous`
-    /// holds the states before it for interpolation.
+    /// holds the states before it for interpolation. The contact report covers all `n`.
     pub fn step_n(&mut self, dt: f64, n: u32) -> Result<()> {
         let step = |b: &mut Batch, k: u32| {
-            b.step(dt, k)
+            b.step_keeping_contact_report(dt, k)
                 .map_err(|e| Error::new(RcStatus::InvalidArgument, e.to_string()))
         };
         if n == 0 {
             return Ok(());
         }
+        // `dt` is checked by the callers (`rc_world_step`, the clock's own step).
+        self.batch.clear_vehicle_contact_pairs();
         if self.rows.iter().all(|r| r.autopilot.is_none()) {
             if n > 1 {
                 step(&mut self.batch, n - 1)?;

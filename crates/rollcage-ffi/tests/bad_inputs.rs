@@ -394,12 +394,12 @@ fn the_contact_report_is_sized_by_a_query_and_refuses_short_or_mis_sized_buffers
             "read",
         );
         let p = pairs[0];
-        assert_eq!(([p.a.min(p.b), p.a.max(p.b)], p.reserved), ([0, 1], 0));
+        assert_eq!((p.a, p.b, p.steps), (0, 1, 1));
         assert!(p.points >= 1 && p.points <= 8 && p.depth > 0.0, "{p:?}");
-        // Overlapping side to side: the normal is world y, and the push on `a` (N)
+        // Overlapping side to side: the normal is world y, and the push on `a` (N s)
         // points along it, away from `b`.
         assert!(
-            p.normal[1].abs() > 0.99 && p.force[1] * p.normal[1] > 0.0,
+            p.normal[1].abs() > 0.99 && p.impulse[1] * p.normal[1] > 0.0,
             "{p:?}"
         );
         assert_eq!(pairs[1].points, 99, "one pair written");

@@ -284,10 +284,7 @@ fn cars_of_a_world_with_vehicle_contact_on_collide_and_report_their_contact_poin
             );
             assert_eq!(n, u32::from(points[0] > 0), "pairs with points {points:?}");
             if let Some(p) = pairs[..n as usize].first() {
-                assert_eq!(
-                    ([p.a.min(p.b), p.a.max(p.b)], p.points),
-                    ([0, 1], points[0])
-                );
+                assert_eq!((p.a, p.b, p.steps, p.points), (0, 1, 1, points[0]));
                 fastest = fastest.max(p.approach_speed);
             }
         }

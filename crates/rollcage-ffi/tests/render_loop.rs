@@ -274,3 +274,73 @@ fn write_poses_turns_a_wheel_spinning_over_half_a_turn_per_step_forward_not_back
     assert!(off < 1e-9, "drawn {drawn}, want {want} (mod 2 pi)");
     ok(rc_world_destroy(w), "destroy");
 }
+
+/// The world's contact report (`rc_world_vehicle_contact_pairs`).
+fn pairs(w: RcWorld) -> Vec<RcVehicleContactPair> {
+    let mut n = 0;
+    let mut out = [RcVehicleContactPair::default(); 4];
+    let size = size_of::<RcVehicleContactPair>();
+    // SAFETY: valid out pointers; `out` holds 4 pairs of `size` bytes.
+    ok(
+        unsafe { rc_world_vehicle_contact_pairs(w, &mut n, out.as_mut_ptr(), size, 4) },
+        "pairs",
+    );
+    out[..n as usize].to_vec()
+}
+
+#[test]
+fn a_frame_of_several_steps_reports_a_crash_in_any_of_them_with_its_impulse_summed() {
+    // Car 0 at full throttle into car 1 parked 8 m ahead, 1/60 s frames of four 1/240 s
+    // steps (`rc_world_advance`), beside a world stepped one step at a time: each frame
+    // reports the pair if it touched in any of the frame's steps, its impulse the sum
+    // of the four steps' reports (the same bits) and its steps how many touched.
+    let _g = serial();
+    let (a, b) = (create("flat"), create("flat"));
+    for w in [a, b] {
+        ok(rc_world_set_vehicle_count(w, 2), "count");
+        ok(rc_vehicle_place(w, 1, 8.0, 0.0, 0.0, 0.0), "place");
+        ok(rc_world_set_vehicle_contact(w, 1), "contact");
+        drive(w, 0);
+    }
+    ok(rc_world_set_fixed_step(a, 1.0 / 240.0), "fixed step");
+    let (mut frames_touching, mut partial) = (0, 0);
+    for _ in 0..180 {
+        let mut n = 0;
+        // SAFETY: valid out pointer.
+        ok(
+            unsafe { rc_world_advance(a, 1.0 / 60.0, &mut n) },
+            "advance",
+        );
+        assert_eq!(n, 4);
+        let (mut impulse, mut steps, mut last) = ([0.0; 3], 0, false);
+        for _ in 0..n {
+            ok(rc_world_step(b, 1.0 / 240.0, 1), "step");
+            let step = pairs(b);
+            last = !step.is_empty();
+            for p in step {
+                for (sum, x) in impulse.iter_mut().zip(p.impulse) {
+                    *sum += x;
+                }
+                steps += p.steps;
+            }
+        }
+        assert_eq!(hash(a), hash(b), "the same steps");
+        let frame = pairs(a);
+        assert_eq!(frame.len(), usize::from(steps > 0), "{frame:?}");
+        if let Some(p) = frame.first() {
+            assert_eq!((p.a, p.b, p.steps, p.impulse), (0, 1, steps, impulse));
+            frames_touching += 1;
+            partial += u32::from(!last);
+        }
+    }
+    // Measured: 100 frames touching, one of them (a bounce apart) not in its last step,
+    // which a report of the last step alone would have missed. The run is the same bits
+    // every time; without such a frame the test would no longer check that case.
+    assert!(
+        frames_touching > 0 && partial > 0,
+        "{frames_touching} frames touching, {partial} of them not in their last step"
+    );
+    for w in [a, b] {
+        ok(rc_world_destroy(w), "destroy");
+    }
+}

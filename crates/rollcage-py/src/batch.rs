@@ -1090,7 +1090,7 @@ impl PyBatch {
     /// Keeps room for at least `pairs` (0-800000) pairs of cars whose bounding boxes
     /// overlap in one step of vehicle contact (two per car are kept anyway), so that no
     /// step finding up to that many allocates; beyond it a step grows the list once.
-    /// Never shrinks; 176 bytes a pair.
+    /// Never shrinks; 488 bytes a pair (with the contact report's).
     fn reserve_contact_pairs(&mut self, pairs: usize) -> PyResult<()> {
         self.inner
             .reserve_contact_pairs(pairs)
@@ -1120,10 +1120,12 @@ impl PyBatch {
         .map(Bound::unbind)
     }
 
-    /// The pairs of cars whose chassis boxes touched in the last step, as a dict of
-    /// arrays over the P pairs: `a`, `b` (uint64 ids) and `row_a`, `row_b` (int64 rows),
-    /// `points` (int64, 1-8), `force` (P, 3: the force on `a` from `b` over the step, N,
-    /// world; `b` got the opposite; times dt the impulse), `normal` (P, 3: the unit
+    /// The pairs of cars whose chassis boxes touched during the last `step` call (in
+    /// any of its steps), as a dict of arrays over the P pairs, sorted by rows: `a`, `b`
+    /// (uint64 ids) and `row_a` < `row_b` (int64 rows), `steps` (int64, how many of the
+    /// call's steps they touched in), `points` (int64, 1-8, the most in a step),
+    /// `impulse` (P, 3: the impulse `b` gave `a` over those steps, N s, world; `b` got
+    /// the opposite), and of the step they closed fastest in: `normal` (P, 3: the unit
     /// normal along which `b` pushes `a`), `point` (P, 3: the contact points' mean, m,
     /// world), `depth` (the deepest overlap at the step's start, m; negative for a fast
     /// crash that closed a gap within the step) and `approach_speed` (m/s, closing along
@@ -1152,13 +1154,16 @@ impl PyBatch {
         let rows_b: Vec<i64> = pairs.iter().map(|p| row(p.b)).collect::<PyResult<_>>()?;
         d.set_item("row_a", numpy::PyArray1::from_vec(py, rows_a))?;
         d.set_item("row_b", numpy::PyArray1::from_vec(py, rows_b))?;
-        let points: Vec<i64> = pairs.iter().map(|p| i64::from(p.points)).collect();
-        d.set_item("points", numpy::PyArray1::from_vec(py, points))?;
+        let count = |f: fn(&rollcage::VehicleContactPair) -> u32| {
+            numpy::PyArray1::from_vec(py, pairs.iter().map(|p| i64::from(f(p))).collect())
+        };
+        d.set_item("steps", count(|p| p.steps))?;
+        d.set_item("points", count(|p| p.points))?;
         let vectors = |f: fn(&rollcage::VehicleContactPair) -> Vec3| {
             let flat: Vec<f64> = pairs.iter().flat_map(|p| f(p).to_array()).collect();
             numpy::PyArrayMethods::reshape(&numpy::PyArray1::from_vec(py, flat), [n, 3])
         };
-        d.set_item("force", vectors(|p| p.force_w)?)?;
+        d.set_item("impulse", vectors(|p| p.impulse_w)?)?;
         d.set_item("normal", vectors(|p| p.normal_w)?)?;
         d.set_item("point", vectors(|p| p.point_w)?)?;
         let scalars = |f: fn(&rollcage::VehicleContactPair) -> f64| {

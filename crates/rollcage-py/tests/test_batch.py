@@ -523,8 +523,8 @@ def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
 
 def test_the_reported_contact_impulses_add_up_to_the_momentum_the_struck_car_gains():
     # Car 0 at 3 m/s into car 1, 50 m up without air drag: along x only the pair's
-    # force acts on car 1, so the reported force on it times dt, summed over the
-    # steps, is its momentum along x (to rounding).
+    # force acts on car 1, so the reported impulses on it, summed over the steps, are
+    # its momentum along x (to rounding); one call of all the steps reports the same.
     params = VehicleParams.sedan()
     params.drag_constant = 0.0
     b = Batch(Terrain.flat())
@@ -534,18 +534,20 @@ def test_the_reported_contact_impulses_add_up_to_the_momentum_the_struck_car_gai
     b.set_velocities(np.array([[3.0, 0.0, 0.0], [0.0, 0.0, 0.0]]))
     b.vehicle_contact = True
     ids = b.ids()
+    start = b.snapshot()
     empty = b.vehicle_contact_pairs()
-    assert empty["force"].shape == (0, 3) and empty["a"].shape == (0,)
+    assert empty["impulse"].shape == (0, 3) and empty["a"].shape == (0,)
     impulse = 0.0
     met = 0.0
+    touched = 0
     for _ in range(120):
         b.step(1)
         pairs = b.vehicle_contact_pairs()
         for k in range(len(pairs["a"])):
-            assert {int(pairs["a"][k]), int(pairs["b"][k])} == {int(ids[0]), int(ids[1])}
-            assert pairs["row_a"][k] in (0, 1) and pairs["row_b"][k] == 1 - pairs["row_a"][k]
-            sign = 1.0 if pairs["row_a"][k] == 1 else -1.0  # the force is on a
-            impulse += sign * pairs["force"][k, 0] * b.dt
+            assert (int(pairs["a"][k]), int(pairs["b"][k])) == (int(ids[0]), int(ids[1]))
+            assert (pairs["row_a"][k], pairs["row_b"][k], pairs["steps"][k]) == (0, 1, 1)
+            impulse -= pairs["impulse"][k, 0]  # on car 0 (a); car 1 got the opposite
+            touched += 1
             met = max(met, pairs["approach_speed"][k])
         points = b.vehicle_contact_points()
         assert points[0] == points[1] == pairs["points"].sum()
@@ -553,6 +555,12 @@ def test_the_reported_contact_impulses_add_up_to_the_momentum_the_struck_car_gai
     assert gained > 1000.0  # it was struck
     assert abs(impulse - gained) < 1e-9 * gained  # rounding of the sums
     assert abs(met - 3.0) < 1e-9  # closing at 3 m/s when they met
+    b.restore(start)
+    b.step(120)
+    whole = b.vehicle_contact_pairs()
+    assert whole["steps"].tolist() == [touched]
+    assert abs(-whole["impulse"][0, 0] - gained) < 1e-9 * gained
+    assert whole["approach_speed"][0] == met
 
 
 def test_room_reserved_for_contact_pairs_changes_no_result_and_bad_counts_are_refused():

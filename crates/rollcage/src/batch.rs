@@ -63,33 +63,35 @@ impl VehicleId {
     }
 }
 
-/// Two vehicles whose chassis boxes touched in the last step
-/// ([`Batch::vehicle_contact_pairs`]): who, how hard, where and how fast they met. For
-/// a crash sound graded by `approach_speed`, damage from the impulse `force_w * dt`, or
-/// an RL penalty for hitting another car. Which car is `a` is the broad phase's order,
-/// not a rule of the ids.
+/// Two vehicles whose chassis boxes touched during the last [`Batch::step`] call
+/// ([`Batch::vehicle_contact_pairs`]): who, how hard, where and how fast they met. For a
+/// crash sound graded by `approach_speed`, damage from the impulse, or an RL penalty for
+/// hitting another car. `a` is the vehicle of the lower row.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleContactPair {
-    /// The vehicle `force_w` acts on.
+    /// The vehicle `impulse_w` acts on.
     pub a: VehicleId,
-    /// The other vehicle; it got `-force_w`.
+    /// The other vehicle; it got `-impulse_w`.
     pub b: VehicleId,
-    /// Contact points (1 to 8): the corners of the overlap of one box's face with the
-    /// other's, or 1 where two edges cross.
+    /// How many of the call's steps they touched in.
+    pub steps: u32,
+    /// The most contact points of one of those steps (1 to 8): the corners of the
+    /// overlap of one box's face with the other's, or 1 where two edges cross.
     pub points: u32,
-    /// The force on `a` from `b` over the step (N, world), summed over the points:
-    /// normal push and friction. Times the step's dt it is the impulse the two cars
-    /// exchanged (N s); b got the opposite, at the same points.
-    pub force_w: Vec3,
-    /// Unit contact normal along which `b` pushes `a` (world).
+    /// The impulse `b` gave `a` over those steps (N s, world): each step's force (the
+    /// normal push and friction, summed over the points) times dt, summed. `b` got the
+    /// opposite, at the same points; over one step it is that step's force times dt.
+    pub impulse_w: Vec3,
+    /// The rest is of the step in which they closed fastest (the first of them, if
+    /// several): the unit contact normal along which `b` pushes `a` (world).
     pub normal_w: Vec3,
-    /// The mean of the contact points (m, world), at the start of the step.
+    /// The mean of that step's contact points (m, world), at the start of the step.
     pub point_w: Vec3,
-    /// How deep the boxes overlapped at the deepest point at the start of the step (m);
+    /// How deep the boxes overlapped at the deepest point at the start of that step (m);
     /// negative for a pair apart then that met within the step (a fast crash's
     /// speculative contact: the gap it closed).
     pub depth: f64,
-    /// How fast the two closed along the normal at the start of the step (m/s), the
+    /// How fast the two closed along the normal at the start of that step (m/s), the
     /// fastest of the points; negative when every point was already separating.
     pub approach_speed: f64,
 }
@@ -1094,8 +1096,23 @@ impl Batch {
     /// more pairs of cars' bounding boxes overlap than the room kept for them (two
     /// per car, what [`Batch::reserve_contact_pairs`] asked for, and whatever an
     /// earlier step needed). A bad `dt` is an error and changes nothing; `n = 0` checks
-    /// `dt` and returns without waking the threads.
+    /// `dt` and returns without waking the threads. With vehicle contact on, a call of
+    /// `n > 0` steps starts a new contact report ([`Batch::vehicle_contact_pairs`]) of
+    /// the pairs that touch in them.
     pub fn step(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
+        check_time_step(dt)?;
+        if n > 0 {
+            self.clear_vehicle_contact_pairs();
+        }
+        self.step_keeping_contact_report(dt, n)
+    }
+
+    /// [`Batch::step`], but the pairs that touch in these steps are added to the contact
+    /// report of the calls before, not reported afresh: for a host that steps one step
+    /// at a time within a frame and reads who hit whom once per frame (the C ABI's
+    /// `rc_world_advance`). A pair in the report sums its impulses over all its steps.
+    /// [`Batch::clear_vehicle_contact_pairs`] starts a new report.
+    pub fn step_keeping_contact_report(&mut self, dt: f64, n: u32) -> Result<(), BatchError> {
         check_time_step(dt)?;
         if n == 0 || self.is_empty() {
             // Nothing to step: the threads are not woken.
@@ -1175,6 +1192,7 @@ impl Batch {
             narrow.run(pairs);
         });
         vc.sum_pairs();
+        vc.add_to_report(dt);
         let (wrenches, points) = (&vc.wrenches[..], &vc.points[..]);
         let steering = cached_steering.then_some(&vc.steering[..]);
         #[cfg(feature = "parallel")]
@@ -1257,7 +1275,7 @@ impl Batch {
     /// keeps two per car anyway), so that no step finding up to that many allocates: for a
     /// host that must never allocate in a frame, with cars that may pile up (a car
     /// among a heap touches up to a dozen others). Beyond it a step grows the list,
-    /// once. Never shrinks. The room (176 bytes a pair) is taken at once; more than
+    /// once. Never shrinks. The room (488 bytes a pair, with the contact report's) is taken at once; more than
     /// [`MAX_CONTACT_PAIRS`] is refused and changes nothing.
     pub fn reserve_contact_pairs(&mut self, pairs: usize) -> Result<(), BatchError> {
         if pairs > MAX_CONTACT_PAIRS {
@@ -1297,12 +1315,14 @@ impl Batch {
         Ok(self.vehicle_contact.as_ref().map_or(0, |vc| vc.points[row]))
     }
 
-    /// The pairs of vehicles whose chassis boxes touched in the last step, in the
-    /// order the step summed them (the same for any thread count). Empty with vehicle
-    /// contact off, before the first step and after [`Batch::restore`]; a vehicle
-    /// removed, or whose state is set or reset, since the step is in none of them.
-    /// Allocates nothing. To see contacts begin and end, compare the pairs of two
-    /// steps by their ids.
+    /// The contact report: each pair of vehicles whose chassis boxes touched in the
+    /// steps of the last [`Batch::step`] call (and of any
+    /// [`Batch::step_keeping_contact_report`] calls since), once, with what they did over
+    /// those steps. Sorted by the two vehicles' rows, the same for any thread count.
+    /// Empty with vehicle contact off, before the first step and after
+    /// [`Batch::restore`]; a vehicle removed, or whose state is set or reset, since is in
+    /// none of them (the others keep theirs, under their rows of now). Allocates
+    /// nothing. To see contacts begin and end, compare two calls' pairs by their ids.
     ///
     /// ```
     /// use std::sync::Arc;
@@ -1316,30 +1336,36 @@ impl Batch {
     /// let mut state = batch.state(a).unwrap();
     /// state.velocity_w.x = 10.0; // A runs into B's back at 10 m/s
     /// batch.set_state(a, state).unwrap();
-    /// let mut hit = None;
-    /// for _ in 0..60 {
-    ///     batch.step(1.0 / 240.0, 1).unwrap();
-    ///     hit = hit.or(batch.vehicle_contact_pairs().next());
-    /// }
-    /// let hit = hit.expect("they met");
-    /// assert!([hit.a, hit.b].contains(&a) && [hit.a, hit.b].contains(&b));
+    /// batch.step(1.0 / 240.0, 60).unwrap(); // a quarter of a second
+    /// let hit = batch.vehicle_contact_pairs().next().expect("they met");
+    /// assert_eq!((hit.a, hit.b), (a, b));
     /// assert!(hit.approach_speed > 9.0); // closing at about 10 m/s when they met
+    /// assert!(hit.impulse_w.x < -5000.0); // B pushed A back: at least 3.3 m/s of 1500 kg
     /// ```
     pub fn vehicle_contact_pairs(&self) -> impl Iterator<Item = VehicleContactPair> + '_ {
         let ids = &self.row_ids;
         self.vehicle_contact
             .iter()
-            .flat_map(|vc| vc.touching())
-            .map(|(a, b, points, force_w, t)| VehicleContactPair {
-                a: ids[a],
-                b: ids[b],
-                points,
-                force_w,
-                normal_w: t.normal,
-                point_w: t.point,
-                depth: t.depth,
-                approach_speed: t.approach,
+            .flat_map(|vc| vc.report())
+            .map(|r| VehicleContactPair {
+                a: ids[r.a as usize],
+                b: ids[r.b as usize],
+                steps: r.steps,
+                points: r.points,
+                impulse_w: r.impulse,
+                normal_w: r.touch.normal,
+                point_w: r.touch.point,
+                depth: r.touch.depth,
+                approach_speed: r.touch.approach,
             })
+    }
+
+    /// Empties the contact report ([`Batch::vehicle_contact_pairs`]) until the next
+    /// step; [`Batch::step`] does so itself.
+    pub fn clear_vehicle_contact_pairs(&mut self) {
+        if let Some(vc) = &mut self.vehicle_contact {
+            vc.clear_report();
+        }
     }
 
     /// Calls `f(row, model, state, &mut user[row])` for every row (`user.len() ==

@@ -169,6 +169,30 @@ pub(crate) struct VehicleContacts {
     /// The width of the strips at the last step (m, along world y): [`strip_width`], or
     /// wider where the swept boxes needed it.
     width: f64,
+    /// The pairs that touched in the steps since the report was last cleared, one entry
+    /// per pair of rows, sorted by (a, b) while steps add to it.
+    report: Vec<Reported>,
+    /// Scratch for [`VehicleContacts::add_to_report`]: the step's touching pairs, then
+    /// the merge.
+    step_report: Vec<Reported>,
+    merged_report: Vec<Reported>,
+}
+
+/// A pair of rows in the contact report: what they did over the steps they touched in.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reported {
+    /// The rows (A < B when the entry was made).
+    pub a: u32,
+    pub b: u32,
+    /// Steps they touched in.
+    pub steps: u32,
+    /// The most contact points of one of those steps.
+    pub points: u32,
+    /// The impulse B gave A over those steps (N s, world): the force times dt, summed.
+    pub impulse: Vec3,
+    /// Where and how they touched in the step they closed fastest in (the normal along
+    /// which B pushes A).
+    pub touch: Touch,
 }
 
 impl VehicleContacts {
@@ -195,9 +219,17 @@ impl VehicleContacts {
             .reserve(len.saturating_sub(self.steering.len()));
     }
 
-    /// Room for `pairs` overlapping pairs in a step without reallocating.
+    /// Room for `pairs` overlapping pairs in a step without reallocating (and as many in
+    /// the contact report).
     pub fn reserve_pairs(&mut self, pairs: usize) {
         self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
+        for r in [
+            &mut self.report,
+            &mut self.step_report,
+            &mut self.merged_report,
+        ] {
+            r.reserve(pairs.saturating_sub(r.len()));
+        }
     }
 
     /// A row added at the end (no contact yet), with room for the step's buffers.
@@ -219,45 +251,103 @@ impl VehicleContacts {
         }
         self.points.swap_remove(row);
         self.wrenches.swap_remove(row);
-        // The last step's pairs, for the report: the removed row's go, the last row's
-        // follow it into its place.
-        self.pairs
-            .retain(|p| p.a as usize != row && p.b as usize != row);
-        for p in &mut self.pairs {
-            for r in [&mut p.a, &mut p.b] {
-                if *r == last {
-                    *r = row as u32;
+        // The report: the removed row's pairs go, the last row's follow it into its
+        // place, turned round where that puts B first, and sorted again for the steps
+        // that may still add to it. (The step's own pairs are listed afresh each step.)
+        let row = row as u32;
+        self.report.retain(|r| r.a != row && r.b != row);
+        for r in &mut self.report {
+            for x in [&mut r.a, &mut r.b] {
+                if *x == last {
+                    *x = row;
                 }
             }
+            if r.a > r.b {
+                *r = r.turned();
+            }
         }
+        self.report.sort_unstable_by_key(|r| (r.a, r.b));
     }
 
     /// Row `row`'s state was set from outside: it touched nothing, so its count of
-    /// points and its pairs of the last step go.
+    /// points and its pairs in the report go.
     pub fn forget_row(&mut self, row: usize) {
         if let Some(p) = self.points.get_mut(row) {
             *p = 0;
         }
-        for p in &mut self.pairs {
-            if p.a as usize == row || p.b as usize == row {
-                p.count = 0;
-            }
-        }
+        self.report
+            .retain(|r| r.a as usize != row && r.b as usize != row);
     }
 
-    /// The pairs that touched in the last step, in the sweep's order: rows A and B,
-    /// their number of contact points, the force on A (N, world; B got the opposite)
-    /// and where they touched.
-    pub fn touching(&self) -> impl Iterator<Item = (usize, usize, u32, Vec3, Touch)> + '_ {
-        self.pairs.iter().filter(|p| p.count > 0).map(|p| {
-            (
-                p.a as usize,
-                p.b as usize,
-                p.count,
-                p.wrenches[0].force,
-                p.touch,
-            )
-        })
+    /// The contact report: the pairs that touched since it was last cleared, by rows
+    /// (A before B).
+    pub fn report(&self) -> &[Reported] {
+        &self.report
+    }
+
+    /// Starts a new contact report.
+    pub fn clear_report(&mut self) {
+        self.report.clear();
+    }
+
+    /// Adds the pairs that touched in the step just summed ([`VehicleContacts::sum_pairs`])
+    /// to the report: a pair already in it adds the step's impulse (force times `dt`), and
+    /// keeps the step's touch when it closed faster in it. One merge of the step's pairs,
+    /// sorted by rows, into the report; nothing is allocated while the room reserved for
+    /// the pairs holds them.
+    pub fn add_to_report(&mut self, dt: f64) {
+        self.step_report.clear();
+        for p in self.pairs.iter().filter(|p| p.count > 0) {
+            let r = Reported {
+                a: p.a,
+                b: p.b,
+                steps: 1,
+                points: p.count,
+                impulse: p.wrenches[0].force * dt,
+                touch: p.touch,
+            };
+            self.step_report
+                .push(if r.a > r.b { r.turned() } else { r });
+        }
+        if self.step_report.is_empty() {
+            return;
+        }
+        self.step_report.sort_unstable_by_key(|r| (r.a, r.b));
+        if self.report.is_empty() {
+            // The first step of a report (every step of one-step calls): nothing to merge.
+            core::mem::swap(&mut self.report, &mut self.step_report);
+            return;
+        }
+        let (old, new) = (&self.report, &self.step_report);
+        let merged = &mut self.merged_report;
+        merged.clear();
+        let key = |r: &Reported| (r.a, r.b);
+        let (mut i, mut j) = (0, 0);
+        while i < old.len() || j < new.len() {
+            if j == new.len() || (i < old.len() && key(&old[i]) < key(&new[j])) {
+                merged.push(old[i]);
+                i += 1;
+            } else if i == old.len() || key(&new[j]) < key(&old[i]) {
+                merged.push(new[j]);
+                j += 1;
+            } else {
+                let (o, n) = (old[i], new[j]);
+                merged.push(Reported {
+                    steps: o.steps + 1,
+                    points: o.points.max(n.points),
+                    impulse: o.impulse + n.impulse,
+                    touch: if n.touch.approach > o.touch.approach {
+                        n.touch
+                    } else {
+                        o.touch
+                    },
+                    ..o
+                });
+                i += 1;
+                j += 1;
+            }
+        }
+        core::mem::swap(&mut self.report, &mut self.merged_report);
     }
 
     /// Works out the contact wrench on every row from `body_of(row)` and
@@ -500,6 +590,22 @@ pub(crate) struct Touch {
     /// The fastest closing of a point along the normal (m/s; negative when every point
     /// separates).
     pub approach: f64,
+}
+
+impl Reported {
+    /// The same entry with A and B swapped: the impulse and the normal turn round.
+    fn turned(self) -> Reported {
+        Reported {
+            a: self.b,
+            b: self.a,
+            impulse: -self.impulse,
+            touch: Touch {
+                normal: -self.touch.normal,
+                ..self.touch
+            },
+            ..self
+        }
+    }
 }
 
 impl Touch {
@@ -1389,10 +1495,17 @@ mod tests {
     }
 
     #[test]
-    fn a_pair_takes_the_176_bytes_reserve_contact_pairs_quotes() {
+    fn a_pair_takes_the_488_bytes_reserve_contact_pairs_quotes() {
         // Two u32 rows and a u32 count (padded to 16), two force-and-torque wrenches,
         // the touch's normal, point, depth and approach.
         assert_eq!(core::mem::size_of::<Pair>(), 16 + 2 * 48 + 64);
+        // The report's entry: rows, steps and points, the impulse and the touch; kept
+        // three times (the report, the step's pairs, the merge).
+        assert_eq!(core::mem::size_of::<Reported>(), 16 + 24 + 64);
+        assert_eq!(
+            core::mem::size_of::<Pair>() + 3 * core::mem::size_of::<Reported>(),
+            488
+        );
     }
 
     #[test]

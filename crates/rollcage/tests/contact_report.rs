@@ -1,8 +1,9 @@
-//! The report of which vehicles touched (`Batch::vehicle_contact_pairs`): its forces are
-//! the ones the step applied (a car resting on another is held up by its weight, a
-//! crash's impulses add up to the momentum the struck car gains), its approach speed
-//! and depth say how the cars met, its points agree with each car's count, and it names
-//! the right vehicles through removals, teleports and any thread count.
+//! The report of which vehicles touched (`Batch::vehicle_contact_pairs`): its impulses
+//! are the ones the steps applied (a car resting on another is held up by its weight, a
+//! crash's impulses add up to the momentum the struck car gains, over one call of many
+//! steps as over many calls of one), its approach speed and depth say how the cars met,
+//! its points agree with each car's count, and it names the right vehicles through
+//! removals, teleports and any thread count.
 
 use std::sync::Arc;
 
@@ -11,13 +12,14 @@ use rollcage::{scenes, Terrain, Vec3, VehicleContactPair, VehicleId, VehicleMode
 
 const DT: f64 = 1.0 / 240.0;
 
-/// The pair's force on `id` (N, world): `force_w` if it is `a`, the opposite if `b`.
-fn force_on(p: &VehicleContactPair, id: VehicleId) -> Vec3 {
+/// The pair's impulse on `id` (N s, world): `impulse_w` if it is `a`, the opposite if
+/// `b`.
+fn impulse_on(p: &VehicleContactPair, id: VehicleId) -> Vec3 {
     if p.a == id {
-        p.force_w
+        p.impulse_w
     } else {
         assert_eq!(p.b, id, "{id:?} is not in {p:?}");
-        -p.force_w
+        -p.impulse_w
     }
 }
 
@@ -33,13 +35,24 @@ fn a_car_resting_on_another_is_held_up_by_a_reported_force_equal_to_its_weight()
         lower,
         upper,
     } = scenes::stack(&params, &params);
-    b.step(DT, (10.0 / DT) as u32).unwrap();
+    let settle = (10.0 / DT) as u32;
+    b.step(DT, settle).unwrap();
+    let settled: Vec<_> = b.vehicle_contact_pairs().collect();
+    // One step alone: the report of that step.
+    b.step(DT, 1).unwrap();
     let pairs: Vec<_> = b.vehicle_contact_pairs().collect();
     assert_eq!(pairs.len(), 1, "{pairs:?}");
     let p = pairs[0];
-    assert!([p.a, p.b].contains(&lower) && [p.a, p.b].contains(&upper));
+    // `a` is the lower row: the car added first.
+    assert_eq!((p.a, p.b, p.steps), (lower, upper, 1));
+    // B dropped 0.3 m onto A's roof at the start and has rested there since: it touched
+    // in all but the first steps of its fall, about 0.25 s at 1/240 s (60 steps).
+    assert!(
+        settled.len() == 1 && settled[0].steps > settle - 80 && settled[0].steps < settle,
+        "{settled:?}"
+    );
     let weight = params.mass * params.gravity_w.length();
-    let f = force_on(&p, upper);
+    let f = impulse_on(&p, upper) * (1.0 / DT);
     // 0.1 %: at rest (speeds under 1e-9 m/s) the force balances the weight but for
     // the rounding of the spring's sag; the friction holds no weight on a level roof.
     assert!(
@@ -109,16 +122,49 @@ fn the_impulses_reported_for_a_crash_add_up_to_the_momentum_the_struck_car_gains
     sa.velocity_w = Vec3::new(20.0, 0.0, 0.0);
     b.set_state(a, sa).unwrap();
     b.set_vehicle_contact(true);
+    let start = b.snapshot();
     let mut impulse = Vec3::ZERO;
     let mut first: Option<VehicleContactPair> = None;
-    for _ in 0..(0.5 / DT) as usize {
+    let mut touched = 0;
+    let steps = (0.5 / DT) as u32;
+    for _ in 0..steps {
         b.step(DT, 1).unwrap();
         for p in b.vehicle_contact_pairs() {
-            impulse += force_on(&p, c) * DT;
+            impulse += impulse_on(&p, c);
+            touched += p.steps;
             first.get_or_insert(p);
         }
     }
     let first = first.expect("the cars never touched");
+    // The same half second in one call: one entry for the pair, its impulse the same sum
+    // in the same order (the same bits), its touch that of the step they met in (the
+    // fastest closing), and they touched in the same steps.
+    let after = b.state(c).unwrap();
+    b.restore(&start).unwrap();
+    b.step(DT, steps).unwrap();
+    assert_eq!(
+        b.state(c).unwrap(),
+        after,
+        "one call of {steps} steps or {steps} of one"
+    );
+    let whole: Vec<_> = b.vehicle_contact_pairs().collect();
+    assert_eq!(whole.len(), 1, "{whole:?}");
+    assert_eq!(
+        (
+            impulse_on(&whole[0], c),
+            whole[0].steps,
+            whole[0].approach_speed,
+            whole[0].depth
+        ),
+        (impulse, touched, first.approach_speed, first.depth)
+    );
+    // And in single steps that keep adding to one report: the same entry.
+    b.restore(&start).unwrap();
+    b.clear_vehicle_contact_pairs();
+    for _ in 0..steps {
+        b.step_keeping_contact_report(DT, 1).unwrap();
+    }
+    assert_eq!(b.vehicle_contact_pairs().collect::<Vec<_>>(), whole);
     // Exact but for rounding: the speed is a sum of a few hundred steps' F dt / m.
     assert!(
         (first.approach_speed - 20.0).abs() < 1e-9,
@@ -137,7 +183,7 @@ fn the_impulses_reported_for_a_crash_add_up_to_the_momentum_the_struck_car_gains
         "normal {:?}",
         first.normal_w
     );
-    let gained = b.state(c).unwrap().velocity_w.x * params.mass;
+    let gained = after.velocity_w.x * params.mass;
     // 1e-9 of the 3e4 N s exchanged: rounding of the sums.
     assert!(
         (impulse.x - gained).abs() < 1e-9 * gained.abs(),
@@ -165,7 +211,9 @@ fn parked_crowd(threads: usize) -> (Batch, Vec<VehicleId>) {
         })
         .collect();
     b.set_vehicle_contact(true);
-    b.step(DT, 20).unwrap();
+    b.step(DT, 19).unwrap();
+    // The last step alone, so the report's points are those of the cars' last step.
+    b.step(DT, 1).unwrap();
     (b, ids)
 }
 
@@ -204,7 +252,42 @@ fn the_pairs_follow_removals_and_drop_a_car_whose_state_is_set() {
         .copied()
         .filter(|p| ![p.a, p.b].iter().any(|&v| v == ids[0] || v == ids[9]))
         .collect();
-    assert_eq!(after, kept, "the pairs after the removals");
+    // The moved car's pairs may now have it as `a` (the lower row): the same pairs, each
+    // put with its lower id first and the impulse and normal turned to suit.
+    let by_id = |pairs: &[VehicleContactPair]| {
+        let mut v: Vec<_> = pairs
+            .iter()
+            .map(|&p| {
+                if p.a < p.b {
+                    p
+                } else {
+                    VehicleContactPair {
+                        a: p.b,
+                        b: p.a,
+                        impulse_w: -p.impulse_w,
+                        normal_w: -p.normal_w,
+                        ..p
+                    }
+                }
+            })
+            .collect();
+        v.sort_by_key(|p| (p.a, p.b));
+        v
+    };
+    assert_eq!(by_id(&after), by_id(&kept), "the pairs after the removals");
+    assert!(
+        after
+            .windows(2)
+            .all(|w| b.row(w[0].a).unwrap() < b.row(w[1].a).unwrap()
+                || (w[0].a == w[1].a && b.row(w[0].b).unwrap() < b.row(w[1].b).unwrap())),
+        "sorted by rows"
+    );
+    assert!(
+        after
+            .iter()
+            .all(|p| b.row(p.a).unwrap() < b.row(p.b).unwrap()),
+        "a before b"
+    );
     assert_eq!(
         after.len(),
         before.len() - 3,

@@ -198,8 +198,8 @@ static void crash_report(void) {
     check(rc_world_vehicle_contact_pairs(w, &count, pairs, sizeof pairs[0], 4), "pairs");
     for (uint32_t k = 0; k < count; k++) {
       if (pairs[k].approach_speed > hardest) hardest = pairs[k].approach_speed;
-      /* The push on car 1 along +x: the force on `a`, or its opposite when car 1 is `b`. */
-      impulse += (pairs[k].a == 1 ? 1.0 : -1.0) * pairs[k].force[0] * DT;
+      /* The push on car 1 along +x: the impulse on `a` (car 0, the lower index), turned. */
+      impulse -= pairs[k].impulse[0];
     }
   }
   /* 5 m of run at 0.45 g: a few m/s when they meet, and car 1 shoved forwards. */

@@ -406,11 +406,12 @@ class Batch:
     def vehicle_contact_points(self, out: _F64 | None = None) -> _F64:
         """(N,) contact points each car shared with other cars in the last step (0 = none)."""
     def vehicle_contact_pairs(self) -> dict[str, npt.NDArray[np.generic]]:
-        """The P pairs of cars that touched in the last step: ``a``, ``b`` (uint64 ids),
-        ``row_a``, ``row_b`` (int64 rows), ``points`` (int64), ``force`` (P, 3: on ``a``
-        from ``b``, N, world), ``normal`` (P, 3: along which ``b`` pushes ``a``),
-        ``point`` (P, 3: the points' mean, m), ``depth`` (m, negative for a gap closed
-        within the step) and ``approach_speed`` (m/s, closing along the normal)."""
+        """The P pairs of cars that touched during the last ``step`` call: ``a``, ``b``
+        (uint64 ids), ``row_a`` < ``row_b`` (int64 rows), ``steps`` and ``points``
+        (int64), ``impulse`` (P, 3: on ``a`` from ``b`` over the call, N s, world), and
+        of the step they closed fastest in ``normal`` (P, 3: along which ``b`` pushes
+        ``a``), ``point`` (P, 3: the points' mean, m), ``depth`` (m, negative for a gap
+        closed within the step) and ``approach_speed`` (m/s, closing along the normal)."""
     def bytes_per_vehicle(self) -> int:
         """Bytes stored per vehicle: 796, or 476 with ``wheel_vectors`` off."""
     def snapshot(self) -> bytes:
