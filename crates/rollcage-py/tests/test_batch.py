@@ -495,10 +495,9 @@ def test_rows_moved_onto_a_heavier_model_rest_on_wheels_that_carry_its_weight():
     assert b.models_of().tolist() == [0, 1, 0, 1, 0, 1], "a refused call moves no row"
 
 
-def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
-    # Two sedans 50 m up over flat ground without air drag, car 0 at 3 m/s into car 1
-    # at rest 5 cm beyond its nose: only their own forces act along x, so the sum of
-    # their x velocities stays 3 m/s (equal masses); they touch, and part.
+def _crash_in_the_air() -> tuple[Batch, VehicleParams]:
+    """Two sedans 50 m up over flat ground without air drag, car 0 at 3 m/s into car 1
+    at rest 5 cm beyond its nose, vehicle contact still off."""
     params = VehicleParams.sedan()
     params.drag_constant = 0.0
     b = Batch(Terrain.flat())
@@ -506,6 +505,13 @@ def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
     length = 2.0 * params.chassis_half_extents[0]
     b.add_many(0, np.array([[0.0, 0.0, 0.0, 50.0], [length + 0.05, 0.0, 0.0, 50.0]]))
     b.set_velocities(np.array([[3.0, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    return b, params
+
+
+def test_cars_with_vehicle_contact_collide_and_keep_their_momentum():
+    # The crash in the air: only the cars' own forces act along x, so the sum of their
+    # x velocities stays 3 m/s (equal masses); they touch, and part.
+    b, _ = _crash_in_the_air()
     assert not b.vehicle_contact
     b.vehicle_contact = True
     touched = np.zeros(2)
@@ -525,13 +531,7 @@ def test_the_reported_contact_impulses_add_up_to_the_momentum_the_struck_car_gai
     # Car 0 at 3 m/s into car 1, 50 m up without air drag: along x only the pair's
     # force acts on car 1, so the reported impulses on it, summed over the steps, are
     # its momentum along x (to rounding); one call of all the steps reports the same.
-    params = VehicleParams.sedan()
-    params.drag_constant = 0.0
-    b = Batch(Terrain.flat())
-    b.add_model(params)
-    length = 2.0 * params.chassis_half_extents[0]
-    b.add_many(0, np.array([[0.0, 0.0, 0.0, 50.0], [length + 0.05, 0.0, 0.0, 50.0]]))
-    b.set_velocities(np.array([[3.0, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    b, params = _crash_in_the_air()
     b.vehicle_contact = True
     ids = b.ids()
     start = b.snapshot()
