@@ -567,6 +567,7 @@ function loadScene(name: string): void {
   const sc = scenarioFile && name === scenarioLabel() ? scenarioFile : null;
   world = sc ? sim.createScenarioWorld(sc) : sim.createWorld(name);
   world.setFixedStep(DT);
+  lastHit = null;
   // A scenario file says whether its cars collide; the checkbox follows it.
   if (sc) settings.collide = sc.vehicle_contact ?? false;
   gui.controllersRecursive().forEach((c) => c.updateDisplay());
@@ -669,6 +670,23 @@ function buildGui(): void {
   v.add(settings, 'reset').name('reset car (R)');
 }
 
+// --- hits ------------------------------------------------------------------------------------
+/** The driven car's hardest hit of its latest crash: closing speed (m/s), the impulse's
+ * size (N s), the other car and when (simulated s). */
+let lastHit: { speed: number; impulse: number; other: number; time: number } | null = null;
+
+/** Takes the driven car's (car 0's) pairs of the frame's steps from the contact report.
+ * A pair that closed faster than 0.5 m/s is a hit; the HUD shows the latest. */
+function noteHits(time: number): void {
+  for (const p of world.contactPairs()) {
+    if (p.a !== 0 && p.b !== 0) continue;
+    if (p.approachSpeed < 0.5) continue;
+    const impulse = Math.hypot(...p.impulse);
+    if (lastHit && time - lastHit.time < 0.5 && lastHit.speed >= p.approachSpeed) continue;
+    lastHit = { speed: p.approachSpeed, impulse, other: p.a === 0 ? p.b : p.a, time };
+  }
+}
+
 // --- frame loop ----------------------------------------------------------------------------
 const frameWork: number[] = []; // ms of JS work per frame (sim + scene update + draw calls)
 let last = performance.now();
@@ -686,6 +704,7 @@ function frame(now: number): void {
   if (c.throttle > 0 && throttleSince < 0) throttleSince = s0[STATE.time];
   if (c.throttle === 0) throttleSince = -1;
   stepsLastFrame = world.advance(frameDt);
+  if (settings.collide && stepsLastFrame > 0) noteHits(world.state(0)[STATE.time]);
   const n = world.vehicleCount();
   applyPoses(world.poses(world.alpha()), n);
   const s = world.state(0);
@@ -722,6 +741,7 @@ function updateHud(s: Float64Array, c: { throttle: number; brake: number; steer:
     `${wheels[0]}   ${wheels[1]}\n${wheels[2]}   ${wheels[3]}\n` +
     `throttle ${c.throttle.toFixed(2)} brake ${c.brake.toFixed(2)} steer ${c.steer.toFixed(2)}\n` +
     `cars ${world.vehicleCount()}  steps/frame ${stepsLastFrame}  frame work ${(sorted[sorted.length >> 1] ?? 0).toFixed(2)} ms` +
+    (lastHit ? `\nlast hit ${lastHit.speed.toFixed(1)} m/s, ${(lastHit.impulse / 1000).toFixed(2)} kN s (car ${lastHit.other}) ${(s[STATE.time] - lastHit.time).toFixed(1)} s ago` : '') +
     (settings.paper_literal ? '\nmodel: paper-literal readings' : '');
 }
 
@@ -779,6 +799,8 @@ async function start(): Promise<void> {
     /** Distance (m) from the camera to the car it looks at, and the camera mode. */
     camera: () => ({ distance: camera.position.distanceTo(carView), mode: cameraMode }),
     stepsLastFrame: () => stepsLastFrame,
+    /** The driven car's latest hit (`noteHits`), or null. */
+    lastHit: () => lastHit,
   };
   requestAnimationFrame((t) => { last = t; frame(t); });
 }

@@ -297,9 +297,26 @@ export class Sim {
 }
 
 /** One world: a scene, its vehicle models (0 = the default one), its vehicles. */
+/** Bytes of an `RcVehicleContactPair`: four u32 (a, b, steps, points), then impulse,
+ * normal and point (3 doubles each), depth and approach speed. */
+const CONTACT_PAIR_SIZE = 16 + 11 * 8;
+
+/** A pair of cars that touched during the last stepping call (`rc_world_vehicle_contact_pairs`). */
+export interface ContactPair {
+  a: number; b: number; steps: number; points: number;
+  /** Impulse on `a` from `b` over those steps (N s, world). */
+  impulse: [number, number, number];
+  /** Closing speed along the normal in the step they closed fastest in (m/s). */
+  approachSpeed: number;
+  /** Deepest overlap at that step's start (m; negative: a gap closed within it). */
+  depth: number;
+}
+
 export class World {
   private poseBuf = 0;
   private poseCap = 0;
+  private pairBuf = 0;
+  private pairCap = 0;
   private poseView: Float64Array | null = null;
   private stateBuf: number;
   private stateView: Float64Array | null = null;
@@ -313,7 +330,30 @@ export class World {
   destroy(): void {
     this.sim.check(this.ex.rc_world_destroy(this.handle), 'destroy');
     if (this.poseBuf) this.ex.rc_free(this.poseBuf, this.poseCap * 8);
+    if (this.pairBuf) this.ex.rc_free(this.pairBuf, this.pairCap * CONTACT_PAIR_SIZE);
     this.ex.rc_free(this.stateBuf, STATE.size * 8);
+  }
+
+  /** Who hit whom during the last call that stepped: a count query, then the pairs. */
+  contactPairs(): ContactPair[] {
+    const p = this.sim.scratchPtr;
+    this.sim.check(this.ex.rc_world_vehicle_contact_pairs(this.handle, p, 0, 0, 0), 'contact pair count');
+    const n = new Uint32Array(this.sim.buffer, p, 1)[0];
+    if (n === 0) return [];
+    if (n > this.pairCap) {
+      if (this.pairBuf) this.ex.rc_free(this.pairBuf, this.pairCap * CONTACT_PAIR_SIZE);
+      this.pairCap = Math.max(n, 2 * this.pairCap, 16);
+      this.pairBuf = this.ex.rc_alloc(this.pairCap * CONTACT_PAIR_SIZE);
+    }
+    this.sim.check(this.ex.rc_world_vehicle_contact_pairs(this.handle, p, this.pairBuf, CONTACT_PAIR_SIZE, this.pairCap), 'contact pairs');
+    const out: ContactPair[] = [];
+    for (let k = 0; k < n; k++) {
+      const at = this.pairBuf + k * CONTACT_PAIR_SIZE;
+      const u = new Uint32Array(this.sim.buffer, at, 4);
+      const f = new Float64Array(this.sim.buffer, at + 16, 11);
+      out.push({ a: u[0], b: u[1], steps: u[2], points: u[3], impulse: [f[0], f[1], f[2]], depth: f[9], approachSpeed: f[10] });
+    }
+    return out;
   }
 
   vehicleCount(): number {

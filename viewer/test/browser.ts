@@ -482,6 +482,28 @@ try {
       `grid ${g.nx} x ${g.ny} drawn at stride ${g.stride}, ${g.vertices} vertices (stride 2, ${551 * 551} expected); car on ${rest.wheelsOnGround} wheels at ${rest.speed.toFixed(4)} m/s`);
   });
 
+  // 14. A crash read from the world's contact report (viewer/test/crash.toml, cars
+  // colliding): the driven sedan at full throttle into the one parked 3.1 m ahead of its
+  // nose. The HUD's hit is the report's closing speed: v = sqrt(2 a d) with a = 3.85
+  // m/s^2 (propulsion 0.45 m g less rolling resistance) over d = 3.1 m, 4.9 m/s (the C
+  // example measures 4.88); 4-5.5 m/s for the drive force's ramp-up and the spring's
+  // give. Its impulse on the parked car in that frame is most of the inelastic
+  // exchange m v / 2 (the joint stops take out the approach within a step or two):
+  // over 0.4 m v.
+  await checking('a crash shows on the HUD with the contact report\'s closing speed', async () => {
+    await page.goto(`${url}?scenario=test-crash.json`);
+    await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+    await waitSimTime(page, 1.0);
+    await page.keyboard.down('KeyW');
+    await page.waitForFunction(() => (window as any).rollcage.lastHit() !== null, null, { timeout: 30_000 });
+    await page.keyboard.up('KeyW');
+    const hit = await page.evaluate(() => (window as any).rollcage.lastHit()) as { speed: number; impulse: number; other: number };
+    const hud = await page.locator('#hud').textContent() ?? '';
+    const least = 0.4 * 1500 * hit.speed;
+    check('a crash shows on the HUD with the contact report\'s closing speed', hit.other === 1 && hit.speed > 4 && hit.speed < 5.5 && hit.impulse > least && hud.includes('last hit'),
+      `hit car ${hit.other} at ${hit.speed.toFixed(2)} m/s (4-5.5 expected), impulse ${hit.impulse.toFixed(0)} N s (over ${least.toFixed(0)} expected); HUD ${hud.includes('last hit') ? 'shows it' : 'does not show it'}`);
+  });
+
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
 } catch (e) {
   check('browser test ran to the end', false, String(e));
