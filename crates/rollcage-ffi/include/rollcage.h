@@ -590,8 +590,8 @@ RcStatus rc_world_set_vehicle_contact(RcWorld world, int32_t on);
 // step of vehicle contact (kept while contact is off; the world keeps two per vehicle
 // anyway), so that no step finding up to that many allocates: for a host that must
 // never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
-// pair takes 488 bytes (with the contact report's); more than `RC_MAX_CONTACT_PAIRS` gives
-// `RC_STATUS_INVALID_ARGUMENT`.
+// pair takes 488 bytes (with the contact report's); more than `RC_MAX_CONTACT_PAIRS`
+// gives `RC_STATUS_INVALID_ARGUMENT`.
 RcStatus rc_world_reserve_contact_pairs(RcWorld world, uint32_t pairs);
 
 // Writes 1 to `out` when the world's vehicles collide with each other, else 0.

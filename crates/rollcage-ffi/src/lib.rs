@@ -1526,8 +1526,8 @@ pub extern "C" fn rc_world_set_vehicle_contact(world: RcWorld, on: i32) -> RcSta
 /// step of vehicle contact (kept while contact is off; the world keeps two per vehicle
 /// anyway), so that no step finding up to that many allocates: for a host that must
 /// never allocate in a frame. Beyond it a step grows the list once. Never shrinks. Each
-/// pair takes 488 bytes (with the contact report's); more than `RC_MAX_CONTACT_PAIRS` gives
-/// `RC_STATUS_INVALID_ARGUMENT`.
+/// pair takes 488 bytes (with the contact report's); more than `RC_MAX_CONTACT_PAIRS`
+/// gives `RC_STATUS_INVALID_ARGUMENT`.
 #[no_mangle]
 pub extern "C" fn rc_world_reserve_contact_pairs(world: RcWorld, pairs: u32) -> RcStatus {
     guard(|| registry::with(world, |w| w.reserve_contact_pairs(pairs as usize)))

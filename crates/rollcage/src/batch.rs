@@ -1275,8 +1275,8 @@ impl Batch {
     /// keeps two per car anyway), so that no step finding up to that many allocates: for a
     /// host that must never allocate in a frame, with cars that may pile up (a car
     /// among a heap touches up to a dozen others). Beyond it a step grows the list,
-    /// once. Never shrinks. The room (488 bytes a pair, with the contact report's) is taken at once; more than
-    /// [`MAX_CONTACT_PAIRS`] is refused and changes nothing.
+    /// once. Never shrinks. The room (488 bytes a pair, with the contact report's) is
+    /// taken at once; more than [`MAX_CONTACT_PAIRS`] is refused and changes nothing.
     pub fn reserve_contact_pairs(&mut self, pairs: usize) -> Result<(), BatchError> {
         if pairs > MAX_CONTACT_PAIRS {
             return Err(BatchError::TooManyContactPairs(pairs));
