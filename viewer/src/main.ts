@@ -704,10 +704,10 @@ function frame(now: number): void {
   if (c.throttle > 0 && throttleSince < 0) throttleSince = s0[STATE.time];
   if (c.throttle === 0) throttleSince = -1;
   stepsLastFrame = world.advance(frameDt);
-  if (settings.collide && stepsLastFrame > 0) noteHits(world.state(0)[STATE.time]);
   const n = world.vehicleCount();
   applyPoses(world.poses(world.alpha()), n);
   const s = world.state(0);
+  if (settings.collide && stepsLastFrame > 0) noteHits(s[STATE.time]);
   debugLines.visible = settings.debug;
   if (settings.debug) drawDebug(s, 1 / staticLoad);
   updateCamera(s, frameDt);

@@ -266,7 +266,7 @@ impl World {
         self.batch.vehicle_contact_points_of(id).map_err(internal)
     }
 
-    /// The pairs of vehicles that touched in the last step
+    /// The pairs of vehicles that touched during the last [`World::step_n`] that stepped
     /// ([`Batch::vehicle_contact_pairs`]), by vehicle index.
     pub fn vehicle_contact_pairs(&self) -> impl Iterator<Item = RcVehicleContactPair> + '_ {
         let index = |id| self.batch.row(id).map_or(u32::MAX, |r| r as u32);

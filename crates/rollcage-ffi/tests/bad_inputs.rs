@@ -348,25 +348,28 @@ fn the_contact_report_is_sized_by_a_query_and_refuses_short_or_mis_sized_buffers
             "place",
         );
         expect(rc_world_set_vehicle_contact(w, 1), RcStatus::Ok, "contact");
-        let mut n = 7u32;
-        expect(
-            rc_world_vehicle_contact_pairs(w, &mut n, std::ptr::null_mut(), 0, 0),
-            RcStatus::Ok,
-            "query before a step",
+        // The count alone (`out` null).
+        let count = |what: &str| {
+            let mut n = 7u32;
+            expect(
+                rc_world_vehicle_contact_pairs(w, &mut n, std::ptr::null_mut(), 0, 0),
+                RcStatus::Ok,
+                what,
+            );
+            n
+        };
+        assert_eq!(
+            count("query before a step"),
+            0,
+            "no pairs before the first step"
         );
-        assert_eq!(n, 0, "no pairs before the first step");
         expect(rc_world_step(w, 1.0 / 240.0, 1), RcStatus::Ok, "step");
         expect(
             rc_world_vehicle_contact_pairs(w, std::ptr::null_mut(), std::ptr::null_mut(), 0, 0),
             RcStatus::NullPointer,
             "null count",
         );
-        expect(
-            rc_world_vehicle_contact_pairs(w, &mut n, std::ptr::null_mut(), 0, 0),
-            RcStatus::Ok,
-            "query",
-        );
-        assert_eq!(n, 1);
+        assert_eq!(count("query"), 1);
         let mut pairs = [RcVehicleContactPair {
             points: 99,
             ..RcVehicleContactPair::default()
@@ -416,12 +419,7 @@ fn the_contact_report_is_sized_by_a_query_and_refuses_short_or_mis_sized_buffers
             RcStatus::Ok,
             "place",
         );
-        expect(
-            rc_world_vehicle_contact_pairs(w, &mut k, std::ptr::null_mut(), 0, 0),
-            RcStatus::Ok,
-            "query after a place",
-        );
-        assert_eq!(k, 0);
+        assert_eq!(count("query after a place"), 0);
     }
     expect(rc_world_destroy(w), RcStatus::Ok, "destroy");
 }
