@@ -53,6 +53,10 @@
 // `RcParams::ground_plane`: the paper's plane through three wheel contacts.
 #define RC_GROUND_THREE_CONTACT 1
 
+// `RcParams::ground_plane`: each wheel is a disc of its radius whose rim meets the
+// ground (`GroundPlaneReading::WheelDisc`: rolls over kerbs and ramp ends).
+#define RC_GROUND_WHEEL_DISC 2
+
 // `RcParams::damping_velocity`: contact-point velocity (project reading R2).
 #define RC_DAMPING_CONTACT_POINT 0
 
@@ -182,7 +186,8 @@ typedef struct {
   uint32_t spring_mode;
   // `RC_DRIVE_*`.
   uint32_t drive;
-  // `RC_GROUND_PER_WHEEL` or `RC_GROUND_THREE_CONTACT` (reading R1).
+  // `RC_GROUND_PER_WHEEL`, `RC_GROUND_THREE_CONTACT` or `RC_GROUND_WHEEL_DISC`
+  // (reading R1).
   uint32_t ground_plane;
   // `RC_DAMPING_*` (reading R2).
   uint32_t damping_velocity;

@@ -71,6 +71,9 @@ pub const RC_DRIVE_ALL: u32 = 2;
 pub const RC_GROUND_PER_WHEEL: u32 = 0;
 /// `RcParams::ground_plane`: the paper's plane through three wheel contacts.
 pub const RC_GROUND_THREE_CONTACT: u32 = 1;
+/// `RcParams::ground_plane`: each wheel is a disc of its radius whose rim meets the
+/// ground (`GroundPlaneReading::WheelDisc`: rolls over kerbs and ramp ends).
+pub const RC_GROUND_WHEEL_DISC: u32 = 2;
 /// `RcParams::damping_velocity`: contact-point velocity (project reading R2).
 pub const RC_DAMPING_CONTACT_POINT: u32 = 0;
 /// `RcParams::damping_velocity`: the body's linear velocity (the paper, literally).
@@ -315,7 +318,8 @@ pub struct RcParams {
     pub spring_mode: u32,
     /// `RC_DRIVE_*`.
     pub drive: u32,
-    /// `RC_GROUND_PER_WHEEL` or `RC_GROUND_THREE_CONTACT` (reading R1).
+    /// `RC_GROUND_PER_WHEEL`, `RC_GROUND_THREE_CONTACT` or `RC_GROUND_WHEEL_DISC`
+    /// (reading R1).
     pub ground_plane: u32,
     /// `RC_DAMPING_*` (reading R2).
     pub damping_velocity: u32,
@@ -677,6 +681,7 @@ impl RcParams {
             ground_plane: match p.readings.ground_plane {
                 GroundPlaneReading::PerWheel => RC_GROUND_PER_WHEEL,
                 GroundPlaneReading::ThreeContactPlane => RC_GROUND_THREE_CONTACT,
+                GroundPlaneReading::WheelDisc => RC_GROUND_WHEEL_DISC,
             },
             damping_velocity: match p.readings.damping_velocity {
                 DampingVelocityReading::ContactPoint => RC_DAMPING_CONTACT_POINT,
@@ -754,6 +759,7 @@ impl RcParams {
                 ground_plane: match self.ground_plane {
                     RC_GROUND_PER_WHEEL => GroundPlaneReading::PerWheel,
                     RC_GROUND_THREE_CONTACT => GroundPlaneReading::ThreeContactPlane,
+                    RC_GROUND_WHEEL_DISC => GroundPlaneReading::WheelDisc,
                     v => return Err(bad("ground_plane", v)),
                 },
                 damping_velocity: match self.damping_velocity {

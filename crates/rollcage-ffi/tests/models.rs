@@ -414,3 +414,23 @@ fn set_paper_readings_sets_the_three_readings_and_the_cornering_speed_floor_and_
         );
     }
 }
+
+#[test]
+fn the_wheel_disc_reading_is_taken_and_an_unknown_ground_reading_refused() {
+    let mut p = RcParams::default();
+    // SAFETY: valid string and struct pointers of the right size.
+    unsafe {
+        ok(
+            rc_params_preset("sedan".as_ptr().cast(), 5, &mut p, size_of::<RcParams>()),
+            "preset",
+        );
+        p.ground_plane = RC_GROUND_WHEEL_DISC;
+        ok(rc_params_validate(&p, size_of::<RcParams>()), "wheel disc");
+        p.ground_plane = RC_GROUND_WHEEL_DISC + 1;
+        expect(
+            rc_params_validate(&p, size_of::<RcParams>()),
+            RcStatus::InvalidParams,
+            "unknown ground reading",
+        );
+    }
+}

@@ -64,7 +64,7 @@ pub(crate) const FIELDS: &[(&str, &str)] = &[
     ("gravity_w", "m/s^2, world frame"),
     (
         "readings_ground_plane",
-        "R1: 'per_wheel' | 'three_contact_plane'",
+        "R1: 'per_wheel' | 'three_contact_plane' | 'wheel_disc'",
     ),
     (
         "readings_damping_velocity",
@@ -135,6 +135,7 @@ fn get_field<'py>(py: Python<'py>, p: &VehicleParams, name: &str) -> PyResult<Bo
         "readings_ground_plane" => match p.readings.ground_plane {
             GroundPlaneReading::PerWheel => "per_wheel",
             GroundPlaneReading::ThreeContactPlane => "three_contact_plane",
+            GroundPlaneReading::WheelDisc => "wheel_disc",
         }
         .into_pyobject(py)?
         .into_any(),
@@ -258,9 +259,10 @@ fn set_field(p: &mut VehicleParams, name: &str, v: &Bound<'_, PyAny>) -> PyResul
             p.readings.ground_plane = match text(v, name)?.as_str() {
                 "per_wheel" => GroundPlaneReading::PerWheel,
                 "three_contact_plane" => GroundPlaneReading::ThreeContactPlane,
+                "wheel_disc" => GroundPlaneReading::WheelDisc,
                 s => {
                     return Err(PyValueError::new_err(format!(
-                        "`readings_ground_plane` must be 'per_wheel' or 'three_contact_plane', got {s:?}"
+                        "`readings_ground_plane` must be 'per_wheel', 'three_contact_plane' or 'wheel_disc', got {s:?}"
                     )))
                 }
             }

@@ -36,6 +36,15 @@ def test_setting_a_field_changes_the_vehicle():
     p.validate()
 
 
+def test_wheel_discs_are_a_ground_reading_and_unknown_readings_are_refused():
+    p = VehicleParams.sedan()
+    p.readings_ground_plane = "wheel_disc"
+    assert p.readings_ground_plane == "wheel_disc"
+    p.validate()
+    with pytest.raises(ValueError, match="'per_wheel', 'three_contact_plane' or 'wheel_disc'"):
+        p.readings_ground_plane = "disc"
+
+
 def test_presets_differ_and_validate():
     sedan, suv, buggy = VehicleParams.sedan(), VehicleParams.suv(), VehicleParams.buggy()
     assert (sedan.mass, suv.mass, buggy.mass) == (1500.0, 2000.0, 650.0)

@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use rollcage::{
-    DriveLayout, FrictionMap, Heightfield, ModelReadings, Plane, Primitive, Quat, SpringMode,
-    Surface, Terrain, TriangleMesh, Vec3, VehicleParams, VehicleSpec,
+    DriveLayout, FrictionMap, GroundPlaneReading, Heightfield, ModelReadings, Plane, Primitive,
+    Quat, SpringMode, Surface, Terrain, TriangleMesh, Vec3, VehicleParams, VehicleSpec,
 };
 
 use crate::heightmap::{self, Raster};
@@ -709,6 +709,10 @@ fn params_for(v: &VehicleEntry, k: usize) -> Result<VehicleParams, Invalid> {
         p.readings = match r {
             ReadingsSpec::Project => ModelReadings::default(),
             ReadingsSpec::Paper => ModelReadings::paper(),
+            ReadingsSpec::WheelDisc => ModelReadings {
+                ground_plane: GroundPlaneReading::WheelDisc,
+                ..ModelReadings::default()
+            },
         };
     }
     p.validate().map_err(|e| {

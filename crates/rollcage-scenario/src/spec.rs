@@ -370,6 +370,9 @@ pub enum ReadingsSpec {
     Project,
     /// The paper read literally (`ModelReadings::paper()`).
     Paper,
+    /// The project's readings with each wheel a disc whose rim meets the ground (R1
+    /// `GroundPlaneReading::WheelDisc`: rolls over kerbs and ramp ends).
+    WheelDisc,
 }
 
 /// `[vehicles.set]`: overrides of `rollcage::VehicleParams` fields, by the field's name.
@@ -430,7 +433,7 @@ pub struct ParamOverrides {
     pub chassis_friction: Option<f64>,
     /// Gravity (m/s^2, world frame).
     pub gravity_w: Option<[f64; 3]>,
-    /// `project` (default) or `paper`.
+    /// `project` (default), `paper` or `wheel_disc`.
     pub readings: Option<ReadingsSpec>,
 }
 

@@ -73,7 +73,8 @@ pub use stability::StabilityWarning;
 pub use state::{VehicleState, WheelState};
 pub use step::{StepError, MAX_TIME_STEP, MIN_TIME_STEP};
 pub use terrain::{
-    FrictionMap, Ground, Heightfield, MeshError, Plane, Primitive, Surface, Terrain, TriangleMesh,
+    wheel_disc_load_share, FrictionMap, Ground, Heightfield, MeshError, Plane, Primitive, Surface,
+    Terrain, TriangleMesh, WHEEL_DISC_FULL_NORMAL_COS, WHEEL_DISC_MIN_NORMAL_COS,
 };
 pub use vehicle::{
     interpolated_pose, spawn_state, spawn_state_below, wheel_pose, Vehicle, VehiclePose,

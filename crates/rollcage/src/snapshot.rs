@@ -401,6 +401,7 @@ pub fn write_params(w: &mut Writer, p: &VehicleParams) {
     w.u8(match p.readings.ground_plane {
         GroundPlaneReading::PerWheel => 0,
         GroundPlaneReading::ThreeContactPlane => 1,
+        GroundPlaneReading::WheelDisc => 2,
     });
     w.u8(match p.readings.damping_velocity {
         DampingVelocityReading::ContactPoint => 0,
@@ -483,6 +484,7 @@ pub fn read_params(r: &mut Reader) -> Result<VehicleParams, SnapshotError> {
                 &[
                     GroundPlaneReading::PerWheel,
                     GroundPlaneReading::ThreeContactPlane,
+                    GroundPlaneReading::WheelDisc,
                 ],
             )?,
             damping_velocity: enum_byte(

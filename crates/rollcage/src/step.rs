@@ -13,9 +13,10 @@ use crate::params::{DampingVelocityReading, GroundPlaneReading, BUMP_STOP_DEPTH,
 use crate::rigid_body::{BodyFrame, Wrench};
 use crate::state::VehicleState;
 use crate::suspension::{
-    cast_wheel, cast_wheel_on_plane, contact_force, three_contact_plane, WheelGround,
+    cast_wheel, cast_wheel_disc, cast_wheel_on_plane, contact_force, three_contact_plane,
+    WheelGround,
 };
-use crate::terrain::Terrain;
+use crate::terrain::{wheel_disc_load_share, Terrain};
 use crate::tyre::{
     bounded, brake_force, brake_force_literal, cornering_force, friction_circle, propulsion_force,
     road_wheel_angles, rolling_resistance, slip_angle, slope_friction, TyreFrame,
@@ -102,10 +103,23 @@ fn ground_under_wheels(
     terrain: &Terrain,
     body: &BodyFrame,
     down: Vec3,
+    headings: &[Vec3; WHEEL_COUNT],
 ) -> [Option<WheelGround>; WHEEL_COUNT] {
     let p = model.params();
     let mounts: [Vec3; WHEEL_COUNT] =
         core::array::from_fn(|i| body.point_to_world(p.wheel_mounts_b[i]));
+    if p.readings.ground_plane == GroundPlaneReading::WheelDisc {
+        return core::array::from_fn(|i| {
+            cast_wheel_disc(
+                terrain,
+                mounts[i],
+                down,
+                headings[i],
+                p.wheel_radius,
+                model.cast_length,
+            )
+        });
+    }
     if p.readings.ground_plane == GroundPlaneReading::ThreeContactPlane {
         let samples = mounts.map(|m| terrain.sample(m.x, m.y));
         if let [Some(fl), _, Some(rl), Some(rr)] = samples {
@@ -257,9 +271,21 @@ fn step_unchecked(
     let down = -body.rotate_to_world(Vec3::Z);
     let friction_limit = p.readings.friction_limit;
     let mut wrench = Wrench::default();
+    let steer_of = |i: usize| if i < 2 { steering.angles[i] } else { 0.0 };
+    // Each wheel's heading (body forward turned by its road-wheel angle): stages 1 (for
+    // a wheel disc's plane), 3 and 7 need it; the rear wheels' angle is 0, whose cosine
+    // and sine are exactly 1 and 0.
+    let headings: [Vec3; WHEEL_COUNT] = core::array::from_fn(|i| {
+        if steer_of(i) == 0.0 {
+            forward
+        } else {
+            let (c, s) = steering.cos_sin[i];
+            forward * c + left * s
+        }
+    });
 
     // Stage 1: ground under each wheel (R1).
-    let grounds = ground_under_wheels(model, terrain, &body, down);
+    let grounds = ground_under_wheels(model, terrain, &body, down, &headings);
 
     // Stage 2: suspension contact, eq. (1)-(2) with R2 and R3.
     let mut contacts: [Option<Contact>; WHEEL_COUNT] = [None; WHEEL_COUNT];
@@ -296,6 +322,12 @@ fn step_unchecked(
         } else {
             load
         };
+        // A wheel disc's rim contact far round from the axis takes up its load gradually.
+        let load = if p.readings.ground_plane == GroundPlaneReading::WheelDisc {
+            load * wheel_disc_load_share(-down.dot(ground.normal))
+        } else {
+            load
+        };
         wrench.add_at(ground.normal * load, ground.point, body.position);
         total_load += load;
         contacts[i] = Some(Contact {
@@ -311,18 +343,6 @@ fn step_unchecked(
         .count();
 
     // Stage 3: tyre forces, eq. (3)-(10) with R4-R6, bounded by R5.
-    let steer_of = |i: usize| if i < 2 { steering.angles[i] } else { 0.0 };
-    // Each wheel's heading (body forward turned by its road-wheel angle): stages 3 and 7
-    // both need it; the rear wheels' angle is 0, whose cosine and sine are exactly 1
-    // and 0.
-    let headings: [Vec3; WHEEL_COUNT] = core::array::from_fn(|i| {
-        if steer_of(i) == 0.0 {
-            forward
-        } else {
-            let (c, s) = steering.cos_sin[i];
-            forward * c + left * s
-        }
-    });
     // Each wheel's brake capacity (N), and the load on the wheels whose brakes are on:
     // on a slope static friction at the braked wheels holds the whole car, the
     // free-rolling ones none, so a braked wheel's share of the car's weight along the

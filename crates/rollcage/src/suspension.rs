@@ -37,6 +37,30 @@ pub fn cast_wheel(
         })
 }
 
+/// Reading R1 with the wheel's shape (`GroundPlaneReading::WheelDisc`): the wheel as a
+/// disc of `radius` in the plane of its rolling direction `forward_w` (unit, world,
+/// perpendicular to `down_w`) and the suspension axis, moved down the axis for
+/// `cast_length`; the ground its rim meets first ([`Terrain::disc_cast`]). The distance
+/// is its lowest point's from the mount, as [`cast_wheel`]'s.
+#[inline]
+pub fn cast_wheel_disc(
+    terrain: &Terrain,
+    mount_w: Vec3,
+    down_w: Vec3,
+    forward_w: Vec3,
+    radius: f64,
+    cast_length: f64,
+) -> Option<WheelGround> {
+    terrain
+        .disc_cast(mount_w, down_w, forward_w, radius, cast_length)
+        .map(|h| WheelGround {
+            distance: h.distance,
+            point: h.point,
+            normal: h.normal,
+            friction: h.friction,
+        })
+}
+
 /// Reading R1 as the paper writes it: the plane through three ground contact points
 /// given counter-clockwise seen from above, `N = (P2 - P1) x (P3 - P1)` and
 /// `N . (X - P1) = 0`. `None` when the points are collinear or clockwise.

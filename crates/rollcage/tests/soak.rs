@@ -7,7 +7,10 @@
 mod common;
 use common::*;
 use rollcage::params::{BUMP_STOP_DEPTH, BUMP_STOP_STIFFNESS_RATIO, CHASSIS_SPRING_DEPTH};
-use rollcage::{Controls, Heightfield, Surface, Terrain, Vehicle, VehicleParams, WHEEL_COUNT};
+use rollcage::{
+    wheel_disc_load_share, Controls, GroundPlaneReading, Heightfield, Surface, Terrain, Vehicle,
+    VehicleParams, WHEEL_COUNT,
+};
 
 fn soak_terrain(rng: &mut Rng) -> Terrain {
     let n = 161;
@@ -40,11 +43,17 @@ fn energy(car: &Vehicle, terrain: &Terrain) -> f64 {
     let mut e = 0.5 * p.mass * s.velocity_w.length_squared() + 0.5 * w.dot(inertia_w.mul_vec(w))
         - p.mass * p.gravity_w.dot(s.position_w);
     let ks = car.model().suspension_constants();
+    let up = s.rotation_wb.rotate(rollcage::Vec3::Z);
     for i in 0..WHEEL_COUNT {
         let d = s.wheels[i]
             .compression
             .min(p.suspension_travel + BUMP_STOP_DEPTH);
-        let k = ks[i].0;
+        // A wheel disc's steep rim contact carries that share of its spring.
+        let k = if p.readings.ground_plane == GroundPlaneReading::WheelDisc {
+            ks[i].0 * wheel_disc_load_share(up.dot(s.wheels[i].contact_normal_w))
+        } else {
+            ks[i].0
+        };
         e += 0.5 * k * d * d;
         let over = (d - p.suspension_travel).max(0.0);
         e += 0.5 * k * BUMP_STOP_STIFFNESS_RATIO * over * over;
@@ -60,10 +69,10 @@ fn energy(car: &Vehicle, terrain: &Terrain) -> f64 {
     e
 }
 
-/// Runs `total` vehicle-steps; returns the largest energy gain seen during a coasting
-/// segment, relative to the car's weight times 1 m (a gain of 0.1 is what lifting the
-/// car by 10 cm costs).
-fn soak(total: u64, seed: u64) -> f64 {
+/// Runs `total` vehicle-steps with the wheels' ground found by `wheels` (R1); returns
+/// the largest energy gain seen during a coasting segment, relative to the car's weight
+/// times 1 m (a gain of 0.1 is what lifting the car by 10 cm costs).
+fn soak(total: u64, seed: u64, wheels: GroundPlaneReading) -> f64 {
     let mut rng = Rng(seed);
     let terrain = soak_terrain(&mut rng);
     let presets = [
@@ -75,7 +84,8 @@ fn soak(total: u64, seed: u64) -> f64 {
     let mut worst_gain: f64 = 0.0;
     let mut run = 0;
     while steps < total {
-        let params = presets[run % 3].clone();
+        let mut params = presets[run % 3].clone();
+        params.readings.ground_plane = wheels;
         let weight = params.mass * params.gravity_w.length();
         let mut car = Vehicle::new(params).unwrap();
         place_clear(&mut car, &terrain, &mut rng, 50.0, 1.0);
@@ -154,8 +164,22 @@ const LONG_PASSIVITY_TOLERANCE_M: f64 = 0.5;
 
 #[test]
 fn random_driving_for_two_hundred_thousand_steps_stays_sane_and_passive() {
-    let gain = soak(200_000, 0x50a6_0001_dead_beef);
+    let gain = soak(200_000, 0x50a6_0001_dead_beef, GroundPlaneReading::PerWheel);
     eprintln!("largest coasting energy gain: {gain:.4} m of height");
+    assert!(
+        gain < PASSIVITY_TOLERANCE_M,
+        "energy grew by {gain:.4} m x weight while coasting"
+    );
+}
+
+#[test]
+fn random_driving_on_wheel_discs_for_two_hundred_thousand_steps_stays_sane_and_passive() {
+    let gain = soak(
+        200_000,
+        0x50a6_0001_dead_beef,
+        GroundPlaneReading::WheelDisc,
+    );
+    eprintln!("largest coasting energy gain on wheel discs: {gain:.4} m of height");
     assert!(
         gain < PASSIVITY_TOLERANCE_M,
         "energy grew by {gain:.4} m x weight while coasting"
@@ -170,7 +194,13 @@ fn random_driving_for_ten_million_steps_stays_sane_and_passive() {
         v.parse()
             .expect("ROLLCAGE_SOAK_SEED is an unsigned integer")
     });
-    let gain = soak(10_000_000, seed);
+    // `ROLLCAGE_SOAK_WHEELS=disc` runs it on wheel discs (`GroundPlaneReading::WheelDisc`).
+    let wheels = match std::env::var("ROLLCAGE_SOAK_WHEELS").as_deref() {
+        Ok("disc") => GroundPlaneReading::WheelDisc,
+        Ok("ray") | Err(_) => GroundPlaneReading::PerWheel,
+        Ok(other) => panic!("ROLLCAGE_SOAK_WHEELS is 'ray' or 'disc', not {other:?}"),
+    };
+    let gain = soak(10_000_000, seed, wheels);
     eprintln!("largest coasting energy gain: {gain:.4} m of height");
     assert!(
         gain < LONG_PASSIVITY_TOLERANCE_M,

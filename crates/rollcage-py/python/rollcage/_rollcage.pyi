@@ -119,7 +119,7 @@ class VehicleParams:
     """[0, 3]: multiplier on Kf"""
     gravity_w: _Vec3
     """m/s^2, world frame"""
-    readings_ground_plane: Literal['per_wheel', 'three_contact_plane']
+    readings_ground_plane: Literal['per_wheel', 'three_contact_plane', 'wheel_disc']
     """reading R1"""
     readings_damping_velocity: Literal['contact_point', 'body_linear']
     """reading R2"""

@@ -526,6 +526,60 @@ impl Heightfield {
         best_f.map(|f| (best_t, f.normal()))
     }
 
+    /// Calls `f(corners, normal)` for both triangles of every cell whose footprint
+    /// overlaps the box `lo`..`hi` (m, world) and whose highest corner is not below
+    /// `lo.z`: the corners in the world (counter-clockwise seen from above) and the
+    /// facet's unit normal, the one [`Heightfield::raycast`] gives.
+    pub(crate) fn for_each_triangle_in(
+        &self,
+        lo: Vec3,
+        hi: Vec3,
+        mut f: impl FnMut([Vec3; 3], Vec3),
+    ) {
+        if lo.z > self.max_height
+            || hi.x < self.origin[0]
+            || hi.y < self.origin[1]
+            || lo.x > self.far[0]
+            || lo.y > self.far[1]
+        {
+            return;
+        }
+        let r = self.inv_cell;
+        let to_cell = |x: f64, o: f64, max_cell: f64| -> usize {
+            let u = (x - o) * r;
+            if u >= 0.0 {
+                u.min(max_cell) as i64 as usize
+            } else {
+                0
+            }
+        };
+        let (i0, i1) = (
+            to_cell(lo.x, self.origin[0], self.max_cell[0]),
+            to_cell(hi.x, self.origin[0], self.max_cell[0]),
+        );
+        let (j0, j1) = (
+            to_cell(lo.y, self.origin[1], self.max_cell[1]),
+            to_cell(hi.y, self.origin[1], self.max_cell[1]),
+        );
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let (h00, h10) = (self.h(i, j), self.h(i + 1, j));
+                let (h01, h11) = (self.h(i, j + 1), self.h(i + 1, j + 1));
+                if h00.max(h10).max(h01).max(h11) < lo.z {
+                    continue;
+                }
+                let x0 = self.origin[0] + index_f64(i) * self.cell_size;
+                let y0 = self.origin[1] + index_f64(j) * self.cell_size;
+                let x1 = self.origin[0] + index_f64(i + 1) * self.cell_size;
+                let y1 = self.origin[1] + index_f64(j + 1) * self.cell_size;
+                let [lower, upper] = self.cell_facets(i, j);
+                let (c00, c11) = (Vec3::new(x0, y0, h00), Vec3::new(x1, y1, h11));
+                f([c00, Vec3::new(x1, y0, h10), c11], lower.normal());
+                f([c00, c11, Vec3::new(x0, y1, h01)], upper.normal());
+            }
+        }
+    }
+
     /// Whether (x, y) lies on triangle `half` of cell (i, j), with a tolerance of 1e-9
     /// cells so a ray through an edge is never missed by both neighbours.
     #[inline]

@@ -760,6 +760,65 @@ impl TriangleMesh {
         }
     }
 
+    /// Calls `f(corners, normal, triangle)` for every triangle whose prism's box
+    /// overlaps the box `lo`..`hi` (m, world): its corners in the world, its unit
+    /// outward normal and its index in [`TriangleMesh::triangles`]. A triangle listed in
+    /// several of the grid's cells may be called for more than once.
+    pub(crate) fn for_each_triangle_in(
+        &self,
+        lo: Vec3,
+        hi: Vec3,
+        mut f: impl FnMut([Vec3; 3], Vec3, u32),
+    ) {
+        if self.tris.is_empty() || self.grid.misses(lo.x, lo.y, hi.x, hi.y) {
+            return;
+        }
+        let mut visit = |k: usize| {
+            let t = &self.tris[k];
+            f(t.corners(), t.normal, self.source[k]);
+        };
+        if let Some([i0, i1, j0, j1]) = self.grid.cells(lo.x, lo.y, hi.x, hi.y, GRID_CELLS) {
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    for &k in self.grid.refs(i, j) {
+                        if self.feet[k as usize].overlaps(lo.x, lo.y, hi.x, hi.y) {
+                            visit(k as usize);
+                        }
+                    }
+                }
+            }
+            return;
+        }
+        let overlaps = |n: &Node| {
+            n.overlaps_xy(lo.x, lo.y, hi.x, hi.y)
+                && (n.lo[2] as f64) <= hi.z
+                && (n.hi[2] as f64) >= lo.z
+        };
+        let mut stack = [0u32; STACK_DEPTH];
+        let mut len = 0;
+        if overlaps(&self.nodes[0]) {
+            len = 1;
+        }
+        while len > 0 {
+            len -= 1;
+            let n = &self.nodes[stack[len] as usize];
+            if n.count > 0 {
+                for k in n.start as usize..(n.start + n.count) as usize {
+                    if self.feet[k].overlaps(lo.x, lo.y, hi.x, hi.y) {
+                        visit(k);
+                    }
+                }
+                continue;
+            }
+            for c in [n.start, n.start + 1] {
+                if overlaps(&self.nodes[c as usize]) {
+                    stack[len] = c;
+                    len += 1;
+                }
+            }
+        }
+    }
+
     /// One triangle's part in [`TriangleMesh::penetration`]: the nearest triangle whose
     /// prism holds `p` so far in `best` (|signed distance|, signed distance, normal).
     #[inline]

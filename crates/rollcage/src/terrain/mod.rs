@@ -10,12 +10,16 @@ mod mesh_grid;
 mod plane;
 mod primitive;
 mod surface;
+mod wheel_disc;
 
 pub use heightfield::{GroundSample, Heightfield, HeightfieldError};
 pub use mesh::{append_box, MeshError, TriangleMesh, DEFAULT_MESH_THICKNESS};
 pub use plane::{Plane, PlaneError, PLANE_NORMAL_TOLERANCE};
 pub use primitive::{Primitive, PrimitiveError, Shape};
 pub use surface::{FrictionMap, FrictionMapError, Surface};
+pub use wheel_disc::{
+    wheel_disc_load_share, WHEEL_DISC_FULL_NORMAL_COS, WHEEL_DISC_MIN_NORMAL_COS,
+};
 
 use crate::math::Vec3;
 
