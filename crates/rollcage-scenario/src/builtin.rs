@@ -44,6 +44,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenarios/procedural_hills.toml"),
     ),
     ("bridge", include_str!("../../../scenarios/bridge.toml")),
+    ("kerb", include_str!("../../../scenarios/kerb.toml")),
 ];
 
 /// The path of built-in scenario `name`'s file.
