@@ -71,6 +71,7 @@ browser-test: viewer
 	$(CARGO) run -q -p rollcage-cli -- view viewer/test/stiff_springs.toml --out viewer/dist/test-stiff.json > /dev/null
 	$(CARGO) run -q -p rollcage-cli -- view viewer/test/big_grid.toml --out viewer/dist/test-big.json > /dev/null
 	$(CARGO) run -q -p rollcage-cli -- view viewer/test/crash.toml --out viewer/dist/test-crash.json > /dev/null
+	$(CARGO) run -q -p rollcage-cli -- view scenarios/kerb.toml --out viewer/dist/test-kerb.json > /dev/null
 	node viewer/dist-test/browser.mjs
 
 ## bench-viewer: step cost per vehicle, native vs wasm, and 200-car frame time in Chromium

@@ -7,7 +7,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import GUI from 'lil-gui';
-import { Params, PARAM, PARAM_U32, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData, type ScenarioFile } from './rollcage';
+import { GROUND_PER_WHEEL, GROUND_WHEEL_DISC, Params, PARAM, PARAM_U32, POSE_DOUBLES, Sim, STATE, WHEEL, World, TerrainData, type ScenarioFile } from './rollcage';
 import { fleetLoops, spawnFleet } from './fleet';
 import { Plot } from './plot';
 
@@ -432,7 +432,7 @@ const settings = {
   suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35,
   suspension_stiffness: 29000, suspension_damping: 2300, cornering_constant: 0.4,
   tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
-  paper_literal: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
+  paper_literal: false, wheel_disc: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
   reset: () => resetCar(),
 };
 const gui = new GUI({ title: 'rollcage' });
@@ -446,7 +446,7 @@ const stiffnessSprings = (p: Params) => p.u32[PARAM_U32.spring_mode] === SPRING_
 const unusedSpringFields = (p: Params): readonly string[] => stiffnessSprings(p)
   ? ['suspension_frequency_hz', 'suspension_damping_ratio'] : ['suspension_stiffness', 'suspension_damping'];
 /** What the panel holds per model: its boxes and checkbox. */
-const PANEL_STATE = [...PANEL_FIELDS, 'com_height_shift', 'paper_literal'] as const;
+const PANEL_STATE = [...PANEL_FIELDS, 'com_height_shift', 'paper_literal', 'wheel_disc'] as const;
 const springControllers: Record<string, ReturnType<GUI['add']>> = {};
 let driveController: ReturnType<GUI['add']> | null = null;
 /** Upper end of the E box (N) where 5 m g, the most the core takes, is above it. */
@@ -478,8 +478,15 @@ function paramsFromPanel(): Params {
   p.f64[PARAM.chassis_center + 2] -= dz;
   // The readings: the base's own while the checkbox says what they are (a scenario car's
   // may be the paper's, or a mix), the paper's or the project's once it is toggled.
-  return settings.paper_literal === sim.hasPaperReadings(base) ? p : sim.withReadings(p, settings.paper_literal);
+  const q = settings.paper_literal === sim.hasPaperReadings(base) ? p : sim.withReadings(p, settings.paper_literal);
+  // R1 with the wheel's shape, or once unticked the project's cast in its place.
+  if (settings.wheel_disc) q.u32[PARAM_U32.ground_plane] = GROUND_WHEEL_DISC;
+  else if (q.u32[PARAM_U32.ground_plane] === GROUND_WHEEL_DISC) q.u32[PARAM_U32.ground_plane] = GROUND_PER_WHEEL;
+  return q;
 }
+
+/** Whether `p` has its wheels as discs (R1 `RC_GROUND_WHEEL_DISC`). */
+const hasWheelDiscs = (p: Params) => p.u32[PARAM_U32.ground_plane] === GROUND_WHEEL_DISC;
 
 /** Applies the panel to the model it edits: rebuilds that model, keeps every state. */
 function applyParams(): void {
@@ -531,7 +538,7 @@ function selectModel(m: number): void {
   base = modelBases[m];
   const saved = modelPanels[m];
   for (const f of PANEL_STATE) {
-    (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? sim.hasPaperReadings(base) : base.get(f);
+    (settings as Record<string, unknown>)[f] = saved ? saved[f] : f === 'com_height_shift' ? 0 : f === 'paper_literal' ? sim.hasPaperReadings(base) : f === 'wheel_disc' ? hasWheelDiscs(base) : base.get(f);
   }
   applied = { panel: { ...settings }, base }; // what model m runs
   fitPanel();
@@ -554,7 +561,10 @@ function loadPreset(name: string): void {
  * also set the readings checkbox to theirs; a preset takes the checkbox as it is. */
 function useParams(p: Params, own = false): void {
   base = p;
-  if (own) settings.paper_literal = sim.hasPaperReadings(p);
+  if (own) {
+    settings.paper_literal = sim.hasPaperReadings(p);
+    settings.wheel_disc = hasWheelDiscs(p);
+  }
   for (const f of PANEL_FIELDS) settings[f] = base.get(f);
   settings.com_height_shift = 0;
   fitPanel();
@@ -664,6 +674,7 @@ function buildGui(): void {
   m.add(settings, 'mass', 200, 5000, 10).name('mass (kg)').onChange(applyParams);
   m.add(settings, 'com_height_shift', -0.3, 0.6, 0.01).name('CoM height shift (m)').onChange(applyParams);
   m.add(settings, 'paper_literal').name('paper-literal readings').onChange(applyParams);
+  m.add(settings, 'wheel_disc').name('wheel discs (kerbs)').onChange(applyParams);
   const v = gui.addFolder('view');
   v.add(settings, 'debug').name('contact normals / forces');
   v.add(settings, 'camera', ['chase', 'orbit']).onChange((c: 'chase' | 'orbit') => setCamera(c));
@@ -742,7 +753,8 @@ function updateHud(s: Float64Array, c: { throttle: number; brake: number; steer:
     `throttle ${c.throttle.toFixed(2)} brake ${c.brake.toFixed(2)} steer ${c.steer.toFixed(2)}\n` +
     `cars ${world.vehicleCount()}  steps/frame ${stepsLastFrame}  frame work ${(sorted[sorted.length >> 1] ?? 0).toFixed(2)} ms` +
     (lastHit ? `\nlast hit ${lastHit.speed.toFixed(1)} m/s, ${(lastHit.impulse / 1000).toFixed(2)} kN s (car ${lastHit.other}) ${(s[STATE.time] - lastHit.time).toFixed(1)} s ago` : '') +
-    (settings.paper_literal ? '\nmodel: paper-literal readings' : '');
+    (settings.paper_literal ? '\nmodel: paper-literal readings' : '') +
+    (settings.wheel_disc ? '\nwheels: discs' : '');
 }
 
 // --- start ------------------------------------------------------------------------------------

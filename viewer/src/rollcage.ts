@@ -74,6 +74,10 @@ export interface TerrainData {
 
 /** `RcTerrainGrid::kind` of a triangle-mesh ground. */
 export const GROUND_MESH = 3;
+/** `RcParams::ground_plane` (R1): a cast along each suspension axis (the project's). */
+export const GROUND_PER_WHEEL = 0;
+/** `RcParams::ground_plane` (R1): each wheel a disc whose rim meets the ground. */
+export const GROUND_WHEEL_DISC = 2;
 
 /** What `rollcage view FILE` writes (crates/rollcage-cli/src/viewer_export.rs). */
 export interface ScenarioFile {

@@ -8,7 +8,8 @@
 // (4b), a refused edit is put back (4c), keys drive while a picker has focus (4d), a
 // mixed fleet's models are edited one at a time (7b), 200 cars fit a scenario's ground
 // (7c), R under a deck stays under it (8b), and a scenario car keeps its paper readings
-// (11) and is tuned by Ks and Kd on stiffness springs (12). Run by
+// (11) and is tuned by Ks and Kd on stiffness springs (12), and wheel discs come from a
+// file and go with the panel's box (15). Run by
 // `make browser-test` after `make viewer`.
 import { chromium, type Page } from 'playwright-core';
 import { mkdtempSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
@@ -502,6 +503,32 @@ try {
     const least = 0.4 * 1500 * hit.speed;
     check('a crash shows on the HUD with the contact report\'s closing speed', hit.other === 1 && hit.speed > 4 && hit.speed < 5.5 && hit.impulse > least && hud.includes('last hit'),
       `hit car ${hit.other} at ${hit.speed.toFixed(2)} m/s (4-5.5 expected), impulse ${hit.impulse.toFixed(0)} N s (over ${least.toFixed(0)} expected); HUD ${hud.includes('last hit') ? 'shows it' : 'does not show it'}`);
+  });
+
+  // 15. Wheel discs from a file and from the panel (scenarios/kerb.toml: "rays" on the
+  // project's cast, "discs" on `readings = "wheel_disc"`): the discs car's model has R1
+  // as RC_GROUND_WHEEL_DISC (2) and the rays car's the cast (0); picking the discs model
+  // ticks the "wheel discs" box and the HUD says so; the car rests on wheels that carry
+  // its weight (1 %, on level ground a disc meets it where a ray does); unticking the box
+  // puts that model back on the cast and leaves the other model alone.
+  await checking('wheel discs come from a file and go with the panel\'s box', async () => {
+    await page.goto(`${url}?scenario=test-kerb.json`);
+    await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+    await waitSimTime(page, 1.0);
+    const r1 = () => page.evaluate(() => [0, 1].map((m) => (window as any).rollcage.world.modelParams(m).u32[2] as number));
+    const before = await r1();
+    await pick(page, 'edits model', '1: discs');
+    const box = await shown(page, 'wheel discs (kerbs)');
+    const hud = await page.locator('#hud').textContent() ?? '';
+    const discs = await page.evaluate(() => (window as any).rollcage.car(1)) as { load: number };
+    const file = JSON.parse(readFileSync(join(root, 'test-kerb.json'), 'utf8')) as { vehicles: { params_f64: number[] }[] };
+    const weight = file.vehicles[1].params_f64[0] * 9.80665;
+    await control(page, 'wheel discs (kerbs)').locator('input').click();
+    const after = await r1();
+    check('wheel discs come from a file and go with the panel\'s box',
+      before.join() === '0,2' && box === 'true' && hud.includes('wheels: discs') && Math.abs(discs.load / weight - 1) < 0.01 && after.join() === '0,0',
+      `R1 of the two models ${before.join(', ')} (0, 2 expected); box ${box}; HUD ${hud.includes('wheels: discs') ? 'says discs' : 'does not say discs'}; ` +
+      `discs car's load ${(discs.load / weight).toFixed(4)} m g; after unticking ${after.join(', ')} (0, 0 expected)`);
   });
 
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');
