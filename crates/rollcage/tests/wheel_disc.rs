@@ -243,3 +243,66 @@ fn a_steep_rim_contact_takes_up_its_load_smoothly_between_sixty_and_46_degrees()
         c += 1e-3;
     }
 }
+
+#[test]
+fn a_disc_meets_the_top_crease_of_a_steep_heightfield_step_on_grids_and_fine_meshes() {
+    // Heights 0 up to x = 0.2 m and 0.2 m from x = 0.25 m (a 76 degree facet between, too
+    // steep for the rim: 60 degrees at most). The mount 0.5 m up at x = 0: the rim meets
+    // the step's top crease (0.25, 0.2) when the centre is a radius from it, s = 0.3 + r
+    // - sqrt(r^2 - 0.25^2) = 0.415 m down, before the road (0.5 m) or the lower crease
+    // (0.568 m). The same as a mesh of 5 cm triangles, whose footprint spans more cells
+    // than the mesh grid's query takes (the hierarchy's walk).
+    let h = |x: f64| ((x - 0.2) / 0.05).clamp(0.0, 1.0) * 0.2;
+    let hf = Heightfield::from_fn(41, 41, 0.05, [-1.0, -1.0], |x, _| h(x)).unwrap();
+    let mesh = rollcage::TriangleMesh::from_heightfield(&hf).unwrap();
+    let want = 0.3 + R - (R * R - 0.25f64 * 0.25).sqrt();
+    for terrain in [Terrain::heightfield(hf), Terrain::mesh(mesh)] {
+        let hit = terrain
+            .disc_cast(Vec3::new(0.0, 0.0, 0.5), DOWN, FORWARD, R, 0.8)
+            .unwrap();
+        // Sample positions are multiples of 0.05 m, rounded: 1e-12.
+        assert!(
+            (hit.distance - want).abs() < 1e-12,
+            "{} {}",
+            hit.distance,
+            want
+        );
+        assert!((hit.point - Vec3::new(0.25, 0.0, 0.2)).length() < 1e-12);
+    }
+}
+
+#[test]
+fn a_disc_given_a_tilted_rolling_direction_lies_in_the_plane_meant_and_none_is_a_ray() {
+    // The kerb of `a_disc_meets_a_kerbs_edge_before_its_axis_reaches_it`: a rolling
+    // direction tilted off the axis's normal, or scaled, gives the same touch; a
+    // direction along the axis, or a radius of 0, the ray's.
+    let mut kerb = Terrain::flat();
+    kerb.add_primitive(
+        Primitive::cuboid(
+            Vec3::new(1.2, 0.0, 0.0),
+            Vec3::new(1.0, 2.0, 0.1),
+            Quat::IDENTITY,
+            Surface::ASPHALT,
+        )
+        .unwrap(),
+    );
+    let mount = Vec3::new(0.0, 0.0, 0.5);
+    let exact = kerb.disc_cast(mount, DOWN, FORWARD, R, 0.8).unwrap();
+    let tilted = kerb
+        .disc_cast(mount, DOWN, Vec3::new(2.0, 0.0, 0.7), R, 0.8)
+        .unwrap();
+    assert!((exact.distance - tilted.distance).abs() < 1e-12);
+    assert!(
+        exact.distance < 0.5 - 1e-3,
+        "the kerb is met: {}",
+        exact.distance
+    );
+    let ray = kerb.raycast(mount, DOWN, 0.8).unwrap();
+    for hit in [
+        kerb.disc_cast(mount, DOWN, DOWN, R, 0.8).unwrap(),
+        kerb.disc_cast(mount, DOWN, FORWARD, 0.0, 0.8).unwrap(),
+        kerb.disc_cast(mount, DOWN, FORWARD, f64::NAN, 0.8).unwrap(),
+    ] {
+        assert_eq!(hit.distance, ray.distance);
+    }
+}

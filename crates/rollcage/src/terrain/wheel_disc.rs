@@ -291,7 +291,8 @@ impl Terrain {
     /// ray's distance), its point the ground touched, on the rim, and its normal the
     /// face's (or at an edge, from the edge to the disc's centre). A mount inside the
     /// terrain hits at distance 0, as the ray does, and so does a disc already
-    /// overlapping the ground at its start.
+    /// overlapping the ground at its start. A `forward` not perpendicular to `down` is
+    /// made so; with `forward` along `down`, or a radius of 0, it is [`Terrain::raycast`].
     pub fn disc_cast(
         &self,
         mount: Vec3,
@@ -300,6 +301,14 @@ impl Terrain {
         radius: f64,
         max_dist: f64,
     ) -> Option<TerrainHit> {
+        // `forward` made perpendicular to `down` (and unit), so a disc given a tilted
+        // rolling direction lies in the plane the caller meant; one along the axis has
+        // no plane, and the disc is a ray. A radius below 0 (or NaN) is a ray too.
+        let forward = (forward - down * forward.dot(down)).normalize_or_zero();
+        let radius = radius.max(0.0);
+        if forward == Vec3::ZERO || radius == 0.0 {
+            return self.raycast(mount, down, max_dist);
+        }
         let up = -down;
         let disc = Disc {
             mount,
