@@ -8,9 +8,9 @@ use std::sync::Arc;
 use rollcage::batch::{BATCH_SNAPSHOT_MAGIC, BATCH_SNAPSHOT_VERSION};
 use rollcage::snapshot::{self, SnapshotError};
 use rollcage::{
-    scenes, Batch, BatchSnapshot, Controls, FixedStepClock, ModelReadings, Terrain, Vehicle,
-    VehicleModel, VehicleParams, VehicleSnapshot, VehicleState, VEHICLE_SNAPSHOT_MAGIC,
-    VEHICLE_SNAPSHOT_VERSION,
+    scenes, Batch, BatchSnapshot, Controls, FixedStepClock, GroundPlaneReading, ModelReadings,
+    Terrain, Vehicle, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
+    VEHICLE_SNAPSHOT_MAGIC, VEHICLE_SNAPSHOT_VERSION,
 };
 
 const DT: f64 = 1.0 / 240.0;
@@ -413,10 +413,13 @@ fn a_thousand_frames_equal_five_hundred_a_byte_restore_into_a_fresh_vehicle_and_
 fn a_vehicle_snapshot_round_trips_every_preset_and_reading_exactly() {
     let terrain = scenes::demo();
     for name in VehicleParams::PRESETS {
-        for paper in [false, true] {
+        for (paper, discs) in [(false, false), (true, false), (false, true)] {
             let mut p = VehicleParams::preset(name).unwrap();
             if paper {
                 p.readings = ModelReadings::paper();
+            }
+            if discs {
+                p.readings.ground_plane = GroundPlaneReading::WheelDisc;
             }
             let mut car = Vehicle::new(p.clone()).unwrap();
             car.place_on_ground(&terrain, 10.0, -3.0, 1.0, 0.2);
@@ -433,7 +436,7 @@ fn a_vehicle_snapshot_round_trips_every_preset_and_reading_exactly() {
             }
             let bytes = car.to_bytes();
             let back = VehicleSnapshot::from_bytes(&bytes).unwrap();
-            assert_eq!(back, car.snapshot(), "{name} paper={paper}");
+            assert_eq!(back, car.snapshot(), "{name} paper={paper} discs={discs}");
             assert_eq!(back.model.params(), &p);
             assert_eq!(back.clock.accumulated(), car.snapshot().clock.accumulated());
             assert_eq!(Vehicle::from_bytes(&bytes).unwrap().to_bytes(), bytes);
