@@ -71,11 +71,13 @@ pub enum GroundPlaneReading {
     /// Each wheel is a disc of `wheel_radius` in its own plane (its rolling direction
     /// and the suspension axis), moved down the axis until its rim meets the ground
     /// ([`crate::Terrain::disc_cast`]): the contact point and normal are where the rim
-    /// touches. On level ground it is `PerWheel`; at an edge (a kerb, a ramp's end, a
-    /// step) the rim meets it first and rolls over it, where a cast along the axis
-    /// jumps from one side's ground to the other's in one step; on a slope the disc
-    /// rests on it, `r (1 / cos(slope) - 1)` higher than a cast's wheel (which sinks
-    /// into it). Costs more than a cast: every triangle and primitive near the wheel
+    /// touches, taken within 60 degrees of the axis and carrying its load in full from
+    /// 46 degrees ([`crate::wheel_disc_load_share`]; steeper ground, a wall beside a
+    /// tilted wheel, is the chassis box's). On level ground it is `PerWheel`; at an
+    /// edge (a kerb, a ramp's end, a step) the rim meets it first and rolls over it,
+    /// where a cast along the axis jumps from one side's ground to the other's in one
+    /// step; on a slope the disc rests on it, `r (1 / cos(slope) - 1)` higher than a
+    /// cast's wheel (which sinks into it). Costs more than a cast: every triangle and primitive near the wheel
     /// is cut by its plane (one sedan on the demo scene: 2.7 against 1.4 us a step).
     /// The disc has no width: where its plane crosses a primitive's side face (a wheel
     /// running beside a ramp), the ramp's cut appears inside the disc in one step
