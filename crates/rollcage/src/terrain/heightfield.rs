@@ -323,6 +323,19 @@ impl Heightfield {
         ]
     }
 
+    /// The cell index along `axis` (0: x, 1: y) of world coordinate `x`, clamped to the
+    /// grid. For a cell coordinate >= 0 truncation is floor (and avoids a software floor
+    /// call); below 0 (or NaN) it is cell 0.
+    #[inline]
+    fn clamped_cell(&self, x: f64, axis: usize) -> usize {
+        let u = (x - self.origin[axis]) * self.inv_cell;
+        if u >= 0.0 {
+            u.min(self.max_cell[axis]) as i64 as usize
+        } else {
+            0
+        }
+    }
+
     /// Cell indices and local coordinates of (x, y), or `None` outside the grid.
     #[inline]
     fn locate(&self, x: f64, y: f64) -> Option<(usize, usize, Half)> {
@@ -479,21 +492,10 @@ impl Heightfield {
         if xmax < ox || ymax < oy || xmin > self.far[0] || ymin > self.far[1] {
             return None;
         }
-        let r = self.inv_cell;
-        // Cell index of a coordinate, clamped to the grid. For u >= 0 truncation is
-        // floor (and avoids a software floor call); below 0 (or NaN) it is cell 0.
-        let to_cell = |x: f64, o: f64, max_cell: f64| -> usize {
-            let u = (x - o) * r;
-            if u >= 0.0 {
-                u.min(max_cell) as i64 as usize
-            } else {
-                0
-            }
-        };
-        let i0 = to_cell(xmin, ox, self.max_cell[0]);
-        let i1 = to_cell(xmax, ox, self.max_cell[0]);
-        let j0 = to_cell(ymin, oy, self.max_cell[1]);
-        let j1 = to_cell(ymax, oy, self.max_cell[1]);
+        let i0 = self.clamped_cell(xmin, 0);
+        let i1 = self.clamped_cell(xmax, 0);
+        let j0 = self.clamped_cell(ymin, 1);
+        let j1 = self.clamped_cell(ymax, 1);
         // Best hit so far: distance (infinite while none) and its facet's normal, taken
         // only once the search is over.
         let mut best_t = f64::INFINITY;
@@ -544,23 +546,8 @@ impl Heightfield {
         {
             return;
         }
-        let r = self.inv_cell;
-        let to_cell = |x: f64, o: f64, max_cell: f64| -> usize {
-            let u = (x - o) * r;
-            if u >= 0.0 {
-                u.min(max_cell) as i64 as usize
-            } else {
-                0
-            }
-        };
-        let (i0, i1) = (
-            to_cell(lo.x, self.origin[0], self.max_cell[0]),
-            to_cell(hi.x, self.origin[0], self.max_cell[0]),
-        );
-        let (j0, j1) = (
-            to_cell(lo.y, self.origin[1], self.max_cell[1]),
-            to_cell(hi.y, self.origin[1], self.max_cell[1]),
-        );
+        let (i0, i1) = (self.clamped_cell(lo.x, 0), self.clamped_cell(hi.x, 0));
+        let (j0, j1) = (self.clamped_cell(lo.y, 1), self.clamped_cell(hi.y, 1));
         for j in j0..=j1 {
             for i in i0..=i1 {
                 let (h00, h10) = (self.h(i, j), self.h(i + 1, j));
