@@ -614,3 +614,30 @@ def test_a_step_releases_the_gil_and_a_call_on_the_stepping_batch_is_refused_not
     assert spins > 10_000, spins  # the step released the GIL (the loop ran meanwhile)
     assert refused is not None and "borrowed" in str(refused)
     assert b.field("time")[0] == pytest.approx(2000 / 240)  # every step was taken
+
+
+def test_wheel_discs_roll_onto_a_kerb_that_rays_jump():
+    # A 6 cm kerb from x = 3 m; one sedan on rays, one on wheel discs, at 0.3 throttle
+    # from rest (about 2 m/s at the kerb). A ray's front wheel takes the kerb's height in
+    # the step its axis passes the edge; the disc's rim climbs it with the edge's slope
+    # e / (r - h) = 0.7 times v dt, about 6 mm a step: under a third of the kerb.
+    kerb = 0.06
+    b = Batch(Terrain.flat().with_box((13.0, 0.0, 0.0), (10.0, 10.0, kerb)))
+    discs = VehicleParams.sedan()
+    discs.readings_ground_plane = "wheel_disc"
+    b.add_model(VehicleParams.sedan())
+    b.add_model(discs)
+    b.add(0, x=0.0, y=-4.0)
+    b.add(1, x=0.0, y=4.0)
+    b.step(240)
+    b.set_controls(np.array([[0.3, 0.0, 0.0], [0.3, 0.0, 0.0]]))
+    before = b.wheel_compressions()
+    jump = np.zeros(2)
+    for _ in range(240 * 3):
+        b.step(1)
+        now = b.wheel_compressions()
+        jump = np.maximum(jump, np.abs(now - before)[:, :2].max(axis=1))
+        before = now
+    assert (b.positions()[:, 0] > 3.0).all(), b.positions()
+    assert jump[0] > 0.9 * kerb, jump
+    assert jump[1] < kerb / 3.0, jump
