@@ -13,9 +13,9 @@
 //! and the disc's first touch is the earliest of a circle moving down against each
 //! segment's face (the circle's centre reaching the segment's line offset by the
 //! radius) and against each segment's end (the centre reaching a circle of the radius
-//! around it). Only the lower half of the rim touches (the half towards the ground
-//! along the axis), so a wall beside the wheel is the chassis box's to meet, as it is
-//! for a ray.
+//! around it). Only the rim within 60 degrees of the axis touches
+//! ([`WHEEL_DISC_MIN_NORMAL_COS`]), so a wall beside the wheel is the chassis box's to
+//! meet, as it is for a ray.
 
 use super::{Ground, Primitive, Terrain, TerrainHit};
 use crate::math::{sqrt, Vec3};
@@ -72,6 +72,7 @@ struct Touch {
     /// Unit contact normal (world): the face's outward normal, or at a segment's end the
     /// direction from it to the disc's centre.
     normal: Vec3,
+    /// What was touched, for its friction.
     source: Source,
 }
 
@@ -79,12 +80,17 @@ struct Touch {
 /// its centre at `mount + up * (radius - s)` after its lowest point has moved `s` down
 /// the axis (`0 <= s <= max_dist`, as a ray's distance from the mount).
 struct Disc {
+    /// The suspension's mount (m, world).
     mount: Vec3,
+    /// The wheel's rolling direction (unit, world, perpendicular to `up`).
     forward: Vec3,
+    /// Up the suspension axis (unit, world).
     up: Vec3,
-    /// Normal of the disc's plane (`forward x up`).
+    /// Normal of the disc's plane (`forward x up`, unit, world).
     axle: Vec3,
+    /// The wheel's radius (m, > 0).
     radius: f64,
+    /// How far the lowest point may move down the axis (m).
     max_dist: f64,
 }
 
@@ -92,12 +98,15 @@ struct Disc {
 type Uv = (f64, f64);
 
 impl Disc {
+    /// World point `p` in the disc's plane coordinates (its part along the axle is
+    /// dropped).
     #[inline]
     fn to_plane(&self, p: Vec3) -> Uv {
         let d = p - self.mount;
         (d.dot(self.forward), d.dot(self.up))
     }
 
+    /// The world point of plane coordinates `(u, w)`.
     #[inline]
     fn to_world(&self, (u, w): Uv) -> Vec3 {
         self.mount + self.forward * u + self.up * w
