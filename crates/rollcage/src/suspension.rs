@@ -2,7 +2,7 @@
 //! damped-spring contact force of eq. (1)-(2) (readings R2, R3).
 
 use crate::math::Vec3;
-use crate::terrain::{Plane, Terrain};
+use crate::terrain::{Plane, Terrain, TerrainHit};
 
 /// The ground a wheel's suspension cast met.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,6 +17,20 @@ pub struct WheelGround {
     pub friction: f64,
 }
 
+impl From<TerrainHit> for WheelGround {
+    /// The ground a cast along the suspension axis met, the hit's distance being the
+    /// mount's distance to it.
+    #[inline]
+    fn from(h: TerrainHit) -> WheelGround {
+        WheelGround {
+            distance: h.distance,
+            point: h.point,
+            normal: h.normal,
+            friction: h.friction,
+        }
+    }
+}
+
 /// Reading R1 (project default): cast from the mount along the suspension axis
 /// `down_w` (unit) for `cast_length` (rest length + wheel radius) and take the exact
 /// surface met.
@@ -29,12 +43,7 @@ pub fn cast_wheel(
 ) -> Option<WheelGround> {
     terrain
         .raycast(mount_w, down_w, cast_length)
-        .map(|h| WheelGround {
-            distance: h.distance,
-            point: h.point,
-            normal: h.normal,
-            friction: h.friction,
-        })
+        .map(WheelGround::from)
 }
 
 /// Reading R1 with the wheel's shape (`GroundPlaneReading::WheelDisc`): the wheel as a
@@ -53,12 +62,7 @@ pub fn cast_wheel_disc(
 ) -> Option<WheelGround> {
     terrain
         .disc_cast(mount_w, down_w, forward_w, radius, cast_length)
-        .map(|h| WheelGround {
-            distance: h.distance,
-            point: h.point,
-            normal: h.normal,
-            friction: h.friction,
-        })
+        .map(WheelGround::from)
 }
 
 /// Reading R1 as the paper writes it: the plane through three ground contact points
