@@ -432,12 +432,14 @@ const settings = {
   suspension_frequency_hz: 1.4, suspension_damping_ratio: 0.35,
   suspension_stiffness: 29000, suspension_damping: 2300, cornering_constant: 0.4,
   tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
+  anti_roll_stiffness_front: 0, anti_roll_stiffness_rear: 0,
   paper_literal: false, wheel_disc: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
   reset: () => resetCar(),
 };
 const gui = new GUI({ title: 'rollcage' });
 /** The parameters the panel's number boxes edit, by their `Params` field names. */
 const PANEL_FIELDS = ['suspension_frequency_hz', 'suspension_damping_ratio', 'suspension_stiffness', 'suspension_damping',
+  'anti_roll_stiffness_front', 'anti_roll_stiffness_rear',
   'cornering_constant', 'tyre_grip', 'drive_force', 'drag_constant', 'mass'] as const;
 /** The suspension's pair the core reads for `p`'s spring mode: frequency and damping
  * ratio, or (RC_SPRING_STIFFNESS) Ks and Kd per wheel. The other pair is ignored by the
@@ -667,6 +669,8 @@ function buildGui(): void {
   springControllers.suspension_damping_ratio = m.add(settings, 'suspension_damping_ratio', 0, 1.5, 0.01).name('damping ratio').onChange(applyParams);
   springControllers.suspension_stiffness = m.add(settings, 'suspension_stiffness', 2000, 200000, 100).name('spring Ks (N/m)').onChange(applyParams);
   springControllers.suspension_damping = m.add(settings, 'suspension_damping', 0, 20000, 10).name('damper Kd (N s/m)').onChange(applyParams);
+  m.add(settings, 'anti_roll_stiffness_front', 0, 100000, 500).name('anti-roll bar front (N/m)').onChange(applyParams);
+  m.add(settings, 'anti_roll_stiffness_rear', 0, 100000, 500).name('anti-roll bar rear (N/m)').onChange(applyParams);
   m.add(settings, 'cornering_constant', 0.05, 3, 0.01).name('Ka cornering (1/m)').onChange(applyParams);
   m.add(settings, 'tyre_grip', 0.1, 2, 0.01).name('tyre grip (x Kf)').onChange(applyParams);
   driveController = m.add(settings, 'drive_force', 0, DRIVE_FORCE_MAX, 100).name('E drive force (N)').onChange(applyParams);

@@ -3,7 +3,7 @@
 // docs/ffi.md); every struct call passes its size, so a drift fails loudly at once.
 // Runs in the browser and under Node (no DOM use here).
 
-export const ABI_VERSION = 1;
+export const ABI_VERSION = 2;
 /** Doubles per vehicle from writePoses: body pos(3) quat(4), then 4 wheels x 7. */
 export const POSE_DOUBLES = 35;
 
@@ -36,7 +36,8 @@ export const PARAM = {
   brake_front_share: 34, handbrake_force: 35, drag_constant: 36, rolling_resistance: 37,
   chassis_center: 38, chassis_half_extents: 41, chassis_contact_frequency_hz: 44,
   chassis_contact_damping_ratio: 45, chassis_friction: 46, gravity: 47, ackermann: 50,
-  cornering_speed_floor: 51, doubles: 52,
+  cornering_speed_floor: 51, anti_roll_stiffness_front: 52,
+  anti_roll_stiffness_rear: 53, doubles: 54,
 } as const;
 export const PARAM_U32 = {
   spring_mode: 0, drive: 1, ground_plane: 2, damping_velocity: 3, friction_limit: 4,

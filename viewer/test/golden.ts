@@ -71,7 +71,7 @@ if (past === 8) passed++; else { console.log(`FAIL run ${n} past the end gave st
   let refused = '';
   try { w.restore(0, bad); } catch (e) { refused = String(e); }
   const unchanged = w.hash() === again;
-  if (again === straight && saved[0].length === 1206 && refused.includes('INVALID_SNAPSHOT') && unchanged) {
+  if (again === straight && saved[0].length === 1222 && refused.includes('INVALID_SNAPSHOT') && unchanged) {
     console.log(`ok   save/restore in wasm continues bit for bit (${straight}); a changed byte is refused: ${refused.slice(0, 60)}...`);
     passed++;
   } else {

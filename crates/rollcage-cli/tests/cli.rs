@@ -579,7 +579,7 @@ fn view_writes_the_scenario_terrain_and_cars_for_the_viewer() {
             let f: Vec<f64> = serde_json::from_value(v["params_f64"].clone()).unwrap();
             assert_eq!(
                 (f.len(), f[0]),
-                (52, pv.params.mass),
+                (rollcage_ffi::RC_PARAMS_DOUBLES, pv.params.mass),
                 "RcParams image starts with the mass"
             );
             let start: [f64; 4] = serde_json::from_value(v["start"].clone()).unwrap();

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 
 // Version of this ABI; bumped on any change to a struct layout or a signature.
-#define RC_ABI_VERSION 1
+#define RC_ABI_VERSION 2
 
 // Doubles per vehicle written by [`rc_world_write_poses`]: body position (3) and
 // rotation quaternion `[x, y, z, w]` (4), then the same 7 for each wheel FL, FR, RL, RR.
@@ -29,8 +29,8 @@
 #define RC_MAX_CONTACT_PAIRS (8 * RC_MAX_VEHICLES)
 
 // Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
-// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
-#define RC_VEHICLE_SNAPSHOT_BYTES 1206
+// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 2): the same for every vehicle.
+#define RC_VEHICLE_SNAPSHOT_BYTES 1222
 
 // `RcParams::spring_mode`: springs from frequency (Hz) and damping ratio.
 #define RC_SPRING_FREQUENCY 0
@@ -88,7 +88,7 @@
 #define RC_PRIMITIVE_RAMP 1
 
 // Doubles at the start of [`RcParams`]; its `uint32_t` enumerations follow.
-#define RC_PARAMS_DOUBLES 52
+#define RC_PARAMS_DOUBLES 54
 
 // `uint32_t` fields at the end of [`RcParams`].
 #define RC_PARAMS_WORDS 6
@@ -182,6 +182,11 @@ typedef struct {
   double ackermann;
   // Low-speed floor of the speed in eq. (5) (m/s; 0 = the paper).
   double cornering_speed_floor;
+  // Front axle's anti-roll bar (N/m of compression difference between its wheels;
+  // 0 = none, as in the paper).
+  double anti_roll_stiffness_front;
+  // Rear axle's anti-roll bar (N/m; 0 = none).
+  double anti_roll_stiffness_rear;
   // `RC_SPRING_*`.
   uint32_t spring_mode;
   // `RC_DRIVE_*`.

@@ -39,7 +39,7 @@ use rollcage::{
 use world::World;
 
 /// Version of this ABI; bumped on any change to a struct layout or a signature.
-pub const RC_ABI_VERSION: u32 = 1;
+pub const RC_ABI_VERSION: u32 = 2;
 /// Doubles per vehicle written by [`rc_world_write_poses`]: body position (3) and
 /// rotation quaternion `[x, y, z, w]` (4), then the same 7 for each wheel FL, FR, RL, RR.
 pub const RC_POSE_DOUBLES: usize = 35;
@@ -54,8 +54,8 @@ const _: () = assert!(RC_MAX_STEPS_PER_FRAME == rollcage::MAX_STEPS_PER_FRAME);
 pub const RC_MAX_CONTACT_PAIRS: u32 = 8 * RC_MAX_VEHICLES;
 const _: () = assert!(RC_MAX_CONTACT_PAIRS as usize == rollcage::batch::MAX_CONTACT_PAIRS);
 /// Bytes of a vehicle snapshot ([`rc_vehicle_save`]) in the format this library writes
-/// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 1): the same for every vehicle.
-pub const RC_VEHICLE_SNAPSHOT_BYTES: usize = 1206;
+/// (`rollcage::VEHICLE_SNAPSHOT_VERSION` 2): the same for every vehicle.
+pub const RC_VEHICLE_SNAPSHOT_BYTES: usize = 1222;
 
 /// `RcParams::spring_mode`: springs from frequency (Hz) and damping ratio.
 pub const RC_SPRING_FREQUENCY: u32 = 0;
@@ -314,6 +314,11 @@ pub struct RcParams {
     pub ackermann: f64,
     /// Low-speed floor of the speed in eq. (5) (m/s; 0 = the paper).
     pub cornering_speed_floor: f64,
+    /// Front axle's anti-roll bar (N/m of compression difference between its wheels;
+    /// 0 = none, as in the paper).
+    pub anti_roll_stiffness_front: f64,
+    /// Rear axle's anti-roll bar (N/m; 0 = none).
+    pub anti_roll_stiffness_rear: f64,
     /// `RC_SPRING_*`.
     pub spring_mode: u32,
     /// `RC_DRIVE_*`.
@@ -433,7 +438,7 @@ impl RcPrimitive {
 }
 
 /// Doubles at the start of [`RcParams`]; its `uint32_t` enumerations follow.
-pub const RC_PARAMS_DOUBLES: usize = 52;
+pub const RC_PARAMS_DOUBLES: usize = 54;
 /// `uint32_t` fields at the end of [`RcParams`].
 pub const RC_PARAMS_WORDS: usize = 6;
 const _: () = assert!(
@@ -669,6 +674,8 @@ impl RcParams {
             gravity: p.gravity_w.to_array(),
             ackermann: p.ackermann,
             cornering_speed_floor: p.readings.cornering_speed_floor,
+            anti_roll_stiffness_front: p.anti_roll_stiffness_front,
+            anti_roll_stiffness_rear: p.anti_roll_stiffness_rear,
             spring_mode: match p.spring_mode {
                 SpringMode::FrequencyAndDamping => RC_SPRING_FREQUENCY,
                 SpringMode::StiffnessAndDamping => RC_SPRING_STIFFNESS,
@@ -731,6 +738,8 @@ impl RcParams {
             suspension_damping_ratio: self.suspension_damping_ratio,
             suspension_stiffness: self.suspension_stiffness,
             suspension_damping: self.suspension_damping,
+            anti_roll_stiffness_front: self.anti_roll_stiffness_front,
+            anti_roll_stiffness_rear: self.anti_roll_stiffness_rear,
             max_steer_angle: self.max_steer_angle,
             ackermann: self.ackermann,
             cornering_constant: self.cornering_constant,

@@ -37,6 +37,14 @@ pub(crate) const FIELDS: &[(&str, &str)] = &[
     ("suspension_stiffness", "Ks, N/m per wheel, > 0"),
     ("suspension_damping", "Kd, N s/m per wheel, >= 0"),
     (
+        "anti_roll_stiffness_front",
+        "N/m of left-right compression difference, front axle, [0, 1e8]; 0 = none",
+    ),
+    (
+        "anti_roll_stiffness_rear",
+        "N/m, rear axle, [0, 1e8]; 0 = none",
+    ),
+    (
         "max_steer_angle",
         "rad, [0, 1.2], positive steer turns left",
     ),
@@ -110,6 +118,8 @@ fn get_field<'py>(py: Python<'py>, p: &VehicleParams, name: &str) -> PyResult<Bo
         "suspension_damping_ratio" => p.suspension_damping_ratio.into_pyobject(py)?.into_any(),
         "suspension_stiffness" => p.suspension_stiffness.into_pyobject(py)?.into_any(),
         "suspension_damping" => p.suspension_damping.into_pyobject(py)?.into_any(),
+        "anti_roll_stiffness_front" => p.anti_roll_stiffness_front.into_pyobject(py)?.into_any(),
+        "anti_roll_stiffness_rear" => p.anti_roll_stiffness_rear.into_pyobject(py)?.into_any(),
         "max_steer_angle" => p.max_steer_angle.into_pyobject(py)?.into_any(),
         "ackermann" => p.ackermann.into_pyobject(py)?.into_any(),
         "cornering_constant" => p.cornering_constant.into_pyobject(py)?.into_any(),
@@ -238,6 +248,8 @@ fn set_field(p: &mut VehicleParams, name: &str, v: &Bound<'_, PyAny>) -> PyResul
         "suspension_damping_ratio" => p.suspension_damping_ratio = num(v, name)?,
         "suspension_stiffness" => p.suspension_stiffness = num(v, name)?,
         "suspension_damping" => p.suspension_damping = num(v, name)?,
+        "anti_roll_stiffness_front" => p.anti_roll_stiffness_front = num(v, name)?,
+        "anti_roll_stiffness_rear" => p.anti_roll_stiffness_rear = num(v, name)?,
         "max_steer_angle" => p.max_steer_angle = num(v, name)?,
         "ackermann" => p.ackermann = num(v, name)?,
         "cornering_constant" => p.cornering_constant = num(v, name)?,

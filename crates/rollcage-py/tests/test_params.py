@@ -1,9 +1,11 @@
 """VehicleParams: every field by name, presets, spec sheets, the core's validation."""
 
+import math
 import pickle
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import rollcage
@@ -14,7 +16,7 @@ STUB = Path(rollcage.__file__).with_name("_rollcage.pyi")
 
 def test_every_field_reads_and_writes_back_by_name():
     p = VehicleParams.sedan()
-    assert len(VehicleParams.FIELDS) == 32
+    assert len(VehicleParams.FIELDS) == 34
     for name in VehicleParams.FIELDS:
         value = getattr(p, name)
         setattr(p, name, value)
@@ -111,3 +113,44 @@ def test_the_stub_declares_every_field():
     cls = text[text.index("class VehicleParams") : text.index("class Terrain")]
     declared = set(re.findall(r"^    (\w+): ", cls, flags=re.M))
     assert set(VehicleParams.FIELDS) <= declared
+
+
+def test_anti_roll_bars_cut_the_roll_of_a_car_parked_across_a_slope_as_their_stiffness_predicts():
+    # A sedan with and without bars, braked across a 10 degree slope rising to its left,
+    # side by side in one batch. The body rolls by W sin(a) h / (K - W cos(a) h), K the
+    # roll stiffness: the springs' sum Ks y^2 plus each bar's stiffness times its track
+    # squared. The roll is the compression difference across an axle over its track.
+    angle = math.radians(10.0)
+    plain = VehicleParams.sedan()
+    barred = VehicleParams("sedan", anti_roll_stiffness_front=30000.0, anti_roll_stiffness_rear=10000.0)
+    batch = rollcage.Batch(rollcage.Terrain.slope(angle, math.pi / 2))
+    batch.add(batch.add_model(plain))
+    batch.add(batch.add_model(barred))
+    batch.set_controls([0.0, 1.0, 0.0])
+    batch.step(8 * 240, 1.0 / 240.0)
+    m = plain.wheel_mounts_b
+    track = m[0][1] - m[1][1]
+    d = batch.wheel_compressions()
+    rolls = (d[:, 1] - d[:, 0]) / track
+    # Corner springs Ks = m_corner (2 pi f)^2, the corner masses by the lever rule.
+    xf, xr = m[0][0], m[2][0]
+    front = plain.mass * -xr / (xf - xr)
+    omega2 = (2 * math.pi * plain.suspension_frequency_hz) ** 2
+    k_springs = 2 * (0.5 * front + 0.5 * (plain.mass - front)) * omega2 * (track / 2) ** 2
+    k_bars = k_springs + (30000.0 + 10000.0) * track**2
+    normal = (0.0, -math.sin(angle), math.cos(angle))
+    h = np.asarray(batch.positions()) @ np.asarray(normal)
+    weight = plain.mass * 9.80665
+    for roll, k, height in zip(rolls, (k_springs, k_bars), h):
+        expected = weight * math.sin(angle) * height / (k - weight * math.cos(angle) * height)
+        # 2 %: first order in the roll (0.02 rad), and the compressions are measured along
+        # the tilted suspension axes.
+        assert roll == pytest.approx(expected, rel=0.02)
+    assert rolls[1] < 0.5 * rolls[0]
+
+
+def test_a_negative_anti_roll_bar_is_refused_by_name():
+    p = VehicleParams.sedan()
+    p.anti_roll_stiffness_rear = -1.0
+    with pytest.raises(ValueError, match="anti_roll_stiffness_rear"):
+        p.validate()

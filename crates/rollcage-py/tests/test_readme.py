@@ -36,4 +36,4 @@ def test_the_python_doc_examples_run():
     api, collision, snap = scopes
     assert collision["penalty"][0] > 7.0  # as its assert says
     assert api["pos"].shape == (2, 3) and np.all(np.isfinite(api["q"]))
-    assert len(snap["data"]) == 1206  # as its comment says
+    assert len(snap["data"]) == 1222  # as its comment says

@@ -48,7 +48,7 @@ def test_vehicle_bytes_round_trip_and_are_the_cores_format():
         car.set_controls(throttle=0.6, steer=-0.3, reverse=True)
         car.step(37)
         data = car.to_bytes()
-        assert isinstance(data, bytes) and len(data) == 1206
+        assert isinstance(data, bytes) and len(data) == 1222
         assert data[:8] == b"RCVEHICL"
         back = Vehicle.from_bytes(data, terrain)
         assert back.to_bytes() == data

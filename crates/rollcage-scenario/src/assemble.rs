@@ -660,6 +660,8 @@ fn params_for(v: &VehicleEntry, k: usize) -> Result<VehicleParams, Invalid> {
         wheel_radius,
         suspension_rest_length,
         suspension_travel,
+        anti_roll_stiffness_front,
+        anti_roll_stiffness_rear,
         max_steer_angle,
         cornering_constant,
         tyre_grip,

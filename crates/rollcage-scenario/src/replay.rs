@@ -15,11 +15,16 @@ use crate::run::{LockstepCar, RunError, RunResult, Steps};
 
 /// First 8 bytes of a replay file.
 pub const REPLAY_MAGIC: [u8; 8] = *b"RCREPLAY";
-/// Version of the replay format this build reads and writes.
-pub const REPLAY_VERSION: u32 = 2;
+/// Version of the replay format this build writes (and the newest it reads): the
+/// vehicle-contact flag always present, and the parameters with the anti-roll bars.
+pub const REPLAY_VERSION: u32 = 3;
 
-/// The replay version without the vehicle-contact flag: still written for runs with
-/// vehicle contact off (the same bytes as before the flag) and read.
+/// The replay version with the vehicle-contact flag (written only when contact was on)
+/// and the parameters before the anti-roll bars: still read.
+pub const REPLAY_VERSION_WITH_CONTACT_FLAG: u32 = 2;
+
+/// The first replay version, without the vehicle-contact flag or the anti-roll bars:
+/// still read.
 pub const REPLAY_VERSION_WITHOUT_CONTACT: u32 = 1;
 
 /// A recorded run.
@@ -83,9 +88,7 @@ impl Replay {
         w.f64(self.dt);
         w.u64(self.steps);
         w.u64(self.record_every);
-        if self.vehicle_contact {
-            w.u32(1);
-        }
+        w.u32(u32::from(self.vehicle_contact));
         w.bytes(&snapshot::terrain_bytes(&self.terrain));
         w.len(self.vehicles.len());
         for v in &self.vehicles {
@@ -98,35 +101,24 @@ impl Replay {
                 snapshot::write_controls(&mut w, c);
             }
         }
-        let version = if self.vehicle_contact {
-            REPLAY_VERSION
-        } else {
-            REPLAY_VERSION_WITHOUT_CONTACT
-        };
-        snapshot::frame(&REPLAY_MAGIC, version, &w.into_bytes())
+        snapshot::frame(&REPLAY_MAGIC, REPLAY_VERSION, &w.into_bytes())
     }
 
     /// Reads [`Replay::to_bytes`], checking the frame, then that the content is usable:
     /// a valid step, valid parameters, finite states, one control per step.
     pub fn from_bytes(bytes: &[u8]) -> Result<Replay, ReplayError> {
         let what = "rollcage replay";
-        let (body, flagged) =
-            match snapshot::unframe(bytes, &REPLAY_MAGIC, REPLAY_VERSION_WITHOUT_CONTACT, what) {
-                Ok(body) => (body, false),
-                Err(SnapshotError::UnsupportedVersion { found, .. }) if found == REPLAY_VERSION => {
-                    (
-                        snapshot::unframe(bytes, &REPLAY_MAGIC, REPLAY_VERSION, what)?,
-                        true,
-                    )
-                }
-                Err(SnapshotError::UnsupportedVersion { found, .. }) => {
-                    return Err(ReplayError(SnapshotError::UnsupportedVersion {
-                        found,
-                        supported: REPLAY_VERSION,
-                    }))
-                }
-                Err(e) => return Err(e.into()),
-            };
+        let (version, body) = snapshot::unframe_versions(
+            bytes,
+            &REPLAY_MAGIC,
+            REPLAY_VERSION_WITHOUT_CONTACT..=REPLAY_VERSION,
+            what,
+        )?;
+        let layout = if version == REPLAY_VERSION {
+            snapshot::ParamsLayout::WithAntiRoll
+        } else {
+            snapshot::ParamsLayout::BeforeAntiRoll
+        };
         let bad = |m: String| ReplayError(SnapshotError::Invalid(m));
         let mut r = Reader::new(body);
         let scenario = r.str()?.to_string();
@@ -137,13 +129,18 @@ impl Replay {
         if record_every == 0 {
             return Err(bad("record_every is 0".into()));
         }
-        let vehicle_contact = if flagged {
-            match r.u32()? {
+        let vehicle_contact = match version {
+            REPLAY_VERSION_WITHOUT_CONTACT => false,
+            // Version 2 wrote the flag only when contact was on.
+            REPLAY_VERSION_WITH_CONTACT_FLAG => match r.u32()? {
                 1 => true,
                 v => return Err(bad(format!("vehicle contact flag is {v}, not 1"))),
-            }
-        } else {
-            false
+            },
+            _ => match r.u32()? {
+                0 => false,
+                1 => true,
+                v => return Err(bad(format!("vehicle contact flag is {v}, not 0 or 1"))),
+            },
         };
         let terrain_bytes = r.bytes()?;
         let mut tr = Reader::new(terrain_bytes);
@@ -153,7 +150,7 @@ impl Replay {
         let mut vehicles = Vec::with_capacity(n);
         for k in 0..n {
             let name = r.str()?.to_string();
-            let params = snapshot::read_params(&mut r)?;
+            let params = snapshot::read_params_in(&mut r, layout)?;
             params
                 .validate()
                 .map_err(|e| bad(format!("vehicle {k} ({name}): {e}")))?;

@@ -401,6 +401,10 @@ pub struct ParamOverrides {
     pub suspension_stiffness: Option<f64>,
     /// Kd per wheel (N s/m); selects raw stiffness-and-damping springs.
     pub suspension_damping: Option<f64>,
+    /// Front axle's anti-roll bar (N/m of compression difference between its wheels).
+    pub anti_roll_stiffness_front: Option<f64>,
+    /// Rear axle's anti-roll bar (N/m).
+    pub anti_roll_stiffness_rear: Option<f64>,
     /// Road-wheel angle at full steer (rad).
     pub max_steer_angle: Option<f64>,
     /// Ka, the cornering constant of eq. (5) (1/m).

@@ -2,6 +2,7 @@
 //! cut, changed, written by a newer version or is not a replay at all is refused with a
 //! message; a control log edited behind a valid checksum replays to a reported mismatch.
 
+use rollcage::snapshot::{self, Reader};
 use rollcage_scenario::replay::{self, Replay, REPLAY_MAGIC, REPLAY_VERSION};
 use rollcage_scenario::{builtin, run};
 
@@ -95,7 +96,7 @@ fn a_newer_version_is_refused_with_both_numbers() {
     let e = Replay::from_bytes(&bytes).unwrap_err().to_string();
     assert!(
         e.contains(&format!("version {}", REPLAY_VERSION + 1))
-            && e.contains(&format!("reads version {REPLAY_VERSION}")),
+            && e.contains(&format!("reads versions up to {REPLAY_VERSION}")),
         "{e}"
     );
     let e = Replay::from_bytes(b"name = \"a scenario, not a replay\"").unwrap_err();
@@ -178,10 +179,10 @@ fn cars_of_a_scenario_with_vehicle_contact_collide_and_replay_to_the_same_bits()
         "a did not pass b"
     );
     assert!((last_x(&through, 1) - 15.0).abs() < 0.01);
-    assert_eq!(
-        rec_off.to_bytes()[8..12],
-        1u32.to_le_bytes(),
-        "off: version 1 bytes"
+    assert!(
+        !Replay::from_bytes(&rec_off.to_bytes())
+            .unwrap()
+            .vehicle_contact
     );
     // On: car a meets car b after about (15 - 4.885) / 6 = 1.7 s and pushes it on; a
     // stays behind b by the boxes' length (4.885 m, less 0.15 m of spring give).
@@ -203,5 +204,59 @@ fn cars_of_a_scenario_with_vehicle_contact_collide_and_replay_to_the_same_bits()
     );
     for (a, b) in played.result.vehicles.iter().zip(&result.vehicles) {
         assert_eq!(a.summary, b.summary);
+    }
+}
+
+/// `rec`'s file as replay version 1 (no vehicle-contact flag) or 2 (the flag only when
+/// contact is on) wrote it: the parameters of each vehicle without the anti-roll bars'
+/// 16 bytes at their end.
+fn as_older_version(rec: &Replay, version: u32) -> Vec<u8> {
+    let bytes = rec.to_bytes();
+    let body = snapshot::unframe(&bytes, &REPLAY_MAGIC, REPLAY_VERSION, "x").unwrap();
+    let mut r = Reader::new(body);
+    let at = |r: &Reader| body.len() - r.remaining();
+    r.str().unwrap();
+    r.f64().unwrap();
+    r.u64().unwrap();
+    r.u64().unwrap();
+    let flag_at = at(&r);
+    assert!(r.u32().unwrap() == u32::from(rec.vehicle_contact));
+    let mut old = body[..flag_at].to_vec();
+    if version == 2 && rec.vehicle_contact {
+        old.extend_from_slice(&1u32.to_le_bytes());
+    }
+    let mut from = at(&r);
+    r.bytes().unwrap();
+    let n = r.count(1).unwrap();
+    for _ in 0..n {
+        r.str().unwrap();
+        let params_at = at(&r);
+        snapshot::read_params(&mut r).unwrap();
+        old.extend_from_slice(&body[from..at(&r) - 16]);
+        from = at(&r);
+        snapshot::read_state(&mut r).unwrap();
+        r.u64().unwrap();
+        let count = r.count(snapshot::CONTROLS_BYTES).unwrap();
+        for _ in 0..count {
+            snapshot::read_controls(&mut r).unwrap();
+        }
+        assert!(at(&r) > params_at);
+    }
+    old.extend_from_slice(&body[from..]);
+    snapshot::frame(&REPLAY_MAGIC, version, &old)
+}
+
+#[test]
+fn replays_written_before_the_anti_roll_bars_still_read_and_replay_to_the_same_bits() {
+    // Version 1 was written for runs without vehicle contact, version 2 for runs with.
+    for (contact, version) in [(false, 1), (true, 2)] {
+        let (_, rec) = recorded(&convoy(contact));
+        {
+            let old = Replay::from_bytes(&as_older_version(&rec, version))
+                .unwrap_or_else(|e| panic!("contact {contact}, version {version}: {e}"));
+            assert_eq!(old, rec, "contact {contact}, version {version}");
+            let played = replay::play(&old, &mut |_, _| {}).unwrap();
+            assert!(played.mismatches().is_empty(), "{:?}", played.hashes);
+        }
     }
 }

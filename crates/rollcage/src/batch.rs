@@ -1572,7 +1572,9 @@ fn check_state(s: &VehicleState) -> Result<(), BatchError> {
 /// Magic of [`BatchSnapshot::to_bytes`]: "RCBATCH" and a NUL.
 pub const BATCH_SNAPSHOT_MAGIC: [u8; 8] = *b"RCBATCH\0";
 /// Version of the byte format of [`BatchSnapshot`]; bumped on any layout change.
-pub const BATCH_SNAPSHOT_VERSION: u32 = 1;
+/// Version 2 added the anti-roll bars to the parameters; version 1 files are still
+/// read, as cars without bars.
+pub const BATCH_SNAPSHOT_VERSION: u32 = 2;
 /// What a batch snapshot is called in errors.
 pub(crate) const BATCH_SNAPSHOT_NAME: &str = "rollcage batch snapshot";
 
@@ -1653,19 +1655,24 @@ impl BatchSnapshot {
     /// newer input is an error, and so is content that no batch could hold (invalid
     /// parameters, an id table that does not match the rows, a non-finite state).
     pub fn from_bytes(bytes: &[u8]) -> Result<BatchSnapshot, SnapshotError> {
-        let body = snapshot::unframe(
+        let (version, body) = snapshot::unframe_versions(
             bytes,
             &BATCH_SNAPSHOT_MAGIC,
-            BATCH_SNAPSHOT_VERSION,
+            1..=BATCH_SNAPSHOT_VERSION,
             BATCH_SNAPSHOT_NAME,
         )?;
+        let layout = if version == 1 {
+            snapshot::ParamsLayout::BeforeAntiRoll
+        } else {
+            snapshot::ParamsLayout::WithAntiRoll
+        };
         let bad = |m: String| SnapshotError::Invalid(m);
         let mut r = Reader::new(body);
         let terrain_fingerprint = r.u64()?;
         let n_models = r.count(8)?;
         let mut models = Vec::with_capacity(n_models);
         for k in 0..n_models {
-            let p = snapshot::read_params(&mut r)?;
+            let p = snapshot::read_params_in(&mut r, layout)?;
             models.push(VehicleModel::new(p).map_err(|e| bad(format!("model {k}: {e}")))?);
         }
         let n_slots = r.count(8)?;

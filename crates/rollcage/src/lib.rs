@@ -32,6 +32,7 @@
 // `!(x > 0.0)` is the NaN-rejecting form of a range check, used on purpose in validation.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
+pub mod anti_roll;
 pub mod batch;
 mod batch_rows;
 pub mod body_forces;

@@ -20,6 +20,9 @@ pub struct VehicleModel {
     pub(crate) damper: [f64; WHEEL_COUNT],
     /// Bump-stop stiffness per wheel (N/m).
     pub(crate) bump_stop: [f64; WHEEL_COUNT],
+    /// Anti-roll bar stiffness of the front and rear axles (N/m); both 0 when the car
+    /// has none.
+    pub(crate) anti_roll: [f64; 2],
     /// Length of the suspension cast: rest length + wheel radius (m).
     pub(crate) cast_length: f64,
     /// Service brake force per wheel at full brake (N).
@@ -88,6 +91,10 @@ impl VehicleModel {
             spring,
             damper,
             bump_stop,
+            anti_roll: [
+                params.anti_roll_stiffness_front,
+                params.anti_roll_stiffness_rear,
+            ],
             cast_length: params.suspension_rest_length + params.wheel_radius,
             brake_per_wheel: [front, front, rear, rear],
             handbrake_per_wheel: [0.0, 0.0, hb, hb],

@@ -210,6 +210,19 @@ pub struct VehicleParams {
     /// `spring_mode = StiffnessAndDamping`. Valid (checked in that mode): [0, 1e7] N s/m.
     /// Sedan default: 2 310 N s/m.
     pub suspension_damping: f64,
+    /// Anti-roll bar of the front axle (beyond the paper): the force (N) it adds to the
+    /// more compressed front wheel's load, and takes from the other's, per metre that
+    /// their suspension compressions differ (N/m). Its roll stiffness is this times the
+    /// track squared (N m/rad). A wheel the bar lifts off the ground, or one in the air,
+    /// holds the bar on its spring alone, so the other wheel then gets
+    /// `k_bar Ks / (k_bar + Ks)` per metre of its own compression (`crate::anti_roll`).
+    /// Valid: [0, 1e8] N/m.
+    /// Sedan default: 0 N/m (none, as in the paper).
+    pub anti_roll_stiffness_front: f64,
+    /// Anti-roll bar of the rear axle (N/m), as `anti_roll_stiffness_front`.
+    /// Valid: [0, 1e8] N/m.
+    /// Sedan default: 0 N/m.
+    pub anti_roll_stiffness_rear: f64,
     /// Road-wheel angle of the front wheels at full steer (rad). Positive steer input
     /// turns left. Valid: [0, 1.2].
     /// Sedan default: 0.6 rad (34 deg).
@@ -434,6 +447,8 @@ impl VehicleParams {
             suspension_damping_ratio: damping_ratio,
             suspension_stiffness: 0.25 * mass * omega * omega,
             suspension_damping: 2.0 * damping_ratio * 0.25 * mass * omega,
+            anti_roll_stiffness_front: 0.0,
+            anti_roll_stiffness_rear: 0.0,
             max_steer_angle: 0.6,
             ackermann: 1.0,
             cornering_constant: 0.4,
@@ -670,6 +685,20 @@ impl VehicleParams {
                 )?;
             }
         }
+        check_range(
+            "anti_roll_stiffness_front",
+            self.anti_roll_stiffness_front,
+            0.0,
+            1e8,
+            false,
+        )?;
+        check_range(
+            "anti_roll_stiffness_rear",
+            self.anti_roll_stiffness_rear,
+            0.0,
+            1e8,
+            false,
+        )?;
         check_range("max_steer_angle", self.max_steer_angle, 0.0, 1.2, false)?;
         // Documented as [0, 1] but was never checked: NaN steered every front wheel NaN.
         check_range("ackermann", self.ackermann, 0.0, 1.0, false)?;

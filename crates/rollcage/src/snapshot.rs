@@ -37,7 +37,7 @@ pub enum SnapshotError {
     UnsupportedVersion {
         /// Version in the input.
         found: u32,
-        /// Version this build reads and writes.
+        /// The newest version this build reads (the one it writes).
         supported: u32,
     },
     /// The checksum does not match: the bytes were changed after they were written.
@@ -83,7 +83,7 @@ impl core::fmt::Display for SnapshotError {
             }
             SnapshotError::UnsupportedVersion { found, supported } => write!(
                 f,
-                "format version {found} is not supported (this build reads version {supported})"
+                "format version {found} is not supported (this build reads versions up to {supported})"
             ),
             SnapshotError::ChecksumMismatch { stored, computed } => write!(
                 f,
@@ -319,6 +319,18 @@ pub fn unframe<'a>(
     version: u32,
     what: &'static str,
 ) -> Result<&'a [u8], SnapshotError> {
+    unframe_versions(bytes, magic, version..=version, what).map(|(_, body)| body)
+}
+
+/// [`unframe`] for a reader of several format versions: any in `versions` is
+/// accepted, and returned with the body. A version outside it is
+/// [`SnapshotError::UnsupportedVersion`] naming the newest.
+pub fn unframe_versions<'a>(
+    bytes: &'a [u8],
+    magic: &[u8; 8],
+    versions: core::ops::RangeInclusive<u32>,
+    what: &'static str,
+) -> Result<(u32, &'a [u8]), SnapshotError> {
     if bytes.len() < 8 || &bytes[..8] != magic {
         let other = KNOWN_MAGICS
             .iter()
@@ -335,10 +347,10 @@ pub fn unframe<'a>(
     let found = r
         .u32()
         .map_err(|_| SnapshotError::Truncated { at: bytes.len() })?;
-    if found != version {
+    if !versions.contains(&found) {
         return Err(SnapshotError::UnsupportedVersion {
             found,
-            supported: version,
+            supported: *versions.end(),
         });
     }
     let body = r.bytes()?;
@@ -349,13 +361,14 @@ pub fn unframe<'a>(
     if stored != computed {
         return Err(SnapshotError::ChecksumMismatch { stored, computed });
     }
-    Ok(body)
+    Ok((found, body))
 }
 
 // ---------------------------------------------------------------------------------
 // Parameters, controls, states.
 
-/// Writes every field of `p` in declaration order (enums as one byte each).
+/// Writes every field of `p` (enums as one byte each), in declaration order but for the
+/// anti-roll bars, which come last ([`ParamsLayout::WithAntiRoll`]).
 pub fn write_params(w: &mut Writer, p: &VehicleParams) {
     w.f64(p.mass);
     for row in p.inertia_b.rows {
@@ -409,6 +422,19 @@ pub fn write_params(w: &mut Writer, p: &VehicleParams) {
     });
     w.bool(p.readings.friction_limit);
     w.f64(p.readings.cornering_speed_floor);
+    w.f64(p.anti_roll_stiffness_front);
+    w.f64(p.anti_roll_stiffness_rear);
+}
+
+/// Which fields a file's parameters hold: files written before the anti-roll bars
+/// (vehicle and batch snapshots of version 1, replays of versions 1 and 2) end at
+/// `readings.cornering_speed_floor`, and read as cars without bars.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamsLayout {
+    /// Without `anti_roll_stiffness_front` and `_rear` (both read as 0).
+    BeforeAntiRoll,
+    /// Every field, the bars last: what [`write_params`] writes.
+    WithAntiRoll,
 }
 
 fn enum_byte<T>(r: &mut Reader, field: &str, values: &[T]) -> Result<T, SnapshotError>
@@ -424,6 +450,23 @@ where
 
 /// Reads parameters written by [`write_params`] (not validated: the model does that).
 pub fn read_params(r: &mut Reader) -> Result<VehicleParams, SnapshotError> {
+    read_params_in(r, ParamsLayout::WithAntiRoll)
+}
+
+/// Reads parameters of `layout` (not validated: the model does that).
+pub fn read_params_in(
+    r: &mut Reader,
+    layout: ParamsLayout,
+) -> Result<VehicleParams, SnapshotError> {
+    let mut p = read_params_before_anti_roll(r)?;
+    if layout == ParamsLayout::WithAntiRoll {
+        p.anti_roll_stiffness_front = r.f64()?;
+        p.anti_roll_stiffness_rear = r.f64()?;
+    }
+    Ok(p)
+}
+
+fn read_params_before_anti_roll(r: &mut Reader) -> Result<VehicleParams, SnapshotError> {
     let mass = r.f64()?;
     let mut rows = [[0.0; 3]; 3];
     for row in &mut rows {
@@ -454,6 +497,8 @@ pub fn read_params(r: &mut Reader) -> Result<VehicleParams, SnapshotError> {
         suspension_damping_ratio: r.f64()?,
         suspension_stiffness: r.f64()?,
         suspension_damping: r.f64()?,
+        anti_roll_stiffness_front: 0.0,
+        anti_roll_stiffness_rear: 0.0,
         max_steer_angle: r.f64()?,
         ackermann: r.f64()?,
         cornering_constant: r.f64()?,

@@ -123,6 +123,12 @@ impl VehicleModel {
                 c[j] += self.damper[i] * lever[j];
             }
         }
+        // An anti-roll bar stiffens roll by its stiffness times the axle's track
+        // squared, and a corner moving alone by its stiffness.
+        for (axle, &bar) in self.anti_roll.iter().enumerate() {
+            let track = p.wheel_mounts_b[2 * axle].y - p.wheel_mounts_b[2 * axle + 1].y;
+            k[1] += bar * track * track;
+        }
         let inertia = [p.mass, p.inertia_b.rows[0][0], p.inertia_b.rows[1][1]];
         let names = ["heave", "roll", "pitch"];
         let modes = (0..3).map(|j| (names[j], k[j] / inertia[j], c[j] / inertia[j]));
@@ -130,7 +136,7 @@ impl VehicleModel {
         let corners = (0..4).map(|i| {
             (
                 "corner",
-                self.spring[i] / masses[i],
+                (self.spring[i] + self.anti_roll[i / 2]) / masses[i],
                 self.damper[i] / masses[i],
             )
         });

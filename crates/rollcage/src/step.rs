@@ -3,6 +3,7 @@
 //! -> gravity and air (eq. (11)-(12)) -> chassis contact (R8) -> integrate -> wheel spin.
 //! The batch steps many vehicles through exactly this function.
 
+use crate::anti_roll::anti_roll_bar_loads;
 use crate::body_forces::{air_drag, gravity_force};
 use crate::chassis_contact::add_chassis_contact;
 use crate::controls::{ControlError, Controls};
@@ -95,6 +96,35 @@ struct Contact {
     velocity: Vec3,
     compression: f64,
     load: f64,
+}
+
+/// Stage 2's anti-roll bars: each axle's loads from its wheels' suspension loads and
+/// compressions ([`anti_roll_bar_loads`]), before the ground takes them.
+#[cold]
+fn add_anti_roll_bars(model: &VehicleModel, contacts: &mut [Option<Contact>; WHEEL_COUNT]) {
+    for (axle, &stiffness) in model.anti_roll.iter().enumerate() {
+        if stiffness == 0.0 {
+            continue;
+        }
+        let (l, r) = (2 * axle, 2 * axle + 1);
+        let loads = anti_roll_bar_loads(
+            stiffness,
+            [model.spring[l], model.spring[r]],
+            [
+                contacts[l].map(|c| c.compression),
+                contacts[r].map(|c| c.compression),
+            ],
+            [
+                contacts[l].map_or(0.0, |c| c.load),
+                contacts[r].map_or(0.0, |c| c.load),
+            ],
+        );
+        for (c, load) in contacts[l..=r].iter_mut().zip(loads) {
+            if let Some(c) = c {
+                c.load = load;
+            }
+        }
+    }
 }
 
 /// Stage 1: the ground under each wheel, by reading R1.
@@ -312,6 +342,19 @@ fn step_unchecked(
             compression,
             v_damp.dot(ground.normal),
         );
+        contacts[i] = Some(Contact {
+            ground,
+            velocity,
+            compression,
+            load,
+        });
+    }
+    // Anti-roll bars move load across each axle (beyond the paper; none by default).
+    if model.anti_roll != [0.0; 2] {
+        add_anti_roll_bars(model, &mut contacts);
+    }
+    for c in contacts.iter_mut().flatten() {
+        let (ground, load) = (c.ground, c.load);
         // A mount inside the ground (the cast met it at its origin) pushes only as far as
         // its suspension axis faces the ground: for a car on its side, whose wheels stick
         // out past its box, the axis lies along the ground, and the full bump-stop load
@@ -330,12 +373,7 @@ fn step_unchecked(
         };
         wrench.add_at(ground.normal * load, ground.point, body.position);
         total_load += load;
-        contacts[i] = Some(Contact {
-            ground,
-            velocity,
-            compression,
-            load,
-        });
+        c.load = load;
     }
     let touching = contacts
         .iter()

@@ -271,7 +271,9 @@ impl Vehicle {
 /// Magic of [`VehicleSnapshot::to_bytes`]: "RCVEHICL".
 pub const VEHICLE_SNAPSHOT_MAGIC: [u8; 8] = *b"RCVEHICL";
 /// Version of the byte format of [`VehicleSnapshot`]; bumped on any layout change.
-pub const VEHICLE_SNAPSHOT_VERSION: u32 = 1;
+/// Version 2 added the anti-roll bars to the parameters; version 1 files are still
+/// read, as cars without bars.
+pub const VEHICLE_SNAPSHOT_VERSION: u32 = 2;
 
 /// What [`Vehicle::snapshot`] saves: the model, the state, the held controls and the
 /// fixed-step clock (with its accumulated frame time): everything that decides how the
@@ -317,15 +319,20 @@ impl VehicleSnapshot {
     /// clock's step valid, its most steps per frame 1 to [`crate::MAX_STEPS_PER_FRAME`]
     /// and its accumulated time finite and in `[0, dt)`.
     pub fn from_bytes(bytes: &[u8]) -> Result<VehicleSnapshot, SnapshotError> {
-        let body = snapshot::unframe(
+        let (version, body) = snapshot::unframe_versions(
             bytes,
             &VEHICLE_SNAPSHOT_MAGIC,
-            VEHICLE_SNAPSHOT_VERSION,
+            1..=VEHICLE_SNAPSHOT_VERSION,
             VEHICLE_SNAPSHOT_NAME,
         )?;
+        let layout = if version == 1 {
+            snapshot::ParamsLayout::BeforeAntiRoll
+        } else {
+            snapshot::ParamsLayout::WithAntiRoll
+        };
         let bad = |m: String| SnapshotError::Invalid(m);
         let mut r = Reader::new(body);
-        let params = snapshot::read_params(&mut r)?;
+        let params = snapshot::read_params_in(&mut r, layout)?;
         let model = VehicleModel::new(params).map_err(|e| bad(e.to_string()))?;
         let controls = snapshot::read_controls(&mut r)?;
         let state = snapshot::read_state(&mut r)?;

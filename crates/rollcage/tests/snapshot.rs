@@ -215,14 +215,14 @@ fn a_newer_version_or_a_foreign_file_is_named_in_the_error() {
             supported: BATCH_SNAPSHOT_VERSION
         }
     );
-    assert!(err.to_string().contains("version 2"), "{err}");
+    assert!(err.to_string().contains("version 3"), "{err}");
     let err = BatchSnapshot::from_bytes(b"PK\x03\x04 a zip file, say").unwrap_err();
     assert!(matches!(err, SnapshotError::WrongMagic { .. }), "{err}");
 }
 
 /// Re-frames a changed body with a valid checksum, so only the content checks stand.
 fn reframed(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
-    let mut body = snapshot::unframe(bytes, &BATCH_SNAPSHOT_MAGIC, 1, "x")
+    let mut body = snapshot::unframe(bytes, &BATCH_SNAPSHOT_MAGIC, BATCH_SNAPSHOT_VERSION, "x")
         .unwrap()
         .to_vec();
     edit(&mut body);
@@ -240,7 +240,7 @@ fn well_framed_but_impossible_content_is_refused() {
     assert!(err.to_string().contains("mass"), "{err}");
     // The last 8 bytes of the body are the last wheel's spin rate: make the state NaN
     // elsewhere, in the first row's position x (right after the row header and controls).
-    let body_len = snapshot::unframe(&bytes, &BATCH_SNAPSHOT_MAGIC, 1, "x")
+    let body_len = snapshot::unframe(&bytes, &BATCH_SNAPSHOT_MAGIC, BATCH_SNAPSHOT_VERSION, "x")
         .unwrap()
         .len();
     let state_bytes = state_len();
@@ -441,8 +441,8 @@ fn a_vehicle_snapshot_round_trips_every_preset_and_reading_exactly() {
             assert_eq!(back.clock.accumulated(), car.snapshot().clock.accumulated());
             assert_eq!(Vehicle::from_bytes(&bytes).unwrap().to_bytes(), bytes);
             // Size: the frame, the parameters, controls, state and 20 bytes of clock
-            // (1206 bytes, as docs/reliability.md says).
-            assert_eq!(bytes.len(), 1206);
+            // (1222 bytes, as docs/reliability.md says).
+            assert_eq!(bytes.len(), 1222);
             assert_eq!(
                 bytes.len(),
                 snapshot::FRAME_OVERHEAD
@@ -521,9 +521,14 @@ fn a_batch_snapshot_is_not_a_vehicle_snapshot_nor_the_other_way_round() {
 
 /// Re-frames a changed vehicle body with a valid checksum.
 fn vehicle_reframed(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
-    let mut body = snapshot::unframe(bytes, &VEHICLE_SNAPSHOT_MAGIC, 1, "x")
-        .unwrap()
-        .to_vec();
+    let mut body = snapshot::unframe(
+        bytes,
+        &VEHICLE_SNAPSHOT_MAGIC,
+        VEHICLE_SNAPSHOT_VERSION,
+        "x",
+    )
+    .unwrap()
+    .to_vec();
     edit(&mut body);
     snapshot::frame(&VEHICLE_SNAPSHOT_MAGIC, VEHICLE_SNAPSHOT_VERSION, &body)
 }
@@ -631,7 +636,7 @@ fn fixed_batch() -> Batch {
 fn snapshot_bytes_are_the_same_on_every_platform() {
     let bytes = fixed_batch().snapshot().to_bytes();
     assert_eq!(&bytes[..8], b"RCBATCH\0");
-    assert_eq!(&bytes[8..12], &[1, 0, 0, 0], "version 1, little-endian");
+    assert_eq!(&bytes[8..12], &[2, 0, 0, 0], "version 2, little-endian");
     let body_len = (bytes.len() - 28) as u64;
     assert_eq!(&bytes[12..20], &body_len.to_le_bytes());
     let got = (
@@ -641,10 +646,71 @@ fn snapshot_bytes_are_the_same_on_every_platform() {
     );
     assert_eq!(
         got,
-        (2436, 0xfe9f_e5c5_2978_5aab, 0x7f5e_d6d2_bacc_b446),
+        (2468, 0x9d37_f444_753c_07d7, 0x7f5e_d6d2_bacc_b446),
         "(length, FNV-1a of the bytes, demo terrain fingerprint) as {got:#x?}"
     );
     // And the bytes read back to the same batch.
     let back = BatchSnapshot::from_bytes(&bytes).unwrap();
     assert_eq!(back.to_bytes(), bytes);
+}
+
+/// `bytes` (a version-2 snapshot of `magic`) as version 1 wrote it: each parameter
+/// block, which starts at one of `params_at` (offsets in the body), without the two
+/// anti-roll bar values (16 bytes) at its end.
+fn as_version_1(bytes: &[u8], magic: &[u8; 8], params_at: &[usize]) -> Vec<u8> {
+    let body = snapshot::unframe(bytes, magic, 2, "x").unwrap();
+    let n = params_len();
+    let mut old = Vec::new();
+    let mut from = 0;
+    for &at in params_at {
+        old.extend_from_slice(&body[from..at + n - 16]);
+        from = at + n;
+    }
+    old.extend_from_slice(&body[from..]);
+    snapshot::frame(magic, 1, &old)
+}
+
+#[test]
+fn a_car_keeps_its_anti_roll_bars_through_a_snapshot_and_a_version_1_file_reads_as_one_without() {
+    let terrain = scenes::demo();
+    let drive = |p: VehicleParams| {
+        let mut car = Vehicle::new(p).unwrap();
+        car.place_on_ground(&terrain, 10.0, -3.0, 1.0, 0.2);
+        car.set_controls(Controls {
+            throttle: 0.7,
+            steer: -0.4,
+            ..Controls::default()
+        })
+        .unwrap();
+        for _ in 0..40 {
+            car.advance(&terrain, 0.0123);
+        }
+        car
+    };
+    let barred = VehicleParams {
+        anti_roll_stiffness_front: 25_000.0,
+        anti_roll_stiffness_rear: 8_000.0,
+        ..VehicleParams::suv()
+    };
+    let car = drive(barred.clone());
+    let back = Vehicle::from_bytes(&car.to_bytes()).unwrap();
+    assert_eq!(back.params(), &barred);
+    assert_eq!(back.to_bytes(), car.to_bytes());
+    // A file written before the bars (version 1: the parameters end 16 bytes sooner) is
+    // the same car without them, written again as version 2.
+    let plain = drive(VehicleParams::suv());
+    let old = as_version_1(&plain.to_bytes(), &VEHICLE_SNAPSHOT_MAGIC, &[0]);
+    assert_eq!(old.len(), plain.to_bytes().len() - 16);
+    assert_eq!(
+        Vehicle::from_bytes(&old).unwrap().to_bytes(),
+        plain.to_bytes()
+    );
+    // A batch snapshot of version 1 likewise: after the terrain fingerprint (8) and the
+    // model count (8), each model's parameters.
+    let batch = fixed_batch();
+    let n_models = batch.models().len();
+    let at: Vec<usize> = (0..n_models).map(|k| 16 + k * params_len()).collect();
+    let old = as_version_1(&batch.snapshot().to_bytes(), &BATCH_SNAPSHOT_MAGIC, &at);
+    let back = BatchSnapshot::from_bytes(&old).unwrap();
+    assert_eq!(back.to_bytes(), batch.snapshot().to_bytes());
 }

@@ -85,6 +85,10 @@ class VehicleParams:
     """Ks, N/m per wheel (stiffness_and_damping mode)"""
     suspension_damping: float
     """Kd, N s/m per wheel (stiffness_and_damping mode)"""
+    anti_roll_stiffness_front: float
+    """N/m of left-right compression difference, front axle's anti-roll bar; 0 = none"""
+    anti_roll_stiffness_rear: float
+    """N/m, rear axle's anti-roll bar; 0 = none"""
     max_steer_angle: float
     """rad, [0, 1.2]: road-wheel angle at full steer"""
     ackermann: float
