@@ -1,12 +1,13 @@
 //! Times a batch on the benchmark hills on one thread, for instruction counts under
 //! callgrind (run it with `CALLS` and with 0, and subtract the set-up):
-//! `batch_probe N STEPS_PER_CALL CALLS [compact|whole] [THREADS] [contact|alone] [mesh]` steps N cars `CALLS`
+//! `batch_probe N STEPS_PER_CALL CALLS [compact|whole] [THREADS] [contact|alone] [mesh|hills] [bars]` steps N cars `CALLS`
 //! times by `STEPS_PER_CALL` steps of 1/240 s after one second of warm-up, with the
 //! controls set once; `compact` drops the wheels' world vectors
 //! (`Batch::set_keep_wheel_vectors(false)`); `THREADS` (default 1) is `Batch::set_threads`;
 //! `contact` turns vehicle contact on after the warm-up (the benchmark's cars are spread
 //! over the hills, so this counts the broad phase, not collisions); `mesh` drives on the
-//! same hills as a triangle mesh (`TriangleMesh::from_heightfield`). It ends by printing
+//! same hills as a triangle mesh (`TriangleMesh::from_heightfield`); `bars` gives the sedan
+//! anti-roll bars (20 000 N/m front, 10 000 N/m rear). It ends by printing
 //! a hash of every car's final state, so a change can be checked bit for bit.
 use std::sync::Arc;
 
@@ -28,9 +29,12 @@ fn main() {
     let mut b = Batch::new(Arc::new(terrain));
     b.set_threads(threads).unwrap();
     b.set_keep_wheel_vectors(!compact);
-    let m = b
-        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
-        .unwrap();
+    let mut params = VehicleParams::sedan();
+    if args.get(8).is_some_and(|s| s == "bars") {
+        params.anti_roll_stiffness_front = 20_000.0;
+        params.anti_roll_stiffness_rear = 10_000.0;
+    }
+    let m = b.add_model(VehicleModel::new(params).unwrap()).unwrap();
     for i in 0..n {
         let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
         let id = b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
