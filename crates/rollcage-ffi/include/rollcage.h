@@ -93,6 +93,9 @@
 // `uint32_t` fields at the end of [`RcParams`].
 #define RC_PARAMS_WORDS 6
 
+// Most rangefinders one `rc_world_rangefinders` call reads per vehicle.
+#define RC_MAX_RANGEFINDERS 4096
+
 // What a call did.
 typedef enum {
   // Success.
@@ -743,6 +746,22 @@ RcStatus rc_world_interpolation_alpha(RcWorld world, double *out);
 // by the part `alpha` of the spin the step gave it (so a wheel spinning over half a
 // turn a step is not drawn turning back). `len` is the buffer's length in doubles.
 RcStatus rc_world_write_poses(RcWorld world, double alpha, double *out, size_t len);
+
+// Reads `count` rangefinders on every vehicle: ray k starts at `origins_b[3k..3k+3]`
+// (m, body frame, from the centre of mass) and points along `directions_b[3k..3k+3]`
+// (body frame, any length above 1e-9). `out` (`len` doubles, at least vehicle count x
+// `count`) gets, vehicle by vehicle, each ray's distance (m) to the first ground or
+// primitive within `range` (m, (0, 1e4]): `INFINITY` where it meets none, 0 where the
+// origin is inside one. Other vehicles are not seen. A non-finite origin, a bad
+// direction or range, or `count` over [`RC_MAX_RANGEFINDERS`] is
+// `RC_STATUS_INVALID_ARGUMENT` naming it; nothing is written then.
+RcStatus rc_world_rangefinders(RcWorld world,
+                               const double *origins_b,
+                               const double *directions_b,
+                               uint32_t count,
+                               double range,
+                               double *out,
+                               size_t len);
 
 // Writes a 64-bit FNV-1a hash of the exact bits of every vehicle's state (position,
 // rotation, velocities, wheel loads, compressions and spins, times) to `out`: equal

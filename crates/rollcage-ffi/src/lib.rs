@@ -33,7 +33,8 @@ use rollcage::math::Mat3;
 use rollcage::terrain::{FrictionMap, Heightfield, Primitive, Surface, Terrain, TriangleMesh};
 use rollcage::{
     scenes, ChassisBox, Controls, DampingVelocityReading, DriveLayout, GroundPlaneReading,
-    ModelReadings, Quat, SpringMode, Vec3, VehicleParams, VehicleSnapshot, VehicleState,
+    ModelReadings, Quat, Rangefinder, SpringMode, Vec3, VehicleParams, VehicleSnapshot,
+    VehicleState,
 };
 
 use world::World;
@@ -1959,6 +1960,49 @@ pub unsafe extern "C" fn rc_world_write_poses(
             let buf = out_slice(out, len, w.vehicle_count() * RC_POSE_DOUBLES, "out")?;
             w.write_poses(alpha, buf);
             Ok(())
+        })
+    })
+}
+
+/// Most rangefinders one `rc_world_rangefinders` call reads per vehicle.
+pub const RC_MAX_RANGEFINDERS: u32 = 4096;
+
+/// Reads `count` rangefinders on every vehicle: ray k starts at `origins_b[3k..3k+3]`
+/// (m, body frame, from the centre of mass) and points along `directions_b[3k..3k+3]`
+/// (body frame, any length above 1e-9). `out` (`len` doubles, at least vehicle count x
+/// `count`) gets, vehicle by vehicle, each ray's distance (m) to the first ground or
+/// primitive within `range` (m, (0, 1e4]): `INFINITY` where it meets none, 0 where the
+/// origin is inside one. Other vehicles are not seen. A non-finite origin, a bad
+/// direction or range, or `count` over [`RC_MAX_RANGEFINDERS`] is
+/// `RC_STATUS_INVALID_ARGUMENT` naming it; nothing is written then.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_rangefinders(
+    world: RcWorld,
+    origins_b: *const f64,
+    directions_b: *const f64,
+    count: u32,
+    range: f64,
+    out: *mut f64,
+    len: usize,
+) -> RcStatus {
+    guard(|| {
+        if count > RC_MAX_RANGEFINDERS {
+            return Err(Error::new(
+                RcStatus::InvalidArgument,
+                format!("`count` = {count}: at most {RC_MAX_RANGEFINDERS} rangefinders a call"),
+            ));
+        }
+        let k = count as usize;
+        let origins = in_slice(origins_b, 3 * k, "origins_b")?;
+        let directions = in_slice(directions_b, 3 * k, "directions_b")?;
+        let rays: Vec<Rangefinder> = origins
+            .chunks_exact(3)
+            .zip(directions.chunks_exact(3))
+            .map(|(o, d)| Rangefinder::new(v3([o[0], o[1], o[2]]), v3([d[0], d[1], d[2]])))
+            .collect();
+        registry::with(world, |w| {
+            let buf = out_slice(out, len, w.vehicle_count() * k, "out")?;
+            w.rangefinders(&rays, range, buf)
         })
     })
 }

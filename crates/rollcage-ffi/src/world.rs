@@ -11,7 +11,8 @@ use rollcage::snapshot::{write_params, Writer};
 use rollcage::terrain::FrictionMap;
 use rollcage::{
     interpolated_pose, spawn_state, spawn_state_below, Controls, FixedStepClock, Ground, Quat,
-    Terrain, TriangleMesh, Vec3, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
+    Rangefinder, Terrain, TriangleMesh, Vec3, VehicleModel, VehicleParams, VehicleSnapshot,
+    VehicleState,
 };
 
 use crate::autopilot::Autopilot;
@@ -557,6 +558,17 @@ impl World {
     /// Interpolation fraction of the clock.
     pub fn alpha(&self) -> f64 {
         self.clock.alpha()
+    }
+
+    /// Rangefinder readings of every vehicle (`Batch::rangefinders`), `rays.len()` per
+    /// vehicle in `out`; a bad ray or range is `RC_STATUS_INVALID_ARGUMENT`.
+    pub fn rangefinders(&self, rays: &[Rangefinder], range: f64, out: &mut [f64]) -> Result<()> {
+        self.batch
+            .rangefinders(rays, range, out)
+            .map_err(|e| match e {
+                BatchError::Rangefinder(e) => Error::new(RcStatus::InvalidArgument, e.to_string()),
+                e => internal(e),
+            })
     }
 
     /// Poses of every vehicle between the previous and the current state.

@@ -105,6 +105,17 @@ const REAL: &[u8] = b"biuf";
 /// (`width == 0` means a 1-D array of `rows`). With `broadcast`, a single row shaped
 /// (`width`,) (or a scalar, for 1-D) is repeated for every row. `meaning` names the
 /// columns in the error message, e.g. "[throttle, brake, steer]".
+/// The length of `obj`'s first axis: an array's first dimension or a sequence's length
+/// (0 when it has neither; [`with_rows`] then names what shape it wants).
+pub(crate) fn leading_len(obj: &Bound<'_, PyAny>) -> usize {
+    obj.getattr("shape")
+        .ok()
+        .and_then(|s| s.extract::<Vec<usize>>().ok())
+        .and_then(|s| s.first().copied())
+        .or_else(|| obj.len().ok())
+        .unwrap_or(0)
+}
+
 pub(crate) fn with_rows<R>(
     obj: &Bound<'_, PyAny>,
     name: &str,

@@ -9,11 +9,11 @@ use pyo3::pybacked::PyBackedBytes;
 use pyo3::types::{PyBytes, PyTuple};
 use rollcage::snapshot::{write_params, Writer};
 use rollcage::{
-    spawn_state, Batch, BatchSnapshot, Controls, Field, FixedStepClock, ModelId, Quat, Vec3,
-    VehicleId, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
+    spawn_state, Batch, BatchSnapshot, Controls, Field, FixedStepClock, ModelId, Quat, Rangefinder,
+    Vec3, VehicleId, VehicleModel, VehicleParams, VehicleSnapshot, VehicleState,
 };
 
-use crate::arrays::{bools, count, indices, with_out, with_rows};
+use crate::arrays::{bools, count, indices, leading_len, with_out, with_rows};
 use crate::errors::{batch_err, value_err};
 use crate::guard;
 use crate::params::PyVehicleParams;
@@ -756,6 +756,56 @@ impl PyBatch {
         self.terrain_obj.clone_ref(py)
     }
 
+    /// Rangefinder readings (m), (N, K): ray k starts at `origins_b[k]` (m, body frame,
+    /// from the centre of mass) and points along `directions_b[k]` (body frame, any
+    /// length > 1e-9), both (K, 3); the reading is the distance along it to the first
+    /// ground or primitive within `range` (m, (0, 1e4]), `inf` where there is none, 0
+    /// where the origin is inside one. Other cars are not seen. `out=`: a float64
+    /// (N, K) array to fill instead. ValueError naming the bad ray, range or `out`.
+    #[pyo3(signature = (origins_b, directions_b, range, out = None))]
+    fn rangefinders<'py>(
+        &self,
+        py: Python<'py>,
+        origins_b: &Bound<'py, PyAny>,
+        directions_b: &Bound<'py, PyAny>,
+        range: f64,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let k = leading_len(origins_b);
+        let n = self.inner.len();
+        let batch = &self.inner;
+        with_rows(origins_b, "origins_b", k, 3, false, "[x, y, z]", |o| {
+            with_rows(
+                directions_b,
+                "directions_b",
+                k,
+                3,
+                false,
+                "[x, y, z]",
+                |d| {
+                    let rays: Vec<Rangefinder> = o
+                        .chunks_exact(3)
+                        .zip(d.chunks_exact(3))
+                        .map(|(o, d)| {
+                            Rangefinder::new(
+                                Vec3::new(o[0], o[1], o[2]),
+                                Vec3::new(d[0], d[1], d[2]),
+                            )
+                        })
+                        .collect();
+                    with_out(py, out, n, k, false, |buf| {
+                        guard(|| {
+                            batch
+                                .rangefinders(&rays, range, buf)
+                                .map_err(|e| batch_err(e, ""))
+                        })
+                    })
+                },
+            )
+        })
+        .map(Bound::unbind)
+    }
+
     /// Centre-of-mass positions (m, world), (N, 3). `out=`: a float64 (N, 3) array to
     /// fill (no allocation) and return.
     #[pyo3(signature = (out = None))]
@@ -1183,14 +1233,4 @@ impl PyBatch {
             self.dt
         )
     }
-}
-
-/// Rows of an array-like: its first dimension (0 for a scalar).
-fn leading_len(obj: &Bound<'_, PyAny>) -> usize {
-    obj.getattr("shape")
-        .ok()
-        .and_then(|s| s.extract::<Vec<usize>>().ok())
-        .and_then(|s| s.first().copied())
-        .or_else(|| obj.len().ok())
-        .unwrap_or(0)
 }

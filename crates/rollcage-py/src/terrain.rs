@@ -12,7 +12,10 @@ use rollcage::{
     TriangleMesh, Vec3,
 };
 
-use crate::arrays::{grid_f64, grid_i64, with_out, with_rows};
+use crate::arrays::{grid_f64, grid_i64, leading_len, with_out, with_rows};
+
+/// A ray's hit as Python sees it: distance (m), point (m), unit normal, Kf.
+type RayHit = (f64, (f64, f64, f64), (f64, f64, f64), f64);
 use crate::errors::value_err;
 use crate::guard;
 
@@ -531,6 +534,36 @@ impl PyTerrain {
             .map(|s| (s.height, (s.normal.x, s.normal.y, s.normal.z), s.friction))
     }
 
+    /// The first ground or primitive the ray from `origin` (m, world) along `direction`
+    /// (world, any length > 1e-9) meets within `max_distance` (m, (0, 1e4]):
+    /// (distance m, point (x, y, z) m, unit normal, Kf), the distance 0 where the
+    /// origin is inside a solid; None where it meets nothing. ValueError for a
+    /// non-finite origin, a bad direction or distance.
+    fn raycast(
+        &self,
+        origin: (f64, f64, f64),
+        direction: (f64, f64, f64),
+        max_distance: f64,
+    ) -> PyResult<Option<RayHit>> {
+        let o = Vec3::new(origin.0, origin.1, origin.2);
+        let d = Vec3::new(direction.0, direction.1, direction.2);
+        let unit = rollcage::rangefinder::checked_ray(o, d, max_distance).map_err(|e| {
+            value_err(match e {
+                rollcage::RangefinderError::BadOrigin { .. } => "`origin` must be finite".into(),
+                rollcage::RangefinderError::BadDirection { .. } => {
+                    "`direction` must be finite and longer than 1e-9".into()
+                }
+                e => format!("`max_distance`: {e}"),
+            })
+        })?;
+        Ok(
+            rollcage::rangefinder::first_hit(&self.inner, o, unit, max_distance).map(|h| {
+                let v = |v: Vec3| (v.x, v.y, v.z);
+                (h.distance, v(h.point), v(h.normal), h.friction)
+            }),
+        )
+    }
+
     /// Heights (m) under many points: `xy` shaped (M, 2) (m, world) -> (M,), NaN where
     /// there is no ground. `out=`: a float64 (M,) array to fill instead.
     #[pyo3(signature = (xy, out = None))]
@@ -540,13 +573,7 @@ impl PyTerrain {
         xy: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let m = xy
-            .getattr("shape")
-            .ok()
-            .and_then(|s| s.extract::<Vec<usize>>().ok())
-            .and_then(|s| s.first().copied())
-            .or_else(|| xy.len().ok())
-            .unwrap_or(0);
+        let m = leading_len(xy);
         with_rows(xy, "xy", m, 2, false, "[x, y]", |pts| {
             with_out(py, out, m, 1, true, |o| {
                 for (h, p) in o.iter_mut().zip(pts.chunks_exact(2)) {

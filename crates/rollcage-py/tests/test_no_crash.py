@@ -41,6 +41,11 @@ def calls(b):
         lambda g: setattr(b, "wheel_vectors", g), lambda g: b.read_fields(g),
         lambda g: b.read_fields(["time"], rows=g),
         lambda g: setattr(b, "vehicle_contact", g), lambda g: b.vehicle_contact_points(g),
+        lambda g: b.rangefinders(g, [[1.0, 0.0, 0.0]], 10.0), lambda g: b.rangefinders([[0.0, 0.0, 0.0]], g, 10.0),
+        lambda g: b.rangefinders([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], g),
+        lambda g: b.rangefinders([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], 10.0, out=g),
+        lambda g: Terrain.flat().raycast(g, (1.0, 0.0, 0.0), 10.0), lambda g: Terrain.flat().raycast((0.0, 0.0, 1.0), g, 10.0),
+        lambda g: Terrain.flat().raycast((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), g),
     ]
 
 

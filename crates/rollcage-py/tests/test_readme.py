@@ -24,16 +24,17 @@ PYTHON_DOC = README.parent / "docs" / "python.md"
 
 
 def test_the_python_doc_examples_run():
-    # docs/python.md's API, collision and snapshot examples, each in a fresh scope, as written
+    # docs/python.md's API, collision, rangefinder and snapshot examples, each in a fresh scope, as written
     # (the third one asserts that a restored and a pickled car step on bit for bit).
     blocks = re.findall(r"```python\n(.*?)```", PYTHON_DOC.read_text(), re.S)
-    assert len(blocks) == 3, "docs/python.md has its API, collision and snapshot examples"
+    assert len(blocks) == 4, "docs/python.md has its API, collision, rangefinder and snapshot examples"
     scopes = []
     for block in blocks:
         scope: dict = {}
         exec(compile(block, str(PYTHON_DOC), "exec"), scope)
         scopes.append(scope)
-    api, collision, snap = scopes
+    api, collision, rays, snap = scopes
+    assert rays["d"].shape == (4, 9) and np.all(rays["obs"] <= 1.0)
     assert collision["penalty"][0] > 7.0  # as its assert says
     assert api["pos"].shape == (2, 3) and np.all(np.isfinite(api["q"]))
     assert len(snap["data"]) == 1222  # as its comment says

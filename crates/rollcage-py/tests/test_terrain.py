@@ -212,3 +212,57 @@ def test_bad_terrain_input_is_refused_by_name():
         FrictionMap(np.array([[300]]), 1.0)
     with pytest.raises(ValueError, match="angle"):
         Terrain.slope(2.0)
+
+
+def test_a_ray_meets_the_ground_and_a_box_where_geometry_says_and_refuses_bad_arguments():
+    # Down at 30 degrees from 3 m over flat ground: 3 / sin(30 deg) = 6 m away.
+    t = Terrain.flat().with_box((20.0, 0.0, 1.0), (0.5, 4.0, 1.0))
+    d, point, normal, kf = t.raycast((0.0, 0.0, 3.0), (np.cos(np.pi / 6), 0.0, -0.5), 100.0)
+    assert d == pytest.approx(6.0, abs=1e-12) and point[2] == pytest.approx(0.0, abs=1e-12)
+    assert normal == pytest.approx((0.0, 0.0, 1.0)) and 0.0 < kf <= 1.0
+    # Level at 1 m towards the box: its face at x = 19.5 m, facing -x.
+    d, point, normal, _ = t.raycast((0.0, 0.0, 1.0), (2.0, 0.0, 0.0), 100.0)
+    assert d == pytest.approx(19.5, abs=1e-12) and normal == pytest.approx((-1.0, 0.0, 0.0))
+    assert t.raycast((0.0, 0.0, 1.0), (0.0, 0.0, 1.0), 100.0) is None  # up into the sky
+    assert t.raycast((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), 10.0) is None  # short of the box
+    assert t.raycast((0.0, 0.0, -1.0), (1.0, 0.0, 0.0), 10.0)[0] == 0.0  # inside the ground
+    for bad in [((np.nan, 0.0, 0.0), (1.0, 0.0, 0.0), 1.0, "origin"),
+                ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 1.0, "direction"),
+                ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 0.0, "max_distance"),
+                ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 1e5, "max_distance")]:
+        with pytest.raises(ValueError, match=bad[3]):
+            t.raycast(*bad[:3])
+
+
+def test_rangefinders_fixed_to_each_car_read_the_distance_to_the_ground_ahead():
+    # Two sedans parked on flat ground, one turned round; a ray from 2 m ahead of the
+    # centre of mass, pointing forward and down at 0.2 rad, meets the ground at the
+    # origin's height over sin(0.2) along it, whichever way the car faces.
+    b = Batch(Terrain.flat())
+    sedan = b.add_model(VehicleParams.sedan())
+    b.add(sedan, x=0.0, yaw=0.0)
+    b.add(sedan, x=50.0, yaw=np.pi)
+    b.step(480)
+    origins = np.array([[2.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    directions = np.array([[np.cos(0.2), 0.0, -np.sin(0.2)], [0.0, 0.0, 1.0]])
+    d = b.rangefinders(origins, directions, 50.0)
+    assert d.shape == (2, 2)
+    # The ray in the world: body to world by each car's quaternion [x, y, z, w].
+    for car, (p, q) in enumerate(zip(b.positions(), b.quaternions())):
+        o = p + rotate(q, origins[0])
+        u = rotate(q, directions[0])
+        assert d[car, 0] == pytest.approx(o[2] / -u[2], abs=1e-9)  # one cast's rounding
+    assert np.all(np.isinf(d[:, 1]))  # straight up: nothing
+    out = np.empty((2, 2))
+    assert b.rangefinders(origins, directions, 50.0, out=out) is out
+    with pytest.raises(ValueError, match="rangefinder 1"):
+        b.rangefinders(origins, [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]], 50.0)
+    with pytest.raises(ValueError, match="range"):
+        b.rangefinders(origins, directions, -1.0)
+
+
+def rotate(q, v):
+    """``v`` turned by the unit quaternion ``q`` = [x, y, z, w]."""
+    r, w = np.asarray(q[:3]), q[3]
+    t = 2.0 * np.cross(r, v)
+    return np.asarray(v) + w * t + np.cross(r, t)

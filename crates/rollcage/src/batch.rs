@@ -25,6 +25,7 @@
 //! segment of them first, when the `parallel` feature is on and more than one thread is
 //! asked for.
 
+use crate::rangefinder::{checked_rangefinders, read_rangefinders, Rangefinder, RangefinderError};
 use std::sync::Arc;
 
 use crate::batch_rows::{each, CompactState, Row, Rows};
@@ -157,6 +158,8 @@ pub enum BatchError {
     /// Room asked for more overlapping pairs than [`MAX_CONTACT_PAIRS`] (the count asked
     /// for).
     TooManyContactPairs(usize),
+    /// A rangefinder or its range was refused.
+    Rangefinder(RangefinderError),
 }
 
 impl core::fmt::Display for BatchError {
@@ -196,6 +199,7 @@ impl core::fmt::Display for BatchError {
                     "room for {n} contact pairs asked for; at most {MAX_CONTACT_PAIRS}"
                 )
             }
+            BatchError::Rangefinder(e) => e.fmt(f),
         }
     }
 }
@@ -1497,6 +1501,36 @@ impl Batch {
             return Ok(());
         }
         each!(&self.rows, rows => read_and_visit(fields, w, 0, rows, out, user, &f));
+        Ok(())
+    }
+
+    /// Rangefinder readings of every car (`crate::rangefinder`): row `r` of `out`
+    /// (shaped (N, K), K = `rays.len()`) holds the distance (m) from each ray's origin
+    /// on car `r` along its direction (both fixed to the body) to the first ground or
+    /// primitive within `range` (m), `f64::INFINITY` where there is none, 0 where the
+    /// origin is inside one. Other cars are not seen. Refused before anything is
+    /// written: a non-finite origin, a direction not finite or shorter than 1e-9, a
+    /// range outside (0, [`crate::rangefinder::MAX_RANGE`]] m, or a wrong `out` length.
+    pub fn rangefinders(
+        &self,
+        rays: &[Rangefinder],
+        range: f64,
+        out: &mut [f64],
+    ) -> Result<(), BatchError> {
+        let unit = checked_rangefinders(rays, range).map_err(BatchError::Rangefinder)?;
+        let k = rays.len();
+        if out.len() != self.len() * k {
+            return Err(BatchError::WrongLength {
+                expected: self.len() * k,
+                got: out.len(),
+            });
+        }
+        if k == 0 {
+            return Ok(());
+        }
+        for (row, o) in out.chunks_exact_mut(k).enumerate() {
+            read_rangefinders(&self.terrain, &self.state_at(row), unit.clone(), range, o);
+        }
         Ok(())
     }
 

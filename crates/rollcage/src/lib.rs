@@ -42,6 +42,7 @@ mod integrator;
 pub mod math;
 pub mod model;
 pub mod params;
+pub mod rangefinder;
 mod rigid_body;
 pub mod scenes;
 pub mod snapshot;
@@ -68,6 +69,7 @@ pub use params::{
     ChassisBox, DampingVelocityReading, DriveLayout, GroundPlaneReading, ModelReadings, ParamError,
     SpringMode, VehicleParams, WHEEL_COUNT, WHEEL_NAMES,
 };
+pub use rangefinder::{Rangefinder, RangefinderError};
 pub use snapshot::SnapshotError;
 pub use spec::{VehicleSpec, MAX_SPEC_LATERAL_G};
 pub use stability::StabilityWarning;

@@ -214,6 +214,29 @@ impl Vehicle {
         interpolated_pose(&self.model, &self.previous_state(), &self.state, alpha)
     }
 
+    /// Rangefinder readings of this car on `terrain` (`crate::rangefinder`): `out[k]` is
+    /// the distance (m) from ray `k`'s origin along its direction (both fixed to the
+    /// body) to the first ground or primitive within `range` (m), `f64::INFINITY` where
+    /// there is none. The same values as [`crate::Batch::rangefinders`] for this state.
+    /// Refused, with nothing written, as there, and where `out.len()` is not `rays.len()`.
+    pub fn rangefinders(
+        &self,
+        terrain: &Terrain,
+        rays: &[crate::rangefinder::Rangefinder],
+        range: f64,
+        out: &mut [f64],
+    ) -> Result<(), crate::rangefinder::RangefinderError> {
+        let unit = crate::rangefinder::checked_rangefinders(rays, range)?;
+        if out.len() != rays.len() {
+            return Err(crate::rangefinder::RangefinderError::WrongLength {
+                expected: rays.len(),
+                got: out.len(),
+            });
+        }
+        crate::rangefinder::read_rangefinders(terrain, &self.state, unit, range, out);
+        Ok(())
+    }
+
     /// Pose of wheel `i` (0 to 3: FL, FR, RL, RR) for drawing; `None` for any other
     /// index.
     pub fn wheel_pose(&self, i: usize) -> Option<WheelPose> {

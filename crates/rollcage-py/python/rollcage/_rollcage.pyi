@@ -275,6 +275,11 @@ class Terrain:
         """Top surface height (m) under (x, y), None where there is no ground."""
     def sample(self, x: float, y: float) -> tuple[float, _Vec3, float] | None:
         """(height m, unit normal, Kf) under (x, y), or None."""
+    def raycast(self, origin: _Vec3, direction: _Vec3, max_distance: float) -> tuple[float, _Vec3, _Vec3, float] | None:
+        """(distance m, point m, unit normal, Kf) of the first ground or primitive the
+        ray from ``origin`` (m, world) along ``direction`` (any length > 1e-9) meets
+        within ``max_distance`` (m, (0, 1e4]); distance 0 when ``origin`` is inside a
+        solid; None when it meets nothing. ValueError for bad arguments."""
     def heights_at(self, xy: _ArrayLike, out: _F64 | None = None) -> _F64:
         """``xy`` (M, 2) m -> heights (M,) m, NaN where there is no ground."""
     @property
@@ -370,6 +375,12 @@ class Batch:
         """(N,)."""
     def step(self, n: int = 1, dt: float | None = None) -> None:
         """``n`` steps of ``dt`` s (default ``self.dt``) for every vehicle."""
+    def rangefinders(self, origins_b: _ArrayLike, directions_b: _ArrayLike, range: float,
+                     out: _F64 | None = None) -> _F64:
+        """(N, K) m: for each car, the distance from ``origins_b[k]`` (m, body frame) along
+        ``directions_b[k]`` (body frame, any length > 1e-9), both (K, 3), to the first
+        ground or primitive within ``range`` (m, (0, 1e4]); ``inf`` where there is none,
+        0 where the origin is inside one. Other cars are not seen."""
     def positions(self, out: _F64 | None = None) -> _F64:
         """(N, 3) m, world: centre of mass."""
     def quaternions(self, out: _F64 | None = None) -> _F64:

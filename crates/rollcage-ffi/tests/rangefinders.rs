@@ -1,0 +1,139 @@
+//! Rangefinders through the C ABI (`rc_world_rangefinders`): each vehicle's rays read
+//! the distance to the ground where geometry puts it, the readings match the core's for
+//! the same states, and bad rays, ranges and buffers are refused with nothing written.
+
+mod common;
+
+use common::{create, expect, message, ok, serial};
+use rollcage_ffi::*;
+
+fn state(w: RcWorld, i: u32) -> RcVehicleState {
+    let mut s = RcVehicleState::default();
+    // SAFETY: valid out pointer of the right size.
+    ok(
+        unsafe { rc_vehicle_get_state(w, i, &mut s, size_of::<RcVehicleState>()) },
+        "state",
+    );
+    s
+}
+
+#[test]
+fn a_forward_and_down_ray_meets_flat_ground_at_the_origins_height_over_the_sine() {
+    let _s = serial();
+    let w = create("flat");
+    let dip: f64 = 0.25;
+    let origins = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let directions = [dip.cos(), 0.0, -dip.sin(), 0.0, 0.0, 1.0];
+    let mut out = [7.0; 4];
+    // SAFETY: `w` is live; every pointer is valid for the length given.
+    unsafe {
+        ok(rc_world_set_vehicle_count(w, 2), "count");
+        ok(rc_vehicle_place(w, 0, 0.0, 0.0, 0.0, 0.0), "place 0");
+        ok(rc_vehicle_place(w, 1, 20.0, 5.0, 2.0, 0.0), "place 1");
+        ok(rc_world_step(w, 1.0 / 240.0, 480), "settle");
+        ok(
+            rc_world_rangefinders(
+                w,
+                origins.as_ptr(),
+                directions.as_ptr(),
+                2,
+                50.0,
+                out.as_mut_ptr(),
+                4,
+            ),
+            "rangefinders",
+        );
+    }
+    for i in 0..2 {
+        let s = state(w, i);
+        // The ray from the centre of mass, turned into the world by the body's rotation:
+        // it meets z = 0 at z_cm / -u_z along it.
+        let q = rollcage::Quat::from_array(s.rotation);
+        let u = q.rotate(rollcage::Vec3::new(dip.cos(), 0.0, -dip.sin()));
+        let expected = s.position[2] / -u.z;
+        // 1e-9 m: one cast's rounding.
+        assert!(
+            (out[2 * i as usize] - expected).abs() < 1e-9,
+            "car {i}: {out:?} vs {expected}"
+        );
+        assert_eq!(
+            out[2 * i as usize + 1],
+            f64::INFINITY,
+            "straight up meets nothing"
+        );
+    }
+    ok(rc_world_destroy(w), "destroy");
+}
+
+#[test]
+fn bad_rays_ranges_and_buffers_are_refused_and_nothing_is_written() {
+    let _s = serial();
+    let w = create("flat");
+    let good = [0.0, 0.0, 0.0];
+    let x = [1.0, 0.0, 0.0];
+    // SAFETY: `w` is live; pointers are valid for the lengths given, or null on purpose.
+    unsafe {
+        ok(rc_world_set_vehicle_count(w, 2), "count");
+        let mut out = [7.0; 2];
+        let call = |o: &[f64], d: &[f64], range: f64, out: &mut [f64]| {
+            rc_world_rangefinders(
+                w,
+                o.as_ptr(),
+                d.as_ptr(),
+                1,
+                range,
+                out.as_mut_ptr(),
+                out.len(),
+            )
+        };
+        for (o, d, range, word) in [
+            ([f64::NAN, 0.0, 0.0], x, 10.0, "origin"),
+            (good, [0.0, 0.0, 0.0], 10.0, "direction"),
+            (good, [f64::INFINITY, 0.0, 0.0], 10.0, "direction"),
+            (good, x, 0.0, "range"),
+            (good, x, f64::NAN, "range"),
+            (good, x, 2e4, "range"),
+        ] {
+            expect(
+                call(&o, &d, range, &mut out),
+                RcStatus::InvalidArgument,
+                word,
+            );
+            assert!(message().contains(word), "{word}: {}", message());
+            assert_eq!(out, [7.0; 2], "{word}: written");
+        }
+        let mut short = [7.0; 1];
+        expect(
+            call(&good, &x, 10.0, &mut short),
+            RcStatus::BufferTooSmall,
+            "short out",
+        );
+        expect(
+            rc_world_rangefinders(
+                w,
+                std::ptr::null(),
+                x.as_ptr(),
+                1,
+                10.0,
+                out.as_mut_ptr(),
+                2,
+            ),
+            RcStatus::NullPointer,
+            "null origins",
+        );
+        expect(
+            rc_world_rangefinders(
+                w,
+                good.as_ptr(),
+                x.as_ptr(),
+                RC_MAX_RANGEFINDERS + 1,
+                10.0,
+                out.as_mut_ptr(),
+                2,
+            ),
+            RcStatus::InvalidArgument,
+            "too many",
+        );
+        ok(rc_world_destroy(w), "destroy");
+    }
+}

@@ -1,0 +1,210 @@
+//! Rangefinders: rays fixed to a car's body read the distance to the first ground or
+//! primitive along them, exactly where geometry puts it, and a long ray cast in pieces
+//! reads what one unbroken cast does.
+
+mod common;
+use common::*;
+use std::sync::Arc;
+
+use rollcage::rangefinder::{first_hit, MAX_RANGE};
+use rollcage::{
+    scenes, Batch, BatchError, Heightfield, Primitive, Quat, Rangefinder, RangefinderError,
+    Surface, Terrain, Vec3, VehicleModel, VehicleParams,
+};
+
+/// Reads `rays` on one parked sedan through a `Vehicle` and through a `Batch` (checking
+/// the two agree bit for bit) and returns the readings.
+fn readings(
+    terrain: &Terrain,
+    car: &rollcage::Vehicle,
+    rays: &[Rangefinder],
+    range: f64,
+) -> Vec<f64> {
+    let mut single = vec![0.0; rays.len()];
+    car.rangefinders(terrain, rays, range, &mut single).unwrap();
+    let mut b = Batch::new(Arc::new(terrain.clone()));
+    let m = b.add_model(car.model().clone()).unwrap();
+    b.add(m, car.state).unwrap();
+    let mut batch = vec![0.0; rays.len()];
+    b.rangefinders(rays, range, &mut batch).unwrap();
+    assert_eq!(
+        single.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+        batch.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+    );
+    single
+}
+
+#[test]
+fn a_ray_down_at_an_angle_meets_flat_ground_at_its_height_over_the_sine() {
+    let flat = Terrain::flat();
+    let car = settled(VehicleParams::sedan(), &flat, 3.0, -2.0, 0.7, 2.0);
+    let rays: Vec<Rangefinder> = [0.05, 0.2, 0.6, 1.5]
+        .iter()
+        .map(|&a: &f64| {
+            Rangefinder::new(Vec3::new(2.0, 0.5, 0.3), Vec3::new(a.cos(), 0.0, -a.sin()))
+        })
+        .collect();
+    let got = readings(&flat, &car, &rays, 200.0);
+    for (r, d) in rays.iter().zip(got) {
+        // The ray in the world: from the body point, along the body direction turned.
+        let q = car.state.rotation_wb;
+        let o = car.state.position_w + q.rotate(r.origin_b);
+        let u = q.rotate(r.direction_b * (1.0 / r.direction_b.length()));
+        let expected = o.z / -u.z;
+        // 1e-9 m: one division either way, the cast's own rounding.
+        assert!((d - expected).abs() < 1e-9, "read {d}, expected {expected}");
+    }
+}
+
+#[test]
+fn a_long_ray_over_a_heightfield_reads_what_one_unbroken_cast_reads() {
+    // The hills' 2 m cells: rays up to 300 m long, shallow and steep, cast in pieces of
+    // four cells, against the terrain's one cast over the whole segment.
+    let hills = scenes::bench_hills();
+    let mut rng = Rng(0x5eed_1234);
+    let (mut hits, mut misses) = (0, 0);
+    for _ in 0..2000 {
+        let o = Vec3::new(
+            rng.range(-200.0, 200.0),
+            rng.range(-200.0, 200.0),
+            rng.range(0.5, 6.0),
+        );
+        let (yaw, dip) = (rng.range(-3.2, 3.2), rng.range(-0.6, 0.1));
+        let u = Vec3::new(yaw.cos() * dip.cos(), yaw.sin() * dip.cos(), dip.sin());
+        let range = rng.range(1.0, 300.0);
+        let pieces = first_hit(&hills, o, u, range).map(|h| h.distance);
+        let whole = hills.raycast(o, u, range).map(|h| h.distance);
+        match (pieces, whole) {
+            // 1e-9 m: each piece starts from a point rounded on the ray.
+            (Some(a), Some(b)) => {
+                assert!((a - b).abs() < 1e-9, "{o:?} {u:?}: {a} vs {b}");
+                hits += 1;
+            }
+            (None, None) => misses += 1,
+            other => panic!("{o:?} {u:?} {range}: {other:?}"),
+        }
+    }
+    assert!(hits > 500 && misses > 200, "{hits} hits, {misses} misses");
+}
+
+#[test]
+fn a_ray_over_a_heightfield_of_a_tilted_plane_meets_the_plane_where_geometry_says() {
+    // z = 0.1 x - 0.05 y sampled on 1 m cells: every facet is exactly the plane.
+    let hf =
+        Heightfield::from_fn(201, 201, 1.0, [-100.0, -100.0], |x, y| 0.1 * x - 0.05 * y).unwrap();
+    let t = Terrain::heightfield(hf);
+    let o = Vec3::new(-90.0, 80.0, 10.0);
+    let u = Vec3::new(1.0, -0.5, -0.02);
+    let u = u * (1.0 / u.length());
+    // o + s u on the plane: o.z + s u.z = 0.1 (o.x + s u.x) - 0.05 (o.y + s u.y).
+    let s = (0.1 * o.x - 0.05 * o.y - o.z) / (u.z - 0.1 * u.x + 0.05 * u.y);
+    let d = first_hit(&t, o, u, 500.0).unwrap().distance;
+    // 1e-9 relative: the plane's samples and the cast's arithmetic round.
+    assert!((d - s).abs() < 1e-9 * s, "{d} vs {s}");
+    assert!(s > 60.0, "a long ray: {s} m");
+}
+
+#[test]
+fn a_ray_meets_a_box_ahead_at_its_face_and_nothing_past_its_range_or_pointing_up() {
+    let wall = Primitive::cuboid(
+        Vec3::new(30.0, 0.0, 1.0),
+        Vec3::new(0.5, 5.0, 1.0),
+        Quat::IDENTITY,
+        Surface::ASPHALT,
+    )
+    .unwrap();
+    let t = Terrain::flat().with_primitive(wall);
+    let car = settled(VehicleParams::sedan(), &t, 0.0, 0.0, 0.0, 2.0);
+    let ahead = Rangefinder::new(Vec3::new(2.5, 0.0, 0.0), Vec3::X);
+    let up = Rangefinder::new(Vec3::ZERO, Vec3::new(0.3, 0.0, 1.0));
+    let [d, sky] = readings(&t, &car, &[ahead, up], 100.0)[..] else {
+        unreachable!()
+    };
+    let o = car.state.position_w + car.state.rotation_wb.rotate(ahead.origin_b);
+    let u = car.state.rotation_wb.rotate(Vec3::X);
+    // The face at x = 29.5 m, along the (almost level) forward axis: 1e-9 m.
+    assert!((d - (29.5 - o.x) / u.x).abs() < 1e-9, "{d}");
+    assert_eq!(sky, f64::INFINITY);
+    // A range short of the wall reads nothing.
+    assert_eq!(readings(&t, &car, &[ahead], 20.0), [f64::INFINITY]);
+}
+
+#[test]
+fn a_ray_from_inside_the_ground_reads_zero() {
+    let flat = Terrain::flat();
+    let car = settled(VehicleParams::sedan(), &flat, 0.0, 0.0, 0.0, 2.0);
+    let below = Rangefinder::new(Vec3::new(0.0, 0.0, -5.0), Vec3::X);
+    assert_eq!(readings(&flat, &car, &[below], 10.0), [0.0]);
+}
+
+#[test]
+fn bad_rangefinders_are_refused_by_index_before_anything_is_written() {
+    let flat = Terrain::flat();
+    let car = settled(VehicleParams::sedan(), &flat, 0.0, 0.0, 0.0, 0.5);
+    let mut b = Batch::new(Arc::new(flat.clone()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    b.add(m, car.state).unwrap();
+    let good = Rangefinder::new(Vec3::ZERO, Vec3::X);
+    let nan = f64::NAN;
+    let cases: [(Vec<Rangefinder>, f64, RangefinderError); 7] = [
+        (
+            vec![good, Rangefinder::new(Vec3::new(nan, 0.0, 0.0), Vec3::X)],
+            10.0,
+            RangefinderError::BadOrigin { index: 1 },
+        ),
+        (
+            vec![Rangefinder::new(Vec3::ZERO, Vec3::ZERO)],
+            10.0,
+            RangefinderError::BadDirection { index: 0 },
+        ),
+        (
+            vec![
+                good,
+                Rangefinder::new(Vec3::ZERO, Vec3::new(0.0, f64::INFINITY, 0.0)),
+            ],
+            10.0,
+            RangefinderError::BadDirection { index: 1 },
+        ),
+        (vec![good], 0.0, RangefinderError::BadRange(0.0)),
+        (vec![good], -1.0, RangefinderError::BadRange(-1.0)),
+        (
+            vec![good],
+            2.0 * MAX_RANGE,
+            RangefinderError::BadRange(2.0 * MAX_RANGE),
+        ),
+        (
+            vec![good],
+            f64::INFINITY,
+            RangefinderError::BadRange(f64::INFINITY),
+        ),
+    ];
+    for (rays, range, want) in cases {
+        let mut out = vec![7.0; rays.len()];
+        assert_eq!(
+            car.rangefinders(&flat, &rays, range, &mut out),
+            Err(want.clone())
+        );
+        assert_eq!(
+            b.rangefinders(&rays, range, &mut out),
+            Err(BatchError::Rangefinder(want))
+        );
+        assert!(out.iter().all(|&v| v == 7.0), "written: {out:?}");
+    }
+    let mut short = vec![7.0; 1];
+    assert_eq!(
+        b.rangefinders(&[good, good], 10.0, &mut short),
+        Err(BatchError::WrongLength {
+            expected: 2,
+            got: 1
+        })
+    );
+    assert_eq!(
+        car.rangefinders(&flat, &[good, good], 10.0, &mut short),
+        Err(RangefinderError::WrongLength {
+            expected: 2,
+            got: 1
+        })
+    );
+}
