@@ -560,11 +560,17 @@ impl World {
         self.clock.alpha()
     }
 
-    /// Rangefinder readings of every vehicle (`Batch::rangefinders`), `rays.len()` per
-    /// vehicle in `out`; a bad ray or range is `RC_STATUS_INVALID_ARGUMENT`.
-    pub fn rangefinders(&self, rays: &[Rangefinder], range: f64, out: &mut [f64]) -> Result<()> {
+    /// Rangefinder readings of every vehicle (`Batch::rangefinders_on_threads`: on the
+    /// world's threads), `rays.len()` per vehicle in `out`; a bad ray or range is
+    /// `RC_STATUS_INVALID_ARGUMENT`.
+    pub fn rangefinders(
+        &mut self,
+        rays: &[Rangefinder],
+        range: f64,
+        out: &mut [f64],
+    ) -> Result<()> {
         self.batch
-            .rangefinders(rays, range, out)
+            .rangefinders_on_threads(rays, range, out)
             .map_err(|e| match e {
                 BatchError::Rangefinder(e) => Error::new(RcStatus::InvalidArgument, e.to_string()),
                 e => internal(e),

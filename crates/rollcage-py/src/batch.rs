@@ -762,9 +762,10 @@ impl PyBatch {
     /// ground or primitive within `range` (m, (0, 1e4]), `inf` where there is none, 0
     /// where the origin is inside one. Other cars are not seen. `out=`: a float64
     /// (N, K) array to fill instead. ValueError naming the bad ray, range or `out`.
+    /// Read on the batch's threads from 512 cars up (the same values).
     #[pyo3(signature = (origins_b, directions_b, range, out = None))]
     fn rangefinders<'py>(
-        &self,
+        &mut self,
         py: Python<'py>,
         origins_b: &Bound<'py, PyAny>,
         directions_b: &Bound<'py, PyAny>,
@@ -773,7 +774,7 @@ impl PyBatch {
     ) -> PyResult<Py<PyAny>> {
         let k = leading_len(origins_b);
         let n = self.inner.len();
-        let batch = &self.inner;
+        let batch = &mut self.inner;
         with_rows(origins_b, "origins_b", k, 3, false, "[x, y, z]", |o| {
             with_rows(
                 directions_b,
@@ -794,10 +795,12 @@ impl PyBatch {
                         })
                         .collect();
                     with_out(py, out, n, k, false, |buf| {
-                        guard(|| {
-                            batch
-                                .rangefinders(&rays, range, buf)
-                                .map_err(|e| batch_err(e, ""))
+                        py.detach(|| {
+                            guard(|| {
+                                batch
+                                    .rangefinders_on_threads(&rays, range, buf)
+                                    .map_err(|e| batch_err(e, ""))
+                            })
                         })
                     })
                 },

@@ -858,3 +858,59 @@ def test_make_vec_max_episode_steps_truncates_the_native_vector_env_as_time_limi
     assert truncations == 3 * 3  # steps 25, 51 and 77 of each copy (one reset step each)
     with pytest.raises(ValueError, match="max_episode_steps"):
         DriveVectorEnv(2, max_episode_steps=0)
+
+
+# A fan of five rays from the front of the car, 8 degrees down, -30 to +30 degrees of yaw.
+_FAN_YAW = np.radians(np.linspace(-30.0, 30.0, 5))
+_FAN = (
+    np.tile([2.4, 0.0, 0.0], (5, 1)),
+    np.stack([np.cos(_FAN_YAW) * np.cos(0.14), np.sin(_FAN_YAW) * np.cos(0.14), -np.full(5, np.sin(0.14))], 1),
+    40.0,
+)
+
+
+def test_rangefinders_widen_the_observation_with_readings_over_their_range():
+    env = gym.make("rollcage/Drive-v0", rangefinders=_FAN).unwrapped
+    assert env.observation_space.shape == (OBS_SIZE + 5,)
+    assert np.array_equal(env.observation_space.low[16:], [0] * 5) and np.array_equal(env.observation_space.high[16:], [1] * 5)
+    check_env(env)
+    plain = DriveEnv()
+    o, _ = env.reset(seed=3)
+    p, _ = plain.reset(seed=3)
+    assert np.array_equal(o[:16], p)  # the first 16 columns are the plain observation
+    rng = np.random.default_rng(1)
+    for _ in range(120):
+        a = rng.uniform([0, 0, -1], [1, 0.2, 1]).astype(np.float32)
+        o, *_ = env.step(a)
+        p, *_ = plain.step(a)
+        assert np.array_equal(o[:16], p) and o in env.observation_space
+        # Columns 16: are the batch's own readings over the range (float32 of them).
+        d = env.task.batch.rangefinders(*_FAN)[0]
+        assert np.array_equal(o[16:], (np.minimum(d, 40.0) / 40.0).astype(np.float32))
+    # On the hills, rays 8 degrees down from about 0.55 m meet the ground within 40 m.
+    assert np.all(o[16:] < 1.0)
+
+
+def test_rangefinders_keep_the_vector_env_equal_to_sync_vector_env_through_same_step_resets():
+    n, kwargs = 4, dict(max_steps=25, rangefinders=_FAN)
+    native = DriveVectorEnv(n, threads=2, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+    sync = SyncVectorEnv([lambda: DriveEnv(**kwargs) for _ in range(n)], autoreset_mode=AutoresetMode.SAME_STEP)
+    assert native.single_observation_space.shape == (OBS_SIZE + 5,)
+    assert data_equivalence(native.reset(seed=2), sync.reset(seed=2))
+    rng = np.random.default_rng(4)
+    for _ in range(60):
+        a = rng.uniform([0, 0, -1], [1, 0.2, 1], size=(n, 3)).astype(np.float32)
+        out, want = native.step(a), sync.step(a)
+        # final_obs of the ended copies too: read before their reset.
+        assert data_equivalence(out, want)
+
+
+def test_bad_rangefinders_are_refused_when_the_env_is_made():
+    with pytest.raises(ValueError, match="rangefinders"):
+        DriveEnv(rangefinders=(np.zeros((2, 3)), np.zeros((3, 3)), 10.0))
+    with pytest.raises(ValueError, match="rangefinder 1"):
+        DriveEnv(rangefinders=([[0, 0, 0], [0, 0, 0]], [[1, 0, 0], [0, 0, 0]], 10.0))
+    with pytest.raises(ValueError, match="range"):
+        DriveEnv(rangefinders=(_FAN[0], _FAN[1], 0.0))
+    with pytest.raises(ValueError, match="rangefinders"):
+        DriveEnv(rangefinders=5)

@@ -1534,6 +1534,39 @@ impl Batch {
         Ok(())
     }
 
+    /// [`Batch::rangefinders`] spread over the batch's threads, for a batch of at least
+    /// [`MIN_ROWS_TO_SHARE_A_READ`] rows (fewer are read on the calling thread): the
+    /// same values, refused the same way. What a binding reads for a policy after a
+    /// step. It allocates one slice handle a row for the pass.
+    pub fn rangefinders_on_threads(
+        &mut self,
+        rays: &[Rangefinder],
+        range: f64,
+        out: &mut [f64],
+    ) -> Result<(), BatchError> {
+        if self.threads <= 1 || self.len() < MIN_ROWS_TO_SHARE_A_READ {
+            return self.rangefinders(rays, range, out);
+        }
+        let unit: Vec<Rangefinder> = checked_rangefinders(rays, range)
+            .map_err(BatchError::Rangefinder)?
+            .collect();
+        let k = rays.len();
+        if out.len() != self.len() * k {
+            return Err(BatchError::WrongLength {
+                expected: self.len() * k,
+                got: out.len(),
+            });
+        }
+        if k == 0 {
+            return Ok(());
+        }
+        let terrain = Arc::clone(&self.terrain);
+        let mut rows: Vec<&mut [f64]> = out.chunks_exact_mut(k).collect();
+        self.for_each_row(&mut rows, |_, _, state, o| {
+            read_rangefinders(&terrain, state, unit.iter().copied(), range, o);
+        })
+    }
+
     /// Centre-of-mass positions (m, world), shaped (N, 3).
     pub fn positions(&self, out: &mut [f64]) -> Result<(), BatchError> {
         self.copy_field(Field::Position, out)

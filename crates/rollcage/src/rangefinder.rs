@@ -5,23 +5,18 @@
 //! (plane, heightfield, triangle mesh) or a primitive (box, ramp). Other cars are not
 //! seen.
 //!
-//! A long ray over a heightfield is cast in pieces of four cells each
-//! ([`ground_distance`]): one cast covers every cell of the box around its segment, so a
-//! ray 60 m long at 45 degrees over 2 m cells would test some 450 cells in one piece and
-//! about 80 in fifteen. The ground under a heightfield is solid, so a piece starting
-//! inside it reads as a hit at its start: no crossing between two pieces is missed. A
-//! triangle mesh's own cast walks its hierarchy along long rays; its triangles are
-//! one-sided shells, so it is cast in one piece.
+//! A ray over a heightfield walks the cells under it in the order it crosses them
+//! (`Terrain::raycast_far`), where a wheel's short cast tests every cell of its
+//! segment's bounding box: for a sensor's long ray that box grows with the square of its
+//! length (a 60 m ray at 45 degrees over 2 m cells spans some 450 cells, and crosses
+//! about 45). A triangle mesh's own cast already walks its hierarchy along long rays.
 
 use crate::math::Vec3;
 use crate::state::VehicleState;
-use crate::terrain::{Ground, Terrain, TerrainHit};
+use crate::terrain::{Terrain, TerrainHit};
 
 /// Longest range a rangefinder may have (m).
 pub const MAX_RANGE: f64 = 1e4;
-
-/// Cells of a heightfield each piece of a long ray spans.
-const PIECE_CELLS: f64 = 4.0;
 
 /// One rangefinder: a ray fixed to the body.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,8 +123,8 @@ pub fn checked_ray(origin: Vec3, direction: Vec3, range: f64) -> Result<Vec3, Ra
 
 /// The first solid of `terrain` that the ray from `origin_w` along the unit
 /// `direction_w` (world) meets within `range` (m), as [`Terrain::raycast`] gives it (its
-/// distance from `origin_w`, 0 where the origin is inside a solid), or `None`; long rays
-/// over a heightfield in pieces (see the module's doc).
+/// distance from `origin_w`, 0 where the origin is inside a solid), or `None`; a
+/// heightfield walked along the ray (see the module's doc).
 pub fn first_hit(
     terrain: &Terrain,
     origin_w: Vec3,
@@ -152,25 +147,7 @@ pub fn first_hit(
     if !(range >= 0.0) {
         return None;
     }
-    let piece = match terrain.ground() {
-        Ground::Heightfield(h) => PIECE_CELLS * h.cell_size(),
-        _ => range,
-    };
-    let mut start = 0.0;
-    loop {
-        let length = piece.min(range - start);
-        let from = origin_w + direction_w * start;
-        if let Some(hit) = terrain.raycast(from, direction_w, length) {
-            return Some(TerrainHit {
-                distance: start + hit.distance,
-                ..hit
-            });
-        }
-        start += length;
-        if !(start < range) {
-            return None;
-        }
-    }
+    terrain.raycast_far(origin_w, direction_w, range)
 }
 
 /// Writes each rangefinder's reading for a car at `state` on `terrain` into `out` (m;

@@ -1,6 +1,6 @@
 //! Rangefinders: rays fixed to a car's body read the distance to the first ground or
-//! primitive along them, exactly where geometry puts it, and a long ray cast in pieces
-//! reads what one unbroken cast does.
+//! primitive along them, exactly where geometry puts it, and a long ray walked cell by
+//! cell reads what the wheels' cast over its whole bounding box reads.
 
 mod common;
 use common::*;
@@ -57,34 +57,45 @@ fn a_ray_down_at_an_angle_meets_flat_ground_at_its_height_over_the_sine() {
 }
 
 #[test]
-fn a_long_ray_over_a_heightfield_reads_what_one_unbroken_cast_reads() {
-    // The hills' 2 m cells: rays up to 300 m long, shallow and steep, cast in pieces of
-    // four cells, against the terrain's one cast over the whole segment.
+fn a_long_ray_over_a_heightfield_reads_what_the_wheels_cast_reads() {
+    // The hills' 2 m cells: rays up to 300 m long, shallow and steep, walked cell by
+    // cell along the ray, against the cast the wheels use, which tests every cell of the
+    // segment's bounding box. Some start outside the grid (which ends at +-256 m), some
+    // run along its axes or straight down (the walk's one-axis and no-axis cases).
     let hills = scenes::bench_hills();
     let mut rng = Rng(0x5eed_1234);
     let (mut hits, mut misses) = (0, 0);
-    for _ in 0..2000 {
+    for k in 0..3000 {
         let o = Vec3::new(
-            rng.range(-200.0, 200.0),
-            rng.range(-200.0, 200.0),
+            rng.range(-300.0, 300.0),
+            rng.range(-300.0, 300.0),
             rng.range(0.5, 6.0),
         );
-        let (yaw, dip) = (rng.range(-3.2, 3.2), rng.range(-0.6, 0.1));
+        let (yaw, dip) = match k % 10 {
+            0 => (
+                (k % 4) as f64 * std::f64::consts::FRAC_PI_2,
+                rng.range(-0.6, 0.1),
+            ),
+            1 => (0.0, -std::f64::consts::FRAC_PI_2),
+            _ => (rng.range(-3.2, 3.2), rng.range(-0.6, 0.1)),
+        };
         let u = Vec3::new(yaw.cos() * dip.cos(), yaw.sin() * dip.cos(), dip.sin());
         let range = rng.range(1.0, 300.0);
-        let pieces = first_hit(&hills, o, u, range).map(|h| h.distance);
-        let whole = hills.raycast(o, u, range).map(|h| h.distance);
-        match (pieces, whole) {
-            // 1e-9 m: each piece starts from a point rounded on the ray.
-            (Some(a), Some(b)) => {
+        let walked = first_hit(&hills, o, u, range).map(|h| (h.distance, h.normal));
+        let whole = hills.raycast(o, u, range).map(|h| (h.distance, h.normal));
+        match (walked, whole) {
+            // 1e-9: the same facet's arithmetic; only a ray within rounding of a cell
+            // corner could be taken by a neighbouring cell's facet.
+            (Some((a, na)), Some((b, nb))) => {
                 assert!((a - b).abs() < 1e-9, "{o:?} {u:?}: {a} vs {b}");
+                assert!((na - nb).length() < 1e-9, "{o:?} {u:?}: {na:?} vs {nb:?}");
                 hits += 1;
             }
             (None, None) => misses += 1,
             other => panic!("{o:?} {u:?} {range}: {other:?}"),
         }
     }
-    assert!(hits > 500 && misses > 200, "{hits} hits, {misses} misses");
+    assert!(hits > 800 && misses > 300, "{hits} hits, {misses} misses");
 }
 
 #[test]
@@ -206,5 +217,45 @@ fn bad_rangefinders_are_refused_by_index_before_anything_is_written() {
             expected: 2,
             got: 1
         })
+    );
+}
+
+#[test]
+fn rangefinders_read_on_threads_give_the_same_bits_as_on_one() {
+    // 600 cars on the hills (past the 512 rows from which a read is shared), nine rays
+    // each, read on one thread and on two.
+    let hills = Arc::new(scenes::bench_hills());
+    let mut b = Batch::new(hills);
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..600 {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, 600);
+        b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+    }
+    b.step(1.0 / 240.0, 60).unwrap();
+    let rays: Vec<Rangefinder> = (0..9)
+        .map(|k| {
+            let yaw = -0.6 + 0.15 * k as f64;
+            Rangefinder::new(
+                Vec3::new(2.4, 0.0, 0.0),
+                Vec3::new(yaw.cos(), yaw.sin(), -0.15),
+            )
+        })
+        .collect();
+    let mut one = vec![0.0; 600 * 9];
+    b.rangefinders(&rays, 40.0, &mut one).unwrap();
+    let mut two = vec![0.0; 600 * 9];
+    b.set_threads(2).unwrap();
+    b.rangefinders_on_threads(&rays, 40.0, &mut two).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&one), bits(&two));
+    assert!(
+        one.iter().filter(|d| d.is_finite()).count() > 600 * 9 / 2,
+        "most rays see the hills"
+    );
+    assert_eq!(
+        b.rangefinders_on_threads(&rays, -1.0, &mut two),
+        Err(BatchError::Rangefinder(RangefinderError::BadRange(-1.0)))
     );
 }

@@ -12,7 +12,7 @@ about +-3 m (256 m x 256 m heightfield) and must pass ``n_waypoints`` waypoints 
 order, each 15-30 m from the previous.
 
 - Action, ``Box(3,)`` float32: [throttle 0..1, brake 0..1, steer -1..1 (positive = left)].
-- Observation, ``Box(16,)`` float32, body frame (x forward, y left, z up), with finite
+- Observation, ``Box(16,)`` (``Box(16 + K,)`` with K rangefinders) float32, body frame (x forward, y left, z up), with finite
   bounds that the physics and the task guarantee (:func:`observation_bounds`):
 
   ========  =====================================================  ==================
@@ -29,6 +29,9 @@ order, each 15-30 m from the previous.
             body x, y (the world offset turned into the body;
             (1, 0) dead ahead, + y to the left)
   15        horizontal distance to the current waypoint (m)        [0, D]
+  16:16+K   only with ``rangefinders=(origins_b, directions_b,     [0, 1]
+            range)``: each ray's reading over ``range``, 1 where
+            it meets nothing within it (:class:`DriveTask`)
   ========  =====================================================  ==================
 
   The step clamps speed to ``rollcage.MAX_LINEAR_SPEED`` (1000 m/s) and angular speed
@@ -74,23 +77,24 @@ _TILT_LIMIT_COS = float(np.cos(np.radians(70.0)))
 _DEFAULT_MAX_STEPS = 1200  # env steps per episode unless told (20 s at 1/60 s)
 
 
-def observation_bounds(frame_time: float = 1.0 / 60.0) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) float32 (16,) of the Drive observation for env steps of
+def observation_bounds(frame_time: float = 1.0 / 60.0, rangefinders: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) float32 (16 + ``rangefinders``,) of the Drive observation for env steps of
     ``frame_time`` s (module doc): velocity +-``MAX_LINEAR_SPEED`` m/s and angular
     velocity +-``MAX_ANGULAR_SPEED`` rad/s (the step's clamps), the unit gravity
     direction and waypoint direction in [-1, 1], contacts in [0, 1], and the distance
     to the waypoint in [0, D] m, ``D = ceil(sqrt(2) (100 + 126 + MAX_LINEAR_SPEED
     frame_time))``: a waypoint within 100 m of the origin per axis, the car within the
-    126 m of the map per axis before the step, plus the most one step can move it."""
+    126 m of the map per axis before the step, plus the most one step can move it; then
+    each rangefinder's reading over its range in [0, 1]."""
     reach = _WAYPOINT_LIMIT + _HALF_MAP + MAX_LINEAR_SPEED * float(frame_time)
-    high = np.empty(OBS_SIZE, dtype=np.float32)
+    high = np.ones(OBS_SIZE + int(rangefinders), dtype=np.float32)
     high[0:3] = MAX_LINEAR_SPEED
     high[3:6] = MAX_ANGULAR_SPEED
     high[6:15] = 1.0
     high[15] = np.ceil(np.hypot(reach, reach))
     low = -high
     low[9:13] = 0.0
-    low[15] = 0.0
+    low[15:] = 0.0
     return low, high
 _TERRAIN: Terrain | None = None
 
@@ -101,6 +105,28 @@ def drive_terrain() -> Terrain:
     if _TERRAIN is None:
         _TERRAIN = Terrain.hills(samples=129, size=MAP_SIZE, amplitude=3.0)
     return _TERRAIN
+
+
+def _check_rangefinders(rays: tuple[Any, Any, float] | None) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """``rangefinders`` as (origins (K, 3), directions (K, 3), range), checked once by
+    reading them on a batch of one car (the core's messages name the bad ray)."""
+    if rays is None:
+        return None
+    try:
+        origins, directions, rng = rays
+    except (TypeError, ValueError):
+        raise ValueError("`rangefinders` must be (origins_b (K, 3), directions_b (K, 3), range m)") from None
+    origins = np.array(origins, dtype=float, ndmin=2)
+    directions = np.array(directions, dtype=float, ndmin=2)
+    if origins.shape != directions.shape or origins.ndim != 2 or origins.shape[1] != 3 or len(origins) == 0:
+        raise ValueError(f"`rangefinders`: origins {origins.shape} and directions {directions.shape} must both be (K, 3), K >= 1")
+    probe = Batch(Terrain.flat())
+    probe.add(probe.add_model(VehicleParams.sedan()))
+    try:
+        probe.rangefinders(origins, directions, float(rng))
+    except ValueError as e:
+        raise ValueError(f"`rangefinders`: {e}") from None
+    return origins, directions, float(rng)
 
 
 # Up to this many randomised fields, construction checks every corner of their ranges.
@@ -215,6 +241,12 @@ class DriveTask:
     :class:`Terrain`, a mesh included. Starts are drawn within 40 m of the origin and
     waypoints within 100 m, and leaving the 256 m square around the origin ends an
     episode, so it needs ground over that square.
+
+    ``rangefinders`` ``(origins_b, directions_b, range)`` adds K rays fixed to each car
+    (both (K, 3), body frame; :meth:`Batch.rangefinders`) to the observation: columns
+    16:16+K hold each reading over ``range`` (m), 1 where a ray meets nothing within it,
+    so the observation stays finite and in [0, 1] there. They are read after every step
+    and reset, on the batch's threads from 512 cars up.
     """
 
     def __init__(
@@ -232,6 +264,7 @@ class DriveTask:
         threads: int = 1,
         randomize: dict[str, tuple[float, float]] | None = None,
         terrain: Terrain | None = None,
+        rangefinders: tuple[Any, Any, float] | None = None,
     ) -> None:
         if num_envs < 1 or substeps < 1 or max_steps < 1 or n_waypoints < 1:
             raise ValueError("num_envs, substeps, max_steps and n_waypoints must be >= 1")
@@ -273,8 +306,13 @@ class DriveTask:
         self.state = np.zeros((n, _STATE_WIDTH))
         self.pos = self.state[:, 0:3]
         self.contacts = self.state[:, 12:16]
-        # Outputs.
-        self.obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
+        # Outputs. The native core writes the first 16 columns of the observation into
+        # `_core_obs`; with rangefinders, `obs` is wider and gets a copy of them.
+        self._rays = _check_rangefinders(rangefinders)
+        k = 0 if self._rays is None else len(self._rays[0])
+        self._core_obs = np.zeros((n, OBS_SIZE), dtype=np.float32)
+        self.obs = self._core_obs if k == 0 else np.zeros((n, OBS_SIZE + k), dtype=np.float32)
+        self._readings = np.zeros((n, k))
         self.reward = np.zeros(n)
         self.terminated = np.zeros(n, dtype=bool)
         self.truncated = np.zeros(n, dtype=bool)
@@ -285,7 +323,7 @@ class DriveTask:
     def _make_core(self) -> DriveTaskCore:
         return DriveTaskCore(
             self.state, self.waypoints, self.target, self.target_xy, self.steps,
-            self.prev_dist, self.reward, self.terminated, self.truncated, self.obs,
+            self.prev_dist, self.reward, self.terminated, self.truncated, self._core_obs,
             self.reach_radius, self.waypoint_bonus, self.rollover_penalty, self.max_steps,
             _HALF_MAP, _TILT_LIMIT_COS,
         )
@@ -341,13 +379,33 @@ class DriveTask:
         # The state, distance to the target and observation of these rows only (every
         # row's are read and worked out by each step).
         self._core.read_rows(self.batch, rows)
+        self._observe_rangefinders()
+
+    @property
+    def rangefinder_count(self) -> int:
+        """K, the rangefinders the observation holds after its 16 columns."""
+        return self._readings.shape[1]
+
+    def _observe_rangefinders(self) -> None:
+        """Columns 16: of ``obs``: every row's rangefinders over their range, and a copy
+        of the 16 columns the core wrote (nothing to do without rangefinders)."""
+        if self._rays is None:
+            return
+        origins, directions, rng = self._rays
+        self.batch.rangefinders(origins, directions, rng, out=self._readings)
+        np.minimum(self._readings, rng, out=self._readings)
+        self._readings *= 1.0 / rng
+        self.obs[:, :OBS_SIZE] = self._core_obs
+        self.obs[:, OBS_SIZE:] = self._readings
 
 
     def observe(self) -> np.ndarray:
-        """Observations (N, 16) float32 from the state last read (see module doc), in a
-        buffer that the next call overwrites. ``step`` and ``reset_rows`` keep ``obs``
-        up to date themselves; this recomputes every row, for a state edited since."""
+        """Observations (N, 16 + K) float32 from the state last read (see module doc), in
+        a buffer that the next call overwrites. ``step`` and ``reset_rows`` keep ``obs``
+        up to date themselves; this recomputes every row, for a state edited since (the
+        rangefinders from the batch's current state)."""
         self._core.observe()
+        self._observe_rangefinders()
         return self.obs
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -363,6 +421,7 @@ class DriveTask:
         the state and writes the observations (``obs``) of every row: after the physics,
         all of it is one pass over the batch's threads."""
         self._core.step(self.batch, actions, self.substeps)
+        self._observe_rangefinders()
         return self.reward, self.terminated, self.truncated
 
     def info_row(self, r: int) -> dict[str, Any]:
@@ -448,7 +507,7 @@ class DriveEnv(gym.Env[np.ndarray, np.ndarray]):
             high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
             dtype=np.float32,
         )
-        low, high = observation_bounds(self.task.frame_time)
+        low, high = observation_bounds(self.task.frame_time, self.task.rangefinder_count)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         self._render_size = int(render_size)
         self._background: np.ndarray | None = None
@@ -589,7 +648,7 @@ class DriveVectorEnv(VectorEnv):
             high=np.array([1.0, 1.0, 1.0], dtype=np.float32),
             dtype=np.float32,
         )
-        low, high = observation_bounds(self.task.frame_time)
+        low, high = observation_bounds(self.task.frame_time, self.task.rangefinder_count)
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

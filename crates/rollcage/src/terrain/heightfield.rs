@@ -506,22 +506,139 @@ impl Heightfield {
                     Some((ki, kj, f)) if ki == i && kj == j => f,
                     _ => self.cell_facets(i, j),
                 };
-                for (f, half) in facets.iter().zip([Half::Lower, Half::Upper]) {
-                    // Height of the ray above the facet's plane: g(t) = g0 + t * gd.
-                    let g0 = origin.z - f.height(origin.x, origin.y);
-                    let gd = dir.z - f.gx * dir.x - f.gy * dir.y;
-                    if g0 < 0.0 || gd >= 0.0 {
-                        continue;
-                    }
-                    let t = -g0 / gd;
-                    if t > max_dist || t >= best_t {
-                        continue;
-                    }
-                    let p = origin + dir * t;
-                    if self.facet_contains(i, j, half, p.x, p.y) {
-                        best_t = t;
-                        best_f = Some(*f);
-                    }
+                self.cast_cell(
+                    i,
+                    j,
+                    &facets,
+                    origin,
+                    dir,
+                    max_dist,
+                    &mut best_t,
+                    &mut best_f,
+                );
+            }
+        }
+        best_f.map(|f| (best_t, f.normal()))
+    }
+
+    /// Both facets of cell (i, j) against the segment `origin + t dir`, `0 <= t <=
+    /// max_dist`: where the segment passes down through one inside the cell nearer than
+    /// `best_t`, that distance and facet become the best.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn cast_cell(
+        &self,
+        i: usize,
+        j: usize,
+        facets: &[Facet; 2],
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        best_t: &mut f64,
+        best_f: &mut Option<Facet>,
+    ) {
+        for (f, half) in facets.iter().zip([Half::Lower, Half::Upper]) {
+            // Height of the ray above the facet's plane: g(t) = g0 + t * gd.
+            let g0 = origin.z - f.height(origin.x, origin.y);
+            let gd = dir.z - f.gx * dir.x - f.gy * dir.y;
+            if g0 < 0.0 || gd >= 0.0 {
+                continue;
+            }
+            let t = -g0 / gd;
+            if t > max_dist || t >= *best_t {
+                continue;
+            }
+            let p = origin + dir * t;
+            if self.facet_contains(i, j, half, p.x, p.y) {
+                *best_t = t;
+                *best_f = Some(*f);
+            }
+        }
+    }
+
+    /// [`Heightfield::raycast`] for long segments (a sensor's ray, not a wheel's cast):
+    /// the cells under the segment in the order it crosses them, stopping at the first
+    /// that holds a hit, instead of every cell of its bounding box (the number of cells
+    /// grows with the length, not its square). Each cell's facets are tested as
+    /// `raycast` tests them, so the hit is the same facet and distance, but where the
+    /// segment runs within rounding of a cell corner (`tests/rangefinder.rs` compares
+    /// the two on random rays). The origin is not tested for being below the surface.
+    pub(crate) fn walk_cast(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<(f64, Vec3)> {
+        let end = origin + dir * max_dist;
+        if origin.z.min(end.z) > self.max_height {
+            return None;
+        }
+        // The part of the segment over the grid: [t0, t1].
+        let (mut t0, mut t1) = (0.0f64, max_dist);
+        for (axis, (o, d)) in [(origin.x, dir.x), (origin.y, dir.y)]
+            .into_iter()
+            .enumerate()
+        {
+            let (lo, hi) = (self.origin[axis], self.far[axis]);
+            if d == 0.0 {
+                if !(o >= lo && o <= hi) {
+                    return None;
+                }
+            } else {
+                let (a, b) = ((lo - o) / d, (hi - o) / d);
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        if !(t0 <= t1) {
+            return None;
+        }
+        let entry = origin + dir * t0;
+        let (mut i, mut j) = (self.clamped_cell(entry.x, 0), self.clamped_cell(entry.y, 1));
+        let c = self.cell_size;
+        // Per axis: the cell step, the distance along the ray at which it crosses the
+        // cell's next boundary, and the distance between two boundaries.
+        let axis = |o: f64, d: f64, k: usize, grid: f64| -> (i64, f64, f64) {
+            if d > 0.0 {
+                (1, (grid + index_f64(k + 1) * c - o) / d, c / d)
+            } else if d < 0.0 {
+                (-1, (grid + index_f64(k) * c - o) / d, -c / d)
+            } else {
+                (0, f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (si, mut next_x, dx) = axis(origin.x, dir.x, i, self.origin[0]);
+        let (sj, mut next_y, dy) = axis(origin.y, dir.y, j, self.origin[1]);
+        let [max_i, max_j] = self.max_cell.map(|m| m as usize);
+        let mut best_t = f64::INFINITY;
+        let mut best_f: Option<Facet> = None;
+        let mut enter = t0;
+        loop {
+            // Where the ray leaves this cell: a hit before it is the nearest there is.
+            let exit = next_x.min(next_y);
+            // A cell the ray stays above (1 mm clear of its highest corner, past the
+            // facet test's tolerance at the cell's edges) holds no hit.
+            let k = j * self.nx + i;
+            let top = self.heights[k]
+                .max(self.heights[k + 1])
+                .max(self.heights[k + self.nx])
+                .max(self.heights[k + self.nx + 1]);
+            let low = (origin.z + dir.z * enter).min(origin.z + dir.z * exit.min(t1));
+            if !(low > top + 1e-3) {
+                let facets = self.cell_facets(i, j);
+                let (best_t, best_f) = (&mut best_t, &mut best_f);
+                self.cast_cell(i, j, &facets, origin, dir, max_dist, best_t, best_f);
+            }
+            if best_t < exit || exit > t1 {
+                break;
+            }
+            enter = exit;
+            if next_x <= next_y {
+                next_x += dx;
+                match i.checked_add_signed(si as isize) {
+                    Some(n) if n <= max_i => i = n,
+                    _ => break,
+                }
+            } else {
+                next_y += dy;
+                match j.checked_add_signed(sj as isize) {
+                    Some(n) if n <= max_j => j = n,
+                    _ => break,
                 }
             }
         }

@@ -314,6 +314,32 @@ impl Terrain {
                 _ => {}
             }
         }
+        self.raycast_through(origin, dir, max_dist, false)
+    }
+
+    /// [`Terrain::raycast`] for long rays (sensors, `crate::rangefinder`): a
+    /// heightfield is walked cell by cell along the ray (`Heightfield::walk_cast`)
+    /// instead of over the ray's bounding box; other ground as `raycast`.
+    pub(crate) fn raycast_far(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<TerrainHit> {
+        let end_z = origin.z + dir.z * max_dist;
+        if origin.z.min(end_z) > self.top {
+            return None;
+        }
+        match &self.ground {
+            Ground::Heightfield(_) => self.raycast_through(origin, dir, max_dist, true),
+            _ => self.raycast(origin, dir, max_dist),
+        }
+    }
+
+    /// The general cast: the origin inside a solid (distance 0), else the nearest of the
+    /// ground's hit and the primitives'. `walk`: a heightfield walked along the ray.
+    fn raycast_through(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        max_dist: f64,
+        walk: bool,
+    ) -> Option<TerrainHit> {
         if let Some(p) = self.penetration(origin) {
             return Some(TerrainHit {
                 distance: 0.0,
@@ -329,7 +355,12 @@ impl Terrain {
                 let p = at(t);
                 (t, pl.normal, self.ground_friction_at(p.x, p.y))
             }),
-            Ground::Heightfield(h) => h.raycast(origin, dir, max_dist).map(|(t, n)| {
+            Ground::Heightfield(h) => if walk {
+                h.walk_cast(origin, dir, max_dist)
+            } else {
+                h.raycast(origin, dir, max_dist)
+            }
+            .map(|(t, n)| {
                 let p = at(t);
                 (t, n, self.ground_friction_at(p.x, p.y))
             }),
