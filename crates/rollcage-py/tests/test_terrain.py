@@ -266,3 +266,17 @@ def rotate(q, v):
     r, w = np.asarray(q[:3]), q[3]
     t = 2.0 * np.cross(r, v)
     return np.asarray(v) + w * t + np.cross(r, t)
+
+
+def test_a_vehicle_reads_the_rangefinders_of_its_batch_of_one():
+    import rollcage
+
+    car = rollcage.Vehicle(Terrain.flat().with_box((15.0, 0.0, 1.0), (0.5, 3.0, 1.0)))
+    car.step(240)
+    origins, directions = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]
+    d = car.rangefinders(origins, directions, 30.0)
+    assert d.shape == (2,)
+    assert np.array_equal(d, car.batch.rangefinders(origins, directions, 30.0)[0])
+    z = car.position[2]
+    assert d[1] == pytest.approx(z, rel=1e-3)  # straight down (body -z), the car nearly level
+    assert d[0] == pytest.approx(14.5, rel=1e-3)  # the box's face 14.5 m ahead of the centre

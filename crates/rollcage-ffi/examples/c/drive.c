@@ -10,6 +10,7 @@
  * 3. A crash report: with vehicle contact on, one car drives into another, and the
  *    contact pairs are read back as a host reads them (a query for the count, then a
  *    buffer of that many), to grade a crash sound by the closing speed.
+ * 4. Rangefinders: rays fixed to a parked car read the distance to the ground ahead.
  *
  * Build and run: `make ffi-test` (or see the Makefile's ffi-test target).
  */
@@ -212,6 +213,42 @@ static void crash_report(void) {
   rc_world_destroy(w);
 }
 
+/* A fan of three rays from the front of a car parked on flat ground, 10 degrees down:
+   each meets the ground at the origin's height over the sine of its dip, about 3.2 m
+   ahead for the sedan's centre of mass 0.55 m up; a fourth, straight up, meets nothing. */
+static void rangefinders(void) {
+  RcWorld w = 0;
+  RcVehicleState s;
+  const double dip = 10.0 * 3.14159265358979323846 / 180.0;
+  double origins[12] = {0}, directions[12] = {0}, d[4];
+
+  if (!check(rc_world_create(S("flat"), &w), "create flat")) return;
+  check(rc_world_set_vehicle_count(w, 1), "one car");
+  check(rc_vehicle_place(w, 0, 0.0, 0.0, 0.0, 0.0), "parked at the origin");
+  check(rc_world_step(w, DT, 480), "settle");
+  for (int k = 0; k < 3; k++) {
+    double yaw = (k - 1) * 0.3;
+    directions[3 * k] = cos(yaw) * cos(dip);
+    directions[3 * k + 1] = sin(yaw) * cos(dip);
+    directions[3 * k + 2] = -sin(dip);
+  }
+  directions[11] = 1.0;
+  check(rc_world_rangefinders(w, origins, directions, 4, 50.0, d, 4), "rangefinders");
+  check(rc_vehicle_get_state(w, 0, &s, sizeof s), "state");
+  /* 2 %: the body's small pitch and roll at rest tilt the rays a little. */
+  double want = s.position[2] / sin(dip);
+  int near = 1;
+  for (int k = 0; k < 3; k++) near = near && fabs(d[k] - want) < 0.02 * want;
+  if (!near || !isinf(d[3])) {
+    fprintf(stderr, "FAIL rangefinders: %g %g %g %g, expected %g three times and inf\n", d[0], d[1], d[2], d[3], want);
+    failures++;
+  } else {
+    passes++;
+    fprintf(stderr, "rangefinders: %.3f %.3f %.3f m ahead and down, nothing up\n", d[0], d[1], d[2]);
+  }
+  rc_world_destroy(w);
+}
+
 int main(void) {
   if (rc_abi_version() != RC_ABI_VERSION) {
     fprintf(stderr, "FAIL: library ABI %u, header ABI %u\n", rc_abi_version(), RC_ABI_VERSION);
@@ -220,6 +257,7 @@ int main(void) {
   bad_input_checks();
   scenario();
   crash_report();
+  rangefinders();
   fprintf(stderr, "ffi C example: %d passed, %d failed\n", passes, failures);
   return failures ? 1 : 0;
 }

@@ -23,6 +23,7 @@ body vectors into the world; wheels are ordered FL, FR, RL, RR.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from ._rollcage import (
     MAX_ANGULAR_SPEED,
@@ -162,6 +163,12 @@ class Vehicle:
     def wheel_loads(self) -> np.ndarray:
         """Wheel normal loads (N), shape (4,)."""
         return self.batch.wheel_loads().reshape(4)  # the one row, (1, 4) -> (4,)
+
+    def rangefinders(self, origins_b: npt.ArrayLike, directions_b: npt.ArrayLike, range: float) -> np.ndarray:
+        """Distances (m), shape (K,): from each ray's origin (m, body frame) along its
+        direction (body frame), both (K, 3), to the first ground or primitive within
+        ``range`` (m); ``inf`` where there is none (:meth:`Batch.rangefinders`)."""
+        return self.batch.rangefinders(origins_b, directions_b, range).reshape(-1)  # (1, K) -> (K,)
 
     @property
     def speed(self) -> float:
