@@ -5,9 +5,9 @@
 //! The bar of stiffness `k_bar` (N/m) adds `k_bar (d_l - d_r)` to the load of the more
 //! compressed wheel and takes it from the other (the compressions `d` along the
 //! suspension axes, m): it moves load across the axle without changing the axle's sum.
-//! The ground only pushes (R3), so a wheel whose load the bar would take below zero
+//! The ground only pushes (R3), so a wheel whose spring cannot hold the bar's pull
 //! leaves the ground: the bar lifts it (the wheels are massless) until its own spring
-//! balances the bar's pull, `Ks d_lifted = k_bar (d_other - d_lifted)`. The bar then
+//! balances the pull, `Ks d_lifted = k_bar (d_other - d_lifted)`. The bar then
 //! pushes the other wheel down by the two springs in series,
 //! `k_bar Ks / (k_bar + Ks) d_other`, and the lifted side passes nothing to the body
 //! (its spring pushes up what the bar pulls down). A wheel with no ground in reach
@@ -19,7 +19,9 @@
 /// The two wheels' loads (N, >= 0) on an axle with an anti-roll bar of `stiffness`
 /// (N/m): `springs` are the wheels' Ks (N/m), `compressions` their suspension
 /// compressions (m; `None` for a wheel with no ground in reach), `loads` their
-/// suspension loads without the bar (N, >= 0), each pair left wheel first. With a zero
+/// suspension loads without the bar (N, >= 0), each pair left wheel first. A wheel is
+/// lifted where its spring force `Ks d` is less than the bar's pull; a damper taking a
+/// load below zero leaves it at zero (R3) without lifting the wheel. With a zero
 /// stiffness, or both wheels in the air, the loads come back unchanged.
 pub fn anti_roll_bar_loads(
     stiffness: f64,
@@ -32,13 +34,16 @@ pub fn anti_roll_bar_loads(
     match compressions {
         [Some(dl), Some(dr)] => {
             let f = stiffness * (dl - dr);
-            let (left, right) = (loads[0] + f, loads[1] - f);
-            if right < 0.0 {
+            // Lifted: the spring alone no longer holds the bar's pull, so the wheel
+            // hangs above its ground. Decided on the springs, not the dampers: a
+            // wheel's damper moves its load, not where it hangs (a damper deciding it
+            // let the ground push a wheel that had not yet come down onto it).
+            if springs[1] * dr < f {
                 [loads[0] + series(springs[1]) * dl, 0.0]
-            } else if left < 0.0 {
+            } else if springs[0] * dl < -f {
                 [0.0, loads[1] + series(springs[0]) * dr]
             } else {
-                [left, right]
+                [(loads[0] + f).max(0.0), (loads[1] - f).max(0.0)]
             }
         }
         [Some(dl), None] => [loads[0] + series(springs[1]) * dl, 0.0],
@@ -101,5 +106,14 @@ mod tests {
         // The lifted wheel's load is zero, the one still touching is not negative.
         let [_, r] = anti_roll_bar_loads(KS, [KS; 2], [Some(0.1), Some(0.01)], [3000.0, 300.0]);
         assert_eq!(r, 0.0);
+    }
+
+    #[test]
+    fn a_damper_unloading_a_wheel_does_not_lift_it_off_the_bar() {
+        // 0.06 m > the 0.05 m where the spring lets go: still down, though its damper
+        // (extending) leaves it 100 N. The bar moves 1200 N across; the right wheel's
+        // load stops at zero, the left gets the whole bar force, not the series one.
+        let [l, r] = anti_roll_bar_loads(KS, [KS; 2], [Some(0.1), Some(0.06)], [3000.0, 100.0]);
+        assert!((l - 4200.0).abs() < 1e-9 && r == 0.0, "{l} {r}");
     }
 }

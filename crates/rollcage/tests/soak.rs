@@ -44,7 +44,48 @@ fn energy(car: &Vehicle, terrain: &Terrain) -> f64 {
         - p.mass * p.gravity_w.dot(s.position_w);
     let ks = car.model().suspension_constants();
     let up = s.rotation_wb.rotate(rollcage::Vec3::Z);
+    // Anti-roll bars: the twist of an axle's bar while both wheels are down; with one
+    // hanging (out of reach, or its spring short of the bar's pull, as
+    // `rollcage::anti_roll` decides it), the bar and that wheel's spring in series
+    // against the other's compression, the hanging wheel's own spring not counted below.
+    let mut hanging = [false; WHEEL_COUNT];
+    for (axle, k_bar) in [p.anti_roll_stiffness_front, p.anti_roll_stiffness_rear]
+        .into_iter()
+        .enumerate()
+    {
+        if k_bar == 0.0 {
+            continue;
+        }
+        let (l, r) = (2 * axle, 2 * axle + 1);
+        let d = |i: usize| {
+            s.wheels[i]
+                .compression
+                .min(p.suspension_travel + BUMP_STOP_DEPTH)
+        };
+        let (on_l, on_r) = (s.wheels[l].in_contact, s.wheels[r].in_contact);
+        let hangs = |i: usize, o: usize| ks[i].0 * d(i) < k_bar * (d(o) - d(i));
+        let off = match (on_l, on_r) {
+            (true, true) if hangs(r, l) => Some(r),
+            (true, true) if hangs(l, r) => Some(l),
+            (true, false) => Some(r),
+            (false, true) => Some(l),
+            _ => None,
+        };
+        match off {
+            Some(off) => {
+                let on = if off == l { r } else { l };
+                let series = k_bar * ks[off].0 / (k_bar + ks[off].0);
+                e += 0.5 * series * d(on).powi(2);
+                hanging[off] = true;
+            }
+            None if on_l && on_r => e += 0.5 * k_bar * (d(l) - d(r)).powi(2),
+            None => {}
+        }
+    }
     for i in 0..WHEEL_COUNT {
+        if hanging[i] {
+            continue;
+        }
         let d = s.wheels[i]
             .compression
             .min(p.suspension_travel + BUMP_STOP_DEPTH);
@@ -73,6 +114,12 @@ fn energy(car: &Vehicle, terrain: &Terrain) -> f64 {
 /// the largest energy gain seen during a coasting segment, relative to the car's weight
 /// times 1 m (a gain of 0.1 is what lifting the car by 10 cm costs).
 fn soak(total: u64, seed: u64, wheels: GroundPlaneReading) -> f64 {
+    soak_with(total, seed, wheels, [0.0; 2])
+}
+
+/// [`soak`] with anti-roll bars on every car, front and rear, `bars` times the stiffness
+/// of that axle's corner spring.
+fn soak_with(total: u64, seed: u64, wheels: GroundPlaneReading, bars: [f64; 2]) -> f64 {
     let mut rng = Rng(seed);
     let terrain = soak_terrain(&mut rng);
     let presets = [
@@ -86,6 +133,9 @@ fn soak(total: u64, seed: u64, wheels: GroundPlaneReading) -> f64 {
     while steps < total {
         let mut params = presets[run % 3].clone();
         params.readings.ground_plane = wheels;
+        let springs = params.suspension_constants();
+        params.anti_roll_stiffness_front = bars[0] * springs[0].0;
+        params.anti_roll_stiffness_rear = bars[1] * springs[2].0;
         let weight = params.mass * params.gravity_w.length();
         let mut car = Vehicle::new(params).unwrap();
         place_clear(&mut car, &terrain, &mut rng, 50.0, 1.0);
@@ -187,6 +237,23 @@ fn random_driving_on_wheel_discs_for_two_hundred_thousand_steps_stays_sane_and_p
 }
 
 #[test]
+fn random_driving_with_anti_roll_bars_for_two_hundred_thousand_steps_stays_sane_and_passive() {
+    // Bars as stiff as each car's front corner springs and half its rear ones, so that
+    // wheels are lifted by them on the ramps and in rollovers.
+    let gain = soak_with(
+        200_000,
+        0x50a6_0001_dead_beef,
+        GroundPlaneReading::PerWheel,
+        [1.0, 0.5],
+    );
+    eprintln!("largest coasting energy gain with anti-roll bars: {gain:.4} m of height");
+    assert!(
+        gain < PASSIVITY_TOLERANCE_M,
+        "energy grew by {gain:.4} m x weight while coasting"
+    );
+}
+
+#[test]
 #[ignore = "ten million steps; run with `make soak`"]
 fn random_driving_for_ten_million_steps_stays_sane_and_passive() {
     // `ROLLCAGE_SOAK_SEED` (a u64) runs other drives than the stated seed's.
@@ -200,7 +267,13 @@ fn random_driving_for_ten_million_steps_stays_sane_and_passive() {
         Ok("ray") | Err(_) => GroundPlaneReading::PerWheel,
         Ok(other) => panic!("ROLLCAGE_SOAK_WHEELS is 'ray' or 'disc', not {other:?}"),
     };
-    let gain = soak(10_000_000, seed, wheels);
+    // `ROLLCAGE_SOAK_BARS=1` gives every car anti-roll bars, as the 2e5-step test's.
+    let bars = match std::env::var("ROLLCAGE_SOAK_BARS").as_deref() {
+        Ok("1") => [1.0, 0.5],
+        Ok("0") | Err(_) => [0.0; 2],
+        Ok(other) => panic!("ROLLCAGE_SOAK_BARS is 0 or 1, not {other:?}"),
+    };
+    let gain = soak_with(10_000_000, seed, wheels, bars);
     eprintln!("largest coasting energy gain: {gain:.4} m of height");
     assert!(
         gain < LONG_PASSIVITY_TOLERANCE_M,
