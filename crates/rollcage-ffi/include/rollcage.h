@@ -379,6 +379,23 @@ typedef struct {
   RcWheelState wheels[4];
 } RcVehicleState;
 
+// What a ray met ([`rc_world_raycast`]).
+typedef struct {
+  // 1 when the ray met ground or a primitive within its range, else 0 (and every
+  // other field 0).
+  uint32_t hit;
+  // Unused, keeps the doubles aligned; written 0.
+  uint32_t reserved;
+  // Distance along the ray from its origin (m); 0 when the origin is inside a solid.
+  double distance;
+  // The point met (m, world).
+  double point[3];
+  // Unit outward normal of the surface there (world).
+  double normal[3];
+  // Kf of the surface there.
+  double friction;
+} RcRayHit;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -746,6 +763,20 @@ RcStatus rc_world_interpolation_alpha(RcWorld world, double *out);
 // by the part `alpha` of the spin the step gave it (so a wheel spinning over half a
 // turn a step is not drawn turning back). `len` is the buffer's length in doubles.
 RcStatus rc_world_write_poses(RcWorld world, double alpha, double *out, size_t len);
+
+// Casts a ray in the world's terrain: from `origin` (3 doubles, m, world) along
+// `direction` (3 doubles, world, any length above 1e-9) for at most `max_distance` (m,
+// (0, 1e4]), the first ground or primitive it meets into `out` (`size` =
+// `sizeof(RcRayHit)`; `hit` 0 where it meets nothing). Vehicles are not seen. For line
+// of sight, a camera kept out of the hills, or a host's own sensors; a heightfield is
+// walked along the ray as the rangefinders walk it. A non-finite origin, a bad
+// direction or distance is `RC_STATUS_INVALID_ARGUMENT`, and `out` is left as it was.
+RcStatus rc_world_raycast(RcWorld world,
+                          const double *origin,
+                          const double *direction,
+                          double max_distance,
+                          RcRayHit *out,
+                          size_t size);
 
 // Reads `count` rangefinders on every vehicle: ray k starts at `origins_b[3k..3k+3]`
 // (m, body frame, from the centre of mass) and points along `directions_b[3k..3k+3]`

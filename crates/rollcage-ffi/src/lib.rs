@@ -184,6 +184,25 @@ pub struct RcVehicleContactPair {
     pub approach_speed: f64,
 }
 
+/// What a ray met ([`rc_world_raycast`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RcRayHit {
+    /// 1 when the ray met ground or a primitive within its range, else 0 (and every
+    /// other field 0).
+    pub hit: u32,
+    /// Unused, keeps the doubles aligned; written 0.
+    pub reserved: u32,
+    /// Distance along the ray from its origin (m); 0 when the origin is inside a solid.
+    pub distance: f64,
+    /// The point met (m, world).
+    pub point: [f64; 3],
+    /// Unit outward normal of the surface there (world).
+    pub normal: [f64; 3],
+    /// Kf of the surface there.
+    pub friction: f64,
+}
+
 /// One wheel's state at the end of the last step (all doubles; world frame, SI units).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -1959,6 +1978,54 @@ pub unsafe extern "C" fn rc_world_write_poses(
         registry::with(world, |w| {
             let buf = out_slice(out, len, w.vehicle_count() * RC_POSE_DOUBLES, "out")?;
             w.write_poses(alpha, buf);
+            Ok(())
+        })
+    })
+}
+
+/// Casts a ray in the world's terrain: from `origin` (3 doubles, m, world) along
+/// `direction` (3 doubles, world, any length above 1e-9) for at most `max_distance` (m,
+/// (0, 1e4]), the first ground or primitive it meets into `out` (`size` =
+/// `sizeof(RcRayHit)`; `hit` 0 where it meets nothing). Vehicles are not seen. For line
+/// of sight, a camera kept out of the hills, or a host's own sensors; a heightfield is
+/// walked along the ray as the rangefinders walk it. A non-finite origin, a bad
+/// direction or distance is `RC_STATUS_INVALID_ARGUMENT`, and `out` is left as it was.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_raycast(
+    world: RcWorld,
+    origin: *const f64,
+    direction: *const f64,
+    max_distance: f64,
+    out: *mut RcRayHit,
+    size: usize,
+) -> RcStatus {
+    guard(|| {
+        let o = in_slice(origin, 3, "origin")?;
+        let d = in_slice(direction, 3, "direction")?;
+        let out = out_struct(out, size, "out")?;
+        let (o, d) = (v3([o[0], o[1], o[2]]), v3([d[0], d[1], d[2]]));
+        let unit = rollcage::rangefinder::checked_ray(o, d, max_distance).map_err(|e| {
+            let what = match e {
+                rollcage::RangefinderError::BadOrigin { .. } => "`origin` must be finite".into(),
+                rollcage::RangefinderError::BadDirection { .. } => {
+                    "`direction` must be finite and longer than 1e-9".into()
+                }
+                e => format!("`max_distance`: {e}"),
+            };
+            Error::new(RcStatus::InvalidArgument, what)
+        })?;
+        registry::with(world, |w| {
+            *out = match rollcage::rangefinder::first_hit(w.terrain(), o, unit, max_distance) {
+                Some(h) => RcRayHit {
+                    hit: 1,
+                    reserved: 0,
+                    distance: h.distance,
+                    point: h.point.to_array(),
+                    normal: h.normal.to_array(),
+                    friction: h.friction,
+                },
+                None => RcRayHit::default(),
+            };
             Ok(())
         })
     })

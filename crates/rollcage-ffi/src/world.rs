@@ -76,7 +76,8 @@ impl World {
         }
     }
 
-    fn terrain(&self) -> &Terrain {
+    /// The terrain every vehicle of the world drives on.
+    pub fn terrain(&self) -> &Terrain {
         self.batch.terrain()
     }
 

@@ -49,12 +49,14 @@ fn the_header_compiles_as_c_and_defines_the_documented_constants() {
          _Static_assert(RC_ABI_VERSION == {}, \"RC_ABI_VERSION\");\n\
          _Static_assert(sizeof(RcControls) == {}, \"RcControls\");\n\
          _Static_assert(sizeof(RcParams) == {}, \"RcParams\");\n\
+         _Static_assert(sizeof(RcRayHit) == {}, \"RcRayHit\");\n\
          double thickness(void) {{ return RC_DEFAULT_MESH_THICKNESS; }}\n",
         rollcage_ffi::RC_DEFAULT_MESH_THICKNESS,
         rollcage_ffi::RC_POSE_DOUBLES,
         rollcage_ffi::RC_ABI_VERSION,
         std::mem::size_of::<rollcage_ffi::RcControls>(),
         std::mem::size_of::<rollcage_ffi::RcParams>(),
+        std::mem::size_of::<rollcage_ffi::RcRayHit>(),
     );
     std::fs::write(&src, c).unwrap();
     // C11 for _Static_assert; the example (make ffi-test) builds as C99 with the same

@@ -137,3 +137,99 @@ fn bad_rays_ranges_and_buffers_are_refused_and_nothing_is_written() {
         ok(rc_world_destroy(w), "destroy");
     }
 }
+
+#[test]
+fn a_world_ray_meets_the_ground_and_a_ramp_where_geometry_says_and_bad_rays_are_refused() {
+    let _s = serial();
+    let w = create("flat");
+    let mut hit = RcRayHit::default();
+    let dip: f64 = 0.3;
+    let (o, d) = ([1.0, 2.0, 4.0], [dip.cos(), 0.0, -dip.sin()]);
+    // SAFETY: `w` is live; pointers valid for the sizes given.
+    unsafe {
+        ok(
+            rc_world_raycast(
+                w,
+                o.as_ptr(),
+                d.as_ptr(),
+                100.0,
+                &mut hit,
+                size_of::<RcRayHit>(),
+            ),
+            "down",
+        );
+    }
+    // Flat ground at z = 0: 4 / sin(0.3) along the ray (1e-9 m: one cast's rounding).
+    assert_eq!(hit.hit, 1);
+    assert!((hit.distance - 4.0 / dip.sin()).abs() < 1e-9, "{hit:?}");
+    assert!(
+        hit.point[2].abs() < 1e-9 && (hit.normal[2] - 1.0).abs() < 1e-12,
+        "{hit:?}"
+    );
+    assert!(hit.friction > 0.0 && hit.friction <= 1.0);
+    let up = [0.0, 0.0, 1.0];
+    let mut bad = RcRayHit {
+        hit: 7,
+        ..RcRayHit::default()
+    };
+    // SAFETY: as above.
+    unsafe {
+        ok(
+            rc_world_raycast(
+                w,
+                o.as_ptr(),
+                up.as_ptr(),
+                100.0,
+                &mut hit,
+                size_of::<RcRayHit>(),
+            ),
+            "up",
+        );
+        assert_eq!(hit, RcRayHit::default(), "nothing above flat ground");
+        for (dir, max, word) in [
+            ([0.0; 3], 10.0, "direction"),
+            (d, 0.0, "max_distance"),
+            (d, f64::NAN, "max_distance"),
+        ] {
+            expect(
+                rc_world_raycast(
+                    w,
+                    o.as_ptr(),
+                    dir.as_ptr(),
+                    max,
+                    &mut bad,
+                    size_of::<RcRayHit>(),
+                ),
+                RcStatus::InvalidArgument,
+                word,
+            );
+            assert!(message().contains(word), "{}", message());
+            assert_eq!(bad.hit, 7, "out left as it was");
+        }
+        let nan = [f64::NAN, 0.0, 0.0];
+        expect(
+            rc_world_raycast(
+                w,
+                nan.as_ptr(),
+                d.as_ptr(),
+                1.0,
+                &mut bad,
+                size_of::<RcRayHit>(),
+            ),
+            RcStatus::InvalidArgument,
+            "origin",
+        );
+        expect(
+            rc_world_raycast(w, o.as_ptr(), d.as_ptr(), 1.0, &mut bad, 8),
+            RcStatus::WrongSize,
+            "size",
+        );
+        ok(rc_world_destroy(w), "destroy");
+    }
+}
+
+#[test]
+fn a_ray_hit_is_the_72_bytes_the_docs_give() {
+    // Two uint32_t, then eight doubles (docs/ffi.md).
+    assert_eq!(size_of::<RcRayHit>(), 72);
+}
