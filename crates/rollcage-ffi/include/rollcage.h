@@ -783,7 +783,8 @@ RcStatus rc_world_raycast(RcWorld world,
 // (body frame, any length above 1e-9). `out` (`len` doubles, at least vehicle count x
 // `count`) gets, vehicle by vehicle, each ray's distance (m) to the first ground or
 // primitive within `range` (m, (0, 1e4]): `INFINITY` where it meets none, 0 where the
-// origin is inside one. Other vehicles are not seen. A non-finite origin, a bad
+// origin is inside one. Other vehicles are not seen
+// ([`rc_world_rangefinders_seeing_vehicles`] sees them). A non-finite origin, a bad
 // direction or range, or `count` over [`RC_MAX_RANGEFINDERS`] is
 // `RC_STATUS_INVALID_ARGUMENT` naming it; nothing is written then.
 RcStatus rc_world_rangefinders(RcWorld world,
@@ -793,6 +794,17 @@ RcStatus rc_world_rangefinders(RcWorld world,
                                double range,
                                double *out,
                                size_t len);
+
+// [`rc_world_rangefinders`], the rays also meeting the other vehicles' chassis boxes
+// (a vehicle's own box is not seen): for traffic, where a driver must see the car
+// ahead. The same arguments, refusals and buffer.
+RcStatus rc_world_rangefinders_seeing_vehicles(RcWorld world,
+                                               const double *origins_b,
+                                               const double *directions_b,
+                                               uint32_t count,
+                                               double range,
+                                               double *out,
+                                               size_t len);
 
 // Writes a 64-bit FNV-1a hash of the exact bits of every vehicle's state (position,
 // rotation, velocities, wheel loads, compressions and spins, times) to `out`: equal

@@ -2039,7 +2039,8 @@ pub const RC_MAX_RANGEFINDERS: u32 = 4096;
 /// (body frame, any length above 1e-9). `out` (`len` doubles, at least vehicle count x
 /// `count`) gets, vehicle by vehicle, each ray's distance (m) to the first ground or
 /// primitive within `range` (m, (0, 1e4]): `INFINITY` where it meets none, 0 where the
-/// origin is inside one. Other vehicles are not seen. A non-finite origin, a bad
+/// origin is inside one. Other vehicles are not seen
+/// ([`rc_world_rangefinders_seeing_vehicles`] sees them). A non-finite origin, a bad
 /// direction or range, or `count` over [`RC_MAX_RANGEFINDERS`] is
 /// `RC_STATUS_INVALID_ARGUMENT` naming it; nothing is written then.
 #[no_mangle]
@@ -2051,6 +2052,47 @@ pub unsafe extern "C" fn rc_world_rangefinders(
     range: f64,
     out: *mut f64,
     len: usize,
+) -> RcStatus {
+    rangefinders_into(
+        world,
+        origins_b,
+        directions_b,
+        count,
+        range,
+        out,
+        len,
+        false,
+    )
+}
+
+/// [`rc_world_rangefinders`], the rays also meeting the other vehicles' chassis boxes
+/// (a vehicle's own box is not seen): for traffic, where a driver must see the car
+/// ahead. The same arguments, refusals and buffer.
+#[no_mangle]
+pub unsafe extern "C" fn rc_world_rangefinders_seeing_vehicles(
+    world: RcWorld,
+    origins_b: *const f64,
+    directions_b: *const f64,
+    count: u32,
+    range: f64,
+    out: *mut f64,
+    len: usize,
+) -> RcStatus {
+    rangefinders_into(world, origins_b, directions_b, count, range, out, len, true)
+}
+
+/// The two rangefinder exports' common part: arguments checked, then the readings, seeing
+/// the other vehicles if `vehicles`.
+#[allow(clippy::too_many_arguments)]
+unsafe fn rangefinders_into(
+    world: RcWorld,
+    origins_b: *const f64,
+    directions_b: *const f64,
+    count: u32,
+    range: f64,
+    out: *mut f64,
+    len: usize,
+    vehicles: bool,
 ) -> RcStatus {
     guard(|| {
         if count > RC_MAX_RANGEFINDERS {
@@ -2069,7 +2111,7 @@ pub unsafe extern "C" fn rc_world_rangefinders(
             .collect();
         registry::with(world, |w| {
             let buf = out_slice(out, len, w.vehicle_count() * k, "out")?;
-            w.rangefinders(&rays, range, buf)
+            w.rangefinders(&rays, range, buf, vehicles)
         })
     })
 }

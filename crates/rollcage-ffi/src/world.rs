@@ -562,20 +562,24 @@ impl World {
     }
 
     /// Rangefinder readings of every vehicle (`Batch::rangefinders_on_threads`: on the
-    /// world's threads), `rays.len()` per vehicle in `out`; a bad ray or range is
-    /// `RC_STATUS_INVALID_ARGUMENT`.
+    /// world's threads), `rays.len()` per vehicle in `out`, seeing the other vehicles'
+    /// boxes if `vehicles`; a bad ray or range is `RC_STATUS_INVALID_ARGUMENT`.
     pub fn rangefinders(
         &mut self,
         rays: &[Rangefinder],
         range: f64,
         out: &mut [f64],
+        vehicles: bool,
     ) -> Result<()> {
-        self.batch
-            .rangefinders_on_threads(rays, range, out)
-            .map_err(|e| match e {
-                BatchError::Rangefinder(e) => Error::new(RcStatus::InvalidArgument, e.to_string()),
-                e => internal(e),
-            })
+        let read = if vehicles {
+            self.batch.rangefinders_seeing_vehicles(rays, range, out)
+        } else {
+            self.batch.rangefinders_on_threads(rays, range, out)
+        };
+        read.map_err(|e| match e {
+            BatchError::Rangefinder(e) => Error::new(RcStatus::InvalidArgument, e.to_string()),
+            e => internal(e),
+        })
     }
 
     /// Poses of every vehicle between the previous and the current state.

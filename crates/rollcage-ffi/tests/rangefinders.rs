@@ -233,3 +233,49 @@ fn a_ray_hit_is_the_72_bytes_the_docs_give() {
     // Two uint32_t, then eight doubles (docs/ffi.md).
     assert_eq!(size_of::<RcRayHit>(), 72);
 }
+
+#[test]
+fn rangefinders_seeing_vehicles_meet_the_car_ahead_and_the_plain_ones_do_not() {
+    let _s = serial();
+    let w = create("flat");
+    // A level ray forward from each car's centre of mass; car 1 parked 12 m ahead of
+    // car 0, the same way round.
+    let (o, d) = ([0.0; 3], [1.0, 0.0, 0.0]);
+    let (mut plain, mut seen) = ([0.0; 2], [0.0; 2]);
+    // SAFETY: `w` is live; pointers valid for the lengths given.
+    unsafe {
+        ok(rc_world_set_vehicle_count(w, 2), "count");
+        ok(rc_vehicle_place(w, 0, 0.0, 0.0, 0.0, 0.0), "place 0");
+        ok(rc_vehicle_place(w, 1, 12.0, 0.0, 0.0, 0.0), "place 1");
+        ok(rc_world_step(w, 1.0 / 240.0, 480), "settle");
+        ok(
+            rc_world_rangefinders(w, o.as_ptr(), d.as_ptr(), 1, 30.0, plain.as_mut_ptr(), 2),
+            "plain",
+        );
+        ok(
+            rc_world_rangefinders_seeing_vehicles(
+                w,
+                o.as_ptr(),
+                d.as_ptr(),
+                1,
+                30.0,
+                seen.as_mut_ptr(),
+                2,
+            ),
+            "seeing",
+        );
+    }
+    assert_eq!(plain, [f64::INFINITY; 2], "level over flat ground: nothing");
+    // Car 1's rear face: its box centre (the sedan's `chassis.center_b`) less half its
+    // length (4.885 m), 12 m ahead; 1 cm for the parked bodies' small pitch and sag.
+    let p = rollcage::VehicleParams::sedan();
+    let (s0, s1) = (state(w, 0), state(w, 1));
+    let face = s1.position[0] + p.chassis.center_b.x - p.chassis.half_extents.x;
+    assert!((seen[0] - (face - s0.position[0])).abs() < 0.01, "{seen:?}");
+    assert_eq!(
+        seen[1],
+        f64::INFINITY,
+        "car 1 sees nothing ahead, and not its own box"
+    );
+    ok(rc_world_destroy(w), "destroy");
+}

@@ -760,10 +760,11 @@ impl PyBatch {
     /// from the centre of mass) and points along `directions_b[k]` (body frame, any
     /// length > 1e-9), both (K, 3); the reading is the distance along it to the first
     /// ground or primitive within `range` (m, (0, 1e4]), `inf` where there is none, 0
-    /// where the origin is inside one. Other cars are not seen. `out=`: a float64
+    /// where the origin is inside one. `out=`: a float64
     /// (N, K) array to fill instead. ValueError naming the bad ray, range or `out`.
-    /// Read on the batch's threads from 512 cars up (the same values).
-    #[pyo3(signature = (origins_b, directions_b, range, out = None))]
+    /// Read on the batch's threads from 512 cars up (the same values). `vehicles=True`:
+    /// the rays also meet the other cars' chassis boxes (a car's own is not seen).
+    #[pyo3(signature = (origins_b, directions_b, range, out = None, vehicles = false))]
     fn rangefinders<'py>(
         &mut self,
         py: Python<'py>,
@@ -771,6 +772,7 @@ impl PyBatch {
         directions_b: &Bound<'py, PyAny>,
         range: f64,
         out: Option<&Bound<'py, PyAny>>,
+        vehicles: bool,
     ) -> PyResult<Py<PyAny>> {
         let k = leading_len(origins_b);
         let n = self.inner.len();
@@ -797,9 +799,12 @@ impl PyBatch {
                     with_out(py, out, n, k, false, |buf| {
                         py.detach(|| {
                             guard(|| {
-                                batch
-                                    .rangefinders_on_threads(&rays, range, buf)
-                                    .map_err(|e| batch_err(e, ""))
+                                if vehicles {
+                                    batch.rangefinders_seeing_vehicles(&rays, range, buf)
+                                } else {
+                                    batch.rangefinders_on_threads(&rays, range, buf)
+                                }
+                                .map_err(|e| batch_err(e, ""))
                             })
                         })
                     })

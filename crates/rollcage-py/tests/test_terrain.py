@@ -280,3 +280,22 @@ def test_a_vehicle_reads_the_rangefinders_of_its_batch_of_one():
     z = car.position[2]
     assert d[1] == pytest.approx(z, rel=1e-3)  # straight down (body -z), the car nearly level
     assert d[0] == pytest.approx(14.5, rel=1e-3)  # the box's face 14.5 m ahead of the centre
+
+
+def test_rangefinders_see_the_other_cars_only_when_asked():
+    # Two sedans parked on flat ground, the second 12 m ahead of the first; a level ray
+    # forward from each centre of mass meets nothing but, with vehicles=True, the car
+    # ahead at its rear face (box centre less half its 4.885 m length).
+    b = Batch(Terrain.flat())
+    sedan = b.add_model(VehicleParams.sedan())
+    b.add(sedan, x=0.0)
+    b.add(sedan, x=12.0)
+    b.step(480)
+    o, d = [[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]]
+    assert np.all(np.isinf(b.rangefinders(o, d, 30.0)))
+    seen = b.rangefinders(o, d, 30.0, vehicles=True)
+    p = VehicleParams.sedan()
+    pos = b.positions()
+    face = pos[1, 0] + p.chassis_center_b[0] - p.chassis_half_extents[0]
+    assert seen[0, 0] == pytest.approx(face - pos[0, 0], abs=0.01)  # 1 cm: the bodies' pitch at rest
+    assert np.isinf(seen[1, 0])  # nothing ahead of the second, and not its own box

@@ -25,7 +25,9 @@
 //! segment of them first, when the `parallel` feature is on and more than one thread is
 //! asked for.
 
-use crate::rangefinder::{checked_rangefinders, read_rangefinders, Rangefinder, RangefinderError};
+use crate::rangefinder::{
+    checked_rangefinders, read_rangefinders, Rangefinder, RangefinderError, VehicleBoxes,
+};
 use std::sync::Arc;
 
 use crate::batch_rows::{each, CompactState, Row, Rows};
@@ -1508,7 +1510,8 @@ impl Batch {
     /// (shaped (N, K), K = `rays.len()`) holds the distance (m) from each ray's origin
     /// on car `r` along its direction (both fixed to the body) to the first ground or
     /// primitive within `range` (m), `f64::INFINITY` where there is none, 0 where the
-    /// origin is inside one. Other cars are not seen. Refused before anything is
+    /// origin is inside one. Other cars are not seen
+    /// ([`Batch::rangefinders_seeing_vehicles`] sees them). Refused before anything is
     /// written: a non-finite origin, a direction not finite or shorter than 1e-9, a
     /// range outside (0, [`crate::rangefinder::MAX_RANGE`]] m, or a wrong `out` length.
     pub fn rangefinders(
@@ -1517,19 +1520,16 @@ impl Batch {
         range: f64,
         out: &mut [f64],
     ) -> Result<(), BatchError> {
-        let unit = checked_rangefinders(rays, range).map_err(BatchError::Rangefinder)?;
-        let k = rays.len();
-        if out.len() != self.len() * k {
-            return Err(BatchError::WrongLength {
-                expected: self.len() * k,
-                got: out.len(),
-            });
-        }
-        if k == 0 {
-            return Ok(());
-        }
-        for (row, o) in out.chunks_exact_mut(k).enumerate() {
-            read_rangefinders(&self.terrain, &self.state_at(row), unit.clone(), range, o);
+        let unit = self.checked_rays(rays, range, out)?;
+        for (row, o) in out.chunks_exact_mut(rays.len().max(1)).enumerate() {
+            read_rangefinders(
+                &self.terrain,
+                &self.state_at(row),
+                unit.iter().copied(),
+                range,
+                o,
+                None,
+            );
         }
         Ok(())
     }
@@ -1544,27 +1544,76 @@ impl Batch {
         range: f64,
         out: &mut [f64],
     ) -> Result<(), BatchError> {
-        if self.threads <= 1 || self.len() < MIN_ROWS_TO_SHARE_A_READ {
-            return self.rangefinders(rays, range, out);
-        }
+        self.read_rays(rays, range, out, false)
+    }
+
+    /// [`Batch::rangefinders_on_threads`], the rays also meeting the chassis boxes of
+    /// the other cars (a car's own box is not seen): for traffic, where a policy must
+    /// see the car ahead. The boxes are taken at the cars' current states, once for the
+    /// call (a sorted list, allocated for it); a ray tests those whose bounding box
+    /// overlaps its own.
+    pub fn rangefinders_seeing_vehicles(
+        &mut self,
+        rays: &[Rangefinder],
+        range: f64,
+        out: &mut [f64],
+    ) -> Result<(), BatchError> {
+        self.read_rays(rays, range, out, true)
+    }
+
+    /// The rays with unit directions, once `rays`, `range` and `out`'s length (N x K)
+    /// are checked.
+    fn checked_rays(
+        &self,
+        rays: &[Rangefinder],
+        range: f64,
+        out: &[f64],
+    ) -> Result<Vec<Rangefinder>, BatchError> {
         let unit: Vec<Rangefinder> = checked_rangefinders(rays, range)
             .map_err(BatchError::Rangefinder)?
             .collect();
-        let k = rays.len();
-        if out.len() != self.len() * k {
+        if out.len() != self.len() * rays.len() {
             return Err(BatchError::WrongLength {
-                expected: self.len() * k,
+                expected: self.len() * rays.len(),
                 got: out.len(),
             });
         }
-        if k == 0 {
+        Ok(unit)
+    }
+
+    /// The rangefinders of every row, on the batch's threads from
+    /// [`MIN_ROWS_TO_SHARE_A_READ`] rows, seeing the other cars' boxes if `vehicles`.
+    fn read_rays(
+        &mut self,
+        rays: &[Rangefinder],
+        range: f64,
+        out: &mut [f64],
+        vehicles: bool,
+    ) -> Result<(), BatchError> {
+        let unit = self.checked_rays(rays, range, out)?;
+        let k = rays.len();
+        if k == 0 || self.is_empty() {
             return Ok(());
         }
+        let boxes = vehicles.then(|| {
+            VehicleBoxes::new(
+                (0..self.len())
+                    .map(|r| (&self.models[self.model_of[r] as usize], self.state_at(r))),
+            )
+        });
         let terrain = Arc::clone(&self.terrain);
+        let read = |row: usize, state: &VehicleState, o: &mut [f64]| {
+            let seen = boxes.as_ref().map(|b| (b, row));
+            read_rangefinders(&terrain, state, unit.iter().copied(), range, o, seen);
+        };
+        if self.threads <= 1 || self.len() < MIN_ROWS_TO_SHARE_A_READ {
+            for (row, o) in out.chunks_exact_mut(k).enumerate() {
+                read(row, &self.state_at(row), o);
+            }
+            return Ok(());
+        }
         let mut rows: Vec<&mut [f64]> = out.chunks_exact_mut(k).collect();
-        self.for_each_row(&mut rows, |_, _, state, o| {
-            read_rangefinders(&terrain, state, unit.iter().copied(), range, o);
-        })
+        self.for_each_row(&mut rows, |row, _, state, o| read(row, state, o))
     }
 
     /// Centre-of-mass positions (m, world), shaped (N, 3).

@@ -233,7 +233,7 @@ impl Vehicle {
                 got: out.len(),
             });
         }
-        crate::rangefinder::read_rangefinders(terrain, &self.state, unit, range, out);
+        crate::rangefinder::read_rangefinders(terrain, &self.state, unit, range, out, None);
         Ok(())
     }
 

@@ -259,3 +259,106 @@ fn rangefinders_read_on_threads_give_the_same_bits_as_on_one() {
         Err(BatchError::Rangefinder(RangefinderError::BadRange(-1.0)))
     );
 }
+
+/// Two sedans parked on flat ground: `a` at the origin facing +x, `b` with its centre
+/// of mass at (x, y) turned by `yaw`. Returns the batch and `b`'s chassis box (centre,
+/// half extents) in the world.
+fn two_cars(x: f64, y: f64, yaw: f64) -> (Batch, Vec3, Vec3) {
+    let mut b = Batch::new(Arc::new(Terrain::flat()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    b.add_on_ground(m, 0.0, 0.0, 0.0, 0.0).unwrap();
+    b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+    b.step(1.0 / 240.0, 480).unwrap();
+    let s = b.state_at(1);
+    let p = VehicleParams::sedan();
+    let centre = s.position_w + s.rotation_wb.rotate(p.chassis.center_b);
+    (b, centre, p.chassis.half_extents)
+}
+
+#[test]
+fn a_ray_seeing_vehicles_meets_the_car_ahead_at_its_rear_face_and_its_side_when_turned() {
+    // Level rays forward from car a's centre of mass: they run over flat ground and meet
+    // nothing unless they see car b, 15 m ahead, at its rear face (centre less half its
+    // length) or, turned a quarter round, at its side (centre less half its width).
+    let ahead = [Rangefinder::new(Vec3::ZERO, Vec3::X)];
+    for (yaw, half) in [(0.0, 0), (std::f64::consts::FRAC_PI_2, 1)] {
+        let (mut b, centre, h) = two_cars(15.0, 0.0, yaw);
+        let mut plain = [0.0; 2];
+        b.rangefinders(&ahead, 50.0, &mut plain).unwrap();
+        assert_eq!(
+            plain[0],
+            f64::INFINITY,
+            "no vehicles: over flat ground, nothing"
+        );
+        let mut seen = [0.0; 2];
+        b.rangefinders_seeing_vehicles(&ahead, 50.0, &mut seen)
+            .unwrap();
+        // Where a's ray starts and points: from its centre of mass along its body x.
+        let s = b.state_at(0);
+        let u = s.rotation_wb.rotate(Vec3::X);
+        let face = centre.x - [h.x, h.y][half];
+        let expected = (face - s.position_w.x) / u.x;
+        // 1 mm: the parked bodies sit within a milliradian of level and of their yaw.
+        assert!(
+            (seen[0] - expected).abs() < 1e-3,
+            "yaw {yaw}: {} vs {expected}",
+            seen[0]
+        );
+        // Car b's own forward ray (starting inside its own box) reads what it reads
+        // without vehicles: its own box is not seen, and a is behind or beside it.
+        assert_eq!(seen[1], plain[1], "yaw {yaw}");
+    }
+}
+
+#[test]
+fn a_car_beside_the_ray_or_beyond_its_range_is_not_seen() {
+    // Car b 15 m ahead but 3 m to the side (the sedan is 1.84 m wide), or 60 m ahead
+    // with a 50 m range.
+    let ahead = [Rangefinder::new(Vec3::ZERO, Vec3::X)];
+    for (x, y) in [(15.0, 3.0), (60.0, 0.0)] {
+        let (mut b, _, _) = two_cars(x, y, 0.0);
+        let mut seen = [0.0; 2];
+        b.rangefinders_seeing_vehicles(&ahead, 50.0, &mut seen)
+            .unwrap();
+        assert_eq!(seen[0], f64::INFINITY, "b at ({x}, {y})");
+    }
+}
+
+#[test]
+fn rangefinders_seeing_vehicles_give_the_same_bits_on_two_threads_as_on_one() {
+    // 600 cars of the bench fleet (some 20 m apart), nine rays each, 60 m long: many see
+    // another car.
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..600 {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, 600);
+        b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+    }
+    b.step(1.0 / 240.0, 60).unwrap();
+    let rays: Vec<Rangefinder> = (0..9)
+        .map(|k| {
+            let yaw = -0.8 + 0.2 * k as f64;
+            Rangefinder::new(
+                Vec3::new(2.4, 0.0, 0.2),
+                Vec3::new(yaw.cos(), yaw.sin(), 0.0),
+            )
+        })
+        .collect();
+    let (mut ground, mut one, mut two) = (vec![0.0; 5400], vec![0.0; 5400], vec![0.0; 5400]);
+    b.rangefinders(&rays, 60.0, &mut ground).unwrap();
+    b.rangefinders_seeing_vehicles(&rays, 60.0, &mut one)
+        .unwrap();
+    b.set_threads(2).unwrap();
+    b.rangefinders_seeing_vehicles(&rays, 60.0, &mut two)
+        .unwrap();
+    let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&one), bits(&two));
+    // Seeing cars only shortens readings, and does for some rays.
+    assert!(one.iter().zip(&ground).all(|(v, g)| v <= g));
+    let nearer = one.iter().zip(&ground).filter(|(v, g)| v < g).count();
+    assert!(nearer > 20, "{nearer} rays saw a car");
+}

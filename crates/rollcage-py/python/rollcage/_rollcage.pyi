@@ -376,11 +376,12 @@ class Batch:
     def step(self, n: int = 1, dt: float | None = None) -> None:
         """``n`` steps of ``dt`` s (default ``self.dt``) for every vehicle."""
     def rangefinders(self, origins_b: _ArrayLike, directions_b: _ArrayLike, range: float,
-                     out: _F64 | None = None) -> _F64:
+                     out: _F64 | None = None, vehicles: bool = False) -> _F64:
         """(N, K) m: for each car, the distance from ``origins_b[k]`` (m, body frame) along
         ``directions_b[k]`` (body frame, any length > 1e-9), both (K, 3), to the first
         ground or primitive within ``range`` (m, (0, 1e4]); ``inf`` where there is none,
-        0 where the origin is inside one. Other cars are not seen."""
+        0 where the origin is inside one. ``vehicles=True``: the other cars' chassis
+        boxes too (a car's own is not seen)."""
     def positions(self, out: _F64 | None = None) -> _F64:
         """(N, 3) m, world: centre of mass."""
     def quaternions(self, out: _F64 | None = None) -> _F64:
