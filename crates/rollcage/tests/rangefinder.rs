@@ -224,25 +224,8 @@ fn bad_rangefinders_are_refused_by_index_before_anything_is_written() {
 fn rangefinders_read_on_threads_give_the_same_bits_as_on_one() {
     // 600 cars on the hills (past the 512 rows from which a read is shared), nine rays
     // each, read on one thread and on two.
-    let hills = Arc::new(scenes::bench_hills());
-    let mut b = Batch::new(hills);
-    let m = b
-        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
-        .unwrap();
-    for i in 0..600 {
-        let (x, y, yaw) = scenes::bench_fleet_spawn(i, 600);
-        b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
-    }
-    b.step(1.0 / 240.0, 60).unwrap();
-    let rays: Vec<Rangefinder> = (0..9)
-        .map(|k| {
-            let yaw = -0.6 + 0.15 * k as f64;
-            Rangefinder::new(
-                Vec3::new(2.4, 0.0, 0.0),
-                Vec3::new(yaw.cos(), yaw.sin(), -0.15),
-            )
-        })
-        .collect();
+    let mut b = bench_fleet(600);
+    let rays = fan(-0.6, 0.15, Vec3::new(2.4, 0.0, 0.0), -0.15);
     let mut one = vec![0.0; 600 * 9];
     b.rangefinders(&rays, 40.0, &mut one).unwrap();
     let mut two = vec![0.0; 600 * 9];
@@ -330,24 +313,8 @@ fn a_car_beside_the_ray_or_beyond_its_range_is_not_seen() {
 fn rangefinders_seeing_vehicles_give_the_same_bits_on_two_threads_as_on_one() {
     // 600 cars of the bench fleet (some 20 m apart), nine rays each, 60 m long: many see
     // another car.
-    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
-    let m = b
-        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
-        .unwrap();
-    for i in 0..600 {
-        let (x, y, yaw) = scenes::bench_fleet_spawn(i, 600);
-        b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
-    }
-    b.step(1.0 / 240.0, 60).unwrap();
-    let rays: Vec<Rangefinder> = (0..9)
-        .map(|k| {
-            let yaw = -0.8 + 0.2 * k as f64;
-            Rangefinder::new(
-                Vec3::new(2.4, 0.0, 0.2),
-                Vec3::new(yaw.cos(), yaw.sin(), 0.0),
-            )
-        })
-        .collect();
+    let mut b = bench_fleet(600);
+    let rays = fan(-0.8, 0.2, Vec3::new(2.4, 0.0, 0.2), 0.0);
     let (mut ground, mut one, mut two) = (vec![0.0; 5400], vec![0.0; 5400], vec![0.0; 5400]);
     b.rangefinders(&rays, 60.0, &mut ground).unwrap();
     b.rangefinders_seeing_vehicles(&rays, 60.0, &mut one)
@@ -361,4 +328,29 @@ fn rangefinders_seeing_vehicles_give_the_same_bits_on_two_threads_as_on_one() {
     assert!(one.iter().zip(&ground).all(|(v, g)| v <= g));
     let nearer = one.iter().zip(&ground).filter(|(v, g)| v < g).count();
     assert!(nearer > 20, "{nearer} rays saw a car");
+}
+
+/// `n` sedans of the benchmark's fleet on its hills, settled for a quarter second.
+fn bench_fleet(n: usize) -> Batch {
+    let mut b = Batch::new(Arc::new(scenes::bench_hills()));
+    let m = b
+        .add_model(VehicleModel::new(VehicleParams::sedan()).unwrap())
+        .unwrap();
+    for i in 0..n {
+        let (x, y, yaw) = scenes::bench_fleet_spawn(i, n);
+        b.add_on_ground(m, x, y, yaw, 0.0).unwrap();
+    }
+    b.step(1.0 / 240.0, 60).unwrap();
+    b
+}
+
+/// Nine rays from `origin_b` (body frame), at yaws `first + k step` (rad), rising `dz` per
+/// unit of horizontal run (negative: down).
+fn fan(first: f64, step: f64, origin_b: Vec3, dz: f64) -> Vec<Rangefinder> {
+    (0..9)
+        .map(|k| {
+            let yaw = first + step * k as f64;
+            Rangefinder::new(origin_b, Vec3::new(yaw.cos(), yaw.sin(), dz))
+        })
+        .collect()
 }
