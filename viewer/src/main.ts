@@ -330,6 +330,54 @@ function drawDebug(s: Float64Array, forceScale: number): void {
   pos.needsUpdate = col.needsUpdate = true;
 }
 
+// --- rangefinders: a fan of rays from the driven car, seeing the ground and other cars --
+/** The fan: 9 rays from the car's centre of mass, 6 degrees down, -40 to +40 degrees of
+ * yaw (body frame), read within FAN_RANGE m. */
+const FAN_RAYS = 9, FAN_RANGE = 40;
+const fanOrigins = new Float64Array(3 * FAN_RAYS);
+const fanDirections = new Float64Array(3 * FAN_RAYS);
+for (let k = 0; k < FAN_RAYS; k++) {
+  const yaw = ((-40 + 10 * k) * Math.PI) / 180, dip = (6 * Math.PI) / 180;
+  fanDirections.set([Math.cos(yaw) * Math.cos(dip), Math.sin(yaw) * Math.cos(dip), -Math.sin(dip)], 3 * k);
+}
+const fanGeo = new THREE.BufferGeometry();
+fanGeo.setAttribute('position', new THREE.BufferAttribute(new Float32Array(2 * FAN_RAYS * 3), 3));
+fanGeo.setAttribute('color', new THREE.BufferAttribute(new Float32Array(2 * FAN_RAYS * 3), 3));
+const fanLines = new THREE.LineSegments(fanGeo, new THREE.LineBasicMaterial({ vertexColors: true, depthTest: false }));
+fanLines.renderOrder = 10;
+fanLines.frustumCulled = false;
+fanLines.visible = false;
+simRoot.add(fanLines);
+/** The driven car's last readings (m; Infinity where a ray met nothing). */
+let fanReadings: number[] = [];
+/** `v` turned by the unit quaternion `q` = [x, y, z, w]. */
+function rotate(q: ArrayLike<number>, v: number[]): number[] {
+  const [x, y, z, w] = [q[0], q[1], q[2], q[3]];
+  const t = [2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])];
+  return [v[0] + w * t[0] + (y * t[2] - z * t[1]), v[1] + w * t[1] + (z * t[0] - x * t[2]), v[2] + w * t[2] + (x * t[1] - y * t[0])];
+}
+/** Reads the fan on every car (the other cars seen), draws car 0's: each ray to what it
+ * met, red when near and green far, or its whole range in grey where it met nothing. */
+function drawFan(s: Float64Array): void {
+  const all = world.rangefinders(fanOrigins, fanDirections, FAN_RANGE, true);
+  fanReadings = Array.from(all.subarray(0, FAN_RAYS));
+  const pos = fanGeo.getAttribute('position') as THREE.BufferAttribute;
+  const col = fanGeo.getAttribute('color') as THREE.BufferAttribute;
+  const q = s.subarray(STATE.rotation, STATE.rotation + 4);
+  const p = [s[STATE.position], s[STATE.position + 1], s[STATE.position + 2]];
+  for (let k = 0; k < FAN_RAYS; k++) {
+    const u = rotate(q, Array.from(fanDirections.subarray(3 * k, 3 * k + 3)));
+    const d = fanReadings[k];
+    const len = Number.isFinite(d) ? d : FAN_RANGE;
+    pos.setXYZ(2 * k, p[0], p[1], p[2]);
+    pos.setXYZ(2 * k + 1, p[0] + u[0] * len, p[1] + u[1] * len, p[2] + u[2] * len);
+    const near = Number.isFinite(d) ? 1 - d / FAN_RANGE : -1;
+    const [r, g, b] = near < 0 ? [0.5, 0.5, 0.5] : [near, 1 - near, 0.1];
+    col.setXYZ(2 * k, r, g, b); col.setXYZ(2 * k + 1, r, g, b);
+  }
+  pos.needsUpdate = col.needsUpdate = true;
+}
+
 // --- input ----------------------------------------------------------------------------
 const keys = new Set<string>();
 /** The keys that drive (and reset, and switch the camera). */
@@ -433,7 +481,7 @@ const settings = {
   suspension_stiffness: 29000, suspension_damping: 2300, cornering_constant: 0.4,
   tyre_grip: 1, drive_force: 6600, drag_constant: 0.38, mass: 1500, com_height_shift: 0,
   anti_roll_stiffness_front: 0, anti_roll_stiffness_rear: 0,
-  paper_literal: false, wheel_disc: false, debug: true, camera: 'chase' as 'chase' | 'orbit',
+  paper_literal: false, wheel_disc: false, debug: true, rangefinders: false, camera: 'chase' as 'chase' | 'orbit',
   reset: () => resetCar(),
 };
 const gui = new GUI({ title: 'rollcage' });
@@ -681,6 +729,7 @@ function buildGui(): void {
   m.add(settings, 'wheel_disc').name('wheel discs (kerbs)').onChange(applyParams);
   const v = gui.addFolder('view');
   v.add(settings, 'debug').name('contact normals / forces');
+  v.add(settings, 'rangefinders').name('rangefinder fan (40 m)');
   v.add(settings, 'camera', ['chase', 'orbit']).onChange((c: 'chase' | 'orbit') => setCamera(c));
   v.add(settings, 'reset').name('reset car (R)');
 }
@@ -725,6 +774,8 @@ function frame(now: number): void {
   if (settings.collide && stepsLastFrame > 0) noteHits(s[STATE.time]);
   debugLines.visible = settings.debug;
   if (settings.debug) drawDebug(s, 1 / staticLoad);
+  fanLines.visible = settings.rangefinders;
+  if (settings.rangefinders) drawFan(s);
   updateCamera(s, frameDt);
   plotTimer += frameDt;
   if (plotTimer >= 1 / 30) {
@@ -758,7 +809,8 @@ function updateHud(s: Float64Array, c: { throttle: number; brake: number; steer:
     `cars ${world.vehicleCount()}  steps/frame ${stepsLastFrame}  frame work ${(sorted[sorted.length >> 1] ?? 0).toFixed(2)} ms` +
     (lastHit ? `\nlast hit ${lastHit.speed.toFixed(1)} m/s, ${(lastHit.impulse / 1000).toFixed(2)} kN s (car ${lastHit.other}) ${(s[STATE.time] - lastHit.time).toFixed(1)} s ago` : '') +
     (settings.paper_literal ? '\nmodel: paper-literal readings' : '') +
-    (settings.wheel_disc ? '\nwheels: discs' : '');
+    (settings.wheel_disc ? '\nwheels: discs' : '') +
+    (settings.rangefinders ? `\nahead ${Number.isFinite(fanReadings[4]) ? `${fanReadings[4].toFixed(1)} m` : 'clear'} (rangefinder fan)` : '');
 }
 
 // --- start ------------------------------------------------------------------------------------
@@ -784,6 +836,7 @@ async function start(): Promise<void> {
   // A hook for tests and the console: read the simulation without touching the page.
   (window as any).rollcage = {
     sim, get world() { return world; },
+    fan: () => fanReadings,
     state: () => {
       const s = world.state(0);
       return { x: s[STATE.position], y: s[STATE.position + 1], z: s[STATE.position + 2], yaw: s[STATE.yaw],

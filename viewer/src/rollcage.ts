@@ -501,6 +501,26 @@ export class World {
     return this.poseView.subarray(0, need);
   }
 
+  /** Rangefinder readings (m) of every car, K = `origins.length / 3` rays each, ray k
+   * from `origins[3k..]` (m, body frame) along `directions[3k..]` (body frame), within
+   * `range` m (`Infinity` where a ray meets nothing); seeing the other cars' boxes if
+   * `vehicles` (`rc_world_rangefinders`, `_seeing_vehicles`). A copy, (N x K) row-major. */
+  rangefinders(origins: Float64Array, directions: Float64Array, range: number, vehicles: boolean): Float64Array {
+    const k = origins.length / 3;
+    const n = this.vehicleCount();
+    const bytes = [origins.length * 8, directions.length * 8, n * k * 8];
+    const [op, dp, out] = bytes.map((b) => this.ex.rc_alloc(Math.max(b, 8)));
+    try {
+      new Float64Array(this.sim.buffer, op, origins.length).set(origins);
+      new Float64Array(this.sim.buffer, dp, directions.length).set(directions);
+      const read = vehicles ? this.ex.rc_world_rangefinders_seeing_vehicles : this.ex.rc_world_rangefinders;
+      this.sim.check(read(this.handle, op, dp, k, range, out, n * k), 'rangefinders');
+      return new Float64Array(this.sim.buffer, out, n * k).slice();
+    } finally {
+      [op, dp, out].forEach((ptr, i) => this.ex.rc_free(ptr, Math.max(bytes[i], 8)));
+    }
+  }
+
   /** State of vehicle i (RcVehicleState, see STATE): a view valid until the next call. */
   state(i: number): Float64Array {
     this.sim.check(this.ex.rc_vehicle_get_state(this.handle, i, this.stateBuf, STATE.size * 8), 'state');

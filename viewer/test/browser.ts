@@ -9,7 +9,8 @@
 // mixed fleet's models are edited one at a time (7b), 200 cars fit a scenario's ground
 // (7c), R under a deck stays under it (8b), and a scenario car keeps its paper readings
 // (11) and is tuned by Ks and Kd on stiffness springs (12), and wheel discs come from a
-// file and go with the panel's box (15). Run by
+// file and go with the panel's box (15), and the rangefinder fan reads the ground (16).
+// Run by
 // `make browser-test` after `make viewer`.
 import { chromium, type Page } from 'playwright-core';
 import { mkdtempSync, mkdirSync, readFileSync, rmSync } from 'node:fs';
@@ -529,6 +530,36 @@ try {
       before.join() === '0,2' && box === 'true' && hud.includes('wheels: discs') && Math.abs(discs.load / weight - 1) < 0.01 && after.join() === '0,0',
       `R1 of the two models ${before.join(', ')} (0, 2 expected); box ${box}; HUD ${hud.includes('wheels: discs') ? 'says discs' : 'does not say discs'}; ` +
       `discs car's load ${(discs.load / weight).toFixed(4)} m g; after unticking ${after.join(', ')} (0, 0 expected)`);
+  });
+
+  // 16. The rangefinder fan (view panel): on flat ground each of its 9 rays, from the
+  // centre of mass 6 degrees down, meets the ground where the car's height over the
+  // sine of the ray's dip in the world puts it (the ray turned by the car's quaternion:
+  // 1 mm), and the HUD shows the middle ray's reading.
+  await checking('the rangefinder fan reads the ground where geometry puts it', async () => {
+    await page.goto(url);
+    await page.waitForFunction(() => (window as any).rollcage?.frames() > 5, null, { timeout: 30_000 });
+    await pick(page, 'scene', 'flat');
+    await waitSimTime(page, 1.0);
+    await control(page, 'rangefinder fan (40 m)').locator('input').click();
+    await frames(page, 3);
+    const got = await page.evaluate(() => {
+      const r = (window as any).rollcage, s = Array.from(r.world.state(0) as Float64Array).slice(0, 7);
+      return { fan: Array.from(r.fan() as number[]), s };
+    });
+    const [x, y, z, w] = got.s.slice(3, 7), dip = (6 * Math.PI) / 180;
+    const errs = got.fan.map((d, k) => {
+      const yaw = ((-40 + 10 * k) * Math.PI) / 180;
+      const v = [Math.cos(yaw) * Math.cos(dip), Math.sin(yaw) * Math.cos(dip), -Math.sin(dip)];
+      const t = [2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])];
+      const uz = v[2] + w * t[2] + (x * t[1] - y * t[0]);
+      return Math.abs(d - got.s[2] / -uz);
+    });
+    const hud = await page.locator('#hud').textContent() ?? '';
+    check('the rangefinder fan reads the ground where geometry puts it',
+      got.fan.length === 9 && Math.max(...errs) < 1e-3 && hud.includes(`ahead ${got.fan[4].toFixed(1)} m`),
+      `readings ${got.fan.map((d) => d.toFixed(3)).join(', ')} m; largest error ${Math.max(...errs).toExponential(1)} m (1 mm allowed); ` +
+      `HUD ${hud.includes('ahead') ? 'shows the ray ahead' : 'does not show it'}`);
   });
 
   check('no console errors', errors.length === 0, errors.length ? errors.slice(0, 5).join(' | ') : 'none');

@@ -175,12 +175,16 @@ impl FixedStepClock {
     pub fn advance(&mut self, frame_time: f64) -> u32 {
         let ft = if frame_time > 0.0 { frame_time } else { 0.0 };
         self.accumulated += ft;
+        // A step is due once the time held is within rounding of a whole step: taking
+        // dt off one step at a time rounds, and a 0.25 s frame at 1/240 s held 1/240 s
+        // less 3e-17 after 59 steps, which put its 60th step off to the next frame.
+        let due = self.dt * (1.0 - 1e-9);
         let mut n = 0;
-        while self.accumulated >= self.dt && n < self.max_steps_per_frame {
-            self.accumulated -= self.dt;
+        while self.accumulated >= due && n < self.max_steps_per_frame {
+            self.accumulated = (self.accumulated - self.dt).max(0.0);
             n += 1;
         }
-        if n == self.max_steps_per_frame && self.accumulated >= self.dt {
+        if n == self.max_steps_per_frame && self.accumulated >= due {
             // `inf % dt` is NaN, which would stop the clock for good.
             self.accumulated = if self.accumulated.is_finite() {
                 self.accumulated % self.dt
@@ -275,6 +279,23 @@ mod tests {
             assert!(FixedStepClock::resume(dt, 8, acc).is_err(), "{dt} {acc}");
         }
         assert!(FixedStepClock::resume(0.01, 8, 0.0).is_ok());
+    }
+
+    #[test]
+    fn a_frame_of_a_whole_number_of_steps_takes_every_one_of_them_at_once() {
+        // From an empty clock, k steps' worth of frame time is k steps now, for every k
+        // up to the cap and the steps of the presets' and the viewer's clocks. Taking dt
+        // off one step at a time without the rounding allowance left 59 steps for a
+        // 0.25 s frame at 1/240 s (the viewer's browser check 1b saw it).
+        for dt in [1.0 / 240.0, 1.0 / 120.0, 1.0 / 60.0, 0.01, 1.0 / 30.0] {
+            for k in 1..=64u32 {
+                let mut c = FixedStepClock::new(dt, 64).unwrap();
+                assert_eq!(c.advance(f64::from(k) * dt), k, "dt {dt}, {k} steps");
+                assert!(c.accumulated() >= 0.0 && c.accumulated() < dt);
+            }
+        }
+        let mut c = FixedStepClock::new(1.0 / 240.0, 64).unwrap();
+        assert_eq!(c.advance(0.25), 60);
     }
 
     #[test]
