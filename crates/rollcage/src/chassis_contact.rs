@@ -104,13 +104,8 @@ pub(crate) fn add_chassis_contact(
     let sweep_side = dt * (v_end.x.abs().max(v_end.y.abs()) + spin);
     // A world point's velocity at the end of the step with them.
     let end_velocity = |p: Vec3| v_end + w_end.cross(p - body.position);
-    let reach =
-        |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z + 1e-6;
-    let reach = Vec3::new(
-        reach(&r[0]) + sweep_side,
-        reach(&r[1]) + sweep_side,
-        reach(&r[2]),
-    );
+    let reach = body.rotation.abs_mul_vec(h) + Vec3::new(1e-6, 1e-6, 1e-6);
+    let reach = Vec3::new(reach.x + sweep_side, reach.y + sweep_side, reach.z);
     let (lo, hi) = (centre - reach, centre + reach);
     if lo.z - sweep_down > terrain.top() {
         return 0;

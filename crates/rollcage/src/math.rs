@@ -542,6 +542,16 @@ impl Mat3 {
         )
     }
 
+    /// `|M| v`, each entry of the matrix taken by its magnitude: for a rotation `rot_wb`
+    /// and a box's half extents `v` (body axes), the half extents of the box's world
+    /// bounding box.
+    #[inline]
+    pub fn abs_mul_vec(&self, v: Vec3) -> Vec3 {
+        let reach = |row: &[f64; 3]| row[0].abs() * v.x + row[1].abs() * v.y + row[2].abs() * v.z;
+        let r = &self.rows;
+        Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]))
+    }
+
     /// Transpose.
     pub fn transpose(&self) -> Mat3 {
         let r = &self.rows;

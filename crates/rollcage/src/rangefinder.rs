@@ -213,16 +213,13 @@ impl VehicleBoxes {
             .map(|(row, (model, s))| {
                 let rotation = s.rotation_wb.to_mat3();
                 let centre = s.position_w + rotation.mul_vec(model.chassis_center_b);
-                let h = model.chassis_half_b;
-                let reach = |r: &[f64; 3]| r[0].abs() * h.x + r[1].abs() * h.y + r[2].abs() * h.z;
-                let r = &rotation.rows;
-                let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+                let reach = rotation.abs_mul_vec(model.chassis_half_b);
                 WorldBox {
                     lo: centre - reach,
                     hi: centre + reach,
                     centre,
                     rotation,
-                    half: h,
+                    half: model.chassis_half_b,
                     row,
                 }
             })

@@ -102,10 +102,7 @@ impl Bounds {
         dt: f64,
     ) -> Bounds {
         let centre = position + rotation.mul_vec(model.chassis_center_b);
-        let h = model.chassis_half_b;
-        let reach = |row: &[f64; 3]| row[0].abs() * h.x + row[1].abs() * h.y + row[2].abs() * h.z;
-        let r = &rotation.rows;
-        let reach = Vec3::new(reach(&r[0]), reach(&r[1]), reach(&r[2]));
+        let reach = rotation.abs_mul_vec(model.chassis_half_b);
         let (lo, hi) = (centre - reach, centre + reach);
         let travel = velocity * dt;
         Bounds {
