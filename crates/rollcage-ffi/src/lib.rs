@@ -2005,13 +2005,7 @@ pub unsafe extern "C" fn rc_world_raycast(
         let out = out_struct(out, size, "out")?;
         let (o, d) = (v3([o[0], o[1], o[2]]), v3([d[0], d[1], d[2]]));
         let unit = rollcage::rangefinder::checked_ray(o, d, max_distance).map_err(|e| {
-            let what = match e {
-                rollcage::RangefinderError::BadOrigin { .. } => "`origin` must be finite".into(),
-                rollcage::RangefinderError::BadDirection { .. } => {
-                    "`direction` must be finite and longer than 1e-9".into()
-                }
-                e => format!("`max_distance`: {e}"),
-            };
+            let what = rollcage::rangefinder::ray_argument_error(&e);
             Error::new(RcStatus::InvalidArgument, what)
         })?;
         registry::with(world, |w| {

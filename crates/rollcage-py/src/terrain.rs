@@ -547,15 +547,8 @@ impl PyTerrain {
     ) -> PyResult<Option<RayHit>> {
         let o = Vec3::new(origin.0, origin.1, origin.2);
         let d = Vec3::new(direction.0, direction.1, direction.2);
-        let unit = rollcage::rangefinder::checked_ray(o, d, max_distance).map_err(|e| {
-            value_err(match e {
-                rollcage::RangefinderError::BadOrigin { .. } => "`origin` must be finite".into(),
-                rollcage::RangefinderError::BadDirection { .. } => {
-                    "`direction` must be finite and longer than 1e-9".into()
-                }
-                e => format!("`max_distance`: {e}"),
-            })
-        })?;
+        let unit = rollcage::rangefinder::checked_ray(o, d, max_distance)
+            .map_err(|e| value_err(rollcage::rangefinder::ray_argument_error(&e)))?;
         Ok(
             rollcage::rangefinder::first_hit(&self.inner, o, unit, max_distance).map(|h| {
                 let v = |v: Vec3| (v.x, v.y, v.z);

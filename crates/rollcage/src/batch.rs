@@ -1521,16 +1521,7 @@ impl Batch {
         out: &mut [f64],
     ) -> Result<(), BatchError> {
         let unit = self.checked_rays(rays, range, out)?;
-        for (row, o) in out.chunks_exact_mut(rays.len().max(1)).enumerate() {
-            read_rangefinders(
-                &self.terrain,
-                &self.state_at(row),
-                unit.iter().copied(),
-                range,
-                o,
-                None,
-            );
-        }
+        self.read_rays_here(&unit, range, out, None);
         Ok(())
     }
 
@@ -1601,19 +1592,32 @@ impl Batch {
                     .map(|r| (&self.models[self.model_of[r] as usize], self.state_at(r))),
             )
         });
-        let terrain = Arc::clone(&self.terrain);
-        let read = |row: usize, state: &VehicleState, o: &mut [f64]| {
-            let seen = boxes.as_ref().map(|b| (b, row));
-            read_rangefinders(&terrain, state, unit.iter().copied(), range, o, seen);
-        };
         if self.threads <= 1 || self.len() < MIN_ROWS_TO_SHARE_A_READ {
-            for (row, o) in out.chunks_exact_mut(k).enumerate() {
-                read(row, &self.state_at(row), o);
-            }
+            self.read_rays_here(&unit, range, out, boxes.as_ref());
             return Ok(());
         }
+        let terrain = Arc::clone(&self.terrain);
         let mut rows: Vec<&mut [f64]> = out.chunks_exact_mut(k).collect();
-        self.for_each_row(&mut rows, |row, _, state, o| read(row, state, o))
+        self.for_each_row(&mut rows, |row, _, state, o| {
+            let seen = boxes.as_ref().map(|b| (b, row));
+            read_rangefinders(&terrain, state, unit.iter().copied(), range, o, seen);
+        })
+    }
+
+    /// The unit rays `unit` of every row on the calling thread into `out` (checked: N x
+    /// K), seeing `boxes` (the other cars') if given.
+    fn read_rays_here(
+        &self,
+        unit: &[Rangefinder],
+        range: f64,
+        out: &mut [f64],
+        boxes: Option<&VehicleBoxes>,
+    ) {
+        for (row, o) in out.chunks_exact_mut(unit.len().max(1)).enumerate() {
+            let seen = boxes.map(|b| (b, row));
+            let state = self.state_at(row);
+            read_rangefinders(&self.terrain, &state, unit.iter().copied(), range, o, seen);
+        }
     }
 
     /// Centre-of-mass positions (m, world), shaped (N, 3).

@@ -132,23 +132,19 @@ pub fn first_hit(
     direction_w: Vec3,
     range: f64,
 ) -> Option<TerrainHit> {
-    // Above the highest solid point and not descending: nothing to meet. Rising, the
-    // ray can meet nothing past where it climbs above that point.
-    let top = terrain.top();
-    let range = if direction_w.z > 0.0 && top.is_finite() {
-        range.min((top - origin_w.z) / direction_w.z)
-    } else if origin_w.z > top {
-        if direction_w.z >= 0.0 {
-            return None;
-        }
-        range
-    } else {
-        range
-    };
-    if !(range >= 0.0) {
-        return None;
-    }
     terrain.raycast_far(origin_w, direction_w, range)
+}
+
+/// A world ray's refusal by [`checked_ray`], in the words of the arguments the faces
+/// give their world-ray casts (`origin`, `direction`, `max_distance`).
+pub fn ray_argument_error(e: &RangefinderError) -> String {
+    match e {
+        RangefinderError::BadOrigin { .. } => "`origin` must be finite".into(),
+        RangefinderError::BadDirection { .. } => {
+            "`direction` must be finite and longer than 1e-9".into()
+        }
+        e => format!("`max_distance`: {e}"),
+    }
 }
 
 /// Writes each rangefinder's reading for a car at `state` on `terrain` into `out` (m;

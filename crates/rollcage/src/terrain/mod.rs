@@ -321,8 +321,15 @@ impl Terrain {
     /// heightfield is walked cell by cell along the ray (`Heightfield::walk_cast`)
     /// instead of over the ray's bounding box; other ground as `raycast`.
     pub(crate) fn raycast_far(&self, origin: Vec3, dir: Vec3, max_dist: f64) -> Option<TerrainHit> {
+        // Rising, the ray meets nothing past where it climbs above the highest solid
+        // point (before its start, if it starts above it).
+        let max_dist = if dir.z > 0.0 && self.top.is_finite() {
+            max_dist.min((self.top - origin.z) / dir.z)
+        } else {
+            max_dist
+        };
         let end_z = origin.z + dir.z * max_dist;
-        if origin.z.min(end_z) > self.top {
+        if !(max_dist >= 0.0) || origin.z.min(end_z) > self.top {
             return None;
         }
         match &self.ground {
